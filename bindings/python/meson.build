@@ -1,0 +1,38 @@
+# The Python package vrc, built by meson-python (pip install ./bindings/python).
+#
+# libvrc itself comes from the repository's own meson.build: subprojects/vrc
+# is a symlink to the repository root (../../..), so the library is built
+# exactly as a plain `meson setup build` would build it, with no second list
+# of sources. The shared library is copied beside the Python module as
+# libvrc.so.0, where vrc/_lib.py looks for it; the subproject's own install
+# (headers, pkg-config file, the vrc CLI, libdir) is skipped with
+# --skip-subprojects (see pyproject.toml).
+project('vrc-python', 'c',
+  version : '0.1.0',
+  license : 'MIT',
+  meson_version : '>= 0.64.0')
+
+py = import('python').find_installation(pure : false)
+
+vrc_proj = subproject('vrc', default_options : ['tests=false'])
+libvrc = vrc_proj.get_variable('vrc_lib').get_shared_lib()
+
+install_dir = py.get_install_dir() / 'vrc'
+
+custom_target('libvrc-beside-module',
+  input : libvrc,
+  output : 'libvrc.so.0',
+  command : [py, '-c', 'import shutil, sys; shutil.copyfile(sys.argv[1], sys.argv[2])',
+             '@INPUT@', '@OUTPUT@'],
+  install : true,
+  install_dir : install_dir,
+  install_tag : 'runtime')
+
+py.install_sources(
+  'vrc/__init__.py',
+  'vrc/_cdef.py',
+  'vrc/_lib.py',
+  'vrc/_core.py',
+  'vrc/errors.py',
+  subdir : 'vrc',
+  pure : false)

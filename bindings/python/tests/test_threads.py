@@ -1,0 +1,108 @@
+"""Composites from several Python threads at once, and the GIL being
+released during C calls (cffi does so for every call it makes)."""
+
+import sys
+import threading
+import time
+
+import numpy as np
+
+import vrc
+from conftest import blob, tf_ramp, tf_step, tf_random
+
+
+def test_concurrent_composites_of_one_cache():
+    v = vrc.Volume(blob(32))
+    cam = vrc.Camera.orbit(v, 20, 30, 1.2, 64, 48)
+    cache = vrc.Cache.build(v, cam)
+    tfs = [tf_ramp(), tf_step(), tf_random()]
+    refs = [cache.composite(t, threads=1).copy() for t in tfs]
+    errors = []
+    barrier = threading.Barrier(4)
+
+    def work(k):
+        try:
+            barrier.wait()
+            out = vrc.Image(cam.width, cam.height)
+            for i in range(15):
+                j = (i + k) % len(tfs)
+                img = cache.composite(tfs[j], threads=1, out=out if i % 2 else None)
+                if not np.array_equal(img, refs[j]):
+                    errors.append("thread %d iteration %d differs" % (k, i))
+        except Exception as e:  # pragma: no cover
+            errors.append(repr(e))
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors
+
+
+def test_concurrent_builds_and_direct_renders():
+    v = vrc.Volume(blob(32))
+    tf = tf_ramp()
+    cams = [vrc.Camera.orbit(v, 15 * k, 10, 1.0, 32) for k in range(4)]
+    refs = [vrc.render_direct(v, c, tf, threads=1).copy() for c in cams]
+    out = [None] * 4
+
+    def work(k):
+        cache = vrc.Cache.build(v, cams[k], threads=1)
+        a = cache.composite(tf, threads=1)
+        b = vrc.render_direct(v, cams[k], tf, threads=1)
+        out[k] = np.array_equal(a, refs[k]) and np.array_equal(b, refs[k])
+    ts = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert out == [True] * 4
+
+
+def test_gil_is_released_during_c_calls():
+    """While one thread sits in a long C call, another Python thread keeps
+    running. With the GIL held, the other thread could not take a single
+    step during the call, leaving a gap in its ticks as long as the call."""
+    v = vrc.Volume(blob(48))
+    tf = tf_ramp()
+    # Size the call so that it lasts about 0.25 s on this machine.
+    size = 96
+    while True:
+        cam = vrc.Camera.orbit(v, 10, 10, 1.0, size, size)
+        t0 = time.perf_counter()
+        vrc.render_direct(v, cam, tf, threads=1, step=0.5)
+        once = time.perf_counter() - t0
+        if once >= 0.2 or size >= 4096:
+            break
+        size = min(4096, int(size * min(4.0, max(1.2, (0.25 / max(once, 1e-4)) ** 0.5))))
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(0.001)
+    try:
+        ticks = []
+        stop = threading.Event()
+
+        def ticker():
+            while not stop.is_set():
+                ticks.append(time.perf_counter())
+                time.sleep(0.0005)
+        th = threading.Thread(target=ticker)
+        th.start()
+        time.sleep(0.02)
+        spans = []
+        for _ in range(2):
+            a = time.perf_counter()
+            vrc.render_direct(v, cam, tf, threads=1, step=0.5)
+            spans.append((a, time.perf_counter()))
+        stop.set()
+        th.join()
+    finally:
+        sys.setswitchinterval(old)
+    shortest = min(b - a for a, b in spans)
+    assert shortest > 0.1, spans
+    for a, b in spans:
+        inside = [t for t in ticks if a < t < b]
+        # Ticks kept coming during the call: many of them, and no gap
+        # anywhere near the length of the call.
+        assert len(inside) > 20, (len(inside), b - a)
+        gaps = np.diff([a] + inside + [b])
+        assert gaps.max() < 0.5 * shortest, (gaps.max(), b - a)

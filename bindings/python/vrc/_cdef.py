@@ -1,0 +1,344 @@
+"""The C declarations the binding uses: a trimmed copy of include/vrc/*.h.
+
+Layouts must match the headers exactly (ABI mode: cffi lays the structs out
+itself). tests/test_abi.py compiles a small C program against the real
+headers and compares every struct's size and field offsets with these.
+
+CORE lists what every libvrc.so.0 exports (lib/vrc.map node VRC_0.1).
+OPTIONAL lists declarations of later or optional modules; a function there
+may be missing from the loaded library, so every use goes through
+``_lib.has(name)`` first.
+"""
+
+CORE = r"""
+typedef int32_t vrc_result;
+
+typedef enum vrc_status {
+    VRC_OK = 0, VRC_EINVAL = -1, VRC_ENOMEM = -2, VRC_ELIMIT = -3, VRC_EIO = -4,
+    VRC_EFORMAT = -5, VRC_EUNSUPPORTED = -6, VRC_EVERSION = -7,
+    VRC_ECANCELLED = -8, VRC_EBUFS = -9, VRC_EMISMATCH = -10, VRC_EINTERNAL = -11
+} vrc_status;
+
+void vrc_free(void *ptr);
+const char *vrc_result_string(vrc_result rc);
+const char *vrc_error_message(void);
+void vrc_error_clear(void);
+void vrc_version(int *major, int *minor, int *patch);
+const char *vrc_version_string(void);
+
+/* volume.h */
+typedef struct vrc_volume vrc_volume;
+typedef enum vrc_voxel_type { VRC_VOXEL_U8 = 1, VRC_VOXEL_U16 = 2, VRC_VOXEL_F32 = 3 } vrc_voxel_type;
+#define VRC_VOLUME_BORROW 1
+typedef struct vrc_volume_desc {
+    uint32_t version;
+    uint32_t flags;
+    uint32_t voxel_type;
+    int32_t  dims[3];
+    double   spacing[3];
+    double   window[2];
+} vrc_volume_desc;
+#define VRC_VOLUME_DESC_VERSION 1
+vrc_result vrc_volume_desc_init(vrc_volume_desc *desc, uint32_t version);
+vrc_result vrc_volume_create(vrc_volume **out, const void *voxels, size_t size_bytes,
+                             const vrc_volume_desc *desc);
+void vrc_volume_free(vrc_volume *volume);
+void vrc_volume_dims(const vrc_volume *volume, int32_t dims[3]);
+void vrc_volume_spacing(const vrc_volume *volume, double spacing[3]);
+uint32_t vrc_volume_voxel_type(const vrc_volume *volume);
+void vrc_volume_window(const vrc_volume *volume, double window[2]);
+const void *vrc_volume_voxels(const vrc_volume *volume);
+float vrc_volume_sample(const vrc_volume *volume, const double point[3]);
+
+/* camera.h */
+typedef struct vrc_camera vrc_camera;
+typedef enum vrc_projection {
+    VRC_PROJECTION_PERSPECTIVE = 0, VRC_PROJECTION_ORTHOGRAPHIC = 1
+} vrc_projection;
+typedef struct vrc_camera_options {
+    uint32_t version;
+    uint32_t projection;
+    int32_t  width;
+    int32_t  height;
+    double   fovy_degrees;
+    double   ortho_height;
+} vrc_camera_options;
+#define VRC_CAMERA_OPTIONS_VERSION 1
+vrc_result vrc_camera_options_init(vrc_camera_options *opts, uint32_t version);
+vrc_result vrc_camera_look_at(vrc_camera **out, const double eye[3], const double target[3],
+                              const double up[3], const vrc_camera_options *opts);
+vrc_result vrc_camera_orbit(vrc_camera **out, const vrc_volume *volume,
+                            double azimuth_degrees, double elevation_degrees,
+                            double zoom, const vrc_camera_options *opts);
+void vrc_camera_free(vrc_camera *camera);
+int32_t vrc_camera_width(const vrc_camera *camera);
+int32_t vrc_camera_height(const vrc_camera *camera);
+uint32_t vrc_camera_projection(const vrc_camera *camera);
+void vrc_camera_view_matrix(const vrc_camera *camera, double m[16]);
+void vrc_camera_projection_matrix(const vrc_camera *camera, double near_distance,
+                                  double far_distance, double m[16]);
+void vrc_camera_ray(const vrc_camera *camera, double x, double y,
+                    double origin[3], double direction[3]);
+void vrc_camera_eye(const vrc_camera *camera, double eye[3], double forward[3]);
+
+/* tf.h */
+typedef struct vrc_tf vrc_tf;
+#define VRC_TF_MAX_ENTRIES 65536
+vrc_result vrc_tf_create(vrc_tf **out, const float *rgba, size_t entries);
+vrc_result vrc_tf_from_points(vrc_tf **out, const float *color_xrgb, size_t n_color,
+                              const float *opacity_xa, size_t n_opacity, size_t entries);
+void vrc_tf_free(vrc_tf *tf);
+size_t vrc_tf_entries(const vrc_tf *tf);
+const float *vrc_tf_table(const vrc_tf *tf);
+vrc_result vrc_tf_lookup(const vrc_tf *tf, size_t index, double step, float rgba[4]);
+
+/* shading.h */
+typedef struct vrc_shading {
+    uint32_t version;
+    uint32_t flags;
+    double   light_direction[3];
+    float    ambient;
+    float    diffuse;
+    float    specular;
+    float    shininess;
+} vrc_shading;
+#define VRC_SHADING_VERSION 1
+vrc_result vrc_shading_init(vrc_shading *shading, uint32_t version);
+
+/* image.h */
+typedef struct vrc_image vrc_image;
+vrc_result vrc_image_create(vrc_image **out, int32_t width, int32_t height);
+void vrc_image_free(vrc_image *image);
+int32_t vrc_image_width(const vrc_image *image);
+int32_t vrc_image_height(const vrc_image *image);
+float *vrc_image_data(vrc_image *image);
+const float *vrc_image_data_const(const vrc_image *image);
+void vrc_image_clear(vrc_image *image, const float rgba[4]);
+vrc_result vrc_image_to_rgba8(const vrc_image *image, uint8_t *buffer, size_t capacity,
+                              const float background[3]);
+vrc_result vrc_image_write_png(const vrc_image *image, const char *path,
+                               const float background[3]);
+
+/* cache.h */
+typedef struct vrc_cache vrc_cache;
+typedef enum vrc_storage {
+    VRC_STORAGE_DEFAULT = 0, VRC_STORAGE_PRESHADE = 1,
+    VRC_STORAGE_REFLECTION_CUBE = 2, VRC_STORAGE_NONE = 3
+} vrc_storage;
+typedef enum vrc_encoding {
+    VRC_ENCODING_DEFAULT = 0, VRC_ENCODING_PLAIN = 1, VRC_ENCODING_PACKED = 2
+} vrc_encoding;
+#define VRC_BUILD_LAZY_SHADING 1
+typedef int (*vrc_progress_cb)(double fraction, void *payload);
+typedef struct vrc_build_options {
+    uint32_t version;
+    uint32_t flags;
+    uint32_t storage;
+    uint32_t encoding;
+    double   step;
+    double   air_threshold;
+    uint32_t density_bits;
+    uint32_t cube_resolution;
+    int32_t  threads;
+    uint32_t reserved;
+    uint64_t max_bytes;
+    const vrc_shading *shading;
+    vrc_progress_cb progress;
+    void    *progress_payload;
+} vrc_build_options;
+#define VRC_BUILD_OPTIONS_VERSION 1
+vrc_result vrc_build_options_init(vrc_build_options *opts, uint32_t version);
+vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume,
+                           const vrc_camera *camera, const vrc_build_options *opts);
+void vrc_cache_free(vrc_cache *cache);
+int32_t vrc_cache_width(const vrc_cache *cache);
+int32_t vrc_cache_height(const vrc_cache *cache);
+typedef struct vrc_cache_stats {
+    uint32_t version;
+    uint32_t storage;
+    uint32_t encoding;
+    uint32_t flags;
+    int32_t  width, height;
+    uint32_t density_bits;
+    uint32_t cube_resolution;
+    uint64_t rays;
+    uint64_t samples;
+    uint64_t runs;
+    uint64_t bytes;
+    double   bytes_per_sample;
+    double   step;
+    double   build_ms;
+} vrc_cache_stats;
+#define VRC_CACHE_STATS_VERSION 1
+vrc_result vrc_cache_get_stats(vrc_cache_stats *stats, const vrc_cache *cache);
+
+/* composite.h */
+typedef enum vrc_mix {
+    VRC_MIX_NONE = 0, VRC_MIX_POST = 1, VRC_MIX_INTERMIX_SUM = 2, VRC_MIX_INTERMIX_MAX = 3
+} vrc_mix;
+typedef struct vrc_composite_options {
+    uint32_t version;
+    uint32_t flags;
+    double   termination;
+    float    background[4];
+    int32_t  threads;
+    int32_t  rect[4];
+    uint32_t mix;
+    const vrc_tf *tf2;
+    float    mix_weight;
+    uint32_t reserved;
+    const vrc_shading *shading;
+} vrc_composite_options;
+#define VRC_COMPOSITE_OPTIONS_VERSION 1
+vrc_result vrc_composite_options_init(vrc_composite_options *opts, uint32_t version);
+vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf,
+                         const vrc_composite_options *opts);
+vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume,
+                             const vrc_camera *camera, const vrc_tf *tf,
+                             const vrc_build_options *build_opts,
+                             const vrc_composite_options *opts);
+"""
+
+# vrc/volume_file.h
+VOLUME_FILE = r"""
+typedef enum vrc_file_voxel_type {
+    VRC_FILE_VOXEL_NONE = 0, VRC_FILE_VOXEL_U8 = 1, VRC_FILE_VOXEL_I8 = 2,
+    VRC_FILE_VOXEL_U16 = 3, VRC_FILE_VOXEL_I16 = 4, VRC_FILE_VOXEL_U32 = 5,
+    VRC_FILE_VOXEL_I32 = 6, VRC_FILE_VOXEL_F32 = 7, VRC_FILE_VOXEL_F64 = 8
+} vrc_file_voxel_type;
+typedef enum vrc_volume_format {
+    VRC_VOLUME_FORMAT_AUTO = 0, VRC_VOLUME_FORMAT_NRRD = 1,
+    VRC_VOLUME_FORMAT_METAIMAGE = 2, VRC_VOLUME_FORMAT_RAW = 3
+} vrc_volume_format;
+typedef enum vrc_endian {
+    VRC_ENDIAN_DEFAULT = 0, VRC_ENDIAN_LITTLE = 1, VRC_ENDIAN_BIG = 2
+} vrc_endian;
+typedef struct vrc_volume_load_options {
+    uint32_t version;
+    uint32_t flags;
+    uint32_t format;
+    uint32_t raw_type;
+    uint32_t raw_endian;
+    int32_t  raw_dims[3];
+    uint64_t raw_header_bytes;
+    double   spacing[3];
+    double   window[2];
+    uint64_t max_voxels;
+    const char *base_dir;
+} vrc_volume_load_options;
+#define VRC_VOLUME_LOAD_OPTIONS_VERSION 1
+vrc_result vrc_volume_load_options_init(vrc_volume_load_options *opts, uint32_t version);
+vrc_result vrc_volume_load(vrc_volume **out, const char *path,
+                           const vrc_volume_load_options *opts);
+vrc_result vrc_volume_load_memory(vrc_volume **out, const void *data, size_t size,
+                                  const vrc_volume_load_options *opts);
+const char *vrc_file_voxel_type_name(uint32_t type);
+uint32_t vrc_file_voxel_type_from_name(const char *name);
+"""
+
+# composite.h, later additions
+COMPOSITE_EXTRA = r"""
+vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache,
+                                       const vrc_tf *tf, const vrc_composite_options *opts);
+void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, double *per_ray);
+"""
+
+# vrc/phantom.h
+PHANTOM = r"""
+typedef enum vrc_phantom {
+    VRC_PHANTOM_SHEPP_LOGAN = 1, VRC_PHANTOM_MARSCHNER_LOBB = 2, VRC_PHANTOM_TISSUE = 3
+} vrc_phantom;
+vrc_result vrc_volume_create_phantom(vrc_volume **out, uint32_t phantom, int32_t size,
+                                     uint32_t voxel_type);
+"""
+
+# vrc/tf_file.h
+TF_FILE = r"""
+typedef enum vrc_tf_format {
+    VRC_TF_FORMAT_AUTO = 0, VRC_TF_FORMAT_VRC_JSON = 1, VRC_TF_FORMAT_TEXT = 2,
+    VRC_TF_FORMAT_PARAVIEW = 3, VRC_TF_FORMAT_SLICER = 4, VRC_TF_FORMAT_VOREEN = 5,
+    VRC_TF_FORMAT_INVIWO = 6
+} vrc_tf_format;
+typedef struct vrc_tf_load_options {
+    uint32_t version;
+    uint32_t flags;
+    uint32_t format;
+    uint32_t entries;
+    double   range[2];
+    const char *preset;
+} vrc_tf_load_options;
+#define VRC_TF_LOAD_OPTIONS_VERSION 1
+vrc_result vrc_tf_load_options_init(vrc_tf_load_options *opts, uint32_t version);
+vrc_result vrc_tf_load(vrc_tf **out, const char *path, const vrc_tf_load_options *opts);
+vrc_result vrc_tf_parse(vrc_tf **out, const char *text, size_t len, uint32_t format,
+                        const vrc_tf_load_options *opts);
+vrc_result vrc_tf_preset(vrc_tf **out, const char *name);
+const char *vrc_tf_preset_name(size_t i);
+const char *vrc_tf_preset_text(size_t i);
+"""
+
+# vrc/cache_file.h
+CACHE_FILE = r"""
+#define VRC_CACHE_FILE_VERSION 1
+typedef struct vrc_cache_save_options {
+    uint32_t version;
+    uint32_t flags;
+} vrc_cache_save_options;
+#define VRC_CACHE_SAVE_OPTIONS_VERSION 1
+#define VRC_CACHE_LOAD_NO_MMAP 1
+#define VRC_CACHE_LOAD_SKIP_CHECKSUMS 2
+typedef struct vrc_cache_load_options {
+    uint32_t version;
+    uint32_t flags;
+    uint64_t max_bytes;
+} vrc_cache_load_options;
+#define VRC_CACHE_LOAD_OPTIONS_VERSION 1
+vrc_result vrc_cache_save_options_init(vrc_cache_save_options *opts, uint32_t version);
+vrc_result vrc_cache_load_options_init(vrc_cache_load_options *opts, uint32_t version);
+vrc_result vrc_cache_save(const vrc_cache *cache, const char *path,
+                          const vrc_cache_save_options *opts);
+vrc_result vrc_cache_load(vrc_cache **out, const char *path, const vrc_cache_load_options *opts);
+vrc_result vrc_cache_load_memory(vrc_cache **out, const void *data, size_t size,
+                                 const vrc_cache_load_options *opts);
+"""
+
+# vrc/exr.h
+EXR = r"""
+typedef enum vrc_exr_pixel_type {
+    VRC_EXR_PIXEL_DEFAULT = 0, VRC_EXR_PIXEL_HALF = 1, VRC_EXR_PIXEL_FLOAT = 2
+} vrc_exr_pixel_type;
+typedef enum vrc_exr_compression {
+    VRC_EXR_COMPRESSION_DEFAULT = 0, VRC_EXR_COMPRESSION_NONE = 1, VRC_EXR_COMPRESSION_RLE = 2,
+    VRC_EXR_COMPRESSION_ZIPS = 3, VRC_EXR_COMPRESSION_ZIP = 4, VRC_EXR_COMPRESSION_PIZ = 5
+} vrc_exr_compression;
+typedef struct vrc_exr_options {
+    uint32_t version;
+    uint32_t flags;
+    uint32_t pixel_type;
+    uint32_t compression;
+} vrc_exr_options;
+#define VRC_EXR_OPTIONS_VERSION 1
+vrc_result vrc_exr_options_init(vrc_exr_options *opts, uint32_t version);
+vrc_result vrc_image_write_exr(const vrc_image *image, const char *path,
+                               const vrc_exr_options *opts);
+vrc_result vrc_export_deep_exr(const vrc_cache *cache, const vrc_tf *tf, const char *path,
+                               const vrc_composite_options *opts);
+"""
+
+OPTIONAL = [COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR]
+
+# Structs whose layout tests/test_abi.py checks against the real headers,
+# with the header that declares each.
+STRUCTS = {
+    "vrc_volume_desc": "vrc/volume.h",
+    "vrc_camera_options": "vrc/camera.h",
+    "vrc_shading": "vrc/shading.h",
+    "vrc_build_options": "vrc/cache.h",
+    "vrc_cache_stats": "vrc/cache.h",
+    "vrc_composite_options": "vrc/composite.h",
+    "vrc_volume_load_options": "vrc/volume_file.h",
+    "vrc_tf_load_options": "vrc/tf_file.h",
+    "vrc_cache_save_options": "vrc/cache_file.h",
+    "vrc_cache_load_options": "vrc/cache_file.h",
+    "vrc_exr_options": "vrc/exr.h",
+}

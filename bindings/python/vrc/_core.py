@@ -1,0 +1,1239 @@
+"""The Python objects over the C handles. No rendering happens here: every
+method checks its Python arguments, fills an options struct and calls one C
+function.
+
+Lifetime: each object holds its C handle through ``ffi.gc`` and releases it
+when the last Python reference goes (immediately on CPython). ``close()``
+drops the object's own reference; a call running in another thread, or a
+NumPy view of C memory, keeps the handle alive until it is done with it.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._lib import ffi, lib, has
+from .errors import check
+
+_VOXEL_TYPES = {
+    np.dtype(np.uint8): lib.VRC_VOXEL_U8,
+    np.dtype(np.uint16): lib.VRC_VOXEL_U16,
+    np.dtype(np.float32): lib.VRC_VOXEL_F32,
+}
+_VOXEL_DTYPES = {v: k for k, v in _VOXEL_TYPES.items()}
+
+_PROJECTIONS = {
+    "perspective": lib.VRC_PROJECTION_PERSPECTIVE,
+    "orthographic": lib.VRC_PROJECTION_ORTHOGRAPHIC,
+}
+_STORAGES = {
+    "default": lib.VRC_STORAGE_DEFAULT,
+    "preshade": lib.VRC_STORAGE_PRESHADE,
+    "reflection_cube": lib.VRC_STORAGE_REFLECTION_CUBE,
+    "none": lib.VRC_STORAGE_NONE,
+}
+_ENCODINGS = {
+    "default": lib.VRC_ENCODING_DEFAULT,
+    "plain": lib.VRC_ENCODING_PLAIN,
+    "packed": lib.VRC_ENCODING_PACKED,
+}
+_MIXES = {
+    "none": lib.VRC_MIX_NONE,
+    "post": lib.VRC_MIX_POST,
+    "intermix_sum": lib.VRC_MIX_INTERMIX_SUM,
+    "intermix_max": lib.VRC_MIX_INTERMIX_MAX,
+}
+
+
+def _name_of(table, value):
+    for k, v in table.items():
+        if v == value and k != "default":
+            return k
+    return int(value)
+
+
+def _enum(table, value, what):
+    if isinstance(value, str):
+        try:
+            return table[value.lower()]
+        except KeyError:
+            raise ValueError("%s must be one of %s, not %r"
+                             % (what, ", ".join(sorted(table)), value)) from None
+    if isinstance(value, (bool, float)) or not isinstance(value, (int, np.integer)):
+        raise TypeError("%s must be a name (%s), not %r" % (what, ", ".join(sorted(table)), value))
+    return int(value)
+
+
+def _floats(value, n, what):
+    """A sequence of n finite-or-not floats (C checks ranges)."""
+    if isinstance(value, (str, bytes)):
+        raise TypeError("%s must be %d numbers, not %r" % (what, n, value))
+    try:
+        seq = [float(x) for x in value]
+    except TypeError:
+        raise TypeError("%s must be a sequence of %d numbers, not %r" % (what, n, value)) from None
+    if len(seq) != n:
+        raise ValueError("%s must have %d numbers, not %d" % (what, n, len(seq)))
+    return seq
+
+
+def _ints(value, n, what):
+    if isinstance(value, (str, bytes)):
+        raise TypeError("%s must be %d integers, not %r" % (what, n, value))
+    try:
+        seq = list(value)
+    except TypeError:
+        raise TypeError("%s must be a sequence of %d integers, not %r" % (what, n, value)) from None
+    if len(seq) != n:
+        raise ValueError("%s must have %d integers, not %d" % (what, n, len(seq)))
+    out = []
+    for x in seq:
+        if isinstance(x, bool) or not isinstance(x, (int, np.integer)):
+            raise TypeError("%s must be integers, not %r" % (what, x))
+        out.append(int(x))
+    return out
+
+
+def _int(value, what, lo=-2**31, hi=2**31 - 1):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError("%s must be an integer, not %r" % (what, value))
+    value = int(value)
+    if not lo <= value <= hi:
+        raise ValueError("%s=%d is out of range [%d, %d]" % (what, value, lo, hi))
+    return value
+
+
+def _num(value, what):
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError("%s must be a number, not %r" % (what, value))
+    return float(value)
+
+
+def _require(obj, cls, what):
+    if not isinstance(obj, cls):
+        raise TypeError("%s must be a vrc.%s, not %s" % (what, cls.__name__, type(obj).__name__))
+    return obj._handle()
+
+
+class _Handle:
+    """Base of objects that own one C handle."""
+
+    _p = None
+
+    def _set(self, ptr, free):
+        self._p = ffi.gc(ptr, free)
+
+    def _handle(self):
+        p = self._p
+        if p is None:
+            raise ValueError("this vrc.%s is closed" % type(self).__name__)
+        return p
+
+    @property
+    def closed(self):
+        return self._p is None
+
+    def close(self):
+        """Drop this object's reference to its C handle. The handle is freed
+        once nothing else (a running call, a NumPy view) uses it."""
+        self._p = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _view(owner_ptr, data_ptr, nbytes, dtype, shape, readonly):
+    """A NumPy array over C memory that keeps `owner_ptr` (the gc'd handle)
+    alive for as long as the array or any view of it exists."""
+    holder = ffi.gc(ffi.cast("char *", data_ptr), lambda _p, _owner=owner_ptr: None)
+    arr = np.frombuffer(ffi.buffer(holder, nbytes), dtype=dtype).reshape(shape)
+    if readonly:
+        arr.flags.writeable = False
+    return arr
+
+
+# ---------------------------------------------------------------------------
+# progress callbacks
+
+
+class _Progress:
+    """Wraps a Python progress callable as a vrc_progress_cb.
+
+    The callable gets the fraction done in [0, 1]; a true return value
+    cancels the call (vrc.Cancelled). An exception inside it cancels the
+    call too and is re-raised once the C call has returned."""
+
+    def __init__(self, fn):
+        if fn is not None and not callable(fn):
+            raise TypeError("progress must be callable, not %r" % (fn,))
+        self.fn = fn
+        self.exc = None
+        self.cb = ffi.NULL if fn is None else ffi.callback("vrc_progress_cb", self._call, error=1)
+
+    def _call(self, fraction, _payload):
+        if self.exc is not None:
+            return 1
+        try:
+            return 1 if self.fn(fraction) else 0
+        except BaseException as e:  # noqa: BLE001 - re-raised after the call
+            self.exc = e
+            return 1
+
+    def finish(self, rc):
+        """Re-raise the callback's exception, else check rc."""
+        if self.exc is not None:
+            exc, self.exc = self.exc, None
+            raise exc
+        return check(rc)
+
+
+# ---------------------------------------------------------------------------
+# Volume
+
+
+class Volume(_Handle):
+    """A scalar volume.
+
+    ``Volume(array, spacing=None, window=None, copy=False)``: `array` is a
+    3-D NumPy array of uint8, uint16 or float32 in native byte order, shape
+    (Z, Y, X) (so x varies fastest, as vrc lays voxels out), C-contiguous,
+    each axis at least 2. `spacing` is (sx, sy, sz) in world units, in x, y,
+    z order (the reverse of the array's axes); None = 1. `window` is
+    (value at density 0, value at density 1); None = the library default
+    (0..255, 0..65535, float min..max).
+
+    By default the voxels are not copied (VRC_VOLUME_BORROW): the Volume
+    keeps `array` alive, and the caller must not modify it while the Volume
+    or any lazily shaded Cache built from it lives. ``copy=True`` lets the
+    library take its own copy.
+    """
+
+    def __init__(self, array, spacing=None, window=None, *, copy=False):
+        if not isinstance(array, np.ndarray):
+            raise TypeError("Volume needs a numpy.ndarray, not %s" % type(array).__name__)
+        vt = _VOXEL_TYPES.get(array.dtype)
+        if vt is None:
+            raise TypeError("Volume voxels must be uint8, uint16 or float32 in native byte "
+                            "order, not %s" % array.dtype)
+        if array.ndim != 3:
+            raise ValueError("Volume array must be 3-D (Z, Y, X), not of shape %s" % (array.shape,))
+        if min(array.shape) < 2:
+            raise ValueError("each Volume axis needs at least 2 voxels, not shape %s" % (array.shape,))
+        if not (array.flags.c_contiguous and array.flags.aligned):
+            raise ValueError("Volume array must be C-contiguous and aligned; "
+                             "pass numpy.ascontiguousarray(array)")
+        desc = ffi.new("vrc_volume_desc *")
+        check(lib.vrc_volume_desc_init(desc, lib.VRC_VOLUME_DESC_VERSION))
+        desc.flags = 0 if copy else lib.VRC_VOLUME_BORROW
+        desc.voxel_type = vt
+        z, y, x = array.shape
+        desc.dims = [x, y, z]
+        if spacing is not None:
+            desc.spacing = _floats(spacing, 3, "spacing")
+        if window is not None:
+            desc.window = _floats(window, 2, "window")
+        out = ffi.new("vrc_volume **")
+        buf = ffi.from_buffer(array)
+        check(lib.vrc_volume_create(out, buf, array.nbytes, desc))
+        self._set(out[0], lib.vrc_volume_free)
+        # Borrowed voxels: the array lives as long as this object; caches
+        # that keep the volume (lazy shading) keep it too (see Cache).
+        self._array = None if copy else array
+
+    @classmethod
+    def _adopt(cls, ptr):
+        self = cls.__new__(cls)
+        self._set(ptr, lib.vrc_volume_free)
+        self._array = None
+        return self
+
+    @classmethod
+    def phantom(cls, name="shepp_logan", size=64, dtype=np.uint8):
+        """A procedural size^3 test volume (vrc_volume_create_phantom):
+        "shepp_logan", "marschner_lobb" or "tissue", of dtype uint8, uint16
+        or float32, unit spacing."""
+        if not has("vrc_volume_create_phantom"):
+            raise _missing("vrc_volume_create_phantom")
+        kinds = {"shepp_logan": lib.VRC_PHANTOM_SHEPP_LOGAN,
+                 "marschner_lobb": lib.VRC_PHANTOM_MARSCHNER_LOBB,
+                 "tissue": lib.VRC_PHANTOM_TISSUE}
+        kind = _enum(kinds, name.replace("-", "_") if isinstance(name, str) else name, "phantom")
+        try:
+            vt = _VOXEL_TYPES[np.dtype(dtype)]
+        except (KeyError, TypeError):
+            raise TypeError("phantom dtype must be uint8, uint16 or float32, not %r"
+                            % (dtype,)) from None
+        out = ffi.new("vrc_volume **")
+        check(lib.vrc_volume_create_phantom(out, kind, _int(size, "size"), vt))
+        return cls._adopt(out[0])
+
+    # -- files -------------------------------------------------------------
+
+    @staticmethod
+    def _load_options(format, raw_type, raw_dims, raw_endian, raw_header_bytes,
+                      spacing, window, max_voxels, base_dir, keep):
+        opts = ffi.new("vrc_volume_load_options *")
+        check(lib.vrc_volume_load_options_init(opts, lib.VRC_VOLUME_LOAD_OPTIONS_VERSION))
+        formats = {"auto": lib.VRC_VOLUME_FORMAT_AUTO, "nrrd": lib.VRC_VOLUME_FORMAT_NRRD,
+                   "metaimage": lib.VRC_VOLUME_FORMAT_METAIMAGE, "raw": lib.VRC_VOLUME_FORMAT_RAW}
+        opts.format = _enum(formats, format, "format")
+        if raw_type is not None:
+            if isinstance(raw_type, str):
+                t = lib.vrc_file_voxel_type_from_name(raw_type.encode())
+                if t == lib.VRC_FILE_VOXEL_NONE:
+                    raise ValueError("unknown raw_type %r (u8, i8, u16, i16, u32, i32, f32, f64)"
+                                     % raw_type)
+                opts.raw_type = t
+            elif isinstance(raw_type, (np.dtype, type)):
+                names = {np.dtype(np.uint8): "u8", np.dtype(np.int8): "i8",
+                         np.dtype(np.uint16): "u16", np.dtype(np.int16): "i16",
+                         np.dtype(np.uint32): "u32", np.dtype(np.int32): "i32",
+                         np.dtype(np.float32): "f32", np.dtype(np.float64): "f64"}
+                dt = np.dtype(raw_type)
+                if dt.newbyteorder("=") not in names:
+                    raise TypeError("raw_type %s is not a voxel type vrc reads" % dt)
+                opts.raw_type = lib.vrc_file_voxel_type_from_name(
+                    names[dt.newbyteorder("=")].encode())
+            else:
+                raise TypeError("raw_type must be a name or a numpy dtype, not %r" % (raw_type,))
+        if raw_dims is not None:
+            opts.raw_dims = _ints(raw_dims, 3, "raw_dims")
+        if raw_endian is not None:
+            opts.raw_endian = _enum({"default": lib.VRC_ENDIAN_DEFAULT,
+                                     "little": lib.VRC_ENDIAN_LITTLE,
+                                     "big": lib.VRC_ENDIAN_BIG}, raw_endian, "raw_endian")
+        opts.raw_header_bytes = _int(raw_header_bytes, "raw_header_bytes", 0, 2**63 - 1)
+        if spacing is not None:
+            opts.spacing = _floats(spacing, 3, "spacing")
+        if window is not None:
+            opts.window = _floats(window, 2, "window")
+        opts.max_voxels = _int(max_voxels, "max_voxels", 0, 2**64 - 1)
+        if base_dir is not None:
+            s = ffi.new("char[]", _fspath(base_dir))
+            keep.append(s)
+            opts.base_dir = s
+        return opts
+
+    @classmethod
+    def load(cls, path, *, format="auto", raw_type=None, raw_dims=None, raw_endian=None,
+             raw_header_bytes=0, spacing=None, window=None, max_voxels=0):
+        """Load a NRRD (.nrrd/.nhdr), MetaImage (.mha/.mhd) or raw file
+        (vrc_volume_load). Raw files need `raw_type` ("u8", "i16", ... or a
+        numpy dtype) and `raw_dims` (X, Y, Z). `spacing` (x, y, z) and
+        `window` override the file's. Raises vrc.Unsupported when the loaded
+        library has no file support."""
+        if not has("vrc_volume_load"):
+            raise _missing("vrc_volume_load")
+        keep = []
+        opts = cls._load_options(format, raw_type, raw_dims, raw_endian, raw_header_bytes,
+                                 spacing, window, max_voxels, None, keep)
+        out = ffi.new("vrc_volume **")
+        check(lib.vrc_volume_load(out, _fspath(path), opts))
+        return cls._adopt(out[0])
+
+    @classmethod
+    def load_memory(cls, data, *, format="auto", raw_type=None, raw_dims=None,
+                    raw_endian=None, raw_header_bytes=0, spacing=None, window=None,
+                    max_voxels=0, base_dir=None):
+        """Parse a volume file held in `data` (bytes-like;
+        vrc_volume_load_memory). A detached header's data file is read from
+        `base_dir`, and refused when it is None."""
+        if not has("vrc_volume_load_memory"):
+            raise _missing("vrc_volume_load_memory")
+        keep = []
+        opts = cls._load_options(format, raw_type, raw_dims, raw_endian, raw_header_bytes,
+                                 spacing, window, max_voxels, base_dir, keep)
+        buf = ffi.from_buffer(data)
+        out = ffi.new("vrc_volume **")
+        check(lib.vrc_volume_load_memory(out, buf, len(buf), opts))
+        return cls._adopt(out[0])
+
+    # -- properties ----------------------------------------------------------
+
+    @property
+    def dims(self):
+        """(X, Y, Z): voxels along x, y, z."""
+        d = ffi.new("int32_t[3]")
+        lib.vrc_volume_dims(self._handle(), d)
+        return (d[0], d[1], d[2])
+
+    @property
+    def shape(self):
+        """(Z, Y, X), the NumPy shape of the voxels."""
+        x, y, z = self.dims
+        return (z, y, x)
+
+    @property
+    def spacing(self):
+        s = ffi.new("double[3]")
+        lib.vrc_volume_spacing(self._handle(), s)
+        return (s[0], s[1], s[2])
+
+    @property
+    def window(self):
+        w = ffi.new("double[2]")
+        lib.vrc_volume_window(self._handle(), w)
+        return (w[0], w[1])
+
+    @property
+    def dtype(self):
+        return _VOXEL_DTYPES[lib.vrc_volume_voxel_type(self._handle())]
+
+    @property
+    def array(self):
+        """The voxels as a read-only (Z, Y, X) NumPy array, without a copy.
+        It keeps the volume's memory alive on its own."""
+        if self._array is not None:
+            v = self._array.view()
+            v.flags.writeable = False
+            return v
+        p = self._handle()
+        dt = self.dtype
+        shape = self.shape
+        n = shape[0] * shape[1] * shape[2] * dt.itemsize
+        return _view(p, lib.vrc_volume_voxels(p), n, dt, shape, True)
+
+    def sample(self, point):
+        """Density in [0, 1] at the world-space point (x, y, z), trilinear,
+        clamped to the box (vrc_volume_sample)."""
+        pt = ffi.new("double[3]", _floats(point, 3, "point"))
+        return float(lib.vrc_volume_sample(self._handle(), pt))
+
+    def __repr__(self):
+        if self.closed:
+            return "<vrc.Volume closed>"
+        return "<vrc.Volume dims=%s %s spacing=%s window=%s>" % (
+            self.dims, self.dtype, self.spacing, self.window)
+
+
+def _fspath(path):
+    import os
+    p = os.fsencode(path)
+    if b"\0" in p:
+        raise ValueError("path contains a NUL byte: %r" % (path,))
+    return p
+
+
+def _missing(name):
+    from .errors import Unsupported
+    return Unsupported(lib.VRC_EUNSUPPORTED,
+                       "%s is not in the loaded libvrc (%s)" % (name, _lib_path()))
+
+
+def _lib_path():
+    from . import _lib
+    return _lib.library_path
+
+
+# ---------------------------------------------------------------------------
+# Camera
+
+
+def _camera_options(width, height, projection, fovy, ortho_height):
+    opts = ffi.new("vrc_camera_options *")
+    check(lib.vrc_camera_options_init(opts, lib.VRC_CAMERA_OPTIONS_VERSION))
+    opts.projection = _enum(_PROJECTIONS, projection, "projection")
+    if width is not None:
+        opts.width = _int(width, "width")
+    if height is not None:
+        opts.height = _int(height, "height")
+    if fovy is not None:
+        opts.fovy_degrees = _num(fovy, "fovy")
+    if ortho_height is not None:
+        opts.ortho_height = _num(ortho_height, "ortho_height")
+    return opts
+
+
+class Camera(_Handle):
+    """A view: eye, direction, projection and image size. Make one with
+    :meth:`Camera.orbit` or :meth:`Camera.look_at`."""
+
+    def __init__(self):
+        raise TypeError("use vrc.Camera.orbit(...) or vrc.Camera.look_at(...)")
+
+    @classmethod
+    def _adopt(cls, ptr):
+        self = cls.__new__(cls)
+        self._set(ptr, lib.vrc_camera_free)
+        return self
+
+    @classmethod
+    def orbit(cls, volume, azimuth=0.0, elevation=0.0, zoom=1.0, width=512, height=None,
+              projection="perspective", *, fovy=None, ortho_height=None):
+        """Orbit the volume's centre (vrc_camera_orbit): +z is up, azimuth 0
+        and elevation 0 look along +y, angles in degrees, zoom 1 fits the
+        bounding sphere. height None = width; fovy None = 30 degrees."""
+        v = _require(volume, Volume, "volume")
+        opts = _camera_options(width, height, projection, fovy, ortho_height)
+        out = ffi.new("vrc_camera **")
+        check(lib.vrc_camera_orbit(out, v, _num(azimuth, "azimuth"),
+                                   _num(elevation, "elevation"), _num(zoom, "zoom"), opts))
+        return cls._adopt(out[0])
+
+    @classmethod
+    def look_at(cls, eye, target=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0), width=512, height=None,
+                projection="perspective", *, fovy=None, ortho_height=None):
+        """Camera at `eye` looking at `target` with `up` (as glm::lookAt;
+        vrc_camera_look_at)."""
+        e = ffi.new("double[3]", _floats(eye, 3, "eye"))
+        t = ffi.new("double[3]", _floats(target, 3, "target"))
+        u = ffi.new("double[3]", _floats(up, 3, "up"))
+        opts = _camera_options(width, height, projection, fovy, ortho_height)
+        out = ffi.new("vrc_camera **")
+        check(lib.vrc_camera_look_at(out, e, t, u, opts))
+        return cls._adopt(out[0])
+
+    @property
+    def width(self):
+        return int(lib.vrc_camera_width(self._handle()))
+
+    @property
+    def height(self):
+        return int(lib.vrc_camera_height(self._handle()))
+
+    @property
+    def shape(self):
+        """(height, width, 4): the shape of the images of this view."""
+        return (self.height, self.width, 4)
+
+    @property
+    def projection(self):
+        """'perspective' or 'orthographic'."""
+        return _name_of(_PROJECTIONS, lib.vrc_camera_projection(self._handle()))
+
+    @property
+    def view_matrix(self):
+        """The 4x4 world-to-eye matrix, indexed [row, column]."""
+        m = ffi.new("double[16]")
+        lib.vrc_camera_view_matrix(self._handle(), m)
+        return np.array(list(m), dtype=np.float64).reshape(4, 4).T.copy()
+
+    def projection_matrix(self, near, far):
+        """The 4x4 projection matrix for the near and far distances,
+        indexed [row, column]."""
+        m = ffi.new("double[16]")
+        lib.vrc_camera_projection_matrix(self._handle(), _num(near, "near"), _num(far, "far"), m)
+        return np.array(list(m), dtype=np.float64).reshape(4, 4).T.copy()
+
+    def ray(self, x, y):
+        """(origin, unit direction) of the ray through image point (x, y)
+        in pixels; pixel (px, py) has its centre at (px + 0.5, py + 0.5)."""
+        o = ffi.new("double[3]")
+        d = ffi.new("double[3]")
+        lib.vrc_camera_ray(self._handle(), _num(x, "x"), _num(y, "y"), o, d)
+        return np.array(list(o)), np.array(list(d))
+
+    @property
+    def eye(self):
+        e = ffi.new("double[3]")
+        f = ffi.new("double[3]")
+        lib.vrc_camera_eye(self._handle(), e, f)
+        return np.array(list(e))
+
+    @property
+    def forward(self):
+        e = ffi.new("double[3]")
+        f = ffi.new("double[3]")
+        lib.vrc_camera_eye(self._handle(), e, f)
+        return np.array(list(f))
+
+    def __repr__(self):
+        if self.closed:
+            return "<vrc.Camera closed>"
+        return "<vrc.Camera %dx%d %s eye=%s>" % (self.width, self.height, self.projection,
+                                                 tuple(round(float(c), 4) for c in self.eye))
+
+
+# ---------------------------------------------------------------------------
+# Shading
+
+
+class Shading:
+    """One directional light and a Blinn-Phong material (vrc_shading).
+
+    Fields left out keep the library's defaults (vrc_shading_init):
+    a headlight (light_direction all zero), ambient 0.25, diffuse 0.75,
+    specular 0.35, shininess 24."""
+
+    _FIELDS = ("ambient", "diffuse", "specular", "shininess")
+
+    def __init__(self, light_direction=None, ambient=None, diffuse=None, specular=None,
+                 shininess=None):
+        self._c = ffi.new("vrc_shading *")
+        check(lib.vrc_shading_init(self._c, lib.VRC_SHADING_VERSION))
+        if light_direction is not None:
+            self.light_direction = light_direction
+        for name, value in zip(self._FIELDS, (ambient, diffuse, specular, shininess)):
+            if value is not None:
+                setattr(self, name, value)
+
+    @property
+    def light_direction(self):
+        return tuple(self._c.light_direction)
+
+    @light_direction.setter
+    def light_direction(self, value):
+        self._c.light_direction = _floats(value, 3, "light_direction")
+
+    def _get(name):
+        def get(self):
+            return float(getattr(self._c, name))
+
+        def set_(self, value):
+            setattr(self._c, name, _num(value, name))
+        return property(get, set_)
+
+    ambient = _get("ambient")
+    diffuse = _get("diffuse")
+    specular = _get("specular")
+    shininess = _get("shininess")
+    del _get
+
+    def __eq__(self, other):
+        if not isinstance(other, Shading):
+            return NotImplemented
+        return (self.light_direction == other.light_direction
+                and all(getattr(self, f) == getattr(other, f) for f in self._FIELDS))
+
+    def __repr__(self):
+        return "vrc.Shading(light_direction=%r, ambient=%g, diffuse=%g, specular=%g, " \
+               "shininess=%g)" % (self.light_direction, self.ambient, self.diffuse,
+                                  self.specular, self.shininess)
+
+
+def _shading_ptr(shading):
+    if shading is None:
+        return ffi.NULL
+    if not isinstance(shading, Shading):
+        raise TypeError("shading must be a vrc.Shading or None, not %s" % type(shading).__name__)
+    return shading._c
+
+
+# ---------------------------------------------------------------------------
+# Transfer functions
+
+
+def _points(points, width, what):
+    if points is None:
+        return ffi.NULL, 0, None
+    arr = np.asarray(points, dtype=np.float64)
+    if arr.size == 0:
+        return ffi.NULL, 0, None
+    if arr.ndim != 2 or arr.shape[1] != width:
+        raise ValueError("%s must be a list of %d-tuples, got shape %s" % (what, width, arr.shape))
+    c = np.ascontiguousarray(arr, dtype=np.float32)
+    return ffi.from_buffer("float[]", c), arr.shape[0], c
+
+
+class TransferFunction(_Handle):
+    """A transfer function: a table of straight RGBA entries over the
+    density range [0, 1], opacity per unit length (one voxel of the
+    smallest spacing); the library corrects it for the sampling step.
+
+    ``TransferFunction(table)``: an (entries, 4) array of floats in [0, 1]
+    (2..65536 entries; copied). See also :meth:`from_points`,
+    :meth:`from_colormap`, :meth:`load`, :meth:`parse` and :meth:`preset`."""
+
+    def __init__(self, table):
+        if not isinstance(table, np.ndarray):
+            table = np.asarray(table)
+        if table.dtype.kind not in "fiu":
+            raise TypeError("TF table must be numeric, not %s" % table.dtype)
+        if table.ndim != 2 or table.shape[1] != 4:
+            raise ValueError("TF table must have shape (entries, 4), not %s" % (table.shape,))
+        c = np.ascontiguousarray(table, dtype=np.float32)
+        out = ffi.new("vrc_tf **")
+        check(lib.vrc_tf_create(out, ffi.from_buffer("float[]", c), c.shape[0]))
+        self._set(out[0], lib.vrc_tf_free)
+
+    @classmethod
+    def _adopt(cls, ptr):
+        self = cls.__new__(cls)
+        self._set(ptr, lib.vrc_tf_free)
+        return self
+
+    @classmethod
+    def from_points(cls, color=None, opacity=None, entries=256):
+        """Piecewise-linear control points (vrc_tf_from_points):
+        ``color=[(x, r, g, b), ...]`` (None = white) and
+        ``opacity=[(x, a), ...]`` (None = opaque), x in [0, 1]
+        non-decreasing (equal x makes a step)."""
+        cp, nc, _keep_c = _points(color, 4, "color")
+        op, no, _keep_o = _points(opacity, 2, "opacity")
+        out = ffi.new("vrc_tf **")
+        check(lib.vrc_tf_from_points(out, cp, nc, op, no, _int(entries, "entries", 0, 2**32)))
+        return cls._adopt(out[0])
+
+    @classmethod
+    def from_colormap(cls, name, opacity=None, entries=256, samples=256):
+        """Colours from a matplotlib colormap (a name such as "viridis", or
+        a Colormap object) sampled at `samples` evenly spaced points, with
+        opacity control points ``[(x, a), ...]``. Needs matplotlib."""
+        try:
+            import matplotlib
+        except ImportError as e:
+            raise ImportError("TransferFunction.from_colormap needs matplotlib "
+                              "(pip install matplotlib)") from e
+        if isinstance(name, str):
+            try:
+                cmap = matplotlib.colormaps[name]
+            except KeyError:
+                raise ValueError("unknown matplotlib colormap %r" % name) from None
+        else:
+            cmap = name
+        n = _int(samples, "samples", 2, 65536)
+        xs = np.linspace(0.0, 1.0, n)
+        rgba = np.asarray(cmap(xs), dtype=np.float64)
+        color = np.column_stack([xs, np.clip(rgba[:, :3], 0.0, 1.0)])
+        return cls.from_points(color=color, opacity=opacity, entries=entries)
+
+    @classmethod
+    def load(cls, path, *, format="auto", entries=0, range=None, preset=None):
+        """Read a TF file (vrc_tf_load): vrc JSON, the one-line text form,
+        ParaView presets JSON, Slicer .vp, Voreen .tfi, Inviwo .itf.
+        format "auto" detects it. entries: table size (0 = 256). range:
+        the file's x interval mapped onto densities 0..1 (None = the
+        format's default). preset: the ParaView preset Name to use."""
+        if not has("vrc_tf_load"):
+            raise _missing("vrc_tf_load")
+        keep = []
+        opts = _tf_load_options(format, entries, range, preset, keep)
+        out = ffi.new("vrc_tf **")
+        check(lib.vrc_tf_load(out, _fspath(path), opts))
+        return cls._adopt(out[0])
+
+    @classmethod
+    def parse(cls, text, *, format="auto", entries=0, range=None, preset=None):
+        """Parse a TF held in a str or bytes (vrc_tf_parse), e.g. the text
+        form "0:0,0,0,0; 0.5:1,0.5,0.2,0.1; 1:1,1,1,0.9"."""
+        if not has("vrc_tf_parse"):
+            raise _missing("vrc_tf_parse")
+        if isinstance(text, str):
+            data = text.encode("utf-8")
+        elif isinstance(text, (bytes, bytearray, memoryview)):
+            data = bytes(text)
+        else:
+            raise TypeError("TF text must be str or bytes, not %s" % type(text).__name__)
+        keep = []
+        opts = _tf_load_options("auto", entries, range, preset, keep)
+        fmt = _enum(_TF_FORMATS, format, "format")
+        out = ffi.new("vrc_tf **")
+        check(lib.vrc_tf_parse(out, data, len(data), fmt, opts))
+        return cls._adopt(out[0])
+
+    @classmethod
+    def preset(cls, name):
+        """A built-in TF by name (vrc_tf_preset); see presets()."""
+        if not has("vrc_tf_preset"):
+            raise _missing("vrc_tf_preset")
+        if not isinstance(name, str):
+            raise TypeError("preset name must be a str, not %s" % type(name).__name__)
+        out = ffi.new("vrc_tf **")
+        check(lib.vrc_tf_preset(out, name.encode("utf-8")))
+        return cls._adopt(out[0])
+
+    @staticmethod
+    def presets():
+        """The names of the built-in presets (empty when the library has
+        none)."""
+        if not has("vrc_tf_preset_name"):
+            return []
+        names = []
+        while True:
+            p = lib.vrc_tf_preset_name(len(names))
+            if p == ffi.NULL:
+                return names
+            names.append(ffi.string(p).decode("utf-8"))
+
+    @property
+    def entries(self):
+        return int(lib.vrc_tf_entries(self._handle()))
+
+    def __len__(self):
+        return self.entries
+
+    @property
+    def table(self):
+        """A copy of the table: (entries, 4) float32, straight RGBA."""
+        p = self._handle()
+        n = int(lib.vrc_tf_entries(p))
+        return np.frombuffer(ffi.buffer(lib.vrc_tf_table(p), n * 16), np.float32) \
+                 .reshape(n, 4).copy()
+
+    def lookup(self, index, step=1.0):
+        """Entry `index` as straight RGBA with its opacity corrected for a
+        step of `step` units (vrc_tf_lookup)."""
+        rgba = ffi.new("float[4]")
+        check(lib.vrc_tf_lookup(self._handle(), _int(index, "index", 0, 2**63),
+                                _num(step, "step"), rgba))
+        return tuple(float(c) for c in rgba)
+
+    def __repr__(self):
+        if self.closed:
+            return "<vrc.TransferFunction closed>"
+        return "<vrc.TransferFunction entries=%d>" % self.entries
+
+
+_TF_FORMATS = {"auto": 0, "vrc_json": 1, "json": 1, "text": 2, "paraview": 3, "slicer": 4,
+               "voreen": 5, "inviwo": 6}
+
+
+def _tf_load_options(format, entries, range_, preset, keep):
+    opts = ffi.new("vrc_tf_load_options *")
+    check(lib.vrc_tf_load_options_init(opts, lib.VRC_TF_LOAD_OPTIONS_VERSION))
+    opts.format = _enum(_TF_FORMATS, format, "format")
+    opts.entries = _int(entries, "entries", 0, 2**32 - 1)
+    if range_ is not None:
+        opts.range = _floats(range_, 2, "range")
+    if preset is not None:
+        if not isinstance(preset, str):
+            raise TypeError("preset must be a str, not %s" % type(preset).__name__)
+        s = ffi.new("char[]", preset.encode("utf-8"))
+        keep.append(s)
+        opts.preset = s
+    return opts
+
+
+# ---------------------------------------------------------------------------
+# Images
+
+
+class Image(_Handle):
+    """A float RGBA image, premultiplied, row 0 at the top (vrc_image).
+
+    ``Image(width, height)`` is cleared to transparent black. ``array`` is
+    a writable (height, width, 4) float32 view of its pixels, without a
+    copy; it keeps the image's memory alive on its own."""
+
+    def __init__(self, width, height):
+        out = ffi.new("vrc_image **")
+        check(lib.vrc_image_create(out, _int(width, "width"), _int(height, "height")))
+        self._set(out[0], lib.vrc_image_free)
+        self._arr = None
+
+    @classmethod
+    def from_array(cls, array):
+        """A new image holding a copy of an (H, W, 4) float32 array."""
+        _check_rgba(array)
+        img = cls(array.shape[1], array.shape[0])
+        np.copyto(img.array, array)
+        return img
+
+    @property
+    def width(self):
+        return int(lib.vrc_image_width(self._handle()))
+
+    @property
+    def height(self):
+        return int(lib.vrc_image_height(self._handle()))
+
+    @property
+    def shape(self):
+        return (self.height, self.width, 4)
+
+    @property
+    def array(self):
+        if self._arr is None:
+            p = self._handle()
+            h = int(lib.vrc_image_height(p))
+            w = int(lib.vrc_image_width(p))
+            self._arr = _view(p, lib.vrc_image_data(p), w * h * 16, np.float32, (h, w, 4), False)
+        return self._arr
+
+    def close(self):
+        self._arr = None
+        _Handle.close(self)
+
+    def clear(self, rgba=None):
+        """Set every pixel to the premultiplied colour (None = transparent)."""
+        c = ffi.NULL if rgba is None else ffi.new("float[4]", _floats(rgba, 4, "rgba"))
+        lib.vrc_image_clear(self._handle(), c)
+
+    def to_rgba8(self, background=None):
+        """8-bit RGBA (H, W, 4) uint8 (vrc_image_to_rgba8). With a straight
+        RGB `background`, pixels are composited over it and come out
+        opaque; without, the colour is un-premultiplied."""
+        p = self._handle()
+        h = int(lib.vrc_image_height(p))
+        w = int(lib.vrc_image_width(p))
+        out = np.empty((h, w, 4), dtype=np.uint8)
+        check(lib.vrc_image_to_rgba8(p, ffi.from_buffer("uint8_t[]", out, require_writable=True),
+                                     out.nbytes, _background3(background)))
+        return out
+
+    def write_png(self, path, background=None):
+        """Write an 8-bit RGBA PNG (vrc_image_write_png), atomically."""
+        check(lib.vrc_image_write_png(self._handle(), _fspath(path), _background3(background)))
+
+    def write_exr(self, path, pixel_type="half", compression="zip"):
+        """Write an OpenEXR RGBA file (vrc_image_write_exr), premultiplied.
+        pixel_type "half" or "float"; compression "none", "rle", "zips",
+        "zip" or "piz". Raises vrc.Unsupported in a build without OpenEXR."""
+        if not has("vrc_image_write_exr"):
+            raise _missing("vrc_image_write_exr")
+        opts = ffi.new("vrc_exr_options *")
+        check(lib.vrc_exr_options_init(opts, lib.VRC_EXR_OPTIONS_VERSION))
+        opts.pixel_type = _enum(_EXR_PIXELS, pixel_type, "pixel_type")
+        opts.compression = _enum(_EXR_COMPRESSIONS, compression, "compression")
+        check(lib.vrc_image_write_exr(self._handle(), _fspath(path), opts))
+
+    def __repr__(self):
+        if self.closed:
+            return "<vrc.Image closed>"
+        return "<vrc.Image %dx%d>" % (self.width, self.height)
+
+
+_EXR_PIXELS = {"default": 0, "half": 1, "float": 2}
+_EXR_COMPRESSIONS = {"default": 0, "none": 1, "rle": 2, "zips": 3, "zip": 4, "piz": 5}
+
+
+def write_exr(image, path, pixel_type="half", compression="zip"):
+    """Write a vrc.Image or an (H, W, 4) float32 array as OpenEXR. See
+    Image.write_exr."""
+    _as_image(image).write_exr(path, pixel_type, compression)
+
+
+def _background3(background):
+    if background is None:
+        return ffi.NULL
+    return ffi.new("float[3]", _floats(background, 3, "background"))
+
+
+def _check_rgba(array):
+    if not isinstance(array, np.ndarray):
+        raise TypeError("expected a numpy.ndarray of shape (H, W, 4), not %s"
+                        % type(array).__name__)
+    if array.dtype != np.float32:
+        raise TypeError("expected float32 RGBA pixels, not %s" % array.dtype)
+    if array.ndim != 3 or array.shape[2] != 4:
+        raise ValueError("expected shape (H, W, 4), not %s" % (array.shape,))
+
+
+def _as_image(image):
+    if isinstance(image, Image):
+        return image
+    _check_rgba(image)
+    return Image.from_array(image)
+
+
+def write_png(image, path, background=None):
+    """Write a vrc.Image or an (H, W, 4) float32 premultiplied RGBA array
+    as an 8-bit RGBA PNG. See Image.write_png."""
+    _as_image(image).write_png(path, background)
+
+
+def to_rgba8(image, background=None):
+    """Convert a vrc.Image or an (H, W, 4) float32 array to (H, W, 4) uint8.
+    See Image.to_rgba8."""
+    return _as_image(image).to_rgba8(background)
+
+
+# ---------------------------------------------------------------------------
+# Options structs
+
+
+def _build_options(step, air_threshold, storage, encoding, lazy_shading, shading, threads,
+                   max_bytes, cube_resolution, density_bits, progress):
+    opts = ffi.new("vrc_build_options *")
+    check(lib.vrc_build_options_init(opts, lib.VRC_BUILD_OPTIONS_VERSION))
+    if step is not None:
+        opts.step = _num(step, "step")
+    if air_threshold is not None:
+        opts.air_threshold = _num(air_threshold, "air_threshold")
+    if storage is not None:
+        opts.storage = _enum(_STORAGES, storage, "storage")
+    if encoding is not None:
+        opts.encoding = _enum(_ENCODINGS, encoding, "encoding")
+    if lazy_shading:
+        opts.flags |= lib.VRC_BUILD_LAZY_SHADING
+    opts.shading = _shading_ptr(shading)
+    if threads is not None:
+        opts.threads = _int(threads, "threads")
+    if max_bytes is not None:
+        opts.max_bytes = _int(max_bytes, "max_bytes", 0, 2**64 - 1)
+    if cube_resolution is not None:
+        opts.cube_resolution = _int(cube_resolution, "cube_resolution", 0, 2**32 - 1)
+    if density_bits is not None:
+        opts.density_bits = _int(density_bits, "density_bits", 0, 2**32 - 1)
+    opts.progress = progress.cb
+    return opts
+
+
+def _composite_options(termination, background, threads, rect, tf2, mix, mix_weight, shading,
+                       keep):
+    opts = ffi.new("vrc_composite_options *")
+    check(lib.vrc_composite_options_init(opts, lib.VRC_COMPOSITE_OPTIONS_VERSION))
+    if termination is not None:
+        opts.termination = _num(termination, "termination")
+    if background is not None:
+        opts.background = _floats(background, 4, "background")
+    if threads is not None:
+        opts.threads = _int(threads, "threads")
+    if rect is not None:
+        opts.rect = _ints(rect, 4, "rect")
+    if tf2 is not None:
+        opts.tf2 = _require(tf2, TransferFunction, "tf2")
+        keep.append(opts.tf2)
+        if mix is None:
+            mix = "post"
+    if mix is not None:
+        opts.mix = _enum(_MIXES, mix, "mix")
+    if mix_weight is not None:
+        opts.mix_weight = _num(mix_weight, "mix_weight")
+    opts.shading = _shading_ptr(shading)
+    keep.append(shading)
+    return opts
+
+
+# ---------------------------------------------------------------------------
+# Cache
+
+
+@dataclass(frozen=True)
+class CacheStats:
+    """Figures about a cache (vrc_cache_stats)."""
+    storage: object
+    encoding: object
+    flags: int
+    width: int
+    height: int
+    density_bits: int
+    cube_resolution: int
+    rays: int
+    samples: int
+    runs: int
+    bytes: int
+    bytes_per_sample: float
+    step: float
+    build_ms: float
+
+    def as_dict(self):
+        from dataclasses import asdict
+        return asdict(self)
+
+
+def _target_image(out, width, height):
+    if out is None:
+        return Image(width, height)
+    if not isinstance(out, Image):
+        raise TypeError("out must be a vrc.Image, not %s" % type(out).__name__)
+    return out
+
+
+class Cache(_Handle):
+    """The samples of every ray of one view, uncoloured (vrc_cache). Build
+    it once per view with :meth:`Cache.build`, then :meth:`composite` it on
+    every transfer-function change. A built cache may be composited from
+    many Python threads at once (the C call runs without the GIL)."""
+
+    def __init__(self):
+        raise TypeError("use vrc.Cache.build(volume, camera, ...)")
+
+    @classmethod
+    def build(cls, volume, camera, *, step=None, air_threshold=None, storage=None,
+              encoding=None, lazy_shading=False, shading=None, threads=None, max_bytes=None,
+              cube_resolution=None, density_bits=None, progress=None):
+        """Cast every ray of `camera` through `volume` once (vrc_cache_build).
+
+        step: sample distance in units of the smallest spacing (None = 1).
+        air_threshold: densities at or below it are air (None = 0).
+        storage: "preshade" (default), "reflection_cube" or "none".
+        encoding: "plain" (default) or "packed".
+        lazy_shading: shade samples on first composite (the cache then
+        keeps the volume, and its NumPy array, alive).
+        shading: a vrc.Shading (None = defaults). threads: 0/None = one per
+        core. max_bytes: cache size limit (None = 8 GiB).
+        progress: callable(fraction) called on this thread; a true return
+        cancels (vrc.Cancelled); an exception raised in it cancels the build
+        and is re-raised here."""
+        v = _require(volume, Volume, "volume")
+        c = _require(camera, Camera, "camera")
+        prog = _Progress(progress)
+        opts = _build_options(step, air_threshold, storage, encoding, lazy_shading, shading,
+                              threads, max_bytes, cube_resolution, density_bits, prog)
+        out = ffi.new("vrc_cache **")
+        rc = lib.vrc_cache_build(out, v, c, opts)
+        if rc >= 0 and prog.exc is not None:
+            lib.vrc_cache_free(out[0])
+        prog.finish(rc)
+        self = cls._adopt(out[0])
+        # A lazily shaded cache reads the volume's voxels later on: keep
+        # borrowed NumPy memory alive as long as the cache.
+        self._keep = volume._array if lazy_shading else None
+        return self
+
+    @property
+    def width(self):
+        return int(lib.vrc_cache_width(self._handle()))
+
+    @property
+    def height(self):
+        return int(lib.vrc_cache_height(self._handle()))
+
+    @property
+    def shape(self):
+        """(height, width, 4): the shape of its images."""
+        p = self._handle()
+        return (int(lib.vrc_cache_height(p)), int(lib.vrc_cache_width(p)), 4)
+
+    @property
+    def stats(self):
+        """A CacheStats (vrc_cache_get_stats)."""
+        s = ffi.new("vrc_cache_stats *")
+        s.version = lib.VRC_CACHE_STATS_VERSION
+        check(lib.vrc_cache_get_stats(s, self._handle()))
+        return CacheStats(
+            storage=_name_of(_STORAGES, s.storage), encoding=_name_of(_ENCODINGS, s.encoding),
+            flags=int(s.flags), width=int(s.width), height=int(s.height),
+            density_bits=int(s.density_bits), cube_resolution=int(s.cube_resolution),
+            rays=int(s.rays), samples=int(s.samples), runs=int(s.runs), bytes=int(s.bytes),
+            bytes_per_sample=float(s.bytes_per_sample), step=float(s.step),
+            build_ms=float(s.build_ms))
+
+    def composite(self, tf, *, termination=None, background=None, threads=None, rect=None,
+                  tf2=None, mix=None, mix_weight=None, shading=None, out=None):
+        """Colour the cache through `tf` and composite (vrc_composite).
+        Returns the (height, width, 4) float32 premultiplied RGBA pixels as
+        a NumPy array (the pixels of `out`, a vrc.Image of the cache's
+        size, when given; else of a new image).
+
+        termination: early-ray-termination opacity (None = 0.99).
+        background: premultiplied RGBA behind the rays (None = none).
+        threads: 0/None = one per core. rect: (x, y, w, h), only that part
+        is written. tf2 + mix ("post", "intermix_sum", "intermix_max") +
+        mix_weight: a second TF. shading: for "reflection_cube" caches."""
+        t = _require(tf, TransferFunction, "tf")
+        p = self._handle()
+        img = _target_image(out, int(lib.vrc_cache_width(p)), int(lib.vrc_cache_height(p)))
+        ip = img._handle()
+        keep = []
+        opts = _composite_options(termination, background, threads, rect, tf2, mix, mix_weight,
+                                  shading, keep)
+        check(lib.vrc_composite(ip, p, t, opts))
+        return img.array
+
+    def count_samples(self, tf, *, termination=None, threads=None, rect=None, tf2=None,
+                      mix=None, mix_weight=None, shading=None):
+        """The stored samples a composite with these arguments reads
+        (vrc_composite_count_samples)."""
+        if not has("vrc_composite_count_samples"):
+            raise _missing("vrc_composite_count_samples")
+        t = _require(tf, TransferFunction, "tf")
+        keep = []
+        opts = _composite_options(termination, None, threads, rect, tf2, mix, mix_weight,
+                                  shading, keep)
+        n = ffi.new("uint64_t *")
+        check(lib.vrc_composite_count_samples(n, self._handle(), t, opts))
+        return int(n[0])
+
+    @property
+    def stream_bytes(self):
+        """(bytes per visited sample, bytes per ray) a composite reads
+        (vrc_cache_stream_bytes)."""
+        if not has("vrc_cache_stream_bytes"):
+            raise _missing("vrc_cache_stream_bytes")
+        a = ffi.new("double *")
+        b = ffi.new("double *")
+        lib.vrc_cache_stream_bytes(self._handle(), a, b)
+        return (float(a[0]), float(b[0]))
+
+    # -- files -------------------------------------------------------------
+
+    def save(self, path):
+        """Write the cache to `path` atomically (vrc_cache_save)."""
+        if not has("vrc_cache_save"):
+            raise _missing("vrc_cache_save")
+        opts = ffi.new("vrc_cache_save_options *")
+        check(lib.vrc_cache_save_options_init(opts, lib.VRC_CACHE_SAVE_OPTIONS_VERSION))
+        check(lib.vrc_cache_save(self._handle(), _fspath(path), opts))
+
+    @staticmethod
+    def _load_options(mmap, verify_checksums, max_bytes):
+        opts = ffi.new("vrc_cache_load_options *")
+        check(lib.vrc_cache_load_options_init(opts, lib.VRC_CACHE_LOAD_OPTIONS_VERSION))
+        if not mmap:
+            opts.flags |= lib.VRC_CACHE_LOAD_NO_MMAP
+        if not verify_checksums:
+            opts.flags |= lib.VRC_CACHE_LOAD_SKIP_CHECKSUMS
+        if max_bytes is not None:
+            opts.max_bytes = _int(max_bytes, "max_bytes", 0, 2**64 - 1)
+        return opts
+
+    @classmethod
+    def _adopt(cls, ptr):
+        self = cls.__new__(cls)
+        self._set(ptr, lib.vrc_cache_free)
+        self._keep = None
+        return self
+
+    @classmethod
+    def load(cls, path, *, mmap=True, verify_checksums=True, max_bytes=None):
+        """Load a cache saved by save() (vrc_cache_load). With mmap (the
+        default) the file is mapped and must not change while the cache
+        lives; mmap=False copies it."""
+        if not has("vrc_cache_load"):
+            raise _missing("vrc_cache_load")
+        opts = cls._load_options(mmap, verify_checksums, max_bytes)
+        out = ffi.new("vrc_cache **")
+        check(lib.vrc_cache_load(out, _fspath(path), opts))
+        return cls._adopt(out[0])
+
+    @classmethod
+    def load_memory(cls, data, *, verify_checksums=True, max_bytes=None):
+        """Load a cache from the bytes of a cache file
+        (vrc_cache_load_memory; the cache copies what it needs)."""
+        if not has("vrc_cache_load_memory"):
+            raise _missing("vrc_cache_load_memory")
+        opts = cls._load_options(False, verify_checksums, max_bytes)
+        buf = ffi.from_buffer(data)
+        out = ffi.new("vrc_cache **")
+        check(lib.vrc_cache_load_memory(out, buf, len(buf), opts))
+        return cls._adopt(out[0])
+
+    def export_deep_exr(self, tf, path, *, termination=None, rect=None):
+        """Write the classified samples of every ray as a deep OpenEXR file
+        (vrc_export_deep_exr)."""
+        if not has("vrc_export_deep_exr"):
+            raise _missing("vrc_export_deep_exr")
+        t = _require(tf, TransferFunction, "tf")
+        keep = []
+        opts = _composite_options(termination, None, None, rect, None, None, None, None, keep)
+        check(lib.vrc_export_deep_exr(self._handle(), t, _fspath(path), opts))
+
+    def __repr__(self):
+        if self.closed:
+            return "<vrc.Cache closed>"
+        s = self.stats
+        return "<vrc.Cache %dx%d %s samples=%d bytes=%d>" % (s.width, s.height, s.storage,
+                                                            s.samples, s.bytes)
+
+
+def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=None,
+                  encoding=None, lazy_shading=False, shading=None, threads=None, max_bytes=None,
+                  cube_resolution=None, density_bits=None, progress=None, termination=None,
+                  background=None, rect=None, tf2=None, mix=None, mix_weight=None,
+                  composite_shading=None, out=None):
+    """The baseline raycaster (vrc_render_direct): the image that
+    Cache.build(volume, camera, **build options).composite(tf, **composite
+    options) gives, with no cache. Build options as Cache.build; composite
+    options as Cache.composite (its `shading` is `composite_shading` here).
+    Returns (height, width, 4) float32."""
+    v = _require(volume, Volume, "volume")
+    c = _require(camera, Camera, "camera")
+    t = _require(tf, TransferFunction, "tf")
+    prog = _Progress(progress)
+    bopts = _build_options(step, air_threshold, storage, encoding, lazy_shading, shading,
+                           threads, max_bytes, cube_resolution, density_bits, prog)
+    keep = []
+    copts = _composite_options(termination, background, threads, rect, tf2, mix, mix_weight,
+                               composite_shading, keep)
+    img = _target_image(out, int(lib.vrc_camera_width(c)), int(lib.vrc_camera_height(c)))
+    prog.finish(lib.vrc_render_direct(img._handle(), v, c, t, bopts, copts))
+    return img.array
+
+
+__all__ = ["Volume", "Camera", "Shading", "TransferFunction", "Image", "Cache", "CacheStats",
+           "render_direct", "write_png", "write_exr", "to_rgba8"]

@@ -1,0 +1,602 @@
+// Raw declarations of the public vrc API (include/vrc/*.h), written by hand
+// in the shape bindgen gives (`--allowlist-function 'vrc_.*'
+// --allowlist-type 'vrc_.*' --allowlist-var 'VRC_.*'`; see
+// update_bindings.sh). The version constants come from the generated
+// version.h and live in OUT_DIR/version.rs.
+//
+// build.rs checks this file against the headers: every function, struct,
+// field and constant of the headers must be declared here with the same C
+// types (a generated C program fails to compile otherwise), and the tests in
+// tests/layout.rs compare every size, alignment, offset and constant value.
+
+use std::os::raw::{c_char, c_int, c_uint, c_void};
+
+// ---- common.h ---------------------------------------------------------------
+
+/// Status of a fallible call: 0 (`VRC_OK`) on success, negative on failure.
+pub type vrc_result = i32;
+
+// ---- errors.h ---------------------------------------------------------------
+
+/// Status codes (`enum vrc_status`).
+pub type vrc_status = c_int;
+pub const VRC_OK: vrc_status = 0;
+pub const VRC_EINVAL: vrc_status = -1;
+pub const VRC_ENOMEM: vrc_status = -2;
+pub const VRC_ELIMIT: vrc_status = -3;
+pub const VRC_EIO: vrc_status = -4;
+pub const VRC_EFORMAT: vrc_status = -5;
+pub const VRC_EUNSUPPORTED: vrc_status = -6;
+pub const VRC_EVERSION: vrc_status = -7;
+pub const VRC_ECANCELLED: vrc_status = -8;
+pub const VRC_EBUFS: vrc_status = -9;
+pub const VRC_EMISMATCH: vrc_status = -10;
+pub const VRC_EINTERNAL: vrc_status = -11;
+
+// ---- volume.h ---------------------------------------------------------------
+
+/// A scalar volume (opaque).
+#[repr(C)]
+#[derive(Debug)]
+pub struct vrc_volume {
+    _unused: [u8; 0],
+    _marker: ::std::marker::PhantomData<(*mut u8, ::std::marker::PhantomPinned)>,
+}
+
+/// Voxel types sampled natively (`enum vrc_voxel_type`).
+pub type vrc_voxel_type = c_uint;
+pub const VRC_VOXEL_U8: vrc_voxel_type = 1;
+pub const VRC_VOXEL_U16: vrc_voxel_type = 2;
+pub const VRC_VOXEL_F32: vrc_voxel_type = 3;
+
+pub const VRC_VOLUME_BORROW: u32 = 1;
+
+/// Describes voxels handed to `vrc_volume_create`.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_volume_desc {
+    pub version: u32,
+    pub flags: u32,
+    pub voxel_type: u32,
+    pub dims: [i32; 3],
+    pub spacing: [f64; 3],
+    pub window: [f64; 2],
+}
+
+pub const VRC_VOLUME_DESC_VERSION: u32 = 1;
+
+// ---- camera.h ---------------------------------------------------------------
+
+/// A camera (opaque).
+#[repr(C)]
+#[derive(Debug)]
+pub struct vrc_camera {
+    _unused: [u8; 0],
+    _marker: ::std::marker::PhantomData<(*mut u8, ::std::marker::PhantomPinned)>,
+}
+
+/// `enum vrc_projection`.
+pub type vrc_projection = c_uint;
+pub const VRC_PROJECTION_PERSPECTIVE: vrc_projection = 0;
+pub const VRC_PROJECTION_ORTHOGRAPHIC: vrc_projection = 1;
+
+/// Projection and image size of a camera.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_camera_options {
+    pub version: u32,
+    pub projection: u32,
+    pub width: i32,
+    pub height: i32,
+    pub fovy_degrees: f64,
+    pub ortho_height: f64,
+}
+
+pub const VRC_CAMERA_OPTIONS_VERSION: u32 = 1;
+
+// ---- tf.h -------------------------------------------------------------------
+
+/// A transfer function (opaque).
+#[repr(C)]
+#[derive(Debug)]
+pub struct vrc_tf {
+    _unused: [u8; 0],
+    _marker: ::std::marker::PhantomData<(*mut u8, ::std::marker::PhantomPinned)>,
+}
+
+pub const VRC_TF_MAX_ENTRIES: u32 = 65536;
+
+// ---- shading.h --------------------------------------------------------------
+
+/// One directional light and a Blinn-Phong material.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_shading {
+    pub version: u32,
+    pub flags: u32,
+    pub light_direction: [f64; 3],
+    pub ambient: f32,
+    pub diffuse: f32,
+    pub specular: f32,
+    pub shininess: f32,
+}
+
+pub const VRC_SHADING_VERSION: u32 = 1;
+
+// ---- image.h ----------------------------------------------------------------
+
+/// A float RGBA image, premultiplied (opaque).
+#[repr(C)]
+#[derive(Debug)]
+pub struct vrc_image {
+    _unused: [u8; 0],
+    _marker: ::std::marker::PhantomData<(*mut u8, ::std::marker::PhantomPinned)>,
+}
+
+// ---- cache.h ----------------------------------------------------------------
+
+/// The ray-sample cache of one view (opaque).
+#[repr(C)]
+#[derive(Debug)]
+pub struct vrc_cache {
+    _unused: [u8; 0],
+    _marker: ::std::marker::PhantomData<(*mut u8, ::std::marker::PhantomPinned)>,
+}
+
+/// `enum vrc_storage`.
+pub type vrc_storage = c_uint;
+pub const VRC_STORAGE_DEFAULT: vrc_storage = 0;
+pub const VRC_STORAGE_PRESHADE: vrc_storage = 1;
+pub const VRC_STORAGE_REFLECTION_CUBE: vrc_storage = 2;
+pub const VRC_STORAGE_NONE: vrc_storage = 3;
+
+/// `enum vrc_encoding`.
+pub type vrc_encoding = c_uint;
+pub const VRC_ENCODING_DEFAULT: vrc_encoding = 0;
+pub const VRC_ENCODING_PLAIN: vrc_encoding = 1;
+pub const VRC_ENCODING_PACKED: vrc_encoding = 2;
+
+pub const VRC_BUILD_LAZY_SHADING: u32 = 1;
+
+/// Progress of a long call: fraction in [0, 1]; non-zero cancels.
+pub type vrc_progress_cb =
+    ::std::option::Option<unsafe extern "C" fn(fraction: f64, payload: *mut c_void) -> c_int>;
+
+/// Options of `vrc_cache_build` and of `vrc_render_direct`'s sampling.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_build_options {
+    pub version: u32,
+    pub flags: u32,
+    pub storage: u32,
+    pub encoding: u32,
+    pub step: f64,
+    pub air_threshold: f64,
+    pub density_bits: u32,
+    pub cube_resolution: u32,
+    pub threads: i32,
+    pub reserved: u32,
+    pub max_bytes: u64,
+    pub shading: *const vrc_shading,
+    pub progress: vrc_progress_cb,
+    pub progress_payload: *mut c_void,
+}
+
+pub const VRC_BUILD_OPTIONS_VERSION: u32 = 1;
+
+/// Figures about a cache.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_cache_stats {
+    pub version: u32,
+    pub storage: u32,
+    pub encoding: u32,
+    pub flags: u32,
+    pub width: i32,
+    pub height: i32,
+    pub density_bits: u32,
+    pub cube_resolution: u32,
+    pub rays: u64,
+    pub samples: u64,
+    pub runs: u64,
+    pub bytes: u64,
+    pub bytes_per_sample: f64,
+    pub step: f64,
+    pub build_ms: f64,
+}
+
+pub const VRC_CACHE_STATS_VERSION: u32 = 1;
+
+// ---- composite.h ------------------------------------------------------------
+
+/// `enum vrc_mix`.
+pub type vrc_mix = c_uint;
+pub const VRC_MIX_NONE: vrc_mix = 0;
+pub const VRC_MIX_POST: vrc_mix = 1;
+pub const VRC_MIX_INTERMIX_SUM: vrc_mix = 2;
+pub const VRC_MIX_INTERMIX_MAX: vrc_mix = 3;
+
+/// Options of `vrc_composite` and `vrc_render_direct`.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_composite_options {
+    pub version: u32,
+    pub flags: u32,
+    pub termination: f64,
+    pub background: [f32; 4],
+    pub threads: i32,
+    pub rect: [i32; 4],
+    pub mix: u32,
+    pub tf2: *const vrc_tf,
+    pub mix_weight: f32,
+    pub reserved: u32,
+    pub shading: *const vrc_shading,
+}
+
+pub const VRC_COMPOSITE_OPTIONS_VERSION: u32 = 1;
+
+// ---- phantom.h --------------------------------------------------------------
+
+/// `enum vrc_phantom`.
+pub type vrc_phantom = c_uint;
+pub const VRC_PHANTOM_SHEPP_LOGAN: vrc_phantom = 1;
+pub const VRC_PHANTOM_MARSCHNER_LOBB: vrc_phantom = 2;
+pub const VRC_PHANTOM_TISSUE: vrc_phantom = 3;
+
+// ---- volume_file.h ----------------------------------------------------------
+
+/// Voxel types as stored in a file (`enum vrc_file_voxel_type`).
+pub type vrc_file_voxel_type = c_uint;
+pub const VRC_FILE_VOXEL_NONE: vrc_file_voxel_type = 0;
+pub const VRC_FILE_VOXEL_U8: vrc_file_voxel_type = 1;
+pub const VRC_FILE_VOXEL_I8: vrc_file_voxel_type = 2;
+pub const VRC_FILE_VOXEL_U16: vrc_file_voxel_type = 3;
+pub const VRC_FILE_VOXEL_I16: vrc_file_voxel_type = 4;
+pub const VRC_FILE_VOXEL_U32: vrc_file_voxel_type = 5;
+pub const VRC_FILE_VOXEL_I32: vrc_file_voxel_type = 6;
+pub const VRC_FILE_VOXEL_F32: vrc_file_voxel_type = 7;
+pub const VRC_FILE_VOXEL_F64: vrc_file_voxel_type = 8;
+
+/// File formats (`enum vrc_volume_format`).
+pub type vrc_volume_format = c_uint;
+pub const VRC_VOLUME_FORMAT_AUTO: vrc_volume_format = 0;
+pub const VRC_VOLUME_FORMAT_NRRD: vrc_volume_format = 1;
+pub const VRC_VOLUME_FORMAT_METAIMAGE: vrc_volume_format = 2;
+pub const VRC_VOLUME_FORMAT_RAW: vrc_volume_format = 3;
+
+/// Byte order of raw voxels (`enum vrc_endian`).
+pub type vrc_endian = c_uint;
+pub const VRC_ENDIAN_DEFAULT: vrc_endian = 0;
+pub const VRC_ENDIAN_LITTLE: vrc_endian = 1;
+pub const VRC_ENDIAN_BIG: vrc_endian = 2;
+
+pub const VRC_VOLUME_LOAD_DEFAULT_MAX_VOXELS: u64 = 1 << 31;
+
+/// Options of `vrc_volume_load` and `vrc_volume_load_memory`.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_volume_load_options {
+    pub version: u32,
+    pub flags: u32,
+    pub format: u32,
+    pub raw_type: u32,
+    pub raw_endian: u32,
+    pub raw_dims: [i32; 3],
+    pub raw_header_bytes: u64,
+    pub spacing: [f64; 3],
+    pub window: [f64; 2],
+    pub max_voxels: u64,
+    pub base_dir: *const c_char,
+}
+
+pub const VRC_VOLUME_LOAD_OPTIONS_VERSION: u32 = 1;
+
+// ---- cache_file.h -----------------------------------------------------------
+
+pub const VRC_CACHE_FILE_VERSION: u32 = 1;
+
+/// Options of `vrc_cache_save`.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_cache_save_options {
+    pub version: u32,
+    pub flags: u32,
+}
+
+pub const VRC_CACHE_SAVE_OPTIONS_VERSION: u32 = 1;
+
+pub const VRC_CACHE_LOAD_NO_MMAP: u32 = 1;
+pub const VRC_CACHE_LOAD_SKIP_CHECKSUMS: u32 = 2;
+
+/// Options of `vrc_cache_load` and `vrc_cache_load_memory`.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_cache_load_options {
+    pub version: u32,
+    pub flags: u32,
+    pub max_bytes: u64,
+}
+
+pub const VRC_CACHE_LOAD_OPTIONS_VERSION: u32 = 1;
+
+// ---- exr.h ------------------------------------------------------------------
+
+/// `enum vrc_exr_pixel_type`.
+pub type vrc_exr_pixel_type = c_uint;
+pub const VRC_EXR_PIXEL_DEFAULT: vrc_exr_pixel_type = 0;
+pub const VRC_EXR_PIXEL_HALF: vrc_exr_pixel_type = 1;
+pub const VRC_EXR_PIXEL_FLOAT: vrc_exr_pixel_type = 2;
+
+/// `enum vrc_exr_compression`.
+pub type vrc_exr_compression = c_uint;
+pub const VRC_EXR_COMPRESSION_DEFAULT: vrc_exr_compression = 0;
+pub const VRC_EXR_COMPRESSION_NONE: vrc_exr_compression = 1;
+pub const VRC_EXR_COMPRESSION_RLE: vrc_exr_compression = 2;
+pub const VRC_EXR_COMPRESSION_ZIPS: vrc_exr_compression = 3;
+pub const VRC_EXR_COMPRESSION_ZIP: vrc_exr_compression = 4;
+pub const VRC_EXR_COMPRESSION_PIZ: vrc_exr_compression = 5;
+
+/// Options of the EXR writers.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_exr_options {
+    pub version: u32,
+    pub flags: u32,
+    pub pixel_type: u32,
+    pub compression: u32,
+}
+
+pub const VRC_EXR_OPTIONS_VERSION: u32 = 1;
+
+// ---- tf_file.h --------------------------------------------------------------
+
+/// `enum vrc_tf_format`.
+pub type vrc_tf_format = c_uint;
+pub const VRC_TF_FORMAT_AUTO: vrc_tf_format = 0;
+pub const VRC_TF_FORMAT_VRC_JSON: vrc_tf_format = 1;
+pub const VRC_TF_FORMAT_TEXT: vrc_tf_format = 2;
+pub const VRC_TF_FORMAT_PARAVIEW: vrc_tf_format = 3;
+pub const VRC_TF_FORMAT_SLICER: vrc_tf_format = 4;
+pub const VRC_TF_FORMAT_VOREEN: vrc_tf_format = 5;
+pub const VRC_TF_FORMAT_INVIWO: vrc_tf_format = 6;
+
+pub const VRC_TF_MAX_FILE_BYTES: u32 = 16 << 20;
+pub const VRC_TF_MAX_POINTS: u32 = 65536;
+
+/// Options of `vrc_tf_load` and `vrc_tf_parse`.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_tf_load_options {
+    pub version: u32,
+    pub flags: u32,
+    pub format: u32,
+    pub entries: u32,
+    pub range: [f64; 2],
+    pub preset: *const c_char,
+}
+
+pub const VRC_TF_LOAD_OPTIONS_VERSION: u32 = 1;
+
+// ---- functions ----------------------------------------------------------------
+
+extern "C" {
+    // common.h
+    pub fn vrc_free(ptr: *mut c_void);
+
+    // errors.h
+    pub fn vrc_result_string(rc: vrc_result) -> *const c_char;
+    pub fn vrc_error_message() -> *const c_char;
+    pub fn vrc_error_clear();
+
+    // version.h
+    pub fn vrc_version(major: *mut c_int, minor: *mut c_int, patch: *mut c_int);
+    pub fn vrc_version_string() -> *const c_char;
+
+    // volume.h
+    pub fn vrc_volume_desc_init(desc: *mut vrc_volume_desc, version: u32) -> vrc_result;
+    pub fn vrc_volume_create(
+        out: *mut *mut vrc_volume,
+        voxels: *const c_void,
+        size_bytes: usize,
+        desc: *const vrc_volume_desc,
+    ) -> vrc_result;
+    pub fn vrc_volume_free(volume: *mut vrc_volume);
+    pub fn vrc_volume_dims(volume: *const vrc_volume, dims: *mut i32);
+    pub fn vrc_volume_spacing(volume: *const vrc_volume, spacing: *mut f64);
+    pub fn vrc_volume_voxel_type(volume: *const vrc_volume) -> u32;
+    pub fn vrc_volume_window(volume: *const vrc_volume, window: *mut f64);
+    pub fn vrc_volume_voxels(volume: *const vrc_volume) -> *const c_void;
+    pub fn vrc_volume_sample(volume: *const vrc_volume, point: *const f64) -> f32;
+
+    // camera.h
+    pub fn vrc_camera_options_init(opts: *mut vrc_camera_options, version: u32) -> vrc_result;
+    pub fn vrc_camera_look_at(
+        out: *mut *mut vrc_camera,
+        eye: *const f64,
+        target: *const f64,
+        up: *const f64,
+        opts: *const vrc_camera_options,
+    ) -> vrc_result;
+    pub fn vrc_camera_orbit(
+        out: *mut *mut vrc_camera,
+        volume: *const vrc_volume,
+        azimuth_degrees: f64,
+        elevation_degrees: f64,
+        zoom: f64,
+        opts: *const vrc_camera_options,
+    ) -> vrc_result;
+    pub fn vrc_camera_free(camera: *mut vrc_camera);
+    pub fn vrc_camera_width(camera: *const vrc_camera) -> i32;
+    pub fn vrc_camera_height(camera: *const vrc_camera) -> i32;
+    pub fn vrc_camera_projection(camera: *const vrc_camera) -> u32;
+    pub fn vrc_camera_view_matrix(camera: *const vrc_camera, m: *mut f64);
+    pub fn vrc_camera_projection_matrix(
+        camera: *const vrc_camera,
+        near_distance: f64,
+        far_distance: f64,
+        m: *mut f64,
+    );
+    pub fn vrc_camera_ray(
+        camera: *const vrc_camera,
+        x: f64,
+        y: f64,
+        origin: *mut f64,
+        direction: *mut f64,
+    );
+    pub fn vrc_camera_eye(camera: *const vrc_camera, eye: *mut f64, forward: *mut f64);
+
+    // tf.h
+    pub fn vrc_tf_create(out: *mut *mut vrc_tf, rgba: *const f32, entries: usize) -> vrc_result;
+    pub fn vrc_tf_from_points(
+        out: *mut *mut vrc_tf,
+        color_xrgb: *const f32,
+        n_color: usize,
+        opacity_xa: *const f32,
+        n_opacity: usize,
+        entries: usize,
+    ) -> vrc_result;
+    pub fn vrc_tf_free(tf: *mut vrc_tf);
+    pub fn vrc_tf_entries(tf: *const vrc_tf) -> usize;
+    pub fn vrc_tf_table(tf: *const vrc_tf) -> *const f32;
+    pub fn vrc_tf_lookup(tf: *const vrc_tf, index: usize, step: f64, rgba: *mut f32) -> vrc_result;
+
+    // shading.h
+    pub fn vrc_shading_init(shading: *mut vrc_shading, version: u32) -> vrc_result;
+
+    // image.h
+    pub fn vrc_image_create(out: *mut *mut vrc_image, width: i32, height: i32) -> vrc_result;
+    pub fn vrc_image_free(image: *mut vrc_image);
+    pub fn vrc_image_width(image: *const vrc_image) -> i32;
+    pub fn vrc_image_height(image: *const vrc_image) -> i32;
+    pub fn vrc_image_data(image: *mut vrc_image) -> *mut f32;
+    pub fn vrc_image_data_const(image: *const vrc_image) -> *const f32;
+    pub fn vrc_image_clear(image: *mut vrc_image, rgba: *const f32);
+    pub fn vrc_image_to_rgba8(
+        image: *const vrc_image,
+        buffer: *mut u8,
+        capacity: usize,
+        background: *const f32,
+    ) -> vrc_result;
+    pub fn vrc_image_write_png(
+        image: *const vrc_image,
+        path: *const c_char,
+        background: *const f32,
+    ) -> vrc_result;
+
+    // cache.h
+    pub fn vrc_build_options_init(opts: *mut vrc_build_options, version: u32) -> vrc_result;
+    pub fn vrc_cache_build(
+        out: *mut *mut vrc_cache,
+        volume: *const vrc_volume,
+        camera: *const vrc_camera,
+        opts: *const vrc_build_options,
+    ) -> vrc_result;
+    pub fn vrc_cache_free(cache: *mut vrc_cache);
+    pub fn vrc_cache_width(cache: *const vrc_cache) -> i32;
+    pub fn vrc_cache_height(cache: *const vrc_cache) -> i32;
+    pub fn vrc_cache_get_stats(stats: *mut vrc_cache_stats, cache: *const vrc_cache) -> vrc_result;
+
+    // composite.h
+    pub fn vrc_composite_options_init(opts: *mut vrc_composite_options, version: u32)
+        -> vrc_result;
+    pub fn vrc_composite(
+        image: *mut vrc_image,
+        cache: *const vrc_cache,
+        tf: *const vrc_tf,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
+    pub fn vrc_composite_count_samples(
+        samples: *mut u64,
+        cache: *const vrc_cache,
+        tf: *const vrc_tf,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
+    pub fn vrc_cache_stream_bytes(cache: *const vrc_cache, per_sample: *mut f64, per_ray: *mut f64);
+    pub fn vrc_render_direct(
+        image: *mut vrc_image,
+        volume: *const vrc_volume,
+        camera: *const vrc_camera,
+        tf: *const vrc_tf,
+        build_opts: *const vrc_build_options,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
+
+    // phantom.h
+    pub fn vrc_volume_create_phantom(
+        out: *mut *mut vrc_volume,
+        phantom: u32,
+        size: i32,
+        voxel_type: u32,
+    ) -> vrc_result;
+
+    // volume_file.h
+    pub fn vrc_volume_load_options_init(opts: *mut vrc_volume_load_options, version: u32)
+        -> vrc_result;
+    pub fn vrc_volume_load(
+        out: *mut *mut vrc_volume,
+        path: *const c_char,
+        opts: *const vrc_volume_load_options,
+    ) -> vrc_result;
+    pub fn vrc_volume_load_memory(
+        out: *mut *mut vrc_volume,
+        data: *const c_void,
+        size: usize,
+        opts: *const vrc_volume_load_options,
+    ) -> vrc_result;
+    pub fn vrc_file_voxel_type_name(type_: u32) -> *const c_char;
+    pub fn vrc_file_voxel_type_from_name(name: *const c_char) -> u32;
+
+    // cache_file.h
+    pub fn vrc_cache_save_options_init(opts: *mut vrc_cache_save_options, version: u32)
+        -> vrc_result;
+    pub fn vrc_cache_load_options_init(opts: *mut vrc_cache_load_options, version: u32)
+        -> vrc_result;
+    pub fn vrc_cache_save(
+        cache: *const vrc_cache,
+        path: *const c_char,
+        opts: *const vrc_cache_save_options,
+    ) -> vrc_result;
+    pub fn vrc_cache_load(
+        out: *mut *mut vrc_cache,
+        path: *const c_char,
+        opts: *const vrc_cache_load_options,
+    ) -> vrc_result;
+    pub fn vrc_cache_load_memory(
+        out: *mut *mut vrc_cache,
+        data: *const c_void,
+        size: usize,
+        opts: *const vrc_cache_load_options,
+    ) -> vrc_result;
+
+    // exr.h
+    pub fn vrc_exr_options_init(opts: *mut vrc_exr_options, version: u32) -> vrc_result;
+    pub fn vrc_image_write_exr(
+        image: *const vrc_image,
+        path: *const c_char,
+        opts: *const vrc_exr_options,
+    ) -> vrc_result;
+    pub fn vrc_export_deep_exr(
+        cache: *const vrc_cache,
+        tf: *const vrc_tf,
+        path: *const c_char,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
+
+    // tf_file.h
+    pub fn vrc_tf_load_options_init(opts: *mut vrc_tf_load_options, version: u32) -> vrc_result;
+    pub fn vrc_tf_load(
+        out: *mut *mut vrc_tf,
+        path: *const c_char,
+        opts: *const vrc_tf_load_options,
+    ) -> vrc_result;
+    pub fn vrc_tf_parse(
+        out: *mut *mut vrc_tf,
+        text: *const c_char,
+        len: usize,
+        format: u32,
+        opts: *const vrc_tf_load_options,
+    ) -> vrc_result;
+    pub fn vrc_tf_preset(out: *mut *mut vrc_tf, name: *const c_char) -> vrc_result;
+    pub fn vrc_tf_preset_name(i: usize) -> *const c_char;
+    pub fn vrc_tf_preset_text(i: usize) -> *const c_char;
+}

@@ -1,0 +1,124 @@
+/* vrc/cache.h - the ray-sample cache: build once per view. */
+#ifndef VRC_CACHE_H
+#define VRC_CACHE_H
+
+#include "common.h"
+#include "volume.h"
+#include "camera.h"
+#include "shading.h"
+
+VRC_BEGIN_DECLS
+
+/** The samples of every ray of one view: quantized densities and shading
+ *  terms, uncoloured, with air left out. Opaque.
+ *  Threading: immutable once built; may be read (composited) from many
+ *  threads at once. */
+typedef struct vrc_cache vrc_cache;
+
+/** How the shading terms are stored per sample. */
+typedef enum vrc_storage {
+    VRC_STORAGE_DEFAULT         = 0, /**< PRESHADE */
+    VRC_STORAGE_PRESHADE        = 1, /**< diffuse and specular terms, a byte each */
+    VRC_STORAGE_REFLECTION_CUBE = 2, /**< a quantized normal: an index into a cube map */
+    VRC_STORAGE_NONE            = 3  /**< densities only: emission-absorption */
+} vrc_storage;
+
+/** How the runs of samples are laid out. */
+typedef enum vrc_encoding {
+    VRC_ENCODING_DEFAULT = 0, /**< PLAIN */
+    VRC_ENCODING_PLAIN   = 1, /**< fixed-width samples */
+    VRC_ENCODING_PACKED  = 2  /**< compressed runs */
+} vrc_encoding;
+
+/** Flags of vrc_build_options. */
+#define VRC_BUILD_LAZY_SHADING 0x1u /**< shade samples on first composite */
+
+/** Progress of a long call: fraction in [0, 1]. Return non-zero to cancel;
+ *  the call then fails with VRC_ECANCELLED. Called on the thread that made
+ *  the call, never concurrently. */
+typedef int (*vrc_progress_cb)(double fraction, void *payload);
+
+/** Options of vrc_cache_build (and of vrc_render_direct's sampling). Zero
+ *  fields take the defaults given; NULL options mean all defaults. */
+typedef struct vrc_build_options {
+    uint32_t version;        /**< VRC_BUILD_OPTIONS_VERSION */
+    uint32_t flags;          /**< VRC_BUILD_* flags */
+    uint32_t storage;        /**< a vrc_storage; 0 = PRESHADE */
+    uint32_t encoding;       /**< a vrc_encoding; 0 = PLAIN */
+    /** Distance between samples along a ray, in units of the volume's
+     *  smallest spacing; 0 = 1 (one voxel). At least 1/64. */
+    double   step;
+    /** Densities at or below this (in [0, 1], after quantization) are air:
+     *  not stored, and transparent whatever the TF says. 0 = only density
+     *  0 is air. */
+    double   air_threshold;
+    uint32_t density_bits;   /**< 0 = 8; 8 is the only value supported yet */
+    uint32_t cube_resolution;/**< REFLECTION_CUBE texels per cube edge; 0 = 32 */
+    int32_t  threads;        /**< worker threads; 0 = one per core */
+    uint32_t reserved;       /**< 0 */
+    /** Most bytes the cache may take; the build fails with VRC_ELIMIT past
+     *  it. 0 = 8 GiB. */
+    uint64_t max_bytes;
+    /** Light and material for PRESHADE (fixed at build); NULL = defaults. */
+    const vrc_shading *shading;
+    vrc_progress_cb progress; /**< may be NULL */
+    void    *progress_payload;
+} vrc_build_options;
+
+#define VRC_BUILD_OPTIONS_VERSION 1
+#define VRC_BUILD_OPTIONS_INIT { VRC_BUILD_OPTIONS_VERSION, 0, 0, 0, 0.0, 0.0, 0, 0, 0, 0, 0, NULL, NULL, NULL }
+
+/** Fill *opts with defaults. VRC_EVERSION for a newer version.
+ *  Threading: any thread. */
+VRC_API vrc_result vrc_build_options_init(vrc_build_options *opts, uint32_t version);
+
+/** Cast every ray of `camera` through `volume` once and keep each ray's
+ *  non-air samples. Rays are clipped to the volume's box; the first sample
+ *  of a ray lies where it enters the box and the others follow at `step`.
+ *  Densities are trilinearly interpolated; the gradient is the trilinear
+ *  interpolation of central differences at the voxels. The volume and
+ *  camera are only read during the call, except with
+ *  VRC_BUILD_LAZY_SHADING, where the cache keeps a reference to the volume.
+ *
+ *  Errors: VRC_EINVAL (NULL, options out of range), VRC_EVERSION,
+ *  VRC_EUNSUPPORTED (a storage, encoding or density_bits not in this
+ *  build), VRC_ELIMIT (max_bytes), VRC_ENOMEM, VRC_ECANCELLED.
+ *  Threading: any thread; uses opts->threads workers. */
+VRC_API vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume,
+                                   const vrc_camera *camera, const vrc_build_options *opts);
+
+/** Release a cache (and its reference to a lazily shaded volume). NULL is
+ *  fine. Threading: one thread, with no composite running on it. */
+VRC_API void vrc_cache_free(vrc_cache *cache);
+
+VRC_API int32_t vrc_cache_width(const vrc_cache *cache);
+VRC_API int32_t vrc_cache_height(const vrc_cache *cache);
+
+/** Figures about a cache. */
+typedef struct vrc_cache_stats {
+    uint32_t version;          /**< set by the caller: VRC_CACHE_STATS_VERSION */
+    uint32_t storage;          /**< the vrc_storage used (never DEFAULT) */
+    uint32_t encoding;         /**< the vrc_encoding used (never DEFAULT) */
+    uint32_t flags;            /**< the VRC_BUILD_* flags used */
+    int32_t  width, height;    /**< image size */
+    uint32_t density_bits;
+    uint32_t cube_resolution;  /**< 0 unless REFLECTION_CUBE */
+    uint64_t rays;             /**< width * height */
+    uint64_t samples;          /**< stored (non-air) samples */
+    uint64_t runs;             /**< runs of consecutive stored samples */
+    uint64_t bytes;            /**< all memory the cache holds */
+    double   bytes_per_sample; /**< bytes / samples (0 when empty) */
+    double   step;             /**< step used, in units of the smallest spacing */
+    double   build_ms;         /**< wall time of the build */
+} vrc_cache_stats;
+
+#define VRC_CACHE_STATS_VERSION 1
+#define VRC_CACHE_STATS_INIT { VRC_CACHE_STATS_VERSION, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.0, 0.0, 0.0 }
+
+/** Fill *stats (whose version the caller sets; older versions get their
+ *  fields only). Errors: VRC_EINVAL, VRC_EVERSION. Threading: any thread. */
+VRC_API vrc_result vrc_cache_get_stats(vrc_cache_stats *stats, const vrc_cache *cache);
+
+VRC_END_DECLS
+
+#endif /* VRC_CACHE_H */

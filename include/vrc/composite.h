@@ -1,0 +1,88 @@
+/* vrc/composite.h - colour a cache through a TF, and the direct raycaster. */
+#ifndef VRC_COMPOSITE_H
+#define VRC_COMPOSITE_H
+
+#include "common.h"
+#include "cache.h"
+#include "tf.h"
+#include "image.h"
+
+VRC_BEGIN_DECLS
+
+/** How a second transfer function (tf2) combines with the first. */
+typedef enum vrc_mix {
+    VRC_MIX_NONE         = 0, /**< tf2 unused */
+    VRC_MIX_POST         = 1, /**< two images, blended: (1-w) * A + w * B */
+    VRC_MIX_INTERMIX_SUM = 2, /**< per sample: opacity-weighted colour, summed opacity (clamped) */
+    VRC_MIX_INTERMIX_MAX = 3  /**< per sample: the classification with the larger opacity */
+} vrc_mix;
+
+/** Options of vrc_composite and vrc_render_direct. Zero fields take the
+ *  defaults given; NULL options mean all defaults. */
+typedef struct vrc_composite_options {
+    uint32_t version;       /**< VRC_COMPOSITE_OPTIONS_VERSION */
+    uint32_t flags;         /**< reserved, 0 */
+    /** Early ray termination: stop a ray once its opacity reaches this,
+     *  in (0, 1]. 0 = 0.99. */
+    double   termination;
+    /** Premultiplied RGBA composited behind each ray; zero = none. */
+    float    background[4];
+    int32_t  threads;       /**< worker threads; 0 = one per core */
+    /** Only this rectangle (x, y, width, height) of the image is written;
+     *  width or height 0 = the whole image. Composites of disjoint
+     *  rectangles may run on one image from different threads. */
+    int32_t  rect[4];
+    uint32_t mix;           /**< a vrc_mix; needs tf2 */
+    const vrc_tf *tf2;      /**< the second TF, or NULL */
+    float    mix_weight;    /**< VRC_MIX_POST: weight of tf2's image; 0 = 0.5 */
+    uint32_t reserved;      /**< 0 */
+    /** REFLECTION_CUBE: the light and material to shade with; NULL = the
+     *  build's. Ignored by other storage kinds (their shading is fixed at
+     *  build). */
+    const vrc_shading *shading;
+} vrc_composite_options;
+
+#define VRC_COMPOSITE_OPTIONS_VERSION 1
+#define VRC_COMPOSITE_OPTIONS_INIT { VRC_COMPOSITE_OPTIONS_VERSION, 0, 0.0, { 0.0f, 0.0f, 0.0f, 0.0f }, 0, { 0, 0, 0, 0 }, 0, NULL, 0.0f, 0, NULL }
+
+/** Fill *opts with defaults. VRC_EVERSION for a newer version.
+ *  Threading: any thread. */
+VRC_API vrc_result vrc_composite_options_init(vrc_composite_options *opts, uint32_t version);
+
+/** Colour every stored sample through `tf` (opacity corrected for the
+ *  cache's step), apply its stored shading and composite front to back,
+ *  stopping each ray at the termination opacity. Writes premultiplied RGBA
+ *  into `image`, which must have the cache's size. The result is the same
+ *  bit for bit whatever the thread count or tiling.
+ *
+ *  Errors: VRC_EINVAL (NULL, bad rect or options), VRC_EVERSION,
+ *  VRC_EMISMATCH (image size differs from the cache's), VRC_ENOMEM.
+ *  Threading: many threads may composite one cache at once. */
+VRC_API vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf,
+                                 const vrc_composite_options *opts);
+
+/** Count the stored samples a composite with these arguments reads: each
+ *  ray's prefix up to early termination (for benchmarks: the bytes a frame
+ *  streams). Writes nothing else. Errors: as vrc_composite.
+ *  Threading: as vrc_composite. */
+VRC_API vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache,
+                                               const vrc_tf *tf, const vrc_composite_options *opts);
+
+/** Bytes a composite reads per stored sample it visits (density plus the
+ *  store's terms), and per ray (offsets). Threading: any thread. */
+VRC_API void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, double *per_ray);
+
+/** The baseline raycaster: the same rays, samples, quantization and
+ *  shading as vrc_cache_build with `build_opts`, composited as
+ *  vrc_composite with `opts`, but with no cache: every call interpolates
+ *  and shades again. vrc_composite(build(volume)) equals this image.
+ *  Errors: as vrc_cache_build and vrc_composite.
+ *  Threading: any thread. */
+VRC_API vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume,
+                                     const vrc_camera *camera, const vrc_tf *tf,
+                                     const vrc_build_options *build_opts,
+                                     const vrc_composite_options *opts);
+
+VRC_END_DECLS
+
+#endif /* VRC_COMPOSITE_H */

@@ -1,0 +1,55 @@
+/* vrc/image.h - float RGBA images and their writers. */
+#ifndef VRC_IMAGE_H
+#define VRC_IMAGE_H
+
+#include "common.h"
+
+VRC_BEGIN_DECLS
+
+/** An image of float RGBA pixels, premultiplied by alpha, row 0 at the
+ *  top, 4 floats per pixel with no row padding. Opaque.
+ *  Threading: one thread per handle, except that composites of disjoint
+ *  rectangles may write one image from many threads at once. */
+typedef struct vrc_image vrc_image;
+
+/** A new image cleared to transparent black.
+ *  Errors: VRC_EINVAL (NULL, size < 1), VRC_ELIMIT (a side above 16384),
+ *  VRC_ENOMEM. Threading: any thread. */
+VRC_API vrc_result vrc_image_create(vrc_image **out, int32_t width, int32_t height);
+
+/** Release an image. NULL is fine. Threading: one thread per handle. */
+VRC_API void vrc_image_free(vrc_image *image);
+
+VRC_API int32_t vrc_image_width(const vrc_image *image);
+VRC_API int32_t vrc_image_height(const vrc_image *image);
+
+/** Borrowed pointer to width * height * 4 floats (premultiplied RGBA).
+ *  The caller may read and write them. Threading: as the image. */
+VRC_API float *vrc_image_data(vrc_image *image);
+VRC_API const float *vrc_image_data_const(const vrc_image *image);
+
+/** Set every pixel to the premultiplied colour rgba (NULL = transparent).
+ *  Threading: as the image. */
+VRC_API void vrc_image_clear(vrc_image *image, const float rgba[4]);
+
+/** Convert to 8-bit RGBA into `buffer` of `capacity` bytes (at least
+ *  width * height * 4). With `background` (straight RGB, may be NULL for
+ *  none), pixels are composited over it and come out opaque; without, the
+ *  colour is un-premultiplied and alpha kept. Values are clamped to [0, 1]
+ *  and rounded. Errors: VRC_EINVAL, VRC_EBUFS (capacity too small).
+ *  Threading: as the image. */
+VRC_API vrc_result vrc_image_to_rgba8(const vrc_image *image, uint8_t *buffer,
+                                      size_t capacity, const float background[3]);
+
+/** Write an 8-bit RGBA PNG (as vrc_image_to_rgba8, with the same
+ *  background). The file is written under a temporary name and renamed
+ *  into place, so `path` is either the whole new image or untouched.
+ *  Errors: VRC_EINVAL, VRC_EIO (with the file name and reason in the
+ *  message), VRC_ENOMEM, VRC_EUNSUPPORTED (a build without libpng).
+ *  Threading: as the image. */
+VRC_API vrc_result vrc_image_write_png(const vrc_image *image, const char *path,
+                                       const float background[3]);
+
+VRC_END_DECLS
+
+#endif /* VRC_IMAGE_H */

@@ -1,0 +1,149 @@
+/* vrc/tf_file.h - transfer functions from files, text and built-in presets.
+ *
+ * Every format gives piecewise-linear colour and opacity curves over some
+ * x axis. The table (vrc/tf.h) samples them at densities d = i/(entries-1),
+ * each mapped to x = range[0] + d * (range[1] - range[0]); before the first
+ * point and after the last the end values hold; points of equal x make a
+ * step. The range is opts->range when given, else the format's default
+ * (below). File opacities are taken as vrc's opacity per unit length (one
+ * voxel), as Slicer and ParaView treat scalar opacity at unit distance.
+ * Colours and opacities must lie in [0, 1] (Voreen's 0..255 are scaled).
+ * Interpolation is linear in RGB whatever colour space a file names.
+ *
+ * Formats:
+ *
+ * - VRC_TF_FORMAT_VRC_JSON, vrc's own (needs cJSON):
+ *       {"vrc_tf": 1,
+ *        "range": [0, 255],
+ *        "color": [[0, 0, 0, 0], [80, 1, 0.5, 0.3], [255, 1, 1, 1]],
+ *        "opacity": [[0, 0], [40, 0], [255, 0.8]],
+ *        "name": "optional"}
+ *   "vrc_tf" is the format version (1; a larger one is VRC_EVERSION).
+ *   "range" (optional, default [0, 1]) is the x interval that maps onto
+ *   densities 0..1. "color" holds [x, r, g, b] points, "opacity" [x, a]
+ *   points, x non-decreasing; at least one of the two is required. Without
+ *   "color" the colour is white; without "opacity" it is 1. Other keys are
+ *   errors.
+ * - VRC_TF_FORMAT_TEXT, one line for command lines:
+ *       "0:0,0,0,0; 0.3:1,0.5,0.3,0.1; 1:1,1,1,0.9"
+ *   points "x:r,g,b,a" separated by ';' (or newlines), x non-decreasing,
+ *   the same points for colour and opacity; blanks are ignored, '#' starts
+ *   a comment to the end of the line. Range [0, 1].
+ * - VRC_TF_FORMAT_PARAVIEW, ParaView colour-map presets (needs cJSON): a
+ *   list of preset objects or one object. The preset named opts->preset is
+ *   used, else the first with "RGBPoints" (flat x,r,g,b,...). "Points"
+ *   (flat x,a,midpoint,sharpness,...) gives the opacity, midpoint and
+ *   sharpness ignored (linear); without it the opacity ramps linearly from
+ *   0 to 1 over the range, since a colour map says nothing about opacity.
+ *   Range: the min..max of the RGBPoints x.
+ * - VRC_TF_FORMAT_SLICER, 3D Slicer volume property `.vp`: six numbers
+ *   (interpolation, shading, ambient, diffuse, specular, power; ignored),
+ *   then three functions, each a count of numbers followed by them: scalar
+ *   opacity (x, a pairs), gradient opacity (ignored: vrc has no gradient
+ *   opacity), colour (x, r, g, b quads). Range: the min..max of the scalar
+ *   opacity and colour x (Slicer's x are scalar values, e.g. Hounsfield
+ *   units; pass the volume's window as opts->range to line them up).
+ * - VRC_TF_FORMAT_VOREEN, Voreen `.tfi` (XML, needs expat): the keys of
+ *   TransFuncIntensity, each an intensity with colorL (and colorR when
+ *   split, making a step), r, g, b, a in 0..255; a threshold (x, y) or
+ *   lower/upper makes the opacity 0 outside it. Range [0, 1]; the domain
+ *   element is ignored.
+ * - VRC_TF_FORMAT_INVIWO, Inviwo `.itf` (XML, needs expat): Point
+ *   elements, each a pos (content) and an rgba (x, y, z, w); maskMin and
+ *   maskMax make the opacity 0 outside them. Range [0, 1] (type 0,
+ *   relative), or the points' min..max (type 1, absolute).
+ *
+ * Detection (VRC_TF_FORMAT_AUTO): by extension in vrc_tf_load (.vp,
+ * .tfi, .itf), otherwise by content: '{' or '[' is JSON (vrc's when it
+ * has "vrc_tf", else ParaView), '<' is XML (Voreen when the root is
+ * VoreenData or TransFuncIntensity, else Inviwo), text with ':' is the text
+ * form, other text starting with a number is a Slicer .vp.
+ */
+#ifndef VRC_TF_FILE_H
+#define VRC_TF_FILE_H
+
+#include "common.h"
+#include "tf.h"
+
+VRC_BEGIN_DECLS
+
+/** Transfer-function formats; see the top of this header. */
+typedef enum vrc_tf_format {
+    VRC_TF_FORMAT_AUTO     = 0,
+    VRC_TF_FORMAT_VRC_JSON = 1,
+    VRC_TF_FORMAT_TEXT     = 2,
+    VRC_TF_FORMAT_PARAVIEW = 3,
+    VRC_TF_FORMAT_SLICER   = 4,
+    VRC_TF_FORMAT_VOREEN   = 5,
+    VRC_TF_FORMAT_INVIWO   = 6
+} vrc_tf_format;
+
+/** Largest transfer-function file or text accepted: 16 MiB. */
+#define VRC_TF_MAX_FILE_BYTES (16u << 20)
+/** Most control points of one curve. */
+#define VRC_TF_MAX_POINTS 65536
+
+/** Options of vrc_tf_load and vrc_tf_parse. Zero fields take the defaults
+ *  given; NULL options mean all defaults. */
+typedef struct vrc_tf_load_options {
+    uint32_t version;   /**< VRC_TF_LOAD_OPTIONS_VERSION */
+    uint32_t flags;     /**< none defined yet; 0 */
+    /** vrc_tf_load only: a vrc_tf_format; 0 = detect. (vrc_tf_parse takes
+     *  the format as an argument.) */
+    uint32_t format;
+    /** Table entries, 2..VRC_TF_MAX_ENTRIES; 0 = 256. */
+    uint32_t entries;
+    /** The x interval of the file mapped onto densities 0..1; both 0 = the
+     *  format's default. range[1] < range[0] flips the function. */
+    double   range[2];
+    /** ParaView: the Name of the preset to use; NULL = the first with
+     *  RGBPoints. Borrowed for the call. */
+    const char *preset;
+} vrc_tf_load_options;
+
+#define VRC_TF_LOAD_OPTIONS_VERSION 1
+#define VRC_TF_LOAD_OPTIONS_INIT { VRC_TF_LOAD_OPTIONS_VERSION, 0, 0, 0, { 0, 0 }, NULL }
+
+/** Fill *opts with defaults. Errors: VRC_EINVAL (NULL, version 0),
+ *  VRC_EVERSION. Threading: any thread. */
+VRC_API vrc_result vrc_tf_load_options_init(vrc_tf_load_options *opts, uint32_t version);
+
+/** Load a transfer function from a file (at most VRC_TF_MAX_FILE_BYTES).
+ *  On success *out is a new table the caller releases with vrc_tf_free;
+ *  on failure *out is NULL and vrc_error_message() names the file, the
+ *  line or key, and what is wrong.
+ *  Errors: VRC_EINVAL (NULL, bad options, a ParaView preset name not in
+ *  the file), VRC_EVERSION (options, or a vrc_tf file of a newer
+ *  version), VRC_EIO, VRC_EFORMAT (malformed file, points out of order or
+ *  range), VRC_EUNSUPPORTED (JSON or XML in a build without cJSON or
+ *  expat), VRC_ELIMIT (file or point count), VRC_ENOMEM.
+ *  Threading: any thread. */
+VRC_API vrc_result vrc_tf_load(vrc_tf **out, const char *path, const vrc_tf_load_options *opts);
+
+/** Parse a transfer function from `len` bytes of text (borrowed for the
+ *  call, need not be NUL-terminated) in `format` (a vrc_tf_format; 0 =
+ *  detect from the content). Errors as vrc_tf_load; messages name
+ *  "<text>". Threading: any thread. */
+VRC_API vrc_result vrc_tf_parse(vrc_tf **out, const char *text, size_t len, uint32_t format,
+                                const vrc_tf_load_options *opts);
+
+/** A built-in transfer function over densities 0..1 (256 entries), made
+ *  from control points: "grayscale", "skin", "bone", "cool-warm", "hot",
+ *  "rainbow" (see vrc_tf_preset_name). The presets are meant for 8-bit CT
+ *  windows (skin from density 0.14, bone from 0.42) and as starting points.
+ *  Errors: VRC_EINVAL (NULL, unknown name; the message lists the names),
+ *  VRC_ENOMEM. Threading: any thread. */
+VRC_API vrc_result vrc_tf_preset(vrc_tf **out, const char *name);
+
+/** The name of preset i (0, 1, ...), or NULL past the last one. Static
+ *  storage. Threading: any thread. */
+VRC_API const char *vrc_tf_preset_name(size_t i);
+
+/** The control points of preset i in the text form (see the top of this
+ *  header), or NULL past the last one. Static storage. Threading: any
+ *  thread. */
+VRC_API const char *vrc_tf_preset_text(size_t i);
+
+VRC_END_DECLS
+
+#endif /* VRC_TF_FILE_H */

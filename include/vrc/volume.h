@@ -1,0 +1,100 @@
+/* vrc/volume.h - scalar volumes: voxels, spacing and the density window. */
+#ifndef VRC_VOLUME_H
+#define VRC_VOLUME_H
+
+#include "common.h"
+
+VRC_BEGIN_DECLS
+
+/** A scalar volume. Opaque; created by vrc_volume_create, released by
+ *  vrc_volume_free. Reference counted internally: a cache built with lazy
+ *  shading keeps its volume alive (see vrc/cache.h).
+ *  Threading: immutable once created; may be read from many threads. */
+typedef struct vrc_volume vrc_volume;
+
+/** Voxel types sampled natively. */
+typedef enum vrc_voxel_type {
+    VRC_VOXEL_U8  = 1, /**< uint8_t */
+    VRC_VOXEL_U16 = 2, /**< uint16_t, host byte order */
+    VRC_VOXEL_F32 = 3  /**< float, host byte order */
+} vrc_voxel_type;
+
+/** Flags of vrc_volume_desc. */
+#define VRC_VOLUME_BORROW 0x1u /**< do not copy the voxels: see vrc_volume_create */
+
+/** Describes voxels handed to vrc_volume_create.
+ *
+ *  Layout: x varies fastest, then y, then z; voxel (x, y, z) is at index
+ *  x + dims[0] * (y + dims[1] * z), with no padding.
+ *
+ *  World space: voxel centres lie on a grid with the given spacing,
+ *  centred on the origin, so voxel (x, y, z) sits at
+ *  ((x - (dims[0]-1)/2) * spacing[0], ...). The volume's box spans the
+ *  voxel centres, where trilinear interpolation is defined.
+ *
+ *  Densities: a voxel value v maps to the density
+ *  clamp((v - window[0]) / (window[1] - window[0]), 0, 1). The cache
+ *  quantizes densities to its density bits (8 by default). */
+typedef struct vrc_volume_desc {
+    uint32_t version;     /**< VRC_VOLUME_DESC_VERSION */
+    uint32_t flags;       /**< VRC_VOLUME_BORROW or 0 */
+    uint32_t voxel_type;  /**< a vrc_voxel_type; required */
+    int32_t  dims[3];     /**< voxels along x, y, z; each >= 2; required */
+    double   spacing[3];  /**< world size of a voxel step; 0 means 1 */
+    /** Voxel values mapped to densities 0 and 1. Both 0 means the type's
+     *  range: 0..255 for u8, 0..65535 for u16, the data's min..max for f32.
+     *  window[1] < window[0] inverts the mapping. */
+    double   window[2];
+} vrc_volume_desc;
+
+#define VRC_VOLUME_DESC_VERSION 1
+#define VRC_VOLUME_DESC_INIT { VRC_VOLUME_DESC_VERSION, 0, 0, { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0 } }
+
+/** Fill *desc with defaults (all zero but the version).
+ *  Returns VRC_EVERSION if version is newer than this library knows,
+ *  VRC_EINVAL for a NULL desc or version 0. Threading: any thread. */
+VRC_API vrc_result vrc_volume_desc_init(vrc_volume_desc *desc, uint32_t version);
+
+/** Create a volume from voxels in memory.
+ *
+ *  size_bytes must equal dims[0]*dims[1]*dims[2]*sizeof(voxel). The voxels
+ *  are copied, unless desc->flags has VRC_VOLUME_BORROW: then the volume
+ *  reads `voxels` directly, and the caller must keep that memory unchanged
+ *  and alive until the volume and every cache that keeps it (lazy shading)
+ *  are freed. Float voxels must be finite.
+ *
+ *  Errors: VRC_EINVAL (NULL, bad type, dims < 2, size mismatch, negative or
+ *  non-finite spacing, empty window, non-finite float voxel), VRC_ELIMIT
+ *  (more than 2^31 voxels along any axis product limit), VRC_ENOMEM.
+ *  Threading: any thread. */
+VRC_API vrc_result vrc_volume_create(vrc_volume **out, const void *voxels,
+                                     size_t size_bytes, const vrc_volume_desc *desc);
+
+/** Release a volume. NULL is fine. Memory lives on while a lazily shaded
+ *  cache still holds the volume. Threading: one thread per handle. */
+VRC_API void vrc_volume_free(vrc_volume *volume);
+
+/** Dimensions (out may not be NULL). Threading: any thread. */
+VRC_API void vrc_volume_dims(const vrc_volume *volume, int32_t dims[3]);
+
+/** Spacing as used (defaults filled in). Threading: any thread. */
+VRC_API void vrc_volume_spacing(const vrc_volume *volume, double spacing[3]);
+
+/** Voxel type (a vrc_voxel_type). Threading: any thread. */
+VRC_API uint32_t vrc_volume_voxel_type(const vrc_volume *volume);
+
+/** Density window as used (defaults filled in). Threading: any thread. */
+VRC_API void vrc_volume_window(const vrc_volume *volume, double window[2]);
+
+/** Borrowed pointer to the voxels, valid while the volume lives.
+ *  Threading: any thread. */
+VRC_API const void *vrc_volume_voxels(const vrc_volume *volume);
+
+/** The density in [0, 1] at a world-space point, trilinearly interpolated
+ *  exactly as the cache build samples it (unquantized). Points outside the
+ *  box are clamped to it. Threading: any thread. */
+VRC_API float vrc_volume_sample(const vrc_volume *volume, const double point[3]);
+
+VRC_END_DECLS
+
+#endif /* VRC_VOLUME_H */

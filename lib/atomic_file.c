@@ -1,0 +1,70 @@
+/* lib/atomic_file.c - write a file whole or not at all: write a temporary
+ * file beside the target, flush it, then rename it into place. */
+#include "internal.h"
+#include "atomic_file.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+vrc_result vrc__atomic_open(vrc__atomic_file *f, const char *path)
+{
+    size_t n = strlen(path);
+    int fd;
+    memset(f, 0, sizeof *f);
+    f->path = path;
+    f->tmp_path = (char *)vrc__malloc(n + 16);
+    if (!f->tmp_path) return vrc__error(VRC_ENOMEM, "out of memory");
+    memcpy(f->tmp_path, path, n);
+    memcpy(f->tmp_path + n, ".tmp-XXXXXX", 12);
+    fd = mkstemp(f->tmp_path);
+    if (fd < 0) {
+        vrc_result rc = vrc__error(VRC_EIO, "cannot create a temporary file beside '%s': %s", path,
+                                   strerror(errno));
+        free(f->tmp_path);
+        f->tmp_path = NULL;
+        return rc;
+    }
+    f->fp = fdopen(fd, "wb");
+    if (!f->fp) {
+        vrc_result rc = vrc__error(VRC_EIO, "cannot open '%s': %s", f->tmp_path, strerror(errno));
+        close(fd);
+        unlink(f->tmp_path);
+        free(f->tmp_path);
+        f->tmp_path = NULL;
+        return rc;
+    }
+    return VRC_OK;
+}
+
+vrc_result vrc__atomic_commit(vrc__atomic_file *f)
+{
+    vrc_result rc = VRC_OK;
+    int failed = ferror(f->fp) != 0;
+    if (fflush(f->fp) != 0) failed = 1;
+    if (!failed && fsync(fileno(f->fp)) != 0) failed = 1;
+    if (fclose(f->fp) != 0) failed = 1;
+    f->fp = NULL;
+    if (failed) {
+        rc = vrc__error(VRC_EIO, "cannot write '%s': %s", f->path, strerror(errno));
+        unlink(f->tmp_path);
+    } else if (rename(f->tmp_path, f->path) != 0) {
+        rc = vrc__error(VRC_EIO, "cannot rename the temporary file to '%s': %s", f->path, strerror(errno));
+        unlink(f->tmp_path);
+    }
+    free(f->tmp_path);
+    f->tmp_path = NULL;
+    return rc;
+}
+
+void vrc__atomic_abort(vrc__atomic_file *f)
+{
+    if (f->fp) fclose(f->fp);
+    if (f->tmp_path) {
+        unlink(f->tmp_path);
+        free(f->tmp_path);
+    }
+    memset(f, 0, sizeof *f);
+}

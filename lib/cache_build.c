@@ -1,0 +1,360 @@
+/* lib/cache_build.c - cast every ray once and keep its non-air samples.
+ *
+ * Each row of the image is one task. A task writes its rays' samples into a
+ * chunk of its own; when all rows are done the chunks are concatenated in
+ * row order into the cache's arrays. So the cache is the same whatever the
+ * thread count. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h> /* cache_file.c: vrc_cache_free unmaps a mapped cache */
+
+typedef struct row_chunk {
+    uint32_t *ray_samples; /* [width] samples per ray */
+    uint32_t *ray_runs;    /* [width] runs per ray */
+    float *ray_t0;         /* [width] */
+    uint8_t *density;
+    uint8_t *shade;
+    vrc__run *runs;
+    size_t n_samples, cap_samples;
+    size_t n_runs, cap_runs;
+} row_chunk;
+
+typedef struct scratch {
+    float *grads;          /* 3 floats per stored sample of the current ray */
+    size_t cap;
+} scratch;
+
+typedef struct build_job {
+    const vrc_volume *volume;
+    const vrc_camera *camera;
+    const vrc__build_params *params;
+    const vrc__store *store;
+    vrc__light light;
+    double dt;
+    int32_t width;
+    row_chunk *rows;
+    scratch *scratch;      /* one per worker */
+    uint64_t bytes;        /* atomic: bytes held by all chunks */
+} build_job;
+
+static void chunk_free(row_chunk *c)
+{
+    free(c->ray_samples);
+    free(c->ray_runs);
+    free(c->ray_t0);
+    free(c->density);
+    free(c->shade);
+    free(c->runs);
+    memset(c, 0, sizeof *c);
+}
+
+/* Account for `more` bytes against max_bytes. */
+static vrc_result charge(build_job *job, size_t more)
+{
+    uint64_t total = __atomic_add_fetch(&job->bytes, (uint64_t)more, __ATOMIC_RELAXED);
+    if (total > job->params->max_bytes)
+        return vrc__error(VRC_ELIMIT, "vrc_cache_build: the cache would exceed max_bytes (%llu bytes)",
+                          (unsigned long long)job->params->max_bytes);
+    return VRC_OK;
+}
+
+static vrc_result grow_samples(build_job *job, row_chunk *c, size_t need)
+{
+    size_t cap = c->cap_samples ? c->cap_samples : 1024;
+    size_t bps = job->store->bytes_per_sample;
+    uint8_t *d, *s = c->shade;
+    vrc_result rc;
+    while (cap < need) cap *= 2;
+    rc = charge(job, (cap - c->cap_samples) * (1 + bps));
+    if (rc != VRC_OK) return rc;
+    d = (uint8_t *)vrc__realloc_array(c->density, cap, 1);
+    if (!d) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
+    c->density = d;
+    if (bps) {
+        s = (uint8_t *)vrc__realloc_array(c->shade, cap, bps);
+        if (!s) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
+        c->shade = s;
+    }
+    c->cap_samples = cap;
+    return VRC_OK;
+}
+
+static vrc_result grow_runs(build_job *job, row_chunk *c)
+{
+    size_t cap = c->cap_runs ? c->cap_runs * 2 : 256;
+    vrc__run *r;
+    vrc_result rc = charge(job, (cap - c->cap_runs) * sizeof(vrc__run));
+    if (rc != VRC_OK) return rc;
+    r = (vrc__run *)vrc__realloc_array(c->runs, cap, sizeof *r);
+    if (!r) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
+    c->runs = r;
+    c->cap_runs = cap;
+    return VRC_OK;
+}
+
+static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x, int32_t y)
+{
+    vrc__ray ray;
+    uint32_t k, air_q = job->params->air_q, stored = 0, runs = 0;
+    int in_run = 0;
+    size_t first = c->n_samples;
+    vrc_result rc;
+
+    vrc__ray_setup(&ray, job->camera, job->volume, job->dt, x, y);
+    c->ray_t0[x] = (float)ray.t0;
+    if (c->cap_samples < c->n_samples + ray.n) {
+        rc = grow_samples(job, c, c->n_samples + ray.n);
+        if (rc != VRC_OK) return rc;
+    }
+    if (job->store->bytes_per_sample && sc->cap < ray.n) {
+        float *g = (float *)vrc__realloc_array(sc->grads, ray.n, 3 * sizeof(float));
+        if (!g) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
+        sc->grads = g;
+        sc->cap = ray.n;
+    }
+    for (k = 0; k < ray.n; k++) {
+        double p[3];
+        uint8_t q;
+        vrc__ray_point(&ray, k, p);
+        q = vrc__quantize_unit(vrc__volume_density(job->volume, p));
+        if (q <= air_q) {
+            in_run = 0;
+            continue;
+        }
+        if (!in_run) {
+            if (c->n_runs == c->cap_runs) {
+                rc = grow_runs(job, c);
+                if (rc != VRC_OK) return rc;
+            }
+            c->runs[c->n_runs].first = k;
+            c->runs[c->n_runs].count = 0;
+            c->n_runs++;
+            runs++;
+            in_run = 1;
+        }
+        c->runs[c->n_runs - 1].count++;
+        c->density[first + stored] = q;
+        if (job->store->bytes_per_sample) vrc__volume_gradient(job->volume, p, sc->grads + 3 * stored);
+        stored++;
+    }
+    if (job->store->bytes_per_sample)
+        job->store->encode(&job->light, sc->grads, stored,
+                           c->shade + first * job->store->bytes_per_sample);
+    c->n_samples += stored;
+    c->ray_samples[x] = stored;
+    c->ray_runs[x] = runs;
+    return VRC_OK;
+}
+
+static vrc_result build_row(void *ctx, size_t task, int worker)
+{
+    build_job *job = (build_job *)ctx;
+    row_chunk *c = &job->rows[task];
+    int32_t x, w = job->width;
+    vrc_result rc = charge(job, (size_t)w * 12);
+    if (rc != VRC_OK) return rc;
+    c->ray_samples = (uint32_t *)vrc__malloc_array((size_t)w, sizeof(uint32_t));
+    c->ray_runs = (uint32_t *)vrc__malloc_array((size_t)w, sizeof(uint32_t));
+    c->ray_t0 = (float *)vrc__malloc_array((size_t)w, sizeof(float));
+    if (!c->ray_samples || !c->ray_runs || !c->ray_t0)
+        return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
+    for (x = 0; x < w; x++) {
+        rc = build_ray(job, c, &job->scratch[worker], x, (int32_t)task);
+        if (rc != VRC_OK) return rc;
+    }
+    return VRC_OK;
+}
+
+/* Concatenate the row chunks into the cache's arrays, in row order. */
+static vrc_result assemble(vrc_cache *cache, build_job *job)
+{
+    size_t rays = (size_t)cache->width * (size_t)cache->height, r = 0, bps = job->store->bytes_per_sample;
+    uint64_t ns = 0, nr = 0;
+    int32_t y, x;
+
+    for (y = 0; y < cache->height; y++) {
+        ns += job->rows[y].n_samples;
+        nr += job->rows[y].n_runs;
+    }
+    cache->n_samples = ns;
+    cache->n_runs = nr;
+    cache->ray_sample = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
+    cache->ray_run = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
+    cache->ray_t0 = (float *)vrc__malloc_array(rays, sizeof(float));
+    cache->runs = (vrc__run *)vrc__malloc_array((size_t)nr, sizeof(vrc__run));
+    cache->density = (uint8_t *)vrc__malloc_array((size_t)ns, 1);
+    cache->shade = bps ? (uint8_t *)vrc__malloc_array((size_t)ns, bps) : NULL;
+    if (!cache->ray_sample || !cache->ray_run || !cache->ray_t0 || !cache->runs || !cache->density ||
+        (bps && !cache->shade))
+        return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory for %llu samples",
+                          (unsigned long long)ns);
+    ns = 0;
+    nr = 0;
+    for (y = 0; y < cache->height; y++) {
+        row_chunk *c = &job->rows[y];
+        memcpy(cache->density + ns, c->density, c->n_samples);
+        if (bps) memcpy(cache->shade + ns * bps, c->shade, c->n_samples * bps);
+        memcpy(cache->runs + nr, c->runs, c->n_runs * sizeof(vrc__run));
+        memcpy(cache->ray_t0 + r, c->ray_t0, (size_t)cache->width * sizeof(float));
+        for (x = 0; x < cache->width; x++, r++) {
+            cache->ray_sample[r] = ns;
+            cache->ray_run[r] = nr;
+            ns += c->ray_samples[x];
+            nr += c->ray_runs[x];
+        }
+        chunk_free(c);
+    }
+    cache->ray_sample[rays] = ns;
+    cache->ray_run[rays] = nr;
+    return vrc__cache_index_segments(cache);
+}
+
+vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_camera *camera,
+                           const vrc_build_options *opts)
+{
+    vrc__build_params params;
+    build_job job;
+    vrc_cache *cache;
+    vrc_result rc;
+    double t_start = vrc__now_ms();
+    int32_t y;
+    int i;
+
+    VRC__CHECK_ARG(out != NULL, "out");
+    *out = NULL;
+    VRC__CHECK_ARG(volume != NULL, "volume");
+    VRC__CHECK_ARG(camera != NULL, "camera");
+    rc = vrc__build_params_resolve(&params, opts);
+    if (rc != VRC_OK) return rc;
+
+    cache = (vrc_cache *)vrc__calloc(1, sizeof *cache);
+    if (!cache) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
+    cache->width = camera->width;
+    cache->height = camera->height;
+    cache->storage = params.storage;
+    cache->encoding = params.encoding;
+    cache->flags = params.flags;
+    cache->density_bits = params.density_bits;
+    cache->cube_resolution = params.cube_resolution;
+    cache->air_q = params.air_q;
+    cache->step = params.step;
+    cache->dt = params.step * volume->min_spacing;
+    cache->shading = params.shading;
+    cache->camera = *camera;
+
+    memset(&job, 0, sizeof job);
+    job.volume = volume;
+    job.camera = camera;
+    job.params = &params;
+    job.store = vrc__store_for(params.storage);
+    job.dt = cache->dt;
+    job.width = camera->width;
+    vrc__light_setup(&job.light, &params.shading, camera->forward);
+    job.rows = (row_chunk *)vrc__calloc((size_t)camera->height, sizeof(row_chunk));
+    job.scratch = (scratch *)vrc__calloc((size_t)params.threads, sizeof(scratch));
+    if (!job.rows || !job.scratch) {
+        rc = vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
+    } else {
+        rc = vrc__parallel_for(params.threads, (size_t)camera->height, build_row, &job, params.progress,
+                               params.progress_payload);
+        if (rc == VRC_OK) rc = assemble(cache, &job);
+    }
+    if (job.rows)
+        for (y = 0; y < camera->height; y++) chunk_free(&job.rows[y]);
+    if (job.scratch)
+        for (i = 0; i < params.threads; i++) free(job.scratch[i].grads);
+    free(job.rows);
+    free(job.scratch);
+    if (rc != VRC_OK) {
+        vrc_cache_free(cache);
+        return rc;
+    }
+    cache->build_ms = vrc__now_ms() - t_start;
+    *out = cache;
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+vrc_result vrc__cache_index_segments(vrc_cache *cache)
+{
+    uint64_t g, i;
+    cache->n_segments = (cache->n_samples + VRC__SEGMENT - 1) / VRC__SEGMENT;
+    cache->segment_range = (uint8_t *)vrc__malloc_array((size_t)cache->n_segments, 2);
+    if (!cache->segment_range) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
+    for (g = 0; g < cache->n_segments; g++) {
+        uint64_t end = (g + 1) * VRC__SEGMENT < cache->n_samples ? (g + 1) * VRC__SEGMENT : cache->n_samples;
+        uint8_t lo = 255, hi = 0;
+        for (i = g * VRC__SEGMENT; i < end; i++) {
+            uint8_t q = cache->density[i];
+            if (q < lo) lo = q;
+            if (q > hi) hi = q;
+        }
+        cache->segment_range[2 * g] = lo;
+        cache->segment_range[2 * g + 1] = hi;
+    }
+    return VRC_OK;
+}
+
+void vrc_cache_free(vrc_cache *cache)
+{
+    if (!cache) return;
+    free(cache->segment_range); /* owned even when the rest is mapped */
+    if (cache->mapping) { /* cache_file.c: the arrays point into a mapped file */
+        munmap(cache->mapping, cache->mapping_size);
+        free(cache);
+        return;
+    }
+    free(cache->ray_sample);
+    free(cache->ray_run);
+    free(cache->ray_t0);
+    free(cache->runs);
+    free(cache->density);
+    free(cache->shade);
+    free(cache);
+}
+
+int32_t vrc_cache_width(const vrc_cache *cache)
+{
+    return cache->width;
+}
+
+int32_t vrc_cache_height(const vrc_cache *cache)
+{
+    return cache->height;
+}
+
+static uint64_t cache_bytes(const vrc_cache *c)
+{
+    const vrc__store *store = vrc__store_for(c->storage);
+    uint64_t rays = (uint64_t)c->width * (uint64_t)c->height;
+    return sizeof *c + (rays + 1) * 16 + rays * 4 + c->n_runs * sizeof(vrc__run) +
+           c->n_samples * (1 + (store ? store->bytes_per_sample : 0)) + c->n_segments * 2;
+}
+
+vrc_result vrc_cache_get_stats(vrc_cache_stats *stats, const vrc_cache *cache)
+{
+    VRC__CHECK_ARG(stats != NULL, "stats");
+    VRC__CHECK_ARG(cache != NULL, "cache");
+    if (stats->version == 0 || stats->version > VRC_CACHE_STATS_VERSION)
+        return vrc__error(stats->version ? VRC_EVERSION : VRC_EINVAL,
+                          "vrc_cache_get_stats: stats version %u not supported", (unsigned)stats->version);
+    stats->storage = cache->storage;
+    stats->encoding = cache->encoding;
+    stats->flags = cache->flags;
+    stats->width = cache->width;
+    stats->height = cache->height;
+    stats->density_bits = cache->density_bits;
+    stats->cube_resolution = cache->cube_resolution;
+    stats->rays = (uint64_t)cache->width * (uint64_t)cache->height;
+    stats->samples = cache->n_samples;
+    stats->runs = cache->n_runs;
+    stats->bytes = cache_bytes(cache);
+    stats->bytes_per_sample = cache->n_samples ? (double)stats->bytes / (double)cache->n_samples : 0.0;
+    stats->step = cache->step;
+    stats->build_ms = cache->build_ms;
+    vrc__clear_error();
+    return VRC_OK;
+}

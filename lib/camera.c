@@ -1,0 +1,226 @@
+/* lib/camera.c - look-at and orbit cameras, their matrices and rays. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define VRC__PI 3.14159265358979323846
+
+static double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void cross3(const double a[3], const double b[3], double out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static int normalize3(double v[3])
+{
+    double len = sqrt(dot3(v, v));
+    if (!(len > 1e-12) || !isfinite(len)) return 0;
+    v[0] /= len;
+    v[1] /= len;
+    v[2] /= len;
+    return 1;
+}
+
+static vrc_result resolve_options(vrc_camera_options *o, const vrc_camera_options *opts)
+{
+    static const vrc_camera_options defaults = VRC_CAMERA_OPTIONS_INIT;
+    if (!opts) opts = &defaults;
+    if (opts->version == 0 || opts->version > VRC_CAMERA_OPTIONS_VERSION)
+        return vrc__error(opts->version ? VRC_EVERSION : VRC_EINVAL,
+                          "vrc_camera_options: version %u not supported", (unsigned)opts->version);
+    *o = *opts;
+    if (o->projection > VRC_PROJECTION_ORTHOGRAPHIC)
+        return vrc__error(VRC_EINVAL, "vrc_camera_options: unknown projection %u", (unsigned)o->projection);
+    if (o->width < 0 || o->height < 0)
+        return vrc__error(VRC_EINVAL, "vrc_camera_options: negative image size %dx%d", (int)o->width,
+                          (int)o->height);
+    if (o->width == 0) o->width = 512;
+    if (o->height == 0) o->height = o->width;
+    if (o->width > VRC__MAX_IMAGE_SIDE || o->height > VRC__MAX_IMAGE_SIDE)
+        return vrc__error(VRC_ELIMIT, "vrc_camera_options: image %dx%d exceeds %d pixels a side",
+                          (int)o->width, (int)o->height, VRC__MAX_IMAGE_SIDE);
+    if (o->fovy_degrees == 0.0) o->fovy_degrees = 30.0;
+    if (!(o->fovy_degrees > 0 && o->fovy_degrees < 180))
+        return vrc__error(VRC_EINVAL, "vrc_camera_options: fovy_degrees %g outside (0, 180)", opts->fovy_degrees);
+    if (!(o->ortho_height >= 0 && o->ortho_height < 1e30))
+        return vrc__error(VRC_EINVAL, "vrc_camera_options: ortho_height %g must be finite and >= 0",
+                          opts->ortho_height);
+    return VRC_OK;
+}
+
+vrc_result vrc_camera_look_at(vrc_camera **out, const double eye[3], const double target[3],
+                              const double up[3], const vrc_camera_options *opts)
+{
+    vrc_camera_options o;
+    vrc_camera *c;
+    double f[3], r[3], u[3], dist;
+    vrc_result rc;
+    int a;
+
+    VRC__CHECK_ARG(out != NULL, "out");
+    *out = NULL;
+    VRC__CHECK_ARG(eye != NULL, "eye");
+    VRC__CHECK_ARG(target != NULL, "target");
+    VRC__CHECK_ARG(up != NULL, "up");
+    rc = resolve_options(&o, opts);
+    if (rc != VRC_OK) return rc;
+    for (a = 0; a < 3; a++) {
+        if (!isfinite(eye[a]) || !isfinite(target[a]) || !isfinite(up[a]))
+            return vrc__error(VRC_EINVAL, "vrc_camera_look_at: eye, target and up must be finite");
+        f[a] = target[a] - eye[a];
+        u[a] = up[a];
+    }
+    dist = sqrt(dot3(f, f));
+    if (!normalize3(f)) return vrc__error(VRC_EINVAL, "vrc_camera_look_at: eye and target coincide");
+    if (!normalize3(u)) return vrc__error(VRC_EINVAL, "vrc_camera_look_at: up is zero");
+    cross3(f, u, r);
+    if (!(sqrt(dot3(r, r)) > 1e-9) || !normalize3(r))
+        return vrc__error(VRC_EINVAL, "vrc_camera_look_at: up is parallel to the view direction");
+    cross3(r, f, u);
+
+    c = (vrc_camera *)vrc__calloc(1, sizeof *c);
+    if (!c) return vrc__error(VRC_ENOMEM, "vrc_camera_look_at: out of memory");
+    c->projection = o.projection;
+    c->width = o.width;
+    c->height = o.height;
+    memcpy(c->eye, eye, sizeof c->eye);
+    memcpy(c->forward, f, sizeof f);
+    memcpy(c->right, r, sizeof r);
+    memcpy(c->up, u, sizeof u);
+    c->fovy_degrees = o.fovy_degrees;
+    c->tan_half_fovy = tan(o.fovy_degrees * VRC__PI / 360.0);
+    c->ortho_height = o.ortho_height > 0 ? o.ortho_height : dist * tan(15.0 * VRC__PI / 180.0) * 2.0;
+    *out = c;
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+vrc_result vrc_camera_orbit(vrc_camera **out, const vrc_volume *volume, double azimuth_degrees,
+                            double elevation_degrees, double zoom, const vrc_camera_options *opts)
+{
+    vrc_camera_options o;
+    double radius = 0, dist, az, el, e[3];
+    static const double target[3] = { 0, 0, 0 }, up[3] = { 0, 0, 1 };
+    vrc_result rc;
+    int a;
+
+    VRC__CHECK_ARG(out != NULL, "out");
+    *out = NULL;
+    VRC__CHECK_ARG(volume != NULL, "volume");
+    if (!isfinite(azimuth_degrees) || !isfinite(elevation_degrees))
+        return vrc__error(VRC_EINVAL, "vrc_camera_orbit: azimuth and elevation must be finite");
+    if (!(zoom > 0 && zoom < 1e6)) return vrc__error(VRC_EINVAL, "vrc_camera_orbit: zoom %g must be > 0", zoom);
+    rc = resolve_options(&o, opts);
+    if (rc != VRC_OK) return rc;
+    for (a = 0; a < 3; a++) {
+        double ext = (double)(volume->dims[a] - 1) * volume->spacing[a];
+        radius += ext * ext;
+    }
+    radius = 0.5 * sqrt(radius);
+    if (elevation_degrees > 89.9) elevation_degrees = 89.9;
+    if (elevation_degrees < -89.9) elevation_degrees = -89.9;
+    az = azimuth_degrees * VRC__PI / 180.0;
+    el = elevation_degrees * VRC__PI / 180.0;
+    e[0] = sin(az) * cos(el);
+    e[1] = -cos(az) * cos(el);
+    e[2] = sin(el);
+    if (o.projection == VRC_PROJECTION_PERSPECTIVE) {
+        dist = radius / sin(o.fovy_degrees * VRC__PI / 360.0) / zoom;
+    } else {
+        dist = 2.0 * radius;
+        if (o.ortho_height == 0.0) o.ortho_height = 2.0 * radius / zoom;
+    }
+    for (a = 0; a < 3; a++) e[a] *= dist;
+    return vrc_camera_look_at(out, e, target, up, &o);
+}
+
+void vrc_camera_free(vrc_camera *camera)
+{
+    free(camera);
+}
+
+int32_t vrc_camera_width(const vrc_camera *camera)
+{
+    return camera->width;
+}
+
+int32_t vrc_camera_height(const vrc_camera *camera)
+{
+    return camera->height;
+}
+
+uint32_t vrc_camera_projection(const vrc_camera *camera)
+{
+    return camera->projection;
+}
+
+void vrc_camera_view_matrix(const vrc_camera *c, double m[16])
+{
+    int a;
+    for (a = 0; a < 3; a++) {
+        m[a * 4 + 0] = c->right[a];
+        m[a * 4 + 1] = c->up[a];
+        m[a * 4 + 2] = -c->forward[a];
+        m[a * 4 + 3] = 0.0;
+    }
+    m[12] = -dot3(c->right, c->eye);
+    m[13] = -dot3(c->up, c->eye);
+    m[14] = dot3(c->forward, c->eye);
+    m[15] = 1.0;
+}
+
+void vrc_camera_projection_matrix(const vrc_camera *c, double n, double f, double m[16])
+{
+    double aspect = (double)c->width / (double)c->height;
+    memset(m, 0, 16 * sizeof(double));
+    if (c->projection == VRC_PROJECTION_PERSPECTIVE) {
+        m[0] = 1.0 / (aspect * c->tan_half_fovy);
+        m[5] = 1.0 / c->tan_half_fovy;
+        m[10] = -(f + n) / (f - n);
+        m[11] = -1.0;
+        m[14] = -2.0 * f * n / (f - n);
+    } else {
+        double h = c->ortho_height * 0.5, w = h * aspect;
+        m[0] = 1.0 / w;
+        m[5] = 1.0 / h;
+        m[10] = -2.0 / (f - n);
+        m[14] = -(f + n) / (f - n);
+        m[15] = 1.0;
+    }
+}
+
+void vrc_camera_ray(const vrc_camera *c, double x, double y, double origin[3], double direction[3])
+{
+    double aspect = (double)c->width / (double)c->height;
+    double nx = 2.0 * x / (double)c->width - 1.0;
+    double ny = 1.0 - 2.0 * y / (double)c->height;
+    int a;
+    if (c->projection == VRC_PROJECTION_PERSPECTIVE) {
+        double sx = nx * c->tan_half_fovy * aspect, sy = ny * c->tan_half_fovy;
+        for (a = 0; a < 3; a++) {
+            origin[a] = c->eye[a];
+            direction[a] = c->forward[a] + c->right[a] * sx + c->up[a] * sy;
+        }
+        normalize3(direction);
+    } else {
+        double h = 0.5 * c->ortho_height;
+        for (a = 0; a < 3; a++) {
+            origin[a] = c->eye[a] + c->right[a] * (nx * h * aspect) + c->up[a] * (ny * h);
+            direction[a] = c->forward[a];
+        }
+    }
+}
+
+void vrc_camera_eye(const vrc_camera *camera, double eye[3], double forward[3])
+{
+    memcpy(eye, camera->eye, 3 * sizeof(double));
+    memcpy(forward, camera->forward, 3 * sizeof(double));
+}

@@ -1,0 +1,258 @@
+/* lib/internal.h - declarations shared inside libvrc; never installed. */
+#ifndef VRC_INTERNAL_H
+#define VRC_INTERNAL_H
+
+#include "vrc.h"
+
+#include <stdarg.h>
+
+#if defined(__GNUC__)
+#  define VRC__PRINTF(f, a) __attribute__((format(printf, f, a)))
+#else
+#  define VRC__PRINTF(f, a)
+#endif
+
+/* ---- errors.c ------------------------------------------------------------ */
+
+/* Record `rc` and a printf-style message as this thread's last error and
+ * return rc, so failures read `return vrc__error(VRC_EINVAL, "...")`. */
+vrc_result vrc__error(vrc_result rc, const char *fmt, ...) VRC__PRINTF(2, 3);
+/* Mark the calling thread's last call as successful. */
+void vrc__clear_error(void);
+/* The same for a NULL argument: names it in the message. */
+#define VRC__CHECK_ARG(cond, name)                                               \
+    do {                                                                          \
+        if (!(cond)) return vrc__error(VRC_EINVAL, "%s: invalid argument '%s'", \
+                                       __func__, name);                          \
+    } while (0)
+
+/* ---- util.c -------------------------------------------------------------- */
+
+/* Allocation with size-overflow checks; NULL on failure (no error set). */
+void *vrc__malloc(size_t size);
+void *vrc__calloc(size_t count, size_t size);
+void *vrc__malloc_array(size_t count, size_t size);
+void *vrc__realloc_array(void *ptr, size_t count, size_t size);
+/* a * b into *out, or 0 on overflow. */
+int vrc__mul_size(size_t a, size_t b, size_t *out);
+/* Wall-clock milliseconds from an arbitrary origin. */
+double vrc__now_ms(void);
+/* Cores available, at least 1. */
+int vrc__cpu_count(void);
+/* requested > 0 ? requested (capped at 256) : cores. */
+int vrc__resolve_threads(int32_t requested);
+
+/* ---- threads.c ----------------------------------------------------------- */
+
+/* A task of a parallel loop: task index in [0, n_tasks), worker index in
+ * [0, workers). Returns 0, or a vrc_result to stop the loop. */
+typedef vrc_result (*vrc__task_fn)(void *ctx, size_t task, int worker);
+
+/* Run fn for every task on `workers` threads (the calling thread is one of
+ * them). Tasks are claimed in increasing order. progress, if given, is
+ * called on the calling thread, never concurrently, with the fraction of
+ * tasks done; a non-zero return cancels (VRC_ECANCELLED). The first
+ * failing task's result is returned. */
+vrc_result vrc__parallel_for(int workers, size_t n_tasks, vrc__task_fn fn, void *ctx,
+                             vrc_progress_cb progress, void *payload);
+
+/* ---- volume.c ------------------------------------------------------------ */
+
+struct vrc_volume {
+    int refcount;            /* atomic: the user's handle plus lazy caches */
+    uint32_t type;
+    int32_t dims[3];
+    double spacing[3];
+    double window[2];
+    double min_spacing;
+    const void *voxels;
+    void *owned;             /* the copy, unless borrowed */
+    float *lut;              /* u8/u16: voxel value -> density */
+    float f32_lo, f32_scale; /* f32: density = clamp((v - lo) * scale) */
+    size_t stride_y, stride_z;
+};
+
+vrc_volume *vrc__volume_retain(const vrc_volume *volume);
+
+/* Trilinear density at a point in voxel-index coordinates, clamped to the
+ * box. The single definition used by the build, the direct raycaster and
+ * vrc_volume_sample. */
+float vrc__volume_density(const vrc_volume *v, const double p[3]);
+/* Density and world-space gradient (trilinear interpolation of central
+ * differences at the voxels) at a point in voxel-index coordinates. */
+void vrc__volume_gradient(const vrc_volume *v, const double p[3], float grad[3]);
+
+/* ---- camera.c ------------------------------------------------------------ */
+
+struct vrc_camera {
+    uint32_t projection;
+    int32_t width, height;
+    double eye[3], forward[3], right[3], up[3]; /* orthonormal basis */
+    double fovy_degrees;
+    double tan_half_fovy;
+    double ortho_height;
+};
+
+/* ---- raycast.c ----------------------------------------------------------- */
+
+/* One ray through the volume, in voxel-index coordinates but with t in
+ * world distance, so sample k sits at origin + (t0 + k * dt) * dir. */
+typedef struct vrc__ray {
+    double origin[3];
+    double dir[3];
+    double t0;          /* where the ray enters the box */
+    double dt;          /* world distance between samples */
+    uint32_t n;         /* samples inside the box (0: the ray misses) */
+} vrc__ray;
+
+/* Most samples one ray may have: keeps per-ray sizes in 32 bits. */
+#define VRC__MAX_RAY_SAMPLES (1u << 24)
+
+void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *volume,
+                    double dt, int32_t px, int32_t py);
+void vrc__ray_point(const vrc__ray *ray, uint32_t k, double p[3]);
+
+/* ---- tf.c ---------------------------------------------------------------- */
+
+struct vrc_tf {
+    size_t entries;
+    float *rgba; /* straight colour, opacity per unit length */
+};
+
+/* The classification table of a composite: for each of `levels` quantized
+ * densities, premultiplied RGBA with opacity corrected for `step`.
+ * Densities at or below air_q are transparent. */
+void vrc__tf_classify(const vrc_tf *tf, double step, uint32_t levels, uint32_t air_q,
+                      float *lut);
+/* visible_below (levels + 1 entries) of a classification table. */
+void vrc__tf_visible_below(const float *lut, uint32_t levels, uint16_t *visible_below);
+
+/* ---- shading.c ----------------------------------------------------------- */
+
+/* A vrc_shading made concrete for one view: L and H in world space. */
+typedef struct vrc__light {
+    float l[3], h[3];
+    float ambient, diffuse, specular, shininess;
+} vrc__light;
+
+vrc_result vrc__shading_resolve(vrc_shading *out, const vrc_shading *in);
+void vrc__light_setup(vrc__light *light, const vrc_shading *shading, const double forward[3]);
+/* The diffuse and specular terms of a gradient, unquantized in [0, 1]. */
+void vrc__light_terms(const vrc__light *light, const float grad[3], float *d, float *s);
+/* Terms quantized to bytes as stored; byte b means b / 255. */
+uint8_t vrc__quantize_unit(float x);
+extern const float vrc__unit_from_byte[256];
+
+/* ---- image.c ------------------------------------------------------------- */
+
+struct vrc_image {
+    int32_t width, height;
+    float *pixels;
+};
+
+#define VRC__MAX_IMAGE_SIDE 16384
+
+/* ---- options.c ----------------------------------------------------------- */
+
+/* Options with defaults filled in and ranges checked. */
+typedef struct vrc__build_params {
+    uint32_t flags, storage, encoding, density_bits, cube_resolution;
+    double step;        /* in units of the smallest spacing */
+    double air_threshold;
+    uint32_t air_q;     /* quantized: densities <= air_q are air */
+    int threads;
+    uint64_t max_bytes;
+    vrc_shading shading;
+    vrc_progress_cb progress;
+    void *progress_payload;
+} vrc__build_params;
+
+typedef struct vrc__composite_params {
+    double termination;
+    float background[4];
+    int threads;
+    int32_t rect[4];
+    uint32_t mix;
+    const vrc_tf *tf2;
+    float mix_weight;
+    int has_shading;
+    vrc_shading shading;
+} vrc__composite_params;
+
+vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_options *opts);
+vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
+                                         const vrc_composite_options *opts,
+                                         int32_t width, int32_t height);
+
+/* ---- the cache (cache_build.c, composite.c, store_*.c) ------------------- */
+
+/* A run of consecutive stored samples on one ray: sample indices
+ * first .. first + count - 1 along the ray. */
+typedef struct vrc__run {
+    uint32_t first;
+    uint32_t count;
+} vrc__run;
+
+struct vrc_cache {
+    int32_t width, height;
+    uint32_t storage, encoding, flags, density_bits, cube_resolution;
+    uint32_t air_q;
+    double step;            /* units of the smallest spacing */
+    double dt;              /* world distance between samples */
+    double build_ms;
+    vrc_shading shading;    /* the build's light and material */
+    vrc_camera camera;      /* a copy: ray geometry for depths and lazy shading */
+    uint64_t n_samples, n_runs;
+    uint64_t *ray_sample;   /* [rays + 1]: samples of ray r are [ray_sample[r], ray_sample[r+1]) */
+    uint64_t *ray_run;      /* [rays + 1]: runs of ray r, likewise */
+    vrc__run *runs;         /* [n_runs] */
+    float *ray_t0;          /* [rays]: world distance where the ray enters the box */
+    uint8_t *density;       /* [n_samples] quantized densities */
+    uint8_t *shade;         /* [n_samples * store bytes] the store's terms */
+    /* cache_file.c: a cache loaded with mmap; the arrays above point into
+     * this read-only mapping, which vrc_cache_free unmaps (NULL: owned arrays) */
+    void *mapping;
+    size_t mapping_size;
+    /* Empty-space skipping: the min and max density of each segment of
+     * VRC__SEGMENT consecutive samples (global index / VRC__SEGMENT; a
+     * segment may straddle rays, which only makes it less skippable).
+     * Always owned (malloc), also for a mapped cache: made by
+     * vrc__cache_index_segments after a build or a load. */
+    uint8_t *segment_range; /* [2 * n_segments] */
+    uint64_t n_segments;
+};
+
+#define VRC__SEGMENT 16
+
+/* What a store's composite loop needs for one call. */
+typedef struct vrc__composite_job {
+    const vrc_cache *cache;
+    const float *lut;       /* premultiplied RGBA per density level */
+    /* visible_below[q]: how many densities below q are not transparent, so
+     * a segment [lo, hi] is visible iff visible_below[hi+1] > visible_below[lo]. */
+    const uint16_t *visible_below;
+    float termination;
+    float background[4];
+    int32_t x0, x1;         /* columns [x0, x1) */
+    float *pixels;          /* the image, row-major */
+    int32_t stride;         /* pixels per row */
+} vrc__composite_job;
+
+/* A shading store: how terms are encoded at build and read at composite. */
+typedef struct vrc__store {
+    uint32_t kind;
+    uint32_t bytes_per_sample;
+    /* Build: the stored bytes of n samples from their world gradients. */
+    void (*encode)(const vrc__light *light, const float *grads, size_t n, uint8_t *out);
+    /* Composite the rays of rows [y0, y1) of the job. */
+    void (*composite_rows)(const vrc__composite_job *job, int32_t y0, int32_t y1);
+} vrc__store;
+
+/* Fill segment_range from the densities (after a build or a load). */
+vrc_result vrc__cache_index_segments(vrc_cache *cache);
+
+extern const vrc__store vrc__store_preshade;
+extern const vrc__store vrc__store_none;
+const vrc__store *vrc__store_for(uint32_t kind);
+
+#endif /* VRC_INTERNAL_H */

@@ -1,0 +1,63 @@
+# One file per concern; see DESIGN.md. Formats that need a third-party
+# library are compiled either way: without it their functions return
+# VRC_EUNSUPPORTED, so the ABI is the same whatever the build.
+lib_sources = files(
+  'errors.c',
+  'util.c',
+  'version.c',
+  'options.c',
+  'volume.c',
+  'camera.c',
+  'tf.c',
+  'shading.c',
+  'image.c',
+  'threads.c',
+  'raycast.c',
+  'store_preshade.c',
+  'store_none.c',
+  'cache_build.c',
+  'composite.c',
+  'render_direct.c',
+  'phantom.c',
+  'atomic_file.c',
+  'png_writer.c',
+)
+lib_sources += files('cache_file.c', 'cache_samples.c', 'exr_writer.c')
+lib_sources += files('volume_file.c', 'volume_nrrd.c', 'volume_metaimage.c', 'volume_raw.c', 'tf_file.c', 'tf_json.c', 'tf_xml.c', 'tf_slicer.c', 'tf_presets.c')
+
+lib_c_args = ['-DVRC_BUILDING_LIBRARY', '-D_POSIX_C_SOURCE=200809L']
+lib_deps = [m_dep, thread_dep]
+foreach d : [[png_dep, 'VRC_HAVE_PNG'], [exr_dep, 'VRC_HAVE_EXR'], [zlib_dep, 'VRC_HAVE_ZLIB'],
+             [cjson_dep, 'VRC_HAVE_CJSON'], [expat_dep, 'VRC_HAVE_EXPAT']]
+  if d[0].found()
+    lib_c_args += '-D' + d[1] + '=1'
+    lib_deps += d[0]
+  endif
+endforeach
+
+map_file = meson.current_source_dir() / 'vrc.map'
+vrc_lib = both_libraries('vrc', lib_sources,
+  include_directories : inc,
+  c_args : lib_c_args,
+  dependencies : lib_deps,
+  gnu_symbol_visibility : 'hidden',
+  link_args : cc.get_supported_link_arguments(['-Wl,--version-script=' + map_file,
+                                                '-Wl,--no-undefined']),
+  link_depends : map_file,
+  version : abi_version + '.' + ver[1] + '.' + ver[2],
+  soversion : abi_version,
+  install : true)
+
+vrc_dep = declare_dependency(link_with : vrc_lib.get_shared_lib(),
+                             include_directories : inc)
+vrc_static_dep = declare_dependency(link_with : vrc_lib.get_static_lib(),
+                                    include_directories : inc,
+                                    dependencies : lib_deps,
+                                    compile_args : '-DVRC_STATIC')
+
+pkg = import('pkgconfig')
+pkg.generate(vrc_lib.get_shared_lib(),
+  name : 'vrc',
+  description : 'Volume ray-sample cache: interactive transfer-function editing on the CPU')
+
+meson.override_dependency('vrc', vrc_dep)

@@ -1,0 +1,184 @@
+/* lib/options.c - option struct initialisers, versions and validation.
+ *
+ * Each public options struct carries its version. Version 1 is the only
+ * layout so far; when a field is added, a frozen copy of the old layout
+ * goes here and older versions are copied field by field. */
+#include "internal.h"
+
+#include <math.h>
+#include <string.h>
+
+static vrc_result check_version(uint32_t version, uint32_t current, const char *what)
+{
+    if (version == 0)
+        return vrc__error(VRC_EINVAL, "%s: version 0 (use the _INIT macro or _init function)", what);
+    if (version > current)
+        return vrc__error(VRC_EVERSION, "%s: version %u is newer than this library's %u", what,
+                          (unsigned)version, (unsigned)current);
+    return VRC_OK;
+}
+
+#define VRC__DEFINE_INIT(fn, type, current, init)                     \
+    vrc_result fn(type *opts, uint32_t version)                       \
+    {                                                                 \
+        static const type defaults = init;                            \
+        vrc_result rc;                                                \
+        VRC__CHECK_ARG(opts != NULL, "opts");                         \
+        rc = check_version(version, current, #type);                  \
+        if (rc != VRC_OK) return rc;                                  \
+        *opts = defaults;                                             \
+        vrc__clear_error();                                           \
+        return VRC_OK;                                                \
+    }
+
+VRC__DEFINE_INIT(vrc_volume_desc_init, vrc_volume_desc, VRC_VOLUME_DESC_VERSION, VRC_VOLUME_DESC_INIT)
+VRC__DEFINE_INIT(vrc_camera_options_init, vrc_camera_options, VRC_CAMERA_OPTIONS_VERSION, VRC_CAMERA_OPTIONS_INIT)
+VRC__DEFINE_INIT(vrc_shading_init, vrc_shading, VRC_SHADING_VERSION, VRC_SHADING_INIT)
+VRC__DEFINE_INIT(vrc_build_options_init, vrc_build_options, VRC_BUILD_OPTIONS_VERSION, VRC_BUILD_OPTIONS_INIT)
+VRC__DEFINE_INIT(vrc_composite_options_init, vrc_composite_options, VRC_COMPOSITE_OPTIONS_VERSION, VRC_COMPOSITE_OPTIONS_INIT)
+
+vrc_result vrc__shading_resolve(vrc_shading *out, const vrc_shading *in)
+{
+    static const vrc_shading defaults = VRC_SHADING_INIT;
+    vrc_result rc;
+    int i;
+    if (!in) {
+        *out = defaults;
+        return VRC_OK;
+    }
+    rc = check_version(in->version, VRC_SHADING_VERSION, "vrc_shading");
+    if (rc != VRC_OK) return rc;
+    *out = *in;
+    for (i = 0; i < 3; i++)
+        if (!isfinite(in->light_direction[i]))
+            return vrc__error(VRC_EINVAL, "vrc_shading: light_direction is not finite");
+    if (!(in->ambient >= 0 && in->ambient <= 16) || !(in->diffuse >= 0 && in->diffuse <= 16) ||
+        !(in->specular >= 0 && in->specular <= 16))
+        return vrc__error(VRC_EINVAL, "vrc_shading: ambient, diffuse and specular must be in [0, 16]");
+    if (!(in->shininess >= 0 && in->shininess <= 4096))
+        return vrc__error(VRC_EINVAL, "vrc_shading: shininess must be in [0, 4096]");
+    return VRC_OK;
+}
+
+vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_options *opts)
+{
+    static const vrc_build_options defaults = VRC_BUILD_OPTIONS_INIT;
+    vrc_result rc;
+    if (!opts) opts = &defaults;
+    rc = check_version(opts->version, VRC_BUILD_OPTIONS_VERSION, "vrc_build_options");
+    if (rc != VRC_OK) return rc;
+    memset(out, 0, sizeof *out);
+
+    if (opts->flags & ~(uint32_t)VRC_BUILD_LAZY_SHADING)
+        return vrc__error(VRC_EINVAL, "vrc_build_options: unknown flags 0x%x", (unsigned)opts->flags);
+    out->flags = opts->flags;
+
+    out->storage = opts->storage ? opts->storage : VRC_STORAGE_PRESHADE;
+    if (out->storage > VRC_STORAGE_NONE)
+        return vrc__error(VRC_EINVAL, "vrc_build_options: unknown storage %u", (unsigned)out->storage);
+    if (!vrc__store_for(out->storage))
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_build_options: storage %u is not implemented yet",
+                          (unsigned)out->storage);
+
+    out->encoding = opts->encoding ? opts->encoding : VRC_ENCODING_PLAIN;
+    if (out->encoding > VRC_ENCODING_PACKED)
+        return vrc__error(VRC_EINVAL, "vrc_build_options: unknown encoding %u", (unsigned)out->encoding);
+    if (out->encoding != VRC_ENCODING_PLAIN)
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_build_options: encoding %u is not implemented yet",
+                          (unsigned)out->encoding);
+    if (out->flags & VRC_BUILD_LAZY_SHADING)
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_build_options: lazy shading is not implemented yet");
+
+    out->step = opts->step == 0.0 ? 1.0 : opts->step;
+    if (!(out->step >= 1.0 / 64 && out->step <= 64))
+        return vrc__error(VRC_EINVAL, "vrc_build_options: step %g outside [1/64, 64]", opts->step);
+
+    out->air_threshold = opts->air_threshold;
+    if (!(out->air_threshold >= 0 && out->air_threshold < 1))
+        return vrc__error(VRC_EINVAL, "vrc_build_options: air_threshold %g outside [0, 1)",
+                          opts->air_threshold);
+
+    out->density_bits = opts->density_bits ? opts->density_bits : 8;
+    if (out->density_bits != 8)
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_build_options: density_bits %u (only 8 is supported)",
+                          (unsigned)opts->density_bits);
+    out->air_q = (uint32_t)floor(out->air_threshold * 255.0 + 0.5);
+
+    out->cube_resolution = opts->cube_resolution ? opts->cube_resolution : 32;
+    if (out->cube_resolution < 2 || out->cube_resolution > 64)
+        return vrc__error(VRC_EINVAL, "vrc_build_options: cube_resolution %u outside [2, 64]",
+                          (unsigned)opts->cube_resolution);
+    if (out->storage != VRC_STORAGE_REFLECTION_CUBE) out->cube_resolution = 0;
+
+    if (opts->threads < 0)
+        return vrc__error(VRC_EINVAL, "vrc_build_options: threads %d < 0", (int)opts->threads);
+    out->threads = vrc__resolve_threads(opts->threads);
+    out->max_bytes = opts->max_bytes ? opts->max_bytes : ((uint64_t)8 << 30);
+
+    rc = vrc__shading_resolve(&out->shading, opts->shading);
+    if (rc != VRC_OK) return rc;
+    out->progress = opts->progress;
+    out->progress_payload = opts->progress_payload;
+    return VRC_OK;
+}
+
+vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
+                                         const vrc_composite_options *opts,
+                                         int32_t width, int32_t height)
+{
+    static const vrc_composite_options defaults = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_result rc;
+    int i;
+    if (!opts) opts = &defaults;
+    rc = check_version(opts->version, VRC_COMPOSITE_OPTIONS_VERSION, "vrc_composite_options");
+    if (rc != VRC_OK) return rc;
+    memset(out, 0, sizeof *out);
+    if (opts->flags != 0)
+        return vrc__error(VRC_EINVAL, "vrc_composite_options: unknown flags 0x%x", (unsigned)opts->flags);
+
+    out->termination = opts->termination == 0.0 ? 0.99 : opts->termination;
+    if (!(out->termination > 0 && out->termination <= 1))
+        return vrc__error(VRC_EINVAL, "vrc_composite_options: termination %g outside (0, 1]",
+                          opts->termination);
+    for (i = 0; i < 4; i++) {
+        if (!(opts->background[i] >= 0 && opts->background[i] <= 1))
+            return vrc__error(VRC_EINVAL, "vrc_composite_options: background must be in [0, 1]");
+        out->background[i] = opts->background[i];
+    }
+    if (opts->threads < 0)
+        return vrc__error(VRC_EINVAL, "vrc_composite_options: threads %d < 0", (int)opts->threads);
+    out->threads = vrc__resolve_threads(opts->threads);
+
+    if (opts->rect[2] == 0 || opts->rect[3] == 0) {
+        if (opts->rect[0] != 0 || opts->rect[1] != 0 || opts->rect[2] < 0 || opts->rect[3] < 0)
+            return vrc__error(VRC_EINVAL, "vrc_composite_options: rect with zero size must be all zero");
+        out->rect[0] = 0;
+        out->rect[1] = 0;
+        out->rect[2] = width;
+        out->rect[3] = height;
+    } else {
+        const int32_t *r = opts->rect;
+        if (r[0] < 0 || r[1] < 0 || r[2] < 0 || r[3] < 0 || r[0] > width - r[2] || r[1] > height - r[3])
+            return vrc__error(VRC_EINVAL, "vrc_composite_options: rect (%d, %d, %d, %d) outside the %dx%d image",
+                              (int)r[0], (int)r[1], (int)r[2], (int)r[3], (int)width, (int)height);
+        memcpy(out->rect, r, sizeof out->rect);
+    }
+
+    out->mix = opts->mix;
+    if (out->mix > VRC_MIX_INTERMIX_MAX)
+        return vrc__error(VRC_EINVAL, "vrc_composite_options: unknown mix %u", (unsigned)opts->mix);
+    if ((out->mix != VRC_MIX_NONE) != (opts->tf2 != NULL))
+        return vrc__error(VRC_EINVAL, "vrc_composite_options: a mix mode needs tf2, and tf2 needs a mix mode");
+    if (out->mix != VRC_MIX_NONE)
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_composite_options: mix modes are not implemented yet");
+    out->tf2 = opts->tf2;
+    out->mix_weight = opts->mix_weight == 0.0f ? 0.5f : opts->mix_weight;
+    if (!(out->mix_weight >= 0 && out->mix_weight <= 1))
+        return vrc__error(VRC_EINVAL, "vrc_composite_options: mix_weight %g outside [0, 1]",
+                          (double)opts->mix_weight);
+
+    out->has_shading = opts->shading != NULL;
+    rc = vrc__shading_resolve(&out->shading, opts->shading);
+    if (rc != VRC_OK) return rc;
+    return VRC_OK;
+}

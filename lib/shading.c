@@ -1,0 +1,64 @@
+/* lib/shading.c - Blinn-Phong terms of a gradient, and their bytes. */
+#include "internal.h"
+
+#include <math.h>
+
+#define U(i) ((float)(i) / 255.0f)
+#define U4(i) U(i), U(i + 1), U(i + 2), U(i + 3)
+#define U16(i) U4(i), U4(i + 4), U4(i + 8), U4(i + 12)
+#define U64(i) U16(i), U16(i + 16), U16(i + 32), U16(i + 48)
+const float vrc__unit_from_byte[256] = { U64(0), U64(64), U64(128), U64(192) };
+
+uint8_t vrc__quantize_unit(float x)
+{
+    if (!(x > 0.0f)) return 0;
+    if (x >= 1.0f) return 255;
+    return (uint8_t)(x * 255.0f + 0.5f);
+}
+
+static void normalize3f(float v[3])
+{
+    float len = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (len > 0) {
+        v[0] /= len;
+        v[1] /= len;
+        v[2] /= len;
+    }
+}
+
+void vrc__light_setup(vrc__light *light, const vrc_shading *s, const double forward[3])
+{
+    float v[3];
+    int a;
+    const double *ld = s->light_direction;
+    int headlight = ld[0] == 0.0 && ld[1] == 0.0 && ld[2] == 0.0;
+    for (a = 0; a < 3; a++) {
+        v[a] = (float)-forward[a];
+        light->l[a] = headlight ? v[a] : (float)ld[a];
+    }
+    normalize3f(light->l);
+    for (a = 0; a < 3; a++) light->h[a] = light->l[a] + v[a];
+    normalize3f(light->h); /* L = -V leaves H zero: no highlight */
+    light->ambient = s->ambient;
+    light->diffuse = s->diffuse;
+    light->specular = s->specular;
+    light->shininess = s->shininess;
+}
+
+void vrc__light_terms(const vrc__light *light, const float g[3], float *d, float *s)
+{
+    float len = sqrtf(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    float nl, nh;
+    if (!(len >= 1e-6f)) {
+        *d = light->ambient + light->diffuse;
+        *s = 0.0f;
+    } else {
+        float inv = 1.0f / len;
+        nl = fabsf((g[0] * light->l[0] + g[1] * light->l[1] + g[2] * light->l[2]) * inv);
+        nh = fabsf((g[0] * light->h[0] + g[1] * light->h[1] + g[2] * light->h[2]) * inv);
+        *d = light->ambient + light->diffuse * nl;
+        *s = light->specular > 0.0f ? light->specular * powf(nh > 1.0f ? 1.0f : nh, light->shininess) : 0.0f;
+    }
+    if (*d > 1.0f) *d = 1.0f;
+    if (*s > 1.0f) *s = 1.0f;
+}

@@ -1,0 +1,162 @@
+/* lib/tf.c - transfer-function tables, control points, opacity correction. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int unit_ok(float x)
+{
+    return x >= 0.0f && x <= 1.0f; /* false for NaN */
+}
+
+static vrc_result tf_alloc(vrc_tf **out, size_t entries)
+{
+    vrc_tf *tf = (vrc_tf *)vrc__calloc(1, sizeof *tf);
+    if (!tf) return vrc__error(VRC_ENOMEM, "vrc_tf: out of memory");
+    tf->rgba = (float *)vrc__malloc_array(entries, 4 * sizeof(float));
+    if (!tf->rgba) {
+        free(tf);
+        return vrc__error(VRC_ENOMEM, "vrc_tf: out of memory for %zu entries", entries);
+    }
+    tf->entries = entries;
+    *out = tf;
+    return VRC_OK;
+}
+
+vrc_result vrc_tf_create(vrc_tf **out, const float *rgba, size_t entries)
+{
+    size_t i;
+    vrc_result rc;
+    VRC__CHECK_ARG(out != NULL, "out");
+    *out = NULL;
+    VRC__CHECK_ARG(rgba != NULL, "rgba");
+    if (entries < 2 || entries > VRC_TF_MAX_ENTRIES)
+        return vrc__error(VRC_EINVAL, "vrc_tf_create: %zu entries (need 2..%d)", entries, VRC_TF_MAX_ENTRIES);
+    for (i = 0; i < 4 * entries; i++)
+        if (!unit_ok(rgba[i]))
+            return vrc__error(VRC_EINVAL, "vrc_tf_create: entry %zu component %zu = %g is outside [0, 1]",
+                              i / 4, i % 4, (double)rgba[i]);
+    rc = tf_alloc(out, entries);
+    if (rc != VRC_OK) return rc;
+    memcpy((*out)->rgba, rgba, entries * 4 * sizeof(float));
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+/* Check a control-point array of `n` points of `stride` floats. */
+static vrc_result check_points(const float *pts, size_t n, size_t stride, const char *what)
+{
+    size_t i, c;
+    for (i = 0; i < n; i++) {
+        for (c = 0; c < stride; c++)
+            if (!unit_ok(pts[i * stride + c]))
+                return vrc__error(VRC_EINVAL, "vrc_tf_from_points: %s point %zu value %zu = %g is outside [0, 1]",
+                                  what, i, c, (double)pts[i * stride + c]);
+        if (i > 0 && pts[i * stride] < pts[(i - 1) * stride])
+            return vrc__error(VRC_EINVAL, "vrc_tf_from_points: %s point %zu: x %g is before the previous %g",
+                              what, i, (double)pts[i * stride], (double)pts[(i - 1) * stride]);
+    }
+    return VRC_OK;
+}
+
+/* Piecewise-linear value `c` of points at x; end values hold outside. At
+ * equal x (a step) the later point wins to the right of it. */
+static float eval_points(const float *pts, size_t n, size_t stride, size_t c, float x)
+{
+    size_t i;
+    if (x <= pts[0]) return pts[c];
+    for (i = 1; i < n; i++) {
+        const float *a = pts + (i - 1) * stride, *b = pts + i * stride;
+        if (x < b[0]) {
+            float t = b[0] > a[0] ? (x - a[0]) / (b[0] - a[0]) : 1.0f;
+            return a[c] + (b[c] - a[c]) * t;
+        }
+    }
+    return pts[(n - 1) * stride + c];
+}
+
+vrc_result vrc_tf_from_points(vrc_tf **out, const float *color_xrgb, size_t n_color,
+                              const float *opacity_xa, size_t n_opacity, size_t entries)
+{
+    vrc_result rc;
+    size_t i;
+    VRC__CHECK_ARG(out != NULL, "out");
+    *out = NULL;
+    VRC__CHECK_ARG(color_xrgb != NULL || n_color == 0, "color_xrgb");
+    VRC__CHECK_ARG(opacity_xa != NULL || n_opacity == 0, "opacity_xa");
+    if (entries == 0) entries = 256;
+    if (entries < 2 || entries > VRC_TF_MAX_ENTRIES)
+        return vrc__error(VRC_EINVAL, "vrc_tf_from_points: %zu entries (need 2..%d)", entries, VRC_TF_MAX_ENTRIES);
+    rc = check_points(color_xrgb, n_color, 4, "colour");
+    if (rc != VRC_OK) return rc;
+    rc = check_points(opacity_xa, n_opacity, 2, "opacity");
+    if (rc != VRC_OK) return rc;
+    rc = tf_alloc(out, entries);
+    if (rc != VRC_OK) return rc;
+    for (i = 0; i < entries; i++) {
+        float x = (float)i / (float)(entries - 1), *e = (*out)->rgba + 4 * i;
+        int c;
+        for (c = 0; c < 3; c++) e[c] = n_color ? eval_points(color_xrgb, n_color, 4, (size_t)c + 1, x) : 1.0f;
+        e[3] = n_opacity ? eval_points(opacity_xa, n_opacity, 2, 1, x) : 1.0f;
+    }
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+void vrc_tf_free(vrc_tf *tf)
+{
+    if (!tf) return;
+    free(tf->rgba);
+    free(tf);
+}
+
+size_t vrc_tf_entries(const vrc_tf *tf)
+{
+    return tf->entries;
+}
+
+const float *vrc_tf_table(const vrc_tf *tf)
+{
+    return tf->rgba;
+}
+
+static float corrected_alpha(float a, double step)
+{
+    if (a >= 1.0f) return 1.0f;
+    return (float)(1.0 - pow(1.0 - (double)a, step));
+}
+
+vrc_result vrc_tf_lookup(const vrc_tf *tf, size_t index, double step, float rgba[4])
+{
+    VRC__CHECK_ARG(tf != NULL, "tf");
+    VRC__CHECK_ARG(rgba != NULL, "rgba");
+    if (index >= tf->entries)
+        return vrc__error(VRC_EINVAL, "vrc_tf_lookup: index %zu >= %zu entries", index, tf->entries);
+    if (!(step > 0 && step < 1e6)) return vrc__error(VRC_EINVAL, "vrc_tf_lookup: step %g must be > 0", step);
+    memcpy(rgba, tf->rgba + 4 * index, 3 * sizeof(float));
+    rgba[3] = corrected_alpha(tf->rgba[4 * index + 3], step);
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+void vrc__tf_classify(const vrc_tf *tf, double step, uint32_t levels, uint32_t air_q, float *lut)
+{
+    uint32_t q;
+    for (q = 0; q < levels; q++) {
+        size_t idx = (size_t)floor((double)q * (double)(tf->entries - 1) / (double)(levels - 1) + 0.5);
+        const float *e = tf->rgba + 4 * idx;
+        float a = q <= air_q ? 0.0f : corrected_alpha(e[3], step);
+        lut[4 * q + 0] = e[0] * a;
+        lut[4 * q + 1] = e[1] * a;
+        lut[4 * q + 2] = e[2] * a;
+        lut[4 * q + 3] = a;
+    }
+}
+
+void vrc__tf_visible_below(const float *lut, uint32_t levels, uint16_t *visible_below)
+{
+    uint32_t q;
+    visible_below[0] = 0;
+    for (q = 0; q < levels; q++) visible_below[q + 1] = (uint16_t)(visible_below[q] + (lut[4 * q + 3] != 0.0f));
+}

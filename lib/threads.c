@@ -1,0 +1,111 @@
+/* lib/threads.c - a parallel loop over tasks, the base of vrc's threading.
+ *
+ * Workers claim task indices from a shared counter, so the split never
+ * changes what a task computes: results do not depend on the thread count. */
+#include "internal.h"
+
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+typedef struct loop {
+    vrc__task_fn fn;
+    void *ctx;
+    size_t n_tasks;
+    size_t next;      /* atomic: next task to claim */
+    size_t done;      /* atomic: tasks finished */
+    int stop;         /* atomic: a task failed or progress cancelled */
+    vrc_result first_error;
+    char message[512];  /* the failing worker's message, for the caller's thread */
+    pthread_mutex_t error_lock;
+} loop;
+
+typedef struct worker_arg {
+    loop *l;
+    int index;
+} worker_arg;
+
+static void fail(loop *l, vrc_result rc)
+{
+    pthread_mutex_lock(&l->error_lock);
+    if (l->first_error == VRC_OK) {
+        l->first_error = rc;
+        snprintf(l->message, sizeof l->message, "%s", vrc_error_message());
+    }
+    pthread_mutex_unlock(&l->error_lock);
+    __atomic_store_n(&l->stop, 1, __ATOMIC_RELEASE);
+}
+
+/* Run one task; 0 when there is none left or the loop stopped. */
+static int run_one(loop *l, int worker)
+{
+    size_t task;
+    vrc_result rc;
+    if (__atomic_load_n(&l->stop, __ATOMIC_ACQUIRE)) return 0;
+    task = __atomic_fetch_add(&l->next, 1, __ATOMIC_RELAXED);
+    if (task >= l->n_tasks) return 0;
+    rc = l->fn(l->ctx, task, worker);
+    if (rc != VRC_OK) fail(l, rc);
+    __atomic_add_fetch(&l->done, 1, __ATOMIC_RELEASE);
+    return 1;
+}
+
+static void *worker_main(void *p)
+{
+    worker_arg *a = (worker_arg *)p;
+    while (run_one(a->l, a->index)) {
+    }
+    return NULL;
+}
+
+vrc_result vrc__parallel_for(int workers, size_t n_tasks, vrc__task_fn fn, void *ctx,
+                             vrc_progress_cb progress, void *payload)
+{
+    loop l;
+    pthread_t *threads = NULL;
+    worker_arg *args = NULL;
+    int started = 0, i;
+
+    l.fn = fn;
+    l.ctx = ctx;
+    l.n_tasks = n_tasks;
+    l.next = 0;
+    l.done = 0;
+    l.stop = 0;
+    l.first_error = VRC_OK;
+    l.message[0] = '\0';
+    if (n_tasks == 0) return VRC_OK;
+    if ((size_t)workers > n_tasks) workers = (int)n_tasks;
+    if (workers < 1) workers = 1;
+    pthread_mutex_init(&l.error_lock, NULL);
+
+    if (workers > 1) {
+        threads = (pthread_t *)vrc__malloc_array((size_t)workers, sizeof *threads);
+        args = (worker_arg *)vrc__malloc_array((size_t)workers, sizeof *args);
+        if (threads && args) {
+            for (i = 1; i < workers; i++) {
+                args[i].l = &l;
+                args[i].index = i;
+                if (pthread_create(&threads[i], NULL, worker_main, &args[i]) != 0) break;
+                started++;
+            }
+        }
+        /* Threads that could not start leave their work to the others. */
+    }
+    /* The calling thread works too, and alone reports progress. */
+    while (run_one(&l, 0)) {
+        if (progress) {
+            size_t done = __atomic_load_n(&l.done, __ATOMIC_ACQUIRE);
+            if (progress((double)done / (double)n_tasks, payload) != 0)
+                fail(&l, vrc__error(VRC_ECANCELLED, "cancelled by the progress callback"));
+        }
+    }
+    for (i = 1; i <= started; i++) pthread_join(threads[i], NULL);
+    if (progress && l.first_error == VRC_OK && progress(1.0, payload) != 0)
+        l.first_error = vrc__error(VRC_ECANCELLED, "cancelled by the progress callback");
+    free(threads);
+    free(args);
+    pthread_mutex_destroy(&l.error_lock);
+    if (l.first_error != VRC_OK) return vrc__error(l.first_error, "%s", l.message);
+    return VRC_OK;
+}

@@ -1,0 +1,65 @@
+/* lib/util.c - checked allocation, clocks, core count. */
+#include "internal.h"
+
+#include <stdlib.h>
+#include <time.h>
+#include <unistd.h>
+
+void vrc_free(void *ptr)
+{
+    free(ptr);
+}
+
+int vrc__mul_size(size_t a, size_t b, size_t *out)
+{
+    if (a != 0 && b > (size_t)-1 / a) return 0;
+    *out = a * b;
+    return 1;
+}
+
+void *vrc__malloc(size_t size)
+{
+    return malloc(size ? size : 1);
+}
+
+void *vrc__calloc(size_t count, size_t size)
+{
+    size_t total;
+    if (!vrc__mul_size(count, size, &total)) return NULL;
+    return calloc(total ? total : 1, 1);
+}
+
+void *vrc__malloc_array(size_t count, size_t size)
+{
+    size_t total;
+    if (!vrc__mul_size(count, size, &total)) return NULL;
+    return malloc(total ? total : 1);
+}
+
+void *vrc__realloc_array(void *ptr, size_t count, size_t size)
+{
+    size_t total;
+    if (!vrc__mul_size(count, size, &total)) return NULL;
+    return realloc(ptr, total ? total : 1);
+}
+
+double vrc__now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+}
+
+int vrc__cpu_count(void)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    if (n < 1) return 1;
+    if (n > 256) return 256;
+    return (int)n;
+}
+
+int vrc__resolve_threads(int32_t requested)
+{
+    if (requested <= 0) return vrc__cpu_count();
+    return requested > 256 ? 256 : (int)requested;
+}

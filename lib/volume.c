@@ -1,0 +1,287 @@
+/* lib/volume.c - volumes, the density window and trilinear sampling. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static size_t voxel_size(uint32_t type)
+{
+    switch (type) {
+    case VRC_VOXEL_U8: return 1;
+    case VRC_VOXEL_U16: return 2;
+    case VRC_VOXEL_F32: return 4;
+    default: return 0;
+    }
+}
+
+vrc_result vrc_volume_create(vrc_volume **out, const void *voxels, size_t size_bytes,
+                             const vrc_volume_desc *desc)
+{
+    vrc_volume *v;
+    size_t count = 1, bytes, vs, i, levels;
+    double lo, hi, scale;
+    int a;
+
+    VRC__CHECK_ARG(out != NULL, "out");
+    *out = NULL;
+    VRC__CHECK_ARG(voxels != NULL, "voxels");
+    VRC__CHECK_ARG(desc != NULL, "desc");
+    if (desc->version == 0 || desc->version > VRC_VOLUME_DESC_VERSION)
+        return vrc__error(desc->version ? VRC_EVERSION : VRC_EINVAL,
+                          "vrc_volume_create: desc version %u not supported", (unsigned)desc->version);
+    if (desc->flags & ~(uint32_t)VRC_VOLUME_BORROW)
+        return vrc__error(VRC_EINVAL, "vrc_volume_create: unknown flags 0x%x", (unsigned)desc->flags);
+    vs = voxel_size(desc->voxel_type);
+    if (!vs) return vrc__error(VRC_EINVAL, "vrc_volume_create: unknown voxel type %u", (unsigned)desc->voxel_type);
+    for (a = 0; a < 3; a++) {
+        if (desc->dims[a] < 2)
+            return vrc__error(VRC_EINVAL, "vrc_volume_create: dims[%d] = %d (each must be >= 2)", a,
+                              (int)desc->dims[a]);
+        if (!vrc__mul_size(count, (size_t)desc->dims[a], &count) || count > ((size_t)1 << 34))
+            return vrc__error(VRC_ELIMIT, "vrc_volume_create: %dx%dx%d voxels exceed the limit of 2^34",
+                              (int)desc->dims[0], (int)desc->dims[1], (int)desc->dims[2]);
+        if (!(desc->spacing[a] >= 0 && desc->spacing[a] < 1e30))
+            return vrc__error(VRC_EINVAL, "vrc_volume_create: spacing[%d] = %g must be finite and >= 0", a,
+                              desc->spacing[a]);
+    }
+    if (!vrc__mul_size(count, vs, &bytes) || bytes != size_bytes)
+        return vrc__error(VRC_EINVAL, "vrc_volume_create: size_bytes %zu, but %dx%dx%d voxels of %zu bytes need %zu",
+                          size_bytes, (int)desc->dims[0], (int)desc->dims[1], (int)desc->dims[2], vs,
+                          count * vs);
+    if (!isfinite(desc->window[0]) || !isfinite(desc->window[1]))
+        return vrc__error(VRC_EINVAL, "vrc_volume_create: window is not finite");
+
+    lo = desc->window[0];
+    hi = desc->window[1];
+    if (lo == 0.0 && hi == 0.0) {
+        if (desc->voxel_type == VRC_VOXEL_U8) hi = 255;
+        else if (desc->voxel_type == VRC_VOXEL_U16) hi = 65535;
+        else {
+            const float *f = (const float *)voxels;
+            lo = hi = f[0];
+            for (i = 0; i < count; i++) {
+                if (!isfinite(f[i]))
+                    return vrc__error(VRC_EINVAL, "vrc_volume_create: float voxel %zu is not finite", i);
+                if (f[i] < lo) lo = f[i];
+                if (f[i] > hi) hi = f[i];
+            }
+            if (lo == hi) hi = lo + 1; /* a constant volume: everything is density 0 */
+        }
+    } else if (desc->voxel_type == VRC_VOXEL_F32) {
+        const float *f = (const float *)voxels;
+        for (i = 0; i < count; i++)
+            if (!isfinite(f[i]))
+                return vrc__error(VRC_EINVAL, "vrc_volume_create: float voxel %zu is not finite", i);
+    }
+    if (lo == hi) return vrc__error(VRC_EINVAL, "vrc_volume_create: empty window [%g, %g]", lo, hi);
+    scale = 1.0 / (hi - lo);
+
+    v = (vrc_volume *)vrc__calloc(1, sizeof *v);
+    if (!v) return vrc__error(VRC_ENOMEM, "vrc_volume_create: out of memory");
+    v->refcount = 1;
+    v->type = desc->voxel_type;
+    memcpy(v->dims, desc->dims, sizeof v->dims);
+    v->min_spacing = 1e300;
+    for (a = 0; a < 3; a++) {
+        v->spacing[a] = desc->spacing[a] == 0.0 ? 1.0 : desc->spacing[a];
+        if (v->spacing[a] < v->min_spacing) v->min_spacing = v->spacing[a];
+    }
+    v->window[0] = lo;
+    v->window[1] = hi;
+    v->stride_y = (size_t)v->dims[0];
+    v->stride_z = (size_t)v->dims[0] * (size_t)v->dims[1];
+
+    if (desc->flags & VRC_VOLUME_BORROW) {
+        v->voxels = voxels;
+    } else {
+        v->owned = vrc__malloc(bytes);
+        if (!v->owned) {
+            free(v);
+            return vrc__error(VRC_ENOMEM, "vrc_volume_create: out of memory copying %zu bytes", bytes);
+        }
+        memcpy(v->owned, voxels, bytes);
+        v->voxels = v->owned;
+    }
+
+    /* u8 and u16 map through a table, so the window costs nothing per voxel. */
+    levels = v->type == VRC_VOXEL_U8 ? 256 : v->type == VRC_VOXEL_U16 ? 65536 : 0;
+    if (levels) {
+        v->lut = (float *)vrc__malloc_array(levels, sizeof(float));
+        if (!v->lut) {
+            free(v->owned);
+            free(v);
+            return vrc__error(VRC_ENOMEM, "vrc_volume_create: out of memory");
+        }
+        for (i = 0; i < levels; i++) {
+            double d = ((double)i - lo) * scale;
+            v->lut[i] = (float)(d < 0 ? 0 : d > 1 ? 1 : d);
+        }
+    }
+    v->f32_lo = (float)lo;
+    v->f32_scale = (float)scale;
+    *out = v;
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+vrc_volume *vrc__volume_retain(const vrc_volume *volume)
+{
+    vrc_volume *v = (vrc_volume *)volume;
+    __atomic_add_fetch(&v->refcount, 1, __ATOMIC_RELAXED);
+    return v;
+}
+
+void vrc_volume_free(vrc_volume *volume)
+{
+    if (!volume) return;
+    if (__atomic_sub_fetch(&volume->refcount, 1, __ATOMIC_ACQ_REL) != 0) return;
+    free(volume->lut);
+    free(volume->owned);
+    free(volume);
+}
+
+void vrc_volume_dims(const vrc_volume *volume, int32_t dims[3])
+{
+    memcpy(dims, volume->dims, 3 * sizeof(int32_t));
+}
+
+void vrc_volume_spacing(const vrc_volume *volume, double spacing[3])
+{
+    memcpy(spacing, volume->spacing, 3 * sizeof(double));
+}
+
+uint32_t vrc_volume_voxel_type(const vrc_volume *volume)
+{
+    return volume->type;
+}
+
+void vrc_volume_window(const vrc_volume *volume, double window[2])
+{
+    window[0] = volume->window[0];
+    window[1] = volume->window[1];
+}
+
+const void *vrc_volume_voxels(const vrc_volume *volume)
+{
+    return volume->voxels;
+}
+
+/* ---- sampling ------------------------------------------------------------ */
+
+static inline float f32_density(const vrc_volume *v, float x)
+{
+    float d = (x - v->f32_lo) * v->f32_scale;
+    return d < 0.0f ? 0.0f : d > 1.0f ? 1.0f : d;
+}
+
+/* The density of voxel at linear index i. */
+static inline float voxel_density(const vrc_volume *v, size_t i)
+{
+    switch (v->type) {
+    case VRC_VOXEL_U8: return v->lut[((const uint8_t *)v->voxels)[i]];
+    case VRC_VOXEL_U16: return v->lut[((const uint16_t *)v->voxels)[i]];
+    default: return f32_density(v, ((const float *)v->voxels)[i]);
+    }
+}
+
+/* Split coordinate x of an axis with n voxels into a cell index in
+ * [0, n-2] and a fraction in [0, 1]. */
+static inline int32_t cell(double x, int32_t n, float *frac)
+{
+    int32_t i;
+    if (!(x > 0)) x = 0; /* also catches NaN */
+    if (x > (double)(n - 1)) x = (double)(n - 1);
+    i = (int32_t)x;
+    if (i > n - 2) i = n - 2;
+    *frac = (float)(x - (double)i);
+    return i;
+}
+
+static inline float lerp(float a, float b, float t)
+{
+    return a + (b - a) * t;
+}
+
+static inline float trilinear(const float c[8], float fx, float fy, float fz)
+{
+    float x00 = lerp(c[0], c[1], fx), x10 = lerp(c[2], c[3], fx);
+    float x01 = lerp(c[4], c[5], fx), x11 = lerp(c[6], c[7], fx);
+    return lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz);
+}
+
+float vrc__volume_density(const vrc_volume *v, const double p[3])
+{
+    float fx, fy, fz, c[8];
+    int32_t i = cell(p[0], v->dims[0], &fx);
+    int32_t j = cell(p[1], v->dims[1], &fy);
+    int32_t k = cell(p[2], v->dims[2], &fz);
+    size_t base = (size_t)i + v->stride_y * (size_t)j + v->stride_z * (size_t)k;
+    size_t sy = v->stride_y, sz = v->stride_z;
+    if (v->type == VRC_VOXEL_U8) {
+        const uint8_t *s = (const uint8_t *)v->voxels + base;
+        const float *t = v->lut;
+        c[0] = t[s[0]]; c[1] = t[s[1]]; c[2] = t[s[sy]]; c[3] = t[s[sy + 1]];
+        c[4] = t[s[sz]]; c[5] = t[s[sz + 1]]; c[6] = t[s[sz + sy]]; c[7] = t[s[sz + sy + 1]];
+    } else {
+        c[0] = voxel_density(v, base);
+        c[1] = voxel_density(v, base + 1);
+        c[2] = voxel_density(v, base + sy);
+        c[3] = voxel_density(v, base + sy + 1);
+        c[4] = voxel_density(v, base + sz);
+        c[5] = voxel_density(v, base + sz + 1);
+        c[6] = voxel_density(v, base + sz + sy);
+        c[7] = voxel_density(v, base + sz + sy + 1);
+    }
+    return trilinear(c, fx, fy, fz);
+}
+
+static inline int32_t clampi(int32_t x, int32_t hi)
+{
+    return x < 0 ? 0 : x > hi ? hi : x;
+}
+
+void vrc__volume_gradient(const vrc_volume *v, const double p[3], float grad[3])
+{
+    float fx, fy, fz;
+    float n[4][4][4]; /* densities of voxels i-1..i+2, j-1..j+2, k-1..k+2 */
+    float gx[8], gy[8], gz[8];
+    int32_t i = cell(p[0], v->dims[0], &fx);
+    int32_t j = cell(p[1], v->dims[1], &fy);
+    int32_t k = cell(p[2], v->dims[2], &fz);
+    size_t xs[4], ys[4], zs[4];
+    int a, b, c, m;
+
+    for (a = 0; a < 4; a++) {
+        xs[a] = (size_t)clampi(i - 1 + a, v->dims[0] - 1);
+        ys[a] = (size_t)clampi(j - 1 + a, v->dims[1] - 1) * v->stride_y;
+        zs[a] = (size_t)clampi(k - 1 + a, v->dims[2] - 1) * v->stride_z;
+    }
+    for (c = 0; c < 4; c++)
+        for (b = 0; b < 4; b++)
+            for (a = 0; a < 4; a++) {
+                /* the 8 corners of the 4x4x4 block are never used */
+                if ((a == 0 || a == 3) + (b == 0 || b == 3) + (c == 0 || c == 3) > 1) continue;
+                n[c][b][a] = voxel_density(v, xs[a] + ys[b] + zs[c]);
+            }
+    m = 0;
+    for (c = 1; c <= 2; c++)
+        for (b = 1; b <= 2; b++)
+            for (a = 1; a <= 2; a++, m++) {
+                gx[m] = n[c][b][a + 1] - n[c][b][a - 1];
+                gy[m] = n[c][b + 1][a] - n[c][b - 1][a];
+                gz[m] = n[c + 1][b][a] - n[c - 1][b][a];
+            }
+    grad[0] = trilinear(gx, fx, fy, fz) * (float)(0.5 / v->spacing[0]);
+    grad[1] = trilinear(gy, fx, fy, fz) * (float)(0.5 / v->spacing[1]);
+    grad[2] = trilinear(gz, fx, fy, fz) * (float)(0.5 / v->spacing[2]);
+}
+
+float vrc_volume_sample(const vrc_volume *volume, const double point[3])
+{
+    double p[3];
+    int a;
+    for (a = 0; a < 3; a++)
+        p[a] = point[a] / volume->spacing[a] + 0.5 * (double)(volume->dims[a] - 1);
+    return vrc__volume_density(volume, p);
+}

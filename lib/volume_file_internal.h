@@ -1,0 +1,78 @@
+/* lib/volume_file_internal.h - shared by the volume readers
+ * (volume_file.c, volume_nrrd.c, volume_metaimage.c, volume_raw.c). */
+#ifndef VRC_VOLUME_FILE_INTERNAL_H
+#define VRC_VOLUME_FILE_INTERNAL_H
+
+#include "internal.h"
+#include "volume_file.h"
+
+/* Options with defaults filled in. */
+typedef struct vrc__vload {
+    uint32_t format;
+    uint32_t raw_type;
+    int raw_big;
+    int32_t raw_dims[3];
+    uint64_t raw_header_bytes;
+    double spacing[3];       /* 0 = keep the file's (or 1 for raw) */
+    double window[2];        /* both 0 = default */
+    uint64_t max_voxels;
+    const char *base_dir;    /* folder of detached data files; NULL = refuse them */
+    const char *name;        /* the file for messages: a path or "<memory>" */
+} vrc__vload;
+
+/* What a header says about its voxels. */
+typedef struct vrc__vdesc {
+    uint32_t type;           /* vrc_file_voxel_type */
+    int big_endian;
+    int32_t dims[3];
+    double spacing[3];       /* 0 = 1 */
+} vrc__vdesc;
+
+/* Bytes of one voxel of a vrc_file_voxel_type; 0 if unknown. */
+size_t vrc__file_voxel_size(uint32_t type);
+
+/* Check dims (each >= 2) against max_voxels; *nbytes = the voxel bytes. */
+vrc_result vrc__vdesc_bytes(const vrc__vload *lo, const vrc__vdesc *d, size_t *nbytes);
+
+/* Make the volume from exactly the voxel bytes of `d`, converting,
+ * byte-swapping and applying the window and spacing of the options.
+ * `bytes` is borrowed; if `owned` is non-NULL it is a malloc'd buffer
+ * holding `bytes` that the function may reuse or frees in any case. */
+vrc_result vrc__volume_from_bytes(vrc_volume **out, const vrc__vload *lo, const vrc__vdesc *d,
+                                  const void *bytes, size_t nbytes, void *owned);
+
+/* Read a whole file; VRC_ELIMIT past max_bytes, VRC_EIO naming it. */
+vrc_result vrc__read_file(const char *path, uint64_t max_bytes, unsigned char **data,
+                          size_t *size);
+
+/* dir + "/" + name, or name when it is absolute or dir is empty; malloc'd
+ * (NULL when out of memory). */
+char *vrc__path_join(const char *dir, const char *name);
+/* The folder of a path ("." if none); malloc'd. */
+char *vrc__path_dir(const char *path);
+
+/* Decompress zlib or gzip data (detected from its header) into exactly
+ * dst_size bytes after discarding the first `skip` decompressed bytes.
+ * The stream must end there. VRC_EUNSUPPORTED without zlib. */
+vrc_result vrc__inflate_exact(const char *name, const unsigned char *src, size_t src_size,
+                              uint64_t skip, unsigned char *dst, size_t dst_size);
+
+/* Case-insensitive equality of a string and [s, s + n). */
+int vrc__strn_ieq(const char *s, size_t n, const char *lit);
+
+/* The parsers: `data` is a whole header file (NRRD, MetaImage) or the raw
+ * voxels with their header bytes. */
+vrc_result vrc__volume_parse_nrrd(vrc_volume **out, const unsigned char *data, size_t size,
+                                  const vrc__vload *lo);
+vrc_result vrc__volume_parse_metaimage(vrc_volume **out, const unsigned char *data, size_t size,
+                                       const vrc__vload *lo);
+vrc_result vrc__volume_parse_raw(vrc_volume **out, const unsigned char *data, size_t size,
+                                 const vrc__vload *lo);
+
+/* Looks like a MetaImage header: its first key is a MetaImage key. */
+int vrc__looks_like_metaimage(const unsigned char *data, size_t size);
+
+/* Slack allowed for headers when reading whole files. */
+#define VRC__HEADER_SLACK ((uint64_t)1 << 26)
+
+#endif /* VRC_VOLUME_FILE_INTERNAL_H */

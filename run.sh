@@ -1,0 +1,182 @@
+#!/usr/bin/env bash
+# vrc's entry point on a fresh Debian machine: installs what is missing,
+# builds, and runs the demo or every test suite.
+#
+#   ./run.sh demo     build and render procedural volumes into demo-out/
+#   ./run.sh test     build and run every suite: C (unit, abi, headers, fuzz
+#                     replay, C++/GLM reference, EXR), the sanitizer build,
+#                     Python and Rust; ends with "N passed, N failed"
+#   ./run.sh bench    vrc bench on the CT head of ../shared/data (or procedural)
+#   ./run.sh fuzz     run every fuzz target under libFuzzer for FUZZ_SECONDS each
+#   ./run.sh deps     only install what is missing
+set -euo pipefail
+cd "$(dirname "$0")"
+root=$PWD
+cmd=${1:-help}
+
+log() { printf '\n== %s\n' "$*"; }
+
+have_pkg() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
+
+apt_install() {
+    local missing=()
+    for p in "$@"; do have_pkg "$p" || missing+=("$p"); done
+    [ ${#missing[@]} -eq 0 ] && return 0
+    log "installing Debian packages: ${missing[*]}"
+    local sudo=()
+    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+    "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+    "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+# What building and the demo need.
+deps_build() {
+    apt_install gcc libc6-dev meson ninja-build pkg-config libpng-dev libopenexr-dev zlib1g-dev \
+        libcjson-dev libexpat1-dev python3
+}
+
+# What the test suites add: C++ and GLM, abidiff, Python (venv), Rust.
+deps_test() {
+    deps_build
+    apt_install g++ libglm-dev abigail-tools python3-venv python3-dev binutils
+    if ! command -v cargo >/dev/null 2>&1; then apt_install cargo rustc; fi
+    local venv=$root/.venv stamp=$root/.venv/.vrc-requirements
+    local want
+    want=$(cat bindings/python/requirements-test.txt 2>/dev/null || echo "numpy cffi pytest pillow pynrrd SimpleITK")
+    if [ ! -x "$venv/bin/python" ]; then
+        log "creating the Python venv .venv"
+        python3 -m venv "$venv"
+    fi
+    if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+        log "installing Python packages into .venv"
+        "$venv/bin/pip" install -q --upgrade pip
+        # shellcheck disable=SC2086
+        "$venv/bin/pip" install -q $want
+        echo "$want" > "$stamp"
+    fi
+}
+
+build() { # build DIR [meson options...]
+    local dir=$1
+    shift
+    if [ ! -f "$dir/build.ninja" ]; then
+        meson setup "$dir" "$@"
+    fi
+    ninja -C "$dir"
+}
+
+# Totals over every suite, for the closing line.
+passed=0
+failed=0
+skipped=0
+
+count_meson() { # LOGFILE
+    local ok fail skip timeout
+    ok=$(sed -n 's/^Ok: *\([0-9]*\).*/\1/p' "$1" | tail -1)
+    fail=$(sed -n 's/^Fail: *\([0-9]*\).*/\1/p' "$1" | tail -1)
+    timeout=$(sed -n 's/^Timeout: *\([0-9]*\).*/\1/p' "$1" | tail -1)
+    skip=$(sed -n 's/^Skipped: *\([0-9]*\).*/\1/p' "$1" | tail -1)
+    passed=$((passed + ${ok:-0}))
+    failed=$((failed + ${fail:-0} + ${timeout:-0}))
+    skipped=$((skipped + ${skip:-0}))
+    if [ -z "$ok" ]; then failed=$((failed + 1)); fi
+}
+
+run_tests() {
+    deps_test
+    local werror=()
+    [ "${CI:-}" = "true" ] && werror=(-Dwerror=true)
+    log "building (build/)"
+    build build -Dbuildtype=debugoptimized "${werror[@]}"
+    log "C suites: unit, abi, headers, fuzz replay, cpp (GLM reference), exr"
+    meson test -C build --no-rebuild --print-errorlogs 2>&1 | tee build/test-summary.txt || true
+    count_meson build/test-summary.txt
+
+    log "the C suites again under AddressSanitizer and UBSan (build-asan/)"
+    build build-asan -Db_sanitize=address,undefined -Db_lundef=false -Dbuildtype=debug "${werror[@]}"
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+        meson test -C build-asan --no-rebuild --print-errorlogs --no-suite abi 2>&1 |
+        tee build-asan/test-summary.txt || true
+    count_meson build-asan/test-summary.txt
+
+    if [ -d bindings/python/tests ]; then
+        log "Python (pytest)"
+        local out rc=0
+        out=$(VRC_LIBRARY="$root/build/lib/libvrc.so" PYTHONPATH="$root/bindings/python" \
+            VRC_BUILD_DIR="$root/build" VRC_DATA_DIR="$root/../shared/data" \
+            "$root/.venv/bin/python" -m pytest -q -p no:cacheprovider bindings/python/tests \
+            $( [ -d tests/python ] && echo tests/python ) 2>&1) || rc=$?
+        echo "$out"
+        local p f s
+        p=$(echo "$out" | grep -Eo '[0-9]+ passed' | tail -1 | grep -Eo '[0-9]+' || true)
+        f=$(echo "$out" | grep -Eo '[0-9]+ (failed|error|errors)' | awk '{s+=$1} END {print s+0}')
+        s=$(echo "$out" | grep -Eo '[0-9]+ skipped' | tail -1 | grep -Eo '[0-9]+' || true)
+        passed=$((passed + ${p:-0}))
+        failed=$((failed + ${f:-0}))
+        skipped=$((skipped + ${s:-0}))
+        if [ "$rc" -ne 0 ] && [ "${f:-0}" -eq 0 ]; then failed=$((failed + 1)); fi
+    fi
+
+    if [ -f bindings/rust/Cargo.toml ]; then
+        log "Rust (cargo test)"
+        local out rc=0
+        out=$(cd bindings/rust && VRC_LIB_DIR="$root/build/lib" VRC_INCLUDE_DIR="$root/include" \
+            VRC_BUILD_DIR="$root/build" cargo test --offline 2>&1) || rc=$?
+        echo "$out"
+        local p f
+        p=$(echo "$out" | sed -n 's/^test result: .*\. \([0-9]*\) passed; \([0-9]*\) failed.*/\1/p' | awk '{s+=$1} END {print s+0}')
+        f=$(echo "$out" | sed -n 's/^test result: .*\. \([0-9]*\) passed; \([0-9]*\) failed.*/\2/p' | awk '{s+=$1} END {print s+0}')
+        passed=$((passed + p))
+        failed=$((failed + f))
+        if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then failed=$((failed + 1)); fi
+    fi
+
+    echo
+    echo "all suites: $passed passed, $failed failed, $skipped skipped"
+    echo "$passed passed, $failed failed, $skipped skipped"
+    [ "$failed" -eq 0 ]
+}
+
+case "$cmd" in
+deps)
+    deps_test
+    ;;
+demo)
+    deps_build
+    build build
+    log "vrc demo"
+    ./build/cli/vrc demo --out demo-out
+    echo
+    echo "open demo-out/montage.png"
+    ;;
+test)
+    run_tests
+    ;;
+bench)
+    deps_build
+    build build
+    data=$root/../shared/data
+    if [ -f "$data/cthead_256x256x99_uint8.raw" ]; then
+        ./build/cli/vrc bench --volume "$data/cthead_256x256x99_uint8.raw" --dims 256,256,99 --type u8 \
+            --spacing 1,1,2 --size 512x512 "${@:2}"
+    else
+        ./build/cli/vrc bench "${@:2}"
+    fi
+    ;;
+fuzz)
+    deps_build
+    apt_install clang libclang-rt-14-dev
+    CC=clang build build-fuzz -Dfuzzing=true -Db_sanitize=address,undefined -Db_lundef=false
+    for t in build-fuzz/fuzz/fuzz_*_libfuzzer; do
+        name=${t##*/fuzz_}
+        name=${name%_libfuzzer}
+        log "fuzzing $name for ${FUZZ_SECONDS:-60} s"
+        mkdir -p "build-fuzz/corpus-$name"
+        "$t" -max_total_time="${FUZZ_SECONDS:-60}" "build-fuzz/corpus-$name" "fuzz/corpus/$name"
+    done
+    ;;
+*)
+    sed -n '2,13p' "$0"
+    exit 2
+    ;;
+esac

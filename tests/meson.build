@@ -1,0 +1,91 @@
+# Test suites: unit (public API), abi, headers, cpp (GLM reference), fuzz
+# (corpus replay, in fuzz/), python and rust (run by the Makefile).
+data_dir = get_option('data_dir')
+if data_dir == ''
+  data_dir = meson.project_source_root() / '..' / 'shared' / 'data'
+endif
+test_env = environment()
+test_env.set('VRC_DATA_DIR', data_dir)
+
+# The C++/GLM reference renderer (its own camera maths, clipping and sampling).
+if add_languages('cpp', required : get_option('glm_tests'), native : false)
+  glm_dep = dependency('glm', required : get_option('glm_tests'))
+  if glm_dep.found()
+    subdir('cpp')
+  endif
+endif
+
+unit_tests = ['test_contract', 'test_api']
+inc_root = include_directories('../include')
+foreach t : unit_tests
+  exe = executable(t, t + '.c', dependencies : [vrc_dep, m_dep], include_directories : inc)
+  test(t, exe, suite : 'unit', env : test_env, timeout : 120)
+endforeach
+
+# abi: the exported symbols, INIT == init(), versions, abidiff to the baseline
+python3 = find_program('python3')
+test('abi_symbols', python3,
+     args : [files('abi/check_symbols.py'), vrc_lib.get_shared_lib(), meson.project_source_root() / 'lib' / 'vrc.map'],
+     suite : 'abi')
+test('abi_init_and_version', executable('test_abi', 'test_abi.c', dependencies : vrc_dep), suite : 'abi')
+test('abi_abidiff', find_program('abi/check_abidiff.sh'),
+     args : [vrc_lib.get_shared_lib(), meson.project_source_root() / 'abi' / 'libvrc.abi',
+             meson.project_source_root() / 'include' / 'vrc'],
+     suite : 'abi')
+
+# headers: vrc.h alone under -std=c99 -pedantic -Werror (and from C++ below)
+test('headers_c99', executable('headers_c99', 'headers_c99.c',
+       c_args : ['-std=c99', '-pedantic', '-Werror', '-Wall', '-Wextra'],
+       include_directories : inc_root, dependencies : vrc_dep),
+     suite : 'headers')
+if add_languages('cpp', required : false, native : false)
+  test('headers_cpp', executable('headers_cpp', 'headers_cpp.cpp',
+         cpp_args : ['-pedantic', '-Werror', '-Wall', '-Wextra'],
+         include_directories : inc_root, dependencies : vrc_dep),
+       suite : 'headers')
+endif
+
+# the C example in README.md compiles and runs
+test('readme_example', python3,
+     args : [files('check_readme_example.py'), meson.project_source_root() / 'README.md',
+             meson.project_build_root()],
+     env : test_env, suite : 'unit')
+
+# volume_file.h and tf_file.h readers ("files"): unit tests, the real
+# volumes read as raw (skips without VRC_DATA_DIR), and the volume_dump
+# helper that tests/python/test_readers_independent.py drives (env
+# VRC_VOLUME_DUMP).
+files_test_args = []
+files_test_deps = [vrc_dep, m_dep]
+foreach d : [[zlib_dep, 'VRC_TEST_HAVE_ZLIB'], [cjson_dep, 'VRC_TEST_HAVE_CJSON'],
+             [expat_dep, 'VRC_TEST_HAVE_EXPAT']]
+  if d[0].found()
+    files_test_args += '-D' + d[1] + '=1'
+  endif
+endforeach
+if zlib_dep.found()
+  files_test_deps += zlib_dep
+endif
+test_volume_file_exe = executable('test_volume_file', 'test_volume_file.c',
+  dependencies : files_test_deps, include_directories : inc, c_args : files_test_args)
+test('test_volume_file', test_volume_file_exe, suite : 'unit', env : test_env, timeout : 120)
+test('test_volume_file_data', test_volume_file_exe, args : ['--data'], suite : 'unit',
+     env : test_env, timeout : 120)
+test_tf_file_exe = executable('test_tf_file', 'test_tf_file.c',
+  dependencies : files_test_deps, include_directories : inc, c_args : files_test_args)
+test('test_tf_file', test_tf_file_exe, suite : 'unit', env : test_env, timeout : 120)
+volume_dump = executable('volume_dump', 'tools/volume_dump.c', dependencies : [vrc_dep],
+                         include_directories : inc)
+
+# cache files and EXR output (cache_file.h, exr.h; "files")
+test('test_cache_file', executable('test_cache_file', 'test_cache_file.c',
+       dependencies : [vrc_dep, m_dep], include_directories : inc),
+     suite : 'unit', env : test_env, timeout : 180)
+test_exr_exe = executable('test_exr', 'test_exr.c', dependencies : [vrc_dep, m_dep],
+  include_directories : inc, c_args : exr_dep.found() ? ['-DVRC_TEST_HAVE_EXR=1'] : [])
+test('test_exr', test_exr_exe, suite : 'unit', env : test_env, timeout : 120)
+if exr_dep.found() and add_languages('cpp', required : false, native : false)
+  test('test_deep_exr_read', executable('test_deep_exr_read', 'exr/test_deep_exr_read.cpp',
+         dependencies : [vrc_dep, exr_dep], include_directories : inc),
+       suite : 'exr', env : test_env, timeout : 120)
+endif
