@@ -12,10 +12,13 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: vrc bench [--volume FILE --dims X,Y,Z --type u8|u16|f32 [--spacing SX,SY,SZ]]\n"
                "                 [--size WxH] [--frames N] [--step S] [--air A] [--threads N]\n"
-               "                 [--azimuth DEG] [--elevation DEG] [--zoom Z] [--ortho] [--json]\n\n"
+               "                 [--azimuth DEG] [--elevation DEG] [--zoom Z] [--ortho] [--json] [--quick]\n\n"
                "Without --volume, uses a procedural 256^3 body of air, soft and hard material.\n"
                "Composites N different TFs (default 16; a ramp whose threshold moves, as when a user\n"
-               "drags a control point) and reports medians. --json prints one JSON object.\n");
+               "drags a control point) and reports medians. Then a table of every storage kind and\n"
+               "run encoding, lazy shading, a light change on a reflection-cube cache against a\n"
+               "rebuild, and the cube's error against preshading (--quick leaves these out).\n"
+               "--json prints one JSON object.\n");
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -99,6 +102,180 @@ static vrc_result time_composites(vrc_cache *cache, vrc_tf **tfs, int n, int32_t
     return r;
 }
 
+static const char *storage_name(uint32_t s)
+{
+    return s == VRC_STORAGE_PRESHADE ? "preshade" : s == VRC_STORAGE_REFLECTION_CUBE ? "cube" : "none";
+}
+
+/* Max and mean absolute difference over all channels of two images. */
+static void image_error(const vrc_image *a, const vrc_image *b, double *max, double *mean)
+{
+    size_t i, n = (size_t)vrc_image_width(a) * (size_t)vrc_image_height(a) * 4;
+    const float *x = vrc_image_data_const(a), *y = vrc_image_data_const(b);
+    double m = 0, sum = 0;
+    for (i = 0; i < n; i++) {
+        double d = x[i] > y[i] ? x[i] - y[i] : y[i] - x[i];
+        if (d > m) m = d;
+        sum += d;
+    }
+    *max = m;
+    *mean = sum / (double)n;
+}
+
+/* The method's variants on the same view: every storage x encoding, lazy
+ * shading, a light change on a REFLECTION_CUBE cache against a rebuild,
+ * and the cube's error against preshading. Prints a table or JSON. */
+static int bench_method(const vrc_volume *vol, const vrc_camera *cam, vrc_build_options bo, vrc_tf **tfs,
+                        int frames, int32_t threads, int json)
+{
+    static const uint32_t storages[] = { VRC_STORAGE_PRESHADE, VRC_STORAGE_REFLECTION_CUBE, VRC_STORAGE_NONE };
+    static const uint32_t cube_res[] = { 8, 32, 96 };
+    vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_shading side = VRC_SHADING_INIT;
+    vrc_image *ref = NULL, *img = NULL;
+    int32_t w = vrc_camera_width(cam), h = vrc_camera_height(cam);
+    double plain_ms[3] = { 0, 0, 0 };
+    size_t s;
+    int e, k, first = 1;
+    vrc_result r = vrc_image_create(&ref, w, h);
+    if (r == VRC_OK) r = vrc_image_create(&img, w, h);
+    co.threads = threads;
+    side.light_direction[0] = 1.0;
+    side.light_direction[1] = -0.6;
+    side.light_direction[2] = 0.7;
+
+    if (json) printf(", \"storage_table\": [");
+    else printf("\n  %-9s %-7s %10s %13s %12s %9s\n", "storage", "runs", "build ms", "composite ms", "bytes/sample",
+                "vs plain");
+    for (s = 0; s < 3 && r == VRC_OK; s++)
+        for (e = VRC_ENCODING_PLAIN; e <= VRC_ENCODING_PACKED && r == VRC_OK; e++) {
+            vrc_cache *c = NULL;
+            vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+            double t0 = cli_now_ms(), build_ms, ms = 0, gbps;
+            bo.storage = storages[s];
+            bo.encoding = (uint32_t)e;
+            bo.flags = 0;
+            r = vrc_cache_build(&c, vol, cam, &bo);
+            build_ms = cli_now_ms() - t0;
+            if (r == VRC_OK) r = time_composites(c, tfs, frames, threads, &ms, &gbps);
+            if (r == VRC_OK) r = vrc_cache_get_stats(&st, c);
+            if (r == VRC_OK) {
+                if (e == VRC_ENCODING_PLAIN) plain_ms[s] = ms;
+                if (json)
+                    printf("%s{\"storage\": \"%s\", \"encoding\": \"%s\", \"build_ms\": %.3f, \"composite_ms\": %.3f, "
+                           "\"bytes_per_sample\": %.3f, \"composite_vs_plain\": %.3f}",
+                           first ? "" : ", ", storage_name(storages[s]), e == VRC_ENCODING_PLAIN ? "plain" : "packed",
+                           build_ms, ms, st.bytes_per_sample, ms / plain_ms[s]);
+                else
+                    printf("  %-9s %-7s %10.1f %13.2f %12.2f %8.2fx\n", storage_name(storages[s]),
+                           e == VRC_ENCODING_PLAIN ? "plain" : "packed", build_ms, ms, st.bytes_per_sample,
+                           ms / plain_ms[s]);
+                first = 0;
+            }
+            vrc_cache_free(c);
+        }
+    if (json) printf("]");
+
+    /* lazy shading: build eager vs lazy, the first composite (which shades)
+     * and the later ones */
+    if (r == VRC_OK) {
+        vrc_cache *eager = NULL, *lazy = NULL;
+        double t0, eager_ms, lazy_ms, first_ms = 0, later_ms = 0, g;
+        bo.storage = VRC_STORAGE_PRESHADE;
+        bo.encoding = VRC_ENCODING_PLAIN;
+        bo.flags = 0;
+        t0 = cli_now_ms();
+        r = vrc_cache_build(&eager, vol, cam, &bo);
+        eager_ms = cli_now_ms() - t0;
+        bo.flags = VRC_BUILD_LAZY_SHADING;
+        t0 = cli_now_ms();
+        if (r == VRC_OK) r = vrc_cache_build(&lazy, vol, cam, &bo);
+        lazy_ms = cli_now_ms() - t0;
+        t0 = cli_now_ms();
+        if (r == VRC_OK) r = vrc_composite(img, lazy, tfs[frames / 2], &co);
+        first_ms = cli_now_ms() - t0;
+        /* the same TF again: its segments are shaded now */
+        t0 = cli_now_ms();
+        if (r == VRC_OK) r = vrc_composite(img, lazy, tfs[frames / 2], &co);
+        later_ms = cli_now_ms() - t0;
+        (void)g;
+        if (r == VRC_OK && json)
+            printf(", \"lazy\": {\"build_eager_ms\": %.3f, \"build_lazy_ms\": %.3f, \"first_composite_ms\": %.3f, "
+                   "\"later_composite_ms\": %.3f}",
+                   eager_ms, lazy_ms, first_ms, later_ms);
+        else if (r == VRC_OK)
+            printf("\n  lazy shading: build %.1f ms (eager %.1f ms), first composite %.2f ms, later %.2f ms\n",
+                   lazy_ms, eager_ms, first_ms, later_ms);
+        vrc_cache_free(eager);
+        vrc_cache_free(lazy);
+    }
+
+    /* a light change on a REFLECTION_CUBE cache against a rebuild */
+    if (r == VRC_OK) {
+        vrc_cache *cube = NULL, *rebuilt = NULL;
+        double t0, relight_ms, rebuild_ms;
+        bo.storage = VRC_STORAGE_REFLECTION_CUBE;
+        bo.flags = 0;
+        r = vrc_cache_build(&cube, vol, cam, &bo);
+        co.shading = &side;
+        t0 = cli_now_ms();
+        if (r == VRC_OK) r = vrc_composite(img, cube, tfs[frames / 2], &co);
+        relight_ms = cli_now_ms() - t0;
+        co.shading = NULL;
+        bo.shading = &side;
+        t0 = cli_now_ms();
+        if (r == VRC_OK) r = vrc_cache_build(&rebuilt, vol, cam, &bo);
+        if (r == VRC_OK) r = vrc_composite(ref, rebuilt, tfs[frames / 2], &co);
+        rebuild_ms = cli_now_ms() - t0;
+        bo.shading = NULL;
+        if (r == VRC_OK && memcmp(vrc_image_data(img), vrc_image_data(ref), (size_t)w * (size_t)h * 16) != 0) {
+            fprintf(stderr, "vrc bench: relit cube differs from a rebuild (a bug)\n");
+            r = VRC_EINTERNAL;
+        }
+        if (r == VRC_OK && json)
+            printf(", \"relight\": {\"composite_ms\": %.3f, \"rebuild_ms\": %.3f, \"speedup\": %.2f}", relight_ms,
+                   rebuild_ms, rebuild_ms / relight_ms);
+        else if (r == VRC_OK)
+            printf("  light change on a cube cache: composite %.2f ms vs rebuild + composite %.1f ms (%.0fx)\n",
+                   relight_ms, rebuild_ms, rebuild_ms / relight_ms);
+        vrc_cache_free(cube);
+        vrc_cache_free(rebuilt);
+    }
+
+    /* the cube's error against preshading, at three resolutions */
+    if (r == VRC_OK) {
+        vrc_cache *pre = NULL;
+        bo.storage = VRC_STORAGE_PRESHADE;
+        r = vrc_cache_build(&pre, vol, cam, &bo);
+        if (r == VRC_OK) r = vrc_composite(ref, pre, tfs[frames / 2], &co);
+        vrc_cache_free(pre);
+        if (json) printf(", \"cube_error\": [");
+        for (k = 0; k < 3 && r == VRC_OK; k++) {
+            vrc_cache *c = NULL;
+            double mx, mean;
+            bo.storage = VRC_STORAGE_REFLECTION_CUBE;
+            bo.cube_resolution = cube_res[k];
+            r = vrc_cache_build(&c, vol, cam, &bo);
+            if (r == VRC_OK) r = vrc_composite(img, c, tfs[frames / 2], &co);
+            if (r == VRC_OK) {
+                image_error(ref, img, &mx, &mean);
+                if (json)
+                    printf("%s{\"resolution\": %u, \"max\": %.5f, \"mean\": %.6f}", k ? ", " : "",
+                           (unsigned)cube_res[k], mx, mean);
+                else
+                    printf("  cube %2u vs preshade: max error %.4f, mean %.5f (per channel, 0..1)\n",
+                           (unsigned)cube_res[k], mx, mean);
+            }
+            vrc_cache_free(c);
+        }
+        if (json) printf("]");
+    }
+    vrc_image_free(ref);
+    vrc_image_free(img);
+    if (r != VRC_OK) return cli_fail("bench", "method table", r);
+    return CLI_OK;
+}
+
 int cli_bench(int argc, char **argv)
 {
     cli_raw raw;
@@ -112,7 +289,7 @@ int cli_bench(int argc, char **argv)
     vrc_tf **tfs = NULL;
     vrc_cache_stats st = VRC_CACHE_STATS_INIT;
     long frames = 16, threads = 0;
-    int i, rc = CLI_OK, json = 0, f, n_direct = 3;
+    int i, rc = CLI_OK, json = 0, quick = 0, f, n_direct = 3;
     double build_ms = 0, direct[3], direct_ms = 0, comp_ms = 0, comp1_ms = 0, gbps = 0, gbps1 = 0, mem = 0;
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     vrc_result r;
@@ -143,6 +320,8 @@ int cli_bench(int argc, char **argv)
             if (!cli_parse_int(val, 0, 256, &threads)) return cli_usage_error("bench", "bad --threads '%s'", val);
         } else if (cli_is_flag(argv[i], "--json")) {
             json = 1;
+        } else if (cli_is_flag(argv[i], "--quick")) {
+            quick = 1;
         } else {
             return cli_usage_error("bench", missing ? "%s needs a value" : "unknown option '%s'", argv[i]);
         }
@@ -194,7 +373,7 @@ int cli_bench(int argc, char **argv)
                "\"air_threshold\": %g, \"build_ms\": %.3f, \"direct_ms\": %.3f, \"composite_ms\": %.3f, "
                "\"composite_1thread_ms\": %.3f, \"speedup_vs_direct\": %.2f, \"samples\": %llu, "
                "\"bytes\": %llu, \"bytes_per_sample\": %.3f, \"stream_gbps\": %.3f, \"memcpy_gbps\": %.3f, "
-               "\"bandwidth_fraction\": %.3f, \"threads\": %ld, \"thread_scaling\": %.3f}\n",
+               "\"bandwidth_fraction\": %.3f, \"threads\": %ld, \"thread_scaling\": %.3f",
                what, (int)view.width, (int)view.height, frames, st.step, bo.air_threshold, build_ms, direct_ms,
                comp_ms, comp1_ms, direct_ms / comp_ms, (unsigned long long)st.samples,
                (unsigned long long)st.bytes, st.bytes_per_sample, gbps, mem, mem > 0 ? gbps / mem : 0.0, threads,
@@ -214,6 +393,8 @@ int cli_bench(int argc, char **argv)
         printf("  memcpy bandwidth      %10.2f GB/s\n", mem);
         printf("  bandwidth fraction    %10.3f\n", mem > 0 ? gbps / mem : 0.0);
     }
+    if (rc == CLI_OK && !quick) rc = bench_method(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
+    if (json && rc == CLI_OK) printf("}\n");
     for (f = 0; tfs && f < frames; f++) vrc_tf_free(tfs[f]);
     free(tfs);
     vrc_image_free(img);

@@ -3,3 +3,4 @@
 # as tests of the 'fuzz' suite; `make fuzz` runs them under libFuzzer.
 fuzz_targets = ['composite']
 fuzz_targets += ['volume_nrrd', 'volume_metaimage', 'tf_file']
+fuzz_targets += ['cache_load']

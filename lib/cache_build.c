@@ -32,7 +32,8 @@ typedef struct build_job {
     const vrc_camera *camera;
     const vrc__build_params *params;
     const vrc__store *store;
-    vrc__light light;
+    vrc__store_params store_params;
+    int shade_now;         /* records made during the build (not lazy) */
     double dt;
     int32_t width;
     row_chunk *rows;
@@ -64,7 +65,7 @@ static vrc_result charge(build_job *job, size_t more)
 static vrc_result grow_samples(build_job *job, row_chunk *c, size_t need)
 {
     size_t cap = c->cap_samples ? c->cap_samples : 1024;
-    size_t bps = job->store->bytes_per_sample;
+    size_t bps = job->shade_now ? job->store->bytes_per_sample : 0;
     uint8_t *d, *s = c->shade;
     vrc_result rc;
     while (cap < need) cap *= 2;
@@ -109,7 +110,7 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
         rc = grow_samples(job, c, c->n_samples + ray.n);
         if (rc != VRC_OK) return rc;
     }
-    if (job->store->bytes_per_sample && sc->cap < ray.n) {
+    if (job->shade_now && sc->cap < ray.n) {
         float *g = (float *)vrc__realloc_array(sc->grads, ray.n, 3 * sizeof(float));
         if (!g) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
         sc->grads = g;
@@ -137,12 +138,11 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
         }
         c->runs[c->n_runs - 1].count++;
         c->density[first + stored] = q;
-        if (job->store->bytes_per_sample) vrc__volume_gradient(job->volume, p, sc->grads + 3 * stored);
+        if (job->shade_now) vrc__volume_gradient(job->volume, p, sc->grads + 3 * stored);
         stored++;
     }
-    if (job->store->bytes_per_sample)
-        job->store->encode(&job->light, sc->grads, stored,
-                           c->shade + first * job->store->bytes_per_sample);
+    if (job->shade_now)
+        job->store->encode(&job->store_params, sc->grads, stored, c->shade + first * job->store->bytes_per_sample);
     c->n_samples += stored;
     c->ray_samples[x] = stored;
     c->ray_runs[x] = runs;
@@ -172,6 +172,7 @@ static vrc_result build_row(void *ctx, size_t task, int worker)
 static vrc_result assemble(vrc_cache *cache, build_job *job)
 {
     size_t rays = (size_t)cache->width * (size_t)cache->height, r = 0, bps = job->store->bytes_per_sample;
+    size_t chunk_bps = job->shade_now ? bps : 0;
     uint64_t ns = 0, nr = 0;
     int32_t y, x;
 
@@ -186,7 +187,10 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
     cache->ray_t0 = (float *)vrc__malloc_array(rays, sizeof(float));
     cache->runs = (vrc__run *)vrc__malloc_array((size_t)nr, sizeof(vrc__run));
     cache->density = (uint8_t *)vrc__malloc_array((size_t)ns, 1);
-    cache->shade = bps ? (uint8_t *)vrc__malloc_array((size_t)ns, bps) : NULL;
+    /* lazily shaded records start unwritten: calloc keeps them defined */
+    cache->shade = bps ? (uint8_t *)(job->shade_now ? vrc__malloc_array((size_t)ns, bps)
+                                                    : vrc__calloc((size_t)ns, bps))
+                       : NULL;
     if (!cache->ray_sample || !cache->ray_run || !cache->ray_t0 || !cache->runs || !cache->density ||
         (bps && !cache->shade))
         return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory for %llu samples",
@@ -196,7 +200,7 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
     for (y = 0; y < cache->height; y++) {
         row_chunk *c = &job->rows[y];
         memcpy(cache->density + ns, c->density, c->n_samples);
-        if (bps) memcpy(cache->shade + ns * bps, c->shade, c->n_samples * bps);
+        if (chunk_bps) memcpy(cache->shade + ns * bps, c->shade, c->n_samples * bps);
         memcpy(cache->runs + nr, c->runs, c->n_runs * sizeof(vrc__run));
         memcpy(cache->ray_t0 + r, c->ray_t0, (size_t)cache->width * sizeof(float));
         for (x = 0; x < cache->width; x++, r++) {
@@ -209,7 +213,7 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
     }
     cache->ray_sample[rays] = ns;
     cache->ray_run[rays] = nr;
-    return vrc__cache_index_segments(cache);
+    return VRC_OK;
 }
 
 vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_camera *camera,
@@ -252,7 +256,9 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     job.store = vrc__store_for(params.storage);
     job.dt = cache->dt;
     job.width = camera->width;
-    vrc__light_setup(&job.light, &params.shading, camera->forward);
+    vrc__light_setup(&job.store_params.light, &params.shading, camera->forward);
+    job.store_params.cube_resolution = params.cube_resolution;
+    job.shade_now = job.store->bytes_per_sample && !(params.flags & VRC_BUILD_LAZY_SHADING);
     job.rows = (row_chunk *)vrc__calloc((size_t)camera->height, sizeof(row_chunk));
     job.scratch = (scratch *)vrc__calloc((size_t)params.threads, sizeof(scratch));
     if (!job.rows || !job.scratch) {
@@ -261,6 +267,14 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
         rc = vrc__parallel_for(params.threads, (size_t)camera->height, build_row, &job, params.progress,
                                params.progress_payload);
         if (rc == VRC_OK) rc = assemble(cache, &job);
+        if (rc == VRC_OK) rc = vrc__cache_index_segments(cache);
+        if (rc == VRC_OK && !job.shade_now && job.store->bytes_per_sample) {
+            /* lazy: keep the volume to shade from, and a state per segment */
+            cache->segment_state = (uint8_t *)vrc__calloc((size_t)cache->n_segments ? (size_t)cache->n_segments : 1, 1);
+            if (!cache->segment_state) rc = vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
+            else cache->volume = vrc__volume_retain(volume);
+        }
+        if (rc == VRC_OK && params.encoding == VRC_ENCODING_PACKED) rc = vrc__packed_encode(cache);
     }
     if (job.rows)
         for (y = 0; y < camera->height; y++) chunk_free(&job.rows[y]);
@@ -280,20 +294,32 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
 
 vrc_result vrc__cache_index_segments(vrc_cache *cache)
 {
-    uint64_t g, i;
-    cache->n_segments = (cache->n_samples + VRC__SEGMENT - 1) / VRC__SEGMENT;
-    cache->segment_range = (uint8_t *)vrc__malloc_array((size_t)cache->n_segments, 2);
-    if (!cache->segment_range) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
-    for (g = 0; g < cache->n_segments; g++) {
-        uint64_t end = (g + 1) * VRC__SEGMENT < cache->n_samples ? (g + 1) * VRC__SEGMENT : cache->n_samples;
-        uint8_t lo = 255, hi = 0;
-        for (i = g * VRC__SEGMENT; i < end; i++) {
-            uint8_t q = cache->density[i];
-            if (q < lo) lo = q;
-            if (q > hi) hi = q;
+    size_t rays = (size_t)cache->width * (size_t)cache->height, r;
+    uint64_t g = 0, i;
+    cache->ray_segment = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
+    if (!cache->ray_segment) return vrc__error(VRC_ENOMEM, "out of memory for the segment index");
+    for (r = 0; r < rays; r++) {
+        cache->ray_segment[r] = g;
+        g += (cache->ray_sample[r + 1] - cache->ray_sample[r] + VRC__SEGMENT - 1) / VRC__SEGMENT;
+    }
+    cache->ray_segment[rays] = g;
+    cache->n_segments = g;
+    if (!cache->density) return VRC_OK; /* a loaded PACKED cache: its ranges come with it */
+    cache->segment_range = (uint8_t *)vrc__malloc_array((size_t)g, 2);
+    if (!cache->segment_range) return vrc__error(VRC_ENOMEM, "out of memory for the segment index");
+    for (r = 0; r < rays; r++) {
+        uint64_t end = cache->ray_sample[r + 1];
+        for (i = cache->ray_sample[r], g = cache->ray_segment[r]; i < end; g++) {
+            uint64_t stop = end - i < VRC__SEGMENT ? end : i + VRC__SEGMENT;
+            uint8_t lo = 255, hi = 0;
+            for (; i < stop; i++) {
+                uint8_t q = cache->density[i];
+                if (q < lo) lo = q;
+                if (q > hi) hi = q;
+            }
+            cache->segment_range[2 * g] = lo;
+            cache->segment_range[2 * g + 1] = hi;
         }
-        cache->segment_range[2 * g] = lo;
-        cache->segment_range[2 * g + 1] = hi;
     }
     return VRC_OK;
 }
@@ -301,7 +327,11 @@ vrc_result vrc__cache_index_segments(vrc_cache *cache)
 void vrc_cache_free(vrc_cache *cache)
 {
     if (!cache) return;
-    free(cache->segment_range); /* owned even when the rest is mapped */
+    /* derived and lazy data are owned even when the rest is mapped */
+    free(cache->ray_segment);
+    free(cache->segment_range);
+    free(cache->segment_state);
+    vrc_volume_free(cache->volume);
     if (cache->mapping) { /* cache_file.c: the arrays point into a mapped file */
         munmap(cache->mapping, cache->mapping_size);
         free(cache);
@@ -313,6 +343,8 @@ void vrc_cache_free(vrc_cache *cache)
     free(cache->runs);
     free(cache->density);
     free(cache->shade);
+    free(cache->ray_byte);
+    free(cache->packed);
     free(cache);
 }
 
@@ -330,8 +362,14 @@ static uint64_t cache_bytes(const vrc_cache *c)
 {
     const vrc__store *store = vrc__store_for(c->storage);
     uint64_t rays = (uint64_t)c->width * (uint64_t)c->height;
-    return sizeof *c + (rays + 1) * 16 + rays * 4 + c->n_runs * sizeof(vrc__run) +
-           c->n_samples * (1 + (store ? store->bytes_per_sample : 0)) + c->n_segments * 2;
+    uint64_t bytes = sizeof *c + (rays + 1) * 3 * sizeof(uint64_t) + rays * sizeof(float) +
+                     c->n_runs * sizeof(vrc__run);
+    if (c->density) bytes += c->n_samples;
+    if (c->shade && store) bytes += c->n_samples * store->bytes_per_sample;
+    if (c->segment_range) bytes += c->n_segments * (c->encoding == VRC_ENCODING_PACKED ? 3 : 2);
+    if (c->segment_state) bytes += c->n_segments;
+    if (c->packed) bytes += c->packed_bytes + (rays + 1) * sizeof(uint64_t);
+    return bytes;
 }
 
 vrc_result vrc_cache_get_stats(vrc_cache_stats *stats, const vrc_cache *cache)

@@ -336,7 +336,8 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
     if (opts->flags != 0)
         return vrc__error(VRC_EINVAL, "vrc_cache_save_options: unknown flags 0x%x", (unsigned)opts->flags);
     store = vrc__store_for(cache->storage);
-    if (!store || cache->encoding != VRC_ENCODING_PLAIN || cache->flags != 0 || cache->density_bits != 8)
+    if ((cache->storage != VRC_STORAGE_PRESHADE && cache->storage != VRC_STORAGE_NONE) || !store ||
+        cache->encoding != VRC_ENCODING_PLAIN || cache->flags != 0 || cache->density_bits != 8)
         return vrc__error(VRC_EUNSUPPORTED,
                           "vrc_cache_save: caches of storage %u, encoding %u, flags 0x%x, %u density bits "
                           "cannot be saved yet", (unsigned)cache->storage, (unsigned)cache->encoding,
@@ -490,8 +491,9 @@ static vrc_result parse_fields(vrc_cache *c, const uint8_t *h, const source *src
                                                    : c->cube_resolution != 0)
         FAIL("vrc_cache_load: '%s': cube_resolution %u does not fit storage %u", n,
              (unsigned)c->cube_resolution, (unsigned)c->storage);
-    if (!vrc__store_for(c->storage) || c->encoding != VRC_ENCODING_PLAIN || c->flags != 0 ||
-        c->density_bits != 8)
+    /* only what this format version holds (new kinds bring new sections) */
+    if ((c->storage != VRC_STORAGE_PRESHADE && c->storage != VRC_STORAGE_NONE) || !vrc__store_for(c->storage) ||
+        c->encoding != VRC_ENCODING_PLAIN || c->flags != 0 || c->density_bits != 8)
         return vrc__error(VRC_EUNSUPPORTED,
                           "vrc_cache_load: '%s': storage %u, encoding %u, flags 0x%x, %u density bits "
                           "are not supported by this build", n, (unsigned)c->storage, (unsigned)c->encoding,

@@ -3,9 +3,11 @@
 
 vrc_result vrc__sample_walk_supported(const vrc_cache *cache, const char *who)
 {
-    if (cache->storage == VRC_STORAGE_PRESHADE || cache->storage == VRC_STORAGE_NONE) return VRC_OK;
-    return vrc__error(VRC_EUNSUPPORTED, "%s: caches with storage %u are not supported yet", who,
-                      (unsigned)cache->storage);
+    if ((cache->storage == VRC_STORAGE_PRESHADE || cache->storage == VRC_STORAGE_NONE) &&
+        cache->encoding == VRC_ENCODING_PLAIN && !(cache->flags & VRC_BUILD_LAZY_SHADING) && cache->density)
+        return VRC_OK;
+    return vrc__error(VRC_EUNSUPPORTED, "%s: caches with storage %u, encoding %u, flags 0x%x are not supported yet",
+                      who, (unsigned)cache->storage, (unsigned)cache->encoding, (unsigned)cache->flags);
 }
 
 void vrc__sample_walk_start(vrc__sample_walk *w, const vrc_cache *cache, const float *lut,

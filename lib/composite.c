@@ -1,11 +1,63 @@
 /* lib/composite.c - colour a cache through a TF and composite its rays. */
 #include "internal.h"
 #include "composite_step.h"
+#include "segments.h"
 
 #include <stdlib.h>
 #include <string.h>
 
 #define VRC__BAND_ROWS 4 /* rows per task: small enough to balance, big enough to stream */
+
+/* Per-sample intermixing of two classifications of the same density, so it
+ * folds into one table: SUM weights the colours by opacity and sums the
+ * opacities (clamped to 1); MAX takes the classification with the larger
+ * opacity (the first on a tie). Both take premultiplied entries. */
+static void intermix(float *lut, const float *lut2, uint32_t mix)
+{
+    uint32_t q;
+    for (q = 0; q < 256; q++) {
+        float *a = lut + 4 * q;
+        const float *b = lut2 + 4 * q;
+        int c;
+        if (mix == VRC_MIX_INTERMIX_MAX) {
+            if (b[3] > a[3]) memcpy(a, b, 4 * sizeof(float));
+        } else {
+            float sum = a[3] + b[3], alpha = sum > 1.0f ? 1.0f : sum;
+            /* straight colour (a.rgb + b.rgb) / sum, premultiplied by alpha */
+            for (c = 0; c < 3; c++) a[c] = sum > 0.0f ? (a[c] + b[c]) * (alpha / sum) : 0.0f;
+            a[3] = alpha;
+        }
+    }
+}
+
+vrc_result vrc__tables_make(vrc__tables *t, const vrc__composite_params *p, const vrc_tf *tf, double step,
+                            uint32_t air_q, uint32_t storage, uint32_t cube_resolution, const vrc__light *light)
+{
+    uint32_t q;
+    t->cube = NULL;
+    vrc__tf_classify(tf, step, 256, air_q, t->lut);
+    if (p->mix != VRC_MIX_NONE) {
+        vrc__tf_classify(p->tf2, step, 256, air_q, t->lut2);
+        if (p->mix != VRC_MIX_POST) intermix(t->lut, t->lut2, p->mix);
+    }
+    t->visible_below[0] = 0;
+    for (q = 0; q < 256; q++) {
+        int visible = t->lut[4 * q + 3] != 0.0f || (p->mix == VRC_MIX_POST && t->lut2[4 * q + 3] != 0.0f);
+        t->visible_below[q + 1] = (uint16_t)(t->visible_below[q] + visible);
+    }
+    if (storage == VRC_STORAGE_REFLECTION_CUBE) {
+        t->cube = (float *)vrc__malloc_array(vrc__cube_texels(cube_resolution), 2 * sizeof(float));
+        if (!t->cube) return vrc__error(VRC_ENOMEM, "out of memory for the reflection cube");
+        vrc__cube_fill(t->cube, cube_resolution, light);
+    }
+    return VRC_OK;
+}
+
+void vrc__tables_free(vrc__tables *t)
+{
+    free(t->cube);
+    t->cube = NULL;
+}
 
 typedef struct composite_task {
     const vrc__composite_job *job;
@@ -23,14 +75,41 @@ static vrc_result composite_band(void *ctx, size_t task, int worker)
     return VRC_OK;
 }
 
+/* Resolve the options and make the tables and job of a composite. */
+static vrc_result setup(vrc__composite_job *job, vrc__tables *tables, vrc__composite_params *params,
+                        const vrc_cache *cache, const vrc_tf *tf, const vrc_composite_options *opts)
+{
+    vrc__light light;
+    vrc_result rc = vrc__composite_params_resolve(params, opts, cache->width, cache->height);
+    if (rc != VRC_OK) return rc;
+    /* the cube shades with the composite's light; the rest with the build's */
+    vrc__light_setup(&light, params->has_shading ? &params->shading : &cache->shading, cache->camera.forward);
+    rc = vrc__tables_make(tables, params, tf, cache->step, cache->air_q, cache->storage, cache->cube_resolution,
+                          &light);
+    if (rc != VRC_OK) return rc;
+    memset(job, 0, sizeof *job);
+    job->cache = cache;
+    job->lut = tables->lut;
+    job->lut2 = params->mix == VRC_MIX_POST ? tables->lut2 : NULL;
+    job->mix_weight = params->mix_weight;
+    job->visible_below = tables->visible_below;
+    job->cube = tables->cube;
+    vrc__light_setup(&job->store_params.light, &cache->shading, cache->camera.forward);
+    job->store_params.cube_resolution = cache->cube_resolution;
+    job->termination = (float)params->termination;
+    memcpy(job->background, params->background, sizeof job->background);
+    job->x0 = params->rect[0];
+    job->x1 = params->rect[0] + params->rect[2];
+    return VRC_OK;
+}
+
 vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf,
                          const vrc_composite_options *opts)
 {
     vrc__composite_params params;
     vrc__composite_job job;
+    vrc__tables tables;
     composite_task task;
-    float lut[4 * 256];
-    uint16_t visible_below[257];
     vrc_result rc;
     size_t bands;
 
@@ -40,29 +119,17 @@ vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf 
     if (image->width != cache->width || image->height != cache->height)
         return vrc__error(VRC_EMISMATCH, "vrc_composite: image is %dx%d but the cache is %dx%d",
                           (int)image->width, (int)image->height, (int)cache->width, (int)cache->height);
-    rc = vrc__composite_params_resolve(&params, opts, cache->width, cache->height);
+    rc = setup(&job, &tables, &params, cache, tf, opts);
     if (rc != VRC_OK) return rc;
-
-    vrc__tf_classify(tf, cache->step, 256, cache->air_q, lut);
-    vrc__tf_visible_below(lut, 256, visible_below);
-    memset(&job, 0, sizeof job);
-    job.cache = cache;
-    job.lut = lut;
-    job.visible_below = visible_below;
-    job.termination = (float)params.termination;
-    memcpy(job.background, params.background, sizeof job.background);
-    job.x0 = params.rect[0];
-    job.x1 = params.rect[0] + params.rect[2];
     job.pixels = image->pixels;
     job.stride = image->width;
-
     task.job = &job;
     task.store = vrc__store_for(cache->storage);
     task.y0 = params.rect[1];
     task.y1 = params.rect[1] + params.rect[3];
-    if (!task.store) return vrc__error(VRC_EINTERNAL, "vrc_composite: cache has unknown storage");
     bands = ((size_t)params.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS;
     rc = vrc__parallel_for(params.threads, bands, composite_band, &task, NULL, NULL);
+    vrc__tables_free(&tables);
     if (rc != VRC_OK) return rc;
     vrc__clear_error();
     return VRC_OK;
@@ -74,25 +141,28 @@ typedef struct count_task {
     uint64_t *per_band;
 } count_task;
 
-/* The alpha-only walk of the composite, with the same segment skipping and
- * termination test, so it counts the samples the composite reads. */
+/* The opacity-only walk of the composite (first TF, or the intermixed
+ * one), with the same skipping and termination, so it counts the samples
+ * a composite decodes and reads. */
 static vrc_result count_band(void *ctx, size_t task, int worker)
 {
     const count_task *t = (const count_task *)ctx;
     const vrc__composite_job *job = t->job;
     const vrc_cache *c = job->cache;
+    const int packed = c->encoding == VRC_ENCODING_PACKED;
     int32_t y0 = t->y0 + (int32_t)task * VRC__BAND_ROWS, x, y;
     int32_t y1 = y0 + VRC__BAND_ROWS < t->y1 ? y0 + VRC__BAND_ROWS : t->y1;
     uint64_t n = 0;
     (void)worker;
     for (y = y0; y < y1; y++)
         for (x = job->x0; x < job->x1; x++) {
-            size_t r = (size_t)y * (size_t)c->width + (size_t)x;
-            uint64_t i, stop, end = c->ray_sample[r + 1];
+            vrc__seg sg;
             float acc = 0.0f;
-            for (i = c->ray_sample[r]; (i = vrc__skip_invisible(job, i, end)) < end;) {
-                for (stop = vrc__segment_stop(i, end); i < stop; i++) {
-                    float a = job->lut[4 * c->density[i] + 3];
+            vrc__seg_start(&sg, c, (size_t)y * (size_t)c->width + (size_t)x, packed);
+            while (vrc__seg_next(&sg, job->visible_below, packed)) {
+                uint32_t j;
+                for (j = 0; j < sg.n; j++) {
+                    float a = job->lut[4 * sg.dens[j * sg.dens_stride] + 3];
                     n++;
                     if (a == 0.0f) continue;
                     acc += (1.0f - acc) * a;
@@ -110,35 +180,26 @@ vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache
 {
     vrc__composite_params params;
     vrc__composite_job job;
+    vrc__tables tables;
     count_task t;
-    float lut[4 * 256];
-    uint16_t visible_below[257];
     size_t bands, b;
     vrc_result rc;
     VRC__CHECK_ARG(samples != NULL, "samples");
     VRC__CHECK_ARG(cache != NULL, "cache");
     VRC__CHECK_ARG(tf != NULL, "tf");
     *samples = 0;
-    rc = vrc__composite_params_resolve(&params, opts, cache->width, cache->height);
+    rc = setup(&job, &tables, &params, cache, tf, opts);
     if (rc != VRC_OK) return rc;
-    vrc__tf_classify(tf, cache->step, 256, cache->air_q, lut);
-    vrc__tf_visible_below(lut, 256, visible_below);
-    memset(&job, 0, sizeof job);
-    job.cache = cache;
-    job.lut = lut;
-    job.visible_below = visible_below;
-    job.termination = (float)params.termination;
-    job.x0 = params.rect[0];
-    job.x1 = params.rect[0] + params.rect[2];
     t.job = &job;
     t.y0 = params.rect[1];
     t.y1 = params.rect[1] + params.rect[3];
     bands = ((size_t)params.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS;
     t.per_band = (uint64_t *)vrc__calloc(bands, sizeof(uint64_t));
-    if (!t.per_band) return vrc__error(VRC_ENOMEM, "vrc_composite_count_samples: out of memory");
-    rc = vrc__parallel_for(params.threads, bands, count_band, &t, NULL, NULL);
-    for (b = 0; b < bands; b++) *samples += t.per_band[b];
+    if (!t.per_band) rc = vrc__error(VRC_ENOMEM, "vrc_composite_count_samples: out of memory");
+    else rc = vrc__parallel_for(params.threads, bands, count_band, &t, NULL, NULL);
+    for (b = 0; t.per_band && b < bands; b++) *samples += t.per_band[b];
     free(t.per_band);
+    vrc__tables_free(&tables);
     if (rc == VRC_OK) vrc__clear_error();
     return rc;
 }
@@ -146,6 +207,14 @@ vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache
 void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, double *per_ray)
 {
     const vrc__store *store = vrc__store_for(cache->storage);
-    if (per_sample) *per_sample = 1.0 + (store ? (double)store->bytes_per_sample : 0.0);
-    if (per_ray) *per_ray = 2.0 * sizeof(uint64_t);
+    double bps = store ? (double)store->bytes_per_sample : 0.0;
+    uint64_t rays = (uint64_t)cache->width * (uint64_t)cache->height;
+    if (cache->encoding == VRC_ENCODING_PACKED) {
+        double stream = cache->n_samples ? (double)cache->packed_bytes / (double)cache->n_samples : 0.0;
+        if (per_sample) *per_sample = stream + (cache->flags & VRC_BUILD_LAZY_SHADING ? bps : 0.0);
+    } else if (per_sample) {
+        *per_sample = 1.0 + bps + 2.0 / VRC__SEGMENT;
+    }
+    if (per_ray) *per_ray = (cache->encoding == VRC_ENCODING_PACKED ? 4.0 : 3.0) * sizeof(uint64_t);
+    (void)rays;
 }

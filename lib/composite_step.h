@@ -45,27 +45,15 @@ static inline void vrc__acc_finish(const vrc__acc *acc, const float *bg, float *
     px[3] = acc->a + w * bg[3];
 }
 
-/* Empty-space skipping for the store loops:
- *     for (i = begin; (i = vrc__skip_invisible(job, i, end)) < end;)
- *         for (stop = vrc__segment_stop(i, end); i < stop; i++) ...
- * visits every sample of every segment that holds a non-transparent
- * density, so the image is exactly that of visiting all samples. */
-static inline uint64_t vrc__skip_invisible(const vrc__composite_job *job, uint64_t i, uint64_t end)
+/* VRC_MIX_POST: finish both rays and blend the two images. */
+static inline void vrc__acc_finish_post(const vrc__acc *a, const vrc__acc *b, const float *bg, float weight,
+                                        float *px)
 {
-    const uint8_t *range = job->cache->segment_range;
-    const uint16_t *vb = job->visible_below;
-    while (i < end) {
-        uint64_t g = i / VRC__SEGMENT;
-        if (vb[range[2 * g + 1] + 1] != vb[range[2 * g]]) return i;
-        i = (g + 1) * VRC__SEGMENT;
-    }
-    return end;
-}
-
-static inline uint64_t vrc__segment_stop(uint64_t i, uint64_t end)
-{
-    uint64_t stop = (i / VRC__SEGMENT + 1) * VRC__SEGMENT;
-    return stop < end ? stop : end;
+    float pa[4], pb[4];
+    int c;
+    vrc__acc_finish(a, bg, pa);
+    vrc__acc_finish(b, bg, pb);
+    for (c = 0; c < 4; c++) px[c] = (1.0f - weight) * pa[c] + weight * pb[c];
 }
 
 #endif /* VRC_COMPOSITE_STEP_H */

@@ -310,7 +310,7 @@ static vrc_result deep_pack_line(deep_line *l, const int *order, int32_t width, 
         l->packed = p;
         l->packed_cap = need;
     }
-    for (c = 0; c < DEEP_CHANNELS; c++) {
+    for (c = 0; c < DEEP_CHANNELS && l->n > 0; c++) {
         memcpy(l->packed + off, l->values + (size_t)order[c] * l->cap, l->n * sizeof(float));
         off += l->n * sizeof(float);
     }
@@ -453,10 +453,13 @@ vrc_result vrc_image_write_exr(const vrc_image *image, const char *path, const v
 vrc_result vrc_export_deep_exr(const vrc_cache *cache, const vrc_tf *tf, const char *path,
                                const vrc_composite_options *opts)
 {
-    (void)cache;
-    (void)tf;
-    (void)path;
-    (void)opts;
+    vrc__composite_params params;
+    vrc_result rc;
+    VRC__CHECK_ARG(cache != NULL, "cache");
+    VRC__CHECK_ARG(tf != NULL, "tf");
+    VRC__CHECK_ARG(path != NULL, "path");
+    rc = vrc__composite_params_resolve(&params, opts, cache->width, cache->height);
+    if (rc != VRC_OK) return rc;
     return vrc__error(VRC_EUNSUPPORTED, "vrc_export_deep_exr: this build of vrc has no OpenEXR");
 }
 

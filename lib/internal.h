@@ -8,8 +8,11 @@
 
 #if defined(__GNUC__)
 #  define VRC__PRINTF(f, a) __attribute__((format(printf, f, a)))
+/* for the few helpers of the hot loops that must fold into them */
+#  define VRC__ALWAYS_INLINE inline __attribute__((always_inline))
 #else
 #  define VRC__PRINTF(f, a)
+#  define VRC__ALWAYS_INLINE inline
 #endif
 
 /* ---- errors.c ------------------------------------------------------------ */
@@ -124,8 +127,6 @@ struct vrc_tf {
  * Densities at or below air_q are transparent. */
 void vrc__tf_classify(const vrc_tf *tf, double step, uint32_t levels, uint32_t air_q,
                       float *lut);
-/* visible_below (levels + 1 entries) of a classification table. */
-void vrc__tf_visible_below(const float *lut, uint32_t levels, uint16_t *visible_below);
 
 /* ---- shading.c ----------------------------------------------------------- */
 
@@ -184,7 +185,8 @@ vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
                                          const vrc_composite_options *opts,
                                          int32_t width, int32_t height);
 
-/* ---- the cache (cache_build.c, composite.c, store_*.c) ------------------- */
+/* ---- the cache (cache_build.c, composite.c, store_*.c, encoding_packed.c,
+ *      lazy_shading.c) ----------------------------------------------------- */
 
 /* A run of consecutive stored samples on one ray: sample indices
  * first .. first + count - 1 along the ray. */
@@ -192,6 +194,15 @@ typedef struct vrc__run {
     uint32_t first;
     uint32_t count;
 } vrc__run;
+
+/* Samples are grouped in segments of up to VRC__SEGMENT consecutive stored
+ * samples of one ray (a ray's last segment may be shorter). A segment is
+ * the unit of empty-space skipping, of the PACKED codec and of lazy
+ * shading. */
+#define VRC__SEGMENT 16
+
+/* Lazy shading state of a segment. */
+enum { VRC__LAZY_UNSHADED = 0, VRC__LAZY_BUSY = 1, VRC__LAZY_SHADED = 2 };
 
 struct vrc_cache {
     int32_t width, height;
@@ -202,35 +213,54 @@ struct vrc_cache {
     double build_ms;
     vrc_shading shading;    /* the build's light and material */
     vrc_camera camera;      /* a copy: ray geometry for depths and lazy shading */
-    uint64_t n_samples, n_runs;
+    uint64_t n_samples, n_runs, n_segments;
     uint64_t *ray_sample;   /* [rays + 1]: samples of ray r are [ray_sample[r], ray_sample[r+1]) */
     uint64_t *ray_run;      /* [rays + 1]: runs of ray r, likewise */
+    uint64_t *ray_segment;  /* [rays + 1]: segments of ray r, likewise */
     vrc__run *runs;         /* [n_runs] */
     float *ray_t0;          /* [rays]: world distance where the ray enters the box */
+    /* PLAIN: densities and store records per sample; PACKED: densities
+     * are in the stream (density is NULL), and so are the records unless
+     * shading is lazy. */
     uint8_t *density;       /* [n_samples] quantized densities */
-    uint8_t *shade;         /* [n_samples * store bytes] the store's terms */
+    uint8_t *shade;         /* [n_samples * store bytes] the store's records */
+    /* per segment: the min and max density; PACKED: and the segment's forms
+     * (3 bytes a segment, see encoding_packed.c). Always owned. */
+    uint8_t *segment_range; /* [2 or 3 * n_segments] */
+    /* PACKED: the segments of ray r are the bytes [ray_byte[r], ray_byte[r+1])
+     * of the stream */
+    uint8_t segment_bytes[256]; /* stream bytes of a full segment, by its forms */
+    uint64_t *ray_byte;     /* [rays + 1] */
+    uint8_t *packed;        /* [packed_bytes] */
+    uint64_t packed_bytes;
+    /* Lazy shading: the volume is kept; a segment's records are written the
+     * first time a composite reaches it (segment_state goes 0 -> 1 -> 2). */
+    vrc_volume *volume;
+    uint8_t *segment_state; /* [n_segments] */
     /* cache_file.c: a cache loaded with mmap; the arrays above point into
      * this read-only mapping, which vrc_cache_free unmaps (NULL: owned arrays) */
     void *mapping;
     size_t mapping_size;
-    /* Empty-space skipping: the min and max density of each segment of
-     * VRC__SEGMENT consecutive samples (global index / VRC__SEGMENT; a
-     * segment may straddle rays, which only makes it less skippable).
-     * Always owned (malloc), also for a mapped cache: made by
-     * vrc__cache_index_segments after a build or a load. */
-    uint8_t *segment_range; /* [2 * n_segments] */
-    uint64_t n_segments;
 };
 
-#define VRC__SEGMENT 16
+/* What the stores need to encode records: the build's light, the cube. */
+typedef struct vrc__store_params {
+    vrc__light light;
+    uint32_t cube_resolution;
+} vrc__store_params;
 
 /* What a store's composite loop needs for one call. */
 typedef struct vrc__composite_job {
     const vrc_cache *cache;
     const float *lut;       /* premultiplied RGBA per density level */
-    /* visible_below[q]: how many densities below q are not transparent, so
-     * a segment [lo, hi] is visible iff visible_below[hi+1] > visible_below[lo]. */
+    const float *lut2;      /* VRC_MIX_POST: the second TF's, else NULL */
+    float mix_weight;       /* VRC_MIX_POST: weight of the second image */
+    /* visible_below[q]: how many densities below q are not transparent (in
+     * either TF), so a segment [lo, hi] is visible iff
+     * visible_below[hi + 1] > visible_below[lo]. */
     const uint16_t *visible_below;
+    const float *cube;      /* REFLECTION_CUBE: D and S per texel */
+    vrc__store_params store_params; /* lazy shading: how to make records */
     float termination;
     float background[4];
     int32_t x0, x1;         /* columns [x0, x1) */
@@ -238,21 +268,56 @@ typedef struct vrc__composite_job {
     int32_t stride;         /* pixels per row */
 } vrc__composite_job;
 
-/* A shading store: how terms are encoded at build and read at composite. */
+/* A shading store: how records are encoded at build and read at composite. */
 typedef struct vrc__store {
     uint32_t kind;
-    uint32_t bytes_per_sample;
-    /* Build: the stored bytes of n samples from their world gradients. */
-    void (*encode)(const vrc__light *light, const float *grads, size_t n, uint8_t *out);
+    uint32_t bytes_per_sample;   /* bytes of one record (0: no shading) */
+    /* The record's fields as the PACKED codec sees them: widths in bits
+     * (8 or 16, little-endian), in record order. */
+    uint32_t n_fields;
+    uint32_t field_bits[2];
+    /* Build: the records of n samples from their world gradients. */
+    void (*encode)(const vrc__store_params *params, const float *grads, size_t n, uint8_t *out);
     /* Composite the rays of rows [y0, y1) of the job. */
     void (*composite_rows)(const vrc__composite_job *job, int32_t y0, int32_t y1);
 } vrc__store;
 
-/* Fill segment_range from the densities (after a build or a load). */
-vrc_result vrc__cache_index_segments(vrc_cache *cache);
-
 extern const vrc__store vrc__store_preshade;
+extern const vrc__store vrc__store_cube;
 extern const vrc__store vrc__store_none;
 const vrc__store *vrc__store_for(uint32_t kind);
+
+/* store_cube.c: the shading table of a cube for a light: 2 floats (D, S)
+ * per texel, 3 * res * res + 1 texels (the last: no normal). */
+size_t vrc__cube_texels(uint32_t res);
+void vrc__cube_fill(float *cube, uint32_t res, const vrc__light *light);
+
+/* cache_build.c: segments, and the index of segment ranges (PLAIN). */
+vrc_result vrc__cache_index_segments(vrc_cache *cache);
+
+/* encoding_packed.c: the PACKED codec (the decoder is vrc__seg_decode in
+ * segments.h). Bytes of one record in a cache's stream: the store's, or 0
+ * when shading is lazy (the records then live in cache->shade). */
+uint32_t vrc__packed_record_bytes(const vrc_cache *cache);
+/* Encode the cache's PLAIN arrays into its stream (during the build). */
+vrc_result vrc__packed_encode(vrc_cache *cache);
+/* Fill cache->segment_bytes (after packing or loading). */
+void vrc__packed_init_sizes(vrc_cache *cache);
+/* Stream bytes of a segment of n samples with these forms. */
+size_t vrc__packed_segment_size(uint32_t forms, uint32_t n, const vrc_cache *cache);
+
+/* composite.c: the tables of one composite (or direct render): the
+ * classification (two TFs intermixed into one, or the second kept apart
+ * for VRC_MIX_POST), which densities are visible, and the filled cube. */
+typedef struct vrc__tables {
+    float lut[4 * 256];
+    float lut2[4 * 256];
+    uint16_t visible_below[257];
+    float *cube; /* REFLECTION_CUBE only */
+} vrc__tables;
+
+vrc_result vrc__tables_make(vrc__tables *t, const vrc__composite_params *p, const vrc_tf *tf, double step,
+                            uint32_t air_q, uint32_t storage, uint32_t cube_resolution, const vrc__light *light);
+void vrc__tables_free(vrc__tables *t);
 
 #endif /* VRC_INTERNAL_H */

@@ -83,11 +83,6 @@ vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_opt
     out->encoding = opts->encoding ? opts->encoding : VRC_ENCODING_PLAIN;
     if (out->encoding > VRC_ENCODING_PACKED)
         return vrc__error(VRC_EINVAL, "vrc_build_options: unknown encoding %u", (unsigned)out->encoding);
-    if (out->encoding != VRC_ENCODING_PLAIN)
-        return vrc__error(VRC_EUNSUPPORTED, "vrc_build_options: encoding %u is not implemented yet",
-                          (unsigned)out->encoding);
-    if (out->flags & VRC_BUILD_LAZY_SHADING)
-        return vrc__error(VRC_EUNSUPPORTED, "vrc_build_options: lazy shading is not implemented yet");
 
     out->step = opts->step == 0.0 ? 1.0 : opts->step;
     if (!(out->step >= 1.0 / 64 && out->step <= 64))
@@ -105,8 +100,8 @@ vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_opt
     out->air_q = (uint32_t)floor(out->air_threshold * 255.0 + 0.5);
 
     out->cube_resolution = opts->cube_resolution ? opts->cube_resolution : 32;
-    if (out->cube_resolution < 2 || out->cube_resolution > 64)
-        return vrc__error(VRC_EINVAL, "vrc_build_options: cube_resolution %u outside [2, 64]",
+    if (out->cube_resolution < 2 || out->cube_resolution > 128)
+        return vrc__error(VRC_EINVAL, "vrc_build_options: cube_resolution %u outside [2, 128]",
                           (unsigned)opts->cube_resolution);
     if (out->storage != VRC_STORAGE_REFLECTION_CUBE) out->cube_resolution = 0;
 
@@ -169,8 +164,6 @@ vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
         return vrc__error(VRC_EINVAL, "vrc_composite_options: unknown mix %u", (unsigned)opts->mix);
     if ((out->mix != VRC_MIX_NONE) != (opts->tf2 != NULL))
         return vrc__error(VRC_EINVAL, "vrc_composite_options: a mix mode needs tf2, and tf2 needs a mix mode");
-    if (out->mix != VRC_MIX_NONE)
-        return vrc__error(VRC_EUNSUPPORTED, "vrc_composite_options: mix modes are not implemented yet");
     out->tf2 = opts->tf2;
     out->mix_weight = opts->mix_weight == 0.0f ? 0.5f : opts->mix_weight;
     if (!(out->mix_weight >= 0 && out->mix_weight <= 1))

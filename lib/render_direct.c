@@ -1,5 +1,6 @@
 /* lib/render_direct.c - the baseline raycaster: the cache's rays, samples,
- * quantization and shading, computed afresh on every call. */
+ * quantization and shading, computed afresh on every call. Samples are
+ * classified before they are shaded, as a good raycaster does. */
 #include "internal.h"
 #include "composite_step.h"
 
@@ -11,8 +12,10 @@ typedef struct direct_job {
     const vrc_volume *volume;
     const vrc_camera *camera;
     const vrc__store *store;
-    vrc__light light;
-    const float *lut;
+    vrc__store_params store_params;
+    const vrc__tables *tables;
+    int post;                 /* VRC_MIX_POST: two accumulators */
+    float mix_weight;
     double dt;
     float termination;
     float background[4];
@@ -22,35 +25,61 @@ typedef struct direct_job {
     int32_t stride;
 } direct_job;
 
+/* The shading terms a cache of this storage would give the sample. */
+static void direct_terms(const direct_job *job, const double p[3], float *d, float *s)
+{
+    float g[3];
+    uint8_t rec[2];
+    vrc__volume_gradient(job->volume, p, g);
+    job->store->encode(&job->store_params, g, 1, rec);
+    if (job->store->kind == VRC_STORAGE_REFLECTION_CUBE) {
+        const float *t = job->tables->cube + 2 * (rec[0] | rec[1] << 8);
+        *d = t[0];
+        *s = t[1];
+    } else {
+        *d = vrc__unit_from_byte[rec[0]];
+        *s = vrc__unit_from_byte[rec[1]];
+    }
+}
+
 static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
 {
     vrc__ray ray;
-    vrc__acc acc = { 0.0f, 0.0f, 0.0f, 0.0f };
+    vrc__acc acc = { 0.0f, 0.0f, 0.0f, 0.0f }, acc2 = { 0.0f, 0.0f, 0.0f, 0.0f };
+    int done1 = 0, done2 = !job->post;
     uint32_t k;
     const int shaded = job->store->bytes_per_sample != 0;
+    const float *lut = job->tables->lut, *lut2 = job->tables->lut2;
     vrc__ray_setup(&ray, job->camera, job->volume, job->dt, x, y);
     for (k = 0; k < ray.n; k++) {
         double p[3];
-        const float *e;
+        const float *e, *e2;
+        float d = 1.0f, s = 0.0f;
         uint8_t q;
         vrc__ray_point(&ray, k, p);
         q = vrc__quantize_unit(vrc__volume_density(job->volume, p));
         if (q <= job->air_q) continue;
-        e = job->lut + 4 * q;
-        if (e[3] == 0.0f) continue; /* classified transparent: no need to shade */
-        if (shaded) {
-            float g[3];
-            uint8_t terms[2];
-            vrc__volume_gradient(job->volume, p, g);
-            job->store->encode(&job->light, g, 1, terms);
-            if (vrc__acc_add(&acc, e, vrc__unit_from_byte[terms[0]], vrc__unit_from_byte[terms[1]],
-                             job->termination))
+        e = lut + 4 * q;
+        e2 = lut2 + 4 * q;
+        /* classified transparent: no need to shade */
+        if (e[3] == 0.0f && (!job->post || e2[3] == 0.0f)) continue;
+        if (shaded) direct_terms(job, p, &d, &s);
+        if (!job->post) {
+            if (shaded ? vrc__acc_add(&acc, e, d, s, job->termination)
+                       : vrc__acc_add_unshaded(&acc, e, job->termination))
                 break;
-        } else if (vrc__acc_add_unshaded(&acc, e, job->termination)) {
-            break;
+        } else {
+            if (!done1 && e[3] != 0.0f)
+                done1 = shaded ? vrc__acc_add(&acc, e, d, s, job->termination)
+                               : vrc__acc_add_unshaded(&acc, e, job->termination);
+            if (!done2 && e2[3] != 0.0f)
+                done2 = shaded ? vrc__acc_add(&acc2, e2, d, s, job->termination)
+                               : vrc__acc_add_unshaded(&acc2, e2, job->termination);
+            if (done1 && done2) break;
         }
     }
-    vrc__acc_finish(&acc, job->background, px);
+    if (!job->post) vrc__acc_finish(&acc, job->background, px);
+    else vrc__acc_finish_post(&acc, &acc2, job->background, job->mix_weight, px);
 }
 
 static vrc_result direct_band(void *ctx, size_t task, int worker)
@@ -71,10 +100,10 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
 {
     vrc__build_params bp;
     vrc__composite_params cp;
+    vrc__tables tables;
+    vrc__light cube_light;
     direct_job job;
-    float lut[4 * 256];
     vrc_result rc;
-    double step;
 
     VRC__CHECK_ARG(image != NULL, "image");
     VRC__CHECK_ARG(volume != NULL, "volume");
@@ -87,16 +116,21 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     if (rc != VRC_OK) return rc;
     rc = vrc__composite_params_resolve(&cp, opts, camera->width, camera->height);
     if (rc != VRC_OK) return rc;
+    /* as vrc_composite: the cube shades with the composite's light */
+    vrc__light_setup(&cube_light, cp.has_shading ? &cp.shading : &bp.shading, camera->forward);
+    rc = vrc__tables_make(&tables, &cp, tf, bp.step, bp.air_q, bp.storage, bp.cube_resolution, &cube_light);
+    if (rc != VRC_OK) return rc;
 
-    step = bp.step;
-    vrc__tf_classify(tf, step, 256, bp.air_q, lut);
     memset(&job, 0, sizeof job);
     job.volume = volume;
     job.camera = camera;
     job.store = vrc__store_for(bp.storage);
-    vrc__light_setup(&job.light, &bp.shading, camera->forward);
-    job.lut = lut;
-    job.dt = step * volume->min_spacing;
+    vrc__light_setup(&job.store_params.light, &bp.shading, camera->forward);
+    job.store_params.cube_resolution = bp.cube_resolution;
+    job.tables = &tables;
+    job.post = cp.mix == VRC_MIX_POST;
+    job.mix_weight = cp.mix_weight;
+    job.dt = bp.step * volume->min_spacing;
     job.termination = (float)cp.termination;
     memcpy(job.background, cp.background, sizeof job.background);
     job.air_q = bp.air_q;
@@ -106,8 +140,9 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     job.y1 = cp.rect[1] + cp.rect[3];
     job.pixels = image->pixels;
     job.stride = image->width;
-    rc = vrc__parallel_for(cp.threads, ((size_t)cp.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS,
-                           direct_band, &job, NULL, NULL);
+    rc = vrc__parallel_for(cp.threads, ((size_t)cp.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS, direct_band,
+                           &job, bp.progress, bp.progress_payload);
+    vrc__tables_free(&tables);
     if (rc != VRC_OK) return rc;
     vrc__clear_error();
     return VRC_OK;

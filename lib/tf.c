@@ -153,10 +153,3 @@ void vrc__tf_classify(const vrc_tf *tf, double step, uint32_t levels, uint32_t a
         lut[4 * q + 3] = a;
     }
 }
-
-void vrc__tf_visible_below(const float *lut, uint32_t levels, uint16_t *visible_below)
-{
-    uint32_t q;
-    visible_below[0] = 0;
-    for (q = 0; q < levels; q++) visible_below[q + 1] = (uint16_t)(visible_below[q] + (lut[4 * q + 3] != 0.0f));
-}

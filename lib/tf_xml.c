@@ -167,8 +167,11 @@ static void inviwo_start(xml_state *s, const char *el, const XML_Char **attrs)
         s->has_mask_max = num_attr(s, attrs, "content", el, &s->mask_max);
     } else if (!s->in_point && strcmp(el, "type") == 0) {
         if (!num_attr(s, attrs, "content", el, &v)) return;
-        if (v != 0 && v != 1) fail(s, VRC_EFORMAT, "content must be 0 (relative) or 1 (absolute)", el);
-        s->inviwo_type = (int)v;
+        if (v != 0 && v != 1) {
+            fail(s, VRC_EFORMAT, "content must be 0 (relative) or 1 (absolute)", el);
+            return;
+        }
+        s->inviwo_type = v == 1;
     }
 }
 

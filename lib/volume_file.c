@@ -406,7 +406,9 @@ vrc_result vrc__volume_from_bytes(vrc_volume **out, const vrc__vload *lo, const 
     case VRC_FILE_VOXEL_F32:
         desc.voxel_type = d->type == VRC_FILE_VOXEL_U8 ? VRC_VOXEL_U8
                           : d->type == VRC_FILE_VOXEL_U16 ? VRC_VOXEL_U16 : VRC_VOXEL_F32;
-        if (swap || (owned && owned == bytes)) {
+        /* Copy when the bytes need swapping or are misaligned for their
+         * type (attached data starts wherever the header ends). */
+        if (swap || (owned && owned == bytes) || (uintptr_t)bytes % vs != 0) {
             if (owned && owned == bytes) {
                 buf = owned;
                 owned = NULL;
@@ -523,9 +525,9 @@ static uint32_t format_from_path(const char *path)
 
 static uint32_t format_from_content(const unsigned char *data, size_t size, const vrc__vload *lo)
 {
+    if (lo->raw_type) return VRC_VOLUME_FORMAT_RAW;
     if (size >= 4 && memcmp(data, "NRRD", 4) == 0) return VRC_VOLUME_FORMAT_NRRD;
     if (vrc__looks_like_metaimage(data, size)) return VRC_VOLUME_FORMAT_METAIMAGE;
-    if (lo->raw_type) return VRC_VOLUME_FORMAT_RAW;
     return VRC_VOLUME_FORMAT_AUTO;
 }
 

@@ -15,10 +15,10 @@ if add_languages('cpp', required : get_option('glm_tests'), native : false)
   endif
 endif
 
-unit_tests = ['test_contract', 'test_api']
+unit_tests = ['test_contract', 'test_api', 'test_method']
 inc_root = include_directories('../include')
 foreach t : unit_tests
-  exe = executable(t, t + '.c', dependencies : [vrc_dep, m_dep], include_directories : inc)
+  exe = executable(t, t + '.c', dependencies : [vrc_dep, m_dep, thread_dep], include_directories : inc)
   test(t, exe, suite : 'unit', env : test_env, timeout : 120)
 endforeach
 
@@ -89,3 +89,5 @@ if exr_dep.found() and add_languages('cpp', required : false, native : false)
          dependencies : [vrc_dep, exr_dep], include_directories : inc),
        suite : 'exr', env : test_env, timeout : 120)
 endif
+exr_export = executable('exr_export', 'tools/exr_export.c', dependencies : [vrc_dep],
+                        include_directories : inc)

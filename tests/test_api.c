@@ -1,3 +1,4 @@
+#define _POSIX_C_SOURCE 200809L /* mkstemp */
 /* tests/test_api.c - unit tests of the public API: errors, options,
  * versions, volumes and sampling, TFs and opacity correction, images,
  * PNG writing, cache statistics, progress and limits. */

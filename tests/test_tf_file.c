@@ -364,6 +364,9 @@ static void test_xml(void)
     expect("<InviwoWorkspace><Points><Point><pos content=\"0\"/><rgba x=\"0\" y=\"0\" z=\"0\" w=\"2\"/>"
            "</Point></Points></InviwoWorkspace>", 0, VRC_EFORMAT, "opacity");
     expect("<InviwoWorkspace></InviwoWorkspace>", 0, VRC_EFORMAT, "no Point");
+    expect("<InviwoTreeData><type content=\"22222222221\"/><Points><Point><pos content=\"1\"/>"
+           "<rgba x=\"0\" y=\"0\" z=\"0\" w=\"0\"/></Point></Points></InviwoTreeData>", 0, VRC_EFORMAT,
+           "relative");
     expect("<InviwoWorkspace>\n<Points>\n</Point>", 0, VRC_EFORMAT, "line 3");
     expect("<?xml version=\"1.0\"?>\n<!DOCTYPE lol [<!ENTITY a \"aaaa\">]>\n<InviwoWorkspace/>", 0, VRC_EFORMAT,
            "document type");

@@ -1,9 +1,13 @@
 # The Python package vrc, built by meson-python (pip install ./bindings/python).
 #
 # libvrc itself comes from the repository's own meson.build: subprojects/vrc
-# is a symlink to the repository root (../../..), so the library is built
-# exactly as a plain `meson setup build` would build it, with no second list
-# of sources. The shared library is copied beside the Python module as
+# holds symlinks to the repository root's meson.build, meson_options.txt,
+# include/, lib/ and cli/ (the folders the root meson.build enters when
+# tests=false), so the library is built exactly as a plain
+# `meson setup build` would build it, with no second list of sources. (Not
+# one symlink to the root: that would make a loop that pytest and copytree
+# follow.) A new top-level folder entered by the root meson.build needs a
+# symlink here too; tests/test_packaging.py checks that. The shared library is copied beside the Python module as
 # libvrc.so.0, where vrc/_lib.py looks for it; the subproject's own install
 # (headers, pkg-config file, the vrc CLI, libdir) is skipped with
 # --skip-subprojects (see pyproject.toml).

@@ -53,7 +53,7 @@ typedef struct vrc_build_options {
      *  0 is air. */
     double   air_threshold;
     uint32_t density_bits;   /**< 0 = 8; 8 is the only value supported yet */
-    uint32_t cube_resolution;/**< REFLECTION_CUBE texels per cube edge; 0 = 32 */
+    uint32_t cube_resolution;/**< REFLECTION_CUBE texels per cube edge, 2..128; 0 = 32 */
     int32_t  threads;        /**< worker threads; 0 = one per core */
     uint32_t reserved;       /**< 0 */
     /** Most bytes the cache may take; the build fails with VRC_ELIMIT past
@@ -118,6 +118,22 @@ typedef struct vrc_cache_stats {
 /** Fill *stats (whose version the caller sets; older versions get their
  *  fields only). Errors: VRC_EINVAL, VRC_EVERSION. Threading: any thread. */
 VRC_API vrc_result vrc_cache_get_stats(vrc_cache_stats *stats, const vrc_cache *cache);
+
+/** Bytes of one sample's shading record: 2 for PRESHADE (diffuse, specular
+ *  bytes: value / 255), 2 for REFLECTION_CUBE (a little-endian texel
+ *  index), 0 for NONE. Threading: any thread. */
+VRC_API uint32_t vrc_cache_record_bytes(const vrc_cache *cache);
+
+/** Read the stored samples of the ray of pixel (x, y), front to back,
+ *  decoded whatever the encoding: for each, its index along the ray (the
+ *  sample at distance t0 + index * step from where the ray enters the
+ *  box), its quantized density and its shading record (record_bytes each;
+ *  a lazily shaded cache shades them now). Any output pointer may be NULL.
+ *  *count gets the ray's sample count even when capacity is too small.
+ *  Errors: VRC_EINVAL (NULL cache or count, pixel outside), VRC_EBUFS
+ *  (capacity < count). Threading: as vrc_composite. */
+VRC_API vrc_result vrc_cache_read_ray(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index,
+                                      uint8_t *density, uint8_t *record, size_t capacity, size_t *count);
 
 VRC_END_DECLS
 

@@ -82,9 +82,9 @@ typedef enum vrc_endian {
 typedef struct vrc_volume_load_options {
     uint32_t version;     /**< VRC_VOLUME_LOAD_OPTIONS_VERSION */
     uint32_t flags;       /**< none defined yet; 0 */
-    /** A vrc_volume_format; 0 = by extension (.nrrd .nhdr .mhd .mha), then
-     *  by content (NRRD magic, MetaImage keys), then raw if raw_type is
-     *  set. */
+    /** A vrc_volume_format; 0 = by extension (.nrrd .nhdr .mhd .mha),
+     *  else raw when raw_type is set, else by content (NRRD magic,
+     *  MetaImage keys). */
     uint32_t format;
     /** Raw files only: a vrc_file_voxel_type (required), the byte order
      *  (a vrc_endian), the dims (each >= 2; required) and the bytes to
@@ -138,8 +138,8 @@ VRC_API vrc_result vrc_volume_load(vrc_volume **out, const char *path,
                                    const vrc_volume_load_options *opts);
 
 /** Parse a volume file held in memory (data, size bytes; borrowed for the
- *  call). The format comes from opts->format or the content (raw needs
- *  opts->format = VRC_VOLUME_FORMAT_RAW or raw_type set). A detached
+ *  call). The format comes from opts->format, else raw when
+ *  opts->raw_type is set, else the content. A detached
  *  header's data file is read from opts->base_dir, and refused with
  *  VRC_EUNSUPPORTED when base_dir is NULL, so parsing untrusted bytes
  *  opens no file. Errors as vrc_volume_load; messages name "<memory>".

@@ -15,6 +15,7 @@
 #include <ImfInputFile.h>
 #include <ImfPartType.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -132,7 +133,29 @@ static void test_flat(const vrc_image *img)
 
 // Read a deep file and flatten it front to back ("over"), in float as the
 // composite does. Also checks the samples' depths.
-static void test_deep_file(const std::string &path, const vrc_image *ref, double dt, const int32_t rect[4])
+// Where the ray of pixel (x, y) enters and leaves the volume's box (unit
+// spacing, `half` = (size - 1) / 2), by our own slab test.
+static bool ray_box(const vrc_camera *cam, int x, int y, double half, double &t0, double &t1)
+{
+    double o[3], d[3];
+    vrc_camera_ray(cam, x + 0.5, y + 0.5, o, d);
+    t0 = 0.0;
+    t1 = 1e300;
+    for (int a = 0; a < 3; a++) {
+        if (d[a] == 0.0) {
+            if (o[a] < -half || o[a] > half) return false;
+            continue;
+        }
+        double ta = (-half - o[a]) / d[a], tb = (half - o[a]) / d[a];
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+    }
+    return t1 >= t0;
+}
+
+static void test_deep_file(const std::string &path, const vrc_image *ref, double dt, const int32_t rect[4],
+                           const vrc_camera *cam, double half)
 {
     Imf::DeepScanLineInputFile file(path.c_str());
     const Imf::Header &hd = file.header();
@@ -174,11 +197,23 @@ static void test_deep_file(const std::string &path, const vrc_image *ref, double
     CHECK(total > 100); // the test view must hold real content
 
     const float *px = vrc_image_data_const(ref);
-    int bad = 0, bad_depth = 0, exact = 0;
+    int bad = 0, bad_depth = 0, bad_geometry = 0, exact = 0;
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {
             float acc[4] = { 0, 0, 0, 0 };
             unsigned n = counts[y][x];
+            double te = 0, tx = 0;
+            bool hit = ray_box(cam, x + dw.min.x, y + dw.min.y, half, te, tx);
+            if (n > 0 && !hit) bad_geometry++;
+            for (unsigned i = 0; i < n && hit; i++) {
+                // each Z is the entry distance plus a whole number of steps
+                double k = (chan[4][y][x][i] - te) / dt;
+                if (std::fabs(k - std::floor(k + 0.5)) > 1e-3 * (1.0 + k) || k < -1e-3 ||
+                    chan[4][y][x][i] > tx + 1e-3)
+                    if (bad_geometry++ < 3)
+                        std::fprintf(stderr, "pixel (%d, %d) sample %u: Z %g, entry %g, exit %g, dt %g\n",
+                                     x + dw.min.x, y + dw.min.y, i, (double)chan[4][y][x][i], te, tx, dt);
+            }
             for (unsigned i = 0; i < n; i++) {
                 float wgt = 1.0f - acc[3];
                 for (int k = 0; k < 4; k++) acc[k] += wgt * chan[k][y][x][i];
@@ -199,6 +234,7 @@ static void test_deep_file(const std::string &path, const vrc_image *ref, double
         }
     CHECK(bad == 0);
     CHECK(bad_depth == 0);
+    CHECK(bad_geometry == 0);
     // the samples carry the composite's own arithmetic, so flattening in
     // float in the same order is exact
     CHECK(exact == w * h);
@@ -259,7 +295,7 @@ int main()
         std::string path = tmp_path("deep.exr");
         REQUIRE_OK(vrc_export_deep_exr(cache, tf, path.c_str(), &o));
         const int32_t full[4] = { 0, 0, co.width, co.height };
-        test_deep_file(path, img, dt, full);
+        test_deep_file(path, img, dt, full, cam, 19.5);
         // a rectangle only
         vrc_composite_options r = o;
         r.rect[0] = 5;
@@ -267,7 +303,7 @@ int main()
         r.rect[2] = 30;
         r.rect[3] = 20;
         REQUIRE_OK(vrc_export_deep_exr(cache, tf, path.c_str(), &r));
-        test_deep_file(path, img, dt, r.rect);
+        test_deep_file(path, img, dt, r.rect, cam, 19.5);
         unlink(path.c_str());
         vrc_image_free(img);
         vrc_cache_free(cache);

@@ -13,7 +13,8 @@ from conftest import PKG_ROOT
 
 
 def _real_library():
-    return os.path.realpath(vrc.library_path) if os.path.isabs(vrc.library_path) else None
+    p = vrc.library_path
+    return os.path.realpath(p) if os.sep in p and os.path.exists(p) else None
 
 
 @pytest.fixture

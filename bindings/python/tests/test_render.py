@@ -62,6 +62,8 @@ def test_look_at_and_eye_inside(volume):
     dict(step=0.5),
     dict(step=2.0, air_threshold=0.1),
     dict(storage="none"),
+    dict(storage="reflection_cube"),
+    dict(storage="reflection_cube", cube_resolution=16),
     dict(encoding="packed"),
     dict(lazy_shading=True),
     dict(shading=vrc.Shading(light_direction=(1, 0.5, -0.2), ambient=0.1, specular=0.8)),
@@ -232,3 +234,59 @@ def test_rgba8(volume, camera, tf):
     assert (b[..., 3] == 255).all()
     expect = np.floor(np.clip(img[..., :3] + (1 - img[..., 3:]) * 0, 0, 1) * 255 + 0.5)
     assert np.abs(b[..., :3].astype(int) - expect).max() <= 1
+
+
+def test_read_only_and_memmap_arrays(tmp_path, voxels):
+    ro = voxels.copy()
+    ro.flags.writeable = False
+    v = vrc.Volume(ro)
+    path = tmp_path / "v.raw"
+    voxels.tofile(path)
+    mm = np.memmap(path, np.uint8, mode="r", shape=voxels.shape)
+    m = vrc.Volume(mm)
+    cam = vrc.Camera.orbit(v, 10, 10, 1.0, 24)
+    tf = tf_ramp()
+    a = vrc.Cache.build(v, cam).composite(tf)
+    assert np.array_equal(a, vrc.Cache.build(m, cam).composite(tf))
+    assert np.array_equal(a, vrc.Cache.build(vrc.Volume(voxels), cam).composite(tf))
+    del m, mm
+
+
+def test_read_ray(volume, camera):
+    if not vrc.has_function("vrc_cache_read_ray"):
+        pytest.skip("libvrc has no vrc_cache_read_ray")
+    cache = vrc.Cache.build(volume, camera)
+    assert cache.record_bytes == 2
+    total = 0
+    for y in range(cache.height):
+        for x in range(cache.width):
+            r = cache.read_ray(x, y)
+            total += len(r)
+            assert r.index.dtype == np.uint32 and r.density.dtype == np.uint8
+            assert r.record.shape == (len(r), 2)
+            assert (np.diff(r.index.astype(np.int64)) > 0).all()
+            assert (r.density > 0).all()  # air (q == 0) is not stored
+    assert total == cache.stats.samples
+    assert len(cache.read_ray(0, 0)) == 0  # the corner ray misses the volume
+    none = vrc.Cache.build(volume, camera, storage="none")
+    assert none.record_bytes == 0
+    mid = none.read_ray(cache.width // 2, cache.height // 2)
+    assert len(mid) > 0 and mid.record.shape == (len(mid), 0)
+    assert np.array_equal(mid.density, cache.read_ray(cache.width // 2, cache.height // 2).density)
+    with pytest.raises(vrc.InvalidArgument):
+        cache.read_ray(cache.width, 0)
+    with pytest.raises(vrc.InvalidArgument):
+        cache.read_ray(-1, 0)
+
+
+def test_reflection_cube_relight(volume, camera):
+    """A reflection-cube cache takes a new light at composite time, and
+    equals the direct raycaster given the same light."""
+    tf = tf_ramp()
+    cache = build_or_skip(volume, camera, storage="reflection_cube")
+    assert cache.stats.storage == "reflection_cube" and cache.stats.cube_resolution > 0
+    side = vrc.Shading(light_direction=(1.0, 0.0, 0.3), specular=0.9)
+    lit = cache.composite(tf, shading=side)
+    assert not np.array_equal(lit, cache.composite(tf))
+    assert np.array_equal(lit, vrc.render_direct(volume, camera, tf, storage="reflection_cube",
+                                                 composite_shading=side))

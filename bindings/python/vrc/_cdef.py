@@ -243,6 +243,13 @@ vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache
 void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, double *per_ray);
 """
 
+# cache.h, later additions
+CACHE_EXTRA = r"""
+uint32_t vrc_cache_record_bytes(const vrc_cache *cache);
+vrc_result vrc_cache_read_ray(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index,
+                              uint8_t *density, uint8_t *record, size_t capacity, size_t *count);
+"""
+
 # vrc/phantom.h
 PHANTOM = r"""
 typedef enum vrc_phantom {
@@ -325,7 +332,7 @@ vrc_result vrc_export_deep_exr(const vrc_cache *cache, const vrc_tf *tf, const c
                                const vrc_composite_options *opts);
 """
 
-OPTIONAL = [COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR]
+OPTIONAL = [CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR]
 
 # Structs whose layout tests/test_abi.py checks against the real headers,
 # with the header that declares each.

@@ -184,6 +184,7 @@ class _Progress:
 
     def finish(self, rc):
         """Re-raise the callback's exception, else check rc."""
+        self.cb = None  # the C call is over: break the self -> cb -> self cycle
         if self.exc is not None:
             exc, self.exc = self.exc, None
             raise exc
@@ -293,10 +294,12 @@ class Volume(_Handle):
                          np.dtype(np.uint32): "u32", np.dtype(np.int32): "i32",
                          np.dtype(np.float32): "f32", np.dtype(np.float64): "f64"}
                 dt = np.dtype(raw_type)
-                if dt.newbyteorder("=") not in names:
+                native = dt.newbyteorder("=")
+                if native not in names:
                     raise TypeError("raw_type %s is not a voxel type vrc reads" % dt)
-                opts.raw_type = lib.vrc_file_voxel_type_from_name(
-                    names[dt.newbyteorder("=")].encode())
+                opts.raw_type = lib.vrc_file_voxel_type_from_name(names[native].encode())
+                if raw_endian is None and dt.itemsize > 1 and dt.byteorder in "<>":
+                    raw_endian = "little" if dt.byteorder == "<" else "big"
             else:
                 raise TypeError("raw_type must be a name or a numpy dtype, not %r" % (raw_type,))
         if raw_dims is not None:
@@ -1015,6 +1018,17 @@ class CacheStats:
         return asdict(self)
 
 
+@dataclass(frozen=True)
+class RaySamples:
+    """The stored samples of one ray (Cache.read_ray)."""
+    index: np.ndarray
+    density: np.ndarray
+    record: np.ndarray
+
+    def __len__(self):
+        return len(self.index)
+
+
 def _target_image(out, width, height):
     if out is None:
         return Image(width, height)
@@ -1140,6 +1154,41 @@ class Cache(_Handle):
         lib.vrc_cache_stream_bytes(self._handle(), a, b)
         return (float(a[0]), float(b[0]))
 
+    @property
+    def record_bytes(self):
+        """Bytes of one sample's shading record (vrc_cache_record_bytes):
+        2 for preshade (diffuse, specular), 2 for reflection_cube, 0 for none."""
+        if not has("vrc_cache_record_bytes"):
+            raise _missing("vrc_cache_record_bytes")
+        return int(lib.vrc_cache_record_bytes(self._handle()))
+
+    def read_ray(self, x, y):
+        """The stored samples of the ray of pixel (x, y), front to back
+        (vrc_cache_read_ray): a RaySamples of NumPy arrays `index`
+        (uint32, the sample's position along the ray in steps), `density`
+        (uint8, quantized) and `record` (uint8, shape (n, record_bytes))."""
+        if not has("vrc_cache_read_ray"):
+            raise _missing("vrc_cache_read_ray")
+        p = self._handle()
+        xi, yi = _int(x, "x"), _int(y, "y")
+        rb = int(lib.vrc_cache_record_bytes(p))
+        count = ffi.new("size_t *")
+        while True:
+            n = int(count[0])
+            index = np.empty(n, np.uint32)
+            density = np.empty(n, np.uint8)
+            record = np.empty((n, rb), np.uint8)
+            rc = lib.vrc_cache_read_ray(
+                p, xi, yi,
+                ffi.from_buffer("uint32_t[]", index, require_writable=True),
+                ffi.from_buffer("uint8_t[]", density, require_writable=True),
+                ffi.from_buffer("uint8_t[]", record, require_writable=True) if rb else ffi.NULL,
+                n, count)
+            if rc == lib.VRC_EBUFS and int(count[0]) > n:
+                continue  # now we know the count: read again with room for it
+            check(rc)
+            return RaySamples(index, density, record)
+
     # -- files -------------------------------------------------------------
 
     def save(self, path):
@@ -1236,4 +1285,4 @@ def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=
 
 
 __all__ = ["Volume", "Camera", "Shading", "TransferFunction", "Image", "Cache", "CacheStats",
-           "render_direct", "write_png", "write_exr", "to_rgba8"]
+           "RaySamples", "render_direct", "write_png", "write_exr", "to_rgba8"]

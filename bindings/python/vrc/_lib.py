@@ -14,7 +14,6 @@ Search order (the first that applies wins):
 import ctypes.util
 import glob
 import os
-import sys
 
 from cffi import FFI
 
@@ -43,6 +42,8 @@ def _candidates_beside():
 def _open():
     env = os.environ.get("VRC_LIBRARY")
     if env:
+        if os.sep in env:
+            env = os.path.abspath(env)
         try:
             return ffi.dlopen(env), env
         except OSError as e:

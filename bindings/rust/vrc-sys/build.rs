@@ -3,7 +3,8 @@
 //! Where libvrc comes from, first match wins:
 //! 1. `VRC_LIB_DIR` (the folder holding libvrc.so), with the headers from
 //!    `VRC_INCLUDE_DIR` (the folder holding `vrc/vrc.h`; several may be given
-//!    as a path list) or else from this source tree.
+//!    as a path list) or else from this source tree. Relative paths are
+//!    taken from the workspace root, bindings/rust.
 //! 2. pkg-config (the `pkg-config` program, or `PKG_CONFIG`; honours
 //!    `PKG_CONFIG_PATH`): package `vrc` or `vrc-uninstalled`, version
 //!    >= 0.1 and < 1.0. Skipped when `VRC_SYS_NO_PKG_CONFIG` is set.
@@ -81,7 +82,7 @@ fn main() {
     println!("cargo:rerun-if-changed=src/bindings.rs");
 
     let source_root = match env::var_os("VRC_SOURCE_DIR") {
-        Some(d) => PathBuf::from(d),
+        Some(d) => from_workspace(&manifest_dir, PathBuf::from(d)),
         None => manifest_dir.join("..").join("..").join(".."),
     };
     let source_include = source_root.join("include");
@@ -90,7 +91,7 @@ fn main() {
     let found = if from_source {
         build_from_source(&source_root, &out_dir)
     } else if let Some(lib_dir) = env::var_os("VRC_LIB_DIR") {
-        from_lib_dir(PathBuf::from(lib_dir), &source_include)
+        from_lib_dir(from_workspace(&manifest_dir, PathBuf::from(lib_dir)), &source_include, &manifest_dir)
     } else if let Some(f) = from_pkg_config() {
         f
     } else {
@@ -110,18 +111,16 @@ fn main() {
             include_dirs.push(vdir.clone());
         }
         println!("cargo:rerun-if-changed={}", vdir.display());
-        let mut names: Vec<PathBuf> = fs::read_dir(&vdir)
-            .map(|rd| rd.filter_map(|e| e.ok()).map(|e| e.path()).collect())
-            .unwrap_or_default();
+        let mut names: Vec<PathBuf> =
+            fs::read_dir(&vdir).map(|rd| rd.filter_map(|e| e.ok()).map(|e| e.path()).collect()).unwrap_or_default();
         names.retain(|p| p.extension().map_or(false, |e| e == "h"));
         names.sort();
         for h in &names {
             println!("cargo:rerun-if-changed={}", h.display());
         }
         headers.extend(names);
-        let have_version = include_dirs
-            .iter()
-            .any(|d| d.join("vrc").join("version.h").is_file() || d.join("version.h").is_file());
+        let have_version =
+            include_dirs.iter().any(|d| d.join("vrc").join("version.h").is_file() || d.join("version.h").is_file());
         if !have_version {
             let input = vdir.join("version.h.in");
             if input.is_file() {
@@ -152,8 +151,8 @@ fn main() {
             Err(e) => panic!("vrc-sys: cannot read {}: {}", h.display(), e),
         }
     }
-    let rust_text = fs::read_to_string(manifest_dir.join("src").join("bindings.rs"))
-        .expect("vrc-sys: cannot read src/bindings.rs");
+    let rust_text =
+        fs::read_to_string(manifest_dir.join("src").join("bindings.rs")).expect("vrc-sys: cannot read src/bindings.rs");
     let mut rust = parse_rust(&rust_text);
 
     // Version constants (OUT_DIR/version.rs), from the header compiled against.
@@ -199,7 +198,18 @@ fn has_shared_lib(dir: &Path) -> bool {
     ["libvrc.so", "libvrc.dylib", "vrc.lib", "vrc.dll.a", "libvrc.dll.a"].iter().any(|n| dir.join(n).exists())
 }
 
-fn from_lib_dir(lib_dir: PathBuf, source_include: &Path) -> Found {
+/// Build scripts run in the package folder, not where cargo was started, so
+/// a relative `VRC_LIB_DIR` / `VRC_INCLUDE_DIR` is taken from the workspace
+/// root (bindings/rust), where `cargo test` is meant to be run.
+fn from_workspace(manifest_dir: &Path, p: PathBuf) -> PathBuf {
+    if p.is_absolute() {
+        p
+    } else {
+        manifest_dir.join("..").join(p)
+    }
+}
+
+fn from_lib_dir(lib_dir: PathBuf, source_include: &Path, manifest_dir: &Path) -> Found {
     let lib_dir = lib_dir.canonicalize().unwrap_or(lib_dir);
     if !has_shared_lib(&lib_dir) {
         panic!(
@@ -211,7 +221,7 @@ fn from_lib_dir(lib_dir: PathBuf, source_include: &Path) -> Found {
     println!("cargo:rustc-link-search=native={}", lib_dir.display());
     println!("cargo:rustc-link-lib=dylib=vrc");
     let mut include_dirs: Vec<PathBuf> = match env::var_os("VRC_INCLUDE_DIR") {
-        Some(v) => env::split_paths(&v).collect(),
+        Some(v) => env::split_paths(&v).map(|p| from_workspace(manifest_dir, p)).collect(),
         None => Vec::new(),
     };
     if include_dirs.is_empty() {
@@ -286,11 +296,7 @@ fn from_pkg_config() -> Option<Found> {
         if !linked_vrc {
             println!("cargo:rustc-link-lib=dylib=vrc");
         }
-        let include_dirs = cflags
-            .split_whitespace()
-            .filter_map(|t| t.strip_prefix("-I"))
-            .map(PathBuf::from)
-            .collect();
+        let include_dirs = cflags.split_whitespace().filter_map(|t| t.strip_prefix("-I")).map(PathBuf::from).collect();
         return Some(Found { how: "pkg-config", include_dirs, rpath_dirs });
     }
     None
@@ -362,7 +368,11 @@ fn library_sources(lib_dir: &Path) -> Vec<PathBuf> {
     }
     if out.is_empty() {
         if let Ok(rd) = fs::read_dir(lib_dir) {
-            out = rd.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.extension().map_or(false, |e| e == "c")).collect();
+            out = rd
+                .filter_map(|e| e.ok())
+                .map(|e| e.path())
+                .filter(|p| p.extension().map_or(false, |e| e == "c"))
+                .collect();
             out.sort();
         }
     }
@@ -447,10 +457,8 @@ fn build_from_source(root: &Path, out_dir: &Path) -> Found {
     let jobs: usize = env::var("NUM_JOBS").ok().and_then(|j| j.parse().ok()).unwrap_or(2).max(1);
     let next = AtomicUsize::new(0);
     let errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
-    let objects: Vec<PathBuf> = sources
-        .iter()
-        .map(|s| obj_dir.join(format!("{}.o", s.file_stem().unwrap().to_string_lossy())))
-        .collect();
+    let objects: Vec<PathBuf> =
+        sources.iter().map(|s| obj_dir.join(format!("{}.o", s.file_stem().unwrap().to_string_lossy()))).collect();
     std::thread::scope(|scope| {
         for _ in 0..jobs.min(sources.len()) {
             scope.spawn(|| loop {
@@ -474,7 +482,10 @@ fn build_from_source(root: &Path, out_dir: &Path) -> Found {
     });
     let errors = errors.into_inner().unwrap();
     if !errors.is_empty() {
-        panic!("vrc-sys: compiling libvrc from source failed (set CC, or use VRC_LIB_DIR / pkg-config):\n{}", errors.join("\n"));
+        panic!(
+            "vrc-sys: compiling libvrc from source failed (set CC, or use VRC_LIB_DIR / pkg-config):\n{}",
+            errors.join("\n")
+        );
     }
     let (ar, ar_args) = tool(&target_vars("AR"), "ar");
     let archive = out_dir.join("libvrc.a");
@@ -822,7 +833,8 @@ fn parse_rust(raw: &str) -> RustApi {
                     let value = item.split('=').nth(1).unwrap_or("").trim().to_string();
                     api.consts.insert(name, value);
                 } else {
-                    let ty = item.splitn(2, '=').nth(1).unwrap_or("").split_whitespace().collect::<Vec<_>>().join(" ");
+                    let ty =
+                        item.split_once('=').map_or("", |(_, t)| t).split_whitespace().collect::<Vec<_>>().join(" ");
                     api.types.insert(name, ty);
                 }
                 rest = &body[semi..];
@@ -857,9 +869,15 @@ fn parse_rust(raw: &str) -> RustApi {
                 let close = matching(item, open, '(', ')').unwrap_or(item.len() - 1);
                 let args = split_top(&item[open + 1..close])
                     .into_iter()
-                    .map(|a| a.splitn(2, ':').nth(1).unwrap_or("").split_whitespace().collect::<Vec<_>>().join(" "))
+                    .map(|a| a.split_once(':').map_or("", |(_, t)| t).split_whitespace().collect::<Vec<_>>().join(" "))
                     .collect();
-                let ret = item[close + 1..].trim().strip_prefix("->").unwrap_or("()").split_whitespace().collect::<Vec<_>>().join(" ");
+                let ret = item[close + 1..]
+                    .trim()
+                    .strip_prefix("->")
+                    .unwrap_or("()")
+                    .split_whitespace()
+                    .collect::<Vec<_>>()
+                    .join(" ");
                 api.functions.insert(name, (args, ret));
                 rest = &body[semi..];
             }
@@ -936,14 +954,24 @@ fn c_decl(ty: &str, name: &str, is_const: bool) -> Result<String, String> {
     Ok(format!("{}{} {}", cq, base, name).trim_end().to_string())
 }
 
-const VERSION_CONSTS: &[&str] =
-    &["VRC_VERSION_MAJOR", "VRC_VERSION_MINOR", "VRC_VERSION_PATCH", "VRC_VERSION_STRING", "VRC_ABI_VERSION", "VRC_VERSION_NUMBER"];
+const VERSION_CONSTS: &[&str] = &[
+    "VRC_VERSION_MAJOR",
+    "VRC_VERSION_MINOR",
+    "VRC_VERSION_PATCH",
+    "VRC_VERSION_STRING",
+    "VRC_ABI_VERSION",
+    "VRC_VERSION_NUMBER",
+];
 
 fn write_version_rs(c: &CApi, out_dir: &Path) -> [u32; 3] {
     let get = |n: &str| c.consts.get(n).map(|(_, v)| v.trim().to_string());
     let num = |n: &str, d: u32| get(n).and_then(|v| v.parse::<u32>().ok()).unwrap_or(d);
     let crate_v = parse_version(&env::var("CARGO_PKG_VERSION").unwrap_or_default());
-    let v = [num("VRC_VERSION_MAJOR", crate_v[0]), num("VRC_VERSION_MINOR", crate_v[1]), num("VRC_VERSION_PATCH", crate_v[2])];
+    let v = [
+        num("VRC_VERSION_MAJOR", crate_v[0]),
+        num("VRC_VERSION_MINOR", crate_v[1]),
+        num("VRC_VERSION_PATCH", crate_v[2]),
+    ];
     let s = get("VRC_VERSION_STRING")
         .map(|s| s.trim_matches('"').to_string())
         .unwrap_or_else(|| format!("{}.{}.{}", v[0], v[1], v[2]));
@@ -1005,7 +1033,9 @@ fn generate_checks(c: &CApi, rust: &RustApi, have_headers: bool, include_dirs: &
     for (s, (h, fields)) in &c.structs {
         match rust.structs.get(s) {
             None => problems.push(format!("struct {} (vrc/{}) is not declared in src/bindings.rs", s, h)),
-            Some(None) => problems.push(format!("struct {} (vrc/{}) has fields, but src/bindings.rs declares it opaque", s, h)),
+            Some(None) => {
+                problems.push(format!("struct {} (vrc/{}) has fields, but src/bindings.rs declares it opaque", s, h))
+            }
             Some(Some(rf)) => {
                 let rnames: Vec<&str> = rf.iter().map(|(n, _)| n.as_str()).collect();
                 let cnames: Vec<&str> = fields.iter().map(|n| n.as_str()).collect();
@@ -1118,7 +1148,11 @@ fn generate_checks(c: &CApi, rust: &RustApi, have_headers: bool, include_dirs: &
         }
         match c_decl(rty, "*p", false) {
             Ok(d) => {
-                let _ = writeln!(typecheck, "    {{\n        static {} v;\n        {} = &v;\n        (void)p;\n    }}", t, d);
+                let _ = writeln!(
+                    typecheck,
+                    "    {{\n        static {} v;\n        {} = &v;\n        (void)p;\n    }}",
+                    t, d
+                );
             }
             Err(e) => type_errors.push(format!("type {}: {}", t, e)),
         }
@@ -1170,7 +1204,8 @@ fn generate_checks(c: &CApi, rust: &RustApi, have_headers: bool, include_dirs: &
     }
     for e in &c.enums {
         if rust.types.contains_key(e) {
-            let _ = writeln!(prog, "    printf(\"    check_type_size!({}, %lu);\\n\", (unsigned long)sizeof({}));", e, e);
+            let _ =
+                writeln!(prog, "    printf(\"    check_type_size!({}, %lu);\\n\", (unsigned long)sizeof({}));", e, e);
         }
     }
     prog.push_str(&c_print("}"));
@@ -1188,7 +1223,14 @@ fn generate_checks(c: &CApi, rust: &RustApi, have_headers: bool, include_dirs: &
         let (cc, cc_args) = c_compiler();
         let command = |extra: &[&str], output: &Path| {
             let mut cmd = Command::new(&cc);
-            cmd.args(&cc_args).args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-variable", "-Wno-unused-function"]);
+            cmd.args(&cc_args).args([
+                "-std=c99",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-Wno-unused-variable",
+                "-Wno-unused-function",
+            ]);
             for d in include_dirs {
                 cmd.arg(format!("-I{}", d.display()));
             }
@@ -1232,9 +1274,10 @@ fn generate_checks(c: &CApi, rust: &RustApi, have_headers: bool, include_dirs: &
     tests.push_str("    ];\n    assert!(problems.is_empty(), \"src/bindings.rs and the vrc headers differ:\\n{}\", problems.join(\"\\n\"));\n}\n");
     tests.push_str("#[test]\nfn functions_are_exported() {\n    let functions: &[(&str, usize)] = &[\n");
     for f in rust.functions.keys() {
-        let _ = writeln!(tests, "        ({}, {} as usize),", rust_str(f), f);
+        let _ = writeln!(tests, "        ({}, {} as *const () as usize),", rust_str(f), f);
     }
     let _ = writeln!(tests, "    ];\n    assert_eq!(functions.len(), {});", rust.functions.len());
-    tests.push_str("    for (name, address) in functions {\n        assert_ne!(*address, 0, \"{}\", name);\n    }\n}\n");
+    tests
+        .push_str("    for (name, address) in functions {\n        assert_ne!(*address, 0, \"{}\", name);\n    }\n}\n");
     tests
 }

@@ -159,8 +159,7 @@ pub const VRC_ENCODING_PACKED: vrc_encoding = 2;
 pub const VRC_BUILD_LAZY_SHADING: u32 = 1;
 
 /// Progress of a long call: fraction in [0, 1]; non-zero cancels.
-pub type vrc_progress_cb =
-    ::std::option::Option<unsafe extern "C" fn(fraction: f64, payload: *mut c_void) -> c_int>;
+pub type vrc_progress_cb = ::std::option::Option<unsafe extern "C" fn(fraction: f64, payload: *mut c_void) -> c_int>;
 
 /// Options of `vrc_cache_build` and of `vrc_render_direct`'s sampling.
 #[repr(C)]
@@ -430,19 +429,8 @@ extern "C" {
     pub fn vrc_camera_height(camera: *const vrc_camera) -> i32;
     pub fn vrc_camera_projection(camera: *const vrc_camera) -> u32;
     pub fn vrc_camera_view_matrix(camera: *const vrc_camera, m: *mut f64);
-    pub fn vrc_camera_projection_matrix(
-        camera: *const vrc_camera,
-        near_distance: f64,
-        far_distance: f64,
-        m: *mut f64,
-    );
-    pub fn vrc_camera_ray(
-        camera: *const vrc_camera,
-        x: f64,
-        y: f64,
-        origin: *mut f64,
-        direction: *mut f64,
-    );
+    pub fn vrc_camera_projection_matrix(camera: *const vrc_camera, near_distance: f64, far_distance: f64, m: *mut f64);
+    pub fn vrc_camera_ray(camera: *const vrc_camera, x: f64, y: f64, origin: *mut f64, direction: *mut f64);
     pub fn vrc_camera_eye(camera: *const vrc_camera, eye: *mut f64, forward: *mut f64);
 
     // tf.h
@@ -477,11 +465,7 @@ extern "C" {
         capacity: usize,
         background: *const f32,
     ) -> vrc_result;
-    pub fn vrc_image_write_png(
-        image: *const vrc_image,
-        path: *const c_char,
-        background: *const f32,
-    ) -> vrc_result;
+    pub fn vrc_image_write_png(image: *const vrc_image, path: *const c_char, background: *const f32) -> vrc_result;
 
     // cache.h
     pub fn vrc_build_options_init(opts: *mut vrc_build_options, version: u32) -> vrc_result;
@@ -495,10 +479,20 @@ extern "C" {
     pub fn vrc_cache_width(cache: *const vrc_cache) -> i32;
     pub fn vrc_cache_height(cache: *const vrc_cache) -> i32;
     pub fn vrc_cache_get_stats(stats: *mut vrc_cache_stats, cache: *const vrc_cache) -> vrc_result;
+    pub fn vrc_cache_record_bytes(cache: *const vrc_cache) -> u32;
+    pub fn vrc_cache_read_ray(
+        cache: *const vrc_cache,
+        x: i32,
+        y: i32,
+        index: *mut u32,
+        density: *mut u8,
+        record: *mut u8,
+        capacity: usize,
+        count: *mut usize,
+    ) -> vrc_result;
 
     // composite.h
-    pub fn vrc_composite_options_init(opts: *mut vrc_composite_options, version: u32)
-        -> vrc_result;
+    pub fn vrc_composite_options_init(opts: *mut vrc_composite_options, version: u32) -> vrc_result;
     pub fn vrc_composite(
         image: *mut vrc_image,
         cache: *const vrc_cache,
@@ -522,16 +516,11 @@ extern "C" {
     ) -> vrc_result;
 
     // phantom.h
-    pub fn vrc_volume_create_phantom(
-        out: *mut *mut vrc_volume,
-        phantom: u32,
-        size: i32,
-        voxel_type: u32,
-    ) -> vrc_result;
+    pub fn vrc_volume_create_phantom(out: *mut *mut vrc_volume, phantom: u32, size: i32, voxel_type: u32)
+        -> vrc_result;
 
     // volume_file.h
-    pub fn vrc_volume_load_options_init(opts: *mut vrc_volume_load_options, version: u32)
-        -> vrc_result;
+    pub fn vrc_volume_load_options_init(opts: *mut vrc_volume_load_options, version: u32) -> vrc_result;
     pub fn vrc_volume_load(
         out: *mut *mut vrc_volume,
         path: *const c_char,
@@ -547,10 +536,8 @@ extern "C" {
     pub fn vrc_file_voxel_type_from_name(name: *const c_char) -> u32;
 
     // cache_file.h
-    pub fn vrc_cache_save_options_init(opts: *mut vrc_cache_save_options, version: u32)
-        -> vrc_result;
-    pub fn vrc_cache_load_options_init(opts: *mut vrc_cache_load_options, version: u32)
-        -> vrc_result;
+    pub fn vrc_cache_save_options_init(opts: *mut vrc_cache_save_options, version: u32) -> vrc_result;
+    pub fn vrc_cache_load_options_init(opts: *mut vrc_cache_load_options, version: u32) -> vrc_result;
     pub fn vrc_cache_save(
         cache: *const vrc_cache,
         path: *const c_char,
@@ -584,11 +571,7 @@ extern "C" {
 
     // tf_file.h
     pub fn vrc_tf_load_options_init(opts: *mut vrc_tf_load_options, version: u32) -> vrc_result;
-    pub fn vrc_tf_load(
-        out: *mut *mut vrc_tf,
-        path: *const c_char,
-        opts: *const vrc_tf_load_options,
-    ) -> vrc_result;
+    pub fn vrc_tf_load(out: *mut *mut vrc_tf, path: *const c_char, opts: *const vrc_tf_load_options) -> vrc_result;
     pub fn vrc_tf_parse(
         out: *mut *mut vrc_tf,
         text: *const c_char,

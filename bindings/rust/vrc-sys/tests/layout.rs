@@ -68,10 +68,7 @@ include!(concat!(env!("OUT_DIR"), "/layout_tests.rs"));
 fn runtime_version_matches_headers() {
     let (mut major, mut minor, mut patch) = (-1, -1, -1);
     unsafe { vrc_version(&mut major, &mut minor, &mut patch) };
-    assert_eq!(
-        (major as u32, minor as u32, patch as u32),
-        (VRC_VERSION_MAJOR, VRC_VERSION_MINOR, VRC_VERSION_PATCH)
-    );
+    assert_eq!((major as u32, minor as u32, patch as u32), (VRC_VERSION_MAJOR, VRC_VERSION_MINOR, VRC_VERSION_PATCH));
     let s = unsafe { std::ffi::CStr::from_ptr(vrc_version_string()) };
     assert_eq!(s.to_bytes_with_nul(), &VRC_VERSION_STRING[..]);
 }

@@ -38,7 +38,13 @@ pub struct CameraOptions {
 
 impl Default for CameraOptions {
     fn default() -> Self {
-        CameraOptions { projection: Projection::Perspective, width: 512, height: 512, fovy_degrees: 30.0, ortho_height: 0.0 }
+        CameraOptions {
+            projection: Projection::Perspective,
+            width: 512,
+            height: 512,
+            fovy_degrees: 30.0,
+            ortho_height: 0.0,
+        }
     }
 }
 
@@ -62,16 +68,19 @@ impl CameraOptions {
         self
     }
 
-    fn to_raw(&self) -> Result<sys::vrc_camera_options> {
+    fn c_options(&self) -> Result<sys::vrc_camera_options> {
         let mut o = MaybeUninit::<sys::vrc_camera_options>::uninit();
         // SAFETY: init fills the whole struct.
         check(unsafe { sys::vrc_camera_options_init(o.as_mut_ptr(), sys::VRC_CAMERA_OPTIONS_VERSION) })?;
         let mut o = unsafe { o.assume_init() };
         // Zero means "default" in C; a zero size here is an error instead.
         if self.width == 0 || self.height == 0 {
-            return Err(Error::invalid(format!("camera size {} x {}: width and height must be at least 1", self.width, self.height)));
+            return Err(Error::invalid(format!(
+                "camera size {} x {}: width and height must be at least 1",
+                self.width, self.height
+            )));
         }
-        if !(self.fovy_degrees > 0.0 && self.fovy_degrees < 180.0) {
+        if self.fovy_degrees.is_nan() || self.fovy_degrees <= 0.0 || self.fovy_degrees >= 180.0 {
             return Err(Error::invalid(format!("fovy_degrees {}: must be in (0, 180)", self.fovy_degrees)));
         }
         o.projection = match self.projection {
@@ -124,7 +133,7 @@ impl Camera {
     /// target, up parallel to the view, non-finite values, bad fov),
     /// `Limit` (a side above 16384).
     pub fn look_at(eye: [f64; 3], target: [f64; 3], up: [f64; 3], opts: &CameraOptions) -> Result<Camera> {
-        let o = opts.to_raw()?;
+        let o = opts.c_options()?;
         let mut out = ptr::null_mut();
         // SAFETY: three arrays of 3 doubles and the options outlive the call.
         check(unsafe { sys::vrc_camera_look_at(&mut out, eye.as_ptr(), target.as_ptr(), up.as_ptr(), &o) })?;
@@ -134,11 +143,19 @@ impl Camera {
     /// A camera orbiting the volume's centre, +z up: azimuth 0 and
     /// elevation 0 look along +y; zoom 1 fits the bounding sphere. Errors
     /// as [`Camera::look_at`], and `InvalidArgument` for zoom <= 0.
-    pub fn orbit(volume: &Volume<'_>, azimuth_degrees: f64, elevation_degrees: f64, zoom: f64, opts: &CameraOptions) -> Result<Camera> {
-        let o = opts.to_raw()?;
+    pub fn orbit(
+        volume: &Volume<'_>,
+        azimuth_degrees: f64,
+        elevation_degrees: f64,
+        zoom: f64,
+        opts: &CameraOptions,
+    ) -> Result<Camera> {
+        let o = opts.c_options()?;
         let mut out = ptr::null_mut();
         // SAFETY: the volume is only read during the call.
-        check(unsafe { sys::vrc_camera_orbit(&mut out, volume.as_ptr(), azimuth_degrees, elevation_degrees, zoom, &o) })?;
+        check(unsafe {
+            sys::vrc_camera_orbit(&mut out, volume.as_ptr(), azimuth_degrees, elevation_degrees, zoom, &o)
+        })?;
         Camera::from_out(out)
     }
 

@@ -108,7 +108,9 @@ impl Image {
     pub fn new(width: u32, height: u32) -> Result<Image> {
         let mut out = ptr::null_mut();
         // SAFETY: plain values in, a new handle out.
-        check(unsafe { sys::vrc_image_create(&mut out, to_i32(width as usize, "width")?, to_i32(height as usize, "height")?) })?;
+        check(unsafe {
+            sys::vrc_image_create(&mut out, to_i32(width as usize, "width")?, to_i32(height as usize, "height")?)
+        })?;
         NonNull::new(out)
             .map(|raw| Image { raw })
             .ok_or_else(|| Error::new(ErrorCode::Internal, "vrc returned success but no image"))

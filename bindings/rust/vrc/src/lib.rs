@@ -1,1 +1,105 @@
-//! placeholder
+//! Safe Rust API of **vrc**, the volume ray-sample cache.
+//!
+//! Build a [`Cache`] once per view, then [`composite`](Cache::composite)
+//! it through a [`TransferFunction`] on every TF change: no interpolation,
+//! no gradients, a streaming pass over bytes. The result equals the direct
+//! raycaster ([`render_direct`]) bit for bit.
+//!
+//! ```no_run
+//! use vrc::{BuildOptions, Cache, Camera, CameraOptions, CompositeOptions, TransferFunction, Volume};
+//!
+//! # fn main() -> vrc::Result<()> {
+//! // A 32^3 ball: density falls off from the centre.
+//! let n = 32usize;
+//! let mut voxels = vec![0u8; n * n * n];
+//! for z in 0..n {
+//!     for y in 0..n {
+//!         for x in 0..n {
+//!             let c = (n as f64 - 1.0) / 2.0;
+//!             let r = ((x as f64 - c).powi(2) + (y as f64 - c).powi(2) + (z as f64 - c).powi(2)).sqrt();
+//!             voxels[x + n * (y + n * z)] = (255.0 * (1.0 - r / c).max(0.0)) as u8;
+//!         }
+//!     }
+//! }
+//! let volume = Volume::from_u8(&voxels, [n, n, n], [1.0, 1.0, 1.0])?;
+//! let camera = Camera::orbit(&volume, 30.0, 20.0, 1.0, &CameraOptions::default().size(256, 256))?;
+//! let cache = Cache::build(&volume, &camera, &BuildOptions::default())?;
+//!
+//! let tf = TransferFunction::from_points(&[[0.0, 1.0, 0.5, 0.2], [1.0, 1.0, 1.0, 1.0]], &[[0.2, 0.0], [1.0, 0.3]], 0)?;
+//! let image = cache.composite_new(&tf, &CompositeOptions::default())?;
+//! image.write_png("ball.png", Some([0.0, 0.0, 0.0]))?;
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! Every fallible call returns [`Result`]; an [`Error`] carries the C
+//! status as an [`ErrorCode`] and the library's message.
+//!
+//! Threading follows the C library: [`Volume`], [`Camera`],
+//! [`TransferFunction`] and [`Cache`] are immutable once created, so they
+//! are `Send + Sync` (many threads may composite one cache at once);
+//! [`Image`] is `Send` but not `Sync`.
+#![deny(missing_docs)]
+
+mod cache;
+mod camera;
+mod error;
+mod image;
+mod tf;
+mod volume;
+
+pub use cache::{
+    render_direct, BuildOptions, Cache, CacheLoadOptions, CacheStats, CompositeOptions, Encoding, Mix, RaySamples,
+    Rect, Shading, Storage,
+};
+pub use camera::{Camera, CameraOptions, Projection};
+pub use error::{Error, ErrorCode, Result};
+pub use image::{ExrCompression, ExrOptions, ExrPixelType, Image};
+pub use tf::{TfFormat, TfLoadOptions, TransferFunction};
+pub use volume::{
+    Endian, FileVoxelType, Phantom, RawLayout, Volume, VolumeFormat, VolumeLoadOptions, VolumeOptions, Voxel, VoxelType,
+};
+
+/// The raw declarations, for what this crate does not wrap.
+pub use vrc_sys as sys;
+
+use std::ffi::CString;
+use std::path::Path;
+
+/// The version of the library loaded at run time: (major, minor, patch).
+///
+/// ```
+/// let (major, minor, patch) = vrc::version();
+/// assert_eq!(vrc::version_string(), format!("{}.{}.{}", major, minor, patch));
+/// ```
+pub fn version() -> (u32, u32, u32) {
+    let (mut a, mut b, mut c) = (0, 0, 0);
+    // SAFETY: three ints out.
+    unsafe { sys::vrc_version(&mut a, &mut b, &mut c) };
+    (a as u32, b as u32, c as u32)
+}
+
+/// The run-time version as a string, e.g. `"0.1.0"`.
+pub fn version_string() -> &'static str {
+    // SAFETY: a static NUL-terminated string.
+    unsafe { std::ffi::CStr::from_ptr(sys::vrc_version_string()) }.to_str().unwrap_or("")
+}
+
+pub(crate) fn to_i32(v: usize, what: &str) -> Result<i32> {
+    i32::try_from(v)
+        .map_err(|_| Error::new(ErrorCode::Limit, format!("{} = {} does not fit the library's int32", what, v)))
+}
+
+pub(crate) fn path_to_cstring(path: &Path) -> Result<CString> {
+    #[cfg(unix)]
+    let bytes = {
+        use std::os::unix::ffi::OsStrExt;
+        path.as_os_str().as_bytes().to_vec()
+    };
+    #[cfg(not(unix))]
+    let bytes = match path.to_str() {
+        Some(s) => s.as_bytes().to_vec(),
+        None => return Err(Error::invalid(format!("path {:?} is not valid UTF-8", path))),
+    };
+    CString::new(bytes).map_err(|_| Error::invalid(format!("path {:?} contains a NUL byte", path)))
+}

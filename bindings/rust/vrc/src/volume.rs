@@ -402,7 +402,11 @@ impl VolumeLoadOptions {
                 Endian::Little => sys::VRC_ENDIAN_LITTLE,
                 Endian::Big => sys::VRC_ENDIAN_BIG,
             };
-            o.raw_dims = [to_i32(r.dims[0], "raw dims[0]")?, to_i32(r.dims[1], "raw dims[1]")?, to_i32(r.dims[2], "raw dims[2]")?];
+            o.raw_dims = [
+                to_i32(r.dims[0], "raw dims[0]")?,
+                to_i32(r.dims[1], "raw dims[1]")?,
+                to_i32(r.dims[2], "raw dims[2]")?,
+            ];
             o.raw_header_bytes = r.header_bytes;
         }
         o.spacing = self.spacing;

@@ -1,0 +1,252 @@
+//! The accessors and the smaller calls, checked against the conventions.
+
+mod common;
+
+use common::*;
+use vrc::{
+    BuildOptions, Cache, CacheLoadOptions, Camera, CameraOptions, CompositeOptions, Image, Phantom, Projection,
+    Shading, Storage, TfFormat, TfLoadOptions, TransferFunction, Volume, VolumeOptions, VoxelType,
+};
+
+#[test]
+fn version() {
+    let (a, b, c) = vrc::version();
+    assert_eq!(vrc::version_string(), format!("{}.{}.{}", a, b, c));
+    assert_eq!((a, b, c), (vrc::sys::VRC_VERSION_MAJOR, vrc::sys::VRC_VERSION_MINOR, vrc::sys::VRC_VERSION_PATCH));
+}
+
+#[test]
+fn volume_accessors() {
+    let voxels: Vec<u16> = (0..3 * 4 * 5).map(|i| (i * 100) as u16).collect();
+    let v = Volume::new(&voxels, [3, 4, 5], &VolumeOptions::default().spacing([0.5, 1.0, 2.0]).window(0.0, 1000.0))
+        .unwrap();
+    assert_eq!(v.dims(), [3, 4, 5]);
+    assert_eq!(v.spacing(), [0.5, 1.0, 2.0]);
+    assert_eq!(v.window(), [0.0, 1000.0]);
+    assert_eq!(v.voxel_type(), VoxelType::U16);
+    assert_eq!(v.voxels::<u16>().unwrap(), &voxels[..]);
+    assert!(v.voxels::<u8>().is_none());
+    // Copied: the volume keeps its own voxels.
+    assert_ne!(v.voxels::<u16>().unwrap().as_ptr(), voxels.as_ptr());
+    // Voxel (0,0,0) is at (-(X-1)/2*sx, ...) = (-0.5, -1.5, -4): value 0.
+    assert_eq!(v.sample([-0.5, -1.5, -4.0]), 0.0);
+    // Voxel (1,0,0): value 100 -> density 0.1.
+    assert!((v.sample([0.0, -1.5, -4.0]) - 0.1).abs() < 1e-6);
+    // Halfway between voxel (0,0,0) and (1,0,0).
+    assert!((v.sample([-0.25, -1.5, -4.0]) - 0.05).abs() < 1e-6);
+
+    // Borrowed: the same memory.
+    let b = Volume::borrowed(&voxels[..], [3, 4, 5], &VolumeOptions::default()).unwrap();
+    assert_eq!(b.voxels::<u16>().unwrap().as_ptr(), voxels.as_ptr());
+    assert_eq!(b.window(), [0.0, 65535.0]);
+
+    let f = Volume::from_f32(&[2.0, 4.0, 6.0, 8.0, 2.0, 2.0, 2.0, 2.0], [2, 2, 2], [1.0; 3]).unwrap();
+    assert_eq!(f.window(), [2.0, 8.0]);
+    assert!(format!("{:?}", f).contains("F32"));
+}
+
+#[test]
+fn phantoms() {
+    let p = Volume::phantom(Phantom::MarschnerLobb, 16, VoxelType::U8).unwrap();
+    assert_eq!(p.dims(), [16, 16, 16]);
+    assert_eq!(p.voxel_type(), VoxelType::U8);
+    let q = Volume::phantom(Phantom::MarschnerLobb, 16, VoxelType::U8).unwrap();
+    assert_eq!(p.voxels::<u8>(), q.voxels::<u8>());
+    for ph in [Phantom::SheppLogan, Phantom::Tissue] {
+        let v = Volume::phantom(ph, 12, VoxelType::F32).unwrap();
+        assert_eq!(v.voxel_type(), VoxelType::F32);
+    }
+    assert_eq!(
+        Volume::phantom(Phantom::SheppLogan, 1, VoxelType::U8).unwrap_err().code(),
+        vrc::ErrorCode::InvalidArgument
+    );
+}
+
+#[test]
+fn camera_accessors() {
+    let volume = sphere_u8();
+    let cam = Camera::orbit(&volume, 0.0, 0.0, 1.0, &CameraOptions::default().size(64, 48)).unwrap();
+    assert_eq!((cam.width(), cam.height(), cam.projection()), (64, 48, Projection::Perspective));
+    let (eye, fwd) = cam.eye();
+    // Azimuth 0, elevation 0: the eye on -y looking along +y.
+    assert!(eye[1] < 0.0 && eye[0].abs() < 1e-9 && eye[2].abs() < 1e-9, "{:?}", eye);
+    assert!((fwd[1] - 1.0).abs() < 1e-12, "{:?}", fwd);
+    let (o, d) = cam.ray(32.0, 24.0);
+    assert_eq!(o, eye);
+    assert!((d[1] - 1.0).abs() < 1e-12);
+    let m = cam.view_matrix();
+    assert!((m[15] - 1.0).abs() < 1e-12);
+    let p = cam.projection_matrix(0.1, 100.0);
+    assert!((p[11] + 1.0).abs() < 1e-12, "perspective w row: {:?}", p);
+    let ortho =
+        Camera::look_at([0.0, -10.0, 0.0], [0.0; 3], [0.0, 0.0, 1.0], &CameraOptions::default().orthographic(4.0))
+            .unwrap();
+    assert_eq!(ortho.projection(), Projection::Orthographic);
+    let (o1, d1) = ortho.ray(0.0, 0.0);
+    let (o2, d2) = ortho.ray(512.0, 512.0);
+    assert_eq!(d1, d2);
+    assert!((o1[2] - 2.0).abs() < 1e-9 && (o2[2] + 2.0).abs() < 1e-9, "{:?} {:?}", o1, o2);
+}
+
+#[test]
+fn tf_accessors() {
+    let tf = TransferFunction::from_points(&[[0.0, 1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 1.0]], &[[0.0, 0.0], [1.0, 0.5]], 5)
+        .unwrap();
+    assert_eq!(tf.entries(), 5);
+    let t = tf.table();
+    assert_eq!(t.len(), 5);
+    assert_eq!(t[0], [1.0, 0.0, 0.0, 0.0]);
+    assert_eq!(t[4], [0.0, 0.0, 1.0, 0.5]);
+    assert_eq!(t[2], [0.5, 0.0, 0.5, 0.25]);
+    let l = tf.lookup(4, 2.0).unwrap();
+    assert!((l[3] - 0.75).abs() < 1e-6, "1 - (1 - 0.5)^2: {:?}", l);
+    let table = [[0.0, 0.0, 0.0, 0.0], [1.0, 1.0, 1.0, 1.0]];
+    assert_eq!(TransferFunction::from_table(&table).unwrap().table(), &table[..]);
+}
+
+#[test]
+fn tf_presets_and_text() {
+    let names = TransferFunction::preset_names();
+    assert!(names.contains(&"grayscale"), "{:?}", names);
+    for n in &names {
+        assert_eq!(TransferFunction::preset(n).unwrap().entries(), 256, "{}", n);
+    }
+    let text = unsafe { std::ffi::CStr::from_ptr(vrc::sys::vrc_tf_preset_text(0)) }.to_str().unwrap().to_string();
+    let parsed = TransferFunction::parse(&text, TfFormat::Text, &TfLoadOptions::default()).unwrap();
+    assert_eq!(parsed.table(), TransferFunction::preset(names[0]).unwrap().table());
+}
+
+#[test]
+fn image_calls() {
+    let mut img = Image::new(3, 2).unwrap();
+    assert_eq!(img.data(), &[0.0; 24][..]);
+    img.clear(Some([0.5, 0.25, 0.0, 0.5]));
+    assert_eq!(img.pixel(2, 1), [0.5, 0.25, 0.0, 0.5]);
+    img.data_mut()[0] = 1.0;
+    assert_eq!(img.to_vec()[0], 1.0);
+    let c = img.clone();
+    assert_eq!(c.to_vec(), img.to_vec());
+    // Un-premultiplied without a background: (0.5, 0.25, 0) / 0.5.
+    let rgba = img.to_rgba8(None).unwrap();
+    assert_eq!(&rgba[4..8], &[255, 128, 0, 128]);
+    // Over black: premultiplied colour, opaque.
+    let rgba = img.to_rgba8(Some([0.0, 0.0, 0.0])).unwrap();
+    assert_eq!(&rgba[4..8], &[128, 64, 0, 255]);
+    img.clear(None);
+    assert_eq!(img.pixel(0, 0), [0.0; 4]);
+}
+
+#[test]
+fn png_written_through_the_library() {
+    let volume = sphere_u8();
+    let (_, camera) = views(&volume).swap_remove(1);
+    let cache = Cache::build(&volume, &camera, &BuildOptions::default()).unwrap();
+    let img = cache.composite_new(&tfs()[1].1, &CompositeOptions::default()).unwrap();
+    let dir = std::env::temp_dir().join(format!("vrc-rust-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("sphere.png");
+    match img.write_png(&path, Some([0.0, 0.0, 0.0])) {
+        Ok(()) => {
+            let bytes = std::fs::read(&path).unwrap();
+            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        }
+        Err(e) => assert_eq!(e.code(), vrc::ErrorCode::Unsupported, "{}", e),
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn stats_and_stream_bytes() {
+    let volume = sphere_u8();
+    let (_, camera) = views(&volume).swap_remove(0);
+    let cache = Cache::build(&volume, &camera, &BuildOptions::default().step(0.5)).unwrap();
+    let s = cache.stats().unwrap();
+    assert_eq!((s.width, s.height), (40, 32));
+    assert_eq!(s.rays, 40 * 32);
+    assert_eq!(s.storage, Storage::Preshade);
+    assert_eq!(s.step, 0.5);
+    assert!(s.samples > 0 && s.runs > 0 && s.runs <= s.samples && s.bytes > 0);
+    assert_eq!(s.density_bits, 8);
+    let tf = TransferFunction::from_points(&[], &[[0.0, 0.0], [1.0, 0.1]], 0).unwrap();
+    let read = cache.count_samples(&tf, &CompositeOptions::default()).unwrap();
+    assert!(read > 0 && read <= s.samples);
+    let opaque = TransferFunction::from_points(&[], &[], 0).unwrap();
+    assert!(cache.count_samples(&opaque, &CompositeOptions::default()).unwrap() < read, "early termination reads less");
+    let (per_sample, per_ray) = cache.stream_bytes();
+    assert!(per_sample >= 1.0 && per_ray > 0.0);
+}
+
+#[test]
+fn cache_save_and_load() {
+    let volume = marschner_lobb_f32(20);
+    let (_, camera) = views(&volume).swap_remove(2);
+    let cache = Cache::build(&volume, &camera, &BuildOptions::default()).unwrap();
+    let tf = &tfs()[2].1;
+    let expected = cache.composite_new(tf, &CompositeOptions::default()).unwrap();
+    let path = std::env::temp_dir().join(format!("vrc-rust-cache-{}.vrcc", std::process::id()));
+    cache.save(&path).unwrap();
+    for opts in [CacheLoadOptions::default(), CacheLoadOptions { no_mmap: true, ..Default::default() }] {
+        let loaded = Cache::load(&path, &opts).unwrap();
+        let img = loaded.composite_new(tf, &CompositeOptions::default()).unwrap();
+        assert_bit_equal(img.data(), expected.data(), expected.width(), "loaded cache");
+    }
+    let bytes = std::fs::read(&path).unwrap();
+    let from_memory = Cache::load_memory(&bytes, &CacheLoadOptions::default()).unwrap();
+    assert_eq!(from_memory.stats().unwrap().samples, cache.stats().unwrap().samples);
+    // A flipped byte in the payload is caught.
+    let mut bad = bytes.clone();
+    let i = bad.len() / 2;
+    bad[i] ^= 0x40;
+    assert_eq!(Cache::load_memory(&bad, &CacheLoadOptions::default()).unwrap_err().code(), vrc::ErrorCode::Format);
+    std::fs::remove_file(&path).unwrap();
+}
+
+#[test]
+fn shading_default_is_the_documented_one() {
+    let s = Shading::default();
+    assert_eq!((s.light_direction, s.ambient, s.diffuse, s.specular, s.shininess), ([0.0; 3], 0.25, 0.75, 0.35, 24.0));
+}
+
+#[test]
+fn volume_from_raw_memory() {
+    let voxels: Vec<u8> = (0..4 * 3 * 2).map(|i| i as u8 * 10).collect();
+    let mut file = vec![0xAAu8; 16];
+    file.extend_from_slice(&voxels);
+    let opts = vrc::VolumeLoadOptions {
+        format: Some(vrc::VolumeFormat::Raw),
+        raw: Some(vrc::RawLayout {
+            voxel_type: vrc::FileVoxelType::U8,
+            endian: vrc::Endian::Little,
+            dims: [4, 3, 2],
+            header_bytes: 16,
+        }),
+        ..Default::default()
+    };
+    let v = Volume::load_memory(&file, &opts).unwrap();
+    assert_eq!(v.dims(), [4, 3, 2]);
+    assert_eq!(v.voxels::<u8>().unwrap(), &voxels[..]);
+}
+
+#[test]
+fn read_ray_matches_the_stats() {
+    let volume = sphere_u8();
+    let (_, camera) = views(&volume).swap_remove(0);
+    for storage in [Storage::Preshade, Storage::DensityOnly] {
+        let cache = Cache::build(&volume, &camera, &BuildOptions::default().storage(storage)).unwrap();
+        let s = cache.stats().unwrap();
+        let mut total = 0u64;
+        for y in 0..cache.height() {
+            for x in 0..cache.width() {
+                let r = cache.read_ray(x, y).unwrap();
+                assert_eq!(r.density.len(), r.index.len());
+                assert_eq!(r.record.len(), r.index.len() * r.record_bytes);
+                assert!(r.index.windows(2).all(|w| w[0] < w[1]), "front to back");
+                assert!(r.density.iter().all(|&d| d > 0), "air is not stored");
+                total += r.index.len() as u64;
+            }
+        }
+        assert_eq!(total, s.samples, "{:?}", storage);
+        assert_eq!(cache.record_bytes(), if storage == Storage::DensityOnly { 0 } else { 2 });
+        assert_eq!(cache.read_ray(cache.width(), 0).unwrap_err().code(), vrc::ErrorCode::InvalidArgument);
+    }
+}

@@ -1,0 +1,68 @@
+/* fuzz/fuzz_cache_load.c - the cache file loader on arbitrary bytes.
+ *
+ * The bytes are loaded as a cache file twice: with the checksums verified
+ * (what users get) and with them skipped (so the fuzzer reaches the
+ * structural checks behind the CRCs). Whatever loads must composite safely
+ * (the sanitizers watch), and a file that loads with its checksums must
+ * load, and composite to the same image, without them. */
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "vrc.h"
+
+static vrc_tf *small_tf(void)
+{
+    static const float color[] = { 0.0f, 1.0f, 0.5f, 0.0f, 1.0f, 0.2f, 0.4f, 1.0f };
+    static const float opacity[] = { 0.0f, 0.0f, 0.3f, 0.2f, 1.0f, 0.9f };
+    vrc_tf *tf = NULL;
+    if (vrc_tf_from_points(&tf, color, 2, opacity, 3, 16) != VRC_OK) abort();
+    return tf;
+}
+
+/* Composite `cache` into a new image (caller frees), or NULL. */
+static vrc_image *composite(const vrc_cache *cache, const vrc_tf *tf, double termination)
+{
+    vrc_composite_options o = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_image *img = NULL;
+    if (vrc_image_create(&img, vrc_cache_width(cache), vrc_cache_height(cache)) != VRC_OK) return NULL;
+    o.termination = termination;
+    o.threads = 1;
+    if (vrc_composite(img, cache, tf, &o) != VRC_OK) abort(); /* a loaded cache must composite */
+    return img;
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    static vrc_tf *tf = NULL;
+    vrc_cache_load_options verified = VRC_CACHE_LOAD_OPTIONS_INIT, skip = VRC_CACHE_LOAD_OPTIONS_INIT;
+    vrc_cache *a = NULL, *b = NULL;
+    vrc_result ra, rb;
+
+    if (!tf) tf = small_tf();
+    verified.max_bytes = (uint64_t)64 << 20;
+    skip.max_bytes = verified.max_bytes;
+    skip.flags = VRC_CACHE_LOAD_SKIP_CHECKSUMS;
+
+    ra = vrc_cache_load_memory(&a, data, size, &verified);
+    rb = vrc_cache_load_memory(&b, data, size, &skip);
+    if ((ra == VRC_OK) != (a != NULL) || (rb == VRC_OK) != (b != NULL)) abort();
+    if (ra == VRC_OK && rb != VRC_OK) abort();
+    if (b) {
+        vrc_image *ib = composite(b, tf, 0.0);
+        vrc_image *ib2 = composite(b, tf, 0.5);
+        vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+        if (vrc_cache_get_stats(&st, b) != VRC_OK) abort();
+        if (a && ib) {
+            vrc_image *ia = composite(a, tf, 0.0);
+            size_t n = (size_t)vrc_cache_width(a) * (size_t)vrc_cache_height(a) * 4 * sizeof(float);
+            if (ia && memcmp(vrc_image_data_const(ia), vrc_image_data_const(ib), n) != 0) abort();
+            vrc_image_free(ia);
+        }
+        vrc_image_free(ib);
+        vrc_image_free(ib2);
+    }
+    vrc_cache_free(a);
+    vrc_cache_free(b);
+    return 0;
+}

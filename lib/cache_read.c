@@ -1,0 +1,67 @@
+/* lib/cache_read.c - read one ray's stored samples back, decoded. */
+#include "internal.h"
+#include "lazy_shading.h"
+
+#include <string.h>
+
+uint32_t vrc_cache_record_bytes(const vrc_cache *cache)
+{
+    const vrc__store *store = vrc__store_for(cache->storage);
+    return store ? store->bytes_per_sample : 0;
+}
+
+vrc_result vrc_cache_read_ray(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index, uint8_t *density,
+                              uint8_t *record, size_t capacity, size_t *count)
+{
+    uint16_t visible[257];
+    vrc__composite_job job;
+    vrc__seg sg;
+    vrc__lazy_ray lr;
+    size_t r, n, out = 0;
+    uint64_t run, run_first;
+    uint32_t bps, q;
+    const int packed = cache && cache->encoding == VRC_ENCODING_PACKED;
+
+    VRC__CHECK_ARG(cache != NULL, "cache");
+    VRC__CHECK_ARG(count != NULL, "count");
+    if (x < 0 || y < 0 || x >= cache->width || y >= cache->height)
+        return vrc__error(VRC_EINVAL, "vrc_cache_read_ray: pixel (%d, %d) outside the %dx%d cache", (int)x, (int)y,
+                          (int)cache->width, (int)cache->height);
+    r = (size_t)y * (size_t)cache->width + (size_t)x;
+    n = (size_t)(cache->ray_sample[r + 1] - cache->ray_sample[r]);
+    *count = n;
+    if (capacity < n)
+        return vrc__error(VRC_EBUFS, "vrc_cache_read_ray: the ray has %zu samples, capacity %zu", n, capacity);
+    bps = vrc_cache_record_bytes(cache);
+    /* every density visible: the walk visits every segment */
+    for (q = 0; q <= 256; q++) visible[q] = (uint16_t)q;
+    memset(&job, 0, sizeof job);
+    job.cache = cache;
+    vrc__light_setup(&job.store_params.light, &cache->shading, cache->camera.forward);
+    job.store_params.cube_resolution = cache->cube_resolution;
+    run = cache->ray_run[r];
+    run_first = cache->ray_sample[r];
+    vrc__seg_start(&sg, cache, r, packed);
+    vrc__lazy_ray_start(&lr, r);
+    while (packed ? vrc__seg_next(&sg, visible, 1) : vrc__seg_next(&sg, visible, 0)) {
+        uint32_t j;
+        if (bps && cache->segment_state) vrc__seg_records(&sg, vrc__lazy_records(&job, &lr, &sg));
+        for (j = 0; j < sg.n; j++, out++) {
+            uint64_t i = sg.first + j;
+            while (i >= run_first + cache->runs[run].count) {
+                run_first += cache->runs[run].count;
+                run++;
+            }
+            if (index) index[out] = cache->runs[run].first + (uint32_t)(i - run_first);
+            if (density) density[out] = sg.dens[j * sg.dens_stride];
+            if (record && cache->storage == VRC_STORAGE_PRESHADE) {
+                record[2 * out] = sg.field[0][j * sg.field_stride[0]];
+                record[2 * out + 1] = sg.field[1][j * sg.field_stride[1]];
+            } else if (record && bps) { /* one 16-bit field */
+                memcpy(record + 2 * out, sg.field[0] + j * sg.field_stride[0], 2);
+            }
+        }
+    }
+    vrc__clear_error();
+    return VRC_OK;
+}

@@ -1,0 +1,95 @@
+/* lib/composite_loop.h - the composite loop, instantiated by each store.
+ *
+ * A store file defines, before including this header:
+ *   VRC__STORE_RECORD_BYTES  bytes of one record (0: unshaded)
+ *   VRC__STORE_TERMS(job, sg, j, d, s)  the diffuse and specular terms of
+ *                            sample j of segment sg (see segments.h)
+ * and gets `composite_rows_impl(job, y0, y1, packed, lazy, dual)`, whose
+ * last three arguments it passes as constants, so the compiler makes one
+ * specialized loop per combination: no function pointer or branch on the
+ * encoding per sample. */
+#include "composite_step.h"
+#include "lazy_shading.h"
+#include "segments.h"
+
+static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job, int32_t y0, int32_t y1,
+                                                    const int packed, const int lazy, const int dual)
+{
+    const vrc_cache *c = job->cache;
+    const float term = job->termination;
+    int32_t x, y;
+    (void)lazy;
+    for (y = y0; y < y1; y++) {
+        for (x = job->x0; x < job->x1; x++) {
+            size_t r = (size_t)y * (size_t)c->width + (size_t)x;
+            float *px = job->pixels + 4 * ((size_t)y * (size_t)job->stride + (size_t)x);
+            vrc__acc acc = { 0.0f, 0.0f, 0.0f, 0.0f }, acc2 = { 0.0f, 0.0f, 0.0f, 0.0f };
+            int done1 = 0, done2 = !dual;
+            vrc__seg sg;
+#if VRC__STORE_RECORD_BYTES
+            vrc__lazy_ray lr;
+            if (lazy) vrc__lazy_ray_start(&lr, r);
+#endif
+            vrc__seg_start(&sg, c, r, packed);
+            while (vrc__seg_next(&sg, job->visible_below, packed)) {
+                uint32_t j;
+#if VRC__STORE_RECORD_BYTES
+                if (lazy) vrc__seg_records(&sg, vrc__lazy_records(job, &lr, &sg));
+#endif
+                for (j = 0; j < sg.n; j++) {
+                    const float *e = job->lut + 4 * sg.dens[j * sg.dens_stride];
+                    if (!dual) {
+                        if (e[3] == 0.0f) continue;
+#if VRC__STORE_RECORD_BYTES
+                        {
+                            float d, s;
+                            VRC__STORE_TERMS(job, sg, j, d, s);
+                            if (vrc__acc_add(&acc, e, d, s, term)) goto done;
+                        }
+#else
+                        if (vrc__acc_add_unshaded(&acc, e, term)) goto done;
+#endif
+                    } else {
+                        const float *e2 = job->lut2 + 4 * sg.dens[j * sg.dens_stride];
+                        if (e[3] == 0.0f && e2[3] == 0.0f) continue;
+#if VRC__STORE_RECORD_BYTES
+                        {
+                            float d, s;
+                            VRC__STORE_TERMS(job, sg, j, d, s);
+                            if (!done1 && e[3] != 0.0f) done1 = vrc__acc_add(&acc, e, d, s, term);
+                            if (!done2 && e2[3] != 0.0f) done2 = vrc__acc_add(&acc2, e2, d, s, term);
+                        }
+#else
+                        if (!done1 && e[3] != 0.0f) done1 = vrc__acc_add_unshaded(&acc, e, term);
+                        if (!done2 && e2[3] != 0.0f) done2 = vrc__acc_add_unshaded(&acc2, e2, term);
+#endif
+                        if (done1 && done2) goto done;
+                    }
+                }
+            }
+        done:
+            if (!dual) vrc__acc_finish(&acc, job->background, px);
+            else vrc__acc_finish_post(&acc, &acc2, job->background, job->mix_weight, px);
+        }
+    }
+}
+
+/* The composite_rows of a store: picks the specialized loop. */
+static void composite_rows_dispatch(const vrc__composite_job *job, int32_t y0, int32_t y1)
+{
+    const int packed = job->cache->encoding == VRC_ENCODING_PACKED;
+    const int lazy = job->cache->segment_state != NULL;
+    const int dual = job->lut2 != NULL;
+    if (!packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 0, 0, 0);
+    else if (!packed && !lazy && dual) composite_rows_impl(job, y0, y1, 0, 0, 1);
+    else if (packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 1, 0, 0);
+    else if (packed && !lazy && dual) composite_rows_impl(job, y0, y1, 1, 0, 1);
+#if VRC__STORE_RECORD_BYTES
+    else if (!packed && lazy && !dual) composite_rows_impl(job, y0, y1, 0, 1, 0);
+    else if (!packed && lazy && dual) composite_rows_impl(job, y0, y1, 0, 1, 1);
+    else if (packed && lazy && !dual) composite_rows_impl(job, y0, y1, 1, 1, 0);
+    else composite_rows_impl(job, y0, y1, 1, 1, 1);
+#else
+    else composite_rows_impl(job, y0, y1, packed, 0, dual);
+#endif
+}

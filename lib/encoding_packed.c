@@ -1,0 +1,164 @@
+/* lib/encoding_packed.c - PACKED: each segment of up to 16 samples keeps
+ * every field in the smallest of three forms, chosen per segment and per
+ * field: constant (the segment's min alone), 4-bit offsets from the min,
+ * or raw. Lossless. Densities and shading terms along a ray vary slowly,
+ * so many fields take the small forms; the rest cost what PLAIN does and
+ * are read in place.
+ *
+ * Beside the stream, per segment, segment_range holds 3 bytes (PLAIN: 2):
+ * the min and max density, on which a composite skips a segment, and the
+ * forms: bits 0-1 the density's, then 2 bits per record field (PRESHADE:
+ * diffuse, specular; REFLECTION_CUBE: the texel index); form 0 constant,
+ * 1 small, 2 raw. Skipping reads only this compact array (and
+ * cache->segment_bytes[forms], a full segment's size), never the stream:
+ * headers inside the stream would pull its every cache line through.
+ *
+ * The stream, per segment in ray order (ray r's from ray_byte[r]):
+ *   density   form 0: nothing (all equal the range's min)
+ *             form 1: ceil(n/2) bytes of 4-bit offsets from the min, low
+ *                     nibble first
+ *             form 2: n raw bytes
+ *   records   only when the stream holds them (eager shading), per field:
+ *     8-bit   form 0: 1 byte; form 1: 1 byte min + ceil(n/2) bytes of
+ *             4-bit offsets; form 2: n raw bytes
+ *     16-bit  form 0: 2 bytes; form 1: 2 bytes min + n bytes of 8-bit
+ *             offsets; form 2: n raw little-endian values */
+#include "internal.h"
+#include "segments.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+uint32_t vrc__packed_record_bytes(const vrc_cache *cache)
+{
+    const vrc__store *store = vrc__store_for(cache->storage);
+    if (!store || (cache->flags & VRC_BUILD_LAZY_SHADING)) return 0;
+    return store->bytes_per_sample;
+}
+
+size_t vrc__packed_segment_size(uint32_t forms, uint32_t n, const vrc_cache *c)
+{
+    uint32_t df = forms & 3;
+    size_t size = df == 0 ? 0 : df == 1 ? (n + 1) / 2 : n;
+    if (vrc__packed_record_bytes(c)) {
+        const vrc__store *store = vrc__store_for(c->storage);
+        uint32_t f;
+        for (f = 0; f < store->n_fields; f++)
+            size += vrc__packed_field_size((forms >> (2 + 2 * f)) & 3, store->field_bits[f], n);
+    }
+    return size;
+}
+
+void vrc__packed_init_sizes(vrc_cache *c)
+{
+    uint32_t forms;
+    for (forms = 0; forms < 256; forms++) {
+        size_t size = vrc__packed_segment_size(forms, VRC__SEGMENT, c);
+        c->segment_bytes[forms] = (uint8_t)(size < 255 ? size : 255);
+    }
+}
+
+static uint32_t get_field(const uint8_t *rec, uint32_t offset, uint32_t bits)
+{
+    return bits == 16 ? (uint32_t)rec[offset] | (uint32_t)rec[offset + 1] << 8 : rec[offset];
+}
+
+/* Write field values v[0..n) (8 or 16 bits) in their smallest form. */
+static uint8_t *put_field(uint8_t *q, const uint32_t *v, uint32_t n, uint32_t bits, uint32_t *form)
+{
+    uint32_t lo = 0xFFFFFFFFu, hi = 0, j;
+    for (j = 0; j < n; j++) {
+        if (v[j] < lo) lo = v[j];
+        if (v[j] > hi) hi = v[j];
+    }
+    *form = lo == hi ? 0 : hi - lo < (bits == 8 ? 16u : 256u) ? 1 : 2;
+    if (*form < 2) {
+        *q++ = (uint8_t)lo;
+        if (bits == 16) *q++ = (uint8_t)(lo >> 8);
+    }
+    if (*form == 1 && bits == 8) {
+        memset(q, 0, (n + 1) / 2);
+        for (j = 0; j < n; j++) q[j >> 1] |= (uint8_t)((v[j] - lo) << ((j & 1) * 4));
+        q += (n + 1) / 2;
+    } else if (*form == 1) {
+        for (j = 0; j < n; j++) *q++ = (uint8_t)(v[j] - lo);
+    } else if (*form == 2) {
+        for (j = 0; j < n; j++) {
+            *q++ = (uint8_t)v[j];
+            if (bits == 16) *q++ = (uint8_t)(v[j] >> 8);
+        }
+    }
+    return q;
+}
+
+static size_t encode_segment(uint8_t *out, uint8_t *forms, const uint8_t *dens, const uint8_t *lohi,
+                             const uint8_t *recs, uint32_t n, const vrc__store *store, uint32_t bps)
+{
+    uint8_t *q = out;
+    uint32_t df = lohi[0] == lohi[1] ? 0 : lohi[1] - lohi[0] < 16 ? 1 : 2, f, j, offset = 0, v[VRC__SEGMENT];
+    uint32_t all = df;
+    if (df == 1) {
+        memset(q, 0, (n + 1) / 2);
+        for (j = 0; j < n; j++) q[j >> 1] |= (uint8_t)((dens[j] - lohi[0]) << ((j & 1) * 4));
+        q += (n + 1) / 2;
+    } else if (df == 2) {
+        memcpy(q, dens, n);
+        q += n;
+    }
+    for (f = 0; bps && f < store->n_fields; f++) {
+        uint32_t form;
+        for (j = 0; j < n; j++) v[j] = get_field(recs + (size_t)j * bps, offset, store->field_bits[f]);
+        q = put_field(q, v, n, store->field_bits[f], &form);
+        all |= form << (2 + 2 * f);
+        offset += store->field_bits[f] / 8;
+    }
+    *forms = (uint8_t)all;
+    return (size_t)(q - out);
+}
+
+vrc_result vrc__packed_encode(vrc_cache *c)
+{
+    const vrc__store *store = vrc__store_for(c->storage);
+    size_t rays = (size_t)c->width * (size_t)c->height, r, used = 0;
+    uint32_t bps = vrc__packed_record_bytes(c);
+    /* a segment is never larger than its plain form plus the fields' mins */
+    size_t worst_segment = (size_t)VRC__SEGMENT * (1 + bps) + bps;
+    uint8_t *out, *shrunk, *info;
+
+    out = (uint8_t *)vrc__malloc_array((size_t)c->n_segments + 1, worst_segment);
+    c->ray_byte = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
+    info = (uint8_t *)vrc__malloc_array((size_t)c->n_segments + 1, 3);
+    if (!out || !c->ray_byte || !info) {
+        free(info);
+        free(out);
+        return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory packing %llu samples",
+                          (unsigned long long)c->n_samples);
+    }
+    for (r = 0; r < rays; r++) {
+        uint64_t i = c->ray_sample[r], end = c->ray_sample[r + 1], g = c->ray_segment[r];
+        c->ray_byte[r] = used;
+        for (; i < end; g++) {
+            uint32_t n = end - i < VRC__SEGMENT ? (uint32_t)(end - i) : VRC__SEGMENT;
+            info[3 * g] = c->segment_range[2 * g];
+            info[3 * g + 1] = c->segment_range[2 * g + 1];
+            used += encode_segment(out + used, info + 3 * g + 2, c->density + i, c->segment_range + 2 * g,
+                                   bps ? c->shade + i * bps : NULL, n, store, bps);
+            i += n;
+        }
+    }
+    c->ray_byte[rays] = used;
+    vrc__packed_init_sizes(c);
+    shrunk = (uint8_t *)realloc(out, used ? used : 1);
+    c->packed = shrunk ? shrunk : out;
+    c->packed_bytes = used;
+    /* the stream now holds the densities (and the records, when eager) */
+    free(c->density);
+    c->density = NULL;
+    free(c->segment_range);
+    c->segment_range = info;
+    if (bps) {
+        free(c->shade);
+        c->shade = NULL;
+    }
+    return VRC_OK;
+}

@@ -1,0 +1,41 @@
+/* lib/lazy_shading.c - shading on first use. */
+#include "lazy_shading.h"
+
+#include <string.h>
+
+const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *lr, vrc__seg *sg)
+{
+    const vrc_cache *c = job->cache;
+    const vrc__store *store = vrc__store_for(c->storage);
+    uint32_t bps = store->bytes_per_sample, j;
+    uint8_t *state = &c->segment_state[sg->index];
+    uint8_t expected = VRC__LAZY_UNSHADED;
+    float grads[3 * VRC__SEGMENT];
+
+    if (__atomic_load_n(state, __ATOMIC_ACQUIRE) == VRC__LAZY_SHADED) return c->shade + sg->first * bps;
+    if (!lr->have_geometry) {
+        vrc__ray_setup(&lr->geometry, &c->camera, c->volume, c->dt, (int32_t)(lr->ray % (size_t)c->width),
+                       (int32_t)(lr->ray / (size_t)c->width));
+        lr->run = c->ray_run[lr->ray];
+        lr->run_first = c->ray_sample[lr->ray];
+        lr->have_geometry = 1;
+    }
+    for (j = 0; j < sg->n; j++) {
+        uint64_t i = sg->first + j;
+        double p[3];
+        while (i >= lr->run_first + c->runs[lr->run].count) {
+            lr->run_first += c->runs[lr->run].count;
+            lr->run++;
+        }
+        /* the position the eager build would have shaded */
+        vrc__ray_point(&lr->geometry, c->runs[lr->run].first + (uint32_t)(i - lr->run_first), p);
+        vrc__volume_gradient(c->volume, p, grads + 3 * j);
+    }
+    store->encode(&job->store_params, grads, sg->n, sg->rbuf);
+    if (__atomic_compare_exchange_n(state, &expected, (uint8_t)VRC__LAZY_BUSY, 0, __ATOMIC_ACQ_REL,
+                                    __ATOMIC_ACQUIRE)) {
+        memcpy(c->shade + sg->first * bps, sg->rbuf, (size_t)sg->n * bps);
+        __atomic_store_n(state, (uint8_t)VRC__LAZY_SHADED, __ATOMIC_RELEASE);
+    }
+    return sg->rbuf;
+}

@@ -1,0 +1,212 @@
+/* lib/segments.h - walk one ray's segments front to back, skipping those
+ * whose densities are all transparent, for either encoding.
+ *
+ *     vrc__seg s;
+ *     vrc__seg_start(&s, cache, ray, packed);
+ *     while (vrc__seg_next(&s, visible_below, packed))
+ *         ... s.n samples: density s.dens[j * s.dens_stride], record
+ *             fields s.field[f][j * s.field_stride[f]]
+ *
+ * A field is read through a pointer and a stride: 0 for a constant, the
+ * record size for interleaved records, 1 for a plane, so the PACKED forms
+ * that need no decoding are read in place.
+ *
+ * Skipping a segment whose densities the TF makes fully transparent changes
+ * no pixel, so a composite over the visible segments equals one over all
+ * samples. `packed` is a compile-time constant in the loops that use it. */
+#ifndef VRC_SEGMENTS_H
+#define VRC_SEGMENTS_H
+
+#include "internal.h"
+
+#include <string.h>
+
+typedef struct vrc__seg {
+    const vrc_cache *cache;
+    uint64_t next;          /* next segment of the ray */
+    uint64_t seg_end;       /* the ray's end segment */
+    uint64_t next_first;    /* its first sample (global index) */
+    uint64_t ray_end;       /* the ray's end sample */
+    const uint8_t *p;       /* PACKED: the next segment's bytes */
+    uint32_t record_bytes;  /* PACKED: bytes of one record in the stream (0: none) */
+    uint32_t storage;
+    uint32_t plain_record_bytes; /* PLAIN: bytes of one record in cache->shade (0: none) */
+    /* the current segment */
+    uint64_t index;         /* its global segment index */
+    uint64_t first;         /* its first sample (global index) */
+    uint32_t n;             /* its samples */
+    const uint8_t *dens;    /* its densities */
+    uint32_t dens_stride;
+    /* its record fields, when stored with it (PRESHADE: diffuse, specular
+     * bytes; REFLECTION_CUBE: field 0 is the little-endian index) */
+    const uint8_t *field[2];
+    uint32_t field_stride[2];
+    int has_records;
+    uint8_t dbuf[VRC__SEGMENT];
+    uint8_t fbuf[2][VRC__SEGMENT * 2];
+    uint8_t rbuf[VRC__SEGMENT * 2]; /* lazy shading's records */
+} vrc__seg;
+
+static VRC__ALWAYS_INLINE void vrc__seg_start(vrc__seg *s, const vrc_cache *c, size_t ray, const int packed)
+{
+    s->cache = c;
+    s->next = c->ray_segment[ray];
+    s->seg_end = c->ray_segment[ray + 1];
+    s->next_first = c->ray_sample[ray];
+    s->ray_end = c->ray_sample[ray + 1];
+    /* lazily shaded records are read through lazy_shading.c, not here */
+    s->plain_record_bytes = c->shade && !c->segment_state ? 2 : 0; /* both shaded stores have 2-byte records */
+    if (packed) {
+        s->p = c->packed + c->ray_byte[ray];
+        s->record_bytes = c->storage != VRC_STORAGE_NONE && !c->segment_state ? 2 : 0; /* vrc__packed_record_bytes */
+        s->storage = c->storage;
+    }
+}
+
+/* Stream bytes of a record field (8 or 16 bits) of n samples in `form`. */
+static VRC__ALWAYS_INLINE size_t vrc__packed_field_size(uint32_t form, uint32_t bits, uint32_t n)
+{
+    if (bits == 8) return form == 0 ? 1 : form == 1 ? 1 + (n + 1) / 2 : n;
+    return form == 0 ? 2 : form == 1 ? 2 + (size_t)n : 2 * (size_t)n;
+}
+
+/* Point field f at an 8-bit field of n samples in `form` at q (decoding
+ * only the 4-bit form); returns the end of the field. */
+static VRC__ALWAYS_INLINE const uint8_t *vrc__seg_field8(vrc__seg *s, int f, const uint8_t *q, uint32_t form,
+                                                          uint32_t n)
+{
+    uint32_t j;
+    if (form == 0) {
+        s->field[f] = q;
+        s->field_stride[f] = 0;
+        return q + 1;
+    }
+    if (form == 1) {
+        uint8_t *o = s->fbuf[f];
+        for (j = 0; j < (n + 1) / 2; j++) {
+            o[2 * j] = (uint8_t)(q[0] + (q[1 + j] & 15));
+            o[2 * j + 1] = (uint8_t)(q[0] + (q[1 + j] >> 4));
+        }
+        s->field[f] = o;
+        s->field_stride[f] = 1;
+        return q + 1 + (n + 1) / 2;
+    }
+    s->field[f] = q;
+    s->field_stride[f] = 1;
+    return q + n;
+}
+
+/* Decode the PACKED segment at s->p (see encoding_packed.c) and advance
+ * s->p past it. */
+static VRC__ALWAYS_INLINE void vrc__seg_decode(vrc__seg *s, uint32_t forms, const uint8_t *range, uint32_t n)
+{
+    const uint8_t *q = s->p;
+    uint32_t df = forms & 3, j;
+    if (df == 0) {
+        s->dens = range; /* the min */
+        s->dens_stride = 0;
+    } else if (df == 1) {
+        uint8_t lo = range[0];
+        for (j = 0; j < (n + 1) / 2; j++) {
+            s->dbuf[2 * j] = (uint8_t)(lo + (q[j] & 15));
+            s->dbuf[2 * j + 1] = (uint8_t)(lo + (q[j] >> 4));
+        }
+        s->dens = s->dbuf;
+        s->dens_stride = 1;
+        q += (n + 1) / 2;
+    } else {
+        s->dens = q;
+        s->dens_stride = 1;
+        q += n;
+    }
+    s->has_records = s->record_bytes != 0;
+    if (s->record_bytes) {
+        if (s->storage == VRC_STORAGE_PRESHADE) {
+            q = vrc__seg_field8(s, 0, q, (forms >> 2) & 3, n);
+            q = vrc__seg_field8(s, 1, q, (forms >> 4) & 3, n);
+        } else { /* REFLECTION_CUBE: one 16-bit field */
+            uint32_t form = (forms >> 2) & 3;
+            if (form == 0) {
+                s->field[0] = q;
+                s->field_stride[0] = 0;
+                q += 2;
+            } else if (form == 1) {
+                uint32_t base = (uint32_t)q[0] | (uint32_t)q[1] << 8;
+                for (j = 0; j < n; j++) {
+                    uint32_t v = base + q[2 + j];
+                    s->fbuf[0][2 * j] = (uint8_t)v;
+                    s->fbuf[0][2 * j + 1] = (uint8_t)(v >> 8);
+                }
+                s->field[0] = s->fbuf[0];
+                s->field_stride[0] = 2;
+                q += 2 + n;
+            } else {
+                s->field[0] = q;
+                s->field_stride[0] = 2;
+                q += 2 * (size_t)n;
+            }
+        }
+    }
+    s->p = q;
+}
+
+/* Point the fields at interleaved 2-byte records. */
+static VRC__ALWAYS_INLINE void vrc__seg_records(vrc__seg *s, const uint8_t *rec)
+{
+    s->field[0] = rec;
+    s->field[1] = rec + 1;
+    s->field_stride[0] = s->field_stride[1] = 2;
+}
+
+/* Stream bytes of the PACKED segment with these forms. */
+static VRC__ALWAYS_INLINE size_t vrc__seg_size(const vrc__seg *s, uint32_t forms, uint32_t n)
+{
+    uint32_t df = forms & 3;
+    size_t size = df == 0 ? 0 : df == 1 ? (n + 1) / 2 : n;
+    if (s->record_bytes) {
+        if (s->storage == VRC_STORAGE_PRESHADE)
+            size += vrc__packed_field_size((forms >> 2) & 3, 8, n) + vrc__packed_field_size((forms >> 4) & 3, 8, n);
+        else
+            size += vrc__packed_field_size((forms >> 2) & 3, 16, n);
+    }
+    return size;
+}
+
+static VRC__ALWAYS_INLINE int vrc__seg_visible(const uint16_t *vb, uint8_t lo, uint8_t hi)
+{
+    return vb[hi + 1] != vb[lo];
+}
+
+/* Advance to the next segment holding a visible density; 0 at the end. */
+static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint16_t *vb, const int packed)
+{
+    const vrc_cache *c = s->cache;
+    while (s->next < s->seg_end) {
+        uint64_t left = s->ray_end - s->next_first;
+        uint32_t n = left < VRC__SEGMENT ? (uint32_t)left : VRC__SEGMENT;
+        s->index = s->next++;
+        s->first = s->next_first;
+        s->next_first += n;
+        s->n = n;
+        const uint8_t *range = c->segment_range + (packed ? 3 : 2) * s->index;
+        if (!packed) {
+            if (!vrc__seg_visible(vb, range[0], range[1])) continue;
+            s->dens = c->density + s->first;
+            s->dens_stride = 1;
+            s->has_records = s->plain_record_bytes != 0;
+            if (s->has_records) vrc__seg_records(s, c->shade + s->first * 2);
+            return 1;
+        } else {
+            uint32_t forms = range[2];
+            if (!vrc__seg_visible(vb, range[0], range[1])) {
+                s->p += n == VRC__SEGMENT ? c->segment_bytes[forms] : vrc__seg_size(s, forms, n);
+                continue;
+            }
+            vrc__seg_decode(s, forms, range, n);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+#endif /* VRC_SEGMENTS_H */
