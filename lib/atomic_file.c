@@ -4,6 +4,7 @@
 #include "atomic_file.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,14 +13,22 @@
 vrc_result vrc__atomic_open(vrc__atomic_file *f, const char *path)
 {
     size_t n = strlen(path);
-    int fd;
+    int fd, attempt;
     memset(f, 0, sizeof *f);
     f->path = path;
-    f->tmp_path = (char *)vrc__malloc(n + 16);
+    f->tmp_path = (char *)vrc__malloc(n + 24);
     if (!f->tmp_path) return vrc__error(VRC_ENOMEM, "out of memory");
     memcpy(f->tmp_path, path, n);
-    memcpy(f->tmp_path + n, ".tmp-XXXXXX", 12);
-    fd = mkstemp(f->tmp_path);
+    /* O_EXCL under a fresh name, with mode 0666 so the umask applies as for
+     * any file the user writes (mkstemp would make it 0600) */
+    fd = -1;
+    for (attempt = 0; attempt < 100 && fd < 0; attempt++) {
+        static unsigned long counter;
+        unsigned long k = __atomic_add_fetch(&counter, 1, __ATOMIC_RELAXED);
+        snprintf(f->tmp_path + n, 24, ".tmp-%05lx%04lx", (unsigned long)getpid() & 0xFFFFF, k & 0xFFFF);
+        fd = open(f->tmp_path, O_WRONLY | O_CREAT | O_EXCL, 0666);
+        if (fd < 0 && errno != EEXIST) break;
+    }
     if (fd < 0) {
         vrc_result rc = vrc__error(VRC_EIO, "cannot create a temporary file beside '%s': %s", path,
                                    strerror(errno));

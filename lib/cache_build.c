@@ -199,9 +199,10 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
     nr = 0;
     for (y = 0; y < cache->height; y++) {
         row_chunk *c = &job->rows[y];
-        memcpy(cache->density + ns, c->density, c->n_samples);
-        if (chunk_bps) memcpy(cache->shade + ns * bps, c->shade, c->n_samples * bps);
-        memcpy(cache->runs + nr, c->runs, c->n_runs * sizeof(vrc__run));
+        /* an empty row has NULL arrays: memcpy must not see them */
+        if (c->n_samples) memcpy(cache->density + ns, c->density, c->n_samples);
+        if (chunk_bps && c->n_samples) memcpy(cache->shade + ns * bps, c->shade, c->n_samples * bps);
+        if (c->n_runs) memcpy(cache->runs + nr, c->runs, c->n_runs * sizeof(vrc__run));
         memcpy(cache->ray_t0 + r, c->ray_t0, (size_t)cache->width * sizeof(float));
         for (x = 0; x < cache->width; x++, r++) {
             cache->ray_sample[r] = ns;

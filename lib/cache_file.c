@@ -9,6 +9,7 @@
  * so a cache that loads is as safe to composite as one that was built. */
 #include "internal.h"
 #include "atomic_file.h"
+#include "lazy_shading.h"
 
 #include <errno.h>
 #include <math.h>
@@ -43,13 +44,17 @@ enum {
     SEC_RAY_RUN    = 2, /* u64 [rays + 1] */
     SEC_RUNS       = 3, /* (u32 first, u32 count) [n_runs] */
     SEC_RAY_T0     = 4, /* f32 [rays] */
-    SEC_DENSITY    = 5, /* u8 [n_samples] */
-    SEC_SHADE      = 6, /* u8 [n_samples * store bytes] */
-    SEC_KNOWN      = 6
+    SEC_DENSITY    = 5, /* u8 [n_samples] (PLAIN) */
+    SEC_SHADE      = 6, /* u8 [n_samples * record bytes] (PLAIN, or PACKED with lazy shading) */
+    SEC_SEGMENTS   = 7, /* u8 [3 * n_segments]: min, max density, forms (PACKED) */
+    SEC_RAY_BYTE   = 8, /* u64 [rays + 1] (PACKED) */
+    SEC_STREAM     = 9, /* u8 [stream bytes] (PACKED) */
+    SEC_KNOWN      = 9
 };
 
-static const char *const section_names[SEC_KNOWN + 1] = { "?", "ray_sample", "ray_run", "runs",
-                                                          "ray_t0", "density", "shade" };
+static const char *const section_names[SEC_KNOWN + 1] = { "?", "ray_sample", "ray_run", "runs", "ray_t0",
+                                                          "density", "shade", "segments", "ray_byte",
+                                                          "stream" };
 
 typedef char vrc__run_is_8_bytes[sizeof(vrc__run) == 8 ? 1 : -1];
 
@@ -336,12 +341,12 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
     if (opts->flags != 0)
         return vrc__error(VRC_EINVAL, "vrc_cache_save_options: unknown flags 0x%x", (unsigned)opts->flags);
     store = vrc__store_for(cache->storage);
-    if ((cache->storage != VRC_STORAGE_PRESHADE && cache->storage != VRC_STORAGE_NONE) || !store ||
-        cache->encoding != VRC_ENCODING_PLAIN || cache->flags != 0 || cache->density_bits != 8)
-        return vrc__error(VRC_EUNSUPPORTED,
-                          "vrc_cache_save: caches of storage %u, encoding %u, flags 0x%x, %u density bits "
-                          "cannot be saved yet", (unsigned)cache->storage, (unsigned)cache->encoding,
-                          (unsigned)cache->flags, (unsigned)cache->density_bits);
+    if (!store || cache->density_bits != 8)
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_cache_save: caches of storage %u, %u density bits cannot be saved",
+                          (unsigned)cache->storage, (unsigned)cache->density_bits);
+    /* a lazy cache is saved shaded: the file needs no volume */
+    rc = vrc__lazy_shade_all(cache);
+    if (rc != VRC_OK) return rc;
 
     rays = (uint64_t)cache->width * (uint64_t)cache->height;
 #define PLAN(ID, DATA, SIZE, ELEM)          \
@@ -356,8 +361,14 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
     PLAN(SEC_RAY_RUN, cache->ray_run, (rays + 1) * 8, 8);
     PLAN(SEC_RUNS, cache->runs, cache->n_runs * 8, 4);
     PLAN(SEC_RAY_T0, cache->ray_t0, rays * 4, 4);
-    PLAN(SEC_DENSITY, cache->density, cache->n_samples, 1);
-    if (store->bytes_per_sample) PLAN(SEC_SHADE, cache->shade, cache->n_samples * store->bytes_per_sample, 1);
+    if (cache->encoding == VRC_ENCODING_PLAIN) {
+        PLAN(SEC_DENSITY, cache->density, cache->n_samples, 1);
+    } else {
+        PLAN(SEC_SEGMENTS, cache->segment_range, cache->n_segments * 3, 1);
+        PLAN(SEC_RAY_BYTE, cache->ray_byte, (rays + 1) * 8, 8);
+        PLAN(SEC_STREAM, cache->packed, cache->packed_bytes, 1);
+    }
+    if (cache->shade) PLAN(SEC_SHADE, cache->shade, cache->n_samples * store->bytes_per_sample, 1);
 #undef PLAN
 
     header_bytes = PREAMBLE_BYTES + FIELDS_V1_BYTES + n_sec * SECTION_ENTRY_BYTES;
@@ -487,17 +498,13 @@ static vrc_result parse_fields(vrc_cache *c, const uint8_t *h, const source *src
         FAIL("vrc_cache_load: '%s': unknown build flags 0x%x", n, (unsigned)c->flags);
     if (c->density_bits != 8 && c->density_bits != 12 && c->density_bits != 16)
         FAIL("vrc_cache_load: '%s': density_bits %u", n, (unsigned)c->density_bits);
-    if (c->storage == VRC_STORAGE_REFLECTION_CUBE ? (c->cube_resolution < 2 || c->cube_resolution > 64)
+    if (c->storage == VRC_STORAGE_REFLECTION_CUBE ? (c->cube_resolution < 2 || c->cube_resolution > 128)
                                                    : c->cube_resolution != 0)
         FAIL("vrc_cache_load: '%s': cube_resolution %u does not fit storage %u", n,
              (unsigned)c->cube_resolution, (unsigned)c->storage);
-    /* only what this format version holds (new kinds bring new sections) */
-    if ((c->storage != VRC_STORAGE_PRESHADE && c->storage != VRC_STORAGE_NONE) || !vrc__store_for(c->storage) ||
-        c->encoding != VRC_ENCODING_PLAIN || c->flags != 0 || c->density_bits != 8)
-        return vrc__error(VRC_EUNSUPPORTED,
-                          "vrc_cache_load: '%s': storage %u, encoding %u, flags 0x%x, %u density bits "
-                          "are not supported by this build", n, (unsigned)c->storage, (unsigned)c->encoding,
-                          (unsigned)c->flags, (unsigned)c->density_bits);
+    if (!vrc__store_for(c->storage) || c->density_bits != 8)
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_cache_load: '%s': storage %u, %u density bits are not supported "
+                          "by this build", n, (unsigned)c->storage, (unsigned)c->density_bits);
     if (c->air_q > 254) FAIL("vrc_cache_load: '%s': air level %u outside 0..254", n, (unsigned)c->air_q);
     c->step = rd_f64(h + 72);
     c->dt = rd_f64(h + 80);
@@ -671,10 +678,18 @@ static vrc_result check_contents(const vrc_cache *c, const char *name)
         if (!(c->ray_t0[r] >= 0.0f && c->ray_t0[r] < 1e30f))
             FAIL("vrc_cache_load: '%s': ray %zu: entry distance %g", name, r, (double)c->ray_t0[r]);
     }
-    for (i = 0; i < c->n_samples; i++)
+    for (i = 0; c->density && i < c->n_samples; i++) /* PACKED: vrc__packed_validate */
         if (c->density[i] <= c->air_q)
             FAIL("vrc_cache_load: '%s': sample %llu has density %u, at or below the air level %u", name,
                  (unsigned long long)i, (unsigned)c->density[i], (unsigned)c->air_q);
+    if (c->storage == VRC_STORAGE_REFLECTION_CUBE && c->shade) {
+        uint32_t texels = (uint32_t)vrc__cube_texels(c->cube_resolution);
+        for (i = 0; i < c->n_samples; i++)
+            if ((uint32_t)(c->shade[2 * i] | c->shade[2 * i + 1] << 8) >= texels)
+                FAIL("vrc_cache_load: '%s': sample %llu has cube index %u of %u texels", name,
+                     (unsigned long long)i, (unsigned)(c->shade[2 * i] | c->shade[2 * i + 1] << 8),
+                     (unsigned)texels);
+    }
     return VRC_OK;
 }
 
@@ -708,6 +723,7 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     uint32_t header_bytes, fields_bytes, n_sec, version, min_reader;
     section_info info[SEC_KNOWN + 1];
     const vrc__store *store;
+    uint8_t *segments = NULL; /* PACKED: the segment index as read */
     vrc_cache *c;
     uint64_t rays, total;
     vrc_result rc;
@@ -780,9 +796,23 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     CHECK(check_section_size(info, SEC_RAY_RUN, (rays + 1) * 8, n));
     CHECK(check_section_size(info, SEC_RUNS, c->n_runs * 8, n));
     CHECK(check_section_size(info, SEC_RAY_T0, rays * 4, n));
-    CHECK(check_section_size(info, SEC_DENSITY, c->n_samples, n));
-    if (store->bytes_per_sample) CHECK(check_section_size(info, SEC_SHADE, c->n_samples * store->bytes_per_sample, n));
-    else if (info[SEC_SHADE].present) BAD("vrc_cache_load: '%s': a shade section for storage %u", n, (unsigned)c->storage);
+    if (c->encoding == VRC_ENCODING_PLAIN) {
+        CHECK(check_section_size(info, SEC_DENSITY, c->n_samples, n));
+        if (info[SEC_SEGMENTS].present || info[SEC_RAY_BYTE].present || info[SEC_STREAM].present)
+            BAD("vrc_cache_load: '%s': PACKED sections in a PLAIN cache", n);
+    } else {
+        if (info[SEC_DENSITY].present) BAD("vrc_cache_load: '%s': a density section in a PACKED cache", n);
+        CHECK(check_section_size(info, SEC_RAY_BYTE, (rays + 1) * 8, n));
+        if (!info[SEC_SEGMENTS].present || !info[SEC_STREAM].present)
+            BAD("vrc_cache_load: '%s': a PACKED cache without its segments or stream", n);
+        c->packed_bytes = info[SEC_STREAM].size; /* segments: checked against the rays below */
+    }
+    /* records: PLAIN keeps them in the shade section, PACKED in the stream
+     * unless it was shaded lazily */
+    if (store->bytes_per_sample && (c->encoding == VRC_ENCODING_PLAIN || (c->flags & VRC_BUILD_LAZY_SHADING)))
+        CHECK(check_section_size(info, SEC_SHADE, c->n_samples * store->bytes_per_sample, n));
+    else if (info[SEC_SHADE].present)
+        BAD("vrc_cache_load: '%s': a shade section this cache has no use for (storage %u)", n, (unsigned)c->storage);
 
     total = sizeof *c;
     for (id = 1; id <= SEC_KNOWN; id++) total += info[id].size;
@@ -797,7 +827,7 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     }
 
     for (id = 1; id <= SEC_KNOWN; id++) {
-        static const size_t elem[SEC_KNOWN + 1] = { 0, 8, 8, 4, 4, 1, 1 };
+        static const size_t elem[SEC_KNOWN + 1] = { 0, 8, 8, 4, 4, 1, 1, 1, 8, 1 };
         uint8_t *data;
         if (!info[id].present) continue;
         if (mapping) {
@@ -816,7 +846,10 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
         case SEC_RUNS: c->runs = (vrc__run *)(void *)data; break;
         case SEC_RAY_T0: c->ray_t0 = (float *)(void *)data; break;
         case SEC_DENSITY: c->density = data; break;
-        default: c->shade = data; break;
+        case SEC_SHADE: c->shade = data; break;
+        case SEC_SEGMENTS: segments = data; break;
+        case SEC_RAY_BYTE: c->ray_byte = (uint64_t *)(void *)data; break;
+        default: c->packed = data; break;
         }
         if (!mapping) CHECK(read_at(src, info[id].offset, data, (size_t)info[id].size));
         if (verify && crc32_update(0, data, (size_t)info[id].size) != info[id].crc)
@@ -824,7 +857,26 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
         if (!host_is_little_endian()) swap_elements(data, (size_t)info[id].size, elem[id]);
     }
     CHECK(check_contents(c, n));
-    CHECK(vrc__cache_index_segments(c)); /* the composite's empty-space index */
+    CHECK(vrc__cache_index_segments(c)); /* ray_segment; PLAIN: the empty-space index */
+    if (c->encoding == VRC_ENCODING_PACKED) {
+        /* the segment index is owned, also when the rest is mapped */
+        if (info[SEC_SEGMENTS].size != c->n_segments * 3)
+            BAD("vrc_cache_load: '%s': the segments section has %llu bytes, not %llu", n,
+                (unsigned long long)info[SEC_SEGMENTS].size, (unsigned long long)(c->n_segments * 3));
+        c->segment_range = (uint8_t *)vrc__malloc((size_t)info[SEC_SEGMENTS].size);
+        if (!c->segment_range) {
+            rc = vrc__error(VRC_ENOMEM, "vrc_cache_load: out of memory");
+            goto fail;
+        }
+        memcpy(c->segment_range, segments, (size_t)info[SEC_SEGMENTS].size);
+        if (!mapping) {
+            free(segments);
+            segments = NULL;
+        }
+        vrc__packed_init_sizes(c);
+        rc = vrc__packed_validate(c);
+        if (rc != VRC_OK) BAD("vrc_cache_load: '%s': %s", n, vrc_error_message());
+    }
 #undef CHECK
 #undef BAD
     *out = c;
@@ -832,6 +884,7 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
 
 fail:
     free(header);
+    if (!mapping) free(segments);
     vrc_cache_free(c);
     return rc;
 }

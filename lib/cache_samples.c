@@ -1,55 +1,74 @@
 /* lib/cache_samples.c - the per-sample walk of lib/cache_samples.h. */
 #include "cache_samples.h"
 
-vrc_result vrc__sample_walk_supported(const vrc_cache *cache, const char *who)
+void vrc__sample_walk_start(vrc__sample_walk *w, const vrc__composite_job *job, size_t ray)
 {
-    if ((cache->storage == VRC_STORAGE_PRESHADE || cache->storage == VRC_STORAGE_NONE) &&
-        cache->encoding == VRC_ENCODING_PLAIN && !(cache->flags & VRC_BUILD_LAZY_SHADING) && cache->density)
-        return VRC_OK;
-    return vrc__error(VRC_EUNSUPPORTED, "%s: caches with storage %u, encoding %u, flags 0x%x are not supported yet",
-                      who, (unsigned)cache->storage, (unsigned)cache->encoding, (unsigned)cache->flags);
-}
-
-void vrc__sample_walk_start(vrc__sample_walk *w, const vrc_cache *cache, const float *lut,
-                            float termination, size_t ray)
-{
-    w->cache = cache;
-    w->lut = lut;
-    w->termination = termination;
-    w->i = cache->ray_sample[ray];
-    w->run = cache->ray_run[ray];
-    w->run_end = cache->ray_run[ray + 1];
-    w->k = 0;
-    w->left = 0;
+    const vrc_cache *c = job->cache;
+    w->job = job;
+    vrc__seg_start(&w->sg, c, ray, c->encoding == VRC_ENCODING_PACKED);
+    vrc__lazy_ray_start(&w->lr, ray);
+    w->in_segment = 0;
+    w->j = 0;
+    w->run = c->ray_run[ray];
+    w->run_first = c->ray_sample[ray];
     w->done = 0;
     w->acc.r = w->acc.g = w->acc.b = w->acc.a = 0.0f;
 }
 
+/* The shading terms of sample j of the current segment, as the store's
+ * composite loop reads them. */
+static void terms(const vrc__sample_walk *w, uint32_t j, float *d, float *s)
+{
+    const vrc__composite_job *job = w->job;
+    const vrc__seg *sg = &w->sg;
+    switch (job->cache->storage) {
+    case VRC_STORAGE_PRESHADE:
+        *d = vrc__unit_from_byte[sg->field[0][j * sg->field_stride[0]]];
+        *s = vrc__unit_from_byte[sg->field[1][j * sg->field_stride[1]]];
+        break;
+    case VRC_STORAGE_REFLECTION_CUBE: {
+        const uint8_t *r = sg->field[0] + j * sg->field_stride[0];
+        const float *t = job->cube + 2 * (r[0] | r[1] << 8);
+        *d = t[0];
+        *s = t[1];
+        break;
+    }
+    default:
+        *d = 1.0f;
+        *s = 0.0f;
+        break;
+    }
+}
+
 int vrc__sample_walk_next(vrc__sample_walk *w, float rgba[4], uint32_t *k)
 {
-    const vrc_cache *c = w->cache;
+    const vrc__composite_job *job = w->job;
+    const vrc_cache *c = job->cache;
+    const int packed = c->encoding == VRC_ENCODING_PACKED;
     for (;;) {
         const float *e;
-        float d = 1.0f, s = 0.0f, sa;
+        float d, s, sa;
+        uint32_t j;
         uint64_t i;
-        uint32_t kk;
         if (w->done) return 0;
-        if (w->left == 0) {
-            if (w->run >= w->run_end) return 0;
-            w->k = c->runs[w->run].first;
-            w->left = c->runs[w->run].count;
-            w->run++;
-            continue;
+        if (!w->in_segment || w->j >= w->sg.n) {
+            if (!(packed ? vrc__seg_next(&w->sg, job->visible_below, 1) : vrc__seg_next(&w->sg, job->visible_below, 0)))
+                return 0;
+            if (c->segment_state) vrc__seg_records(&w->sg, vrc__lazy_records(job, &w->lr, &w->sg));
+            w->in_segment = 1;
+            w->j = 0;
         }
-        i = w->i++;
-        kk = w->k++;
-        w->left--;
-        e = w->lut + 4 * (size_t)c->density[i];
+        j = w->j++;
+        e = job->lut + 4 * (size_t)w->sg.dens[j * w->sg.dens_stride];
         if (e[3] == 0.0f) continue; /* as the composite: transparent samples add nothing */
-        if (c->storage == VRC_STORAGE_PRESHADE) {
-            d = vrc__unit_from_byte[c->shade[2 * i]];
-            s = vrc__unit_from_byte[c->shade[2 * i + 1]];
+        /* the sample's index along the ray, from the runs */
+        i = w->sg.first + j;
+        while (i >= w->run_first + c->runs[w->run].count) {
+            w->run_first += c->runs[w->run].count;
+            w->run++;
         }
+        *k = c->runs[w->run].first + (uint32_t)(i - w->run_first);
+        terms(w, j, &d, &s);
         /* the sample's contribution before the composite weights it by
          * (1 - A): exactly the bracket of vrc__acc_add */
         sa = s * e[3];
@@ -57,8 +76,7 @@ int vrc__sample_walk_next(vrc__sample_walk *w, float rgba[4], uint32_t *k)
         rgba[1] = e[1] * d + sa;
         rgba[2] = e[2] * d + sa;
         rgba[3] = e[3];
-        *k = kk;
-        w->done = vrc__acc_add(&w->acc, e, d, s, w->termination);
+        w->done = vrc__acc_add(&w->acc, e, d, s, job->termination);
         return 1;
     }
 }

@@ -75,8 +75,7 @@ static vrc_result composite_band(void *ctx, size_t task, int worker)
     return VRC_OK;
 }
 
-/* Resolve the options and make the tables and job of a composite. */
-static vrc_result setup(vrc__composite_job *job, vrc__tables *tables, vrc__composite_params *params,
+vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vrc__composite_params *params,
                         const vrc_cache *cache, const vrc_tf *tf, const vrc_composite_options *opts)
 {
     vrc__light light;
@@ -119,7 +118,7 @@ vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf 
     if (image->width != cache->width || image->height != cache->height)
         return vrc__error(VRC_EMISMATCH, "vrc_composite: image is %dx%d but the cache is %dx%d",
                           (int)image->width, (int)image->height, (int)cache->width, (int)cache->height);
-    rc = setup(&job, &tables, &params, cache, tf, opts);
+    rc = vrc__composite_setup(&job, &tables, &params, cache, tf, opts);
     if (rc != VRC_OK) return rc;
     job.pixels = image->pixels;
     job.stride = image->width;
@@ -188,7 +187,7 @@ vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache
     VRC__CHECK_ARG(cache != NULL, "cache");
     VRC__CHECK_ARG(tf != NULL, "tf");
     *samples = 0;
-    rc = setup(&job, &tables, &params, cache, tf, opts);
+    rc = vrc__composite_setup(&job, &tables, &params, cache, tf, opts);
     if (rc != VRC_OK) return rc;
     t.job = &job;
     t.y0 = params.rect[1];

@@ -162,3 +162,61 @@ vrc_result vrc__packed_encode(vrc_cache *c)
     }
     return VRC_OK;
 }
+
+vrc_result vrc__packed_validate(const vrc_cache *c)
+{
+    size_t rays = (size_t)c->width * (size_t)c->height, r;
+    uint32_t texels = c->storage == VRC_STORAGE_REFLECTION_CUBE ? (uint32_t)vrc__cube_texels(c->cube_resolution) : 0;
+    const uint32_t bps = vrc__packed_record_bytes(c);
+    /* the forms a field may take: 0..2 for the fields the stream has */
+    uint32_t field_forms = bps ? (c->storage == VRC_STORAGE_PRESHADE ? 0x3Fu : 0x0Fu) : 0x03u;
+    vrc__seg sg;
+    for (r = 0; r < rays; r++) {
+        uint64_t g, at = c->ray_byte[r], end_byte = c->ray_byte[r + 1];
+        if (end_byte < at || end_byte > c->packed_bytes)
+            return vrc__error(VRC_EFORMAT, "packed stream: ray %zu has bad byte offsets", r);
+        vrc__seg_start(&sg, c, r, 1);
+        for (g = c->ray_segment[r]; g < c->ray_segment[r + 1]; g++) {
+            const uint8_t *info = c->segment_range + 3 * g;
+            uint64_t first = sg.next_first;
+            uint32_t n = sg.ray_end - first < VRC__SEGMENT ? (uint32_t)(sg.ray_end - first) : VRC__SEGMENT, j, f;
+            uint32_t forms = info[2], df = forms & 3;
+            size_t size;
+            if ((forms & ~field_forms) || df == 3 || ((forms >> 2) & 3) == 3 || ((forms >> 4) & 3) == 3)
+                return vrc__error(VRC_EFORMAT, "packed stream: ray %zu segment %llu has bad forms 0x%x", r,
+                                  (unsigned long long)g, (unsigned)forms);
+            if (info[0] > info[1] || info[0] <= c->air_q || (df == 0 && info[0] != info[1]) ||
+                (df == 1 && info[1] - info[0] > 15))
+                return vrc__error(VRC_EFORMAT, "packed stream: ray %zu segment %llu has a bad density range", r,
+                                  (unsigned long long)g);
+            size = vrc__packed_segment_size(forms, n, c);
+            if (size > end_byte - at)
+                return vrc__error(VRC_EFORMAT, "packed stream: ray %zu segment %llu passes the ray's bytes", r,
+                                  (unsigned long long)g);
+            /* decode it: densities inside the range, cube indices inside the cube */
+            sg.p = c->packed + at;
+            sg.index = g;
+            sg.first = first;
+            sg.n = n;
+            vrc__seg_decode(&sg, forms, info, n);
+            for (j = 0; j < n; j++) {
+                uint8_t q = sg.dens[j * sg.dens_stride];
+                if (q < info[0] || q > info[1])
+                    return vrc__error(VRC_EFORMAT, "packed stream: ray %zu segment %llu: density %u outside its "
+                                      "range %u..%u", r, (unsigned long long)g, (unsigned)q, (unsigned)info[0],
+                                      (unsigned)info[1]);
+                if (texels && bps) {
+                    const uint8_t *rec = sg.field[0] + j * sg.field_stride[0];
+                    if ((uint32_t)(rec[0] | rec[1] << 8) >= texels)
+                        return vrc__error(VRC_EFORMAT, "packed stream: ray %zu: cube index out of range", r);
+                }
+            }
+            (void)f;
+            at += size;
+            sg.next_first += n;
+        }
+        if (at != end_byte)
+            return vrc__error(VRC_EFORMAT, "packed stream: ray %zu does not end where the next begins", r);
+    }
+    return VRC_OK;
+}

@@ -266,9 +266,9 @@ static vrc_result deep_reserve(deep_line *l, size_t need)
 }
 
 /* Walk the rays of row y, columns [x0, x1), into l. */
-static vrc_result deep_fill_line(deep_line *l, const vrc_cache *cache, const float *lut, float term,
-                                 int32_t y, int32_t x0, int32_t x1)
+static vrc_result deep_fill_line(deep_line *l, const vrc__composite_job *job, int32_t y, int32_t x0, int32_t x1)
 {
+    const vrc_cache *cache = job->cache;
     int32_t x;
     l->n = 0;
     for (x = x0; x < x1; x++) {
@@ -277,7 +277,7 @@ static vrc_result deep_fill_line(deep_line *l, const vrc_cache *cache, const flo
         vrc__sample_walk walk;
         float rgba[4];
         uint32_t k;
-        vrc__sample_walk_start(&walk, cache, lut, term, ray);
+        vrc__sample_walk_start(&walk, job, ray);
         while (vrc__sample_walk_next(&walk, rgba, &k)) {
             size_t i = l->n, cap;
             double z = t0 + (double)k * dt;
@@ -336,7 +336,7 @@ static vrc_result deep_pack_line(deep_line *l, const int *order, int32_t width, 
     return VRC_OK;
 }
 
-static vrc_result write_deep(exr_context_t ctxt, exr_sink *sink, const vrc_cache *cache, const float *lut,
+static vrc_result write_deep(exr_context_t ctxt, exr_sink *sink, const vrc__composite_job *job,
                              const vrc__composite_params *params, const char *path)
 {
     static const char *const who = "vrc_export_deep_exr";
@@ -350,8 +350,8 @@ static vrc_result write_deep(exr_context_t ctxt, exr_sink *sink, const vrc_cache
 
     display.min.x = 0;
     display.min.y = 0;
-    display.max.x = cache->width - 1;
-    display.max.y = cache->height - 1;
+    display.max.x = job->cache->width - 1;
+    display.max.y = job->cache->height - 1;
     data.min.x = x0;
     data.min.y = y0;
     data.max.x = x0 + w - 1;
@@ -385,7 +385,7 @@ static vrc_result write_deep(exr_context_t ctxt, exr_sink *sink, const vrc_cache
     if (!line.counts) return vrc__error(VRC_ENOMEM, "%s: out of memory", who);
     for (y = y0; y < y0 + h && rc == VRC_OK; y++) {
         size_t bytes = 0;
-        rc = deep_fill_line(&line, cache, lut, (float)params->termination, y, x0, x0 + w);
+        rc = deep_fill_line(&line, job, y, x0, x0 + w);
         if (rc == VRC_OK) rc = deep_pack_line(&line, order, w, &bytes);
         if (rc == VRC_OK) {
             /* uncompressed: one scanline per chunk, packed = unpacked */
@@ -404,35 +404,40 @@ vrc_result vrc_export_deep_exr(const vrc_cache *cache, const vrc_tf *tf, const c
                                const vrc_composite_options *opts)
 {
     vrc__composite_params params;
+    vrc__composite_job job;
+    vrc__tables tables;
     vrc__atomic_file f;
     exr_context_t ctxt = NULL;
     exr_sink sink;
-    float lut[4 * 256];
     exr_result_t rv;
     vrc_result rc;
 
     VRC__CHECK_ARG(cache != NULL, "cache");
     VRC__CHECK_ARG(tf != NULL, "tf");
     VRC__CHECK_ARG(path != NULL, "path");
-    rc = vrc__composite_params_resolve(&params, opts, cache->width, cache->height);
+    if (opts && opts->mix == VRC_MIX_POST)
+        return vrc__error(VRC_EINVAL, "vrc_export_deep_exr: VRC_MIX_POST makes two images; a deep image has one "
+                          "classification (use an intermix mode)");
+    rc = vrc__composite_setup(&job, &tables, &params, cache, tf, opts);
     if (rc != VRC_OK) return rc;
-    rc = vrc__sample_walk_supported(cache, "vrc_export_deep_exr");
-    if (rc != VRC_OK) return rc;
-    vrc__tf_classify(tf, cache->step, 256, cache->air_q, lut);
 
     rc = vrc__atomic_open(&f, path);
-    if (rc != VRC_OK) return rc;
+    if (rc != VRC_OK) {
+        vrc__tables_free(&tables);
+        return rc;
+    }
     rv = start_write(&ctxt, &sink, &f);
     if (rv != EXR_ERR_SUCCESS) {
         rc = exr_fail(&sink, rv, "vrc_export_deep_exr", path, "start");
     } else {
-        rc = write_deep(ctxt, &sink, cache, lut, &params, path);
+        rc = write_deep(ctxt, &sink, &job, &params, path);
         rv = exr_finish(&ctxt);
         if (rc == VRC_OK && rv != EXR_ERR_SUCCESS)
             rc = exr_fail(&sink, rv, "vrc_export_deep_exr", path, "finish the file");
     }
     if (rc == VRC_OK) rc = vrc__atomic_commit(&f);
     else vrc__atomic_abort(&f);
+    vrc__tables_free(&tables);
     if (rc == VRC_OK) vrc__clear_error();
     return rc;
 }

@@ -303,6 +303,10 @@ uint32_t vrc__packed_record_bytes(const vrc_cache *cache);
 vrc_result vrc__packed_encode(vrc_cache *cache);
 /* Fill cache->segment_bytes (after packing or loading). */
 void vrc__packed_init_sizes(vrc_cache *cache);
+/* Check a loaded stream against the cache's counts: every segment well
+ * formed, inside its ray's bytes, densities inside their range and above
+ * air, cube indices inside the cube. */
+vrc_result vrc__packed_validate(const vrc_cache *cache);
 /* Stream bytes of a segment of n samples with these forms. */
 size_t vrc__packed_segment_size(uint32_t forms, uint32_t n, const vrc_cache *cache);
 
@@ -319,5 +323,9 @@ typedef struct vrc__tables {
 vrc_result vrc__tables_make(vrc__tables *t, const vrc__composite_params *p, const vrc_tf *tf, double step,
                             uint32_t air_q, uint32_t storage, uint32_t cube_resolution, const vrc__light *light);
 void vrc__tables_free(vrc__tables *t);
+/* Resolve a composite's options and make its tables and job (pixels and
+ * stride left unset). Free the tables with vrc__tables_free. */
+vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vrc__composite_params *params,
+                                const vrc_cache *cache, const vrc_tf *tf, const vrc_composite_options *opts);
 
 #endif /* VRC_INTERNAL_H */

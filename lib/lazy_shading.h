@@ -30,4 +30,7 @@ static inline void vrc__lazy_ray_start(vrc__lazy_ray *lr, size_t ray)
  * which is identical, rather than wait. */
 const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *lr, vrc__seg *sg);
 
+/* Shade every segment not yet shaded (before saving a lazy cache). */
+vrc_result vrc__lazy_shade_all(const vrc_cache *cache);
+
 #endif /* VRC_LAZY_SHADING_H */

@@ -54,11 +54,16 @@ static VRC__ALWAYS_INLINE void vrc__seg_start(vrc__seg *s, const vrc_cache *c, s
     s->seg_end = c->ray_segment[ray + 1];
     s->next_first = c->ray_sample[ray];
     s->ray_end = c->ray_sample[ray + 1];
-    /* lazily shaded records are read through lazy_shading.c, not here */
-    s->plain_record_bytes = c->shade && !c->segment_state ? 2 : 0; /* both shaded stores have 2-byte records */
+    /* Records in cache->shade (PLAIN, or PACKED with lazy shading), unless
+     * still being shaded lazily: those come through lazy_shading.c. Both
+     * shaded stores have 2-byte records. */
+    s->plain_record_bytes = c->shade && !c->segment_state ? 2 : 0;
+    s->field[0] = s->field[1] = NULL;
+    s->field_stride[0] = s->field_stride[1] = 0;
     if (packed) {
         s->p = c->packed + c->ray_byte[ray];
-        s->record_bytes = c->storage != VRC_STORAGE_NONE && !c->segment_state ? 2 : 0; /* vrc__packed_record_bytes */
+        /* as vrc__packed_record_bytes: records are in the stream unless lazy */
+        s->record_bytes = c->storage != VRC_STORAGE_NONE && !(c->flags & VRC_BUILD_LAZY_SHADING) ? 2 : 0;
         s->storage = c->storage;
     }
 }
@@ -203,6 +208,10 @@ static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint16_t *vb, con
                 continue;
             }
             vrc__seg_decode(s, forms, range, n);
+            if (!s->record_bytes && s->plain_record_bytes) {
+                s->has_records = 1;
+                vrc__seg_records(s, c->shade + s->first * 2);
+            }
             return 1;
         }
     }

@@ -311,6 +311,67 @@ static void test_round_trip(const fixture *f)
     unlink(path);
 }
 
+/* Every storage x encoding x lazy/eager: saved, loaded three ways, and
+ * composited to the same images; a lazy cache loads shaded (its volume is
+ * not in the file). Returns the bytes of a PACKED cube file for the
+ * corruption tests. */
+static uint8_t *test_round_trip_kinds(const fixture *f, size_t *packed_size)
+{
+    static const uint32_t storages[3] = { VRC_STORAGE_PRESHADE, VRC_STORAGE_REFLECTION_CUBE, VRC_STORAGE_NONE };
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_camera *cam = NULL;
+    uint8_t *keep = NULL;
+    char path[512];
+    int s, e, lazy;
+    co.width = 41;
+    co.height = 33;
+    REQUIRE_OK(vrc_camera_orbit(&cam, f->volume, 50.0, 25.0, 1.1, &co));
+    path_in_tmp(path, sizeof path, "kinds.vrcc");
+    for (s = 0; s < 3; s++)
+        for (e = VRC_ENCODING_PLAIN; e <= VRC_ENCODING_PACKED; e++)
+            for (lazy = 0; lazy <= 1; lazy++) {
+                vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+                vrc_cache_load_options lo = VRC_CACHE_LOAD_OPTIONS_INIT;
+                vrc_cache *orig = NULL, *mapped = NULL, *read = NULL, *mem = NULL;
+                vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+                uint8_t *bytes;
+                size_t size = 0;
+                bo.storage = storages[s];
+                bo.encoding = (uint32_t)e;
+                bo.flags = lazy ? VRC_BUILD_LAZY_SHADING : 0;
+                bo.cube_resolution = 20;
+                REQUIRE_OK(vrc_cache_build(&orig, f->volume, cam, &bo));
+                CHECK_OK(vrc_cache_save(orig, path, NULL));
+                CHECK_OK(vrc_cache_load(&mapped, path, NULL));
+                lo.flags = VRC_CACHE_LOAD_NO_MMAP;
+                CHECK_OK(vrc_cache_load(&read, path, &lo));
+                bytes = read_file(path, &size);
+                CHECK(bytes != NULL);
+                if (bytes) CHECK_OK(vrc_cache_load_memory(&mem, bytes, size, NULL));
+                if (mapped && read && mem) {
+                    CHECK(same_composites(f, orig, mapped));
+                    CHECK(same_composites(f, orig, read));
+                    CHECK(same_composites(f, orig, mem));
+                    CHECK(same_stats(orig, mem));
+                    CHECK_OK(vrc_cache_get_stats(&st, mem));
+                    CHECK(st.storage == storages[s] && st.encoding == (uint32_t)e);
+                }
+                if (s == 1 && e == VRC_ENCODING_PACKED && !lazy) {
+                    keep = bytes;
+                    *packed_size = size;
+                } else {
+                    free(bytes);
+                }
+                vrc_cache_free(orig);
+                vrc_cache_free(mapped);
+                vrc_cache_free(read);
+                vrc_cache_free(mem);
+            }
+    unlink(path);
+    vrc_camera_free(cam);
+    return keep;
+}
+
 /* A camera that sees none of the volume: every section but the ray tables
  * is empty. */
 static void test_empty_cache(const fixture *f)
@@ -440,7 +501,7 @@ static void test_inconsistent(const uint8_t *bytes, size_t size)
         case 0: put32(b + 40, 0); break;                              /* width 0 */
         case 1: put32(b + 44, 20000); break;                          /* height above the limit */
         case 2: put32(b + 48, 7); break;                              /* unknown storage */
-        case 3: put32(b + 48, 2); put32(b + 64, 32); want = VRC_EUNSUPPORTED; break; /* cube: not yet */
+        case 3: put32(b + 48, 2); put32(b + 64, 32); break;           /* preshade records relabelled as cube indices */
         case 4: put32(b + 68, 255); break;                            /* air level */
         case 5: put64(b + 80, 0x7ff8000000000000ull); break;       /* dt NaN */
         case 6: put64(b + 96, get64(b + 96) + 1); break;              /* n_samples */
@@ -669,6 +730,13 @@ int main(void)
     test_limits(bytes, size);
     test_failed_saves(cache);
     free(bytes);
+    /* the same corruption tests on a PACKED reflection-cube file */
+    bytes = test_round_trip_kinds(&f, &size);
+    if (bytes) {
+        test_truncated(bytes, size);
+        test_bit_flips(&f, bytes, size);
+        free(bytes);
+    }
     unlink(path);
     vrc_cache_free(cache);
     fixture_free(&f);

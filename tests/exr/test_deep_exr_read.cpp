@@ -271,25 +271,29 @@ int main()
     vrc_tf *tf = nullptr;
     REQUIRE_OK(vrc_tf_from_points(&tf, color, 3, op, 4, 0));
 
-    const uint32_t storages[2] = { VRC_STORAGE_PRESHADE, VRC_STORAGE_NONE };
-    for (int s = 0; s < 2; s++) {
+    // every storage, PLAIN and PACKED, eager and lazy: 3 x 2 x 2 cases
+    const uint32_t storages[3] = { VRC_STORAGE_PRESHADE, VRC_STORAGE_NONE, VRC_STORAGE_REFLECTION_CUBE };
+    for (int kind = 0; kind < 12; kind++) {
+        int s = kind % 3, packed = (kind / 3) % 2, lazy = kind / 6;
         vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
         co.width = 48;
         co.height = 36;
-        co.projection = s ? VRC_PROJECTION_ORTHOGRAPHIC : VRC_PROJECTION_PERSPECTIVE;
+        co.projection = s == 1 ? VRC_PROJECTION_ORTHOGRAPHIC : VRC_PROJECTION_PERSPECTIVE;
         vrc_camera *cam = nullptr;
         REQUIRE_OK(vrc_camera_orbit(&cam, vol, 35.0, 25.0, 1.3, &co));
         vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
         bo.storage = storages[s];
-        bo.step = s ? 0.6 : 1.0;
+        bo.encoding = packed ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
+        bo.flags = lazy ? VRC_BUILD_LAZY_SHADING : 0;
+        bo.step = s == 1 ? 0.6 : 1.0;
         vrc_cache *cache = nullptr;
         REQUIRE_OK(vrc_cache_build(&cache, vol, cam, &bo));
         vrc_image *img = nullptr;
         REQUIRE_OK(vrc_image_create(&img, co.width, co.height));
         vrc_composite_options o = VRC_COMPOSITE_OPTIONS_INIT;
-        o.termination = s ? 0.95 : 0.0;
+        o.termination = s == 1 ? 0.95 : 0.0;
         REQUIRE_OK(vrc_composite(img, cache, tf, &o));
-        if (s == 0) test_flat(img);
+        if (kind == 0) test_flat(img);
 
         double dt = bo.step; // unit spacing: the sample distance is the step
         std::string path = tmp_path("deep.exr");
