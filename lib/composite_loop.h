@@ -34,7 +34,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
             while (vrc__seg_next(&sg, job->visible_below, packed)) {
                 uint32_t j;
 #if VRC__STORE_RECORD_BYTES
-                if (lazy) vrc__seg_records(&sg, vrc__lazy_records(job, &lr, &sg));
+                if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
 #endif
                 for (j = 0; j < sg.n; j++) {
                     const float *e = job->lut + 4 * sg.dens[j * sg.dens_stride];

@@ -30,6 +30,16 @@ static inline void vrc__lazy_ray_start(vrc__lazy_ray *lr, size_t ray)
  * which is identical, rather than wait. */
 const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *lr, vrc__seg *sg);
 
+/* The same, with the common case (already shaded) inline. */
+static VRC__ALWAYS_INLINE const uint8_t *vrc__lazy_records_fast(const vrc__composite_job *job, vrc__lazy_ray *lr,
+                                                                 vrc__seg *sg)
+{
+    const vrc_cache *c = job->cache;
+    if (__atomic_load_n(&c->segment_state[sg->index], __ATOMIC_ACQUIRE) == VRC__LAZY_SHADED)
+        return c->shade + sg->first * 2; /* both shaded stores have 2-byte records */
+    return vrc__lazy_records(job, lr, sg);
+}
+
 /* Shade every segment not yet shaded (before saving a lazy cache). */
 vrc_result vrc__lazy_shade_all(const vrc_cache *cache);
 

@@ -252,7 +252,7 @@ static vrc_result parse_field(nrrd_header *h, const char *name, size_t name_len,
         for (i = 0; i < sizeof unsupported_types / sizeof unsupported_types[0]; i++)
             if (vrc__strn_ieq(v, strlen(v), unsupported_types[i])) {
                 h->type_unsupported = 1;
-                snprintf(h->type_name, sizeof h->type_name, "%s", v);
+                snprintf(h->type_name, sizeof h->type_name, "%.60s", v); /* a known name: short */
                 return VRC_OK;
             }
         snprintf(msg, sizeof msg, "unknown type '%.60s'", v);
@@ -276,7 +276,7 @@ static vrc_result parse_field(nrrd_header *h, const char *name, size_t name_len,
         else if (vrc__strn_ieq(v, strlen(v), "ascii") || vrc__strn_ieq(v, strlen(v), "text") ||
                  vrc__strn_ieq(v, strlen(v), "txt") || vrc__strn_ieq(v, strlen(v), "hex") ||
                  vrc__strn_ieq(v, strlen(v), "bzip2") || vrc__strn_ieq(v, strlen(v), "bz2")) {
-            snprintf(msg, sizeof msg, "encoding '%s' is not supported (raw and gzip are)", v);
+            snprintf(msg, sizeof msg, "encoding '%.20s' is not supported (raw and gzip are)", v);
             return fail(h, VRC_EUNSUPPORTED, msg);
         } else {
             snprintf(msg, sizeof msg, "unknown encoding '%.60s'", v);

@@ -24,7 +24,10 @@ def main():
         exe = os.path.join(tmp, "example")
         open(c_file, "w").write(m.group(1))
         cc = os.environ.get("CC", "cc")
-        cmd = [cc, "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic",
+        # a sanitized libvrc needs the program built with the same runtime
+        sanitize = os.environ.get("VRC_SANITIZE", "none")
+        extra = [] if sanitize in ("", "none") else ["-fsanitize=" + sanitize]
+        cmd = [cc] + extra + ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic",
                "-I", os.path.join(src_root, "include"), "-I", os.path.join(src_root, "include", "vrc"),
                "-I", os.path.join(build, "include"),
                "-I", os.path.join(build, "include", "vrc"),

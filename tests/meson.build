@@ -46,10 +46,12 @@ if add_languages('cpp', required : false, native : false)
 endif
 
 # the C example in README.md compiles and runs
+readme_env = environment()
+readme_env.set('VRC_SANITIZE', get_option('b_sanitize'))
 test('readme_example', python3,
      args : [files('check_readme_example.py'), meson.project_source_root() / 'README.md',
              meson.project_build_root()],
-     env : test_env, suite : 'unit')
+     env : readme_env, suite : 'unit')
 
 # volume_file.h and tf_file.h readers ("files"): unit tests, the real
 # volumes read as raw (skips without VRC_DATA_DIR), and the volume_dump
@@ -91,3 +93,15 @@ if exr_dep.found() and add_languages('cpp', required : false, native : false)
 endif
 exr_export = executable('exr_export', 'tools/exr_export.c', dependencies : [vrc_dep],
                         include_directories : inc)
+
+# the vrc command line, end to end (suite 'cli'): tests/cli/test_cli.py
+cli_test_args = [files('cli/test_cli.py'), vrc_cli]
+foreach d : [[exr_dep, '--exr'], [cjson_dep, '--json'], [zlib_dep, '--zlib']]
+  if d[0].found()
+    cli_test_args += d[1]
+  endif
+endforeach
+if not png_dep.found()
+  cli_test_args += '--no-png'
+endif
+test('cli', python3, args : cli_test_args, env : test_env, suite : 'cli', timeout : 600)

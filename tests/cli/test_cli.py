@@ -1,0 +1,438 @@
+#!/usr/bin/env python3
+"""End-to-end tests of the `vrc` command line (meson suite 'cli').
+
+usage: test_cli.py VRC [--exr] [--json] [--zlib] [--no-png]
+
+Runs every subcommand on small volumes written here (a raw u8 volume, a
+head phantom as NRRD and MetaImage) in a temporary folder: build ->
+composite (PNG and EXR, several TFs) -> info on each file -> render (the
+same bytes as composite) -> export-deep, the demo, and the exit codes
+(0 ok, 1 vrc error, 2 usage, 3 I/O). With VRC_DATA_DIR holding the CT
+head, the same on it; without, that part is skipped with a message.
+Exit 0 when every check passes, 1 otherwise, 77 (skip) without PNG.
+"""
+import gzip
+import os
+import pty
+import re
+import struct
+import subprocess
+import sys
+import tempfile
+import threading
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+EXR_MAGIC = b"\x76\x2f\x31\x01"  # 20000630 little-endian
+CACHE_MAGIC = b"\x89VRC\r\n\x1a\n"
+
+args = sys.argv[1:]
+if not args:
+    sys.exit(__doc__)
+VRC = args[0]
+HAVE_EXR = "--exr" in args
+HAVE_JSON = "--json" in args
+HAVE_ZLIB = "--zlib" in args
+if "--no-png" in args:
+    print("SKIP: this build has no PNG writer (libpng); the CLI tests need it")
+    sys.exit(77)
+
+checks = 0
+failures = []
+
+
+def check(cond, what):
+    global checks
+    checks += 1
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what)
+    return cond
+
+
+def vrc(*argv, code=0, what=None):
+    """Run vrc; check its exit code; return (stdout, stderr)."""
+    p = subprocess.run([VRC] + [str(a) for a in argv], capture_output=True, text=True, timeout=240)
+    label = what or " ".join(str(a) for a in argv)
+    if not check(p.returncode == code, "exit %d (want %d): vrc %s\n%s%s" % (p.returncode, code, label, p.stdout, p.stderr)):
+        pass
+    return p.stdout, p.stderr
+
+
+def read(path):
+    with open(path, "rb") as f:
+        return f.read()
+
+
+def is_png(path):
+    return os.path.exists(path) and read(path)[:8] == PNG_MAGIC
+
+
+def is_exr(path):
+    return os.path.exists(path) and read(path)[:4] == EXR_MAGIC
+
+
+# --- inputs ---------------------------------------------------------------
+
+def raw_volume(dims):
+    """A ball of soft tissue (~80) with a dense shell (~200) and a hot core."""
+    nx, ny, nz = dims
+    out = bytearray()
+    for z in range(nz):
+        for y in range(ny):
+            for x in range(nx):
+                dx, dy, dz = (x - nx / 2) / (nx / 2), (y - ny / 2) / (ny / 2), (z - nz / 2) / (nz / 2)
+                r = (dx * dx + dy * dy + dz * dz) ** 0.5
+                v = 0
+                if r < 0.9:
+                    v = 80 + (x * 7 + y * 3 + z) % 20
+                if 0.6 < r < 0.75:
+                    v = 200 + (x + y) % 40
+                if r < 0.2:
+                    v = 255
+                out.append(v)
+    return bytes(out)
+
+
+def head_phantom(n, scale):
+    """A small Shepp-Logan-like head: skin 0.3, skull 1.0, brain 0.45,
+    ventricles 0.2, in voxel units value * scale."""
+    ellipsoids = [  # centre, radii, value (later ones overwrite)
+        ((0, 0, 0), (0.70, 0.90, 0.92), 0.3),
+        ((0, 0, 0), (0.64, 0.84, 0.86), 1.0),
+        ((0, 0, 0), (0.58, 0.78, 0.80), 0.45),
+        ((-0.2, 0.1, 0), (0.10, 0.25, 0.30), 0.2),
+        ((0.2, 0.1, 0), (0.10, 0.25, 0.30), 0.2),
+    ]
+    vals = []
+    for z in range(n):
+        for y in range(n):
+            for x in range(n):
+                p = [(2 * c + 1) / n - 1 for c in (x, y, z)]
+                v = 0.0
+                for c, r, val in ellipsoids:
+                    if sum(((p[a] - c[a]) / r[a]) ** 2 for a in range(3)) <= 1:
+                        v = val
+                vals.append(int(round(v * scale)))
+    return vals
+
+
+def write(path, data, mode="w"):
+    with open(path, mode) as f:
+        f.write(data)
+    return path
+
+
+def info_values(out):
+    m = re.search(r"values\s+min (\S+), max (\S+)", out)
+    return (float(m.group(1)), float(m.group(2))) if m else None
+
+
+def info_histogram(out):
+    return [float(x) for x in re.findall(r"\|\s*([\d.]+)%", out)]
+
+
+def expected_histogram(values, lo, hi):
+    bins = [0] * 8
+    near = 0
+    for v in values:
+        d = min(1.0, max(0.0, (v - lo) / (hi - lo)))
+        near += d < 0.02
+        bins[min(7, int(d * 8.0))] += 1
+    n = len(values)
+    return [100.0 * b / n for b in bins], 100.0 * near / n
+
+
+def run_tty(argv):
+    """Run vrc with stderr on a pseudo-terminal; return what it wrote there."""
+    master, slave = pty.openpty()
+    p = subprocess.Popen([VRC] + argv, stdout=subprocess.DEVNULL, stderr=slave)
+    os.close(slave)
+    chunks = []
+
+    def reader():
+        while True:
+            try:
+                b = os.read(master, 4096)
+            except OSError:
+                break
+            if not b:
+                break
+            chunks.append(b)
+
+    t = threading.Thread(target=reader)
+    t.start()
+    code = p.wait(timeout=240)
+    t.join(timeout=10)
+    os.close(master)
+    return code, b"".join(chunks).decode("utf-8", "replace")
+
+
+# --- the tests ------------------------------------------------------------
+
+def test_top_level(tmp):
+    out, _ = vrc("--help")
+    for cmd in ("demo", "info", "build", "composite", "render", "export-deep", "bench"):
+        check(re.search(r"^\s+%s\s" % re.escape(cmd), out, re.M), "vrc --help lists %s" % cmd)
+        o, _ = vrc(cmd, "--help")
+        check(o.startswith("usage: vrc " + cmd), "vrc %s --help prints its usage" % cmd)
+    vrc(code=2, what="(no arguments)")
+    vrc("frobnicate", code=2)
+
+
+def test_raw_workflow(tmp):
+    dims = (40, 36, 32)
+    vol = write(os.path.join(tmp, "ball.raw"), raw_volume(dims), "wb")
+    rawf = ["--dims", "%d,%d,%d" % dims, "--type", "u8", "--spacing", "1,1,1.5"]
+    view = ["--size", "96x80", "--azimuth", "25", "--elevation", "10"]
+    cache = os.path.join(tmp, "ball.vrcc")
+
+    # TFs: text file, Slicer .vp, preset, inline; vrc and ParaView JSON when built with cJSON
+    tfs = [
+        write(os.path.join(tmp, "soft.txt"), "# soft tissue\n0:0,0,0,0\n0.3:0.9,0.6,0.5,0\n0.35:0.9,0.6,0.5,0.2\n0.4:0.9,0.6,0.5,0\n1:1,1,1,0\n"),
+        write(os.path.join(tmp, "shell.vp"), "1\n1\n0.1\n0.9\n0.2\n10\n8 0 0 0.7 0 0.8 0.6 1 0.9\n2 0 1\n8 0 0.8 0.8 0.7 1 1 1 1\n"),
+        "hot",
+        "0:0,0,0,0; 0.3:0.2,0.5,1,0.05; 1:1,1,1,0.8",
+    ]
+    if HAVE_JSON:
+        tfs.append(write(os.path.join(tmp, "skin.json"), '{"vrc_tf": 1, "range": [0, 255], "color": [[0, 0.9, 0.6, 0.5], [255, 1, 0.9, 0.8]], "opacity": [[0, 0], [60, 0], [80, 0.3], [120, 0.3], [140, 0]]}'))
+        tfs.append(write(os.path.join(tmp, "pv.json"), '[{"Name": "warm", "RGBPoints": [0, 0, 0, 0.5, 128, 1, 0.5, 0, 255, 1, 1, 1], "Points": [0, 0, 0.5, 0, 180, 0, 0.5, 0, 255, 0.9, 0.5, 0]}]'))
+    else:
+        print("note: no cJSON in this build: JSON TF files left out")
+
+    out, _ = vrc("build", vol, *rawf, *view, "--air", "0.05", "-o", cache)
+    check(read(cache)[:8] == CACHE_MAGIC, "build writes a cache file")
+    m = re.search(r"(\d+) samples, ([\d.]+) bytes/sample, build [\d.]+ ms, file (\d+) bytes", out)
+    check(m and int(m.group(3)) == os.path.getsize(cache), "build prints samples, bytes/sample, file size: " + out)
+    samples = int(m.group(1)) if m else -1
+    check(samples > 0, "the cache holds samples")
+
+    # composite: several TFs, PNG and EXR, from one load
+    outs, argv = [], []
+    for k, tf in enumerate(tfs):
+        ext = ".exr" if (HAVE_EXR and k % 2) else ".png"
+        outs.append(os.path.join(tmp, "c%d%s" % (k, ext)))
+        argv += ["--tf", tf, "-o", outs[-1]]
+    out, _ = vrc("composite", cache, *argv)
+    check(out.count("loaded in") == 1, "composite loads the cache once")
+    check(len(re.findall(r"composite [\d.]+ ms", out)) == len(tfs), "composite prints one time per image")
+    for o in outs:
+        check(is_exr(o) if o.endswith(".exr") else is_png(o), "composite wrote a valid %s" % o)
+
+    # render with the same settings: the same bytes
+    routs, argv = [], []
+    for k, tf in enumerate(tfs):
+        routs.append(outs[k].replace("c%d." % k, "r%d." % k))
+        argv += ["--tf", tf, "-o", routs[-1]]
+    vrc("render", vol, *rawf, *view, "--air", "0.05", *argv)
+    for a, b in zip(outs, routs):
+        check(os.path.exists(b) and read(a) == read(b), "render %s equals composite %s" % (b, a))
+
+    # two TFs: composite == render, and mixing changes the image
+    for mix in ("post", "sum", "max"):
+        extra = ["--mix-weight", "0.3"] if mix == "post" else []
+        a, b = os.path.join(tmp, "m-%s-c.png" % mix), os.path.join(tmp, "m-%s-r.png" % mix)
+        vrc("composite", cache, "--tf", tfs[0], "--tf2", tfs[1], "--mix", mix, *extra, "-o", a)
+        vrc("render", vol, *rawf, *view, "--air", "0.05", "--tf", tfs[0], "--tf2", tfs[1], "--mix", mix, *extra, "-o", b)
+        check(is_png(a) and os.path.exists(b) and read(a) == read(b), "mix %s: composite equals render" % mix)
+        check(is_png(a) and read(a) != read(outs[0]), "mix %s differs from the first TF alone" % mix)
+    # background and termination
+    a, b = os.path.join(tmp, "bg-c.png"), os.path.join(tmp, "bg-r.png")
+    vrc("composite", cache, "--tf", tfs[0], "--background", "0.1,0.2,0.3", "--termination", "0.9", "-o", a)
+    vrc("render", vol, *rawf, *view, "--air", "0.05", "--tf", tfs[0], "--background", "0.1,0.2,0.3", "--termination", "0.9", "-o", b)
+    check(is_png(a) and os.path.exists(b) and read(a) == read(b) and read(a) != read(outs[0]), "background: composite equals render")
+
+    # other storage kinds and encodings: build -> composite == render
+    for flags in (["--storage", "none"], ["--storage", "cube", "--cube-res", "16"], ["--encoding", "packed"],
+                  ["--lazy"], ["--step", "0.5", "--light", "1,0,1", "--ambient", "0.1", "--specular", "0.6"]):
+        name = "-".join(f.strip("-").replace(",", "") for f in flags)
+        c2, a, b = (os.path.join(tmp, "k-%s%s" % (name, e)) for e in (".vrcc", "-c.png", "-r.png"))
+        vrc("build", vol, *rawf, *view, *flags, "-o", c2)
+        vrc("composite", c2, "--tf", tfs[1], "-o", a)
+        vrc("render", vol, *rawf, *view, *flags, "--tf", tfs[1], "-o", b)
+        check(is_png(a) and os.path.exists(b) and read(a) == read(b), "%s: composite equals render" % " ".join(flags))
+        out, _ = vrc("info", c2)
+        want = {"none": "none", "cube": "cube"}.get(flags[1] if flags[0] == "--storage" else "", "preshade")
+        check(re.search(r"storage\s+%s" % want, out), "info shows storage %s: %s" % (want, out))
+        if "--encoding" in flags:
+            check(re.search(r"encoding\s+packed", out), "info shows encoding packed")
+        if "--lazy" in flags:
+            check("lazy" in out, "info shows lazy shading")
+    # a new light on a cube cache changes the image; on a preshade cache it is ignored with a note
+    c2 = os.path.join(tmp, "k-storage-cube-cube-res-16.vrcc")
+    a = os.path.join(tmp, "light.png")
+    vrc("composite", c2, "--tf", tfs[1], "--light", "0,1,0", "-o", a)
+    check(is_png(a) and read(a) != read(os.path.join(tmp, "k-storage-cube-cube-res-16-c.png")), "cube: --light changes the image")
+    _, err = vrc("composite", cache, "--tf", tfs[1], "--light", "0,1,0", "-o", a)
+    check("ignored" in err, "preshade: --light is ignored with a note")
+
+    # info on each file
+    out, _ = vrc("info", vol, *rawf)
+    vals = list(raw_volume(dims))
+    check("dims      40 x 36 x 32" in out and "spacing   1, 1, 1.5" in out, "info shows dims and spacing")
+    check(info_values(out) == (min(vals), max(vals)), "info shows min and max: %r" % (info_values(out),))
+    hist, near = expected_histogram(vals, 0, 255)
+    got = info_histogram(out)
+    check(len(got) == 8 and all(abs(g - e) <= 0.051 for g, e in zip(got, hist)), "info histogram %s == %s" % (got, hist))
+    check("near zero %.1f%%" % near in out, "info near-zero share %.1f%%" % near)
+    out, _ = vrc("info", cache)
+    check("ray-sample cache" in out and "96 x 80" in out and "samples   %d " % samples in out and "bytes/sample" in out,
+          "info on the cache: " + out)
+    for tf in tfs:
+        if os.path.exists(tf):
+            out, _ = vrc("info", tf)
+            check("transfer function, 256 entries" in out and "opacity" in out, "info on %s: %s" % (tf, out))
+    _, err = vrc("info", outs[0], code=1)
+    check("PNG image" in err and outs[0] in err, "info names a PNG as not ours")
+
+    # export-deep
+    deep = os.path.join(tmp, "deep.exr")
+    if HAVE_EXR:
+        out, _ = vrc("export-deep", cache, "--tf", tfs[0], "-o", deep)
+        check(is_exr(deep) and b"deepscanline" in read(deep)[:4096], "export-deep writes a deep EXR")
+        vrc("export-deep", cache, "--tf", tfs[0], "-o", os.path.join(tmp, "deep.png"), code=2)
+    else:
+        _, err = vrc("export-deep", cache, "--tf", tfs[0], "-o", deep, code=1)
+        check("VRC_EUNSUPPORTED" in err, "export-deep without OpenEXR says unsupported")
+        print("note: no OpenEXR in this build: EXR outputs left out")
+
+    # progress bar: on a terminal only
+    code, tty = run_tty(["build", vol] + rawf + view + ["-o", os.path.join(tmp, "tty.vrcc")])
+    check(code == 0 and "building [" in tty and "100%" in tty, "build draws a progress bar on a terminal")
+    _, err = vrc("build", vol, *rawf, *view, "-o", os.path.join(tmp, "notty.vrcc"))
+    check("building [" not in err, "no progress bar when stderr is not a terminal")
+
+    # exit codes
+    png = os.path.join(tmp, "x.png")
+    for argv in (["build", vol, *rawf],                                   # no -o
+                 ["build", vol, *rawf, "-o", cache, "--storage", "fast"],
+                 ["build", vol, "-o", cache],                              # .raw without --dims/--type
+                 ["build", vol, "--type", "u8", "-o", cache],              # --type without --dims
+                 ["composite", cache, "--tf", "hot", "--tf", "bone", "-o", png],
+                 ["composite", cache, "--tf", "hot", "-o", os.path.join(tmp, "x.jpg")],
+                 ["composite", cache, "--tf", "hot", "-o", png, "--mix", "sum"],
+                 ["composite", cache, "--tf", "hot", "--tf2", "bone", "--mix", "sum", "--mix-weight", "0.2", "-o", png],
+                 ["composite", cache, "--tf", "hot", "-o", png, "--frobnicate"],
+                 ["composite", cache, "--tf"],
+                 ["render", vol, *rawf, "--tf", "hot", "-o", png, "--zoom", "0"],
+                 ["info"], ["info", cache, cache]):
+        _, err = vrc(*argv, code=2)
+        check("see 'vrc " in err, "usage errors point to --help: %s" % err)
+    missing = os.path.join(tmp, "missing")
+    for argv in (["build", missing + ".nrrd", "-o", cache],
+                 ["render", missing + ".raw", *rawf, "--tf", "hot", "-o", png],
+                 ["composite", missing + ".vrcc", "--tf", "hot", "-o", png],
+                 ["composite", cache, "--tf", missing + ".json", "-o", png],
+                 ["composite", cache, "--tf", "hot", "-o", os.path.join(missing, "x.png")],
+                 ["export-deep", missing + ".vrcc", "--tf", "hot", "-o", deep],
+                 ["info", missing + ".vrcc"]):
+        _, err = vrc(*argv, code=3)
+        check(missing in err, "I/O errors name the file: %s" % err)
+    data = read(cache)
+    bad = {"truncated.vrcc": data[: len(data) // 2],
+           "flipped.vrcc": data[:-100] + bytes([data[-100] ^ 0xFF]) + data[-99:],
+           "notacache.vrcc": b"hello, world\n" * 10}
+    for name, content in bad.items():
+        p = write(os.path.join(tmp, name), content, "wb")
+        for cmd in (["composite", p, "--tf", "hot", "-o", png], ["info", p], ["export-deep", p, "--tf", "hot", "-o", deep]):
+            _, err = vrc(*cmd, code=1)
+            check(name in err and "VRC_EFORMAT" in err, "a corrupt cache is refused naming it: %s" % err)
+    _, err = vrc("render", vol, "--dims", "40,36,31", "--type", "u8", "--tf", "hot", "-o", png, code=1)
+    check("ball.raw" in err, "a raw size mismatch names the file: %s" % err)
+    _, err = vrc("composite", cache, "--tf", "0:0,0,0,0; 1:1,1,1,2", "-o", png, code=1)
+    check("outside [0, 1]" in err, "a bad inline TF says what is wrong: %s" % err)
+
+
+def test_phantom_files(tmp):
+    n = 40
+    u16 = head_phantom(n, 1000)
+    nrrd = os.path.join(tmp, "head.nrrd")
+    with open(nrrd, "wb") as f:
+        f.write(b"NRRD0004\ntype: uint16\ndimension: 3\nsizes: %d %d %d\nspacings: 1 1 1.25\n"
+                b"encoding: raw\nendian: little\n\n" % (n, n, n))
+        f.write(struct.pack("<%dH" % len(u16), *u16))
+    mha = os.path.join(tmp, "head.mha")
+    with open(mha, "wb") as f:
+        f.write(b"ObjectType = Image\nNDims = 3\nDimSize = %d %d %d\nElementType = MET_UCHAR\n"
+                b"ElementSpacing = 1 1 1.25\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
+                b"ElementDataFile = LOCAL\n" % (n, n, n))
+        f.write(bytes(v // 4 for v in head_phantom(n, 1020)))
+    files = [nrrd, mha]
+    if HAVE_ZLIB:
+        gz = os.path.join(tmp, "head-gz.nrrd")
+        with open(gz, "wb") as f:
+            f.write(b"NRRD0004\ntype: uint16\ndimension: 3\nsizes: %d %d %d\nspacings: 1 1 1.25\n"
+                    b"encoding: gzip\nendian: little\n\n" % (n, n, n))
+            f.write(gzip.compress(struct.pack("<%dH" % len(u16), *u16)))
+        files.append(gz)
+
+    # u16 NRRD: the default window is the data's min..max
+    out, _ = vrc("info", nrrd)
+    check("dims      40 x 40 x 40" in out and "type      u16" in out and "spacing   1, 1, 1.25" in out, "info on NRRD: " + out)
+    check(info_values(out) == (0, 1000) and "window    0 .. 1000" in out, "info on NRRD: values and window: " + out)
+    hist, near = expected_histogram(u16, 0, 1000)
+    check(all(abs(g - e) <= 0.051 for g, e in zip(info_histogram(out), hist)), "NRRD histogram")
+    out, _ = vrc("info", mha)
+    check("type      u8" in out and info_values(out) == (0, 255), "info on MetaImage: " + out)
+
+    skin = "0:0,0,0,0; 0.25:0.9,0.6,0.5,0; 0.3:0.9,0.6,0.5,0.4; 0.35:0.9,0.6,0.5,0; 1:1,1,1,0"
+    skull = "0:0,0,0,0; 0.8:1,1,0.9,0; 0.95:1,1,0.95,0.8; 1:1,1,1,0.9"
+    view = ["--size", "64x64", "--elevation", "15", "--air", "0.1"]
+    images = {}
+    for vol in files:
+        base = os.path.splitext(vol)[0]
+        cache = base + ".vrcc"
+        vrc("build", vol, *view, "-o", cache)
+        outs = [base + "-skin.png", base + "-skull.png", base + "-mix.png"]
+        vrc("composite", cache, "--tf", skin, "-o", outs[0], "--tf", skull, "-o", outs[1])
+        vrc("composite", cache, "--tf", skin, "--tf2", skull, "--mix", "sum", "-o", outs[2])
+        vrc("render", vol, *view, "--tf", skin, "-o", base + "-r.png")
+        check(all(is_png(o) for o in outs) and read(outs[0]) == read(base + "-r.png"),
+              "%s: composite equals render" % vol)
+        check(len(set(read(o) for o in outs)) == 3, "%s: skin, skull and their mix differ" % vol)
+        images[vol] = read(outs[0])
+        out, _ = vrc("info", cache)
+        check("64 x 64" in out, "info on %s" % cache)
+    if HAVE_ZLIB:
+        check(images[files[0]] == images[files[2]], "gzip NRRD renders as the raw NRRD")
+
+    # the demo: its two-TF images and their rows in the table
+    demo = os.path.join(tmp, "demo")
+    out, _ = vrc("demo", "--out", demo, "--size", "64x64")
+    for name in ("skin+skull-post", "skin+skull-intermix"):
+        check(is_png(os.path.join(demo, "shepp-logan-%s.png" % name)), "demo writes %s" % name)
+        check(re.search(r"^\s+%s\s+[\d.]+\s*$" % re.escape(name), out, re.M), "demo prints the time of %s" % name)
+    check(is_png(os.path.join(demo, "montage.png")) and "wrote 10 images" in out, "demo montage: " + out[-200:])
+    post, inter = (read(os.path.join(demo, "shepp-logan-skin+skull-%s.png" % k)) for k in ("post", "intermix"))
+    check(post != inter, "post and intermix differ")
+
+
+def test_ct_head(tmp):
+    data = os.environ.get("VRC_DATA_DIR", "")
+    head = os.path.join(data, "cthead_256x256x99_uint8.raw")
+    if not data or not os.path.exists(head):
+        print("SKIP (CT head part): %s not found (set VRC_DATA_DIR to ../shared/data)" % head)
+        return
+    rawf = ["--dims", "256,256,99", "--type", "u8", "--spacing", "1,1,2"]
+    view = ["--size", "128x128", "--air", "0.15"]
+    cache = os.path.join(tmp, "cthead.vrcc")
+    vrc("build", head, *rawf, *view, "-o", cache)
+    a, b, c = (os.path.join(tmp, "ct-%s.png" % k) for k in ("skin", "bone", "skin-r"))
+    out, _ = vrc("composite", cache, "--tf", "skin", "-o", a, "--tf", "bone", "-o", b)
+    vrc("render", head, *rawf, *view, "--tf", "skin", "-o", c)
+    check(is_png(a) and is_png(b) and read(a) == read(c) and read(a) != read(b), "CT head: composite equals render")
+    out, _ = vrc("info", head, *rawf)
+    check(info_values(out) == (0, 255) and "256 x 256 x 99" in out, "CT head info")
+    check(sum(info_histogram(out)) > 99.5, "CT head histogram sums to 100%")
+
+
+def main():
+    with tempfile.TemporaryDirectory(prefix="vrc-cli-") as tmp:
+        for t in (test_top_level, test_raw_workflow, test_phantom_files, test_ct_head):
+            print("--", t.__name__)
+            t(tmp)
+    print("%d checks, %d failed" % (checks, len(failures)))
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
