@@ -1,9 +1,12 @@
 #!/bin/sh
 # Compare the built library's ABI with the committed baseline (abi/libvrc.abi,
-# made by `make abi-baseline` at a release). Added symbols are fine; an
-# incompatible change (abidiff's bit 8) fails. Skips without abigail-tools.
+# made by `abidw` at a release; see README). Added symbols are fine; any
+# other change (a struct's layout, a function's type, a removed symbol) is a
+# failure: abidiff reports layout changes as "ABI change" (bit 4), not only
+# as "incompatible" (bit 8), so both fail. Skips without abigail-tools.
 lib="$1"
 baseline="$2"
+headers="$3"
 if ! command -v abidiff >/dev/null 2>&1; then
     echo "abidiff not installed (apt-get install abigail-tools): skipped"
     exit 77
@@ -12,11 +15,11 @@ if [ ! -f "$baseline" ]; then
     echo "no ABI baseline at $baseline: skipped"
     exit 77
 fi
-abidiff --headers-dir2 "$3" "$baseline" "$lib"
+abidiff --no-added-syms --headers-dir2 "$headers" "$baseline" "$lib"
 rc=$?
-if [ $((rc & 8)) -ne 0 ] || [ $((rc & 1)) -ne 0 ] || [ $((rc & 2)) -ne 0 ]; then
-    echo "incompatible ABI change against $baseline (abidiff exit $rc)"
+if [ "$rc" -ne 0 ]; then
+    echo "the ABI changed against $baseline (abidiff exit $rc): bump the soname or restore the layout"
     exit 1
 fi
-echo "ABI compatible with $baseline (abidiff exit $rc)"
+echo "ABI compatible with $baseline (added symbols aside)"
 exit 0
