@@ -109,12 +109,30 @@ run_tests() {
         echo "$out"
         local p f s
         p=$(echo "$out" | grep -Eo '[0-9]+ passed' | tail -1 | grep -Eo '[0-9]+' || true)
-        f=$(echo "$out" | grep -Eo '[0-9]+ (failed|error|errors)' | awk '{s+=$1} END {print s+0}')
+        f=$(echo "$out" | grep -Eo '[0-9]+ (failed|error|errors)' | awk '{s+=$1} END {print s+0}' || true)
         s=$(echo "$out" | grep -Eo '[0-9]+ skipped' | tail -1 | grep -Eo '[0-9]+' || true)
         passed=$((passed + ${p:-0}))
         failed=$((failed + ${f:-0}))
         skipped=$((skipped + ${s:-0}))
         if [ "$rc" -ne 0 ] && [ "${f:-0}" -eq 0 ]; then failed=$((failed + 1)); fi
+    fi
+
+    if [ -f bindings/python/pyproject.toml ]; then
+        log "Python: pip install ./bindings/python, then use it from outside the tree"
+        if "$root/.venv/bin/pip" install -q "$root/bindings/python" &&
+            (cd / && "$root/.venv/bin/python" -c '
+import numpy as np, vrc
+vol = vrc.Volume.phantom("shepp_logan", 32, np.uint8)
+cam = vrc.Camera.orbit(vol, azimuth=30, elevation=20, zoom=1.0, width=48, height=48)
+img = vrc.Cache.build(vol, cam).composite(vrc.TransferFunction.from_points(opacity=[(0, 0), (1, 0.5)]))
+assert img.shape == (48, 48, 4) and img[..., 3].max() > 0.1, img[..., 3].max()
+assert "site-packages" in vrc.library_path, vrc.library_path
+print("installed package OK:", vrc.library_path)'); then
+            passed=$((passed + 1))
+        else
+            echo "FAILED: pip install ./bindings/python"
+            failed=$((failed + 1))
+        fi
     fi
 
     if [ -f bindings/rust/Cargo.toml ]; then

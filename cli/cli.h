@@ -23,8 +23,10 @@ typedef struct cli_command {
     int (*run)(int argc, char **argv);
 } cli_command;
 
-/* Print "vrc NAME: what: message" for a failed vrc call; returns the exit code. */
+/* Print "vrc CMD: what: code: message" for a failed vrc call; returns the
+ * exit code (CLI_IO for VRC_EIO, else CLI_FAILED). */
 int cli_fail(const char *cmd, const char *what, vrc_result rc);
+/* Print "vrc CMD: <message>" and a pointer to --help; returns CLI_USAGE. */
 int cli_usage_error(const char *cmd, const char *fmt, ...);
 
 /* Argument parsing: "--name value" or "--name=value". cli_arg_value
@@ -32,15 +34,21 @@ int cli_usage_error(const char *cmd, const char *fmt, ...);
  * separate value), else NULL; *missing is set when the value is absent. */
 const char *cli_arg_value(int argc, char **argv, int *i, const char *name, int *missing);
 int cli_is_flag(const char *arg, const char *name);
+int cli_is_help(const char *arg);
 int cli_parse_int(const char *s, long lo, long hi, long *out);
 int cli_parse_double(const char *s, double *out);
 /* "A,B,C" -> n numbers. */
 int cli_parse_doubles(const char *s, double *out, int n);
 /* "WxH" */
 int cli_parse_size(const char *s, int32_t *w, int32_t *h);
+/* Case-insensitive "path ends with ext" (ext with its dot). */
+int cli_has_ext(const char *path, const char *ext);
 
-/* Camera flags shared by render and bench: --azimuth --elevation --zoom
- * --ortho --size. Returns 1 when argv[*i] was one of them, -1 on error. */
+/* The option parsers below return 1 when argv[*i] was one of theirs (and
+ * advance *i past its value), 0 when not, and -CLI_USAGE after printing a
+ * usage error. */
+
+/* Camera flags: --azimuth --elevation --zoom --ortho --size. */
 typedef struct cli_view {
     double azimuth, elevation, zoom;
     uint32_t projection;
@@ -50,26 +58,96 @@ void cli_view_defaults(cli_view *v, int32_t w, int32_t h);
 int cli_view_arg(const char *cmd, int argc, char **argv, int *i, cli_view *v);
 vrc_result cli_view_camera(const cli_view *v, const vrc_volume *vol, vrc_camera **out);
 
-/* A raw volume: --dims X,Y,Z --type u8|u16|f32 [--spacing a,b,c]. */
-typedef struct cli_raw {
+/* A volume: a file vrc_volume_load reads (NRRD, MetaImage), or raw with
+ * --dims X,Y,Z --type T [--endian little|big] [--header-bytes N]; for all:
+ * [--spacing SX,SY,SZ] [--window LO,HI]. */
+typedef struct cli_volume_src {
     const char *path;
-    int32_t dims[3];
-    uint32_t type;
-    double spacing[3];
-} cli_raw;
-int cli_raw_arg(const char *cmd, int argc, char **argv, int *i, cli_raw *r);
-/* Load a raw file; prints its own error and returns an exit code. */
-int cli_load_raw(const char *cmd, const cli_raw *r, vrc_volume **out);
+    vrc_volume_load_options opts;
+} cli_volume_src;
+void cli_volume_defaults(cli_volume_src *s);
+int cli_volume_arg(const char *cmd, int argc, char **argv, int *i, cli_volume_src *s);
+/* Is any raw flag (--dims, --type) given? */
+int cli_volume_is_raw(const cli_volume_src *s);
+/* Load the volume; prints its own error and returns an exit code. */
+int cli_load_volume(const char *cmd, const cli_volume_src *s, vrc_volume **out);
 
-/* A TF from control points "x:r,g,b,a;x:r,g,b,a;..." (x in [0,1]). */
-int cli_parse_tf_points(const char *cmd, const char *spec, vrc_tf **out);
+/* A TF from a file (any vrc_tf_load format), a preset name (vrc_tf_preset)
+ * or the inline text form "x:r,g,b,a; ...". Prints its own error and
+ * returns an exit code. */
+int cli_load_tf(const char *cmd, const char *spec, vrc_tf **out);
+
+/* Shading flags: --light X,Y,Z --ambient A --diffuse D --specular S
+ * --shininess N, applied to *sh (start from VRC_SHADING_INIT); *set is
+ * raised when one was given. */
+int cli_shading_arg(const char *cmd, int argc, char **argv, int *i, vrc_shading *sh, int *set);
+
+/* Build flags: --step --air --storage preshade|cube|none --encoding
+ * plain|packed --lazy --cube-res N --threads N and the shading flags. */
+typedef struct cli_build {
+    vrc_build_options opts;
+    vrc_shading shading;
+    int shading_set;
+} cli_build;
+void cli_build_defaults(cli_build *b);
+int cli_build_arg(const char *cmd, int argc, char **argv, int *i, cli_build *b);
+/* Build the cache of `vol` seen through `view`, with a progress bar on a
+ * terminal. Prints its own error and returns an exit code. */
+int cli_build_cache(const char *cmd, cli_build *b, const vrc_volume *vol, const cli_view *view,
+                    vrc_cache **out);
+
+/* Composite flags: --tf2 SPEC --mix post|sum|max --mix-weight W
+ * --background R,G,B --termination T --threads N. */
+typedef struct cli_comp {
+    vrc_composite_options opts;
+    const char *tf2_spec;
+    int mix_given, weight_given;
+} cli_comp;
+void cli_comp_defaults(cli_comp *c);
+int cli_comp_arg(const char *cmd, int argc, char **argv, int *i, cli_comp *c);
+/* Check the combination of flags, load the --tf2 into *tf2 (NULL when
+ * none) and point c->opts at it. Returns an exit code. */
+int cli_comp_finish(const char *cmd, cli_comp *c, vrc_tf **tf2);
+
+/* Up to CLI_MAX_OUTPUTS pairs of --tf SPEC and -o OUT. */
+#define CLI_MAX_OUTPUTS 64
+typedef struct cli_outputs {
+    const char *tf[CLI_MAX_OUTPUTS];
+    const char *out[CLI_MAX_OUTPUTS];
+    vrc_tf *tfs[CLI_MAX_OUTPUTS]; /* loaded by cli_outputs_load */
+    int n_tf, n_out;
+} cli_outputs;
+void cli_outputs_init(cli_outputs *o);
+int cli_outputs_arg(const char *cmd, int argc, char **argv, int *i, cli_outputs *o);
+/* Check that there are as many --tf as -o (at least one) and that every
+ * output ends in .png or .exr, then load the TFs. Returns an exit code. */
+int cli_outputs_load(const char *cmd, cli_outputs *o);
+void cli_outputs_free(cli_outputs *o);
+/* Composite each TF of `o` into its output and print the composite time
+ * of each. Returns an exit code. */
+int cli_composite_outputs(const char *cmd, const vrc_cache *cache, const cli_outputs *o,
+                          const vrc_composite_options *co);
+
+/* Write `img` as PNG or EXR, by the extension of `path`. Returns an exit
+ * code after printing any error. */
+int cli_write_image(const char *cmd, const vrc_image *img, const char *path);
+
+/* Names of storage kinds and encodings. */
+const char *cli_storage_name(uint32_t storage);
+const char *cli_encoding_name(uint32_t encoding);
 
 /* Wall-clock milliseconds. */
 double cli_now_ms(void);
 int cli_mkdir(const char *path);
+/* Size of a file in bytes, or -1. */
+long long cli_file_size(const char *path);
 
 int cli_demo(int argc, char **argv);
+int cli_info(int argc, char **argv);
+int cli_build_cmd(int argc, char **argv);
+int cli_composite(int argc, char **argv);
 int cli_render(int argc, char **argv);
+int cli_export_deep(int argc, char **argv);
 int cli_bench(int argc, char **argv);
 
 #endif

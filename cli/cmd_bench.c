@@ -10,9 +10,10 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: vrc bench [--volume FILE --dims X,Y,Z --type u8|u16|f32 [--spacing SX,SY,SZ]]\n"
+    fprintf(f, "usage: vrc bench [--volume FILE [--dims X,Y,Z --type T] [--spacing SX,SY,SZ] [--window LO,HI]]\n"
                "                 [--size WxH] [--frames N] [--step S] [--air A] [--threads N]\n"
                "                 [--azimuth DEG] [--elevation DEG] [--zoom Z] [--ortho] [--json] [--quick]\n\n"
+               "FILE: NRRD, MetaImage or raw (with --dims and --type, as in 'vrc render').\n"
                "Without --volume, uses a procedural 256^3 body of air, soft and hard material.\n"
                "Composites N different TFs (default 16; a ramp whose threshold moves, as when a user\n"
                "drags a control point) and reports medians. Then a table of every storage kind and\n"
@@ -278,7 +279,7 @@ static int bench_method(const vrc_volume *vol, const vrc_camera *cam, vrc_build_
 
 int cli_bench(int argc, char **argv)
 {
-    cli_raw raw;
+    cli_volume_src raw;
     cli_view view;
     vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
@@ -295,7 +296,7 @@ int cli_bench(int argc, char **argv)
     vrc_result r;
     const char *what;
 
-    memset(&raw, 0, sizeof raw);
+    cli_volume_defaults(&raw);
     cli_view_defaults(&view, 512, 512);
     for (i = 1; i < argc; i++) {
         const char *val;
@@ -305,7 +306,7 @@ int cli_bench(int argc, char **argv)
             return CLI_OK;
         }
         if ((used = cli_view_arg("bench", argc, argv, &i, &view)) != 0 ||
-            (used = cli_raw_arg("bench", argc, argv, &i, &raw)) != 0) {
+            (used = cli_volume_arg("bench", argc, argv, &i, &raw)) != 0) {
             if (used < 0) return CLI_USAGE;
             continue;
         }
@@ -331,7 +332,7 @@ int cli_bench(int argc, char **argv)
     bo.threads = co.threads = (int32_t)threads;
 
     if (raw.path) {
-        rc = cli_load_raw("bench", &raw, &vol);
+        rc = cli_load_volume("bench", &raw, &vol);
         what = raw.path;
     } else {
         r = vrc_volume_create_phantom(&vol, VRC_PHANTOM_TISSUE, 256, VRC_VOXEL_U8);

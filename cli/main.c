@@ -5,7 +5,11 @@
 
 static const cli_command commands[] = {
     { "demo", "render procedural volumes with several TFs from one cache each", cli_demo },
-    { "render", "build a cache of a volume and composite a TF into a PNG", cli_render },
+    { "info", "describe a volume, cache or transfer-function file", cli_info },
+    { "build", "build the ray-sample cache of one view of a volume and save it", cli_build_cmd },
+    { "composite", "composite TFs from a saved cache into PNG or EXR images", cli_composite },
+    { "render", "build a cache of a volume and composite TFs into images", cli_render },
+    { "export-deep", "write a cache's classified samples as a deep EXR image", cli_export_deep },
     { "bench", "measure build, composite and direct rendering in one run", cli_bench },
 };
 
@@ -15,7 +19,7 @@ static void usage(FILE *f)
     fprintf(f, "vrc %s - volume ray-sample cache\n\nusage: vrc COMMAND [OPTIONS]\n\ncommands:\n",
             vrc_version_string());
     for (i = 0; i < sizeof commands / sizeof commands[0]; i++)
-        fprintf(f, "  %-10s %s\n", commands[i].name, commands[i].summary);
+        fprintf(f, "  %-12s %s\n", commands[i].name, commands[i].summary);
     fprintf(f, "\n'vrc COMMAND --help' describes a command's options.\n");
 }
 

@@ -1,13 +1,16 @@
 /* cli/util.c - argument parsing and small helpers of the vrc tool. */
 #include "cli.h"
 
+#include <ctype.h>
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 int cli_fail(const char *cmd, const char *what, vrc_result rc)
 {
@@ -152,10 +155,34 @@ vrc_result cli_view_camera(const cli_view *v, const vrc_volume *vol, vrc_camera 
     return vrc_camera_orbit(out, vol, v->azimuth, v->elevation, v->zoom, &co);
 }
 
-int cli_raw_arg(const char *cmd, int argc, char **argv, int *i, cli_raw *r)
+int cli_is_help(const char *arg)
 {
+    return strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0;
+}
+
+int cli_has_ext(const char *path, const char *ext)
+{
+    size_t n = strlen(path), m = strlen(ext), k;
+    if (n < m) return 0;
+    for (k = 0; k < m; k++)
+        if (tolower((unsigned char)path[n - m + k]) != tolower((unsigned char)ext[k])) return 0;
+    return 1;
+}
+
+/* --- volumes --- */
+
+void cli_volume_defaults(cli_volume_src *s)
+{
+    s->path = NULL;
+    vrc_volume_load_options_init(&s->opts, VRC_VOLUME_LOAD_OPTIONS_VERSION);
+}
+
+int cli_volume_arg(const char *cmd, int argc, char **argv, int *i, cli_volume_src *s)
+{
+    vrc_volume_load_options *o = &s->opts;
     const char *val;
     int missing;
+    long n;
     if ((val = cli_arg_value(argc, argv, i, "--dims", &missing)) != NULL) {
         double d[3];
         int a;
@@ -163,112 +190,370 @@ int cli_raw_arg(const char *cmd, int argc, char **argv, int *i, cli_raw *r)
         for (a = 0; a < 3; a++) {
             if (d[a] < 2 || d[a] > 65536 || d[a] != floor(d[a]))
                 return -cli_usage_error(cmd, "bad --dims '%s' (integers >= 2)", val);
-            r->dims[a] = (int32_t)d[a];
+            o->raw_dims[a] = (int32_t)d[a];
         }
-        return 1;
-    }
-    if ((val = cli_arg_value(argc, argv, i, "--type", &missing)) != NULL) {
-        if (strcmp(val, "u8") == 0) r->type = VRC_VOXEL_U8;
-        else if (strcmp(val, "u16") == 0) r->type = VRC_VOXEL_U16;
-        else if (strcmp(val, "f32") == 0) r->type = VRC_VOXEL_F32;
-        else return -cli_usage_error(cmd, "bad --type '%s' (u8, u16 or f32)", val);
-        return 1;
-    }
-    if ((val = cli_arg_value(argc, argv, i, "--spacing", &missing)) != NULL) {
-        if (!cli_parse_doubles(val, r->spacing, 3) || r->spacing[0] <= 0 || r->spacing[1] <= 0 ||
-            r->spacing[2] <= 0)
+    } else if ((val = cli_arg_value(argc, argv, i, "--type", &missing)) != NULL) {
+        if ((o->raw_type = vrc_file_voxel_type_from_name(val)) == VRC_FILE_VOXEL_NONE)
+            return -cli_usage_error(cmd, "bad --type '%s' (u8, i8, u16, i16, u32, i32, f32 or f64)", val);
+    } else if ((val = cli_arg_value(argc, argv, i, "--endian", &missing)) != NULL) {
+        if (strcmp(val, "little") == 0) o->raw_endian = VRC_ENDIAN_LITTLE;
+        else if (strcmp(val, "big") == 0) o->raw_endian = VRC_ENDIAN_BIG;
+        else return -cli_usage_error(cmd, "bad --endian '%s' (little or big)", val);
+    } else if ((val = cli_arg_value(argc, argv, i, "--header-bytes", &missing)) != NULL) {
+        if (!cli_parse_int(val, 0, LONG_MAX, &n)) return -cli_usage_error(cmd, "bad --header-bytes '%s'", val);
+        o->raw_header_bytes = (uint64_t)n;
+    } else if ((val = cli_arg_value(argc, argv, i, "--spacing", &missing)) != NULL) {
+        if (!cli_parse_doubles(val, o->spacing, 3) || o->spacing[0] <= 0 || o->spacing[1] <= 0 || o->spacing[2] <= 0)
             return -cli_usage_error(cmd, "bad --spacing '%s' (three numbers > 0)", val);
+    } else if ((val = cli_arg_value(argc, argv, i, "--window", &missing)) != NULL) {
+        if (!cli_parse_doubles(val, o->window, 2) || o->window[0] == o->window[1])
+            return -cli_usage_error(cmd, "bad --window '%s' (LO,HI, two different numbers)", val);
+    } else {
+        return missing ? -cli_usage_error(cmd, "%s needs a value", argv[*i]) : 0;
+    }
+    return 1;
+}
+
+int cli_volume_is_raw(const cli_volume_src *s)
+{
+    return s->opts.raw_type != 0 || s->opts.raw_dims[0] != 0;
+}
+
+int cli_load_volume(const char *cmd, const cli_volume_src *s, vrc_volume **out)
+{
+    vrc_volume_load_options o = s->opts;
+    vrc_result rc;
+    *out = NULL;
+    if (!s->path) return cli_usage_error(cmd, "no volume given");
+    if (cli_volume_is_raw(s)) {
+        if (!o.raw_type || !o.raw_dims[0])
+            return cli_usage_error(cmd, "a raw volume needs both --dims X,Y,Z and --type T");
+        o.format = VRC_VOLUME_FORMAT_RAW;
+    } else if (cli_has_ext(s->path, ".raw")) {
+        return cli_usage_error(cmd, "'%s' is a raw file: give --dims X,Y,Z and --type u8|u16|f32|...", s->path);
+    }
+    rc = vrc_volume_load(out, s->path, &o);
+    return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "volume", rc);
+}
+
+/* --- transfer functions --- */
+
+/* The inline form starts with a number (or a comment) and has an "x:". */
+static int looks_inline(const char *s)
+{
+    while (isspace((unsigned char)*s)) s++;
+    return (isdigit((unsigned char)*s) || *s == '.' || *s == '#') && strchr(s, ':') != NULL;
+}
+
+int cli_load_tf(const char *cmd, const char *spec, vrc_tf **out)
+{
+    struct stat st;
+    vrc_result rc;
+    size_t k;
+    *out = NULL;
+    for (k = 0; vrc_tf_preset_name(k); k++)
+        if (strcmp(spec, vrc_tf_preset_name(k)) == 0) {
+            rc = vrc_tf_preset(out, spec);
+            return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "TF preset", rc);
+        }
+    if (stat(spec, &st) != 0) {
+        if (looks_inline(spec)) {
+            rc = vrc_tf_parse(out, spec, strlen(spec), VRC_TF_FORMAT_TEXT, NULL);
+            return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "inline TF", rc);
+        }
+        fprintf(stderr, "vrc %s: TF '%s': no such file, preset (", cmd, spec);
+        for (k = 0; vrc_tf_preset_name(k); k++) fprintf(stderr, "%s%s", k ? ", " : "", vrc_tf_preset_name(k));
+        fprintf(stderr, ") or inline points 'x:r,g,b,a; ...'\n");
+        return CLI_IO;
+    }
+    rc = vrc_tf_load(out, spec, NULL);
+    return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "TF", rc);
+}
+
+/* --- shading, build and composite flags --- */
+
+static int parse_float_arg(const char *cmd, const char *flag, const char *val, double lo, double hi, float *out)
+{
+    double d;
+    if (!cli_parse_double(val, &d) || d < lo || d > hi)
+        return -cli_usage_error(cmd, "bad %s '%s' (a number in [%g, %g])", flag, val, lo, hi);
+    *out = (float)d;
+    return 1;
+}
+
+int cli_shading_arg(const char *cmd, int argc, char **argv, int *i, vrc_shading *sh, int *set)
+{
+    static const char *const names[] = { "--ambient", "--diffuse", "--specular", "--shininess" };
+    float *fields[4];
+    const char *val;
+    int missing, k;
+    fields[0] = &sh->ambient;
+    fields[1] = &sh->diffuse;
+    fields[2] = &sh->specular;
+    fields[3] = &sh->shininess;
+    if ((val = cli_arg_value(argc, argv, i, "--light", &missing)) != NULL) {
+        if (!cli_parse_doubles(val, sh->light_direction, 3))
+            return -cli_usage_error(cmd, "bad --light '%s' (X,Y,Z toward the light; 0,0,0 = headlight)", val);
+        *set = 1;
         return 1;
     }
     if (missing) return -cli_usage_error(cmd, "%s needs a value", argv[*i]);
+    for (k = 0; k < 4; k++) {
+        if ((val = cli_arg_value(argc, argv, i, names[k], &missing)) != NULL) {
+            *set = 1;
+            return parse_float_arg(cmd, names[k], val, 0, k == 3 ? 1024 : 1, fields[k]);
+        }
+        if (missing) return -cli_usage_error(cmd, "%s needs a value", argv[*i]);
+    }
     return 0;
 }
 
-int cli_load_raw(const char *cmd, const cli_raw *r, vrc_volume **out)
+static int threads_arg(const char *cmd, int argc, char **argv, int *i, int32_t *threads)
 {
-    vrc_volume_desc desc = VRC_VOLUME_DESC_INIT;
-    size_t vs = r->type == VRC_VOXEL_U8 ? 1 : r->type == VRC_VOXEL_U16 ? 2 : 4;
-    size_t size, got;
-    unsigned char *data;
-    FILE *f;
-    vrc_result rc;
-    int a;
+    const char *val;
+    int missing;
+    long n;
+    if ((val = cli_arg_value(argc, argv, i, "--threads", &missing)) == NULL)
+        return missing ? -cli_usage_error(cmd, "%s needs a value", argv[*i]) : 0;
+    if (!cli_parse_int(val, 0, 256, &n)) return -cli_usage_error(cmd, "bad --threads '%s' (0..256)", val);
+    *threads = (int32_t)n;
+    return 1;
+}
 
-    if (!r->dims[0] || !r->type)
-        return cli_usage_error(cmd, "a raw volume needs --dims X,Y,Z and --type u8|u16|f32");
-    size = (size_t)r->dims[0] * (size_t)r->dims[1] * (size_t)r->dims[2] * vs;
-    f = fopen(r->path, "rb");
-    if (!f) {
-        fprintf(stderr, "vrc %s: cannot open '%s': %s\n", cmd, r->path, strerror(errno));
-        return CLI_IO;
+void cli_build_defaults(cli_build *b)
+{
+    vrc_build_options_init(&b->opts, VRC_BUILD_OPTIONS_VERSION);
+    vrc_shading_init(&b->shading, VRC_SHADING_VERSION);
+    b->shading_set = 0;
+}
+
+int cli_build_arg(const char *cmd, int argc, char **argv, int *i, cli_build *b)
+{
+    vrc_build_options *o = &b->opts;
+    const char *val;
+    int missing, used;
+    long n;
+    if ((used = threads_arg(cmd, argc, argv, i, &o->threads)) != 0 ||
+        (used = cli_shading_arg(cmd, argc, argv, i, &b->shading, &b->shading_set)) != 0)
+        return used;
+    if (cli_is_flag(argv[*i], "--lazy")) {
+        o->flags |= VRC_BUILD_LAZY_SHADING;
+    } else if (cli_is_flag(argv[*i], "--unshaded")) {
+        o->storage = VRC_STORAGE_NONE;
+    } else if ((val = cli_arg_value(argc, argv, i, "--step", &missing)) != NULL) {
+        if (!cli_parse_double(val, &o->step) || o->step < 1.0 / 64)
+            return -cli_usage_error(cmd, "bad --step '%s' (a number >= 1/64, in voxels)", val);
+    } else if ((val = cli_arg_value(argc, argv, i, "--air", &missing)) != NULL) {
+        if (!cli_parse_double(val, &o->air_threshold) || o->air_threshold < 0 || o->air_threshold >= 1)
+            return -cli_usage_error(cmd, "bad --air '%s' (a density in [0, 1))", val);
+    } else if ((val = cli_arg_value(argc, argv, i, "--storage", &missing)) != NULL) {
+        if (strcmp(val, "preshade") == 0) o->storage = VRC_STORAGE_PRESHADE;
+        else if (strcmp(val, "cube") == 0) o->storage = VRC_STORAGE_REFLECTION_CUBE;
+        else if (strcmp(val, "none") == 0) o->storage = VRC_STORAGE_NONE;
+        else return -cli_usage_error(cmd, "bad --storage '%s' (preshade, cube or none)", val);
+    } else if ((val = cli_arg_value(argc, argv, i, "--encoding", &missing)) != NULL) {
+        if (strcmp(val, "plain") == 0) o->encoding = VRC_ENCODING_PLAIN;
+        else if (strcmp(val, "packed") == 0) o->encoding = VRC_ENCODING_PACKED;
+        else return -cli_usage_error(cmd, "bad --encoding '%s' (plain or packed)", val);
+    } else if ((val = cli_arg_value(argc, argv, i, "--cube-res", &missing)) != NULL) {
+        if (!cli_parse_int(val, 2, 128, &n)) return -cli_usage_error(cmd, "bad --cube-res '%s' (2..128)", val);
+        o->cube_resolution = (uint32_t)n;
+    } else {
+        return missing ? -cli_usage_error(cmd, "%s needs a value", argv[*i]) : 0;
     }
-    data = (unsigned char *)malloc(size);
-    if (!data) {
-        fclose(f);
-        fprintf(stderr, "vrc %s: out of memory for '%s' (%zu bytes)\n", cmd, r->path, size);
-        return CLI_FAILED;
+    return 1;
+}
+
+/* A bar on stderr, redrawn when the percentage changes. */
+static int progress_bar(double fraction, void *payload)
+{
+    static const char bar[] = "########################################";
+    int *last = (int *)payload, pct = (int)(fraction * 100.0 + 0.5);
+    if (pct != *last) {
+        *last = pct;
+        fprintf(stderr, "\rbuilding [%-40.*s] %3d%%", (int)(fraction * 40.0 + 0.5), bar, pct);
+        fflush(stderr);
     }
-    got = fread(data, 1, size, f);
-    if (got != size || fgetc(f) != EOF) {
-        fprintf(stderr, "vrc %s: '%s' does not hold %dx%dx%d voxels of %zu bytes (%zu bytes expected)\n", cmd,
-                r->path, (int)r->dims[0], (int)r->dims[1], (int)r->dims[2], vs, size);
-        fclose(f);
-        free(data);
-        return CLI_IO;
+    return 0;
+}
+
+int cli_build_cache(const char *cmd, cli_build *b, const vrc_volume *vol, const cli_view *view, vrc_cache **out)
+{
+    vrc_camera *cam = NULL;
+    vrc_result rc;
+    int last = -1, bar = isatty(2);
+    *out = NULL;
+    if ((rc = cli_view_camera(view, vol, &cam)) != VRC_OK) return cli_fail(cmd, "camera", rc);
+    b->opts.shading = b->shading_set ? &b->shading : NULL;
+    if (bar) {
+        b->opts.progress = progress_bar;
+        b->opts.progress_payload = &last;
     }
-    fclose(f);
-    desc.voxel_type = r->type;
-    for (a = 0; a < 3; a++) {
-        desc.dims[a] = r->dims[a];
-        desc.spacing[a] = r->spacing[a];
+    rc = vrc_cache_build(out, vol, cam, &b->opts);
+    b->opts.progress = NULL;
+    b->opts.progress_payload = NULL;
+    if (bar && last >= 0) fprintf(stderr, "\r%60s\r", "");
+    vrc_camera_free(cam);
+    return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "cache build", rc);
+}
+
+void cli_comp_defaults(cli_comp *c)
+{
+    vrc_composite_options_init(&c->opts, VRC_COMPOSITE_OPTIONS_VERSION);
+    c->tf2_spec = NULL;
+    c->mix_given = c->weight_given = 0;
+}
+
+int cli_comp_arg(const char *cmd, int argc, char **argv, int *i, cli_comp *c)
+{
+    vrc_composite_options *o = &c->opts;
+    const char *val;
+    int missing, used;
+    if ((used = threads_arg(cmd, argc, argv, i, &o->threads)) != 0) return used;
+    if ((val = cli_arg_value(argc, argv, i, "--tf2", &missing)) != NULL) {
+        c->tf2_spec = val;
+    } else if ((val = cli_arg_value(argc, argv, i, "--mix", &missing)) != NULL) {
+        if (strcmp(val, "post") == 0) o->mix = VRC_MIX_POST;
+        else if (strcmp(val, "sum") == 0) o->mix = VRC_MIX_INTERMIX_SUM;
+        else if (strcmp(val, "max") == 0) o->mix = VRC_MIX_INTERMIX_MAX;
+        else return -cli_usage_error(cmd, "bad --mix '%s' (post, sum or max)", val);
+        c->mix_given = 1;
+    } else if ((val = cli_arg_value(argc, argv, i, "--mix-weight", &missing)) != NULL) {
+        double w;
+        if (!cli_parse_double(val, &w) || w <= 0 || w > 1)
+            return -cli_usage_error(cmd, "bad --mix-weight '%s' (a number in (0, 1])", val);
+        o->mix_weight = (float)w;
+        c->weight_given = 1;
+    } else if ((val = cli_arg_value(argc, argv, i, "--termination", &missing)) != NULL) {
+        if (!cli_parse_double(val, &o->termination) || o->termination <= 0 || o->termination > 1)
+            return -cli_usage_error(cmd, "bad --termination '%s' (an opacity in (0, 1])", val);
+    } else if ((val = cli_arg_value(argc, argv, i, "--background", &missing)) != NULL) {
+        double rgb[3];
+        int k;
+        if (!cli_parse_doubles(val, rgb, 3) || rgb[0] < 0 || rgb[0] > 1 || rgb[1] < 0 || rgb[1] > 1 || rgb[2] < 0 ||
+            rgb[2] > 1)
+            return -cli_usage_error(cmd, "bad --background '%s' (R,G,B in [0, 1])", val);
+        for (k = 0; k < 3; k++) o->background[k] = (float)rgb[k];
+        o->background[3] = 1.0f;
+    } else {
+        return missing ? -cli_usage_error(cmd, "%s needs a value", argv[*i]) : 0;
     }
-    rc = vrc_volume_create(out, data, size, &desc);
-    free(data);
-    if (rc != VRC_OK) return cli_fail(cmd, r->path, rc);
+    return 1;
+}
+
+int cli_comp_finish(const char *cmd, cli_comp *c, vrc_tf **tf2)
+{
+    int rc;
+    *tf2 = NULL;
+    if (c->mix_given && !c->tf2_spec) return cli_usage_error(cmd, "--mix needs a second TF (--tf2)");
+    if (c->tf2_spec && !c->mix_given) c->opts.mix = VRC_MIX_POST;
+    if (c->weight_given && c->opts.mix != VRC_MIX_POST)
+        return cli_usage_error(cmd, "--mix-weight applies to --mix post only");
+    if (!c->tf2_spec) return CLI_OK;
+    if ((rc = cli_load_tf(cmd, c->tf2_spec, tf2)) != CLI_OK) return rc;
+    c->opts.tf2 = *tf2;
     return CLI_OK;
 }
 
-int cli_parse_tf_points(const char *cmd, const char *spec, vrc_tf **out)
+/* --- outputs --- */
+
+int cli_outputs_arg(const char *cmd, int argc, char **argv, int *i, cli_outputs *o)
 {
-    float color[4 * 64], opacity[2 * 64];
-    size_t n = 0;
-    const char *s = spec;
-    vrc_result rc;
-    while (*s) {
-        char *end;
-        double v[5];
-        int k;
-        if (n == 64) return cli_usage_error(cmd, "TF '%s': more than 64 points", spec);
-        for (k = 0; k < 5; k++) {
-            errno = 0;
-            v[k] = strtod(s, &end);
-            if (errno || end == s || !(v[k] >= 0 && v[k] <= 1))
-                return cli_usage_error(cmd, "TF '%s': point %zu: expected x:r,g,b,a with numbers in [0, 1]",
-                                       spec, n + 1);
-            s = end;
-            if (k < 4) {
-                if (*s != (k == 0 ? ':' : ','))
-                    return cli_usage_error(cmd, "TF '%s': point %zu: expected '%c' after %g", spec, n + 1,
-                                           k == 0 ? ':' : ',', v[k]);
-                s++;
-            }
-        }
-        while (*s == ' ') s++;
-        if (*s == ';') s++;
-        else if (*s) return cli_usage_error(cmd, "TF '%s': expected ';' between points", spec);
-        while (*s == ' ') s++;
-        color[4 * n] = (float)v[0];
-        color[4 * n + 1] = (float)v[1];
-        color[4 * n + 2] = (float)v[2];
-        color[4 * n + 3] = (float)v[3];
-        opacity[2 * n] = (float)v[0];
-        opacity[2 * n + 1] = (float)v[4];
-        n++;
+    const char *val;
+    int missing, is_tf = 1;
+    if ((val = cli_arg_value(argc, argv, i, "--tf", &missing)) == NULL && !missing) {
+        is_tf = 0;
+        if ((val = cli_arg_value(argc, argv, i, "-o", &missing)) == NULL && !missing)
+            val = cli_arg_value(argc, argv, i, "--output", &missing);
     }
-    if (n == 0) return cli_usage_error(cmd, "TF '%s' has no points", spec);
-    rc = vrc_tf_from_points(out, color, n, opacity, n, 256);
-    if (rc != VRC_OK) return cli_fail(cmd, "transfer function", rc);
-    return CLI_OK;
+    if (!val) return missing ? -cli_usage_error(cmd, "%s needs a value", argv[*i]) : 0;
+    if ((is_tf ? o->n_tf : o->n_out) == CLI_MAX_OUTPUTS)
+        return -cli_usage_error(cmd, "more than %d %s given", CLI_MAX_OUTPUTS, is_tf ? "--tf" : "-o");
+    if (is_tf) o->tf[o->n_tf++] = val;
+    else o->out[o->n_out++] = val;
+    return 1;
+}
+
+void cli_outputs_init(cli_outputs *o)
+{
+    memset(o, 0, sizeof *o);
+}
+
+int cli_outputs_load(const char *cmd, cli_outputs *o)
+{
+    int k, rc = CLI_OK;
+    if (o->n_tf == 0) return cli_usage_error(cmd, "no --tf given");
+    if (o->n_out == 0) return cli_usage_error(cmd, "no output given (-o OUT.png or OUT.exr)");
+    if (o->n_tf != o->n_out)
+        return cli_usage_error(cmd, "%d --tf but %d -o: give one output per TF, in the same order", o->n_tf, o->n_out);
+    for (k = 0; k < o->n_out; k++)
+        if (!cli_has_ext(o->out[k], ".png") && !cli_has_ext(o->out[k], ".exr"))
+            return cli_usage_error(cmd, "output '%s' must end in .png or .exr", o->out[k]);
+    for (k = 0; k < o->n_tf && rc == CLI_OK; k++) rc = cli_load_tf(cmd, o->tf[k], &o->tfs[k]);
+    return rc;
+}
+
+void cli_outputs_free(cli_outputs *o)
+{
+    int k;
+    for (k = 0; k < CLI_MAX_OUTPUTS; k++) {
+        vrc_tf_free(o->tfs[k]);
+        o->tfs[k] = NULL;
+    }
+}
+
+int cli_composite_outputs(const char *cmd, const vrc_cache *cache, const cli_outputs *o,
+                          const vrc_composite_options *co)
+{
+    static const char *const mixes[] = { "", ", mixed with --tf2 (post)", ", mixed with --tf2 (sum)",
+                                         ", mixed with --tf2 (max)" };
+    vrc_image *img = NULL;
+    vrc_result r;
+    int k, rc = CLI_OK;
+    if ((r = vrc_image_create(&img, vrc_cache_width(cache), vrc_cache_height(cache))) != VRC_OK)
+        return cli_fail(cmd, "image", r);
+    for (k = 0; k < o->n_tf && rc == CLI_OK; k++) {
+        double t0 = cli_now_ms(), ms;
+        if ((r = vrc_composite(img, cache, o->tfs[k], co)) != VRC_OK) {
+            rc = cli_fail(cmd, "composite", r);
+            break;
+        }
+        ms = cli_now_ms() - t0;
+        if ((rc = cli_write_image(cmd, img, o->out[k])) == CLI_OK)
+            printf("%s: composite %.2f ms (TF %s%s)\n", o->out[k], ms, o->tf[k], co->mix <= 3 ? mixes[co->mix] : "");
+    }
+    vrc_image_free(img);
+    return rc;
+}
+
+int cli_write_image(const char *cmd, const vrc_image *img, const char *path)
+{
+    vrc_result r;
+    if (cli_has_ext(path, ".png")) r = vrc_image_write_png(img, path, NULL);
+    else if (cli_has_ext(path, ".exr")) r = vrc_image_write_exr(img, path, NULL);
+    else return cli_usage_error(cmd, "output '%s' must end in .png or .exr", path);
+    return r == VRC_OK ? CLI_OK : cli_fail(cmd, "writing image", r);
+}
+
+const char *cli_storage_name(uint32_t storage)
+{
+    switch (storage) {
+    case VRC_STORAGE_PRESHADE: return "preshade";
+    case VRC_STORAGE_REFLECTION_CUBE: return "cube";
+    case VRC_STORAGE_NONE: return "none";
+    default: return "unknown";
+    }
+}
+
+const char *cli_encoding_name(uint32_t encoding)
+{
+    return encoding == VRC_ENCODING_PLAIN ? "plain" : encoding == VRC_ENCODING_PACKED ? "packed" : "unknown";
+}
+
+long long cli_file_size(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 ? (long long)st.st_size : -1;
 }
 
 double cli_now_ms(void)

@@ -377,9 +377,10 @@ vrc_result vrc_cache_get_stats(vrc_cache_stats *stats, const vrc_cache *cache)
 {
     VRC__CHECK_ARG(stats != NULL, "stats");
     VRC__CHECK_ARG(cache != NULL, "cache");
-    if (stats->version == 0 || stats->version > VRC_CACHE_STATS_VERSION)
-        return vrc__error(stats->version ? VRC_EVERSION : VRC_EINVAL,
-                          "vrc_cache_get_stats: stats version %u not supported", (unsigned)stats->version);
+    {
+        vrc_result rc = vrc__check_version(stats->version, VRC_CACHE_STATS_VERSION, "vrc_cache_stats");
+        if (rc != VRC_OK) return rc;
+    }
     stats->storage = cache->storage;
     stats->encoding = cache->encoding;
     stats->flags = cache->flags;

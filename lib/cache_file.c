@@ -236,22 +236,13 @@ static void put_fields(uint8_t *h, const vrc_cache *c, uint64_t file_bytes)
 
 /* ---- options ---------------------------------------------------------------- */
 
-static vrc_result check_opts_version(uint32_t version, uint32_t current, const char *what)
-{
-    if (version == 0)
-        return vrc__error(VRC_EINVAL, "%s: version 0 (use the _INIT macro or _init function)", what);
-    if (version > current)
-        return vrc__error(VRC_EVERSION, "%s: version %u is newer than this library's %u", what,
-                          (unsigned)version, (unsigned)current);
-    return VRC_OK;
-}
 
 vrc_result vrc_cache_save_options_init(vrc_cache_save_options *opts, uint32_t version)
 {
     static const vrc_cache_save_options defaults = VRC_CACHE_SAVE_OPTIONS_INIT;
     vrc_result rc;
     VRC__CHECK_ARG(opts != NULL, "opts");
-    rc = check_opts_version(version, VRC_CACHE_SAVE_OPTIONS_VERSION, "vrc_cache_save_options");
+    rc = vrc__check_version(version, VRC_CACHE_SAVE_OPTIONS_VERSION, "vrc_cache_save_options");
     if (rc != VRC_OK) return rc;
     *opts = defaults;
     vrc__clear_error();
@@ -263,7 +254,7 @@ vrc_result vrc_cache_load_options_init(vrc_cache_load_options *opts, uint32_t ve
     static const vrc_cache_load_options defaults = VRC_CACHE_LOAD_OPTIONS_INIT;
     vrc_result rc;
     VRC__CHECK_ARG(opts != NULL, "opts");
-    rc = check_opts_version(version, VRC_CACHE_LOAD_OPTIONS_VERSION, "vrc_cache_load_options");
+    rc = vrc__check_version(version, VRC_CACHE_LOAD_OPTIONS_VERSION, "vrc_cache_load_options");
     if (rc != VRC_OK) return rc;
     *opts = defaults;
     vrc__clear_error();
@@ -336,7 +327,7 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
     VRC__CHECK_ARG(cache != NULL, "cache");
     VRC__CHECK_ARG(path != NULL, "path");
     if (!opts) opts = &defaults;
-    rc = check_opts_version(opts->version, VRC_CACHE_SAVE_OPTIONS_VERSION, "vrc_cache_save_options");
+    rc = vrc__check_version(opts->version, VRC_CACHE_SAVE_OPTIONS_VERSION, "vrc_cache_save_options");
     if (rc != VRC_OK) return rc;
     if (opts->flags != 0)
         return vrc__error(VRC_EINVAL, "vrc_cache_save_options: unknown flags 0x%x", (unsigned)opts->flags);
@@ -703,7 +694,7 @@ static vrc_result resolve_load_options(load_params *p, const vrc_cache_load_opti
     static const vrc_cache_load_options defaults = VRC_CACHE_LOAD_OPTIONS_INIT;
     vrc_result rc;
     if (!opts) opts = &defaults;
-    rc = check_opts_version(opts->version, VRC_CACHE_LOAD_OPTIONS_VERSION, "vrc_cache_load_options");
+    rc = vrc__check_version(opts->version, VRC_CACHE_LOAD_OPTIONS_VERSION, "vrc_cache_load_options");
     if (rc != VRC_OK) return rc;
     if (opts->flags & ~(uint32_t)(VRC_CACHE_LOAD_NO_MMAP | VRC_CACHE_LOAD_SKIP_CHECKSUMS))
         return vrc__error(VRC_EINVAL, "vrc_cache_load_options: unknown flags 0x%x", (unsigned)opts->flags);

@@ -32,10 +32,10 @@ static int normalize3(double v[3])
 static vrc_result resolve_options(vrc_camera_options *o, const vrc_camera_options *opts)
 {
     static const vrc_camera_options defaults = VRC_CAMERA_OPTIONS_INIT;
+    vrc_result rc;
     if (!opts) opts = &defaults;
-    if (opts->version == 0 || opts->version > VRC_CAMERA_OPTIONS_VERSION)
-        return vrc__error(opts->version ? VRC_EVERSION : VRC_EINVAL,
-                          "vrc_camera_options: version %u not supported", (unsigned)opts->version);
+    rc = vrc__check_version(opts->version, VRC_CAMERA_OPTIONS_VERSION, "vrc_camera_options");
+    if (rc != VRC_OK) return rc;
     *o = *opts;
     if (o->projection > VRC_PROJECTION_ORTHOGRAPHIC)
         return vrc__error(VRC_EINVAL, "vrc_camera_options: unknown projection %u", (unsigned)o->projection);

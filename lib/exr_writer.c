@@ -16,12 +16,10 @@
 vrc_result vrc_exr_options_init(vrc_exr_options *opts, uint32_t version)
 {
     static const vrc_exr_options defaults = VRC_EXR_OPTIONS_INIT;
+    vrc_result rc;
     VRC__CHECK_ARG(opts != NULL, "opts");
-    if (version == 0)
-        return vrc__error(VRC_EINVAL, "vrc_exr_options: version 0 (use the _INIT macro or _init function)");
-    if (version > VRC_EXR_OPTIONS_VERSION)
-        return vrc__error(VRC_EVERSION, "vrc_exr_options: version %u is newer than this library's %u",
-                          (unsigned)version, (unsigned)VRC_EXR_OPTIONS_VERSION);
+    rc = vrc__check_version(version, VRC_EXR_OPTIONS_VERSION, "vrc_exr_options");
+    if (rc != VRC_OK) return rc;
     *opts = defaults;
     vrc__clear_error();
     return VRC_OK;
@@ -33,10 +31,10 @@ static vrc_result resolve_exr_options(const vrc_exr_options *opts, uint32_t *pix
                                       uint32_t *compression)
 {
     static const vrc_exr_options defaults = VRC_EXR_OPTIONS_INIT;
+    vrc_result rc;
     if (!opts) opts = &defaults;
-    if (opts->version == 0 || opts->version > VRC_EXR_OPTIONS_VERSION)
-        return vrc__error(opts->version ? VRC_EVERSION : VRC_EINVAL,
-                          "vrc_exr_options: version %u not supported", (unsigned)opts->version);
+    rc = vrc__check_version(opts->version, VRC_EXR_OPTIONS_VERSION, "vrc_exr_options");
+    if (rc != VRC_OK) return rc;
     if (opts->flags != 0)
         return vrc__error(VRC_EINVAL, "vrc_exr_options: unknown flags 0x%x", (unsigned)opts->flags);
     *pixel_type = opts->pixel_type ? opts->pixel_type : VRC_EXR_PIXEL_HALF;

@@ -20,6 +20,9 @@
 /* Record `rc` and a printf-style message as this thread's last error and
  * return rc, so failures read `return vrc__error(VRC_EINVAL, "...")`. */
 vrc_result vrc__error(vrc_result rc, const char *fmt, ...) VRC__PRINTF(2, 3);
+/* An options struct's version: VRC_EINVAL for 0, VRC_EVERSION when newer
+ * than `current`; the message names `what` (options.c). */
+vrc_result vrc__check_version(uint32_t version, uint32_t current, const char *what);
 /* Mark the calling thread's last call as successful. */
 void vrc__clear_error(void);
 /* The same for a NULL argument: names it in the message. */

@@ -8,7 +8,7 @@
 #include <math.h>
 #include <string.h>
 
-static vrc_result check_version(uint32_t version, uint32_t current, const char *what)
+vrc_result vrc__check_version(uint32_t version, uint32_t current, const char *what)
 {
     if (version == 0)
         return vrc__error(VRC_EINVAL, "%s: version 0 (use the _INIT macro or _init function)", what);
@@ -24,7 +24,7 @@ static vrc_result check_version(uint32_t version, uint32_t current, const char *
         static const type defaults = init;                            \
         vrc_result rc;                                                \
         VRC__CHECK_ARG(opts != NULL, "opts");                         \
-        rc = check_version(version, current, #type);                  \
+        rc = vrc__check_version(version, current, #type);                  \
         if (rc != VRC_OK) return rc;                                  \
         *opts = defaults;                                             \
         vrc__clear_error();                                           \
@@ -46,7 +46,7 @@ vrc_result vrc__shading_resolve(vrc_shading *out, const vrc_shading *in)
         *out = defaults;
         return VRC_OK;
     }
-    rc = check_version(in->version, VRC_SHADING_VERSION, "vrc_shading");
+    rc = vrc__check_version(in->version, VRC_SHADING_VERSION, "vrc_shading");
     if (rc != VRC_OK) return rc;
     *out = *in;
     for (i = 0; i < 3; i++)
@@ -65,7 +65,7 @@ vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_opt
     static const vrc_build_options defaults = VRC_BUILD_OPTIONS_INIT;
     vrc_result rc;
     if (!opts) opts = &defaults;
-    rc = check_version(opts->version, VRC_BUILD_OPTIONS_VERSION, "vrc_build_options");
+    rc = vrc__check_version(opts->version, VRC_BUILD_OPTIONS_VERSION, "vrc_build_options");
     if (rc != VRC_OK) return rc;
     memset(out, 0, sizeof *out);
 
@@ -125,7 +125,7 @@ vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
     vrc_result rc;
     int i;
     if (!opts) opts = &defaults;
-    rc = check_version(opts->version, VRC_COMPOSITE_OPTIONS_VERSION, "vrc_composite_options");
+    rc = vrc__check_version(opts->version, VRC_COMPOSITE_OPTIONS_VERSION, "vrc_composite_options");
     if (rc != VRC_OK) return rc;
     memset(out, 0, sizeof *out);
     if (opts->flags != 0)

@@ -13,11 +13,10 @@
 
 vrc_result vrc_tf_load_options_init(vrc_tf_load_options *opts, uint32_t version)
 {
+    vrc_result rc;
     VRC__CHECK_ARG(opts != NULL, "opts");
-    if (version == 0) return vrc__error(VRC_EINVAL, "vrc_tf_load_options_init: version 0");
-    if (version > VRC_TF_LOAD_OPTIONS_VERSION)
-        return vrc__error(VRC_EVERSION, "vrc_tf_load_options_init: version %u is newer than %u",
-                          (unsigned)version, (unsigned)VRC_TF_LOAD_OPTIONS_VERSION);
+    rc = vrc__check_version(version, VRC_TF_LOAD_OPTIONS_VERSION, "vrc_tf_load_options");
+    if (rc != VRC_OK) return rc;
     memset(opts, 0, sizeof *opts);
     opts->version = version;
     vrc__clear_error();
@@ -26,11 +25,10 @@ vrc_result vrc_tf_load_options_init(vrc_tf_load_options *opts, uint32_t version)
 
 static vrc_result check_options(const vrc_tf_load_options *opts, const char *fn)
 {
+    vrc_result rc;
     if (!opts) return VRC_OK;
-    if (opts->version == 0 || opts->version > VRC_TF_LOAD_OPTIONS_VERSION)
-        return vrc__error(opts->version ? VRC_EVERSION : VRC_EINVAL,
-                          "%s: options version %u not supported (this library knows 1..%u)", fn,
-                          (unsigned)opts->version, (unsigned)VRC_TF_LOAD_OPTIONS_VERSION);
+    rc = vrc__check_version(opts->version, VRC_TF_LOAD_OPTIONS_VERSION, fn);
+    if (rc != VRC_OK) return rc;
     if (opts->flags) return vrc__error(VRC_EINVAL, "%s: unknown flags 0x%x", fn, (unsigned)opts->flags);
     if (opts->format > VRC_TF_FORMAT_INVIWO)
         return vrc__error(VRC_EINVAL, "%s: unknown format %u", fn, (unsigned)opts->format);

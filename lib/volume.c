@@ -27,9 +27,10 @@ vrc_result vrc_volume_create(vrc_volume **out, const void *voxels, size_t size_b
     *out = NULL;
     VRC__CHECK_ARG(voxels != NULL, "voxels");
     VRC__CHECK_ARG(desc != NULL, "desc");
-    if (desc->version == 0 || desc->version > VRC_VOLUME_DESC_VERSION)
-        return vrc__error(desc->version ? VRC_EVERSION : VRC_EINVAL,
-                          "vrc_volume_create: desc version %u not supported", (unsigned)desc->version);
+    {
+        vrc_result rc = vrc__check_version(desc->version, VRC_VOLUME_DESC_VERSION, "vrc_volume_desc");
+        if (rc != VRC_OK) return rc;
+    }
     if (desc->flags & ~(uint32_t)VRC_VOLUME_BORROW)
         return vrc__error(VRC_EINVAL, "vrc_volume_create: unknown flags 0x%x", (unsigned)desc->flags);
     vs = voxel_size(desc->voxel_type);

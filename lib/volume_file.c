@@ -18,11 +18,10 @@
 
 vrc_result vrc_volume_load_options_init(vrc_volume_load_options *opts, uint32_t version)
 {
+    vrc_result rc;
     VRC__CHECK_ARG(opts != NULL, "opts");
-    if (version == 0) return vrc__error(VRC_EINVAL, "vrc_volume_load_options_init: version 0");
-    if (version > VRC_VOLUME_LOAD_OPTIONS_VERSION)
-        return vrc__error(VRC_EVERSION, "vrc_volume_load_options_init: version %u is newer than %u",
-                          (unsigned)version, (unsigned)VRC_VOLUME_LOAD_OPTIONS_VERSION);
+    rc = vrc__check_version(version, VRC_VOLUME_LOAD_OPTIONS_VERSION, "vrc_volume_load_options");
+    if (rc != VRC_OK) return rc;
     memset(opts, 0, sizeof *opts);
     opts->version = version;
     vrc__clear_error();
@@ -36,10 +35,10 @@ static vrc_result resolve_options(vrc__vload *lo, const vrc_volume_load_options 
     memset(lo, 0, sizeof *lo);
     lo->max_voxels = VRC_VOLUME_LOAD_DEFAULT_MAX_VOXELS;
     if (!opts) return VRC_OK;
-    if (opts->version == 0 || opts->version > VRC_VOLUME_LOAD_OPTIONS_VERSION)
-        return vrc__error(opts->version ? VRC_EVERSION : VRC_EINVAL,
-                          "%s: options version %u not supported (this library knows 1..%u)", fn,
-                          (unsigned)opts->version, (unsigned)VRC_VOLUME_LOAD_OPTIONS_VERSION);
+    {
+        vrc_result rc = vrc__check_version(opts->version, VRC_VOLUME_LOAD_OPTIONS_VERSION, fn);
+        if (rc != VRC_OK) return rc;
+    }
     if (opts->flags != 0)
         return vrc__error(VRC_EINVAL, "%s: unknown flags 0x%x", fn, (unsigned)opts->flags);
     if (opts->format > VRC_VOLUME_FORMAT_RAW)

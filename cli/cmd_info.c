@@ -1,0 +1,212 @@
+/* cli/cmd_info.c - `vrc info FILE`: what a volume, cache or TF file holds. */
+#include "cli.h"
+
+#include <errno.h>
+#include <string.h>
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: vrc info FILE [--dims X,Y,Z --type T [--endian little|big] [--header-bytes N]]\n"
+               "                     [--spacing SX,SY,SZ] [--window LO,HI]\n\n"
+               "Describes FILE, found by its extension and content:\n"
+               "  a volume (.nrrd .nhdr .mhd .mha, or raw with --dims and --type): dims, voxel type,\n"
+               "    spacing, window, the voxels' min and max and a histogram of the densities;\n"
+               "  a cache (.vrcc, from 'vrc build'): image size, storage, encoding, samples, bytes;\n"
+               "  a transfer function (.json .vp .tfi .itf .txt ...): entries and its opacity curve.\n");
+}
+
+enum { KIND_NONE, KIND_VOLUME, KIND_CACHE, KIND_TF };
+
+/* The kind by extension, else by the first bytes. */
+static int detect(const char *path, const unsigned char *head, size_t n)
+{
+    static const unsigned char cache_magic[8] = { 0x89, 'V', 'R', 'C', '\r', '\n', 0x1a, '\n' };
+    static const char *const vol_ext[] = { ".nrrd", ".nhdr", ".mhd", ".mha", ".raw" };
+    static const char *const tf_ext[] = { ".json", ".vp", ".tfi", ".itf", ".xml", ".tf", ".txt" };
+    size_t k;
+    if (n >= 8 && memcmp(head, cache_magic, 8) == 0) return KIND_CACHE;
+    if (cli_has_ext(path, ".vrcc")) return KIND_CACHE;
+    for (k = 0; k < sizeof vol_ext / sizeof vol_ext[0]; k++)
+        if (cli_has_ext(path, vol_ext[k])) return KIND_VOLUME;
+    for (k = 0; k < sizeof tf_ext / sizeof tf_ext[0]; k++)
+        if (cli_has_ext(path, tf_ext[k])) return KIND_TF;
+    if (n >= 4 && memcmp(head, "NRRD", 4) == 0) return KIND_VOLUME;
+    if ((n >= 5 && memcmp(head, "NDims", 5) == 0) || (n >= 10 && memcmp(head, "ObjectType", 10) == 0))
+        return KIND_VOLUME;
+    for (k = 0; k < n && strchr(" \t\r\n", head[k]); k++) {}
+    if (k < n && (strchr("{[<#.-+", head[k]) || (head[k] >= '0' && head[k] <= '9'))) return KIND_TF;
+    return KIND_NONE;
+}
+
+static void print_bar(double share)
+{
+    static const char bar[] = "########################################";
+    printf("%-40.*s", (int)(share * 40.0 + 0.5), bar);
+}
+
+static int info_volume(const cli_volume_src *src)
+{
+    static const char *const types[] = { "?", "u8", "u16", "f32" };
+    vrc_volume *vol = NULL;
+    int32_t d[3];
+    double sp[3], win[2], lo = 0, hi = 0, span;
+    uint64_t bins[8] = { 0 }, near_zero = 0, n, k;
+    uint32_t type;
+    const void *vox;
+    int rc = cli_load_volume("info", src, &vol), b;
+    if (rc != CLI_OK) return rc;
+    vrc_volume_dims(vol, d);
+    vrc_volume_spacing(vol, sp);
+    vrc_volume_window(vol, win);
+    type = vrc_volume_voxel_type(vol);
+    vox = vrc_volume_voxels(vol);
+    n = (uint64_t)d[0] * (uint64_t)d[1] * (uint64_t)d[2];
+    span = win[1] - win[0];
+    for (k = 0; k < n; k++) {
+        double v = type == VRC_VOXEL_U8 ? ((const uint8_t *)vox)[k]
+                   : type == VRC_VOXEL_U16 ? ((const uint16_t *)vox)[k] : ((const float *)vox)[k];
+        double dens = (v - win[0]) / span;
+        if (k == 0 || v < lo) lo = v;
+        if (k == 0 || v > hi) hi = v;
+        dens = dens < 0 ? 0 : dens > 1 ? 1 : dens;
+        if (dens < 0.02) near_zero++;
+        b = (int)(dens * 8.0);
+        bins[b > 7 ? 7 : b]++;
+    }
+    printf("%s: volume\n", src->path);
+    printf("  dims      %d x %d x %d (%llu voxels)\n", (int)d[0], (int)d[1], (int)d[2], (unsigned long long)n);
+    printf("  type      %s", types[type <= 3 ? type : 0]);
+    if (src->opts.raw_type && strcmp(vrc_file_voxel_type_name(src->opts.raw_type), types[type <= 3 ? type : 0]) != 0)
+        printf(" (converted from the file's %s)", vrc_file_voxel_type_name(src->opts.raw_type));
+    printf("\n");
+    printf("  spacing   %g, %g, %g\n", sp[0], sp[1], sp[2]);
+    printf("  window    %g .. %g (voxel values mapped to densities 0 .. 1)\n", win[0], win[1]);
+    printf("  values    min %g, max %g\n", lo, hi);
+    printf("  near zero %.1f%% of voxels (density < 0.02)\n", 100.0 * (double)near_zero / (double)n);
+    printf("  histogram of densities:\n");
+    for (b = 0; b < 8; b++) {
+        double share = (double)bins[b] / (double)n;
+        printf("    %.3f-%.3f |", b / 8.0, (b + 1) / 8.0);
+        print_bar(share);
+        printf("| %5.1f%%\n", 100.0 * share);
+    }
+    vrc_volume_free(vol);
+    return CLI_OK;
+}
+
+static int info_cache(const char *path)
+{
+    vrc_cache *cache = NULL;
+    vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+    vrc_result r = vrc_cache_load(&cache, path, NULL);
+    long long size = cli_file_size(path);
+    if (r == VRC_OK) r = vrc_cache_get_stats(&st, cache);
+    if (r != VRC_OK) {
+        vrc_cache_free(cache);
+        return cli_fail("info", "cache", r);
+    }
+    printf("%s: ray-sample cache, %lld bytes\n", path, size);
+    printf("  image     %d x %d (%llu rays)\n", (int)st.width, (int)st.height, (unsigned long long)st.rays);
+    printf("  storage   %s", cli_storage_name(st.storage));
+    if (st.storage == VRC_STORAGE_REFLECTION_CUBE) printf(" (%u texels per cube edge)", (unsigned)st.cube_resolution);
+    printf("%s\n", st.flags & VRC_BUILD_LAZY_SHADING ? ", lazy shading" : "");
+    printf("  encoding  %s\n", cli_encoding_name(st.encoding));
+    printf("  step      %g voxel, %u density bits\n", st.step, (unsigned)st.density_bits);
+    printf("  samples   %llu in %llu runs (%.1f per ray)\n", (unsigned long long)st.samples,
+           (unsigned long long)st.runs, st.rays ? (double)st.samples / (double)st.rays : 0.0);
+    printf("  memory    %llu bytes, %.2f bytes/sample\n", (unsigned long long)st.bytes, st.bytes_per_sample);
+    printf("  built in  %.1f ms\n", st.build_ms);
+    vrc_cache_free(cache);
+    return CLI_OK;
+}
+
+static int info_tf(const char *path)
+{
+    enum { COLS = 64, ROWS = 6 };
+    vrc_tf *tf = NULL;
+    vrc_result r = vrc_tf_load(&tf, path, NULL);
+    const float *t;
+    size_t n, k, first = 0, last = 0;
+    float amax = 0, col[COLS];
+    int c, row, any = 0;
+    if (r != VRC_OK) return cli_fail("info", "TF", r);
+    n = vrc_tf_entries(tf);
+    t = vrc_tf_table(tf);
+    for (k = 0; k < n; k++) {
+        if (t[4 * k + 3] > amax) amax = t[4 * k + 3];
+        if (t[4 * k + 3] > 0) {
+            if (!any) first = k;
+            last = k;
+            any = 1;
+        }
+    }
+    for (c = 0; c < COLS; c++) { /* the largest opacity in each column's densities */
+        size_t k0 = (size_t)c * n / COLS, k1 = (size_t)(c + 1) * n / COLS;
+        col[c] = 0;
+        for (k = k0; k < k1 || k == k0; k++)
+            if (t[4 * k + 3] > col[c]) col[c] = t[4 * k + 3];
+    }
+    printf("%s: transfer function, %zu entries\n", path, n);
+    if (any)
+        printf("  opacity   max %.3f; above 0 for densities %.3f .. %.3f\n", amax, (double)first / (double)(n - 1),
+               (double)last / (double)(n - 1));
+    else
+        printf("  opacity   0 everywhere (fully transparent)\n");
+    printf("  colour    at density 0: %.2f,%.2f,%.2f  0.5: %.2f,%.2f,%.2f  1: %.2f,%.2f,%.2f\n", t[0], t[1], t[2],
+           t[4 * (n / 2)], t[4 * (n / 2) + 1], t[4 * (n / 2) + 2], t[4 * (n - 1)], t[4 * (n - 1) + 1],
+           t[4 * (n - 1) + 2]);
+    printf("  opacity over density 0 .. 1 (top = 1):\n");
+    for (row = ROWS; row >= 1; row--) {
+        printf("    |");
+        for (c = 0; c < COLS; c++) /* '.': above 0 but below the lowest row */
+            putchar(col[c] * ROWS >= row - 0.5f ? '#' : row == 1 && col[c] > 0 ? '.' : ' ');
+        printf("|\n");
+    }
+    printf("     0%*s1\n", COLS - 1, "");
+    vrc_tf_free(tf);
+    return CLI_OK;
+}
+
+int cli_info(int argc, char **argv)
+{
+    cli_volume_src src;
+    unsigned char head[64];
+    size_t n;
+    FILE *f;
+    int i, kind;
+
+    cli_volume_defaults(&src);
+    for (i = 1; i < argc; i++) {
+        int used;
+        if (cli_is_help(argv[i])) {
+            usage(stdout);
+            return CLI_OK;
+        }
+        if ((used = cli_volume_arg("info", argc, argv, &i, &src)) != 0) {
+            if (used < 0) return CLI_USAGE;
+        } else if (argv[i][0] == '-') {
+            return cli_usage_error("info", "unknown option '%s'", argv[i]);
+        } else if (src.path) {
+            return cli_usage_error("info", "more than one file given ('%s')", argv[i]);
+        } else {
+            src.path = argv[i];
+        }
+    }
+    if (!src.path) return cli_usage_error("info", "no file given");
+    if (cli_volume_is_raw(&src)) return info_volume(&src);
+    if (!(f = fopen(src.path, "rb"))) {
+        fprintf(stderr, "vrc info: cannot open '%s': %s\n", src.path, strerror(errno));
+        return CLI_IO;
+    }
+    n = fread(head, 1, sizeof head, f);
+    fclose(f);
+    kind = detect(src.path, head, n);
+    if (kind == KIND_VOLUME) return info_volume(&src);
+    if (kind == KIND_CACHE) return info_cache(src.path);
+    if (kind == KIND_TF) return info_tf(src.path);
+    fprintf(stderr, "vrc info: '%s' is %s, not a volume, cache or transfer-function file\n", src.path,
+            n >= 8 && memcmp(head, "\x89PNG\r\n\x1a\n", 8) == 0 ? "a PNG image"
+            : n >= 4 && memcmp(head, "\x76\x2f\x31\x01", 4) == 0 ? "an OpenEXR image"
+            : "of an unknown kind");
+    return CLI_FAILED;
+}
