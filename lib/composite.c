@@ -207,13 +207,14 @@ void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, double *
 {
     const vrc__store *store = vrc__store_for(cache->storage);
     double bps = store ? (double)store->bytes_per_sample : 0.0;
-    uint64_t rays = (uint64_t)cache->width * (uint64_t)cache->height;
     if (cache->encoding == VRC_ENCODING_PACKED) {
+        /* the stream's bytes and the 3-byte segment index, per sample */
         double stream = cache->n_samples ? (double)cache->packed_bytes / (double)cache->n_samples : 0.0;
-        if (per_sample) *per_sample = stream + (cache->flags & VRC_BUILD_LAZY_SHADING ? bps : 0.0);
+        if (per_sample)
+            *per_sample = stream + 3.0 / VRC__SEGMENT + (cache->flags & VRC_BUILD_LAZY_SHADING ? bps : 0.0);
     } else if (per_sample) {
         *per_sample = 1.0 + bps + 2.0 / VRC__SEGMENT;
     }
-    if (per_ray) *per_ray = (cache->encoding == VRC_ENCODING_PACKED ? 4.0 : 3.0) * sizeof(uint64_t);
-    (void)rays;
+    /* two adjacent offsets of ray_sample and ray_segment (and ray_byte) */
+    if (per_ray) *per_ray = (cache->encoding == VRC_ENCODING_PACKED ? 3.0 : 2.0) * sizeof(uint64_t);
 }

@@ -36,6 +36,13 @@ uint32_t vrc__packed_record_bytes(const vrc_cache *cache)
     return store->bytes_per_sample;
 }
 
+/* Stream bytes of a record field (8 or 16 bits) of n samples in `form`. */
+static size_t field_size(uint32_t form, uint32_t bits, uint32_t n)
+{
+    if (bits == 8) return form == 0 ? 1 : form == 1 ? 1 + (n + 1) / 2 : n;
+    return form == 0 ? 2 : form == 1 ? 2 + (size_t)n : 2 * (size_t)n;
+}
+
 size_t vrc__packed_segment_size(uint32_t forms, uint32_t n, const vrc_cache *c)
 {
     uint32_t df = forms & 3;
@@ -44,7 +51,7 @@ size_t vrc__packed_segment_size(uint32_t forms, uint32_t n, const vrc_cache *c)
         const vrc__store *store = vrc__store_for(c->storage);
         uint32_t f;
         for (f = 0; f < store->n_fields; f++)
-            size += vrc__packed_field_size((forms >> (2 + 2 * f)) & 3, store->field_bits[f], n);
+            size += field_size((forms >> (2 + 2 * f)) & 3, store->field_bits[f], n);
     }
     return size;
 }
@@ -179,7 +186,7 @@ vrc_result vrc__packed_validate(const vrc_cache *c)
         for (g = c->ray_segment[r]; g < c->ray_segment[r + 1]; g++) {
             const uint8_t *info = c->segment_range + 3 * g;
             uint64_t first = sg.next_first;
-            uint32_t n = sg.ray_end - first < VRC__SEGMENT ? (uint32_t)(sg.ray_end - first) : VRC__SEGMENT, j, f;
+            uint32_t n = sg.ray_end - first < VRC__SEGMENT ? (uint32_t)(sg.ray_end - first) : VRC__SEGMENT, j;
             uint32_t forms = info[2], df = forms & 3;
             size_t size;
             if ((forms & ~field_forms) || df == 3 || ((forms >> 2) & 3) == 3 || ((forms >> 4) & 3) == 3)
@@ -211,7 +218,6 @@ vrc_result vrc__packed_validate(const vrc_cache *c)
                         return vrc__error(VRC_EFORMAT, "packed stream: ray %zu: cube index out of range", r);
                 }
             }
-            (void)f;
             at += size;
             sg.next_first += n;
         }

@@ -41,7 +41,6 @@ typedef struct vrc__seg {
      * bytes; REFLECTION_CUBE: field 0 is the little-endian index) */
     const uint8_t *field[2];
     uint32_t field_stride[2];
-    int has_records;
     uint8_t dbuf[VRC__SEGMENT];
     uint8_t fbuf[2][VRC__SEGMENT * 2];
     uint8_t rbuf[VRC__SEGMENT * 2]; /* lazy shading's records */
@@ -66,13 +65,6 @@ static VRC__ALWAYS_INLINE void vrc__seg_start(vrc__seg *s, const vrc_cache *c, s
         s->record_bytes = c->storage != VRC_STORAGE_NONE && !(c->flags & VRC_BUILD_LAZY_SHADING) ? 2 : 0;
         s->storage = c->storage;
     }
-}
-
-/* Stream bytes of a record field (8 or 16 bits) of n samples in `form`. */
-static VRC__ALWAYS_INLINE size_t vrc__packed_field_size(uint32_t form, uint32_t bits, uint32_t n)
-{
-    if (bits == 8) return form == 0 ? 1 : form == 1 ? 1 + (n + 1) / 2 : n;
-    return form == 0 ? 2 : form == 1 ? 2 + (size_t)n : 2 * (size_t)n;
 }
 
 /* Point field f at an 8-bit field of n samples in `form` at q (decoding
@@ -124,7 +116,6 @@ static VRC__ALWAYS_INLINE void vrc__seg_decode(vrc__seg *s, uint32_t forms, cons
         s->dens_stride = 1;
         q += n;
     }
-    s->has_records = s->record_bytes != 0;
     if (s->record_bytes) {
         if (s->storage == VRC_STORAGE_PRESHADE) {
             q = vrc__seg_field8(s, 0, q, (forms >> 2) & 3, n);
@@ -163,20 +154,6 @@ static VRC__ALWAYS_INLINE void vrc__seg_records(vrc__seg *s, const uint8_t *rec)
     s->field_stride[0] = s->field_stride[1] = 2;
 }
 
-/* Stream bytes of the PACKED segment with these forms. */
-static VRC__ALWAYS_INLINE size_t vrc__seg_size(const vrc__seg *s, uint32_t forms, uint32_t n)
-{
-    uint32_t df = forms & 3;
-    size_t size = df == 0 ? 0 : df == 1 ? (n + 1) / 2 : n;
-    if (s->record_bytes) {
-        if (s->storage == VRC_STORAGE_PRESHADE)
-            size += vrc__packed_field_size((forms >> 2) & 3, 8, n) + vrc__packed_field_size((forms >> 4) & 3, 8, n);
-        else
-            size += vrc__packed_field_size((forms >> 2) & 3, 16, n);
-    }
-    return size;
-}
-
 static VRC__ALWAYS_INLINE int vrc__seg_visible(const uint16_t *vb, uint8_t lo, uint8_t hi)
 {
     return vb[hi + 1] != vb[lo];
@@ -198,20 +175,17 @@ static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint16_t *vb, con
             if (!vrc__seg_visible(vb, range[0], range[1])) continue;
             s->dens = c->density + s->first;
             s->dens_stride = 1;
-            s->has_records = s->plain_record_bytes != 0;
-            if (s->has_records) vrc__seg_records(s, c->shade + s->first * 2);
+            if (s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
             return 1;
         } else {
             uint32_t forms = range[2];
             if (!vrc__seg_visible(vb, range[0], range[1])) {
-                s->p += n == VRC__SEGMENT ? c->segment_bytes[forms] : vrc__seg_size(s, forms, n);
+                /* a full segment's size from the table; a ray's last, shorter one computed */
+                s->p += n == VRC__SEGMENT ? c->segment_bytes[forms] : vrc__packed_segment_size(forms, n, c);
                 continue;
             }
             vrc__seg_decode(s, forms, range, n);
-            if (!s->record_bytes && s->plain_record_bytes) {
-                s->has_records = 1;
-                vrc__seg_records(s, c->shade + s->first * 2);
-            }
+            if (!s->record_bytes && s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
             return 1;
         }
     }
