@@ -50,7 +50,7 @@ int cli_has_ext(const char *path, const char *ext);
 
 /* Camera flags: --azimuth --elevation --zoom --ortho --size. */
 typedef struct cli_view {
-    double azimuth, elevation, zoom;
+    double azimuth, elevation, zoom, roll;
     uint32_t projection;
     int32_t width, height;
 } cli_view;

@@ -12,7 +12,7 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: vrc bench [--volume FILE [--dims X,Y,Z --type T] [--spacing SX,SY,SZ] [--window LO,HI]]\n"
                "                 [--size WxH] [--frames N] [--step S] [--air A] [--threads N]\n"
-               "                 [--azimuth DEG] [--elevation DEG] [--zoom Z] [--ortho] [--json] [--quick]\n\n"
+               "                 [--azimuth DEG] [--elevation DEG] [--zoom Z] [--roll DEG] [--ortho] [--json] [--quick]\n\n"
                "FILE: NRRD, MetaImage or raw (with --dims and --type, as in 'vrc render').\n"
                "Without --volume, uses a procedural 256^3 body of air, soft and hard material.\n"
                "Composites N different TFs (default 16; a ramp whose threshold moves, as when a user\n"

@@ -111,6 +111,7 @@ void cli_view_defaults(cli_view *v, int32_t w, int32_t h)
     v->azimuth = 30;
     v->elevation = 20;
     v->zoom = 1.0;
+    v->roll = 0.0;
     v->projection = VRC_PROJECTION_PERSPECTIVE;
     v->width = w;
     v->height = h;
@@ -137,6 +138,11 @@ int cli_view_arg(const char *cmd, int argc, char **argv, int *i, cli_view *v)
             return -cli_usage_error(cmd, "bad --zoom '%s' (a number > 0)", val);
         return 1;
     }
+    if ((val = cli_arg_value(argc, argv, i, "--roll", &missing)) != NULL) {
+        if (!cli_parse_double(val, &v->roll) || v->roll < -3600 || v->roll > 3600)
+            return -cli_usage_error(cmd, "bad --roll '%s' (degrees)", val);
+        return 1;
+    }
     if ((val = cli_arg_value(argc, argv, i, "--size", &missing)) != NULL) {
         if (!cli_parse_size(val, &v->width, &v->height))
             return -cli_usage_error(cmd, "bad --size '%s' (WxH, e.g. 512x512)", val);
@@ -150,6 +156,7 @@ vrc_result cli_view_camera(const cli_view *v, const vrc_volume *vol, vrc_camera 
 {
     vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
     co.projection = v->projection;
+    co.roll_degrees = v->roll;
     co.width = v->width;
     co.height = v->height;
     return vrc_camera_orbit(out, vol, v->azimuth, v->elevation, v->zoom, &co);

@@ -29,6 +29,14 @@ static int normalize3(double v[3])
     return 1;
 }
 
+/* The frozen layout of version 1 (before roll_degrees): a caller built
+ * against it passes this much memory and no more. */
+typedef struct camera_options_v1 {
+    uint32_t version, projection;
+    int32_t width, height;
+    double fovy_degrees, ortho_height;
+} camera_options_v1;
+
 static vrc_result resolve_options(vrc_camera_options *o, const vrc_camera_options *opts)
 {
     static const vrc_camera_options defaults = VRC_CAMERA_OPTIONS_INIT;
@@ -36,7 +44,10 @@ static vrc_result resolve_options(vrc_camera_options *o, const vrc_camera_option
     if (!opts) opts = &defaults;
     rc = vrc__check_version(opts->version, VRC_CAMERA_OPTIONS_VERSION, "vrc_camera_options");
     if (rc != VRC_OK) return rc;
-    *o = *opts;
+    *o = defaults;
+    if (opts->version == 1) memcpy(o, opts, sizeof(camera_options_v1));
+    else *o = *opts;
+    o->version = VRC_CAMERA_OPTIONS_VERSION;
     if (o->projection > VRC_PROJECTION_ORTHOGRAPHIC)
         return vrc__error(VRC_EINVAL, "vrc_camera_options: unknown projection %u", (unsigned)o->projection);
     if (o->width < 0 || o->height < 0)
@@ -53,6 +64,8 @@ static vrc_result resolve_options(vrc_camera_options *o, const vrc_camera_option
     if (!(o->ortho_height >= 0 && o->ortho_height < 1e30))
         return vrc__error(VRC_EINVAL, "vrc_camera_options: ortho_height %g must be finite and >= 0",
                           opts->ortho_height);
+    if (!(o->roll_degrees >= -3600 && o->roll_degrees <= 3600))
+        return vrc__error(VRC_EINVAL, "vrc_camera_options: roll_degrees %g outside [-3600, 3600]", o->roll_degrees);
     return VRC_OK;
 }
 
@@ -85,6 +98,16 @@ vrc_result vrc_camera_look_at(vrc_camera **out, const double eye[3], const doubl
     if (!(sqrt(dot3(r, r)) > 1e-9) || !normalize3(r))
         return vrc__error(VRC_EINVAL, "vrc_camera_look_at: up is parallel to the view direction");
     cross3(r, f, u);
+    if (o.roll_degrees != 0.0) {
+        /* turn up toward right about the view direction */
+        double angle = o.roll_degrees * VRC__PI / 180.0, ca = cos(angle), sa = sin(angle), r2[3], u2[3];
+        for (a = 0; a < 3; a++) {
+            u2[a] = ca * u[a] + sa * r[a];
+            r2[a] = ca * r[a] - sa * u[a];
+        }
+        memcpy(u, u2, sizeof u2);
+        memcpy(r, r2, sizeof r2);
+    }
 
     c = (vrc_camera *)vrc__calloc(1, sizeof *c);
     if (!c) return vrc__error(VRC_ENOMEM, "vrc_camera_look_at: out of memory");

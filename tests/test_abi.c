@@ -41,7 +41,7 @@ int main(void)
     /* version 1 layouts are frozen: their sizes on LP64 */
     if (sizeof(void *) == 8) {
         CHECK(sizeof(vrc_volume_desc) == 64);
-        CHECK(sizeof(vrc_camera_options) == 32);
+        CHECK(sizeof(vrc_camera_options) == 40); /* version 2; version 1 was 32 */
         CHECK(sizeof(vrc_shading) == 48);
         CHECK(sizeof(vrc_build_options) == 80);
         CHECK(sizeof(vrc_composite_options) == 80);

@@ -271,6 +271,56 @@ static void test_camera(void)
     CHECK_RC(vrc_camera_look_at(&c, eye, target, up, &co), VRC_EINVAL);
 }
 
+/* Version 2 of vrc_camera_options added roll_degrees: a caller built
+ * against version 1 passes the shorter struct, which must still work, and
+ * a roll of 180 degrees turns the image upside down. */
+static void test_camera_versions_and_roll(void)
+{
+    typedef struct camera_options_v1 {
+        uint32_t version, projection;
+        int32_t width, height;
+        double fovy_degrees, ortho_height;
+    } camera_options_v1;
+    /* the v1 struct, then bytes a v1 caller never wrote */
+    struct {
+        camera_options_v1 v1;
+        double garbage;
+    } old;
+    vrc_camera_options rolled = VRC_CAMERA_OPTIONS_INIT;
+    vrc_camera *a = NULL, *b = NULL;
+    vrc_volume *v = NULL;
+    double oa[3], da[3], ob[3], db[3];
+    int32_t x, y;
+    int close = 1;
+    REQUIRE_OK(vrc_volume_create_phantom(&v, VRC_PHANTOM_TISSUE, 16, VRC_VOXEL_U8));
+    memset(&old, 0, sizeof old);
+    old.v1.version = 1;
+    old.v1.width = 21;
+    old.v1.height = 13;
+    old.garbage = 1e300; /* would be an invalid roll if it were read */
+    CHECK_OK(vrc_camera_orbit(&a, v, 20, 10, 1, (const vrc_camera_options *)(const void *)&old));
+    rolled.width = 21;
+    rolled.height = 13;
+    rolled.roll_degrees = 180;
+    CHECK_OK(vrc_camera_orbit(&b, v, 20, 10, 1, &rolled));
+    for (y = 0; a && b && y < 13; y++)
+        for (x = 0; x < 21; x++) {
+            int k;
+            vrc_camera_ray(a, x + 0.5, y + 0.5, oa, da);
+            vrc_camera_ray(b, 21 - x - 0.5, 13 - y - 0.5, ob, db);
+            for (k = 0; k < 3; k++)
+                if (fabs(oa[k] - ob[k]) > 1e-9 || fabs(da[k] - db[k]) > 1e-9) close = 0;
+        }
+    CHECK(close);
+    CHECK(a && vrc_camera_width(a) == 21 && vrc_camera_height(a) == 13);
+    rolled.roll_degrees = 1e9;
+    vrc_camera_free(b);
+    b = NULL;
+    CHECK_RC(vrc_camera_orbit(&b, v, 20, 10, 1, &rolled), VRC_EINVAL);
+    vrc_camera_free(a);
+    vrc_volume_free(v);
+}
+
 static int cancel_after(double fraction, void *payload)
 {
     int *calls = (int *)payload;
@@ -438,6 +488,7 @@ int main(void)
     test_tf();
     test_opacity_correction_in_composite();
     test_camera();
+    test_camera_versions_and_roll();
     test_cache_and_composite_api();
     test_image_and_png();
     return check_report("test_api");

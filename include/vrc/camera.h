@@ -27,10 +27,17 @@ typedef struct vrc_camera_options {
      *  vrc_camera_orbit, the volume's bounding sphere fills the view; with
      *  vrc_camera_look_at, the eye-target distance times tan(15 deg) * 2. */
     double   ortho_height;
+    /* ---- version 2 ---- */
+    /** Turn the camera about its view direction by this many degrees
+     *  (positive: its up vector turns toward its right), e.g. 180 for a
+     *  volume whose slices run from the top down. 0 = none. */
+    double   roll_degrees;
 } vrc_camera_options;
 
-#define VRC_CAMERA_OPTIONS_VERSION 1
-#define VRC_CAMERA_OPTIONS_INIT { VRC_CAMERA_OPTIONS_VERSION, 0, 0, 0, 0.0, 0.0 }
+/** Version 1 is the same struct without roll_degrees; the library accepts
+ *  both and reads only the fields of the version it is given. */
+#define VRC_CAMERA_OPTIONS_VERSION 2
+#define VRC_CAMERA_OPTIONS_INIT { VRC_CAMERA_OPTIONS_VERSION, 0, 0, 0, 0.0, 0.0, 0.0 }
 
 /** Fill *opts with defaults. VRC_EVERSION for a newer version.
  *  Threading: any thread. */

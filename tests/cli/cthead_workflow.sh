@@ -17,14 +17,14 @@ trap 'rm -rf "$out"' EXIT
 cd "$out"
 now() { date +%s%N; }
 
-$VRC build "$HEAD" $RAW --air 0.15 -o head.vrcc
+$VRC build "$HEAD" $RAW --air 0.15 --roll 180 -o head.vrcc
 t0=$(now)
 $VRC composite head.vrcc --tf "$TFS/skin.json" -o skin.png --tf "$TFS/bone.json" -o bone.exr \
     --tf "$TFS/paraview.json" -o paraview.png
 t1=$(now)
-$VRC render "$HEAD" $RAW --air 0.15 --tf "$TFS/skin.json" -o r-skin.png
-$VRC render "$HEAD" $RAW --air 0.15 --tf "$TFS/bone.json" -o r-bone.exr
-$VRC render "$HEAD" $RAW --air 0.15 --tf "$TFS/paraview.json" -o r-paraview.png
+$VRC render "$HEAD" $RAW --air 0.15 --roll 180 --tf "$TFS/skin.json" -o r-skin.png
+$VRC render "$HEAD" $RAW --air 0.15 --roll 180 --tf "$TFS/bone.json" -o r-bone.exr
+$VRC render "$HEAD" $RAW --air 0.15 --roll 180 --tf "$TFS/paraview.json" -o r-paraview.png
 t2=$(now)
 $VRC info "$HEAD" $RAW
 for f in head.vrcc "$TFS/skin.json" "$TFS/bone.json" "$TFS/paraview.json"; do $VRC info "$f"; done

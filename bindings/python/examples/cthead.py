@@ -15,7 +15,8 @@ out = sys.argv[2] if len(sys.argv) > 2 else "."
 
 voxels = np.fromfile(path, np.uint8).reshape(99, 256, 256)  # (Z, Y, X)
 head = vrc.Volume(voxels, spacing=(1, 1, 2))                 # zero-copy, keeps `voxels` alive
-cam = vrc.Camera.orbit(head, azimuth=30, elevation=15, zoom=1.1, width=512, height=512)
+cam = vrc.Camera.orbit(head, azimuth=30, elevation=15, zoom=1.1, width=512, height=512,
+                       roll=180)                            # its slices run from the crown down
 cache = vrc.Cache.build(head, cam)                           # once per view; the GIL is released
 skin = vrc.TransferFunction.from_points(color=[(0, .9, .6, .5)], opacity=[(.15, 0), (.3, .1), (.4, 0)])
 bone = vrc.TransferFunction.from_points(color=[(0, 1, 1, .9)], opacity=[(.42, 0), (.6, .9)])

@@ -62,8 +62,9 @@ typedef struct vrc_camera_options {
     int32_t  height;
     double   fovy_degrees;
     double   ortho_height;
+    double   roll_degrees;
 } vrc_camera_options;
-#define VRC_CAMERA_OPTIONS_VERSION 1
+#define VRC_CAMERA_OPTIONS_VERSION 2
 vrc_result vrc_camera_options_init(vrc_camera_options *opts, uint32_t version);
 vrc_result vrc_camera_look_at(vrc_camera **out, const double eye[3], const double target[3],
                               const double up[3], const vrc_camera_options *opts);

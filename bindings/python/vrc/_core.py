@@ -435,7 +435,7 @@ def _lib_path():
 # Camera
 
 
-def _camera_options(width, height, projection, fovy, ortho_height):
+def _camera_options(width, height, projection, fovy, ortho_height, roll=0.0):
     opts = ffi.new("vrc_camera_options *")
     check(lib.vrc_camera_options_init(opts, lib.VRC_CAMERA_OPTIONS_VERSION))
     opts.projection = _enum(_PROJECTIONS, projection, "projection")
@@ -447,6 +447,7 @@ def _camera_options(width, height, projection, fovy, ortho_height):
         opts.fovy_degrees = _num(fovy, "fovy")
     if ortho_height is not None:
         opts.ortho_height = _num(ortho_height, "ortho_height")
+    opts.roll_degrees = _num(roll, "roll")
     return opts
 
 
@@ -465,12 +466,13 @@ class Camera(_Handle):
 
     @classmethod
     def orbit(cls, volume, azimuth=0.0, elevation=0.0, zoom=1.0, width=512, height=None,
-              projection="perspective", *, fovy=None, ortho_height=None):
+              projection="perspective", *, fovy=None, ortho_height=None, roll=0.0):
         """Orbit the volume's centre (vrc_camera_orbit): +z is up, azimuth 0
         and elevation 0 look along +y, angles in degrees, zoom 1 fits the
-        bounding sphere. height None = width; fovy None = 30 degrees."""
+        bounding sphere. height None = width; fovy None = 30 degrees; roll
+        turns the camera about its view direction (180: upside down)."""
         v = _require(volume, Volume, "volume")
-        opts = _camera_options(width, height, projection, fovy, ortho_height)
+        opts = _camera_options(width, height, projection, fovy, ortho_height, roll)
         out = ffi.new("vrc_camera **")
         check(lib.vrc_camera_orbit(out, v, _num(azimuth, "azimuth"),
                                    _num(elevation, "elevation"), _num(zoom, "zoom"), opts))
@@ -478,13 +480,13 @@ class Camera(_Handle):
 
     @classmethod
     def look_at(cls, eye, target=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0), width=512, height=None,
-                projection="perspective", *, fovy=None, ortho_height=None):
+                projection="perspective", *, fovy=None, ortho_height=None, roll=0.0):
         """Camera at `eye` looking at `target` with `up` (as glm::lookAt;
-        vrc_camera_look_at)."""
+        vrc_camera_look_at), turned by `roll` degrees about the view."""
         e = ffi.new("double[3]", _floats(eye, 3, "eye"))
         t = ffi.new("double[3]", _floats(target, 3, "target"))
         u = ffi.new("double[3]", _floats(up, 3, "up"))
-        opts = _camera_options(width, height, projection, fovy, ortho_height)
+        opts = _camera_options(width, height, projection, fovy, ortho_height, roll)
         out = ffi.new("vrc_camera **")
         check(lib.vrc_camera_look_at(out, e, t, u, opts))
         return cls._adopt(out[0])

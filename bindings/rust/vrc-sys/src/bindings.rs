@@ -90,9 +90,10 @@ pub struct vrc_camera_options {
     pub height: i32,
     pub fovy_degrees: f64,
     pub ortho_height: f64,
+    pub roll_degrees: f64,
 }
 
-pub const VRC_CAMERA_OPTIONS_VERSION: u32 = 1;
+pub const VRC_CAMERA_OPTIONS_VERSION: u32 = 2;
 
 // ---- tf.h -------------------------------------------------------------------
 

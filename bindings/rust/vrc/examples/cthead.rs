@@ -11,7 +11,8 @@ fn main() -> vrc::Result<()> {
     let voxels = std::fs::read(path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"));
 
     let head = vrc::Volume::from_u8(&voxels, [256, 256, 99], [1.0, 1.0, 2.0])?;
-    let camera = vrc::Camera::orbit(&head, 30.0, 15.0, 1.1, &vrc::CameraOptions::default().size(512, 512))?;
+    let view = vrc::CameraOptions::default().size(512, 512).roll(180.0); // slices run from the crown down
+    let camera = vrc::Camera::orbit(&head, 30.0, 15.0, 1.1, &view)?;
     let cache = vrc::Cache::build(&head, &camera, &vrc::BuildOptions::default())?;
     let skin = vrc::TransferFunction::from_points(&[[0.0, 0.9, 0.6, 0.5]], &[[0.15, 0.0], [0.3, 0.1], [0.4, 0.0]], 0)?;
     let bone = vrc::TransferFunction::from_points(&[[0.0, 1.0, 1.0, 0.9]], &[[0.42, 0.0], [0.6, 0.9]], 0)?;

@@ -34,6 +34,9 @@ pub struct CameraOptions {
     /// volume's bounding sphere fills the view ([`Camera::orbit`]) or the
     /// eye-target distance * 2 tan(15 deg) ([`Camera::look_at`]).
     pub ortho_height: f64,
+    /// Turn the camera about its view direction, in degrees (positive: its
+    /// up turns toward its right); 180 shows a volume upside down. Default 0.
+    pub roll_degrees: f64,
 }
 
 impl Default for CameraOptions {
@@ -44,6 +47,7 @@ impl Default for CameraOptions {
             height: 512,
             fovy_degrees: 30.0,
             ortho_height: 0.0,
+            roll_degrees: 0.0,
         }
     }
 }
@@ -59,6 +63,11 @@ impl CameraOptions {
     pub fn orthographic(mut self, height: f64) -> Self {
         self.projection = Projection::Orthographic;
         self.ortho_height = height;
+        self
+    }
+    /// Turn the camera about its view direction by `degrees`.
+    pub fn roll(mut self, degrees: f64) -> Self {
+        self.roll_degrees = degrees;
         self
     }
     /// Perspective projection with the given vertical field of view.
@@ -91,6 +100,7 @@ impl CameraOptions {
         o.height = to_i32(self.height as usize, "height")?;
         o.fovy_degrees = self.fovy_degrees;
         o.ortho_height = self.ortho_height;
+        o.roll_degrees = self.roll_degrees;
         Ok(o)
     }
 }
