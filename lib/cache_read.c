@@ -53,7 +53,7 @@ vrc_result vrc_cache_read_ray(const vrc_cache *cache, int32_t x, int32_t y, uint
                 run++;
             }
             if (index) index[out] = cache->runs[run].first + (uint32_t)(i - run_first);
-            if (density) density[out] = sg.dens[j * sg.dens_stride];
+            if (density) density[out] = sg.dens[j];
             if (record && cache->storage == VRC_STORAGE_PRESHADE) {
                 record[2 * out] = sg.field[0][j * sg.field_stride[0]];
                 record[2 * out + 1] = sg.field[1][j * sg.field_stride[1]];

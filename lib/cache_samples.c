@@ -59,7 +59,7 @@ int vrc__sample_walk_next(vrc__sample_walk *w, float rgba[4], uint32_t *k)
             w->j = 0;
         }
         j = w->j++;
-        e = job->lut + 4 * (size_t)w->sg.dens[j * w->sg.dens_stride];
+        e = job->lut + 4 * (size_t)w->sg.dens[j];
         if (e[3] == 0.0f) continue; /* as the composite: transparent samples add nothing */
         /* the sample's index along the ray, from the runs */
         i = w->sg.first + j;

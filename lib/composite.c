@@ -161,7 +161,7 @@ static vrc_result count_band(void *ctx, size_t task, int worker)
             while (vrc__seg_next(&sg, job->visible_below, packed)) {
                 uint32_t j;
                 for (j = 0; j < sg.n; j++) {
-                    float a = job->lut[4 * sg.dens[j * sg.dens_stride] + 3];
+                    float a = job->lut[4 * sg.dens[j] + 3];
                     n++;
                     if (a == 0.0f) continue;
                     acc += (1.0f - acc) * a;

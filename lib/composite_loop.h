@@ -37,7 +37,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                 if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
 #endif
                 for (j = 0; j < sg.n; j++) {
-                    const float *e = job->lut + 4 * sg.dens[j * sg.dens_stride];
+                    const float *e = job->lut + 4 * sg.dens[j];
                     if (!dual) {
                         if (e[3] == 0.0f) continue;
 #if VRC__STORE_RECORD_BYTES
@@ -50,7 +50,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                         if (vrc__acc_add_unshaded(&acc, e, term)) goto done;
 #endif
                     } else {
-                        const float *e2 = job->lut2 + 4 * sg.dens[j * sg.dens_stride];
+                        const float *e2 = job->lut2 + 4 * sg.dens[j];
                         if (e[3] == 0.0f && e2[3] == 0.0f) continue;
 #if VRC__STORE_RECORD_BYTES
                         {

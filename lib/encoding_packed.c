@@ -207,7 +207,7 @@ vrc_result vrc__packed_validate(const vrc_cache *c)
             sg.n = n;
             vrc__seg_decode(&sg, forms, info, n);
             for (j = 0; j < n; j++) {
-                uint8_t q = sg.dens[j * sg.dens_stride];
+                uint8_t q = sg.dens[j];
                 if (q < info[0] || q > info[1])
                     return vrc__error(VRC_EFORMAT, "packed stream: ray %zu segment %llu: density %u outside its "
                                       "range %u..%u", r, (unsigned long long)g, (unsigned)q, (unsigned)info[0],

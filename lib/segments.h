@@ -4,7 +4,7 @@
  *     vrc__seg s;
  *     vrc__seg_start(&s, cache, ray, packed);
  *     while (vrc__seg_next(&s, visible_below, packed))
- *         ... s.n samples: density s.dens[j * s.dens_stride], record
+ *         ... s.n samples: density s.dens[j], record
  *             fields s.field[f][j * s.field_stride[f]]
  *
  * A field is read through a pointer and a stride: 0 for a constant, the
@@ -35,8 +35,7 @@ typedef struct vrc__seg {
     uint64_t index;         /* its global segment index */
     uint64_t first;         /* its first sample (global index) */
     uint32_t n;             /* its samples */
-    const uint8_t *dens;    /* its densities */
-    uint32_t dens_stride;
+    const uint8_t *dens;    /* its n densities, contiguous */
     /* its record fields, when stored with it (PRESHADE: diffuse, specular
      * bytes; REFLECTION_CUBE: field 0 is the little-endian index) */
     const uint8_t *field[2];
@@ -100,8 +99,8 @@ static VRC__ALWAYS_INLINE void vrc__seg_decode(vrc__seg *s, uint32_t forms, cons
     const uint8_t *q = s->p;
     uint32_t df = forms & 3, j;
     if (df == 0) {
-        s->dens = range; /* the min */
-        s->dens_stride = 0;
+        memset(s->dbuf, range[0], n);
+        s->dens = s->dbuf;
     } else if (df == 1) {
         uint8_t lo = range[0];
         for (j = 0; j < (n + 1) / 2; j++) {
@@ -109,11 +108,9 @@ static VRC__ALWAYS_INLINE void vrc__seg_decode(vrc__seg *s, uint32_t forms, cons
             s->dbuf[2 * j + 1] = (uint8_t)(lo + (q[j] >> 4));
         }
         s->dens = s->dbuf;
-        s->dens_stride = 1;
         q += (n + 1) / 2;
     } else {
         s->dens = q;
-        s->dens_stride = 1;
         q += n;
     }
     if (s->record_bytes) {
@@ -174,7 +171,6 @@ static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint16_t *vb, con
         if (!packed) {
             if (!vrc__seg_visible(vb, range[0], range[1])) continue;
             s->dens = c->density + s->first;
-            s->dens_stride = 1;
             if (s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
             return 1;
         } else {
