@@ -74,11 +74,8 @@ vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_opt
     out->flags = opts->flags;
 
     out->storage = opts->storage ? opts->storage : VRC_STORAGE_PRESHADE;
-    if (out->storage > VRC_STORAGE_NONE)
-        return vrc__error(VRC_EINVAL, "vrc_build_options: unknown storage %u", (unsigned)out->storage);
     if (!vrc__store_for(out->storage))
-        return vrc__error(VRC_EUNSUPPORTED, "vrc_build_options: storage %u is not implemented yet",
-                          (unsigned)out->storage);
+        return vrc__error(VRC_EINVAL, "vrc_build_options: unknown storage %u", (unsigned)out->storage);
 
     out->encoding = opts->encoding ? opts->encoding : VRC_ENCODING_PLAIN;
     if (out->encoding > VRC_ENCODING_PACKED)

@@ -63,10 +63,14 @@ VRC_API vrc_result vrc_cache_load_options_init(vrc_cache_load_options *opts, uin
  *  `path` is either the whole new file or untouched, and no temporary
  *  file is left behind on failure.
  *
+ *  Every storage kind and encoding is saved. A lazily shaded cache is
+ *  shaded completely first (its records then live in the file, which needs
+ *  no volume); it loads as a shaded cache.
+ *
  *  Errors: VRC_EINVAL (NULL, bad options), VRC_EVERSION, VRC_EIO (with
- *  the file name and reason), VRC_ENOMEM, VRC_EUNSUPPORTED (a cache kind
- *  the format cannot hold yet). Threading: any thread; the cache is only
- *  read, so composites may run on it meanwhile. */
+ *  the file name and reason), VRC_ENOMEM, VRC_EUNSUPPORTED (density bits
+ *  other than 8). Threading: any thread; composites may run on the cache
+ *  meanwhile (a lazy cache's shading is safe to share, as in composites). */
 VRC_API vrc_result vrc_cache_save(const vrc_cache *cache, const char *path,
                                   const vrc_cache_save_options *opts);
 
