@@ -15,17 +15,13 @@ import subprocess
 
 import numpy as np
 import pytest
+from vrc_build_tools import build_tool
 
 OpenEXR = pytest.importorskip("OpenEXR")
 
 
 def _export_tool():
-    path = os.environ.get("VRC_EXR_EXPORT")
-    if not path and os.environ.get("VRC_BUILD_DIR"):
-        path = os.path.join(os.environ["VRC_BUILD_DIR"], "tests", "exr_export")
-    if not path or not os.access(path, os.X_OK):
-        pytest.skip("exr_export not found: set VRC_EXR_EXPORT (or VRC_BUILD_DIR) to the meson build")
-    return path
+    return build_tool("exr_export", "VRC_EXR_EXPORT")
 
 
 @pytest.fixture(scope="module", params=["preshade", "none"])

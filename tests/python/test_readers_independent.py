@@ -14,18 +14,14 @@ import subprocess
 
 import numpy as np
 import pytest
+from vrc_build_tools import build_tool
 
 nrrd = pytest.importorskip("nrrd")
 sitk = pytest.importorskip("SimpleITK")
 
 
 def _dump_tool():
-    path = os.environ.get("VRC_VOLUME_DUMP")
-    if not path and os.environ.get("VRC_BUILD_DIR"):
-        path = os.path.join(os.environ["VRC_BUILD_DIR"], "tests", "volume_dump")
-    if not path or not os.access(path, os.X_OK):
-        pytest.skip("volume_dump not found: set VRC_VOLUME_DUMP (or VRC_BUILD_DIR) to the meson build")
-    return path
+    return build_tool("volume_dump", "VRC_VOLUME_DUMP")
 
 
 DUMP = None
