@@ -10,7 +10,6 @@ distance.
 
 The helper is found through $VRC_EXR_EXPORT, or $VRC_BUILD_DIR/tests/exr_export.
 """
-import os
 import subprocess
 
 import numpy as np
