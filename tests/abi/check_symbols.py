@@ -23,7 +23,8 @@ def exported(lib):
 def listed(map_path):
     text = re.sub(r"/\*.*?\*/", "", open(map_path).read(), flags=re.S)
     names = set()
-    for block in re.findall(r"global:(.*?)local:", text, flags=re.S):
+    # every version node's global list, up to its local: or its closing brace
+    for block in re.findall(r"global:(.*?)(?:local:|})", text, flags=re.S):
         names.update(n.strip() for n in block.split(";") if n.strip())
     return names
 
