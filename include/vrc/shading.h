@@ -10,7 +10,11 @@ VRC_BEGIN_DECLS
  *
  *  A sample with unit normal N (the negated, normalized density gradient)
  *  is shaded two-sided with L the direction toward the light and H the
- *  normalized half vector of L and the direction toward the eye:
+ *  normalized half vector of L and V, the view direction reversed
+ *  (V = -forward of the camera). V is the same for every sample of a view,
+ *  in perspective too, as for a viewer at infinity: shading then depends
+ *  on the normal alone, which is what lets REFLECTION_CUBE store a normal
+ *  and tabulate the shading per texel, and PRESHADE agree with it:
  *      diffuse term  D = ambient + diffuse * |N.L|
  *      specular term S = specular * |N.H|^shininess
  *  and the TF colour c becomes c * D + S. Where the gradient vanishes
