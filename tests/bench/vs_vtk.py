@@ -1,0 +1,256 @@
+#!/usr/bin/env python3
+"""vrc against VTK's CPU raycaster, side by side in one run.
+
+The same volume, camera (position, focal point, view angle, up), image size,
+sample distance, shading and sequence of TFs are given to VTK's
+vtkFixedPointVolumeRayCastMapper and to vrc. Only the TF changes between
+frames: VTK re-renders the volume, vrc composites its cache. The script
+prints both medians per TF change and their ratio, the cost of a new view
+(VTK's first render, gradients included, against vrc's eager build and its
+lazy build plus first composite), and writes the two images side by side.
+
+usage: vs_vtk.py [--volume RAW --dims X,Y,Z --spacing SX,SY,SZ] [--size N]
+                 [--frames N] [--out DIR] [--json]
+
+Without --volume it uses the CT head of ../shared/data when present, else a
+procedural phantom. Needs `vtk` (pip) and OSMesa (Debian libosmesa6):
+    VTK_DEFAULT_OPENGL_WINDOW=vtkOSOpenGLRenderWindow python tests/bench/vs_vtk.py
+"""
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(ROOT, "bindings", "python"))
+os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkOSOpenGLRenderWindow")
+
+import vrc  # noqa: E402
+
+CTHEAD = os.path.join(ROOT, "..", "shared", "data", "cthead_256x256x99_uint8.raw")
+
+# Shading both renderers use (vrc's defaults; VTK's headlight).
+AMBIENT, DIFFUSE, SPECULAR, SHININESS = 0.25, 0.75, 0.35, 24.0
+
+
+def ramp_points(f, n):
+    """Frame f of n of `vrc bench`'s moving opacity ramp, in density [0, 1]:
+    (colour points (x, r, g, b), opacity points (x, a))."""
+    t = f / (n - 1) if n > 1 else 0.5
+    x0 = 0.12 + 0.55 * t
+    x1 = x0 + 0.2
+    color = [(0.0, 0.9, 0.5, 0.3), (x0, 0.95, 0.7, 0.5), (1.0, 1.0, 1.0, 0.95)]
+    opacity = [(0.0, 0.0), (x0, 0.0), (x1, 0.3 + 0.4 * t), (1.0, 0.9)]
+    return color, opacity
+
+
+def load_volume(args):
+    if args.volume:
+        dims = [int(v) for v in args.dims.split(",")]
+        spacing = [float(v) for v in args.spacing.split(",")]
+        voxels = np.fromfile(args.volume, np.uint8).reshape(dims[2], dims[1], dims[0])
+        return voxels, spacing, os.path.basename(args.volume)
+    if os.path.exists(CTHEAD):
+        voxels = np.fromfile(CTHEAD, np.uint8).reshape(99, 256, 256)
+        return voxels, [1.0, 1.0, 2.0], "CT head 256x256x99"  # slices run from the crown down
+    vol = vrc.Volume.phantom("tissue", 128, np.uint8)
+    return np.array(vol.array), [1.0, 1.0, 1.0], "procedural tissue 128^3"
+
+
+def set_vtk_camera(ren, camera):
+    cam = ren.GetActiveCamera()
+    eye, fwd = camera.eye, camera.forward
+    up = camera.view_matrix[1, :3]  # the view matrix's second row is the camera's up
+    dist = float(np.linalg.norm(eye))
+    cam.SetPosition(*eye)
+    cam.SetFocalPoint(*(eye + fwd * dist))
+    cam.SetViewUp(*up)
+    cam.SetViewAngle(30.0)
+    ren.ResetCameraClippingRange()
+
+
+def vtk_scene(vtk, voxels, spacing, camera, size):
+    """A VTK renderer whose volume and camera match vrc's."""
+    from vtk.util import numpy_support
+
+    nz, ny, nx = voxels.shape
+    image = vtk.vtkImageData()
+    image.SetDimensions(nx, ny, nz)
+    image.SetSpacing(*spacing)
+    # vrc centres the box of voxel centres on the origin
+    image.SetOrigin(*[-0.5 * (n - 1) * s for n, s in zip((nx, ny, nz), spacing)])
+    arr = numpy_support.numpy_to_vtk(voxels.reshape(-1), deep=True, array_type=vtk.VTK_UNSIGNED_CHAR)
+    image.GetPointData().SetScalars(arr)
+
+    mapper = vtk.vtkFixedPointVolumeRayCastMapper()
+    mapper.SetInputData(image)
+    mapper.SetAutoAdjustSampleDistances(0)
+    mapper.SetLockSampleDistanceToInputSpacing(0)
+    mapper.SetSampleDistance(min(spacing))  # vrc: step 1 = one smallest spacing
+    mapper.SetImageSampleDistance(1.0)
+
+    prop = vtk.vtkVolumeProperty()
+    prop.SetInterpolationTypeToLinear()
+    prop.ShadeOn()
+    prop.SetAmbient(AMBIENT)
+    prop.SetDiffuse(DIFFUSE)
+    prop.SetSpecular(SPECULAR)
+    prop.SetSpecularPower(SHININESS)
+    prop.SetScalarOpacityUnitDistance(min(spacing))  # vrc: opacity per smallest spacing
+    color = vtk.vtkColorTransferFunction()
+    opacity = vtk.vtkPiecewiseFunction()
+    prop.SetColor(color)
+    prop.SetScalarOpacity(opacity)
+
+    volume = vtk.vtkVolume()
+    volume.SetMapper(mapper)
+    volume.SetProperty(prop)
+
+    ren = vtk.vtkRenderer()
+    ren.SetBackground(0, 0, 0)
+    ren.AddVolume(volume)
+    win = vtk.vtkRenderWindow()
+    win.SetOffScreenRendering(1)
+    win.SetSize(size, size)
+    win.AddRenderer(ren)
+
+    set_vtk_camera(ren, camera)
+    return win, ren, color, opacity
+
+
+def set_vtk_tf(color_tf, opacity_tf, f, n, value_max):
+    color, opacity = ramp_points(f, n)
+    color_tf.RemoveAllPoints()
+    for x, r, g, b in color:
+        color_tf.AddRGBPoint(x * value_max, r, g, b)
+    opacity_tf.RemoveAllPoints()
+    for x, a in opacity:
+        opacity_tf.AddPoint(x * value_max, a)
+
+
+def vtk_pixels(vtk, win):
+    from vtk.util import numpy_support
+
+    grab = vtk.vtkWindowToImageFilter()
+    grab.SetInput(win)
+    grab.SetInputBufferTypeToRGB()
+    grab.ReadFrontBufferOff()
+    grab.Update()
+    out = grab.GetOutput()
+    w, h, _ = out.GetDimensions()
+    rgb = numpy_support.vtk_to_numpy(out.GetPointData().GetScalars()).reshape(h, w, 3)
+    return rgb[::-1]  # VTK's row 0 is the bottom
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--volume")
+    ap.add_argument("--dims")
+    ap.add_argument("--spacing", default="1,1,1")
+    ap.add_argument("--size", type=int, default=512)
+    ap.add_argument("--frames", type=int, default=16)
+    ap.add_argument("--out", default="vs-vtk-out")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    try:
+        import vtk
+    except ImportError:
+        print("vs_vtk: the `vtk` package is missing (pip install vtk)", file=sys.stderr)
+        return 2
+
+    voxels, spacing, what = load_volume(args)
+    n = args.frames
+    head = vrc.Volume(voxels, spacing=spacing)
+    roll = 180.0 if "CT head" in what else 0.0  # its slices run from the crown down
+    camera = vrc.Camera.orbit(head, azimuth=30, elevation=20, zoom=1.0, width=args.size,
+                              height=args.size, roll=roll)
+    camera2 = vrc.Camera.orbit(head, azimuth=40, elevation=20, zoom=1.0, width=args.size,
+                               height=args.size, roll=roll)
+    shading = vrc.Shading(ambient=AMBIENT, diffuse=DIFFUSE, specular=SPECULAR, shininess=SHININESS)
+    tfs = [vrc.TransferFunction.from_points(*ramp_points(f, n)) for f in range(n)]
+
+    # --- VTK: the first render of the view, then one re-render per TF change
+    win, ren, color_tf, opacity_tf = vtk_scene(vtk, voxels, spacing, camera, args.size)
+    set_vtk_tf(color_tf, opacity_tf, n // 2, n, 255.0)
+    t0 = time.perf_counter()
+    win.Render()
+    vtk_first_ms = (time.perf_counter() - t0) * 1e3
+    vtk_ms = []
+    for f in range(n):
+        set_vtk_tf(color_tf, opacity_tf, f, n, 255.0)
+        t0 = time.perf_counter()
+        win.Render()
+        vtk_ms.append((time.perf_counter() - t0) * 1e3)
+    set_vtk_tf(color_tf, opacity_tf, n // 2, n, 255.0)
+    win.Render()
+    vtk_image = vtk_pixels(vtk, win)
+    # a new view once VTK has its gradients (they are kept per volume)
+    set_vtk_camera(ren, camera2)
+    t0 = time.perf_counter()
+    win.Render()
+    vtk_view_ms = (time.perf_counter() - t0) * 1e3
+
+    # --- vrc: a build per view, then one composite per TF change
+    t0 = time.perf_counter()
+    cache = vrc.Cache.build(head, camera, shading=shading)
+    vrc_build_ms = (time.perf_counter() - t0) * 1e3
+    t0 = time.perf_counter()
+    lazy = vrc.Cache.build(head, camera, shading=shading, lazy_shading=True)
+    lazy.composite(tfs[n // 2], background=(0, 0, 0, 1))
+    vrc_lazy_ms = (time.perf_counter() - t0) * 1e3
+    del lazy
+    t0 = time.perf_counter()
+    vrc.Cache.build(head, camera2, shading=shading).composite(tfs[n // 2], background=(0, 0, 0, 1))
+    vrc_view_ms = (time.perf_counter() - t0) * 1e3
+    out = vrc.Image(args.size, args.size)
+    cache.composite(tfs[0], out=out)  # warm
+    vrc_ms = []
+    for f in range(n):
+        t0 = time.perf_counter()
+        cache.composite(tfs[f], background=(0, 0, 0, 1), out=out)
+        vrc_ms.append((time.perf_counter() - t0) * 1e3)
+    vrc_image = vrc.to_rgba8(cache.composite(tfs[n // 2], background=(0, 0, 0, 1)))[..., :3]
+
+    vtk_med, vrc_med = statistics.median(vtk_ms), statistics.median(vrc_ms)
+    result = {
+        "volume": what, "size": args.size, "frames": n,
+        "vtk_version": vtk.vtkVersion.GetVTKVersion(),
+        "vtk_tf_change_ms": vtk_med, "vrc_tf_change_ms": vrc_med, "tf_change_ratio": vtk_med / vrc_med,
+        "vtk_first_render_ms": vtk_first_ms, "vrc_build_ms": vrc_build_ms,
+        "vrc_lazy_build_and_first_composite_ms": vrc_lazy_ms,
+        "vtk_new_view_ms": vtk_view_ms, "vrc_new_view_build_and_composite_ms": vrc_view_ms,
+        "build_vs_vtk_first": vrc_build_ms / vtk_first_ms,
+        "lazy_vs_vtk_first": vrc_lazy_ms / vtk_first_ms,
+        "mean_abs_pixel_difference": float(np.abs(vtk_image.astype(float) - vrc_image.astype(float)).mean()),
+    }
+    os.makedirs(args.out, exist_ok=True)
+    pair = np.concatenate([vtk_image, vrc_image], axis=1).astype(np.float32) / 255.0
+    pair = np.concatenate([pair, np.ones(pair.shape[:2] + (1,), np.float32)], axis=2)
+    side = os.path.join(args.out, "vtk_vs_vrc.png")
+    vrc.write_png(np.ascontiguousarray(pair), side)
+    result["image"] = side
+
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    print(f"{what}, {args.size}x{args.size}, shaded, {n} TF changes, VTK {result['vtk_version']}")
+    print("| | VTK fixed-point raycaster | vrc | vrc / VTK time |")
+    print("|---|---:|---:|---:|")
+    print(f"| TF change (median of {n}) | {vtk_med:.1f} ms | {vrc_med:.2f} ms | **1/{vtk_med / vrc_med:.0f}** |")
+    print(f"| new view: VTK first render vs vrc eager build | {vtk_first_ms:.0f} ms | {vrc_build_ms:.0f} ms "
+          f"| {vrc_build_ms / vtk_first_ms:.2f}x |")
+    print(f"| new view: vrc lazy build + first composite | | {vrc_lazy_ms:.0f} ms | {vrc_lazy_ms / vtk_first_ms:.2f}x |")
+    print(f"| later view change: VTK render vs vrc build + composite | {vtk_view_ms:.0f} ms | {vrc_view_ms:.0f} ms "
+          f"| {vrc_view_ms / vtk_view_ms:.2f}x |")
+    print(f"side by side (VTK left, vrc right): {side}; mean |difference| "
+          f"{result['mean_abs_pixel_difference']:.1f} of 255")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
