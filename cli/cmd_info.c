@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <string.h>
+#include <sys/stat.h>
 
 static void usage(FILE *f)
 {
@@ -172,6 +173,7 @@ int cli_info(int argc, char **argv)
     cli_volume_src src;
     unsigned char head[64];
     size_t n;
+    struct stat st;
     FILE *f;
     int i, kind;
 
@@ -194,6 +196,11 @@ int cli_info(int argc, char **argv)
     }
     if (!src.path) return cli_usage_error("info", "no file given");
     if (cli_volume_is_raw(&src)) return info_volume(&src);
+    /* a FIFO would block fopen forever: only regular files are sniffed */
+    if (stat(src.path, &st) == 0 && !S_ISREG(st.st_mode)) {
+        fprintf(stderr, "vrc info: '%s' is not a regular file\n", src.path);
+        return CLI_IO;
+    }
     if (!(f = fopen(src.path, "rb"))) {
         fprintf(stderr, "vrc info: cannot open '%s': %s\n", src.path, strerror(errno));
         return CLI_IO;

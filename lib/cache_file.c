@@ -9,6 +9,7 @@
  * so a cache that loads is as safe to composite as one that was built. */
 #include "internal.h"
 #include "atomic_file.h"
+#include "file_open.h"
 #include "lazy_shading.h"
 
 #include <errno.h>
@@ -454,6 +455,11 @@ static int finite3(const double *v)
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
+static int unit3(const double *v)
+{
+    return fabs(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] - 1.0) < 1e-9;
+}
+
 /* Header fields into `c`, checked. */
 static vrc_result parse_fields(vrc_cache *c, const uint8_t *h, const source *src)
 {
@@ -549,6 +555,10 @@ static vrc_result parse_fields(vrc_cache *c, const uint8_t *h, const source *src
         !(cam->fovy_degrees > 0 && cam->fovy_degrees < 180) || !(cam->tan_half_fovy > 0 && cam->tan_half_fovy < 1e30) ||
         !(cam->ortho_height >= 0 && cam->ortho_height < 1e30))
         FAIL("vrc_cache_load: '%s': invalid camera", n);
+    /* the format: forward, right and up are an orthonormal basis; a zero or
+     * scaled vector would make NaN or stretched rays */
+    if (!unit3(cam->forward) || !unit3(cam->right) || !unit3(cam->up))
+        FAIL("vrc_cache_load: '%s': camera forward, right and up must be unit vectors", n);
     return VRC_OK;
 }
 
@@ -908,7 +918,6 @@ vrc_result vrc_cache_load(vrc_cache **out, const char *path, const vrc_cache_loa
 {
     load_params p;
     source src;
-    struct stat st;
     FILE *fp;
     vrc_result rc;
 
@@ -917,30 +926,20 @@ vrc_result vrc_cache_load(vrc_cache **out, const char *path, const vrc_cache_loa
     VRC__CHECK_ARG(path != NULL, "path");
     rc = resolve_load_options(&p, opts);
     if (rc != VRC_OK) return rc;
-    fp = fopen(path, "rb");
-    if (!fp) return vrc__error(VRC_EIO, "vrc_cache_load: cannot open '%s': %s", path, strerror(errno));
-    if (fstat(fileno(fp), &st) != 0) {
-        rc = vrc__error(VRC_EIO, "vrc_cache_load: cannot stat '%s': %s", path, strerror(errno));
-        fclose(fp);
-        return rc;
-    }
-    if (!S_ISREG(st.st_mode)) {
-        fclose(fp);
-        return vrc__error(VRC_EIO, "vrc_cache_load: '%s' is not a regular file", path);
-    }
+    rc = vrc__file_open_read("vrc_cache_load", path, &fp, &src.size);
+    if (rc != VRC_OK) return rc;
     src.name = path;
     src.mem = NULL;
     src.fp = fp;
-    src.size = (uint64_t)st.st_size;
 
-    if (!(p.flags & VRC_CACHE_LOAD_NO_MMAP) && host_is_little_endian() && st.st_size > 0 &&
-        (uint64_t)st.st_size <= (uint64_t)(size_t)-1) {
-        void *map = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fileno(fp), 0);
+    if (!(p.flags & VRC_CACHE_LOAD_NO_MMAP) && host_is_little_endian() && src.size > 0 &&
+        src.size <= (uint64_t)(size_t)-1) {
+        void *map = mmap(NULL, (size_t)src.size, PROT_READ, MAP_PRIVATE, fileno(fp), 0);
         if (map != MAP_FAILED) {
             fclose(fp); /* the mapping stays valid */
             src.fp = NULL;
             src.mem = (const uint8_t *)map;
-            rc = load_source(out, &src, &p, map, (size_t)st.st_size);
+            rc = load_source(out, &src, &p, map, (size_t)src.size);
             if (rc == VRC_OK) vrc__clear_error();
             return rc;
         }

@@ -62,7 +62,7 @@ static vrc_result resolve_options(vrc_camera_options *o, const vrc_camera_option
     if (!(o->fovy_degrees > 0 && o->fovy_degrees < 180))
         return vrc__error(VRC_EINVAL, "vrc_camera_options: fovy_degrees %g outside (0, 180)", opts->fovy_degrees);
     if (!(o->ortho_height >= 0 && o->ortho_height < 1e30))
-        return vrc__error(VRC_EINVAL, "vrc_camera_options: ortho_height %g must be finite and >= 0",
+        return vrc__error(VRC_EINVAL, "vrc_camera_options: ortho_height %g must be >= 0 and below 1e30",
                           opts->ortho_height);
     if (!(o->roll_degrees >= -3600 && o->roll_degrees <= 3600))
         return vrc__error(VRC_EINVAL, "vrc_camera_options: roll_degrees %g outside [-3600, 3600]", o->roll_degrees);

@@ -126,7 +126,7 @@ static exr_result_t start_write(exr_context_t *ctxt, exr_sink *sink, vrc__atomic
     init.error_handler_fn = on_exr_error;
     init.user_data = sink;
     init.write_fn = on_exr_write;
-    return exr_start_write(ctxt, f->tmp_path, EXR_WRITE_FILE_DIRECTLY, &init);
+    return exr_start_write(ctxt, f->name, EXR_WRITE_FILE_DIRECTLY, &init);
 }
 
 static exr_compression_t exr_compression_of(uint32_t c)

@@ -39,8 +39,12 @@ void *vrc__malloc(size_t size);
 void *vrc__calloc(size_t count, size_t size);
 void *vrc__malloc_array(size_t count, size_t size);
 void *vrc__realloc_array(void *ptr, size_t count, size_t size);
-/* a * b into *out, or 0 on overflow. */
+/* a * b (or a + b) into *out and 1, or 0 on overflow (*out unchanged).
+ * Every size or offset computed from input goes through these. */
 int vrc__mul_size(size_t a, size_t b, size_t *out);
+int vrc__add_size(size_t a, size_t b, size_t *out);
+int vrc__mul_u64(uint64_t a, uint64_t b, uint64_t *out);
+int vrc__add_u64(uint64_t a, uint64_t b, uint64_t *out);
 /* Wall-clock milliseconds from an arbitrary origin. */
 double vrc__now_ms(void);
 /* Cores available, at least 1. */

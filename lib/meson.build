@@ -24,6 +24,7 @@ lib_sources = files(
   'render_direct.c',
   'phantom.c',
   'atomic_file.c',
+  'file_open.c',
   'png_writer.c',
 )
 lib_sources += files('cache_file.c', 'cache_samples.c', 'exr_writer.c')

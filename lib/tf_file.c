@@ -1,6 +1,7 @@
 /* lib/tf_file.c - vrc_tf_load and vrc_tf_parse: options, detection, the
  * control-point lists shared by the readers, the one-line text form. */
 #include "tf_file_internal.h"
+#include "file_open.h"
 
 #include <errno.h>
 #include <math.h>
@@ -390,7 +391,7 @@ vrc_result vrc_tf_parse(vrc_tf **out, const char *text, size_t len, uint32_t for
 vrc_result vrc_tf_load(vrc_tf **out, const char *path, const vrc_tf_load_options *opts)
 {
     FILE *f;
-    struct stat st;
+    uint64_t fsize;
     char *buf;
     size_t got = 0;
     uint32_t format;
@@ -406,28 +407,23 @@ vrc_result vrc_tf_load(vrc_tf **out, const char *path, const vrc_tf_load_options
         else if (has_ext(path, ".tfi")) format = VRC_TF_FORMAT_VOREEN;
         else if (has_ext(path, ".itf")) format = VRC_TF_FORMAT_INVIWO;
     }
-    f = fopen(path, "rb");
-    if (!f) return vrc__error(VRC_EIO, "%s: cannot open: %s", path, strerror(errno));
-    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-        fclose(f);
-        return vrc__error(VRC_EIO, "%s: not a regular file", path);
-    }
-    if ((uint64_t)st.st_size > VRC_TF_MAX_FILE_BYTES) {
+    if ((rc = vrc__file_open_read(NULL, path, &f, &fsize)) != VRC_OK) return rc;
+    if (fsize > VRC_TF_MAX_FILE_BYTES) {
         fclose(f);
         return vrc__error(VRC_ELIMIT, "%s: %llu bytes exceed the limit of %u", path,
-                          (unsigned long long)st.st_size, (unsigned)VRC_TF_MAX_FILE_BYTES);
+                          (unsigned long long)fsize, (unsigned)VRC_TF_MAX_FILE_BYTES);
     }
-    buf = (char *)vrc__malloc((size_t)st.st_size + 1);
+    buf = (char *)vrc__malloc((size_t)fsize + 1);
     if (!buf) {
         fclose(f);
         return vrc__error(VRC_ENOMEM, "%s: out of memory", path);
     }
-    while (got < (size_t)st.st_size) {
-        size_t r = fread(buf + got, 1, (size_t)st.st_size - got, f);
+    while (got < (size_t)fsize) {
+        size_t r = fread(buf + got, 1, (size_t)fsize - got, f);
         if (r == 0) break;
         got += r;
     }
-    if (got != (size_t)st.st_size || ferror(f)) {
+    if (got != (size_t)fsize || ferror(f)) {
         fclose(f);
         free(buf);
         return vrc__error(VRC_EIO, "%s: read error", path);

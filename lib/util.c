@@ -17,6 +17,27 @@ int vrc__mul_size(size_t a, size_t b, size_t *out)
     return 1;
 }
 
+int vrc__add_size(size_t a, size_t b, size_t *out)
+{
+    if (b > (size_t)-1 - a) return 0;
+    *out = a + b;
+    return 1;
+}
+
+int vrc__mul_u64(uint64_t a, uint64_t b, uint64_t *out)
+{
+    if (a != 0 && b > UINT64_MAX / a) return 0;
+    *out = a * b;
+    return 1;
+}
+
+int vrc__add_u64(uint64_t a, uint64_t b, uint64_t *out)
+{
+    if (b > UINT64_MAX - a) return 0;
+    *out = a + b;
+    return 1;
+}
+
 void *vrc__malloc(size_t size)
 {
     return malloc(size ? size : 1);

@@ -43,7 +43,7 @@ vrc_result vrc_volume_create(vrc_volume **out, const void *voxels, size_t size_b
             return vrc__error(VRC_ELIMIT, "vrc_volume_create: %dx%dx%d voxels exceed the limit of 2^34",
                               (int)desc->dims[0], (int)desc->dims[1], (int)desc->dims[2]);
         if (!(desc->spacing[a] >= 0 && desc->spacing[a] < 1e30))
-            return vrc__error(VRC_EINVAL, "vrc_volume_create: spacing[%d] = %g must be finite and >= 0", a,
+            return vrc__error(VRC_EINVAL, "vrc_volume_create: spacing[%d] = %g must be >= 0 and below 1e30 (0 = 1)", a,
                               desc->spacing[a]);
     }
     if (!vrc__mul_size(count, vs, &bytes) || bytes != size_bytes)

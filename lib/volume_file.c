@@ -1,14 +1,13 @@
 /* lib/volume_file.c - vrc_volume_load: options, format dispatch, files,
  * decompression and voxel conversion shared by the volume readers. */
 #include "volume_file_internal.h"
+#include "file_open.h"
 
-#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #if defined(VRC_HAVE_ZLIB)
 #  include <zlib.h>
@@ -49,7 +48,7 @@ static vrc_result resolve_options(vrc__vload *lo, const vrc_volume_load_options 
         return vrc__error(VRC_EINVAL, "%s: unknown raw_endian %u", fn, (unsigned)opts->raw_endian);
     for (a = 0; a < 3; a++) {
         if (!(opts->spacing[a] >= 0 && opts->spacing[a] < 1e30))
-            return vrc__error(VRC_EINVAL, "%s: spacing[%d] = %g must be finite and >= 0", fn, a,
+            return vrc__error(VRC_EINVAL, "%s: spacing[%d] = %g must be >= 0 and below 1e30", fn, a,
                               opts->spacing[a]);
         if (opts->raw_dims[a] < 0)
             return vrc__error(VRC_EINVAL, "%s: raw_dims[%d] = %d is negative", fn, a,
@@ -121,16 +120,6 @@ uint32_t vrc_file_voxel_type_from_name(const char *name)
 
 /* ---- files and paths ----------------------------------------------------- */
 
-static vrc_result file_size(const char *path, FILE *f, uint64_t *size)
-{
-    struct stat st;
-    if (fstat(fileno(f), &st) != 0)
-        return vrc__error(VRC_EIO, "%s: cannot stat: %s", path, strerror(errno));
-    if (!S_ISREG(st.st_mode)) return vrc__error(VRC_EIO, "%s: not a regular file", path);
-    *size = (uint64_t)st.st_size;
-    return VRC_OK;
-}
-
 vrc_result vrc__read_file(const char *path, uint64_t max_bytes, unsigned char **data,
                           size_t *size)
 {
@@ -142,10 +131,9 @@ vrc_result vrc__read_file(const char *path, uint64_t max_bytes, unsigned char **
 
     *data = NULL;
     *size = 0;
-    f = fopen(path, "rb");
-    if (!f) return vrc__error(VRC_EIO, "%s: cannot open: %s", path, strerror(errno));
-    rc = file_size(path, f, &n);
-    if (rc == VRC_OK && (n > max_bytes || n > (uint64_t)((size_t)-1 / 2)))
+    rc = vrc__file_open_read(NULL, path, &f, &n);
+    if (rc != VRC_OK) return rc;
+    if ((n > max_bytes || n > (uint64_t)((size_t)-1 / 2)))
         rc = vrc__error(VRC_ELIMIT, "%s: file of %llu bytes exceeds the limit of %llu bytes", path,
                         (unsigned long long)n, (unsigned long long)max_bytes);
     if (rc != VRC_OK) {
@@ -258,8 +246,12 @@ vrc_result vrc__inflate_exact(const char *name, const unsigned char *src, size_t
     unsigned char scratch[4096];
     int ended = 0;
     size_t left = src_size;
-    uint64_t total = skip + dst_size;
+    uint64_t total;
     vrc_result rc = VRC_OK;
+
+    if (!vrc__add_u64(skip, (uint64_t)dst_size, &total))
+        return vrc__error(VRC_ELIMIT, "%s: a skip of %llu bytes before %zu voxel bytes overflows", name,
+                          (unsigned long long)skip, dst_size);
 
     memset(&zs, 0, sizeof zs);
     if (inflateInit2(&zs, 15 + 32) != Z_OK)
@@ -317,8 +309,7 @@ vrc_result vrc__vdesc_bytes(const vrc__vload *lo, const vrc__vdesc *d, size_t *n
     for (a = 0; a < 3; a++) {
         if (d->dims[a] < 1)
             return vrc__error(VRC_EFORMAT, "%s: size of axis %d is %d", lo->name, a, (int)d->dims[a]);
-        count *= (uint64_t)d->dims[a]; /* each factor < 2^31: no overflow */
-        if (count > lo->max_voxels)
+        if (!vrc__mul_u64(count, (uint64_t)d->dims[a], &count) || count > lo->max_voxels)
             return vrc__error(VRC_ELIMIT, "%s: %d x %d x %d voxels exceed the limit of %llu",
                               lo->name, (int)d->dims[0], (int)d->dims[1], (int)d->dims[2],
                               (unsigned long long)lo->max_voxels);
@@ -546,9 +537,11 @@ static vrc_result parse(vrc_volume **out, uint32_t format, const unsigned char *
 
 static uint64_t read_limit(const vrc__vload *lo)
 {
-    uint64_t m = lo->max_voxels;
-    if (m > UINT64_MAX / 16) return UINT64_MAX;
-    return m * 8 + VRC__HEADER_SLACK + lo->raw_header_bytes;
+    uint64_t m;
+    if (!vrc__mul_u64(lo->max_voxels, 8, &m) || !vrc__add_u64(m, VRC__HEADER_SLACK, &m) ||
+        !vrc__add_u64(m, lo->raw_header_bytes, &m))
+        return UINT64_MAX;
+    return m;
 }
 
 vrc_result vrc_volume_load(vrc_volume **out, const char *path,
@@ -581,12 +574,11 @@ vrc_result vrc_volume_load(vrc_volume **out, const char *path,
         if (!lo.raw_type || !lo.raw_dims[0] || !lo.raw_dims[1] || !lo.raw_dims[2])
             return vrc__error(VRC_EINVAL, "%s: a raw file needs raw_type and raw_dims", path);
         rc = vrc__vdesc_bytes(&lo, &d, &need);
+        if (rc == VRC_OK) rc = vrc__raw_header_fits(&lo, need);
         if (rc != VRC_OK) return rc;
-        f = fopen(path, "rb");
-        if (!f) return vrc__error(VRC_EIO, "%s: cannot open: %s", path, strerror(errno));
-        rc = file_size(path, f, &n);
+        rc = vrc__file_open_read(NULL, path, &f, &n);
+        if (rc != VRC_OK) return rc;
         fclose(f);
-        if (rc != VRC_OK) return rc;
         if (n != lo.raw_header_bytes + (uint64_t)need)
             return vrc__error(VRC_EFORMAT,
                               "%s: file has %llu bytes, but %d x %d x %d %s voxels after a header "

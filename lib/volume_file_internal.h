@@ -69,6 +69,10 @@ vrc_result vrc__volume_parse_metaimage(vrc_volume **out, const unsigned char *da
 vrc_result vrc__volume_parse_raw(vrc_volume **out, const unsigned char *data, size_t size,
                                  const vrc__vload *lo);
 
+/* VRC_ELIMIT unless raw_header_bytes + need fits in 64 bits and in a
+ * size_t (a header near 2^64 would otherwise wrap the size check). */
+vrc_result vrc__raw_header_fits(const vrc__vload *lo, size_t need);
+
 /* Looks like a MetaImage header: its first key is a MetaImage key. */
 int vrc__looks_like_metaimage(const unsigned char *data, size_t size);
 

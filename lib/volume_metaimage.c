@@ -398,7 +398,9 @@ vrc_result vrc__volume_parse_metaimage(vrc_volume **out, const unsigned char *da
         } else {
             uint64_t limit;
             vrc__vdesc_bytes(lo, &d, &need);
-            limit = (uint64_t)need + VRC__HEADER_SLACK + (h->header_size > 0 ? (uint64_t)h->header_size : 0);
+            if (!vrc__add_u64((uint64_t)need, VRC__HEADER_SLACK, &limit) ||
+                !vrc__add_u64(limit, h->header_size > 0 ? (uint64_t)h->header_size : 0, &limit))
+                limit = UINT64_MAX;
             if (h->header_size == -1) limit = UINT64_MAX;
             rc = vrc__read_file(path, limit, &file, &fsize);
             if (rc == VRC_OK) {

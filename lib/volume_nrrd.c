@@ -468,7 +468,9 @@ vrc_result vrc__volume_parse_nrrd(vrc_volume **out, const unsigned char *data, s
             size_t need = 0;
             uint64_t limit;
             vrc__vdesc_bytes(lo, &d, &need);
-            limit = (uint64_t)need + VRC__HEADER_SLACK + (h->byte_skip > 0 ? (uint64_t)h->byte_skip : 0);
+            if (!vrc__add_u64((uint64_t)need, VRC__HEADER_SLACK, &limit) ||
+                !vrc__add_u64(limit, h->byte_skip > 0 ? (uint64_t)h->byte_skip : 0, &limit))
+                limit = UINT64_MAX;
             if (h->byte_skip == -1) limit = UINT64_MAX;
             rc = vrc__read_file(path, limit, &file, &fsize);
             where = path;

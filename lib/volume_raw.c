@@ -3,6 +3,17 @@
 
 #include <string.h>
 
+vrc_result vrc__raw_header_fits(const vrc__vload *lo, size_t need)
+{
+    size_t total;
+    if (lo->raw_header_bytes > (uint64_t)((size_t)-1) ||
+        !vrc__add_size((size_t)lo->raw_header_bytes, need, &total))
+        return vrc__error(VRC_ELIMIT,
+                          "%s: raw_header_bytes = %llu plus %zu voxel bytes overflow the file size",
+                          lo->name, (unsigned long long)lo->raw_header_bytes, need);
+    return VRC_OK;
+}
+
 vrc_result vrc__volume_parse_raw(vrc_volume **out, const unsigned char *data, size_t size,
                                  const vrc__vload *lo)
 {
@@ -17,8 +28,10 @@ vrc_result vrc__volume_parse_raw(vrc_volume **out, const unsigned char *data, si
     d.big_endian = lo->raw_big;
     memcpy(d.dims, lo->raw_dims, sizeof d.dims);
     rc = vrc__vdesc_bytes(lo, &d, &need);
+    if (rc == VRC_OK) rc = vrc__raw_header_fits(lo, need);
     if (rc != VRC_OK) return rc;
-    if ((uint64_t)size != lo->raw_header_bytes + (uint64_t)need)
+    /* no wrap-around from here: header + need fits in a size_t */
+    if (size != (size_t)lo->raw_header_bytes + need)
         return vrc__error(VRC_EFORMAT,
                           "%s: %zu bytes, but %d x %d x %d %s voxels after a header of %llu bytes "
                           "need %llu",
