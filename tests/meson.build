@@ -105,3 +105,16 @@ if not png_dep.found()
   cli_test_args += '--no-png'
 endif
 test('cli', python3, args : cli_test_args, env : test_env, suite : 'cli', timeout : 600)
+
+# issue 9 hardening, a suite per finding: saves over every kind of path
+# (finding 2), reads that never block (finding 3), sizes and limits
+# (findings 1, 5, 6)
+save_paths_args = []
+foreach d : [[png_dep, 'VRC_TEST_HAVE_PNG'], [exr_dep, 'VRC_TEST_HAVE_EXR']]
+  if d[0].found()
+    save_paths_args += '-D' + d[1] + '=1'
+  endif
+endforeach
+test('test_save_paths', executable('test_save_paths', 'test_save_paths.c',
+       dependencies : [vrc_dep, thread_dep], include_directories : inc, c_args : save_paths_args),
+     suite : 'unit', timeout : 60)
