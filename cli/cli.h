@@ -39,6 +39,8 @@ int cli_parse_int(const char *s, long lo, long hi, long *out);
 int cli_parse_double(const char *s, double *out);
 /* "A,B,C" -> n numbers. */
 int cli_parse_doubles(const char *s, double *out, int n);
+/* A count with an optional binary suffix K, M, G or T ("8G"). */
+int cli_parse_u64(const char *s, uint64_t *out);
 /* "WxH" */
 int cli_parse_size(const char *s, int32_t *w, int32_t *h);
 /* Case-insensitive "path ends with ext" (ext with its dot). */
@@ -60,7 +62,7 @@ vrc_result cli_view_camera(const cli_view *v, const vrc_volume *vol, vrc_camera 
 
 /* A volume: a file vrc_volume_load reads (NRRD, MetaImage), or raw with
  * --dims X,Y,Z --type T [--endian little|big] [--header-bytes N]; for all:
- * [--spacing SX,SY,SZ] [--window LO,HI]. */
+ * [--spacing SX,SY,SZ] [--window LO,HI] [--max-voxels N]. */
 typedef struct cli_volume_src {
     const char *path;
     vrc_volume_load_options opts;
@@ -83,7 +85,8 @@ int cli_load_tf(const char *cmd, const char *spec, vrc_tf **out);
 int cli_shading_arg(const char *cmd, int argc, char **argv, int *i, vrc_shading *sh, int *set);
 
 /* Build flags: --step --air --storage preshade|cube|none --encoding
- * plain|packed --lazy --cube-res N --threads N and the shading flags. */
+ * plain|packed --lazy --cube-res N --threads N --max-bytes N and the
+ * shading flags. */
 typedef struct cli_build {
     vrc_build_options opts;
     vrc_shading shading;

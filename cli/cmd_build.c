@@ -7,11 +7,12 @@ static void usage(FILE *f)
                "Builds the ray-sample cache of one view of VOLUME and saves it, for 'vrc composite'.\n\n"
                "volume:  a .nrrd .nhdr .mhd .mha file, or raw with --dims X,Y,Z --type u8|i8|u16|i16|u32|\n"
                "         i32|f32|f64 [--endian little|big] [--header-bytes N]; also [--spacing SX,SY,SZ]\n"
-               "         [--window LO,HI] (voxel values mapped to densities 0..1)\n"
+               "         [--window LO,HI] (voxel values mapped to densities 0..1) [--max-voxels N (2G)]\n"
                "camera:  --azimuth DEG (30) --elevation DEG (20) --zoom Z (1) --roll DEG (0) --ortho\n"
                "         --size WxH (512x512)\n"
                "build:   --step S (1 voxel) --air A (density of air, 0) --storage preshade|cube|none\n"
                "         --encoding plain|packed --lazy --cube-res N (32) --threads N (0 = all cores)\n"
+               "         --max-bytes N (8G; refused before building when the estimate exceeds it)\n"
                "shading: --light X,Y,Z (toward the light; default: from the eye) --ambient A (0.25)\n"
                "         --diffuse D (0.75) --specular S (0.35) --shininess N (24)\n");
 }

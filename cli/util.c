@@ -91,6 +91,25 @@ int cli_parse_doubles(const char *s, double *out, int n)
     return 1;
 }
 
+int cli_parse_u64(const char *s, uint64_t *out)
+{
+    char *end;
+    unsigned long long v;
+    uint64_t mul = 1;
+    if (!*s || *s == '-' || *s == '+' || isspace((unsigned char)*s)) return 0;
+    errno = 0;
+    v = strtoull(s, &end, 10);
+    if (errno || end == s) return 0;
+    if (*end == 'K' || *end == 'k') mul = (uint64_t)1 << 10;
+    else if (*end == 'M') mul = (uint64_t)1 << 20;
+    else if (*end == 'G') mul = (uint64_t)1 << 30;
+    else if (*end == 'T') mul = (uint64_t)1 << 40;
+    if (mul != 1) end++;
+    if (*end || (uint64_t)v > UINT64_MAX / mul) return 0;
+    *out = (uint64_t)v * mul;
+    return 1;
+}
+
 int cli_parse_size(const char *s, int32_t *w, int32_t *h)
 {
     char *end;
@@ -209,6 +228,9 @@ int cli_volume_arg(const char *cmd, int argc, char **argv, int *i, cli_volume_sr
     } else if ((val = cli_arg_value(argc, argv, i, "--header-bytes", &missing)) != NULL) {
         if (!cli_parse_int(val, 0, LONG_MAX, &n)) return -cli_usage_error(cmd, "bad --header-bytes '%s'", val);
         o->raw_header_bytes = (uint64_t)n;
+    } else if ((val = cli_arg_value(argc, argv, i, "--max-voxels", &missing)) != NULL) {
+        if (!cli_parse_u64(val, &o->max_voxels) || o->max_voxels == 0)
+            return -cli_usage_error(cmd, "bad --max-voxels '%s' (a count > 0, or with K, M, G suffix)", val);
     } else if ((val = cli_arg_value(argc, argv, i, "--spacing", &missing)) != NULL) {
         if (!cli_parse_doubles(val, o->spacing, 3) || o->spacing[0] <= 0 || o->spacing[1] <= 0 || o->spacing[2] <= 0)
             return -cli_usage_error(cmd, "bad --spacing '%s' (three numbers > 0)", val);
@@ -362,6 +384,9 @@ int cli_build_arg(const char *cmd, int argc, char **argv, int *i, cli_build *b)
         if (strcmp(val, "plain") == 0) o->encoding = VRC_ENCODING_PLAIN;
         else if (strcmp(val, "packed") == 0) o->encoding = VRC_ENCODING_PACKED;
         else return -cli_usage_error(cmd, "bad --encoding '%s' (plain or packed)", val);
+    } else if ((val = cli_arg_value(argc, argv, i, "--max-bytes", &missing)) != NULL) {
+        if (!cli_parse_u64(val, &o->max_bytes) || o->max_bytes == 0)
+            return -cli_usage_error(cmd, "bad --max-bytes '%s' (bytes > 0, or with K, M, G suffix)", val);
     } else if ((val = cli_arg_value(argc, argv, i, "--cube-res", &missing)) != NULL) {
         if (!cli_parse_int(val, 2, 128, &n)) return -cli_usage_error(cmd, "bad --cube-res '%s' (2..128)", val);
         o->cube_resolution = (uint32_t)n;

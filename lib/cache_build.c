@@ -5,6 +5,7 @@
  * row order into the cache's arrays. So the cache is the same whatever the
  * thread count. */
 #include "internal.h"
+#include "cache_estimate.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -233,6 +234,8 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     VRC__CHECK_ARG(volume != NULL, "volume");
     VRC__CHECK_ARG(camera != NULL, "camera");
     rc = vrc__build_params_resolve(&params, opts);
+    /* refuse what cannot fit before allocating anything (cache_estimate.c) */
+    if (rc == VRC_OK) rc = vrc__cache_refuse_early(volume, camera, &params, params.step * volume->min_spacing);
     if (rc != VRC_OK) return rc;
 
     cache = (vrc_cache *)vrc__calloc(1, sizeof *cache);
@@ -351,12 +354,12 @@ void vrc_cache_free(vrc_cache *cache)
 
 int32_t vrc_cache_width(const vrc_cache *cache)
 {
-    return cache->width;
+    return cache ? cache->width : 0;
 }
 
 int32_t vrc_cache_height(const vrc_cache *cache)
 {
-    return cache->height;
+    return cache ? cache->height : 0;
 }
 
 static uint64_t cache_bytes(const vrc_cache *c)

@@ -6,7 +6,7 @@
 
 uint32_t vrc_cache_record_bytes(const vrc_cache *cache)
 {
-    const vrc__store *store = vrc__store_for(cache->storage);
+    const vrc__store *store = cache ? vrc__store_for(cache->storage) : NULL;
     return store ? store->bytes_per_sample : 0;
 }
 

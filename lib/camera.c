@@ -172,22 +172,26 @@ void vrc_camera_free(vrc_camera *camera)
 
 int32_t vrc_camera_width(const vrc_camera *camera)
 {
-    return camera->width;
+    return camera ? camera->width : 0;
 }
 
 int32_t vrc_camera_height(const vrc_camera *camera)
 {
-    return camera->height;
+    return camera ? camera->height : 0;
 }
 
 uint32_t vrc_camera_projection(const vrc_camera *camera)
 {
-    return camera->projection;
+    return camera ? camera->projection : 0;
 }
 
 void vrc_camera_view_matrix(const vrc_camera *c, double m[16])
 {
     int a;
+    if (!c) {
+        memset(m, 0, 16 * sizeof(double));
+        return;
+    }
     for (a = 0; a < 3; a++) {
         m[a * 4 + 0] = c->right[a];
         m[a * 4 + 1] = c->up[a];
@@ -202,8 +206,10 @@ void vrc_camera_view_matrix(const vrc_camera *c, double m[16])
 
 void vrc_camera_projection_matrix(const vrc_camera *c, double n, double f, double m[16])
 {
-    double aspect = (double)c->width / (double)c->height;
+    double aspect;
     memset(m, 0, 16 * sizeof(double));
+    if (!c) return;
+    aspect = (double)c->width / (double)c->height;
     if (c->projection == VRC_PROJECTION_PERSPECTIVE) {
         m[0] = 1.0 / (aspect * c->tan_half_fovy);
         m[5] = 1.0 / c->tan_half_fovy;
@@ -222,10 +228,16 @@ void vrc_camera_projection_matrix(const vrc_camera *c, double n, double f, doubl
 
 void vrc_camera_ray(const vrc_camera *c, double x, double y, double origin[3], double direction[3])
 {
-    double aspect = (double)c->width / (double)c->height;
-    double nx = 2.0 * x / (double)c->width - 1.0;
-    double ny = 1.0 - 2.0 * y / (double)c->height;
+    double aspect, nx, ny;
     int a;
+    if (!c) {
+        memset(origin, 0, 3 * sizeof(double));
+        memset(direction, 0, 3 * sizeof(double));
+        return;
+    }
+    aspect = (double)c->width / (double)c->height;
+    nx = 2.0 * x / (double)c->width - 1.0;
+    ny = 1.0 - 2.0 * y / (double)c->height;
     if (c->projection == VRC_PROJECTION_PERSPECTIVE) {
         double sx = nx * c->tan_half_fovy * aspect, sy = ny * c->tan_half_fovy;
         for (a = 0; a < 3; a++) {
@@ -244,6 +256,7 @@ void vrc_camera_ray(const vrc_camera *c, double x, double y, double origin[3], d
 
 void vrc_camera_eye(const vrc_camera *camera, double eye[3], double forward[3])
 {
-    memcpy(eye, camera->eye, 3 * sizeof(double));
-    memcpy(forward, camera->forward, 3 * sizeof(double));
+    static const double zero[3] = { 0, 0, 0 };
+    memcpy(eye, camera ? camera->eye : zero, 3 * sizeof(double));
+    memcpy(forward, camera ? camera->forward : zero, 3 * sizeof(double));
 }

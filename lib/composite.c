@@ -205,8 +205,15 @@ vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache
 
 void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, double *per_ray)
 {
-    const vrc__store *store = vrc__store_for(cache->storage);
-    double bps = store ? (double)store->bytes_per_sample : 0.0;
+    const vrc__store *store;
+    double bps;
+    if (!cache) {
+        if (per_sample) *per_sample = 0.0;
+        if (per_ray) *per_ray = 0.0;
+        return;
+    }
+    store = vrc__store_for(cache->storage);
+    bps = store ? (double)store->bytes_per_sample : 0.0;
     if (cache->encoding == VRC_ENCODING_PACKED) {
         /* the stream's bytes and the 3-byte segment index, per sample */
         double stream = cache->n_samples ? (double)cache->packed_bytes / (double)cache->n_samples : 0.0;

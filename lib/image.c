@@ -38,27 +38,27 @@ void vrc_image_free(vrc_image *image)
 
 int32_t vrc_image_width(const vrc_image *image)
 {
-    return image->width;
+    return image ? image->width : 0;
 }
 
 int32_t vrc_image_height(const vrc_image *image)
 {
-    return image->height;
+    return image ? image->height : 0;
 }
 
 float *vrc_image_data(vrc_image *image)
 {
-    return image->pixels;
+    return image ? image->pixels : NULL;
 }
 
 const float *vrc_image_data_const(const vrc_image *image)
 {
-    return image->pixels;
+    return image ? image->pixels : NULL;
 }
 
 void vrc_image_clear(vrc_image *image, const float rgba[4])
 {
-    size_t i, n = (size_t)image->width * (size_t)image->height;
+    size_t i, n = image ? (size_t)image->width * (size_t)image->height : 0;
     static const float zero[4] = { 0, 0, 0, 0 };
     if (!rgba) rgba = zero;
     for (i = 0; i < n; i++) memcpy(image->pixels + 4 * i, rgba, 4 * sizeof(float));

@@ -113,12 +113,12 @@ void vrc_tf_free(vrc_tf *tf)
 
 size_t vrc_tf_entries(const vrc_tf *tf)
 {
-    return tf->entries;
+    return tf ? tf->entries : 0;
 }
 
 const float *vrc_tf_table(const vrc_tf *tf)
 {
-    return tf->rgba;
+    return tf ? tf->rgba : NULL;
 }
 
 static float corrected_alpha(float a, double step)

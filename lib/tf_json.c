@@ -1,6 +1,7 @@
 /* lib/tf_json.c - vrc's own JSON transfer functions and ParaView colour-map
  * presets, through cJSON. */
 #include "tf_file_internal.h"
+#include "tf_json_limits.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -179,8 +180,10 @@ vrc_result vrc__tf_parse_json(vrc__tfpts *p, const char *text, size_t len, uint3
                               const vrc_tf_load_options *opts)
 {
     const char *end = NULL;
-    cJSON *root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
-    vrc_result rc;
+    cJSON *root;
+    vrc_result rc = vrc__tf_json_prescan(p->name, text, len); /* before any allocation */
+    if (rc != VRC_OK) return rc;
+    root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
     if (!root) {
         size_t off = end && end >= text && end <= text + len ? (size_t)(end - text) : 0;
         return vrc__error(VRC_EFORMAT, "%s: JSON syntax error at line %d", p->name, vrc__line_of(text, off));

@@ -144,28 +144,30 @@ void vrc_volume_free(vrc_volume *volume)
 
 void vrc_volume_dims(const vrc_volume *volume, int32_t dims[3])
 {
-    memcpy(dims, volume->dims, 3 * sizeof(int32_t));
+    static const int32_t zero[3] = { 0, 0, 0 };
+    memcpy(dims, volume ? volume->dims : zero, 3 * sizeof(int32_t));
 }
 
 void vrc_volume_spacing(const vrc_volume *volume, double spacing[3])
 {
-    memcpy(spacing, volume->spacing, 3 * sizeof(double));
+    static const double zero[3] = { 0, 0, 0 };
+    memcpy(spacing, volume ? volume->spacing : zero, 3 * sizeof(double));
 }
 
 uint32_t vrc_volume_voxel_type(const vrc_volume *volume)
 {
-    return volume->type;
+    return volume ? volume->type : 0;
 }
 
 void vrc_volume_window(const vrc_volume *volume, double window[2])
 {
-    window[0] = volume->window[0];
-    window[1] = volume->window[1];
+    window[0] = volume ? volume->window[0] : 0.0;
+    window[1] = volume ? volume->window[1] : 0.0;
 }
 
 const void *vrc_volume_voxels(const vrc_volume *volume)
 {
-    return volume->voxels;
+    return volume ? volume->voxels : NULL;
 }
 
 /* ---- sampling ------------------------------------------------------------ */
@@ -282,6 +284,7 @@ float vrc_volume_sample(const vrc_volume *volume, const double point[3])
 {
     double p[3];
     int a;
+    if (!volume) return 0.0f;
     for (a = 0; a < 3; a++)
         p[a] = point[a] / volume->spacing[a] + 0.5 * (double)(volume->dims[a] - 1);
     return vrc__volume_density(volume, p);

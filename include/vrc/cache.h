@@ -91,6 +91,8 @@ VRC_API vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume,
  *  fine. Threading: one thread, with no composite running on it. */
 VRC_API void vrc_cache_free(vrc_cache *cache);
 
+/** Image width / height of the cache in pixels. NULL handle: 0 (see
+ *  vrc/errors.h). Threading: any thread. */
 VRC_API int32_t vrc_cache_width(const vrc_cache *cache);
 VRC_API int32_t vrc_cache_height(const vrc_cache *cache);
 
@@ -121,7 +123,8 @@ VRC_API vrc_result vrc_cache_get_stats(vrc_cache_stats *stats, const vrc_cache *
 
 /** Bytes of one sample's shading record: 2 for PRESHADE (diffuse, specular
  *  bytes: value / 255), 2 for REFLECTION_CUBE (a little-endian texel
- *  index), 0 for NONE. Threading: any thread. */
+ *  index), 0 for NONE. NULL handle: 0 (see vrc/errors.h).
+ *  Threading: any thread. */
 VRC_API uint32_t vrc_cache_record_bytes(const vrc_cache *cache);
 
 /** Read the stored samples of the ray of pixel (x, y), front to back,

@@ -72,31 +72,36 @@ VRC_API vrc_result vrc_camera_orbit(vrc_camera **out, const vrc_volume *volume,
 /** Release a camera. NULL is fine. Threading: one thread per handle. */
 VRC_API void vrc_camera_free(vrc_camera *camera);
 
-/** Image width / height in pixels. Threading: any thread. */
+/** Image width / height in pixels. NULL handle: 0 (see vrc/errors.h).
+ *  Threading: any thread. */
 VRC_API int32_t vrc_camera_width(const vrc_camera *camera);
 VRC_API int32_t vrc_camera_height(const vrc_camera *camera);
 
-/** The projection (a vrc_projection). Threading: any thread. */
+/** The projection (a vrc_projection). NULL handle: 0. Threading: any
+ *  thread. */
 VRC_API uint32_t vrc_camera_projection(const vrc_camera *camera);
 
 /** The world-to-eye matrix, column-major as OpenGL and GLM store it
- *  (equal to glm::lookAt(eye, target, up)). Threading: any thread. */
+ *  (equal to glm::lookAt(eye, target, up)). NULL handle: all zeros.
+ *  Threading: any thread. */
 VRC_API void vrc_camera_view_matrix(const vrc_camera *camera, double m[16]);
 
 /** The projection matrix, column-major, for the given near and far
  *  distances (equal to glm::perspective(fovy, w/h, near, far) or
  *  glm::ortho(-w/2, w/2, -h/2, h/2, near, far) in world units). The
- *  raycaster itself needs no near or far plane. Threading: any thread. */
+ *  raycaster itself needs no near or far plane. NULL handle: all zeros.
+ *  Threading: any thread. */
 VRC_API void vrc_camera_projection_matrix(const vrc_camera *camera, double near_distance,
                                           double far_distance, double m[16]);
 
 /** The ray of the image point (x, y) in pixels, where (px + 0.5, py + 0.5)
  *  is the centre of pixel (px, py). `direction` has unit length.
- *  Threading: any thread. */
+ *  NULL handle: both zero. Threading: any thread. */
 VRC_API void vrc_camera_ray(const vrc_camera *camera, double x, double y,
                             double origin[3], double direction[3]);
 
-/** The eye position and unit view direction. Threading: any thread. */
+/** The eye position and unit view direction. NULL handle: both zero.
+ *  Threading: any thread. */
 VRC_API void vrc_camera_eye(const vrc_camera *camera, double eye[3], double forward[3]);
 
 VRC_END_DECLS

@@ -69,7 +69,8 @@ VRC_API vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cach
                                                const vrc_tf *tf, const vrc_composite_options *opts);
 
 /** Bytes a composite reads per stored sample it visits (density plus the
- *  store's terms), and per ray (offsets). Threading: any thread. */
+ *  store's terms), and per ray (offsets); either pointer may be NULL.
+ *  NULL handle: both 0 (see vrc/errors.h). Threading: any thread. */
 VRC_API void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, double *per_ray);
 
 /** The baseline raycaster: the same rays, samples, quantization and

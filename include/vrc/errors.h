@@ -6,6 +6,14 @@
 
 VRC_BEGIN_DECLS
 
+/* Getters. A function that reads a property of a handle and returns it
+ * (rather than a vrc_result) accepts a NULL handle: it then returns 0,
+ * 0.0 or NULL, fills its output arrays with zeros, and changes nothing
+ * else. Output arrays themselves must be valid unless the getter says
+ * otherwise. This holds for every getter of every header; each says what
+ * it gives for NULL. Calls that return a vrc_result refuse a NULL handle
+ * with VRC_EINVAL. */
+
 /** Status codes. Success is 0, failures are negative. New codes are only
  *  ever added; a caller should treat an unknown negative code as failure. */
 typedef enum vrc_status {

@@ -20,16 +20,19 @@ VRC_API vrc_result vrc_image_create(vrc_image **out, int32_t width, int32_t heig
 /** Release an image. NULL is fine. Threading: one thread per handle. */
 VRC_API void vrc_image_free(vrc_image *image);
 
+/** Width / height in pixels. NULL handle: 0 (see vrc/errors.h).
+ *  Threading: any thread. */
 VRC_API int32_t vrc_image_width(const vrc_image *image);
 VRC_API int32_t vrc_image_height(const vrc_image *image);
 
 /** Borrowed pointer to width * height * 4 floats (premultiplied RGBA).
- *  The caller may read and write them. Threading: as the image. */
+ *  The caller may read and write them. NULL handle: NULL.
+ *  Threading: as the image. */
 VRC_API float *vrc_image_data(vrc_image *image);
 VRC_API const float *vrc_image_data_const(const vrc_image *image);
 
 /** Set every pixel to the premultiplied colour rgba (NULL = transparent).
- *  Threading: as the image. */
+ *  NULL handle: does nothing. Threading: as the image. */
 VRC_API void vrc_image_clear(vrc_image *image, const float rgba[4]);
 
 /** Convert to 8-bit RGBA into `buffer` of `capacity` bytes (at least

@@ -43,11 +43,13 @@ VRC_API vrc_result vrc_tf_from_points(vrc_tf **out, const float *color_xrgb, siz
 /** Release a transfer function. NULL is fine. Threading: one per handle. */
 VRC_API void vrc_tf_free(vrc_tf *tf);
 
-/** Number of entries. Threading: any thread. */
+/** Number of entries. NULL handle: 0 (see vrc/errors.h). Threading: any
+ *  thread. */
 VRC_API size_t vrc_tf_entries(const vrc_tf *tf);
 
 /** Borrowed pointer to 4 * entries floats (straight RGBA, opacity per
- *  unit length), valid while the TF lives. Threading: any thread. */
+ *  unit length), valid while the TF lives. NULL handle: NULL.
+ *  Threading: any thread. */
 VRC_API const float *vrc_tf_table(const vrc_tf *tf);
 
 /** Entry `index` with its opacity corrected for a step of `step` units:

@@ -74,25 +74,29 @@ VRC_API vrc_result vrc_volume_create(vrc_volume **out, const void *voxels,
  *  cache still holds the volume. Threading: one thread per handle. */
 VRC_API void vrc_volume_free(vrc_volume *volume);
 
-/** Dimensions (out may not be NULL). Threading: any thread. */
+/** Dimensions (out may not be NULL). NULL handle: zeros (see
+ *  vrc/errors.h). Threading: any thread. */
 VRC_API void vrc_volume_dims(const vrc_volume *volume, int32_t dims[3]);
 
-/** Spacing as used (defaults filled in). Threading: any thread. */
+/** Spacing as used (defaults filled in). NULL handle: zeros.
+ *  Threading: any thread. */
 VRC_API void vrc_volume_spacing(const vrc_volume *volume, double spacing[3]);
 
-/** Voxel type (a vrc_voxel_type). Threading: any thread. */
+/** Voxel type (a vrc_voxel_type). NULL handle: 0. Threading: any
+ *  thread. */
 VRC_API uint32_t vrc_volume_voxel_type(const vrc_volume *volume);
 
-/** Density window as used (defaults filled in). Threading: any thread. */
+/** Density window as used (defaults filled in). NULL handle: zeros.
+ *  Threading: any thread. */
 VRC_API void vrc_volume_window(const vrc_volume *volume, double window[2]);
 
-/** Borrowed pointer to the voxels, valid while the volume lives.
- *  Threading: any thread. */
+/** Borrowed pointer to the voxels, valid while the volume lives. NULL
+ *  handle: NULL. Threading: any thread. */
 VRC_API const void *vrc_volume_voxels(const vrc_volume *volume);
 
 /** The density in [0, 1] at a world-space point, trilinearly interpolated
  *  exactly as the cache build samples it (unquantized). Points outside the
- *  box are clamped to it. Threading: any thread. */
+ *  box are clamped to it. NULL handle: 0. Threading: any thread. */
 VRC_API float vrc_volume_sample(const vrc_volume *volume, const double point[3]);
 
 VRC_END_DECLS
