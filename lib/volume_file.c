@@ -154,7 +154,7 @@ vrc_result vrc__read_file(const char *path, uint64_t max_bytes, unsigned char **
     if (got != (size_t)n || ferror(f)) {
         free(buf);
         fclose(f);
-        return vrc__error(VRC_EIO, "%s: read %zu of %llu bytes", path, got, (unsigned long long)n);
+        return vrc__error(VRC_EIO, "%s: cannot read the whole file (it shrank, or a read error)", path);
     }
     fclose(f);
     buf[n] = 0; /* a terminator for the header parsers' convenience */

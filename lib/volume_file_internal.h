@@ -73,6 +73,13 @@ vrc_result vrc__volume_parse_raw(vrc_volume **out, const unsigned char *data, si
  * size_t (a header near 2^64 would otherwise wrap the size check). */
 vrc_result vrc__raw_header_fits(const vrc__vload *lo, size_t need);
 
+/* The result of reading a detached data file, with a message that names
+ * `header` (format and line) and `path` but no size or voxel value of the
+ * data file (volume_data_file.c). VRC_EIO and VRC_EUNSUPPORTED keep
+ * theirs. */
+vrc_result vrc__data_file_error(vrc_result rc, const char *header, const char *format, int line,
+                                const char *path);
+
 /* Looks like a MetaImage header: its first key is a MetaImage key. */
 int vrc__looks_like_metaimage(const unsigned char *data, size_t size);
 

@@ -407,6 +407,7 @@ vrc_result vrc__volume_parse_metaimage(vrc_volume **out, const unsigned char *da
                 rc = read_payload(out, h, &d, path, file, fsize);
                 free(file);
             }
+            rc = vrc__data_file_error(rc, lo->name, "MetaImage", h->line_of[K_DATA_FILE], path);
             free(path);
         }
     }

@@ -478,6 +478,7 @@ vrc_result vrc__volume_parse_nrrd(vrc_volume **out, const unsigned char *data, s
                 rc = read_payload(out, h, &d, where, file, fsize);
                 free(file);
             }
+            rc = vrc__data_file_error(rc, lo->name, "NRRD", h->line_of[F_DATA_FILE], path);
             free(path);
         }
     } else if (rc == VRC_OK) {

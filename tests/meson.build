@@ -118,3 +118,9 @@ endforeach
 test('test_save_paths', executable('test_save_paths', 'test_save_paths.c',
        dependencies : [vrc_dep, thread_dep], include_directories : inc, c_args : save_paths_args),
      suite : 'unit', timeout : 60)
+test('test_read_paths', executable('test_read_paths', 'test_read_paths.c',
+       dependencies : [vrc_dep], include_directories : inc),
+     suite : 'unit', timeout : 60)
+test('test_limits', executable('test_limits', 'test_limits.c',
+       dependencies : [vrc_dep], include_directories : inc, c_args : files_test_args),
+     suite : 'unit', timeout : 120)

@@ -492,9 +492,11 @@ static void test_inconsistent(const uint8_t *bytes, size_t size)
     uint8_t *b = (uint8_t *)malloc(size);
     vrc_cache *c = NULL;
     int k;
-    for (k = 0; k < 12; k++) {
+    for (k = 0; k < 15; k++) {
         uint8_t *e;
         uint32_t sec = 0;
+        double dv;
+        uint64_t bits;
         vrc_result want = VRC_EFORMAT;
         memcpy(b, bytes, size);
         switch (k) {
@@ -530,6 +532,19 @@ static void test_inconsistent(const uint8_t *bytes, size_t size)
             put64(e + 16, get64(e + 16) - 1);
             put64(b + 32, get64(b + 32) - 1);
             sec = 6;
+            break;
+        /* issue 9: camera.forward / right must be unit vectors (doc) */
+        case 12: put64(b + 200, 0); put64(b + 208, 0); put64(b + 216, 0); break; /* forward zero */
+        case 13: /* right twice as long */
+        case 14: /* forward 0.1% long */
+            for (bits = 0; bits < 3; bits++) {
+                uint8_t *f = b + (k == 13 ? 224 : 200) + 8 * bits;
+                uint64_t u = get64(f);
+                memcpy(&dv, &u, 8);
+                dv *= k == 13 ? 2.0 : 1.001;
+                memcpy(&u, &dv, 8);
+                put64(f, u);
+            }
             break;
         }
         if (sec) {

@@ -353,7 +353,7 @@ int main(void)
     const char *base = getenv("TMPDIR");
     int w;
 
-    alarm(60); /* a save that blocks on a FIFO fails the test instead of hanging it */
+    alarm(20); /* a save that blocks on a FIFO fails the test instead of hanging it */
     snprintf(tmp_dir, sizeof tmp_dir, "%s/vrc-save-XXXXXX", base && *base ? base : "/tmp");
     if (!mkdtemp(tmp_dir)) {
         fprintf(stderr, "cannot create a temporary folder: %s\n", strerror(errno));

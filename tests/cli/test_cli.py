@@ -425,9 +425,39 @@ def test_ct_head(tmp):
     check(sum(info_histogram(out)) > 99.5, "CT head histogram sums to 100%")
 
 
+def test_limits_and_special_files(tmp):
+    """Issue 9: --max-bytes refuses a build early (the 16384^2 x step 1/64
+    case in under a second), --max-voxels refuses a volume before reading
+    it, and a FIFO given as a volume, TF or cache fails at once."""
+    import time
+    dims = (24, 20, 16)
+    vol = write(os.path.join(tmp, "lim.raw"), raw_volume(dims), "wb")
+    rawf = ["--dims", "%d,%d,%d" % dims, "--type", "u8"]
+    cache = os.path.join(tmp, "lim.vrcc")
+    t = time.monotonic()
+    _, err = vrc("build", vol, *rawf, "--size", "16384x16384", "--step", "0.015625", "-o", cache, code=1)
+    check(time.monotonic() - t < 1.0, "the 16384^2 step 1/64 build is refused in under a second")
+    check("estimated" in err and "max_bytes = 8589934592" in err, "the refusal gives the estimate and the limit: " + err)
+    _, err = vrc("build", vol, *rawf, "--size", "64x64", "--max-bytes", "4K", "-o", cache, code=1)
+    check("max_bytes = 4096" in err, "--max-bytes 4K is the limit: " + err)
+    vrc("build", vol, *rawf, "--size", "64x64", "--max-bytes", "1G", "-o", cache)
+    vrc("build", vol, *rawf, "--size", "64x64", "--max-bytes", "0", "-o", cache, code=2)
+    _, err = vrc("info", vol, *rawf, "--max-voxels", "1000", code=1)
+    check("exceed the limit of 1000" in err, "--max-voxels is the load limit: " + err)
+    vrc("info", vol, *rawf, "--max-voxels", "1M")
+    fifo = os.path.join(tmp, "pipe.nrrd")
+    os.mkfifo(fifo)
+    for argv in (["info", fifo], ["build", fifo, "-o", cache], ["composite", fifo, "--tf", "hot", "-o", cache + ".png"]):
+        t = time.monotonic()
+        _, err = vrc(*argv, code=3)
+        check(time.monotonic() - t < 1.0 and "regular file" in err, "a FIFO fails at once: vrc %s: %s" % (argv[0], err))
+    os.unlink(fifo)
+
+
 def main():
     with tempfile.TemporaryDirectory(prefix="vrc-cli-") as tmp:
-        for t in (test_top_level, test_raw_workflow, test_phantom_files, test_ct_head):
+        for t in (test_top_level, test_raw_workflow, test_phantom_files, test_ct_head,
+                  test_limits_and_special_files):
             print("--", t.__name__)
             t(tmp)
     print("%d checks, %d failed" % (checks, len(failures)))

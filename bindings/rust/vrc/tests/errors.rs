@@ -252,3 +252,29 @@ fn error_codes_round_trip() {
     assert!(ErrorCode::InvalidArgument.name().contains("VRC_EINVAL"));
     assert_eq!(ErrorCode::Other(-99).name(), "unknown status");
 }
+
+/// Issue 9, finding 1: a raw header_bytes near 2^64 once wrapped the size
+/// check (header + voxel bytes == buffer size modulo 2^64) and read past
+/// the buffer; both entry points must refuse it with a clear message.
+#[test]
+fn raw_header_bytes_near_2_pow_64_refused() {
+    let data = [0u8; 4];
+    for header_bytes in [u64::MAX - 3, u64::MAX, u64::MAX - 7 + 4] {
+        let opts = VolumeLoadOptions {
+            raw: Some(vrc::RawLayout {
+                voxel_type: vrc::FileVoxelType::U8,
+                endian: vrc::Endian::Little,
+                dims: [2, 2, 2],
+                header_bytes,
+            }),
+            ..Default::default()
+        };
+        expect_err(Volume::load_memory(&data, &opts), ErrorCode::Limit, "raw_header_bytes");
+        let dir = std::env::temp_dir().join(format!("vrc-rust-header-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("four.raw");
+        std::fs::write(&path, data).unwrap();
+        expect_err(Volume::load(&path, &opts), ErrorCode::Limit, "raw_header_bytes");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
