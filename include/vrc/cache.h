@@ -57,7 +57,10 @@ typedef struct vrc_build_options {
     int32_t  threads;        /**< worker threads; 0 = one per core */
     uint32_t reserved;       /**< 0 */
     /** Most bytes the cache may take; the build fails with VRC_ELIMIT past
-     *  it. 0 = 8 GiB. */
+     *  it. Before allocating, the build estimates the cache from a probe
+     *  of up to 64 x 64 of its rays and refuses at once when the estimate
+     *  exceeds this (the message gives both); during the build its
+     *  growing buffers are counted against it too. 0 = 8 GiB. */
     uint64_t max_bytes;
     /** Light and material for PRESHADE (fixed at build); NULL = defaults. */
     const vrc_shading *shading;

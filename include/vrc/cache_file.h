@@ -63,6 +63,15 @@ VRC_API vrc_result vrc_cache_load_options_init(vrc_cache_load_options *opts, uin
  *  `path` is either the whole new file or untouched, and no temporary
  *  file is left behind on failure.
  *
+ *  What stands at `path` is respected, by this and every vrc writer (PNG,
+ *  EXR, deep EXR): a replaced regular file keeps its mode and, where the
+ *  process may set it, its owner and group; a symlink (or a chain of
+ *  them, dangling or not) stays a link while the file it leads to is
+ *  replaced as above; a character device or FIFO is written through, not
+ *  replaced (a FIFO without a reader fails at once with VRC_EIO rather
+ *  than waiting; a device or FIFO cannot be written atomically); a
+ *  directory, socket or block device is refused with VRC_EIO.
+ *
  *  Every storage kind and encoding is saved. A lazily shaded cache is
  *  shaded completely first (its records then live in the file, which needs
  *  no volume); it loads as a shaded cache.
@@ -87,9 +96,10 @@ VRC_API vrc_result vrc_cache_save(const vrc_cache *cache, const char *path,
  *
  *  Errors: VRC_EINVAL (NULL, bad options), VRC_EVERSION (bad options
  *  version, or a file that needs a newer vrc: a newer format or an
- *  unknown required section), VRC_EIO (cannot open or read), VRC_EFORMAT
- *  (not a cache file, truncated, bad checksum, inconsistent sizes or
- *  counts), VRC_EUNSUPPORTED (a valid cache of a kind this build cannot
+ *  unknown required section), VRC_EIO (cannot open or read, or not a
+ *  regular file: a FIFO is refused at once), VRC_EFORMAT (not a cache
+ *  file, truncated, bad checksum, inconsistent sizes or counts, a camera
+ *  whose forward, right or up is not a unit vector), VRC_EUNSUPPORTED (a valid cache of a kind this build cannot
  *  composite), VRC_ELIMIT (max_bytes), VRC_ENOMEM.
  *  Threading: any thread. */
 VRC_API vrc_result vrc_cache_load(vrc_cache **out, const char *path,

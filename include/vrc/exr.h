@@ -54,7 +54,8 @@ VRC_API vrc_result vrc_exr_options_init(vrc_exr_options *opts, uint32_t version)
  *  height-1), increasing y). Half channels round to nearest; values
  *  beyond the half range become infinities. The file is written under a
  *  temporary name and renamed into place, so `path` is either the whole
- *  new image or untouched.
+ *  new image or untouched; symlinks, devices, FIFOs and folders at `path`
+ *  are treated as by vrc_cache_save (vrc/cache_file.h).
  *
  *  Errors: VRC_EINVAL (NULL, unknown pixel type, compression or flags),
  *  VRC_EVERSION, VRC_EIO (with the file name and reason in the message),

@@ -46,7 +46,9 @@ VRC_API vrc_result vrc_image_to_rgba8(const vrc_image *image, uint8_t *buffer,
 
 /** Write an 8-bit RGBA PNG (as vrc_image_to_rgba8, with the same
  *  background). The file is written under a temporary name and renamed
- *  into place, so `path` is either the whole new image or untouched.
+ *  into place, so `path` is either the whole new image or untouched;
+ *  symlinks, devices, FIFOs and folders at `path` are treated as by
+ *  vrc_cache_save (vrc/cache_file.h).
  *  Errors: VRC_EINVAL, VRC_EIO (with the file name and reason in the
  *  message), VRC_ENOMEM, VRC_EUNSUPPORTED (a build without libpng).
  *  Threading: as the image. */

@@ -80,7 +80,9 @@ typedef enum vrc_tf_format {
 
 /** Largest transfer-function file or text accepted: 16 MiB. */
 #define VRC_TF_MAX_FILE_BYTES (16u << 20)
-/** Most control points of one curve. */
+/** Most control points of one curve. JSON texts are checked before they
+ *  are parsed: more numbers than two curves of this many points can use
+ *  is VRC_ELIMIT, and a NUL byte anywhere is VRC_EFORMAT. */
 #define VRC_TF_MAX_POINTS 65536
 
 /** Options of vrc_tf_load and vrc_tf_parse. Zero fields take the defaults
@@ -114,7 +116,8 @@ VRC_API vrc_result vrc_tf_load_options_init(vrc_tf_load_options *opts, uint32_t 
  *  line or key, and what is wrong.
  *  Errors: VRC_EINVAL (NULL, bad options, a ParaView preset name not in
  *  the file), VRC_EVERSION (options, or a vrc_tf file of a newer
- *  version), VRC_EIO, VRC_EFORMAT (malformed file, points out of order or
+ *  version), VRC_EIO (cannot be read, or not a regular file: a FIFO is
+ *  refused at once), VRC_EFORMAT (malformed file, points out of order or
  *  range), VRC_EUNSUPPORTED (JSON or XML in a build without cJSON or
  *  expat), VRC_ELIMIT (file or point count), VRC_ENOMEM.
  *  Threading: any thread. */

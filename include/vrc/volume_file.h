@@ -12,7 +12,8 @@
  *   `space directions` (each vector's length is the axis spacing; the
  *   rotation is dropped), `byte skip` (-1 = data ends the file, raw only;
  *   for gzip it skips decompressed bytes), `line skip`, `data file` (one
- *   file name, relative to the header's folder, or absolute). Other
+ *   file name, relative to the header's folder, or absolute; when it fails
+ *   to parse, the message never reports its size or values). Other
  *   standard fields are accepted and ignored; an unknown field, a repeated
  *   field or a malformed value is an error naming the line.
  * - MetaImage (`.mha` with `ElementDataFile = LOCAL`, `.mhd` with a data
@@ -100,7 +101,10 @@ typedef struct vrc_volume_load_options {
      *  the default described at the top of this header. */
     double   window[2];
     /** Most voxels a file may have; a header asking for more is refused
-     *  with VRC_ELIMIT before anything is allocated.
+     *  with VRC_ELIMIT before anything is allocated (any value up to
+     *  UINT64_MAX; the count is computed with overflow checks). A small
+     *  compressed file may declare many voxels: the limit, not the file
+     *  size, bounds the memory.
      *  0 = VRC_VOLUME_LOAD_DEFAULT_MAX_VOXELS. */
     uint64_t max_voxels;
     /** vrc_volume_load_memory only: the folder against which a detached
@@ -127,7 +131,10 @@ VRC_API vrc_result vrc_volume_load_options_init(vrc_volume_load_options *opts,
  *  the file, the line or key, and what is wrong.
  *
  *  Errors: VRC_EINVAL (NULL, bad options, raw without type or dims),
- *  VRC_EVERSION, VRC_EIO (a file cannot be opened or read), VRC_EFORMAT
+ *  VRC_EVERSION, VRC_EIO (a file cannot be opened or read, or is not a
+ *  regular file: a FIFO, device or folder is refused at once, never
+ *  waited on; a raw_header_bytes whose sum with the voxel bytes
+ *  overflows is VRC_ELIMIT), VRC_EFORMAT
  *  (malformed header, truncated or surplus data, corrupt compressed data,
  *  non-finite voxels), VRC_EUNSUPPORTED (valid but not handled: dimension
  *  other than 3, an axis of 1 voxel, 64-bit integers, ASCII/bzip2
