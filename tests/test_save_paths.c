@@ -2,7 +2,7 @@
  * what stands at its path. For every writer (cache save, PNG, EXR, deep
  * EXR): a new file; a replaced file keeps its mode (read-only too) and its
  * owner; a symlink, a chain of them and a dangling one stay links while
- * their target is replaced; a FIFO and a (fake, mknod-made) character
+ * their target is replaced (a loop of links is refused); a FIFO and a (fake, mknod-made) character
  * device are written through and stay what they are; a FIFO without a
  * reader, a directory and a socket are refused; a failed write leaves the
  * old file intact and no temporary file. Real /dev nodes are never used. */
@@ -209,6 +209,15 @@ static void case_symlinks(const subjects *s, int w, const uint8_t *ref, size_t r
     CHECK(lstat(missing, &st) == 0 && S_ISREG(st.st_mode));
     CHECK(same_bytes(missing, ref, ref_n));
 
+    /* a loop of links: refused, both stay links */
+    unlink(link2);
+    unlink(link1);
+    CHECK(symlink("link2", link1) == 0);
+    CHECK(symlink("link1", link2) == 0);
+    CHECK_RC(save(s, w, link1), VRC_EIO);
+    CHECK(strstr(vrc_error_message(), "symbolic links") != NULL);
+    CHECK(lstat(link1, &st) == 0 && S_ISLNK(st.st_mode));
+
     unlink(link2);
     unlink(link1);
     unlink(target);
@@ -375,6 +384,13 @@ int main(void)
             continue;
         }
         CHECK_OK(rc);
+        {
+            /* a new file: 0666 under the umask, like any file the user writes */
+            struct stat st;
+            mode_t mask = umask(0);
+            umask(mask);
+            CHECK(stat(ref_path, &st) == 0 && (st.st_mode & 07777) == (0666 & ~mask));
+        }
         ref = slurp(ref_path, &ref_n);
         CHECK(ref && ref_n > 16);
         unlink(ref_path);
