@@ -133,7 +133,7 @@ vrc_result vrc__read_file(const char *path, uint64_t max_bytes, unsigned char **
     *size = 0;
     rc = vrc__file_open_read(NULL, path, &f, &n);
     if (rc != VRC_OK) return rc;
-    if ((n > max_bytes || n > (uint64_t)((size_t)-1 / 2)))
+    if (n > max_bytes || n > (uint64_t)((size_t)-1 / 2))
         rc = vrc__error(VRC_ELIMIT, "%s: file of %llu bytes exceeds the limit of %llu bytes", path,
                         (unsigned long long)n, (unsigned long long)max_bytes);
     if (rc != VRC_OK) {
