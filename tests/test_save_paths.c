@@ -122,7 +122,7 @@ static double now_s(void)
 
 typedef struct drain {
     int fd;
-    volatile int writer_done;
+    int writer_done; /* atomic: the save has returned */
     uint8_t *buf;
     size_t n, cap;
 } drain;
@@ -132,7 +132,7 @@ static void *drain_main(void *arg)
     drain *d = (drain *)arg;
     for (;;) {
         ssize_t r;
-        int done = d->writer_done;
+        int done = __atomic_load_n(&d->writer_done, __ATOMIC_ACQUIRE);
         if (d->n == d->cap) d->buf = (uint8_t *)realloc(d->buf, d->cap = d->cap ? 2 * d->cap : 65536);
         r = read(d->fd, d->buf + d->n, d->cap - d->n);
         if (r > 0) {
@@ -250,7 +250,7 @@ static void case_fifo(const subjects *s, int w, const uint8_t *ref, size_t ref_n
     CHECK(d.fd >= 0);
     CHECK(pthread_create(&th, NULL, drain_main, &d) == 0);
     rc = save(s, w, path);
-    d.writer_done = 1;
+    __atomic_store_n(&d.writer_done, 1, __ATOMIC_RELEASE);
     pthread_join(th, NULL);
     close(d.fd);
     CHECK_OK(rc);
