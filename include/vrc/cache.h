@@ -57,7 +57,10 @@ typedef struct vrc_build_options {
     int32_t  threads;        /**< worker threads; 0 = one per core */
     uint32_t reserved;       /**< 0 */
     /** Most bytes the cache may take; the build fails with VRC_ELIMIT past
-     *  it. 0 = 8 GiB. */
+     *  it. Before allocating, the build estimates the cache from a probe
+     *  of up to 64 x 64 of its rays and refuses at once when the estimate
+     *  exceeds this (the message gives both); during the build its
+     *  growing buffers are counted against it too. 0 = 8 GiB. */
     uint64_t max_bytes;
     /** Light and material for PRESHADE (fixed at build); NULL = defaults. */
     const vrc_shading *shading;
@@ -91,6 +94,8 @@ VRC_API vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume,
  *  fine. Threading: one thread, with no composite running on it. */
 VRC_API void vrc_cache_free(vrc_cache *cache);
 
+/** Image width / height of the cache in pixels. NULL handle: 0 (see
+ *  vrc/errors.h). Threading: any thread. */
 VRC_API int32_t vrc_cache_width(const vrc_cache *cache);
 VRC_API int32_t vrc_cache_height(const vrc_cache *cache);
 
@@ -121,7 +126,8 @@ VRC_API vrc_result vrc_cache_get_stats(vrc_cache_stats *stats, const vrc_cache *
 
 /** Bytes of one sample's shading record: 2 for PRESHADE (diffuse, specular
  *  bytes: value / 255), 2 for REFLECTION_CUBE (a little-endian texel
- *  index), 0 for NONE. Threading: any thread. */
+ *  index), 0 for NONE. NULL handle: 0 (see vrc/errors.h).
+ *  Threading: any thread. */
 VRC_API uint32_t vrc_cache_record_bytes(const vrc_cache *cache);
 
 /** Read the stored samples of the ray of pixel (x, y), front to back,

@@ -20,16 +20,19 @@ VRC_API vrc_result vrc_image_create(vrc_image **out, int32_t width, int32_t heig
 /** Release an image. NULL is fine. Threading: one thread per handle. */
 VRC_API void vrc_image_free(vrc_image *image);
 
+/** Width / height in pixels. NULL handle: 0 (see vrc/errors.h).
+ *  Threading: any thread. */
 VRC_API int32_t vrc_image_width(const vrc_image *image);
 VRC_API int32_t vrc_image_height(const vrc_image *image);
 
 /** Borrowed pointer to width * height * 4 floats (premultiplied RGBA).
- *  The caller may read and write them. Threading: as the image. */
+ *  The caller may read and write them. NULL handle: NULL.
+ *  Threading: as the image. */
 VRC_API float *vrc_image_data(vrc_image *image);
 VRC_API const float *vrc_image_data_const(const vrc_image *image);
 
 /** Set every pixel to the premultiplied colour rgba (NULL = transparent).
- *  Threading: as the image. */
+ *  NULL handle: does nothing. Threading: as the image. */
 VRC_API void vrc_image_clear(vrc_image *image, const float rgba[4]);
 
 /** Convert to 8-bit RGBA into `buffer` of `capacity` bytes (at least
@@ -43,7 +46,9 @@ VRC_API vrc_result vrc_image_to_rgba8(const vrc_image *image, uint8_t *buffer,
 
 /** Write an 8-bit RGBA PNG (as vrc_image_to_rgba8, with the same
  *  background). The file is written under a temporary name and renamed
- *  into place, so `path` is either the whole new image or untouched.
+ *  into place, so `path` is either the whole new image or untouched;
+ *  symlinks, devices, FIFOs and folders at `path` are treated as by
+ *  vrc_cache_save (vrc/cache_file.h).
  *  Errors: VRC_EINVAL, VRC_EIO (with the file name and reason in the
  *  message), VRC_ENOMEM, VRC_EUNSUPPORTED (a build without libpng).
  *  Threading: as the image. */
