@@ -245,6 +245,8 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     cache->density_bits = params.density_bits;
     cache->cube_resolution = params.cube_resolution;
     cache->air_q = params.air_q;
+    cache->window[0] = volume->window[0];
+    cache->window[1] = volume->window[1];
     cache->step = params.step;
     cache->dt = params.step * volume->min_spacing;
     cache->shading = params.shading;

@@ -31,13 +31,14 @@ static void intermix(float *lut, const float *lut2, uint32_t mix)
 }
 
 vrc_result vrc__tables_make(vrc__tables *t, const vrc__composite_params *p, const vrc_tf *tf, double step,
-                            uint32_t air_q, uint32_t storage, uint32_t cube_resolution, const vrc__light *light)
+                            const vrc__levels *lv, uint32_t storage, uint32_t cube_resolution,
+                            const vrc__light *light)
 {
     uint32_t q;
     t->cube = NULL;
-    vrc__tf_classify(tf, step, 256, air_q, t->lut);
+    vrc__tf_classify(tf, step, lv, t->lut);
     if (p->mix != VRC_MIX_NONE) {
-        vrc__tf_classify(p->tf2, step, 256, air_q, t->lut2);
+        vrc__tf_classify(p->tf2, step, lv, t->lut2);
         if (p->mix != VRC_MIX_POST) intermix(t->lut, t->lut2, p->mix);
     }
     t->visible_below[0] = 0;
@@ -79,12 +80,16 @@ vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vr
                         const vrc_cache *cache, const vrc_tf *tf, const vrc_composite_options *opts)
 {
     vrc__light light;
+    vrc__levels lv;
     vrc_result rc = vrc__composite_params_resolve(params, opts, cache->width, cache->height);
     if (rc != VRC_OK) return rc;
     /* the cube shades with the composite's light; the rest with the build's */
     vrc__light_setup(&light, params->has_shading ? &params->shading : &cache->shading, cache->camera.forward);
-    rc = vrc__tables_make(tables, params, tf, cache->step, cache->air_q, cache->storage, cache->cube_resolution,
-                          &light);
+    lv.levels = 256;
+    lv.air_q = cache->air_q;
+    lv.window[0] = cache->window[0];
+    lv.window[1] = cache->window[1];
+    rc = vrc__tables_make(tables, params, tf, cache->step, &lv, cache->storage, cache->cube_resolution, &light);
     if (rc != VRC_OK) return rc;
     memset(job, 0, sizeof *job);
     job->cache = cache;

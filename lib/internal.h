@@ -123,13 +123,23 @@ void vrc__ray_point(const vrc__ray *ray, uint32_t k, double p[3]);
 struct vrc_tf {
     size_t entries;
     float *rgba; /* straight colour, opacity per unit length */
+    uint32_t domain;  /* VRC_TF_DOMAIN_RELATIVE or VRC_TF_DOMAIN_VOXEL */
+    double range[2];  /* VOXEL: the voxel values of entries 0 and entries - 1 */
 };
 
-/* The classification table of a composite: for each of `levels` quantized
- * densities, premultiplied RGBA with opacity corrected for `step`.
- * Densities at or below air_q are transparent. */
-void vrc__tf_classify(const vrc_tf *tf, double step, uint32_t levels, uint32_t air_q,
-                      float *lut);
+/* How a composite's (or direct render's) density levels map to voxel
+ * values: level q of `levels` is density q / (levels - 1), whose voxel
+ * value is window[0] + density * (window[1] - window[0]). Levels at or
+ * below air_q are air (transparent). */
+typedef struct vrc__levels {
+    uint32_t levels;    /* 2^density_bits: 256, 4096 or 65536 */
+    uint32_t air_q;
+    double window[2];   /* the voxel values of densities 0 and 1 */
+} vrc__levels;
+
+/* The classification table of a composite: for each level, premultiplied
+ * RGBA with opacity corrected for `step`. */
+void vrc__tf_classify(const vrc_tf *tf, double step, const vrc__levels *lv, float *lut);
 
 /* ---- shading.c ----------------------------------------------------------- */
 
@@ -211,6 +221,7 @@ struct vrc_cache {
     int32_t width, height;
     uint32_t storage, encoding, flags, density_bits, cube_resolution;
     uint32_t air_q;
+    double window[2];       /* the volume's window at build: voxel values of densities 0, 1 */
     double step;            /* units of the smallest spacing */
     double dt;              /* world distance between samples */
     double build_ms;
@@ -324,7 +335,7 @@ typedef struct vrc__tables {
 } vrc__tables;
 
 vrc_result vrc__tables_make(vrc__tables *t, const vrc__composite_params *p, const vrc_tf *tf, double step,
-                            uint32_t air_q, uint32_t storage, uint32_t cube_resolution, const vrc__light *light);
+                            const vrc__levels *lv, uint32_t storage, uint32_t cube_resolution, const vrc__light *light);
 void vrc__tables_free(vrc__tables *t);
 /* Resolve a composite's options and make its tables and job (pixels and
  * stride left unset). Free the tables with vrc__tables_free. */

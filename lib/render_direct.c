@@ -102,6 +102,7 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     vrc__composite_params cp;
     vrc__tables tables;
     vrc__light cube_light;
+    vrc__levels lv;
     direct_job job;
     vrc_result rc;
 
@@ -118,7 +119,11 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     if (rc != VRC_OK) return rc;
     /* as vrc_composite: the cube shades with the composite's light */
     vrc__light_setup(&cube_light, cp.has_shading ? &cp.shading : &bp.shading, camera->forward);
-    rc = vrc__tables_make(&tables, &cp, tf, bp.step, bp.air_q, bp.storage, bp.cube_resolution, &cube_light);
+    lv.levels = 256;
+    lv.air_q = bp.air_q;
+    lv.window[0] = volume->window[0];
+    lv.window[1] = volume->window[1];
+    rc = vrc__tables_make(&tables, &cp, tf, bp.step, &lv, bp.storage, bp.cube_resolution, &cube_light);
     if (rc != VRC_OK) return rc;
 
     memset(&job, 0, sizeof job);

@@ -20,6 +20,9 @@ static vrc_result tf_alloc(vrc_tf **out, size_t entries)
         return vrc__error(VRC_ENOMEM, "vrc_tf: out of memory for %zu entries", entries);
     }
     tf->entries = entries;
+    tf->domain = VRC_TF_DOMAIN_RELATIVE;
+    tf->range[0] = 0.0;
+    tf->range[1] = 1.0;
     *out = tf;
     return VRC_OK;
 }
@@ -140,13 +143,60 @@ vrc_result vrc_tf_lookup(const vrc_tf *tf, size_t index, double step, float rgba
     return VRC_OK;
 }
 
-void vrc__tf_classify(const vrc_tf *tf, double step, uint32_t levels, uint32_t air_q, float *lut)
+uint32_t vrc_tf_domain(const vrc_tf *tf, double range[2])
+{
+    if (range) {
+        range[0] = tf->range[0];
+        range[1] = tf->range[1];
+    }
+    return tf->domain;
+}
+
+vrc_result vrc_tf_with_domain(vrc_tf **out, const vrc_tf *tf, uint32_t domain, const double range[2])
+{
+    vrc_result rc;
+    VRC__CHECK_ARG(out != NULL, "out");
+    *out = NULL;
+    VRC__CHECK_ARG(tf != NULL, "tf");
+    if (domain != VRC_TF_DOMAIN_RELATIVE && domain != VRC_TF_DOMAIN_VOXEL)
+        return vrc__error(VRC_EINVAL, "vrc_tf_with_domain: unknown domain %u (0 relative, 1 voxel)", (unsigned)domain);
+    if (domain == VRC_TF_DOMAIN_VOXEL) {
+        VRC__CHECK_ARG(range != NULL, "range");
+        /* |x| < 1e300 also refuses NaN; the span must stay finite */
+        if (!(fabs(range[0]) < 1e300 && fabs(range[1]) < 1e300) || range[0] == range[1] ||
+            !isfinite(range[1] - range[0]))
+            return vrc__error(VRC_EINVAL, "vrc_tf_with_domain: voxel range [%g, %g] is empty or not finite",
+                              range[0], range[1]);
+    }
+    rc = vrc_tf_create(out, tf->rgba, tf->entries);
+    if (rc != VRC_OK) return rc;
+    if (domain == VRC_TF_DOMAIN_VOXEL) {
+        (*out)->domain = VRC_TF_DOMAIN_VOXEL;
+        (*out)->range[0] = range[0];
+        (*out)->range[1] = range[1];
+    }
+    return VRC_OK;
+}
+
+/* The entry a level looks up. Relative: the level's density picks the
+ * entry directly. Voxel: the level's voxel value is placed in the TF's
+ * range (clamped: end entries hold outside it). Both round half up. */
+static size_t entry_of_level(const vrc_tf *tf, const vrc__levels *lv, uint32_t q)
+{
+    double last = (double)(tf->entries - 1), d = (double)q / (double)(lv->levels - 1), t;
+    if (tf->domain != VRC_TF_DOMAIN_VOXEL) return (size_t)floor((double)q * last / (double)(lv->levels - 1) + 0.5);
+    t = (lv->window[0] + d * (lv->window[1] - lv->window[0]) - tf->range[0]) / (tf->range[1] - tf->range[0]);
+    if (!(t > 0.0)) return 0; /* also NaN, from an unknown (empty) window */
+    if (t >= 1.0) return tf->entries - 1;
+    return (size_t)floor(t * last + 0.5);
+}
+
+void vrc__tf_classify(const vrc_tf *tf, double step, const vrc__levels *lv, float *lut)
 {
     uint32_t q;
-    for (q = 0; q < levels; q++) {
-        size_t idx = (size_t)floor((double)q * (double)(tf->entries - 1) / (double)(levels - 1) + 0.5);
-        const float *e = tf->rgba + 4 * idx;
-        float a = q <= air_q ? 0.0f : corrected_alpha(e[3], step);
+    for (q = 0; q < lv->levels; q++) {
+        const float *e = tf->rgba + 4 * entry_of_level(tf, lv, q);
+        float a = q <= lv->air_q ? 0.0f : corrected_alpha(e[3], step);
         lut[4 * q + 0] = e[0] * a;
         lut[4 * q + 1] = e[1] * a;
         lut[4 * q + 2] = e[2] * a;
