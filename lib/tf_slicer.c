@@ -1,11 +1,13 @@
 /* lib/tf_slicer.c - 3D Slicer volume property (.vp) files: six shading
  * numbers, then scalar opacity, gradient opacity and colour functions,
- * each "count v1 v2 ...". */
+ * each "count v1 v2 ..." with x in voxel values; and one such function
+ * from an attribute of presets.xml. */
 #include "tf_file_internal.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 typedef struct tokens {
     const vrc__tfpts *p;
@@ -76,7 +78,7 @@ static vrc_result read_function(tokens *t, vrc__tfpts *p, int which, const char 
 vrc_result vrc__tf_parse_slicer(vrc__tfpts *p, const char *text, size_t len)
 {
     static const char *const header[6] = {
-        "the interpolation type", "the shading flag", "the ambient term", "the diffuse term",
+        "the interpolation type", "the shading flag", "the diffuse term", "the ambient term",
         "the specular term", "the specular power",
     };
     tokens t;
@@ -102,5 +104,24 @@ vrc_result vrc__tf_parse_slicer(vrc__tfpts *p, const char *text, size_t len)
         return vrc__error(VRC_EFORMAT, "%s: Slicer .vp has no scalar opacity or colour points", p->name);
     if ((rc = vrc__tfpts_check_order(p)) != VRC_OK) return rc;
     vrc__tfpts_range_from_points(p, 1, 1);
+    p->domain = VRC_TF_DOMAIN_VOXEL; /* Slicer's x are the voxels' own values */
+    return VRC_OK;
+}
+
+vrc_result vrc__tf_slicer_function(vrc__tfpts *p, const char *text, int which, const char *what)
+{
+    tokens t;
+    double v;
+    int eof;
+    vrc_result rc;
+    t.p = p;
+    t.text = text;
+    t.len = strlen(text);
+    t.pos = 0;
+    t.line = 1;
+    if ((rc = read_function(&t, p, which, what, which == 2 ? 4 : 2)) != VRC_OK) return rc;
+    rc = next_number(&t, &v, "", &eof);
+    if (!eof)
+        return vrc__error(VRC_EFORMAT, "%s: %s: more numbers than its count says", p->name, what);
     return VRC_OK;
 }

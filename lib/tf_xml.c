@@ -1,5 +1,5 @@
-/* lib/tf_xml.c - Voreen .tfi and Inviwo .itf transfer functions (XML),
- * through expat. */
+/* lib/tf_xml.c - Voreen .tfi, Inviwo .itf and Slicer presets.xml transfer
+ * functions (XML), through expat. */
 #include "tf_file_internal.h"
 
 #include <math.h>
@@ -24,6 +24,14 @@ typedef struct xml_state {
     double pos, rgba[4];
     int has_mask_min, has_mask_max;
     double mask_min, mask_max;
+    /* Voreen: the domain, the voxel values of intensities 0 and 1 */
+    int has_domain;
+    double domain[2];
+    /* Slicer presets.xml: the preset wanted (NULL: the first), whether it
+     * was read, and the names seen */
+    const char *want;
+    int found;
+    vrc__names names;
 } xml_state;
 
 static int line(const xml_state *s)
@@ -103,6 +111,9 @@ static void voreen_start(xml_state *s, const char *el, const XML_Char **attrs)
     } else if (s->in_key && strcmp(el, "colorR") == 0) {
         color_attrs(s, attrs, el, s->cr);
         s->has_cr = 1;
+    } else if (!s->in_key && strcmp(el, "domain") == 0) {
+        if (num_attr(s, attrs, "x", el, &s->domain[0]) && num_attr(s, attrs, "y", el, &s->domain[1]))
+            s->has_domain = 1;
     } else if (!s->in_key && strcmp(el, "threshold") == 0) {
         if (num_attr(s, attrs, "x", el, &s->p->mask[0]) && num_attr(s, attrs, "y", el, &s->p->mask[1]))
             s->p->has_mask = 1;
@@ -195,17 +206,61 @@ static void inviwo_end(xml_state *s, const char *el)
     }
 }
 
+/* A VolumeProperty of presets.xml: the one wanted gives the points of its
+ * scalarOpacity and colorTransfer attributes (Slicer .vp functions, x in
+ * voxel values); gradientOpacity and the shading attributes have no place
+ * in a vrc TF. */
+static void slicer_start(xml_state *s, const char *el, const XML_Char **attrs)
+{
+    const char *name, *fn;
+    char what[96];
+    vrc_result rc = VRC_OK;
+    if (strcmp(el, "VolumeProperty") != 0 || s->found) return;
+    name = attr(attrs, "name");
+    if (s->want && (!name || strcmp(name, s->want) != 0)) {
+        if (name) vrc__names_add(&s->names, name);
+        return;
+    }
+    s->found = 1;
+    if ((fn = attr(attrs, "scalarOpacity")) != NULL) {
+        snprintf(what, sizeof what, "XML line %d, VolumeProperty scalarOpacity", line(s));
+        rc = vrc__tf_slicer_function(s->p, fn, 0, what);
+    }
+    if (rc == VRC_OK && (fn = attr(attrs, "colorTransfer")) != NULL) {
+        snprintf(what, sizeof what, "XML line %d, VolumeProperty colorTransfer", line(s));
+        rc = vrc__tf_slicer_function(s->p, fn, 2, what);
+    }
+    if (rc == VRC_OK && s->p->n_alpha == 0 && s->p->n_color == 0)
+        rc = vrc__error(VRC_EFORMAT, "%s: XML line %d: <VolumeProperty>: no scalarOpacity or colorTransfer points",
+                        s->p->name, line(s));
+    if (rc != VRC_OK) {
+        s->rc = rc;
+        XML_StopParser(s->parser, XML_FALSE);
+    }
+}
+
+/* The format by the root element; 0 (and an error) when none fits. */
+static uint32_t root_format(xml_state *s, const char *el)
+{
+    if (strcmp(el, "VoreenData") == 0 || strcmp(el, "TransFuncIntensity") == 0) return VRC_TF_FORMAT_VOREEN;
+    if (strcmp(el, "InviwoWorkspace") == 0 || strcmp(el, "InviwoTreeData") == 0) return VRC_TF_FORMAT_INVIWO;
+    if (strcmp(el, "MRML") == 0) return VRC_TF_FORMAT_SLICER_PRESETS;
+    fail(s, VRC_EFORMAT,
+         "not a transfer function vrc knows (tried by the root element: Voreen .tfi, VoreenData or "
+         "TransFuncIntensity; Inviwo .itf, InviwoWorkspace or InviwoTreeData; Slicer presets.xml, MRML)", el);
+    return 0;
+}
+
 static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **attrs)
 {
     xml_state *s = (xml_state *)ud;
     if (s->rc != VRC_OK) return;
     if (!s->seen_root) {
         s->seen_root = 1;
-        if (s->format == 0)
-            s->format = strcmp(el, "VoreenData") == 0 || strcmp(el, "TransFuncIntensity") == 0
-                            ? VRC_TF_FORMAT_VOREEN : VRC_TF_FORMAT_INVIWO;
+        if (s->format == 0 && (s->format = root_format(s, el)) == 0) return;
     }
     if (s->format == VRC_TF_FORMAT_VOREEN) voreen_start(s, el, attrs);
+    else if (s->format == VRC_TF_FORMAT_SLICER_PRESETS) slicer_start(s, el, attrs);
     else inviwo_start(s, el, attrs);
 }
 
@@ -214,7 +269,7 @@ static void XMLCALL on_end(void *ud, const XML_Char *el)
     xml_state *s = (xml_state *)ud;
     if (s->rc != VRC_OK) return;
     if (s->format == VRC_TF_FORMAT_VOREEN) voreen_end(s, el);
-    else inviwo_end(s, el);
+    else if (s->format == VRC_TF_FORMAT_INVIWO) inviwo_end(s, el);
 }
 
 /* Refuse DTDs: no entity expansion from an untrusted file. */
@@ -228,15 +283,18 @@ static void XMLCALL on_doctype(void *ud, const XML_Char *name, const XML_Char *s
     fail(s, VRC_EFORMAT, "document type declarations are not accepted", name);
 }
 
-vrc_result vrc__tf_parse_xml(vrc__tfpts *p, const char *text, size_t len, uint32_t format)
+vrc_result vrc__tf_parse_xml(vrc__tfpts *p, const char *text, size_t len, uint32_t format,
+                             const char *name)
 {
     xml_state s;
     XML_Parser parser;
     enum XML_Status st;
+    vrc_result rc;
 
     memset(&s, 0, sizeof s);
     s.p = p;
     s.format = format;
+    s.want = name;
     parser = XML_ParserCreate(NULL);
     if (!parser) return vrc__error(VRC_ENOMEM, "%s: out of memory", p->name);
     s.parser = parser;
@@ -249,6 +307,15 @@ vrc_result vrc__tf_parse_xml(vrc__tfpts *p, const char *text, size_t len, uint32
                           XML_ErrorString(XML_GetErrorCode(parser)));
     XML_ParserFree(parser);
     if (s.rc != VRC_OK) return s.rc;
+    if (s.format == VRC_TF_FORMAT_SLICER_PRESETS) {
+        if (!s.found && name) return vrc__tf_no_such_name(p, name, &s.names);
+        if (!s.found) return vrc__error(VRC_EFORMAT, "%s: no VolumeProperty elements", p->name);
+        vrc__tfpts_sort(p);
+        if ((rc = vrc__tfpts_check_order(p)) != VRC_OK) return rc;
+        vrc__tfpts_range_from_points(p, 1, 1);
+        p->domain = VRC_TF_DOMAIN_VOXEL;
+        return VRC_OK;
+    }
     if (s.format == VRC_TF_FORMAT_VOREEN) {
         if (s.n_keys == 0) return vrc__error(VRC_EFORMAT, "%s: no TransFuncIntensity keys", p->name);
         if (p->has_mask && !(p->mask[0] <= p->mask[1]))
@@ -262,17 +329,28 @@ vrc_result vrc__tf_parse_xml(vrc__tfpts *p, const char *text, size_t len, uint32
         }
     }
     vrc__tfpts_sort(p);
-    if (s.format == VRC_TF_FORMAT_INVIWO && s.inviwo_type == 1) vrc__tfpts_range_from_points(p, 1, 1);
-    return vrc__tfpts_check_order(p);
+    if ((rc = vrc__tfpts_check_order(p)) != VRC_OK) return rc;
+    if (s.format == VRC_TF_FORMAT_INVIWO && s.inviwo_type == 1) {
+        /* absolute: positions are data values */
+        vrc__tfpts_range_from_points(p, 1, 1);
+        p->domain = VRC_TF_DOMAIN_VOXEL;
+    }
+    /* Voreen's keys lie in 0..1 of the domain; [0, 1], its default for
+     * normalized data, stays relative to the window. */
+    if (s.format == VRC_TF_FORMAT_VOREEN && s.has_domain && !(s.domain[0] == 0.0 && s.domain[1] == 1.0))
+        return vrc__tfpts_place(p, s.domain[0], s.domain[1], "domain");
+    return VRC_OK;
 }
 
 #else
 
-vrc_result vrc__tf_parse_xml(vrc__tfpts *p, const char *text, size_t len, uint32_t format)
+vrc_result vrc__tf_parse_xml(vrc__tfpts *p, const char *text, size_t len, uint32_t format,
+                             const char *name)
 {
     (void)text;
     (void)len;
     (void)format;
+    (void)name;
     return vrc__error(VRC_EUNSUPPORTED, "%s: XML transfer functions need expat, which this build lacks",
                       p->name);
 }

@@ -208,7 +208,7 @@ static void test_json(void)
     if (tf) CHECK(entry_is(tf, 255, 1, 1, 1, 1)); /* white without colour points */
     vrc_tf_free(tf);
 
-    expect("{\"vrc_tf\": 2, \"color\": []}", 0, VRC_EVERSION, "newer");
+    expect("{\"vrc_tf\": 3, \"color\": []}", 0, VRC_EVERSION, "newer");
     expect("{\"vrc_tf\": 1, \"colour\": []}", 0, VRC_EFORMAT, "\"colour\"");
     expect("{\"vrc_tf\": 1}", 0, VRC_EFORMAT, "needs");
     expect("{\"vrc_tf\": 1, \"color\": [[0, 1, 1]]}", 0, VRC_EFORMAT, "color[0]");

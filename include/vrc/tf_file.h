@@ -75,7 +75,10 @@ typedef enum vrc_tf_format {
     VRC_TF_FORMAT_PARAVIEW = 3,
     VRC_TF_FORMAT_SLICER   = 4,
     VRC_TF_FORMAT_VOREEN   = 5,
-    VRC_TF_FORMAT_INVIWO   = 6
+    VRC_TF_FORMAT_INVIWO   = 6,
+    VRC_TF_FORMAT_SLICER_PRESETS = 7, /**< since 0.2 */
+    VRC_TF_FORMAT_SLICER_JSON    = 8, /**< since 0.2 */
+    VRC_TF_FORMAT_LAST     = VRC_TF_FORMAT_SLICER_JSON
 } vrc_tf_format;
 
 /** Largest transfer-function file or text accepted: 16 MiB. */
