@@ -72,10 +72,32 @@ int cli_volume_is_raw(const cli_volume_src *s);
 /* Load the volume; prints its own error and returns an exit code. */
 int cli_load_volume(const char *cmd, const cli_volume_src *s, vrc_volume **out);
 
-/* A TF from a file (any vrc_tf_load format), a preset name (vrc_tf_preset)
- * or the inline text form "x:r,g,b,a; ...". Prints its own error and
- * returns an exit code. */
-int cli_load_tf(const char *cmd, const char *spec, vrc_tf **out);
+/* How TFs are picked and placed: --tf-name NAME (a preset of a file that
+ * holds several; FILE#NAME says the same for one --tf) and --tf-range
+ * LO,HI (the TF's table spans voxel values LO..HI). */
+typedef struct cli_tf_opts {
+    const char *name;
+    int has_range;
+    double range[2];
+} cli_tf_opts;
+/* --tf-name and --tf-range; returns as the option parsers below. */
+int cli_tf_opts_arg(const char *cmd, int argc, char **argv, int *i, cli_tf_opts *o);
+
+/* A TF from a file (any vrc_tf_load format; FILE#NAME picks a preset), a
+ * preset name (vrc_tf_preset) or the inline text form "x:r,g,b,a; ...",
+ * then placed by `o` (may be NULL). Prints its own error and returns an
+ * exit code. */
+int cli_load_tf(const char *cmd, const char *spec, const cli_tf_opts *o, vrc_tf **out);
+
+/* The voxels' min and max. */
+void cli_volume_value_range(const vrc_volume *vol, double range[2]);
+/* The grey ramp used without --tf: the "grayscale" preset over voxel
+ * values range[0]..range[1], or over the window when range is NULL. */
+int cli_default_tf(const char *cmd, const double range[2], vrc_tf **out);
+/* Print how a TF lands on a volume: "tf LABEL: voxel domain A..B; volume
+ * window C..D (N bits); covers levels P..Q (R%)". `window` may be NULL
+ * when it is not known. */
+void cli_print_tf_landing(const char *label, const vrc_tf *tf, const double *window, uint32_t density_bits);
 
 /* Shading flags: --light X,Y,Z --ambient A --diffuse D --specular S
  * --shininess N, applied to *sh (start from VRC_SHADING_INIT); *set is
@@ -109,19 +131,26 @@ int cli_comp_arg(const char *cmd, int argc, char **argv, int *i, cli_comp *c);
  * none) and point c->opts at it. Returns an exit code. */
 int cli_comp_finish(const char *cmd, cli_comp *c, vrc_tf **tf2);
 
-/* Up to CLI_MAX_OUTPUTS pairs of --tf SPEC and -o OUT. */
+/* Up to CLI_MAX_OUTPUTS pairs of --tf SPEC and -o OUT, and the
+ * --tf-name / --tf-range that apply to every --tf. */
 #define CLI_MAX_OUTPUTS 64
 typedef struct cli_outputs {
     const char *tf[CLI_MAX_OUTPUTS];
     const char *out[CLI_MAX_OUTPUTS];
     vrc_tf *tfs[CLI_MAX_OUTPUTS]; /* loaded by cli_outputs_load */
     int n_tf, n_out;
+    cli_tf_opts tf_opts;
+    int default_tf;               /* no --tf, one -o: tfs[0] is left to the command */
 } cli_outputs;
 void cli_outputs_init(cli_outputs *o);
 int cli_outputs_arg(const char *cmd, int argc, char **argv, int *i, cli_outputs *o);
-/* Check that there are as many --tf as -o (at least one) and that every
- * output ends in .png or .exr, then load the TFs. Returns an exit code. */
+/* Check that there are as many --tf as -o (at least one output) and that
+ * every output ends in .png or .exr, then load the TFs. No --tf with one
+ * output sets default_tf: the command then makes tfs[0] with
+ * cli_default_tf. Returns an exit code. */
 int cli_outputs_load(const char *cmd, cli_outputs *o);
+/* Print the landing of each TF (cli_print_tf_landing). */
+void cli_outputs_print_landing(const cli_outputs *o, const double *window, uint32_t density_bits);
 void cli_outputs_free(cli_outputs *o);
 /* Composite each TF of `o` into its output and print the composite time
  * of each. Returns an exit code. */

@@ -4,12 +4,16 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: vrc composite VIEW.vrcc --tf TF -o OUT [--tf TF -o OUT ...] [options]\n\n"
+    fprintf(f, "usage: vrc composite VIEW.vrcc [--tf TF] -o OUT [--tf TF -o OUT ...] [options]\n\n"
                "Loads a cache saved by 'vrc build' once and composites each --tf into the -o of the\n"
                "same rank: OUT.png (8-bit RGBA) or OUT.exr (half-float RGBA, premultiplied).\n"
                "TF: a file (vrc JSON, ParaView JSON, Slicer .vp, Voreen .tfi, Inviwo .itf, text),\n"
                "    a preset (grayscale, skin, bone, cool-warm, hot, rainbow) or inline points\n"
-               "    'x:r,g,b,a; x:r,g,b,a; ...' (x = density in [0, 1], a = opacity per voxel).\n\n"
+               "    'x:r,g,b,a; x:r,g,b,a; ...' (x = density in [0, 1], a = opacity per voxel).\n"
+               "    Without --tf: a grey ramp over the cache's window (one -o).\n\n"
+               "  --tf-name NAME                the preset of each --tf file that holds several (or --tf\n"
+               "                                FILE#NAME)\n"
+               "  --tf-range LO,HI              each --tf spans voxel values LO..HI\n"
                "  --tf2 TF --mix post|sum|max   a second TF applied with every --tf: post (default) blends\n"
                "                                two images, sum and max intermix them per sample\n"
                "  --mix-weight W                post: weight of the --tf2 image (0.5)\n"
@@ -69,7 +73,13 @@ int cli_composite(int argc, char **argv)
                             "%s cache is fixed at build (build with --storage cube to change it here)\n",
                     cli_storage_name(st.storage));
     }
-    if (rc == CLI_OK) rc = cli_composite_outputs("composite", cache, &outs, &comp.opts);
+    if (rc == CLI_OK && outs.default_tf) rc = cli_default_tf("composite", NULL, &outs.tfs[0]);
+    if (rc == CLI_OK) {
+        vrc_cache_get_stats(&st, cache);
+        /* the cache's window comes with vrc_cache_stats version 2 (st.window) */
+        cli_outputs_print_landing(&outs, NULL, st.density_bits);
+        rc = cli_composite_outputs("composite", cache, &outs, &comp.opts);
+    }
     vrc_cache_free(cache);
     vrc_tf_free(tf2);
     cli_outputs_free(&outs);

@@ -53,7 +53,7 @@ int cli_export_deep(int argc, char **argv)
     if (!tf_spec) return cli_usage_error("export-deep", "no --tf given");
     if (!out || !cli_has_ext(out, ".exr")) return cli_usage_error("export-deep", "no output given (-o OUT.exr)");
 
-    rc = cli_load_tf("export-deep", tf_spec, &tf);
+    rc = cli_load_tf("export-deep", tf_spec, NULL, &tf);
     if (rc == CLI_OK && (r = vrc_cache_load(&cache, path, NULL)) != VRC_OK) rc = cli_fail("export-deep", "cache", r);
     t0 = cli_now_ms();
     if (rc == CLI_OK && (r = vrc_export_deep_exr(cache, tf, out, &comp.opts)) != VRC_OK)

@@ -7,12 +7,15 @@
 static void usage(FILE *f)
 {
     fprintf(f, "usage: vrc info FILE [--dims X,Y,Z --type T [--endian little|big] [--header-bytes N]]\n"
-               "                     [--spacing SX,SY,SZ] [--window LO,HI]\n\n"
+               "                     [--spacing SX,SY,SZ] [--window LO,HI]\n"
+               "       vrc info TF [--tf-name NAME] [--tf-range LO,HI] [--volume VOLUME [volume flags]]\n\n"
                "Describes FILE, found by its extension and content:\n"
                "  a volume (.nrrd .nhdr .mhd .mha, or raw with --dims and --type): dims, voxel type,\n"
                "    spacing, window, the voxels' min and max and a histogram of the densities;\n"
                "  a cache (.vrcc, from 'vrc build'): image size, storage, encoding, samples, bytes;\n"
-               "  a transfer function (.json .vp .tfi .itf .txt ...): entries and its opacity curve.\n");
+               "  a transfer function (.json .vp .tfi .itf .xml .txt ..., FILE#NAME for one preset of\n"
+               "    several): entries, its domain and opacity curve; with --volume, how it lands on\n"
+               "    that volume's window (the levels of its densities it covers).\n");
 }
 
 enum { KIND_NONE, KIND_VOLUME, KIND_CACHE, KIND_TF };
@@ -120,18 +123,19 @@ static int info_cache(const char *path)
     return CLI_OK;
 }
 
-static int info_tf(const char *path)
+static int info_tf(const char *path, const cli_tf_opts *to, const cli_volume_src *vsrc)
 {
     enum { COLS = 64, ROWS = 6 };
     vrc_tf *tf = NULL;
-    vrc_result r = vrc_tf_load(&tf, path, NULL);
     const float *t;
     size_t n, k, first = 0, last = 0;
     float amax = 0, col[COLS];
-    int c, row, any = 0;
-    if (r != VRC_OK) return cli_fail("info", "TF", r);
+    double range[2];
+    int c, row, any = 0, rc = cli_load_tf("info", path, to, &tf), voxel;
+    if (rc != CLI_OK) return rc;
     n = vrc_tf_entries(tf);
     t = vrc_tf_table(tf);
+    voxel = vrc_tf_domain(tf, range) == VRC_TF_DOMAIN_VOXEL;
     for (k = 0; k < n; k++) {
         if (t[4 * k + 3] > amax) amax = t[4 * k + 3];
         if (t[4 * k + 3] > 0) {
@@ -140,49 +144,75 @@ static int info_tf(const char *path)
             any = 1;
         }
     }
-    for (c = 0; c < COLS; c++) { /* the largest opacity in each column's densities */
+    for (c = 0; c < COLS; c++) { /* the largest opacity in each column's entries */
         size_t k0 = (size_t)c * n / COLS, k1 = (size_t)(c + 1) * n / COLS;
         col[c] = 0;
         for (k = k0; k < k1 || k == k0; k++)
             if (t[4 * k + 3] > col[c]) col[c] = t[4 * k + 3];
     }
     printf("%s: transfer function, %zu entries\n", path, n);
+    if (voxel) printf("  domain    voxel values %g .. %g\n", range[0], range[1]);
+    else printf("  domain    relative: spans the volume's window (densities 0 .. 1)\n");
+    /* positions in the domain's units: voxel values or densities */
+#define AT(i) (range[0] + (double)(i) / (double)(n - 1) * (range[1] - range[0]))
     if (any)
-        printf("  opacity   max %.3f; above 0 for densities %.3f .. %.3f\n", amax, (double)first / (double)(n - 1),
-               (double)last / (double)(n - 1));
+        printf("  opacity   max %.3f; above 0 for %s %g .. %g\n", amax, voxel ? "voxel values" : "densities",
+               AT(first), AT(last));
     else
         printf("  opacity   0 everywhere (fully transparent)\n");
-    printf("  colour    at density 0: %.2f,%.2f,%.2f  0.5: %.2f,%.2f,%.2f  1: %.2f,%.2f,%.2f\n", t[0], t[1], t[2],
-           t[4 * (n / 2)], t[4 * (n / 2) + 1], t[4 * (n / 2) + 2], t[4 * (n - 1)], t[4 * (n - 1) + 1],
-           t[4 * (n - 1) + 2]);
-    printf("  opacity over density 0 .. 1 (top = 1):\n");
+    printf("  colour    at %g: %.2f,%.2f,%.2f  %g: %.2f,%.2f,%.2f  %g: %.2f,%.2f,%.2f\n", AT(0), t[0], t[1], t[2],
+           AT(n / 2), t[4 * (n / 2)], t[4 * (n / 2) + 1], t[4 * (n / 2) + 2], AT(n - 1), t[4 * (n - 1)],
+           t[4 * (n - 1) + 1], t[4 * (n - 1) + 2]);
+    printf("  opacity over %s %g .. %g (top = 1):\n", voxel ? "voxel values" : "densities", range[0], range[1]);
+#undef AT
     for (row = ROWS; row >= 1; row--) {
         printf("    |");
         for (c = 0; c < COLS; c++) /* '.': above 0 but below the lowest row */
             putchar(col[c] * ROWS >= row - 0.5f ? '#' : row == 1 && col[c] > 0 ? '.' : ' ');
         printf("|\n");
     }
-    printf("     0%*s1\n", COLS - 1, "");
+    printf("     %-*g%g\n", COLS, range[0], range[1]);
+    if (vsrc->path) {
+        vrc_volume *vol = NULL;
+        double window[2];
+        vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+        if ((rc = cli_load_volume("info", vsrc, &vol)) == CLI_OK) {
+            vrc_volume_window(vol, window);
+            cli_print_tf_landing(path, tf, window, bo.density_bits ? bo.density_bits : 8);
+        }
+        vrc_volume_free(vol);
+    }
     vrc_tf_free(tf);
-    return CLI_OK;
+    return rc;
 }
 
 int cli_info(int argc, char **argv)
 {
-    cli_volume_src src;
+    cli_volume_src src, tf_vol;
+    cli_tf_opts to;
+    const char *val;
     unsigned char head[64];
+    char file[4096];
     size_t n;
     FILE *f;
     int i, kind;
 
     cli_volume_defaults(&src);
+    cli_volume_defaults(&tf_vol);
+    memset(&to, 0, sizeof to);
     for (i = 1; i < argc; i++) {
-        int used;
+        int used, missing;
         if (cli_is_help(argv[i])) {
             usage(stdout);
             return CLI_OK;
         }
-        if ((used = cli_volume_arg("info", argc, argv, &i, &src)) != 0) {
+        if ((val = cli_arg_value(argc, argv, &i, "--volume", &missing)) != NULL) {
+            tf_vol.path = val;
+        } else if (missing) {
+            return cli_usage_error("info", "--volume needs a value");
+        } else if ((used = cli_tf_opts_arg("info", argc, argv, &i, &to)) != 0) {
+            if (used < 0) return CLI_USAGE;
+        } else if ((used = cli_volume_arg("info", argc, argv, &i, &src)) != 0) {
             if (used < 0) return CLI_USAGE;
         } else if (argv[i][0] == '-') {
             return cli_usage_error("info", "unknown option '%s'", argv[i]);
@@ -193,7 +223,21 @@ int cli_info(int argc, char **argv)
         }
     }
     if (!src.path) return cli_usage_error("info", "no file given");
+    if (tf_vol.path || to.name || to.has_range) {
+        /* a TF on a volume: the volume flags describe --volume */
+        tf_vol.opts = src.opts;
+        return info_tf(src.path, &to, &tf_vol);
+    }
     if (cli_volume_is_raw(&src)) return info_volume(&src);
+    if (cli_file_size(src.path) < 0 && strrchr(src.path, '#')) {
+        /* FILE#NAME: one preset of a TF collection */
+        size_t n = (size_t)(strrchr(src.path, '#') - src.path);
+        if (n < sizeof file) {
+            memcpy(file, src.path, n);
+            file[n] = 0;
+            if (cli_file_size(file) >= 0) return info_tf(src.path, &to, &tf_vol);
+        }
+    }
     if (!(f = fopen(src.path, "rb"))) {
         fprintf(stderr, "vrc info: cannot open '%s': %s\n", src.path, strerror(errno));
         return CLI_IO;
@@ -203,7 +247,7 @@ int cli_info(int argc, char **argv)
     kind = detect(src.path, head, n);
     if (kind == KIND_VOLUME) return info_volume(&src);
     if (kind == KIND_CACHE) return info_cache(src.path);
-    if (kind == KIND_TF) return info_tf(src.path);
+    if (kind == KIND_TF) return info_tf(src.path, &to, &tf_vol);
     fprintf(stderr, "vrc info: '%s' is %s, not a volume, cache or transfer-function file\n", src.path,
             n >= 8 && memcmp(head, "\x89PNG\r\n\x1a\n", 8) == 0 ? "a PNG image"
             : n >= 4 && memcmp(head, "\x76\x2f\x31\x01", 4) == 0 ? "an OpenEXR image"

@@ -3,7 +3,7 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: vrc render VOLUME --tf TF -o OUT [--tf TF -o OUT ...] [options]\n\n"
+    fprintf(f, "usage: vrc render VOLUME [--tf TF] -o OUT [--tf TF -o OUT ...] [options]\n\n"
                "Builds the cache of one view of VOLUME and composites each --tf into its -o\n"
                "(OUT.png or OUT.exr): 'vrc build' and 'vrc composite' without the cache file,\n"
                "with the same flags and the same images.\n\n"
@@ -14,6 +14,11 @@ static void usage(FILE *f)
                "         a preset (grayscale, skin, bone, cool-warm, hot, rainbow) or inline points\n"
                "         'x:r,g,b,a; x:r,g,b,a; ...' (x = density in [0, 1], a = opacity per voxel).\n"
                "         Example: --tf '0:0,0,0,0; 0.3:1,0.6,0.4,0.05; 1:1,1,1,0.8'\n"
+               "         Without --tf: a grey ramp over the data range (one -o).\n"
+               "         --tf-name NAME (or --tf FILE#NAME): a preset of a file that holds several\n"
+               "         (ParaView presets, Slicer presets.xml); --tf-range LO,HI: the TF spans voxel\n"
+               "         values LO..HI (Slicer, ParaView AbsoluteRange, Voreen domain and Inviwo absolute\n"
+               "         TFs already do; the others span the window)\n"
                "camera:  --azimuth DEG (30) --elevation DEG (20) --zoom Z (1) --roll DEG (0) --ortho\n"
                "         --size WxH (512x512)\n"
                "build:   --step S (1 voxel) --air A (density of air, 0) --storage preshade|cube|none\n"
@@ -67,8 +72,20 @@ int cli_render(int argc, char **argv)
     comp.opts.threads = build.opts.threads;
 
     if (rc == CLI_OK) rc = cli_load_volume("render", &src, &vol);
+    if (rc == CLI_OK && outs.default_tf) {
+        double range[2];
+        cli_volume_value_range(vol, range);
+        rc = cli_default_tf("render", range, &outs.tfs[0]);
+    }
     if (rc == CLI_OK) rc = cli_build_cache("render", &build, vol, &view, &cache);
-    if (rc == CLI_OK) rc = cli_composite_outputs("render", cache, &outs, &comp.opts);
+    if (rc == CLI_OK) {
+        vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+        double window[2];
+        vrc_volume_window(vol, window);
+        vrc_cache_get_stats(&st, cache);
+        cli_outputs_print_landing(&outs, window, st.density_bits);
+        rc = cli_composite_outputs("render", cache, &outs, &comp.opts);
+    }
     vrc_cache_free(cache);
     vrc_tf_free(tf2);
     cli_outputs_free(&outs);

@@ -252,29 +252,154 @@ static int looks_inline(const char *s)
     return (isdigit((unsigned char)*s) || *s == '.' || *s == '#') && strchr(s, ':') != NULL;
 }
 
-int cli_load_tf(const char *cmd, const char *spec, vrc_tf **out)
+int cli_tf_opts_arg(const char *cmd, int argc, char **argv, int *i, cli_tf_opts *o)
 {
+    const char *val;
+    int missing;
+    if ((val = cli_arg_value(argc, argv, i, "--tf-name", &missing)) != NULL) {
+        if (!*val) return -cli_usage_error(cmd, "--tf-name needs a preset name");
+        o->name = val;
+        return 1;
+    }
+    if (missing) return -cli_usage_error(cmd, "%s needs a value", argv[*i]);
+    if ((val = cli_arg_value(argc, argv, i, "--tf-range", &missing)) != NULL) {
+        if (!cli_parse_doubles(val, o->range, 2) || o->range[0] == o->range[1])
+            return -cli_usage_error(cmd, "bad --tf-range '%s' (LO,HI: the voxel values the TF spans)", val);
+        o->has_range = 1;
+        return 1;
+    }
+    return missing ? -cli_usage_error(cmd, "%s needs a value", argv[*i]) : 0;
+}
+
+/* Load `path`, choosing preset `name` (NULL: the file's first). */
+static int load_tf_file(const char *cmd, const char *path, const char *name, vrc_tf **out)
+{
+    vrc_tf_load_options lo = VRC_TF_LOAD_OPTIONS_INIT;
+    vrc_result rc;
+    lo.preset = name;
+    rc = vrc_tf_load(out, path, &lo);
+    return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "TF", rc);
+}
+
+/* FILE#NAME when FILE exists (and FILE#NAME does not): a copy of FILE in
+ * buf and the NAME, else NULL. */
+static const char *split_name(const char *spec, char *buf, size_t size)
+{
+    const char *hash = strrchr(spec, '#');
+    struct stat st;
+    size_t n;
+    if (!hash || !hash[1] || (size_t)(hash - spec) >= size) return NULL;
+    n = (size_t)(hash - spec);
+    memcpy(buf, spec, n);
+    buf[n] = 0;
+    return stat(buf, &st) == 0 ? hash + 1 : NULL;
+}
+
+static int load_tf_spec(const char *cmd, const char *spec, const char *name, vrc_tf **out)
+{
+    char file[4096];
+    const char *hash_name;
     struct stat st;
     vrc_result rc;
     size_t k;
-    *out = NULL;
     for (k = 0; vrc_tf_preset_name(k); k++)
         if (strcmp(spec, vrc_tf_preset_name(k)) == 0) {
+            if (name) return cli_usage_error(cmd, "--tf-name '%s' needs a TF file, not the preset '%s'", name, spec);
             rc = vrc_tf_preset(out, spec);
             return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "TF preset", rc);
         }
-    if (stat(spec, &st) != 0) {
-        if (looks_inline(spec)) {
-            rc = vrc_tf_parse(out, spec, strlen(spec), VRC_TF_FORMAT_TEXT, NULL);
-            return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "inline TF", rc);
-        }
-        fprintf(stderr, "vrc %s: TF '%s': no such file, preset (", cmd, spec);
-        for (k = 0; vrc_tf_preset_name(k); k++) fprintf(stderr, "%s%s", k ? ", " : "", vrc_tf_preset_name(k));
-        fprintf(stderr, ") or inline points 'x:r,g,b,a; ...'\n");
-        return CLI_IO;
+    if (stat(spec, &st) == 0) return load_tf_file(cmd, spec, name, out);
+    if ((hash_name = split_name(spec, file, sizeof file)) != NULL) {
+        if (name && strcmp(name, hash_name) != 0)
+            return cli_usage_error(cmd, "TF '%s' names preset '%s' but --tf-name says '%s'", spec, hash_name, name);
+        return load_tf_file(cmd, file, hash_name, out);
     }
-    rc = vrc_tf_load(out, spec, NULL);
-    return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "TF", rc);
+    if (looks_inline(spec)) {
+        if (name) return cli_usage_error(cmd, "--tf-name '%s' needs a TF file, not inline points", name);
+        rc = vrc_tf_parse(out, spec, strlen(spec), VRC_TF_FORMAT_TEXT, NULL);
+        return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "inline TF", rc);
+    }
+    fprintf(stderr, "vrc %s: TF '%s': no such file, preset (", cmd, spec);
+    for (k = 0; vrc_tf_preset_name(k); k++) fprintf(stderr, "%s%s", k ? ", " : "", vrc_tf_preset_name(k));
+    fprintf(stderr, ") or inline points 'x:r,g,b,a; ...'\n");
+    return CLI_IO;
+}
+
+int cli_load_tf(const char *cmd, const char *spec, const cli_tf_opts *o, vrc_tf **out)
+{
+    vrc_tf *placed = NULL;
+    vrc_result r;
+    int rc = load_tf_spec(cmd, spec, o ? o->name : NULL, out);
+    if (rc != CLI_OK || !o || !o->has_range) return rc;
+    r = vrc_tf_with_domain(&placed, *out, VRC_TF_DOMAIN_VOXEL, o->range);
+    vrc_tf_free(*out);
+    *out = placed;
+    return r == VRC_OK ? CLI_OK : cli_fail(cmd, "--tf-range", r);
+}
+
+void cli_volume_value_range(const vrc_volume *vol, double range[2])
+{
+    int32_t d[3];
+    uint32_t type = vrc_volume_voxel_type(vol);
+    const void *vox = vrc_volume_voxels(vol);
+    uint64_t n, k;
+    vrc_volume_dims(vol, d);
+    n = (uint64_t)d[0] * (uint64_t)d[1] * (uint64_t)d[2];
+    range[0] = range[1] = 0;
+    for (k = 0; k < n; k++) {
+        double v = type == VRC_VOXEL_U8 ? ((const uint8_t *)vox)[k]
+                   : type == VRC_VOXEL_U16 ? ((const uint16_t *)vox)[k] : ((const float *)vox)[k];
+        if (k == 0 || v < range[0]) range[0] = v;
+        if (k == 0 || v > range[1]) range[1] = v;
+    }
+}
+
+int cli_default_tf(const char *cmd, const double range[2], vrc_tf **out)
+{
+    vrc_tf *ramp = NULL;
+    vrc_result r = vrc_tf_preset(&ramp, "grayscale");
+    double span[2];
+    *out = NULL;
+    if (r != VRC_OK) return cli_fail(cmd, "default TF", r);
+    if (!range) {
+        fprintf(stderr, "vrc %s: no --tf: compositing a grey ramp over the cache's window\n", cmd);
+        *out = ramp;
+        return CLI_OK;
+    }
+    span[0] = range[0];
+    span[1] = range[1] > range[0] ? range[1] : range[0] + 1; /* a constant volume: a ramp above it */
+    fprintf(stderr, "vrc %s: no --tf: rendering a grey ramp over the data range %g..%g\n", cmd, span[0], span[1]);
+    r = vrc_tf_with_domain(out, ramp, VRC_TF_DOMAIN_VOXEL, span);
+    vrc_tf_free(ramp);
+    return r == VRC_OK ? CLI_OK : cli_fail(cmd, "default TF", r);
+}
+
+void cli_print_tf_landing(const char *label, const vrc_tf *tf, const double *window, uint32_t density_bits)
+{
+    double range[2], levels = (double)((1u << density_bits) - 1), lo, hi, qlo, qhi;
+    uint32_t domain = vrc_tf_domain(tf, range);
+    if (domain == VRC_TF_DOMAIN_VOXEL) printf("tf %s: voxel domain %g..%g", label, range[0], range[1]);
+    else printf("tf %s: relative domain (spans the window)", label);
+    if (!window) {
+        printf("; window not known here\n");
+        return;
+    }
+    printf("; volume window %g..%g (%u bits)", window[0], window[1], (unsigned)density_bits);
+    if (domain != VRC_TF_DOMAIN_VOXEL) {
+        printf("; covers levels 0..%.0f (100%%)\n", levels);
+        return;
+    }
+    /* the levels whose voxel values lie inside the TF's range */
+    lo = (range[0] - window[0]) / (window[1] - window[0]) * levels;
+    hi = (range[1] - window[0]) / (window[1] - window[0]) * levels;
+    qlo = ceil((lo < hi ? lo : hi) - 1e-9);
+    qhi = floor((lo < hi ? hi : lo) + 1e-9);
+    if (!(qlo > 0)) qlo = 0; /* also -0 */
+    if (qhi > levels) qhi = levels;
+    if (qlo > qhi)
+        printf("; covers no level (every voxel takes an end value of the TF)\n");
+    else
+        printf("; covers levels %.0f..%.0f (%.0f%%)\n", qlo, qhi, 100.0 * (qhi - qlo + 1) / (levels + 1));
 }
 
 /* --- shading, build and composite flags --- */
@@ -457,7 +582,7 @@ int cli_comp_finish(const char *cmd, cli_comp *c, vrc_tf **tf2)
     if (c->weight_given && c->opts.mix != VRC_MIX_POST)
         return cli_usage_error(cmd, "--mix-weight applies to --mix post only");
     if (!c->tf2_spec) return CLI_OK;
-    if ((rc = cli_load_tf(cmd, c->tf2_spec, tf2)) != CLI_OK) return rc;
+    if ((rc = cli_load_tf(cmd, c->tf2_spec, NULL, tf2)) != CLI_OK) return rc;
     c->opts.tf2 = *tf2;
     return CLI_OK;
 }
@@ -467,7 +592,8 @@ int cli_comp_finish(const char *cmd, cli_comp *c, vrc_tf **tf2)
 int cli_outputs_arg(const char *cmd, int argc, char **argv, int *i, cli_outputs *o)
 {
     const char *val;
-    int missing, is_tf = 1;
+    int missing, is_tf = 1, used;
+    if ((used = cli_tf_opts_arg(cmd, argc, argv, i, &o->tf_opts)) != 0) return used;
     if ((val = cli_arg_value(argc, argv, i, "--tf", &missing)) == NULL && !missing) {
         is_tf = 0;
         if ((val = cli_arg_value(argc, argv, i, "-o", &missing)) == NULL && !missing)
@@ -489,15 +615,28 @@ void cli_outputs_init(cli_outputs *o)
 int cli_outputs_load(const char *cmd, cli_outputs *o)
 {
     int k, rc = CLI_OK;
-    if (o->n_tf == 0) return cli_usage_error(cmd, "no --tf given");
     if (o->n_out == 0) return cli_usage_error(cmd, "no output given (-o OUT.png or OUT.exr)");
+    if (o->n_tf == 0 && o->n_out == 1) {
+        o->default_tf = 1;
+        o->tf[0] = "grey ramp (default)";
+        o->n_tf = 1;
+    }
     if (o->n_tf != o->n_out)
         return cli_usage_error(cmd, "%d --tf but %d -o: give one output per TF, in the same order", o->n_tf, o->n_out);
     for (k = 0; k < o->n_out; k++)
         if (!cli_has_ext(o->out[k], ".png") && !cli_has_ext(o->out[k], ".exr"))
             return cli_usage_error(cmd, "output '%s' must end in .png or .exr", o->out[k]);
-    for (k = 0; k < o->n_tf && rc == CLI_OK; k++) rc = cli_load_tf(cmd, o->tf[k], &o->tfs[k]);
+    if (o->default_tf && (o->tf_opts.name || o->tf_opts.has_range))
+        return cli_usage_error(cmd, "--tf-name and --tf-range need a --tf");
+    for (k = o->default_tf; k < o->n_tf && rc == CLI_OK; k++) rc = cli_load_tf(cmd, o->tf[k], &o->tf_opts, &o->tfs[k]);
     return rc;
+}
+
+void cli_outputs_print_landing(const cli_outputs *o, const double *window, uint32_t density_bits)
+{
+    int k;
+    for (k = 0; k < o->n_tf; k++)
+        if (o->tfs[k]) cli_print_tf_landing(o->tf[k], o->tfs[k], window, density_bits);
 }
 
 void cli_outputs_free(cli_outputs *o)
