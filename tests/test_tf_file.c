@@ -4,6 +4,9 @@
 #include "check.h"
 
 #include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <string.h>
 #include <stdlib.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -425,6 +428,384 @@ static void test_files(void)
     if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
 }
 
+/* ---- domains ------------------------------------------------------------- */
+
+static uint32_t domain_of(const vrc_tf *tf, double range[2])
+{
+    return vrc_tf_domain(tf, range);
+}
+
+/* text parses to a TF over voxel values lo..hi whose entry i is r, g, b, a. */
+static void expect_voxel(const char *text, const vrc_tf_load_options *o, double lo, double hi, size_t i, double r,
+                         double g, double b, double a)
+{
+    vrc_tf *tf = NULL;
+    double range[2];
+    CHECK_OK(parse(&tf, text, 0, o));
+    if (!tf) return;
+    CHECK(domain_of(tf, range) == VRC_TF_DOMAIN_VOXEL && range[0] == lo && range[1] == hi);
+    CHECK(entry_is(tf, i, r, g, b, a));
+    vrc_tf_free(tf);
+}
+
+static void test_domain(void)
+{
+    static const float op[] = { 0, 0, 1, 1 };
+    vrc_tf *tf = NULL, *placed = NULL;
+    double r[2], span[2] = { -1024, 3071 }, same[2] = { 5, 5 }, inf[2] = { 0, INFINITY };
+    REQUIRE_OK(vrc_tf_from_points(&tf, NULL, 0, op, 2, 16));
+    CHECK(domain_of(tf, r) == VRC_TF_DOMAIN_RELATIVE && r[0] == 0 && r[1] == 1);
+    CHECK(vrc_tf_domain(tf, NULL) == VRC_TF_DOMAIN_RELATIVE);
+    CHECK_OK(vrc_tf_with_domain(&placed, tf, VRC_TF_DOMAIN_VOXEL, span));
+    if (placed) {
+        CHECK(domain_of(placed, r) == VRC_TF_DOMAIN_VOXEL && r[0] == -1024 && r[1] == 3071);
+        CHECK(vrc_tf_entries(placed) == 16);
+        CHECK(memcmp(vrc_tf_table(placed), vrc_tf_table(tf), 16 * 4 * sizeof(float)) == 0);
+    }
+    /* the original is untouched: a TF is immutable */
+    CHECK(domain_of(tf, r) == VRC_TF_DOMAIN_RELATIVE);
+    vrc_tf_free(placed);
+    placed = (vrc_tf *)&r;
+    CHECK_RC(vrc_tf_with_domain(&placed, tf, VRC_TF_DOMAIN_VOXEL, same), VRC_EINVAL);
+    CHECK(placed == NULL);
+    CHECK_RC(vrc_tf_with_domain(&placed, tf, VRC_TF_DOMAIN_VOXEL, inf), VRC_EINVAL);
+    CHECK_RC(vrc_tf_with_domain(&placed, tf, VRC_TF_DOMAIN_VOXEL, NULL), VRC_EINVAL);
+    CHECK_RC(vrc_tf_with_domain(&placed, tf, 7, span), VRC_EINVAL);
+    CHECK_RC(vrc_tf_with_domain(&placed, NULL, VRC_TF_DOMAIN_RELATIVE, NULL), VRC_EINVAL);
+    CHECK_OK(vrc_tf_with_domain(&placed, tf, VRC_TF_DOMAIN_RELATIVE, NULL));
+    if (placed) CHECK(domain_of(placed, r) == VRC_TF_DOMAIN_RELATIVE && r[0] == 0 && r[1] == 1);
+    vrc_tf_free(placed);
+    vrc_tf_free(tf);
+}
+
+/* Each format's domain, as its own tool reads it. */
+static void test_format_domains(void)
+{
+    vrc_tf *tf = NULL;
+    vrc_tf_load_options o = VRC_TF_LOAD_OPTIONS_INIT;
+    double r[2];
+    /* Slicer .vp: x are voxel values; the table spans the points. */
+    CHECK_OK(parse(&tf, slicer_vp, 0, NULL));
+    if (tf) CHECK(domain_of(tf, r) == VRC_TF_DOMAIN_VOXEL && r[0] == -3024 && r[1] == 3071);
+    vrc_tf_free(tf);
+    /* opts->range picks the voxel interval the table spans: the meaning stays */
+    o.range[0] = 0;
+    o.range[1] = 2048;
+    CHECK_OK(parse(&tf, slicer_vp, 0, &o));
+    if (tf) CHECK(domain_of(tf, r) == VRC_TF_DOMAIN_VOXEL && r[0] == 0 && r[1] == 2048);
+    vrc_tf_free(tf);
+#if defined(VRC_TEST_HAVE_CJSON)
+    /* ParaView with AbsoluteRange: data values, both curves. */
+    expect_voxel("[{\"Name\": \"a\", \"AbsoluteRange\": true, \"RGBPoints\": [100, 0, 0, 0, 300, 1, 1, 1],"
+                 " \"Points\": [100, 0, 0.5, 0, 500, 1, 0.5, 0]}]", NULL, 100, 500, 255, 1, 1, 1, 1);
+    /* Without it ParaView rescales each curve from its own range to the
+     * data's: colour 0..10 and opacity 2..4 both span the window. */
+    CHECK_OK(parse(&tf, "[{\"Name\": \"b\", \"RGBPoints\": [0, 0, 0, 0, 10, 1, 1, 1],"
+                        " \"Points\": [2, 0, 0.5, 0, 4, 1, 0.5, 0]}]", 0, NULL));
+    if (tf) {
+        CHECK(domain_of(tf, r) == VRC_TF_DOMAIN_RELATIVE);
+        CHECK(entry_is(tf, 51, 0.2, 0.2, 0.2, 0.2));
+    }
+    vrc_tf_free(tf);
+    expect("[{\"Name\": \"x\", \"AbsoluteRange\": 1, \"RGBPoints\": [0, 0, 0, 0]}]", 0, VRC_EFORMAT, "AbsoluteRange");
+    /* vrc JSON 2 states its domain; version 1 is relative. */
+    CHECK_OK(parse(&tf, "{\"vrc_tf\": 2, \"domain\": \"voxel\", \"opacity\": [[-100, 0], [700, 1]]}", 0, NULL));
+    if (tf) CHECK(domain_of(tf, r) == VRC_TF_DOMAIN_VOXEL && r[0] == -100 && r[1] == 700);
+    vrc_tf_free(tf);
+    CHECK_OK(parse(&tf, "{\"vrc_tf\": 2, \"domain\": \"voxel\", \"range\": [-1000, 1000], \"opacity\": [[0, 1]]}", 0,
+                   NULL));
+    if (tf) CHECK(domain_of(tf, r) == VRC_TF_DOMAIN_VOXEL && r[0] == -1000 && r[1] == 1000);
+    vrc_tf_free(tf);
+    CHECK_OK(parse(&tf, "{\"vrc_tf\": 2, \"domain\": \"relative\", \"opacity\": [[0, 0], [1, 1]]}", 0, NULL));
+    if (tf) CHECK(domain_of(tf, r) == VRC_TF_DOMAIN_RELATIVE);
+    vrc_tf_free(tf);
+    CHECK_OK(parse(&tf, vrc_json, 0, NULL));
+    if (tf) CHECK(domain_of(tf, r) == VRC_TF_DOMAIN_RELATIVE);
+    vrc_tf_free(tf);
+    expect("{\"vrc_tf\": 1, \"domain\": \"voxel\", \"opacity\": [[0, 1]]}", 0, VRC_EFORMAT, "needs \"vrc_tf\": 2");
+    expect("{\"vrc_tf\": 2, \"domain\": \"hu\", \"opacity\": [[0, 1]]}", 0, VRC_EFORMAT, "\"voxel\"");
+#endif
+#if defined(VRC_TEST_HAVE_EXPAT)
+    /* Voreen: keys in 0..1 of the domain; [0, 1] (its default) stays relative. */
+    expect_voxel("<VoreenData><TransFuncIntensity><domain x=\"-1000\" y=\"1000\"/><Keys>"
+                 "<key><intensity value=\"0.25\"/><split value=\"false\"/><colorL r=\"0\" g=\"0\" b=\"0\" a=\"0\"/></key>"
+                 "<key><intensity value=\"0.75\"/><split value=\"false\"/><colorL r=\"255\" g=\"255\" b=\"255\" "
+                 "a=\"255\"/></key></Keys></TransFuncIntensity></VoreenData>", NULL, -1000, 1000,
+                 63, 0, 0, 0, 0); /* entry 63 is -506: below the first key, -500 */
+    CHECK_OK(parse(&tf, voreen_tfi, 0, NULL)); /* domain 0..1 */
+    if (tf) CHECK(domain_of(tf, r) == VRC_TF_DOMAIN_RELATIVE);
+    vrc_tf_free(tf);
+    /* Inviwo: type 1 (absolute) positions are data values; type 0 relative. */
+    CHECK_OK(parse(&tf, "<InviwoTreeData><type content=\"1\"/><Points><Point><pos content=\"100\"/>"
+                        "<rgba x=\"0\" y=\"0\" z=\"0\" w=\"0\"/></Point><Point><pos content=\"300\"/>"
+                        "<rgba x=\"1\" y=\"1\" z=\"1\" w=\"1\"/></Point></Points></InviwoTreeData>", 0, NULL));
+    if (tf) CHECK(domain_of(tf, r) == VRC_TF_DOMAIN_VOXEL && r[0] == 100 && r[1] == 300);
+    vrc_tf_free(tf);
+    CHECK_OK(parse(&tf, inviwo_itf, 0, NULL));
+    if (tf) CHECK(domain_of(tf, r) == VRC_TF_DOMAIN_RELATIVE);
+    vrc_tf_free(tf);
+#endif
+    (void)o;
+}
+
+/* ---- Slicer presets.xml and .vp.json; choosing by name; detection -------- */
+
+static const char *slicer_presets_xml =
+    "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<MRML>\n"
+    "  <VolumeProperty name=\"Soft\" interpolation=\"1\" shade=\"1\" diffuse=\"0.9\" ambient=\"0.1\" specular=\"0.2\"\n"
+    "    specularPower=\"10\" scalarOpacity=\"6 -200 0 40 0.5 200 0\" gradientOpacity=\"4 0 1 255 1\"\n"
+    "    colorTransfer=\"8 -200 1 0 0 200 0 0 1\"/>\n"
+    "  <VolumeProperty name=\"Hard\" interpolation=\"1\" shade=\"1\" diffuse=\"0.9\" ambient=\"0.1\" specular=\"0.2\"\n"
+    "    specularPower=\"10\" scalarOpacity=\"4 300 0 1300 1\" gradientOpacity=\"4 0 1 255 1\"\n"
+    "    colorTransfer=\"8 300 0.5 0.5 0.5 1300 1 1 1\"/>\n"
+    "</MRML>\n";
+
+static const char *slicer_vp_json =
+    "{\n \"@schema\": \"https://raw.githubusercontent.com/Slicer/Slicer/main/Modules/Loadable/VolumeRendering/"
+    "Resources/Schema/volume-property-schema-v1.0.0.json#\",\n"
+    " \"volumeProperties\": [{\n  \"effectiveRange\": [-500, 1500],\n  \"interpolationType\": \"linear\",\n"
+    "  \"components\": [{\n   \"shade\": true,\n   \"scalarOpacityUnitDistance\": 1.0,\n"
+    "   \"rgbTransferFunction\": {\"points\": [{\"x\": -500, \"color\": [0, 0, 0], \"midpoint\": 0.5, \"sharpness\": 0},\n"
+    "     {\"x\": 1500, \"color\": [1, 0.5, 0.25], \"midpoint\": 0.5, \"sharpness\": 0}]},\n"
+    "   \"scalarOpacity\": {\"points\": [{\"x\": -500, \"y\": 0, \"midpoint\": 0.5, \"sharpness\": 0},\n"
+    "     {\"x\": 1500, \"y\": 0.8, \"midpoint\": 0.5, \"sharpness\": 0}]},\n"
+    "   \"gradientOpacity\": {\"points\": [{\"x\": 0, \"y\": 1, \"midpoint\": 0.5, \"sharpness\": 0}]}\n"
+    "  }]\n }]\n}\n";
+
+static void test_slicer_collections(void)
+{
+    vrc_tf *tf = NULL;
+    vrc_tf_load_options o = VRC_TF_LOAD_OPTIONS_INIT;
+    double r[2];
+#if defined(VRC_TEST_HAVE_EXPAT)
+    /* the first preset without a name; by name otherwise */
+    expect_voxel(slicer_presets_xml, NULL, -200, 200, 0, 1, 0, 0, 0);
+    o.preset = "Hard";
+    expect_voxel(slicer_presets_xml, &o, 300, 1300, 255, 1, 1, 1, 1);
+    CHECK_OK(parse(&tf, slicer_presets_xml, VRC_TF_FORMAT_SLICER_PRESETS, &o));
+    vrc_tf_free(tf);
+    o.preset = "Bone";
+    CHECK_RC(parse(&tf, slicer_presets_xml, 0, &o), VRC_EINVAL);
+    CHECK(tf == NULL);
+    CHECK(message_has("no preset named \"Bone\"") && message_has("\"Soft\", \"Hard\""));
+    /* once misdetected as Inviwo ("no Point elements") */
+    CHECK_RC(parse(&tf, "<MRML></MRML>", 0, NULL), VRC_EFORMAT);
+    CHECK(message_has("no VolumeProperty"));
+    expect("<MRML><VolumeProperty name=\"a\" scalarOpacity=\"3 0 0 1\"/></MRML>", 0, VRC_EFORMAT, "multiple of 2");
+    expect("<MRML><VolumeProperty name=\"a\" scalarOpacity=\"2 0 0 1 1\"/></MRML>", 0, VRC_EFORMAT, "more numbers");
+    expect("<MRML><VolumeProperty name=\"a\" gradientOpacity=\"2 0 1\"/></MRML>", 0, VRC_EFORMAT, "no scalarOpacity");
+    expect("<Volume><Point/></Volume>", 0, VRC_EFORMAT, "tried");
+    prefixes(slicer_presets_xml, 0);
+#endif
+#if defined(VRC_TEST_HAVE_CJSON)
+    /* .vp.json: once misdetected as ParaView, with a key error */
+    expect_voxel(slicer_vp_json, NULL, -500, 1500, 255, 1, 0.5, 0.25, 0.8);
+    CHECK_OK(parse(&tf, slicer_vp_json, VRC_TF_FORMAT_SLICER_JSON, NULL));
+    vrc_tf_free(tf);
+    expect("{\"volumeProperties\": []}", 0, VRC_EFORMAT, "volumeProperties");
+    expect("{\"volumeProperties\": [{\"components\": []}]}", 0, VRC_EFORMAT, "components");
+    expect("{\"volumeProperties\": [{\"components\": [{\"scalarOpacity\": {\"points\": [{\"y\": 1}]}}]}]}", 0,
+           VRC_EFORMAT, "\"x\"");
+    expect("{\"volumeProperties\": [{\"components\": [{\"rgbTransferFunction\": {\"points\": [{\"x\": 1, \"color\": [1]}]}}]}]}",
+           0, VRC_EFORMAT, "color");
+    expect("{\"volumeProperties\": [{\"components\": [{}]}]}", 0, VRC_EFORMAT, "no scalarOpacity");
+    o.preset = "x";
+    CHECK_RC(parse(&tf, slicer_vp_json, 0, &o), VRC_EINVAL);
+    CHECK(message_has("no names"));
+    expect("{\"colormap\": 1}", 0, VRC_EFORMAT, "tried");
+    prefixes(slicer_vp_json, 0);
+#endif
+    (void)o;
+    (void)r;
+}
+
+/* ---- the HU phantom: five formats, one image ----------------------------- */
+
+/* The bone-like TF's points, voxel values -1024..3072 (x multiples of 16,
+ * so Voreen's keys (x + 1024) / 4096 are exact in binary; colours and
+ * opacities k/255, as Voreen stores them). */
+static const double hu_points[4][5] = {
+    { -1024, 0, 0, 0, 0 }, { 176, 0.6, 0.2, 0.2, 0 }, { 496, 1, 0.8, 0.6, 0.8 }, { 3072, 1, 1, 1, 0.8 },
+};
+
+enum { HU_N = 48, HU_IMG = 48 };
+
+/* Air -1000, fat -100 around soft tissue 40, and a bone shell 700 in the middle. */
+static int16_t hu_value(int x, int y, int z)
+{
+    double r = sqrt((x - 23.5) * (x - 23.5) + (y - 23.5) * (y - 23.5) + (z - 23.5) * (z - 23.5));
+    int fat = x >= 4 && x < 44 && y >= 4 && y < 44 && z >= 4 && z < 44;
+    int soft = x >= 7 && x < 41 && y >= 7 && y < 41 && z >= 7 && z < 41;
+    if (r >= 7 && r < 11) return 700;
+    return soft ? 40 : fat ? -100 : -1000;
+}
+
+/* printf at the end of buf. */
+static void append(char *buf, size_t size, const char *fmt, ...)
+{
+    va_list ap;
+    size_t n = strlen(buf);
+    va_start(ap, fmt);
+    vsnprintf(buf + n, size - n, fmt, ap);
+    va_end(ap);
+}
+
+/* Write printf text to dir/name, its path into path. */
+static int write_formatted(char path[160], const char *dir, const char *name, const char *fmt, ...)
+{
+    va_list ap;
+    FILE *f;
+    int ok;
+    snprintf(path, 160, "%s/%s", dir, name);
+    if (!(f = fopen(path, "wb"))) return 0;
+    va_start(ap, fmt);
+    ok = vfprintf(f, fmt, ap) > 0;
+    va_end(ap);
+    return fclose(f) == 0 && ok;
+}
+
+static int write_hu_nrrd(const char *path)
+{
+    FILE *f = fopen(path, "wb");
+    int x, y, z, ok;
+    if (!f) return 0;
+    fprintf(f, "NRRD0004\ntype: int16\ndimension: 3\nsizes: %d %d %d\nspacings: 1 1 1\nendian: little\n"
+               "encoding: raw\n\n", HU_N, HU_N, HU_N);
+    for (z = 0; z < HU_N; z++)
+        for (y = 0; y < HU_N; y++)
+            for (x = 0; x < HU_N; x++) {
+                uint16_t v = (uint16_t)hu_value(x, y, z);
+                fputc(v & 0xff, f);
+                fputc(v >> 8, f);
+            }
+    ok = !ferror(f);
+    return fclose(f) == 0 && ok;
+}
+
+/* The TF in each format, written to dir; names[k] is what vrc_tf_load
+ * gets, presets[k] the preset to choose. */
+static int write_hu_tfs(const char *dir, char paths[5][160], const char *presets[5])
+{
+    char op[256] = "", co[512] = "", rgb[512] = "", pts[512] = "", keys[2048] = "";
+    size_t i;
+    for (i = 0; i < 4; i++) {
+        const double *p = hu_points[i];
+        append(op, sizeof op, " %g %g", p[0], p[4]);
+        append(co, sizeof co, " %g %g %g %g", p[0], p[1], p[2], p[3]);
+        append(rgb, sizeof rgb, "%s%g, %g, %g, %g", i ? ", " : "", p[0], p[1], p[2], p[3]);
+        append(pts, sizeof pts, "%s%g, %g, 0.5, 0", i ? ", " : "", p[0], p[4]);
+        append(keys, sizeof keys,
+                 "<key type=\"TransFuncMappingKey\"><intensity value=\"%.17g\" /><split value=\"false\" />"
+                 "<colorL r=\"%d\" g=\"%d\" b=\"%d\" a=\"%d\" /></key>\n",
+                 (p[0] + 1024) / 4096, (int)(p[1] * 255 + 0.5), (int)(p[2] * 255 + 0.5), (int)(p[3] * 255 + 0.5),
+                 (int)(p[4] * 255 + 0.5));
+    }
+    for (i = 0; i < 5; i++) presets[i] = NULL;
+    if (!write_formatted(paths[0], dir, "bone.vp", "1\n1\n0.9\n0.1\n0.2\n10\n8%s\n4 0 1 255 1\n16%s\n", op, co)) return 0;
+    if (!write_formatted(paths[1], dir, "presets.xml",
+             "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<MRML>\n"
+             "  <VolumeProperty name=\"Air\" scalarOpacity=\"4 -1024 0.5 -900 0\" colorTransfer=\"4 -1024 1 1 1\"/>\n"
+             "  <VolumeProperty name=\"CT-Bone-Test\" interpolation=\"1\" shade=\"1\" diffuse=\"0.9\" ambient=\"0.1\" "
+             "specular=\"0.2\" specularPower=\"10\" scalarOpacity=\"8%s\" gradientOpacity=\"4 0 1 255 1\" "
+             "colorTransfer=\"16%s\"/>\n</MRML>\n", op, co)) return 0;
+    presets[1] = "CT-Bone-Test";
+    {
+        char fn_c[1024] = "", fn_o[1024] = "";
+        for (i = 0; i < 4; i++) {
+            const double *p = hu_points[i];
+            append(fn_c, sizeof fn_c, "%s{\"x\": %g, \"color\": [%g, %g, %g], \"midpoint\": 0.5, \"sharpness\": 0}",
+                     i ? ", " : "", p[0], p[1], p[2], p[3]);
+            append(fn_o, sizeof fn_o, "%s{\"x\": %g, \"y\": %g, \"midpoint\": 0.5, \"sharpness\": 0}",
+                     i ? ", " : "", p[0], p[4]);
+        }
+        if (!write_formatted(paths[2], dir, "bone.vp.json",
+                 "{\"@schema\": \"volume-property-schema-v1.0.0.json#\", \"volumeProperties\": [{\"effectiveRange\": "
+                 "[-1024, 3072], \"components\": [{\"shade\": true, \"rgbTransferFunction\": {\"points\": [%s]}, "
+                 "\"scalarOpacity\": {\"points\": [%s]}}]}]}\n", fn_c, fn_o)) return 0;
+    }
+    if (!write_formatted(paths[3], dir, "paraview.json",
+             "[{\"Name\": \"Grey\", \"RGBPoints\": [0, 0, 0, 0, 1, 1, 1, 1]},\n"
+             " {\"Name\": \"Bone HU\", \"AbsoluteRange\": true, \"ColorSpace\": \"RGB\", \"RGBPoints\": [%s], "
+             "\"Points\": [%s]}]\n", rgb, pts)) return 0;
+    presets[3] = "Bone HU";
+    return write_formatted(paths[4], dir, "bone.tfi",
+             "<?xml version=\"1.0\" ?>\n<VoreenData version=\"1\">\n<TransFuncIntensity type=\"TransFuncIntensity\">\n"
+             "<Keys>\n%s</Keys>\n<lower value=\"0\" />\n<upper value=\"1\" />\n<domain x=\"-1024\" y=\"3072\" />\n"
+             "</TransFuncIntensity>\n</VoreenData>\n", keys);
+}
+
+static void test_hu_phantom(void)
+{
+#if defined(VRC_TEST_HAVE_CJSON) && defined(VRC_TEST_HAVE_EXPAT)
+    char dir[64] = "/tmp/vrc-test-hu-XXXXXX", nrrd[160], paths[5][160], cmd[128];
+    const char *presets[5];
+    vrc_volume *vol = NULL;
+    vrc_camera *cam = NULL;
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_image *img[5] = { NULL }, *cached = NULL;
+    vrc_cache *cache = NULL;
+    vrc_tf *tf[5] = { NULL };
+    size_t k, npx = (size_t)HU_IMG * HU_IMG * 4;
+    if (!mkdtemp(dir)) {
+        perror("mkdtemp");
+        CHECK(0);
+        return;
+    }
+    snprintf(nrrd, sizeof nrrd, "%s/hu.nrrd", dir);
+    CHECK(write_hu_nrrd(nrrd));
+    CHECK(write_hu_tfs(dir, paths, presets));
+    CHECK_OK(vrc_volume_load(&vol, nrrd, NULL));
+    co.projection = VRC_PROJECTION_ORTHOGRAPHIC;
+    co.width = co.height = HU_IMG;
+    /* zoom 1.6: about one pixel per voxel across the middle */
+    if (vol) CHECK_OK(vrc_camera_orbit(&cam, vol, 0, 0, 1.6, &co));
+    for (k = 0; k < 5 && cam; k++) {
+        vrc_tf_load_options lo = VRC_TF_LOAD_OPTIONS_INIT;
+        double r[2];
+        lo.preset = presets[k];
+        CHECK_OK(vrc_tf_load(&tf[k], paths[k], &lo));
+        if (!tf[k]) continue;
+        CHECK(vrc_tf_domain(tf[k], r) == VRC_TF_DOMAIN_VOXEL && r[0] == -1024 && r[1] == 3072);
+        REQUIRE_OK(vrc_image_create(&img[k], HU_IMG, HU_IMG));
+        CHECK_OK(vrc_render_direct(img[k], vol, cam, tf[k], NULL, NULL));
+        if (k > 0 && img[0]) {
+            int same = memcmp(vrc_image_data_const(img[0]), vrc_image_data_const(img[k]), npx * sizeof(float)) == 0;
+            if (!same) fprintf(stderr, "  %s renders another image than %s\n", paths[k], paths[0]);
+            CHECK(same);
+        }
+    }
+    if (img[0]) {
+        const float *px = vrc_image_data_const(img[0]);
+        /* the centre ray crosses the bone shell (pixels 13..34); one at
+         * (9, 24) crosses fat and 34 voxels of soft tissue only */
+        float centre = px[4 * (24 * HU_IMG + 24) + 3], soft = px[4 * (24 * HU_IMG + 9) + 3];
+        float air = px[4 * (1 * HU_IMG + 1) + 3];
+        if (!(centre > 0.95f && soft < 0.01f && air == 0.0f))
+            fprintf(stderr, "  HU phantom: bone alpha %g, soft tissue %g, air %g\n", centre, soft, air);
+        CHECK(centre > 0.95f);
+        CHECK(soft < 0.01f);
+        CHECK(air == 0.0f);
+    }
+    /* the cache evaluates a voxel TF as the direct render does */
+    if (vol && cam && tf[0]) {
+        CHECK_OK(vrc_cache_build(&cache, vol, cam, NULL));
+        REQUIRE_OK(vrc_image_create(&cached, HU_IMG, HU_IMG));
+        if (cache) CHECK_OK(vrc_composite(cached, cache, tf[0], NULL));
+        CHECK(memcmp(vrc_image_data_const(cached), vrc_image_data_const(img[0]), npx * sizeof(float)) == 0);
+    }
+    for (k = 0; k < 5; k++) {
+        vrc_image_free(img[k]);
+        vrc_tf_free(tf[k]);
+    }
+    vrc_image_free(cached);
+    vrc_cache_free(cache);
+    vrc_camera_free(cam);
+    vrc_volume_free(vol);
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+#endif
+}
+
 int main(void)
 {
     (void)check_rand; /* check.h's generator is not needed here */
@@ -435,5 +816,9 @@ int main(void)
     test_slicer();
     test_xml();
     test_files();
+    test_domain();
+    test_format_domains();
+    test_slicer_collections();
+    test_hu_phantom();
     return check_report("test_tf_file");
 }
