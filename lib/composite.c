@@ -85,6 +85,11 @@ vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vr
     if (rc != VRC_OK) return rc;
     /* the cube shades with the composite's light; the rest with the build's */
     vrc__light_setup(&light, params->has_shading ? &params->shading : &cache->shading, cache->camera.forward);
+    if (cache->window[0] == cache->window[1] &&
+        (tf->domain == VRC_TF_DOMAIN_VOXEL || (params->tf2 && params->tf2->domain == VRC_TF_DOMAIN_VOXEL)))
+        return vrc__error(VRC_EMISMATCH, "vrc_composite: the TF is placed in voxel values, but this cache does not "
+                          "record its volume's window (a cache file of format 1): use a TF relative to the window, "
+                          "or build the cache again");
     lv.levels = 256;
     lv.air_q = cache->air_q;
     lv.window[0] = cache->window[0];

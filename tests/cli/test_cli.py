@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """End-to-end tests of the `vrc` command line (meson suite 'cli').
 
-usage: test_cli.py VRC [--exr] [--json] [--zlib] [--no-png]
+usage: test_cli.py VRC [--exr] [--json] [--xml] [--zlib] [--no-png]
 
 Runs every subcommand on small volumes written here (a raw u8 volume, a
 head phantom as NRRD and MetaImage) in a temporary folder: build ->
@@ -32,6 +32,7 @@ VRC = args[0]
 HAVE_EXR = "--exr" in args
 HAVE_JSON = "--json" in args
 HAVE_ZLIB = "--zlib" in args
+HAVE_XML = "--xml" in args
 if "--no-png" in args:
     print("SKIP: this build has no PNG writer (libpng); the CLI tests need it")
     sys.exit(77)
@@ -186,10 +187,11 @@ def test_raw_workflow(tmp):
     view = ["--size", "96x80", "--azimuth", "25", "--elevation", "10"]
     cache = os.path.join(tmp, "ball.vrcc")
 
-    # TFs: text file, Slicer .vp, preset, inline; vrc and ParaView JSON when built with cJSON
+    # TFs relative to the window: text files, preset, inline; vrc and ParaView JSON when built
+    # with cJSON (TFs in voxel values: test_tf_units)
     tfs = [
         write(os.path.join(tmp, "soft.txt"), "# soft tissue\n0:0,0,0,0\n0.3:0.9,0.6,0.5,0\n0.35:0.9,0.6,0.5,0.2\n0.4:0.9,0.6,0.5,0\n1:1,1,1,0\n"),
-        write(os.path.join(tmp, "shell.vp"), "1\n1\n0.1\n0.9\n0.2\n10\n8 0 0 0.7 0 0.8 0.6 1 0.9\n2 0 1\n8 0 0.8 0.8 0.7 1 1 1 1\n"),
+        write(os.path.join(tmp, "shell.txt"), "0:0.8,0.8,0.7,0; 0.7:0.94,0.94,0.79,0; 0.8:0.96,0.96,0.82,0.6; 1:1,1,1,0.9\n"),
         "hot",
         "0:0,0,0,0; 0.3:0.2,0.5,1,0.05; 1:1,1,1,0.8",
     ]
@@ -406,6 +408,112 @@ def test_phantom_files(tmp):
     check(post != inter, "post and intermix differ")
 
 
+# --- TFs in the units of the data -------------------------------------------
+
+HU_POINTS = [(-1024, 0, 0, 0, 0), (176, 0.6, 0.2, 0.2, 0), (496, 1, 0.8, 0.6, 0.8), (3072, 1, 1, 1, 0.8)]
+
+
+def hu_phantom(n):
+    """int16 CT values: air -1000, fat -100 around soft tissue 40, a bone shell 700."""
+    out = bytearray()
+    c = (n - 1) / 2.0
+    for z in range(n):
+        for y in range(n):
+            for x in range(n):
+                r = ((x - c) ** 2 + (y - c) ** 2 + (z - c) ** 2) ** 0.5
+                box = lambda a: all(a <= q < n - a for q in (x, y, z))
+                v = 700 if n * 0.15 <= r < n * 0.23 else 40 if box(n // 7) else -100 if box(n // 12) else -1000
+                out += struct.pack("<h", v)
+    return out
+
+
+def hu_tf_files(tmp):
+    """One bone-like TF in five formats; x multiples of 16 so Voreen's keys are exact."""
+    op = " ".join("%g %g" % (p[0], p[4]) for p in HU_POINTS)
+    co = " ".join("%g %g %g %g" % p[:4] for p in HU_POINTS)
+    vp = write(os.path.join(tmp, "bone.vp"), "1\n1\n0.9\n0.1\n0.2\n10\n8 %s\n4 0 1 255 1\n16 %s\n" % (op, co))
+    xml = write(os.path.join(tmp, "presets.xml"),
+                '<?xml version="1.0" encoding="utf-8"?>\n<MRML>\n'
+                '  <VolumeProperty name="Lungs" scalarOpacity="4 -1024 0.3 -500 0" colorTransfer="4 -1024 1 0.5 0.5"/>\n'
+                '  <VolumeProperty name="CT-Bone-Test" shade="1" scalarOpacity="8 %s" gradientOpacity="4 0 1 255 1"'
+                ' colorTransfer="16 %s"/>\n</MRML>\n' % (op, co))
+    pts = lambda fn: ", ".join(fn(p) for p in HU_POINTS)
+    vpj = write(os.path.join(tmp, "bone.vp.json"),
+                '{"@schema": "volume-property-schema-v1.0.0.json#", "volumeProperties": [{"components": [{'
+                '"rgbTransferFunction": {"points": [%s]}, "scalarOpacity": {"points": [%s]}}]}]}'
+                % (pts(lambda p: '{"x": %g, "color": [%g, %g, %g], "midpoint": 0.5, "sharpness": 0}' % p[:4]),
+                   pts(lambda p: '{"x": %g, "y": %g, "midpoint": 0.5, "sharpness": 0}' % (p[0], p[4]))))
+    pv = write(os.path.join(tmp, "bone-pv.json"),
+               '[{"Name": "Grey", "RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1]}, {"Name": "Bone HU", "AbsoluteRange": true,'
+               ' "RGBPoints": [%s], "Points": [%s]}]' % (pts(lambda p: "%g, %g, %g, %g" % p[:4]),
+                                                         pts(lambda p: "%g, %g, 0.5, 0" % (p[0], p[4]))))
+    keys = "".join('<key type="TransFuncMappingKey"><intensity value="%r" /><split value="false" />'
+                   '<colorL r="%d" g="%d" b="%d" a="%d" /></key>\n'
+                   % (((p[0] + 1024) / 4096.0,) + tuple(int(c * 255 + 0.5) for c in p[1:])) for p in HU_POINTS)
+    tfi = write(os.path.join(tmp, "bone.tfi"),
+                '<?xml version="1.0" ?>\n<VoreenData version="1">\n<TransFuncIntensity type="TransFuncIntensity">\n'
+                '<Keys>\n%s</Keys>\n<domain x="-1024" y="3072" />\n</TransFuncIntensity>\n</VoreenData>\n' % keys)
+    return vp, xml, vpj, pv, tfi
+
+
+def test_tf_units(tmp):
+    n = 40
+    vol = os.path.join(tmp, "hu.nrrd")
+    write(vol, b"NRRD0004\ntype: int16\ndimension: 3\nsizes: %d %d %d\nspacings: 1 1 1\nendian: little\n"
+               b"encoding: raw\n\n" % (n, n, n) + bytes(hu_phantom(n)), "wb")
+    view = ["--size", "48x48", "--ortho", "--azimuth", "0", "--elevation", "0", "--zoom", "1.6"]
+    vp, xml, vpj, pv, tfi = hu_tf_files(tmp)
+    specs = [vp] + ([xml + "#CT-Bone-Test"] if HAVE_XML else []) + ([vpj, pv + "#Bone HU"] if HAVE_JSON else []) \
+        + ([tfi] if HAVE_XML else [])
+    argv, outs = [], []
+    for k, spec in enumerate(specs):
+        outs.append(os.path.join(tmp, "hu%d.png" % k))
+        argv += ["--tf", spec, "-o", outs[-1]]
+    out, _ = vrc("render", vol, *view, *argv)
+    for spec in specs:
+        check("tf %s: voxel domain -1024..3072; volume window -1000..700 (8 bits); covers levels 0..255 (100%%)" % spec
+              in out, "render says how %s lands on the volume: %s" % (spec, out))
+    for k in range(1, len(outs)):
+        check(is_png(outs[k]) and read(outs[k]) == read(outs[0]), "%s renders the image of %s" % (specs[k], specs[0]))
+    if HAVE_XML:
+        # --tf-name says what FILE#NAME says; a name not there lists the names that are
+        a = os.path.join(tmp, "hu-name.png")
+        vrc("render", vol, *view, "--tf", xml, "--tf-name", "CT-Bone-Test", "-o", a)
+        check(is_png(a) and read(a) == read(outs[0]), "--tf-name picks the preset FILE#NAME picks")
+        _, err = vrc("render", vol, *view, "--tf", xml, "--tf-name", "CT-Bone", "-o", a, code=1)
+        check('no preset named "CT-Bone"' in err and '"Lungs", "CT-Bone-Test"' in err, "a missing preset lists the names: " + err)
+        _, err = vrc("info", write(os.path.join(tmp, "other.xml"), "<Volume/>\n"), code=1)
+        check("tried" in err and "MRML" in err, "XML detection says what it tried: " + err)
+    if HAVE_JSON:
+        _, err = vrc("info", write(os.path.join(tmp, "other.json"), '{"colors": []}'), code=1)
+        check("tried" in err and "volumeProperties" in err, "JSON detection says what it tried: " + err)
+    # --tf-range places any TF in voxel values
+    out, _ = vrc("render", vol, *view, "--tf", "bone", "--tf-range", "-1000,1000", "-o", os.path.join(tmp, "hu-r.png"))
+    check("tf bone: voxel domain -1000..1000; volume window -1000..700 (8 bits); covers levels 0..255 (100%)" in out,
+          "--tf-range sets the domain: " + out)
+    out, _ = vrc("render", vol, *view, "--tf", "bone", "-o", os.path.join(tmp, "hu-rel.png"))
+    check("tf bone: relative domain (spans the window); volume window -1000..700" in out, "a preset is relative: " + out)
+    vrc("render", vol, *view, "--tf", "bone", "--tf-range", "5,5", "-o", os.path.join(tmp, "x.png"), code=2)
+    # info TF --volume: the domain and the levels it covers
+    out, _ = vrc("info", vp, "--volume", vol)
+    check("domain    voxel values -1024 .. 3072" in out and "covers levels 0..255 (100%)" in out, "info TF --volume: " + out)
+    out, _ = vrc("info", vp, "--tf-range", "-1000,-150", "--volume", vol)
+    check("covers levels 0..127 (50%)" in out, "info shows the levels a narrow domain covers: " + out)
+    # no --tf: a grey ramp over the data range, said on stderr
+    a = os.path.join(tmp, "hu-default.png")
+    out, err = vrc("render", vol, *view, "-o", a)
+    check(is_png(a) and "grey ramp over the data range -1000..700" in err, "render without --tf: " + err)
+    cache = os.path.join(tmp, "hu.vrcc")
+    vrc("build", vol, *view, "-o", cache)
+    b = os.path.join(tmp, "hu-default-c.png")
+    _, err = vrc("composite", cache, "-o", b)
+    check(is_png(b) and "grey ramp over the cache's window" in err, "composite without --tf: " + err)
+    # A saved cache must know its window to place a voxel TF. Until the cache file stores it
+    # (vrc_cache_stats v2), composite refuses clearly; after, it must equal render: flip this.
+    _, err = vrc("composite", cache, "--tf", vp, "-o", os.path.join(tmp, "hu-c.png"), code=1)
+    check("does not record its volume's window" in err, "composite of a voxel TF on a cache without its window: " + err)
+
+
 def test_ct_head(tmp):
     data = os.environ.get("VRC_DATA_DIR", "")
     head = os.path.join(data, "cthead_256x256x99_uint8.raw")
@@ -427,7 +535,7 @@ def test_ct_head(tmp):
 
 def main():
     with tempfile.TemporaryDirectory(prefix="vrc-cli-") as tmp:
-        for t in (test_top_level, test_raw_workflow, test_phantom_files, test_ct_head):
+        for t in (test_top_level, test_raw_workflow, test_phantom_files, test_tf_units, test_ct_head):
             print("--", t.__name__)
             t(tmp)
     print("%d checks, %d failed" % (checks, len(failures)))
