@@ -92,6 +92,11 @@ void vrc_tf_free(vrc_tf *tf);
 size_t vrc_tf_entries(const vrc_tf *tf);
 const float *vrc_tf_table(const vrc_tf *tf);
 vrc_result vrc_tf_lookup(const vrc_tf *tf, size_t index, double step, float rgba[4]);
+typedef enum vrc_tf_domain_kind {
+    VRC_TF_DOMAIN_RELATIVE = 0, VRC_TF_DOMAIN_VOXEL = 1
+} vrc_tf_domain_kind;
+uint32_t vrc_tf_domain(const vrc_tf *tf, double range[2]);
+vrc_result vrc_tf_with_domain(vrc_tf **out, const vrc_tf *tf, uint32_t domain, const double range[2]);
 
 /* shading.h */
 typedef struct vrc_shading {
@@ -265,7 +270,8 @@ TF_FILE = r"""
 typedef enum vrc_tf_format {
     VRC_TF_FORMAT_AUTO = 0, VRC_TF_FORMAT_VRC_JSON = 1, VRC_TF_FORMAT_TEXT = 2,
     VRC_TF_FORMAT_PARAVIEW = 3, VRC_TF_FORMAT_SLICER = 4, VRC_TF_FORMAT_VOREEN = 5,
-    VRC_TF_FORMAT_INVIWO = 6
+    VRC_TF_FORMAT_INVIWO = 6, VRC_TF_FORMAT_SLICER_PRESETS = 7, VRC_TF_FORMAT_SLICER_JSON = 8,
+    VRC_TF_FORMAT_LAST = 8
 } vrc_tf_format;
 typedef struct vrc_tf_load_options {
     uint32_t version;

@@ -696,22 +696,25 @@ class TransferFunction(_Handle):
         return cls.from_points(color=color, opacity=opacity, entries=entries)
 
     @classmethod
-    def load(cls, path, *, format="auto", entries=0, range=None, preset=None):
+    def load(cls, path, *, format="auto", entries=0, range=None, name=None, preset=None):
         """Read a TF file (vrc_tf_load): vrc JSON, the one-line text form,
-        ParaView presets JSON, Slicer .vp, Voreen .tfi, Inviwo .itf.
-        format "auto" detects it. entries: table size (0 = 256). range:
-        the file's x interval mapped onto densities 0..1 (None = the
-        format's default). preset: the ParaView preset Name to use."""
+        ParaView presets JSON, Slicer .vp, .vp.json and presets.xml,
+        Voreen .tfi, Inviwo .itf. format "auto" detects it. entries:
+        table size (0 = 256). range: the file's x interval the table spans
+        (None = the format's default). name (or preset): the preset to
+        use from a file that holds several (ParaView lists, Slicer
+        presets.xml); a name not there raises, listing the names. Each
+        format keeps its tool's meaning: see `domain`."""
         if not has("vrc_tf_load"):
             raise _missing("vrc_tf_load")
         keep = []
-        opts = _tf_load_options(format, entries, range, preset, keep)
+        opts = _tf_load_options(format, entries, range, _tf_name(name, preset), keep)
         out = ffi.new("vrc_tf **")
         check(lib.vrc_tf_load(out, _fspath(path), opts))
         return cls._adopt(out[0])
 
     @classmethod
-    def parse(cls, text, *, format="auto", entries=0, range=None, preset=None):
+    def parse(cls, text, *, format="auto", entries=0, range=None, name=None, preset=None):
         """Parse a TF held in a str or bytes (vrc_tf_parse), e.g. the text
         form "0:0,0,0,0; 0.5:1,0.5,0.2,0.1; 1:1,1,1,0.9"."""
         if not has("vrc_tf_parse"):
@@ -723,7 +726,7 @@ class TransferFunction(_Handle):
         else:
             raise TypeError("TF text must be str or bytes, not %s" % type(text).__name__)
         keep = []
-        opts = _tf_load_options("auto", entries, range, preset, keep)
+        opts = _tf_load_options("auto", entries, range, _tf_name(name, preset), keep)
         fmt = _enum(_TF_FORMATS, format, "format")
         out = ffi.new("vrc_tf **")
         check(lib.vrc_tf_parse(out, data, len(data), fmt, opts))
@@ -768,6 +771,38 @@ class TransferFunction(_Handle):
         return np.frombuffer(ffi.buffer(lib.vrc_tf_table(p), n * 16), np.float32) \
                  .reshape(n, 4).copy()
 
+    @property
+    def domain(self):
+        """Where the table lies: ("relative", (0.0, 1.0)) spans the
+        volume's window; ("voxel", (lo, hi)) spans voxel values lo..hi
+        (vrc_tf_domain)."""
+        if not has("vrc_tf_domain"):
+            return ("relative", (0.0, 1.0))
+        r = ffi.new("double[2]")
+        kind = int(lib.vrc_tf_domain(self._handle(), r))
+        return ("voxel" if kind == lib.VRC_TF_DOMAIN_VOXEL else "relative", (float(r[0]), float(r[1])))
+
+    @property
+    def range(self):
+        """The voxel values the table spans, or None when it is relative
+        to the window."""
+        kind, r = self.domain
+        return r if kind == "voxel" else None
+
+    def with_range(self, lo, hi=None):
+        """A new TF with this table spanning voxel values lo..hi
+        (vrc_tf_with_domain; what the CLI's --tf-range does). with_range(None)
+        makes it relative to the window again. Also with_range((lo, hi))."""
+        if not has("vrc_tf_with_domain"):
+            raise _missing("vrc_tf_with_domain")
+        out = ffi.new("vrc_tf **")
+        if lo is None:
+            check(lib.vrc_tf_with_domain(out, self._handle(), lib.VRC_TF_DOMAIN_RELATIVE, ffi.NULL))
+        else:
+            pair = lo if hi is None else (lo, hi)
+            check(lib.vrc_tf_with_domain(out, self._handle(), lib.VRC_TF_DOMAIN_VOXEL, _floats(pair, 2, "range")))
+        return type(self)._adopt(out[0])
+
     def lookup(self, index, step=1.0):
         """Entry `index` as straight RGBA with its opacity corrected for a
         step of `step` units (vrc_tf_lookup)."""
@@ -779,11 +814,19 @@ class TransferFunction(_Handle):
     def __repr__(self):
         if self.closed:
             return "<vrc.TransferFunction closed>"
-        return "<vrc.TransferFunction entries=%d>" % self.entries
+        kind, r = self.domain
+        where = " voxel %g..%g" % r if kind == "voxel" else ""
+        return "<vrc.TransferFunction entries=%d%s>" % (self.entries, where)
 
 
 _TF_FORMATS = {"auto": 0, "vrc_json": 1, "json": 1, "text": 2, "paraview": 3, "slicer": 4,
-               "voreen": 5, "inviwo": 6}
+               "voreen": 5, "inviwo": 6, "slicer_presets": 7, "slicer_json": 8}
+
+
+def _tf_name(name, preset):
+    if name is not None and preset is not None and name != preset:
+        raise ValueError("give the preset's name once (name=%r, preset=%r)" % (name, preset))
+    return name if name is not None else preset
 
 
 def _tf_load_options(format, entries, range_, preset, keep):

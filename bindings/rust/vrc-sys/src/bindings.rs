@@ -107,6 +107,11 @@ pub struct vrc_tf {
 
 pub const VRC_TF_MAX_ENTRIES: u32 = 65536;
 
+/// `enum vrc_tf_domain_kind`.
+pub type vrc_tf_domain_kind = c_uint;
+pub const VRC_TF_DOMAIN_RELATIVE: vrc_tf_domain_kind = 0;
+pub const VRC_TF_DOMAIN_VOXEL: vrc_tf_domain_kind = 1;
+
 // ---- shading.h --------------------------------------------------------------
 
 /// One directional light and a Blinn-Phong material.
@@ -359,6 +364,9 @@ pub const VRC_TF_FORMAT_PARAVIEW: vrc_tf_format = 3;
 pub const VRC_TF_FORMAT_SLICER: vrc_tf_format = 4;
 pub const VRC_TF_FORMAT_VOREEN: vrc_tf_format = 5;
 pub const VRC_TF_FORMAT_INVIWO: vrc_tf_format = 6;
+pub const VRC_TF_FORMAT_SLICER_PRESETS: vrc_tf_format = 7;
+pub const VRC_TF_FORMAT_SLICER_JSON: vrc_tf_format = 8;
+pub const VRC_TF_FORMAT_LAST: vrc_tf_format = 8;
 
 pub const VRC_TF_MAX_FILE_BYTES: u32 = 16 << 20;
 pub const VRC_TF_MAX_POINTS: u32 = 65536;
@@ -448,6 +456,8 @@ extern "C" {
     pub fn vrc_tf_entries(tf: *const vrc_tf) -> usize;
     pub fn vrc_tf_table(tf: *const vrc_tf) -> *const f32;
     pub fn vrc_tf_lookup(tf: *const vrc_tf, index: usize, step: f64, rgba: *mut f32) -> vrc_result;
+    pub fn vrc_tf_domain(tf: *const vrc_tf, range: *mut f64) -> u32;
+    pub fn vrc_tf_with_domain(out: *mut *mut vrc_tf, tf: *const vrc_tf, domain: u32, range: *const f64) -> vrc_result;
 
     // shading.h
     pub fn vrc_shading_init(shading: *mut vrc_shading, version: u32) -> vrc_result;

@@ -31,7 +31,7 @@ impl Drop for TransferFunction {
 
 impl fmt::Debug for TransferFunction {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("TransferFunction").field("entries", &self.entries()).finish()
+        f.debug_struct("TransferFunction").field("entries", &self.entries()).field("domain", &self.domain()).finish()
     }
 }
 
@@ -47,6 +47,19 @@ pub enum TfFormat {
     Slicer,
     Voreen,
     Inviwo,
+    /// Slicer's `presets.xml` (MRML VolumeProperty elements).
+    SlicerPresets,
+    /// Slicer's `.vp.json`.
+    SlicerJson,
+}
+
+/// Where a TF's table lies on the volume's values (`vrc_tf_domain_kind`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TfDomain {
+    /// The table spans the volume's window (densities 0..1).
+    Relative,
+    /// The table spans voxel values `[lo, hi]`.
+    Voxel([f64; 2]),
 }
 
 impl TfFormat {
@@ -59,6 +72,8 @@ impl TfFormat {
             TfFormat::Slicer => sys::VRC_TF_FORMAT_SLICER,
             TfFormat::Voreen => sys::VRC_TF_FORMAT_VOREEN,
             TfFormat::Inviwo => sys::VRC_TF_FORMAT_INVIWO,
+            TfFormat::SlicerPresets => sys::VRC_TF_FORMAT_SLICER_PRESETS,
+            TfFormat::SlicerJson => sys::VRC_TF_FORMAT_SLICER_JSON,
         }
     }
 }
@@ -68,10 +83,12 @@ impl TfFormat {
 pub struct TfLoadOptions {
     /// Table entries, 2..=65536; 0 = 256.
     pub entries: u32,
-    /// The x interval of the file mapped onto densities 0..1; `None` = the
-    /// format's default.
+    /// The x interval of the file the table spans; `None` = the format's
+    /// default.
     pub range: Option<[f64; 2]>,
-    /// ParaView: the name of the preset to use; `None` = the first.
+    /// The name of the preset to use from a file that holds several
+    /// (ParaView lists, Slicer presets.xml); `None` = the first. A name not
+    /// there is an `InvalidArgument` error listing the names.
     pub preset: Option<String>,
 }
 
@@ -162,6 +179,33 @@ impl TransferFunction {
     pub fn table(&self) -> &[[f32; 4]] {
         // SAFETY: 4 * entries floats that live as long as the TF.
         unsafe { std::slice::from_raw_parts(sys::vrc_tf_table(self.raw.as_ptr()).cast(), self.entries()) }
+    }
+
+    /// The TF's domain (`vrc_tf_domain`).
+    pub fn domain(&self) -> TfDomain {
+        let mut r = [0.0f64; 2];
+        // SAFETY: valid handle, 2 doubles out.
+        let kind = unsafe { sys::vrc_tf_domain(self.raw.as_ptr(), r.as_mut_ptr()) };
+        if kind == sys::VRC_TF_DOMAIN_VOXEL {
+            TfDomain::Voxel(r)
+        } else {
+            TfDomain::Relative
+        }
+    }
+
+    /// A new TF with this table placed by `domain` (`vrc_tf_with_domain`):
+    /// `TfDomain::Voxel([lo, hi])` spans voxel values lo..hi (the CLI's
+    /// `--tf-range`), `TfDomain::Relative` the window. Errors:
+    /// `InvalidArgument` (an empty or non-finite range).
+    pub fn with_domain(&self, domain: TfDomain) -> Result<TransferFunction> {
+        let mut out = ptr::null_mut();
+        let (kind, range) = match domain {
+            TfDomain::Relative => (sys::VRC_TF_DOMAIN_RELATIVE, [0.0, 1.0]),
+            TfDomain::Voxel(r) => (sys::VRC_TF_DOMAIN_VOXEL, r),
+        };
+        // SAFETY: valid handle; range is 2 doubles for the call.
+        check(unsafe { sys::vrc_tf_with_domain(&mut out, self.raw.as_ptr(), kind, range.as_ptr()) })?;
+        TransferFunction::from_out(out)
     }
 
     /// Entry `index` with its opacity corrected for a step of `step` units

@@ -4,8 +4,8 @@ mod common;
 
 use common::*;
 use vrc::{
-    BuildOptions, Cache, CacheLoadOptions, Camera, CameraOptions, CompositeOptions, Image, Phantom, Projection,
-    Shading, Storage, TfFormat, TfLoadOptions, TransferFunction, Volume, VolumeOptions, VoxelType,
+    BuildOptions, Cache, CacheLoadOptions, Camera, CameraOptions, CompositeOptions, ErrorCode, Image, Phantom, Projection,
+    Shading, Storage, TfDomain, TfFormat, TfLoadOptions, TransferFunction, Volume, VolumeOptions, VoxelType,
 };
 
 #[test]
@@ -114,6 +114,32 @@ fn tf_presets_and_text() {
     let text = unsafe { std::ffi::CStr::from_ptr(vrc::sys::vrc_tf_preset_text(0)) }.to_str().unwrap().to_string();
     let parsed = TransferFunction::parse(&text, TfFormat::Text, &TfLoadOptions::default()).unwrap();
     assert_eq!(parsed.table(), TransferFunction::preset(names[0]).unwrap().table());
+}
+
+#[test]
+fn tf_domains_and_names() {
+    // a Slicer .vp is in voxel values; a preset is relative until placed
+    let vp = "1 1 0.9 0.1 0.2 10\n4 -1000 0 700 1\n0\n8 -1000 0 0 0 700 1 1 1\n";
+    let tf = TransferFunction::parse(vp, TfFormat::Auto, &TfLoadOptions::default()).unwrap();
+    assert_eq!(tf.domain(), TfDomain::Voxel([-1000.0, 700.0]));
+    let bone = TransferFunction::preset("bone").unwrap();
+    assert_eq!(bone.domain(), TfDomain::Relative);
+    let placed = bone.with_domain(TfDomain::Voxel([-1024.0, 3071.0])).unwrap();
+    assert_eq!(placed.domain(), TfDomain::Voxel([-1024.0, 3071.0]));
+    assert_eq!(placed.table(), bone.table());
+    assert_eq!(placed.with_domain(TfDomain::Relative).unwrap().domain(), TfDomain::Relative);
+    let e = bone.with_domain(TfDomain::Voxel([5.0, 5.0])).unwrap_err();
+    assert_eq!(e.code(), ErrorCode::InvalidArgument);
+    // a preset by name from Slicer's presets.xml; a missing name lists the names
+    let xml = "<MRML><VolumeProperty name=\"A\" scalarOpacity=\"2 0 1\"/>\
+               <VolumeProperty name=\"B\" scalarOpacity=\"4 100 0 200 1\"/></MRML>";
+    let opts = TfLoadOptions { preset: Some("B".into()), ..TfLoadOptions::default() };
+    let b = TransferFunction::parse(xml, TfFormat::SlicerPresets, &opts).unwrap();
+    assert_eq!(b.domain(), TfDomain::Voxel([100.0, 200.0]));
+    let opts = TfLoadOptions { preset: Some("C".into()), ..TfLoadOptions::default() };
+    let e = TransferFunction::parse(xml, TfFormat::Auto, &opts).unwrap_err();
+    assert_eq!(e.code(), ErrorCode::InvalidArgument);
+    assert!(e.message().contains("\"A\", \"B\""), "{}", e.message());
 }
 
 #[test]
