@@ -14,7 +14,17 @@ typedef struct tokens {
     const char *text;
     size_t len, pos;
     int line;
+    const char *attr; /* presets.xml: the attribute read ("XML line 3, ..."); NULL: a .vp file */
+    char at[128];     /* where() */
 } tokens;
+
+/* Where the reader is, for messages: "Slicer .vp line 4" or the attribute. */
+static const char *where(tokens *t)
+{
+    if (t->attr) return t->attr;
+    snprintf(t->at, sizeof t->at, "Slicer .vp line %d", t->line);
+    return t->at;
+}
 
 /* The next number; 0 at the end of the text. */
 static vrc_result next_number(tokens *t, double *v, const char *what, int *eof)
@@ -30,8 +40,8 @@ static vrc_result next_number(tokens *t, double *v, const char *what, int *eof)
     }
     if (t->pos == t->len) {
         *eof = 1;
-        return vrc__error(VRC_EFORMAT, "%s: Slicer .vp line %d: the file ends before %s", t->p->name,
-                          t->line, what);
+        return vrc__error(VRC_EFORMAT, "%s: %s: the %s ends before %s", t->p->name, where(t),
+                          t->attr ? "attribute" : "file", what);
     }
     while (t->pos < t->len && n + 1 < sizeof num) {
         char c = t->text[t->pos];
@@ -42,8 +52,8 @@ static vrc_result next_number(tokens *t, double *v, const char *what, int *eof)
     num[n] = 0;
     *v = strtod(num, &end);
     if (*end || !isfinite(*v) || (t->pos < t->len && n + 1 == sizeof num))
-        return vrc__error(VRC_EFORMAT, "%s: Slicer .vp line %d: expected a number for %s, got '%.20s'",
-                          t->p->name, t->line, what, num);
+        return vrc__error(VRC_EFORMAT, "%s: %s: expected a number for %s, got '%.20s'", t->p->name, where(t),
+                          what, num);
     return VRC_OK;
 }
 
@@ -52,24 +62,23 @@ static vrc_result read_function(tokens *t, vrc__tfpts *p, int which, const char 
 {
     double count, v[4];
     size_t n, i;
-    int eof, k, line;
-    char where[96];
+    int eof, k;
+    char at[192];
     vrc_result rc = next_number(t, &count, what, &eof);
     if (rc != VRC_OK) return rc;
-    line = t->line;
     if (count != floor(count) || count < 0 || fmod(count, group) != 0)
-        return vrc__error(VRC_EFORMAT, "%s: Slicer .vp line %d: %s count %g is not a multiple of %d",
-                          p->name, line, what, count, group);
+        return vrc__error(VRC_EFORMAT, "%s: %s: %s count %g is not a multiple of %d", p->name, where(t), what,
+                          count, group);
     if (count / group > VRC_TF_MAX_POINTS)
-        return vrc__error(VRC_ELIMIT, "%s: Slicer .vp line %d: %s has more than %d points", p->name, line,
-                          what, VRC_TF_MAX_POINTS);
+        return vrc__error(VRC_ELIMIT, "%s: %s: %s has more than %d points", p->name, where(t), what,
+                          VRC_TF_MAX_POINTS);
     n = (size_t)count / (size_t)group;
     for (i = 0; i < n; i++) {
-        snprintf(where, sizeof where, "Slicer .vp line %d, %s point %zu", t->line, what, i + 1);
+        snprintf(at, sizeof at, "%s, %s point %zu", where(t), what, i + 1);
         for (k = 0; k < group; k++)
             if ((rc = next_number(t, &v[k], what, &eof)) != VRC_OK) return rc;
-        if (which == 0) rc = vrc__tfpts_alpha(p, v[0], v[1], where);
-        else if (which == 2) rc = vrc__tfpts_color(p, v[0], v[1], v[2], v[3], where);
+        if (which == 0) rc = vrc__tfpts_alpha(p, v[0], v[1], at);
+        else if (which == 2) rc = vrc__tfpts_color(p, v[0], v[1], v[2], v[3], at);
         if (rc != VRC_OK) return rc;
     }
     return VRC_OK;
@@ -91,6 +100,7 @@ vrc_result vrc__tf_parse_slicer(vrc__tfpts *p, const char *text, size_t len)
     t.len = len;
     t.pos = 0;
     t.line = 1;
+    t.attr = NULL;
     for (i = 0; i < 6; i++)
         if ((rc = next_number(&t, &v, header[i], &eof)) != VRC_OK) return rc;
     if ((rc = read_function(&t, p, 0, "scalar opacity", 2)) != VRC_OK) return rc;
@@ -119,9 +129,11 @@ vrc_result vrc__tf_slicer_function(vrc__tfpts *p, const char *text, int which, c
     t.len = strlen(text);
     t.pos = 0;
     t.line = 1;
-    if ((rc = read_function(&t, p, which, what, which == 2 ? 4 : 2)) != VRC_OK) return rc;
+    t.attr = what;
+    if ((rc = read_function(&t, p, which, which == 0 ? "scalar opacity" : which == 2 ? "colour" : "gradient opacity",
+                            which == 2 ? 4 : 2)) != VRC_OK)
+        return rc;
     rc = next_number(&t, &v, "", &eof);
-    if (!eof)
-        return vrc__error(VRC_EFORMAT, "%s: %s: more numbers than its count says", p->name, what);
+    if (!eof) return vrc__error(VRC_EFORMAT, "%s: %s: more numbers than its count says", p->name, what);
     return VRC_OK;
 }
