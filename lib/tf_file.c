@@ -88,8 +88,12 @@ static vrc_result parse_any(vrc_tf **out, const char *name, const char *text, si
     vrc__tfpts_init(&p, name);
     if (fmt == VRC_TF_FORMAT_AUTO) fmt = detect(text, len);
     switch (fmt) {
-    case VRC_TF_FORMAT_TEXT: rc = vrc__tf_parse_text(&p, text, len); break;
-    case VRC_TF_FORMAT_SLICER: rc = vrc__tf_parse_slicer(&p, text, len); break;
+    case VRC_TF_FORMAT_TEXT:
+        rc = want ? vrc__tf_no_names(&p, want, "text-form TF") : vrc__tf_parse_text(&p, text, len);
+        break;
+    case VRC_TF_FORMAT_SLICER:
+        rc = want ? vrc__tf_no_names(&p, want, "Slicer .vp file") : vrc__tf_parse_slicer(&p, text, len);
+        break;
     case VRC_TF_FORMAT_VRC_JSON:
     case VRC_TF_FORMAT_PARAVIEW:
         /* Detection cannot tell the two JSON forms apart: AUTO lets the

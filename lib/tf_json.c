@@ -180,8 +180,15 @@ static vrc_result parse_paraview(vrc__tfpts *p, const cJSON *root, const char *w
     const cJSON *item;
     int index = 0;
     vrc__names names;
-    if (cJSON_IsObject(root)) return parse_paraview_preset(p, root, 0);
     memset(&names, 0, sizeof names);
+    if (cJSON_IsObject(root)) {
+        /* one preset: a name must be its own */
+        const cJSON *name = cJSON_GetObjectItemCaseSensitive(root, "Name");
+        if (!want || (cJSON_IsString(name) && strcmp(name->valuestring, want) == 0))
+            return parse_paraview_preset(p, root, 0);
+        if (cJSON_IsString(name)) vrc__names_add(&names, name->valuestring);
+        return vrc__tf_no_such_name(p, want, &names);
+    }
     cJSON_ArrayForEach(item, root) {
         const cJSON *name;
         if (!cJSON_IsObject(item))
@@ -313,7 +320,7 @@ vrc_result vrc__tf_parse_json(vrc__tfpts *p, const char *text, size_t len, uint3
         }
     }
     if (format == 0) format = json_kind(root);
-    if (format == VRC_TF_FORMAT_VRC_JSON) rc = parse_vrc(p, root);
+    if (format == VRC_TF_FORMAT_VRC_JSON) rc = name ? vrc__tf_no_names(p, name, "vrc JSON file") : parse_vrc(p, root);
     else if (format == VRC_TF_FORMAT_SLICER_JSON) rc = parse_slicer_json(p, root, name);
     else if (format == VRC_TF_FORMAT_PARAVIEW) rc = parse_paraview(p, root, name);
     else

@@ -280,3 +280,9 @@ vrc_result vrc__tf_no_such_name(const vrc__tfpts *p, const char *want, const vrc
         return vrc__error(VRC_EINVAL, "%s: no preset named \"%.60s\" (its presets have no names)", p->name, want);
     return vrc__error(VRC_EINVAL, "%s: no preset named \"%.60s\" (the file has %s)", p->name, want, names->text);
 }
+
+vrc_result vrc__tf_no_names(const vrc__tfpts *p, const char *want, const char *format)
+{
+    return vrc__error(VRC_EINVAL, "%s: a %s holds one transfer function, so it has no preset \"%.60s\" (names "
+                      "pick from ParaView preset lists and Slicer presets.xml or .vp.json)", p->name, format, want);
+}

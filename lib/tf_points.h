@@ -61,6 +61,9 @@ void vrc__names_add(vrc__names *l, const char *name);
 /* VRC_EINVAL: no preset named `want`, listing the names there are. */
 vrc_result vrc__tf_no_such_name(const vrc__tfpts *p, const char *want, const vrc__names *names);
 
+/* VRC_EINVAL: a preset name given for a format that holds one TF. */
+vrc_result vrc__tf_no_names(const vrc__tfpts *p, const char *want, const char *format);
+
 /* 1-based line of text + offset. */
 int vrc__line_of(const char *text, size_t offset);
 

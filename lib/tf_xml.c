@@ -307,6 +307,8 @@ vrc_result vrc__tf_parse_xml(vrc__tfpts *p, const char *text, size_t len, uint32
                           XML_ErrorString(XML_GetErrorCode(parser)));
     XML_ParserFree(parser);
     if (s.rc != VRC_OK) return s.rc;
+    if (name && s.format != VRC_TF_FORMAT_SLICER_PRESETS)
+        return vrc__tf_no_names(p, name, s.format == VRC_TF_FORMAT_VOREEN ? "Voreen .tfi file" : "Inviwo .itf file");
     if (s.format == VRC_TF_FORMAT_SLICER_PRESETS) {
         if (!s.found && name) return vrc__tf_no_such_name(p, name, &s.names);
         if (!s.found) return vrc__error(VRC_EFORMAT, "%s: no VolumeProperty elements", p->name);

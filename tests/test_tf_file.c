@@ -614,6 +614,21 @@ static void test_slicer_collections(void)
     CHECK(message_has("no names"));
     expect("{\"colormap\": 1}", 0, VRC_EFORMAT, "tried");
     prefixes(slicer_vp_json, 0);
+    /* one ParaView preset: the name must be its own */
+    o.preset = "b";
+    CHECK_RC(parse(&tf, "{\"Name\": \"a\", \"RGBPoints\": [0, 0, 0, 0, 1, 1, 1, 1]}", 0, &o), VRC_EINVAL);
+    CHECK(message_has("(the file has \"a\")"));
+    CHECK_RC(parse(&tf, vrc_json, 0, &o), VRC_EINVAL);
+    CHECK(message_has("holds one"));
+#endif
+    /* a name for a format that holds one TF is an error, not ignored */
+    o.preset = "x";
+    CHECK_RC(parse(&tf, slicer_vp, 0, &o), VRC_EINVAL);
+    CHECK(message_has("Slicer .vp file holds one"));
+    CHECK_RC(parse(&tf, "0:0,0,0,0; 1:1,1,1,1", 0, &o), VRC_EINVAL);
+#if defined(VRC_TEST_HAVE_EXPAT)
+    CHECK_RC(parse(&tf, voreen_tfi, 0, &o), VRC_EINVAL);
+    CHECK(message_has("Voreen"));
 #endif
     (void)o;
     (void)r;
