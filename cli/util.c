@@ -381,7 +381,7 @@ void cli_print_tf_landing(const char *label, const vrc_tf *tf, const double *win
     if (domain == VRC_TF_DOMAIN_VOXEL) printf("tf %s: voxel domain %g..%g", label, range[0], range[1]);
     else printf("tf %s: relative domain (spans the window)", label);
     if (!window) {
-        printf("; window not known here\n");
+        printf("; the cache does not record its window\n");
         return;
     }
     printf("; volume window %g..%g (%u bits)", window[0], window[1], (unsigned)density_bits);
