@@ -15,7 +15,7 @@ typedef struct row_chunk {
     uint32_t *ray_samples; /* [width] samples per ray */
     uint32_t *ray_runs;    /* [width] runs per ray */
     float *ray_t0;         /* [width] */
-    uint8_t *density;
+    void *density;         /* uint8_t at 8 bits, uint16_t at 12 and 16 */
     uint8_t *shade;
     vrc__run *runs;
     size_t n_samples, cap_samples;
@@ -34,6 +34,9 @@ typedef struct build_job {
     const vrc__store *store;
     vrc__store_params store_params;
     int shade_now;         /* records made during the build (not lazy) */
+    int wide;              /* 12 or 16 density bits: uint16_t densities */
+    size_t density_bytes;  /* 1 or 2 */
+    uint32_t max_q;        /* the highest level: 2^density_bits - 1 */
     double dt;
     int32_t width;
     row_chunk *rows;
@@ -66,12 +69,13 @@ static vrc_result grow_samples(build_job *job, row_chunk *c, size_t need)
 {
     size_t cap = c->cap_samples ? c->cap_samples : 1024;
     size_t bps = job->shade_now ? job->store->bytes_per_sample : 0;
-    uint8_t *d, *s = c->shade;
+    uint8_t *s = c->shade;
+    void *d;
     vrc_result rc;
     while (cap < need) cap *= 2;
-    rc = charge(job, (cap - c->cap_samples) * (1 + bps));
+    rc = charge(job, (cap - c->cap_samples) * (job->density_bytes + bps));
     if (rc != VRC_OK) return rc;
-    d = (uint8_t *)vrc__realloc_array(c->density, cap, 1);
+    d = vrc__realloc_array(c->density, cap, job->density_bytes);
     if (!d) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
     c->density = d;
     if (bps) {
@@ -99,7 +103,7 @@ static vrc_result grow_runs(build_job *job, row_chunk *c)
 static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x, int32_t y)
 {
     vrc__ray ray;
-    uint32_t k, air_q = job->params->air_q, stored = 0, runs = 0;
+    uint32_t k, air_q = job->params->air_q, max_q = job->max_q, stored = 0, runs = 0;
     int in_run = 0;
     size_t first = c->n_samples;
     vrc_result rc;
@@ -118,9 +122,9 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
     }
     for (k = 0; k < ray.n; k++) {
         double p[3];
-        uint8_t q;
+        uint32_t q;
         vrc__ray_point(&ray, k, p);
-        q = vrc__quantize_unit(vrc__volume_density(job->volume, p));
+        q = vrc__quantize_level(vrc__volume_density(job->volume, p), max_q);
         if (q <= air_q) {
             in_run = 0;
             continue;
@@ -137,7 +141,8 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
             in_run = 1;
         }
         c->runs[c->n_runs - 1].count++;
-        c->density[first + stored] = q;
+        if (job->wide) ((uint16_t *)c->density)[first + stored] = (uint16_t)q;
+        else ((uint8_t *)c->density)[first + stored] = (uint8_t)q;
         if (job->shade_now) vrc__volume_gradient(job->volume, p, sc->grads + 3 * stored);
         stored++;
     }
@@ -172,7 +177,7 @@ static vrc_result build_row(void *ctx, size_t task, int worker)
 static vrc_result assemble(vrc_cache *cache, build_job *job)
 {
     size_t rays = (size_t)cache->width * (size_t)cache->height, r = 0, bps = job->store->bytes_per_sample;
-    size_t chunk_bps = job->shade_now ? bps : 0;
+    size_t chunk_bps = job->shade_now ? bps : 0, db = job->density_bytes;
     uint64_t ns = 0, nr = 0;
     int32_t y, x;
 
@@ -186,12 +191,14 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
     cache->ray_run = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
     cache->ray_t0 = (float *)vrc__malloc_array(rays, sizeof(float));
     cache->runs = (vrc__run *)vrc__malloc_array((size_t)nr, sizeof(vrc__run));
-    cache->density = (uint8_t *)vrc__malloc_array((size_t)ns, 1);
+    if (job->wide) cache->density16 = (uint16_t *)vrc__malloc_array((size_t)ns, sizeof(uint16_t));
+    else cache->density = (uint8_t *)vrc__malloc_array((size_t)ns, 1);
     /* lazily shaded records start unwritten: calloc keeps them defined */
     cache->shade = bps ? (uint8_t *)(job->shade_now ? vrc__malloc_array((size_t)ns, bps)
                                                     : vrc__calloc((size_t)ns, bps))
                        : NULL;
-    if (!cache->ray_sample || !cache->ray_run || !cache->ray_t0 || !cache->runs || !cache->density ||
+    if (!cache->ray_sample || !cache->ray_run || !cache->ray_t0 || !cache->runs ||
+        !(job->wide ? (void *)cache->density16 : (void *)cache->density) ||
         (bps && !cache->shade))
         return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory for %llu samples",
                           (unsigned long long)ns);
@@ -200,7 +207,8 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
     for (y = 0; y < cache->height; y++) {
         row_chunk *c = &job->rows[y];
         /* an empty row has NULL arrays: memcpy must not see them */
-        if (c->n_samples) memcpy(cache->density + ns, c->density, c->n_samples);
+        if (c->n_samples && job->wide) memcpy(cache->density16 + ns, c->density, c->n_samples * db);
+        else if (c->n_samples) memcpy(cache->density + ns, c->density, c->n_samples * db);
         if (chunk_bps && c->n_samples) memcpy(cache->shade + ns * bps, c->shade, c->n_samples * bps);
         if (c->n_runs) memcpy(cache->runs + nr, c->runs, c->n_runs * sizeof(vrc__run));
         memcpy(cache->ray_t0 + r, c->ray_t0, (size_t)cache->width * sizeof(float));
@@ -232,7 +240,7 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     *out = NULL;
     VRC__CHECK_ARG(volume != NULL, "volume");
     VRC__CHECK_ARG(camera != NULL, "camera");
-    rc = vrc__build_params_resolve(&params, opts);
+    rc = vrc__build_params_resolve(&params, opts, volume);
     if (rc != VRC_OK) return rc;
 
     cache = (vrc_cache *)vrc__calloc(1, sizeof *cache);
@@ -245,6 +253,8 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     cache->density_bits = params.density_bits;
     cache->cube_resolution = params.cube_resolution;
     cache->air_q = params.air_q;
+    cache->window[0] = volume->window[0];
+    cache->window[1] = volume->window[1];
     cache->step = params.step;
     cache->dt = params.step * volume->min_spacing;
     cache->shading = params.shading;
@@ -260,6 +270,9 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     vrc__light_setup(&job.store_params.light, &params.shading, camera->forward);
     job.store_params.cube_resolution = params.cube_resolution;
     job.shade_now = job.store->bytes_per_sample && !(params.flags & VRC_BUILD_LAZY_SHADING);
+    job.wide = vrc__wide_density(params.density_bits);
+    job.density_bytes = job.wide ? 2 : 1;
+    job.max_q = (1u << params.density_bits) - 1;
     job.rows = (row_chunk *)vrc__calloc((size_t)camera->height, sizeof(row_chunk));
     job.scratch = (scratch *)vrc__calloc((size_t)params.threads, sizeof(scratch));
     if (!job.rows || !job.scratch) {
@@ -305,21 +318,28 @@ vrc_result vrc__cache_index_segments(vrc_cache *cache)
     }
     cache->ray_segment[rays] = g;
     cache->n_segments = g;
-    if (!cache->density) return VRC_OK; /* a loaded PACKED cache: its ranges come with it */
-    cache->segment_range = (uint8_t *)vrc__malloc_array((size_t)g, 2);
-    if (!cache->segment_range) return vrc__error(VRC_ENOMEM, "out of memory for the segment index");
+    if (!cache->density && !cache->density16) return VRC_OK; /* a loaded PACKED cache: its ranges come with it */
+    if (cache->density16) cache->segment_range16 = (uint16_t *)vrc__malloc_array((size_t)g, 2 * sizeof(uint16_t));
+    else cache->segment_range = (uint8_t *)vrc__malloc_array((size_t)g, 2);
+    if (!cache->segment_range && !cache->segment_range16)
+        return vrc__error(VRC_ENOMEM, "out of memory for the segment index");
     for (r = 0; r < rays; r++) {
         uint64_t end = cache->ray_sample[r + 1];
         for (i = cache->ray_sample[r], g = cache->ray_segment[r]; i < end; g++) {
             uint64_t stop = end - i < VRC__SEGMENT ? end : i + VRC__SEGMENT;
-            uint8_t lo = 255, hi = 0;
+            uint32_t lo = 0xFFFFu, hi = 0;
             for (; i < stop; i++) {
-                uint8_t q = cache->density[i];
+                uint32_t q = cache->density16 ? cache->density16[i] : cache->density[i];
                 if (q < lo) lo = q;
                 if (q > hi) hi = q;
             }
-            cache->segment_range[2 * g] = lo;
-            cache->segment_range[2 * g + 1] = hi;
+            if (cache->density16) {
+                cache->segment_range16[2 * g] = (uint16_t)lo;
+                cache->segment_range16[2 * g + 1] = (uint16_t)hi;
+            } else {
+                cache->segment_range[2 * g] = (uint8_t)lo;
+                cache->segment_range[2 * g + 1] = (uint8_t)hi;
+            }
         }
     }
     return VRC_OK;
@@ -331,6 +351,7 @@ void vrc_cache_free(vrc_cache *cache)
     /* derived and lazy data are owned even when the rest is mapped */
     free(cache->ray_segment);
     free(cache->segment_range);
+    free(cache->segment_range16);
     free(cache->segment_state);
     vrc_volume_free(cache->volume);
     if (cache->mapping) { /* cache_file.c: the arrays point into a mapped file */
@@ -343,10 +364,26 @@ void vrc_cache_free(vrc_cache *cache)
     free(cache->ray_t0);
     free(cache->runs);
     free(cache->density);
+    free(cache->density16);
     free(cache->shade);
     free(cache->ray_byte);
     free(cache->packed);
     free(cache);
+}
+
+uint32_t vrc__quantize_level(float x, uint32_t max_q)
+{
+    if (!(x > 0.0f)) return 0;
+    if (x >= 1.0f) return max_q;
+    return (uint32_t)(x * (float)max_q + 0.5f);
+}
+
+void vrc__cache_levels(vrc__levels *lv, const vrc_cache *cache)
+{
+    lv->levels = 1u << cache->density_bits;
+    lv->air_q = cache->air_q;
+    lv->window[0] = cache->window[0];
+    lv->window[1] = cache->window[1];
 }
 
 int32_t vrc_cache_width(const vrc_cache *cache)
@@ -365,9 +402,12 @@ static uint64_t cache_bytes(const vrc_cache *c)
     uint64_t rays = (uint64_t)c->width * (uint64_t)c->height;
     uint64_t bytes = sizeof *c + (rays + 1) * 3 * sizeof(uint64_t) + rays * sizeof(float) +
                      c->n_runs * sizeof(vrc__run);
+    uint64_t range_values = c->n_segments * (c->encoding == VRC_ENCODING_PACKED ? 3 : 2);
     if (c->density) bytes += c->n_samples;
+    if (c->density16) bytes += c->n_samples * sizeof(uint16_t);
     if (c->shade && store) bytes += c->n_samples * store->bytes_per_sample;
-    if (c->segment_range) bytes += c->n_segments * (c->encoding == VRC_ENCODING_PACKED ? 3 : 2);
+    if (c->segment_range) bytes += range_values;
+    if (c->segment_range16) bytes += range_values * sizeof(uint16_t);
     if (c->segment_state) bytes += c->n_segments;
     if (c->packed) bytes += c->packed_bytes + (rays + 1) * sizeof(uint64_t);
     return bytes;
@@ -395,6 +435,10 @@ vrc_result vrc_cache_get_stats(vrc_cache_stats *stats, const vrc_cache *cache)
     stats->bytes_per_sample = cache->n_samples ? (double)stats->bytes / (double)cache->n_samples : 0.0;
     stats->step = cache->step;
     stats->build_ms = cache->build_ms;
+    if (stats->version >= 2) { /* version 1 callers' structs end before the window */
+        stats->window[0] = cache->window[0];
+        stats->window[1] = cache->window[1];
+    }
     vrc__clear_error();
     return VRC_OK;
 }

@@ -44,7 +44,7 @@ int vrc__sample_walk_next(vrc__sample_walk *w, float rgba[4], uint32_t *k)
 {
     const vrc__composite_job *job = w->job;
     const vrc_cache *c = job->cache;
-    const int packed = c->encoding == VRC_ENCODING_PACKED;
+    const int wide = vrc__wide_density(c->density_bits);
     for (;;) {
         const float *e;
         float d, s, sa;
@@ -52,14 +52,13 @@ int vrc__sample_walk_next(vrc__sample_walk *w, float rgba[4], uint32_t *k)
         uint64_t i;
         if (w->done) return 0;
         if (!w->in_segment || w->j >= w->sg.n) {
-            if (!(packed ? vrc__seg_next(&w->sg, job->visible_below, 1) : vrc__seg_next(&w->sg, job->visible_below, 0)))
-                return 0;
+            if (!vrc__seg_next_any(&w->sg, job->visible_below)) return 0;
             if (c->segment_state) vrc__seg_records(&w->sg, vrc__lazy_records(job, &w->lr, &w->sg));
             w->in_segment = 1;
             w->j = 0;
         }
         j = w->j++;
-        e = job->lut + 4 * (size_t)w->sg.dens[j];
+        e = job->lut + 4 * (size_t)vrc__seg_density(&w->sg, j, wide);
         if (e[3] == 0.0f) continue; /* as the composite: transparent samples add nothing */
         /* the sample's index along the ray, from the runs */
         i = w->sg.first + j;

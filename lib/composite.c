@@ -3,6 +3,7 @@
 #include "composite_step.h"
 #include "segments.h"
 
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -12,10 +13,10 @@
  * folds into one table: SUM weights the colours by opacity and sums the
  * opacities (clamped to 1); MAX takes the classification with the larger
  * opacity (the first on a tie). Both take premultiplied entries. */
-static void intermix(float *lut, const float *lut2, uint32_t mix)
+static void intermix(float *lut, const float *lut2, uint32_t levels, uint32_t mix)
 {
     uint32_t q;
-    for (q = 0; q < 256; q++) {
+    for (q = 0; q < levels; q++) {
         float *a = lut + 4 * q;
         const float *b = lut2 + 4 * q;
         int c;
@@ -31,23 +32,34 @@ static void intermix(float *lut, const float *lut2, uint32_t mix)
 }
 
 vrc_result vrc__tables_make(vrc__tables *t, const vrc__composite_params *p, const vrc_tf *tf, double step,
-                            uint32_t air_q, uint32_t storage, uint32_t cube_resolution, const vrc__light *light)
+                            const vrc__levels *lv, uint32_t storage, uint32_t cube_resolution,
+                            const vrc__light *light)
 {
-    uint32_t q;
-    t->cube = NULL;
-    vrc__tf_classify(tf, step, 256, air_q, t->lut);
+    uint32_t q, levels = lv->levels;
+    memset(t, 0, sizeof *t);
+    t->lut = (float *)vrc__malloc_array(levels, 4 * sizeof(float));
+    t->visible_below = (uint32_t *)vrc__malloc_array((size_t)levels + 1, sizeof(uint32_t));
+    if (p->mix != VRC_MIX_NONE) t->lut2 = (float *)vrc__malloc_array(levels, 4 * sizeof(float));
+    if (!t->lut || !t->visible_below || (p->mix != VRC_MIX_NONE && !t->lut2)) {
+        vrc__tables_free(t);
+        return vrc__error(VRC_ENOMEM, "out of memory for the classification tables (%u levels)", (unsigned)levels);
+    }
+    vrc__tf_classify(tf, step, lv, t->lut);
     if (p->mix != VRC_MIX_NONE) {
-        vrc__tf_classify(p->tf2, step, 256, air_q, t->lut2);
-        if (p->mix != VRC_MIX_POST) intermix(t->lut, t->lut2, p->mix);
+        vrc__tf_classify(p->tf2, step, lv, t->lut2);
+        if (p->mix != VRC_MIX_POST) intermix(t->lut, t->lut2, levels, p->mix);
     }
     t->visible_below[0] = 0;
-    for (q = 0; q < 256; q++) {
+    for (q = 0; q < levels; q++) {
         int visible = t->lut[4 * q + 3] != 0.0f || (p->mix == VRC_MIX_POST && t->lut2[4 * q + 3] != 0.0f);
-        t->visible_below[q + 1] = (uint16_t)(t->visible_below[q] + visible);
+        t->visible_below[q + 1] = t->visible_below[q] + (uint32_t)visible;
     }
     if (storage == VRC_STORAGE_REFLECTION_CUBE) {
         t->cube = (float *)vrc__malloc_array(vrc__cube_texels(cube_resolution), 2 * sizeof(float));
-        if (!t->cube) return vrc__error(VRC_ENOMEM, "out of memory for the reflection cube");
+        if (!t->cube) {
+            vrc__tables_free(t);
+            return vrc__error(VRC_ENOMEM, "out of memory for the reflection cube");
+        }
         vrc__cube_fill(t->cube, cube_resolution, light);
     }
     return VRC_OK;
@@ -55,8 +67,28 @@ vrc_result vrc__tables_make(vrc__tables *t, const vrc__composite_params *p, cons
 
 void vrc__tables_free(vrc__tables *t)
 {
+    free(t->lut);
+    free(t->lut2);
+    free(t->visible_below);
     free(t->cube);
-    t->cube = NULL;
+    memset(t, 0, sizeof *t);
+}
+
+/* Identity: every level visible (visible_below[q] = q), for the walks that
+ * must visit every segment. Made once; 2^16 + 1 entries serve every depth. */
+static uint32_t all_visible_table[(1u << 16) + 1];
+static pthread_once_t all_visible_once = PTHREAD_ONCE_INIT;
+
+static void all_visible_init(void)
+{
+    uint32_t q;
+    for (q = 0; q <= (1u << 16); q++) all_visible_table[q] = q;
+}
+
+const uint32_t *vrc__all_visible(void)
+{
+    pthread_once(&all_visible_once, all_visible_init);
+    return all_visible_table;
 }
 
 typedef struct composite_task {
@@ -79,12 +111,13 @@ vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vr
                         const vrc_cache *cache, const vrc_tf *tf, const vrc_composite_options *opts)
 {
     vrc__light light;
+    vrc__levels lv;
     vrc_result rc = vrc__composite_params_resolve(params, opts, cache->width, cache->height);
     if (rc != VRC_OK) return rc;
     /* the cube shades with the composite's light; the rest with the build's */
     vrc__light_setup(&light, params->has_shading ? &params->shading : &cache->shading, cache->camera.forward);
-    rc = vrc__tables_make(tables, params, tf, cache->step, cache->air_q, cache->storage, cache->cube_resolution,
-                          &light);
+    vrc__cache_levels(&lv, cache);
+    rc = vrc__tables_make(tables, params, tf, cache->step, &lv, cache->storage, cache->cube_resolution, &light);
     if (rc != VRC_OK) return rc;
     memset(job, 0, sizeof *job);
     job->cache = cache;
@@ -148,7 +181,7 @@ static vrc_result count_band(void *ctx, size_t task, int worker)
     const count_task *t = (const count_task *)ctx;
     const vrc__composite_job *job = t->job;
     const vrc_cache *c = job->cache;
-    const int packed = c->encoding == VRC_ENCODING_PACKED;
+    const int packed = c->encoding == VRC_ENCODING_PACKED, wide = vrc__wide_density(c->density_bits);
     int32_t y0 = t->y0 + (int32_t)task * VRC__BAND_ROWS, x, y;
     int32_t y1 = y0 + VRC__BAND_ROWS < t->y1 ? y0 + VRC__BAND_ROWS : t->y1;
     uint64_t n = 0;
@@ -158,10 +191,10 @@ static vrc_result count_band(void *ctx, size_t task, int worker)
             vrc__seg sg;
             float acc = 0.0f;
             vrc__seg_start(&sg, c, (size_t)y * (size_t)c->width + (size_t)x, packed);
-            while (vrc__seg_next(&sg, job->visible_below, packed)) {
+            while (vrc__seg_next_any(&sg, job->visible_below)) {
                 uint32_t j;
                 for (j = 0; j < sg.n; j++) {
-                    float a = job->lut[4 * sg.dens[j] + 3];
+                    float a = job->lut[4 * (size_t)vrc__seg_density(&sg, j, wide) + 3];
                     n++;
                     if (a == 0.0f) continue;
                     acc += (1.0f - acc) * a;
@@ -207,13 +240,15 @@ void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, double *
 {
     const vrc__store *store = vrc__store_for(cache->storage);
     double bps = store ? (double)store->bytes_per_sample : 0.0;
+    /* 12 and 16 bits: a uint16_t density and 2-value segment ranges */
+    double db = vrc__wide_density(cache->density_bits) ? 2.0 : 1.0;
     if (cache->encoding == VRC_ENCODING_PACKED) {
         /* the stream's bytes and the 3-byte segment index, per sample */
         double stream = cache->n_samples ? (double)cache->packed_bytes / (double)cache->n_samples : 0.0;
         if (per_sample)
-            *per_sample = stream + 3.0 / VRC__SEGMENT + (cache->flags & VRC_BUILD_LAZY_SHADING ? bps : 0.0);
+            *per_sample = stream + 3.0 * db / VRC__SEGMENT + (cache->flags & VRC_BUILD_LAZY_SHADING ? bps : 0.0);
     } else if (per_sample) {
-        *per_sample = 1.0 + bps + 2.0 / VRC__SEGMENT;
+        *per_sample = db + bps + 2.0 * db / VRC__SEGMENT;
     }
     /* two adjacent offsets of ray_sample and ray_segment (and ray_byte) */
     if (per_ray) *per_ray = (cache->encoding == VRC_ENCODING_PACKED ? 3.0 : 2.0) * sizeof(uint64_t);

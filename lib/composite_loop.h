@@ -4,16 +4,17 @@
  *   VRC__STORE_RECORD_BYTES  bytes of one record (0: unshaded)
  *   VRC__STORE_TERMS(job, sg, j, d, s)  the diffuse and specular terms of
  *                            sample j of segment sg (see segments.h)
- * and gets `composite_rows_impl(job, y0, y1, packed, lazy, dual)`, whose
- * last three arguments it passes as constants, so the compiler makes one
- * specialized loop per combination: no function pointer or branch on the
- * encoding per sample. */
+ * and gets `composite_rows_impl(job, y0, y1, packed, lazy, dual, wide)`,
+ * whose last four arguments it passes as constants, so the compiler makes
+ * one specialized loop per combination: no function pointer or branch on
+ * the encoding or the density depth per sample. */
 #include "composite_step.h"
 #include "lazy_shading.h"
 #include "segments.h"
 
 static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job, int32_t y0, int32_t y1,
-                                                    const int packed, const int lazy, const int dual)
+                                                    const int packed, const int lazy, const int dual,
+                                                    const int wide)
 {
     const vrc_cache *c = job->cache;
     const float term = job->termination;
@@ -31,13 +32,14 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
             if (lazy) vrc__lazy_ray_start(&lr, r);
 #endif
             vrc__seg_start(&sg, c, r, packed);
-            while (vrc__seg_next(&sg, job->visible_below, packed)) {
+            while (vrc__seg_next(&sg, job->visible_below, packed, wide)) {
                 uint32_t j;
 #if VRC__STORE_RECORD_BYTES
                 if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
 #endif
                 for (j = 0; j < sg.n; j++) {
-                    const float *e = job->lut + 4 * sg.dens[j];
+                    const uint32_t q = vrc__seg_density(&sg, j, wide);
+                    const float *e = job->lut + 4 * (size_t)q;
                     if (!dual) {
                         if (e[3] == 0.0f) continue;
 #if VRC__STORE_RECORD_BYTES
@@ -50,7 +52,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                         if (vrc__acc_add_unshaded(&acc, e, term)) goto done;
 #endif
                     } else {
-                        const float *e2 = job->lut2 + 4 * sg.dens[j];
+                        const float *e2 = job->lut2 + 4 * (size_t)q;
                         if (e[3] == 0.0f && e2[3] == 0.0f) continue;
 #if VRC__STORE_RECORD_BYTES
                         {
@@ -74,22 +76,31 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
     }
 }
 
-/* The composite_rows of a store: picks the specialized loop. */
-static void composite_rows_dispatch(const vrc__composite_job *job, int32_t y0, int32_t y1)
+/* The specialized loops of one density depth. */
+static VRC__ALWAYS_INLINE void composite_rows_depth(const vrc__composite_job *job, int32_t y0, int32_t y1,
+                                                     const int wide)
 {
     const int packed = job->cache->encoding == VRC_ENCODING_PACKED;
     const int lazy = job->cache->segment_state != NULL;
     const int dual = job->lut2 != NULL;
-    if (!packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 0, 0, 0);
-    else if (!packed && !lazy && dual) composite_rows_impl(job, y0, y1, 0, 0, 1);
-    else if (packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 1, 0, 0);
-    else if (packed && !lazy && dual) composite_rows_impl(job, y0, y1, 1, 0, 1);
+    if (!packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 0, 0, 0, wide);
+    else if (!packed && !lazy && dual) composite_rows_impl(job, y0, y1, 0, 0, 1, wide);
+    else if (packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 1, 0, 0, wide);
+    else if (packed && !lazy && dual) composite_rows_impl(job, y0, y1, 1, 0, 1, wide);
 #if VRC__STORE_RECORD_BYTES
-    else if (!packed && lazy && !dual) composite_rows_impl(job, y0, y1, 0, 1, 0);
-    else if (!packed && lazy && dual) composite_rows_impl(job, y0, y1, 0, 1, 1);
-    else if (packed && lazy && !dual) composite_rows_impl(job, y0, y1, 1, 1, 0);
-    else composite_rows_impl(job, y0, y1, 1, 1, 1);
+    else if (!packed && lazy && !dual) composite_rows_impl(job, y0, y1, 0, 1, 0, wide);
+    else if (!packed && lazy && dual) composite_rows_impl(job, y0, y1, 0, 1, 1, wide);
+    else if (packed && lazy && !dual) composite_rows_impl(job, y0, y1, 1, 1, 0, wide);
+    else composite_rows_impl(job, y0, y1, 1, 1, 1, wide);
 #else
-    else composite_rows_impl(job, y0, y1, packed, 0, dual);
+    else composite_rows_impl(job, y0, y1, packed, 0, dual, wide);
 #endif
+}
+
+/* The composite_rows of a store: picks the specialized loop (8-bit
+ * densities, or 16-bit ones for 12 and 16 density bits). */
+static void composite_rows_dispatch(const vrc__composite_job *job, int32_t y0, int32_t y1)
+{
+    if (vrc__wide_density(job->cache->density_bits)) composite_rows_depth(job, y0, y1, 1);
+    else composite_rows_depth(job, y0, y1, 0);
 }

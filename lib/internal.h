@@ -125,11 +125,19 @@ struct vrc_tf {
     float *rgba; /* straight colour, opacity per unit length */
 };
 
-/* The classification table of a composite: for each of `levels` quantized
- * densities, premultiplied RGBA with opacity corrected for `step`.
- * Densities at or below air_q are transparent. */
-void vrc__tf_classify(const vrc_tf *tf, double step, uint32_t levels, uint32_t air_q,
-                      float *lut);
+/* How a composite's (or direct render's) density levels map to voxel
+ * values: level q of `levels` is density q / (levels - 1), whose voxel
+ * value is window[0] + density * (window[1] - window[0]). Levels at or
+ * below air_q are air (transparent). */
+typedef struct vrc__levels {
+    uint32_t levels;    /* 2^density_bits: 256, 4096 or 65536 */
+    uint32_t air_q;
+    double window[2];   /* the voxel values of densities 0 and 1 */
+} vrc__levels;
+
+/* The classification table of a composite: for each level, premultiplied
+ * RGBA with opacity corrected for `step`. */
+void vrc__tf_classify(const vrc_tf *tf, double step, const vrc__levels *lv, float *lut);
 
 /* ---- shading.c ----------------------------------------------------------- */
 
@@ -163,7 +171,7 @@ typedef struct vrc__build_params {
     uint32_t flags, storage, encoding, density_bits, cube_resolution;
     double step;        /* in units of the smallest spacing */
     double air_threshold;
-    uint32_t air_q;     /* quantized: densities <= air_q are air */
+    uint32_t air_q;     /* quantized at density_bits: levels <= air_q are air */
     int threads;
     uint64_t max_bytes;
     vrc_shading shading;
@@ -183,7 +191,14 @@ typedef struct vrc__composite_params {
     vrc_shading shading;
 } vrc__composite_params;
 
-vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_options *opts);
+/* The volume sets the default density_bits (vrc__default_density_bits). */
+vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_options *opts,
+                                     const vrc_volume *volume);
+/* The density depth a build of this volume takes when density_bits is 0:
+ * 8 for 8-bit voxels; for wider integer voxels 12 when the window spans
+ * at most 4095 voxel values (a level per integer value, e.g. CT's
+ * -1024..3071), else 16; 16 for float voxels. */
+uint32_t vrc__default_density_bits(const vrc_volume *volume);
 vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
                                          const vrc_composite_options *opts,
                                          int32_t width, int32_t height);
@@ -210,7 +225,8 @@ enum { VRC__LAZY_UNSHADED = 0, VRC__LAZY_BUSY = 1, VRC__LAZY_SHADED = 2 };
 struct vrc_cache {
     int32_t width, height;
     uint32_t storage, encoding, flags, density_bits, cube_resolution;
-    uint32_t air_q;
+    uint32_t air_q;         /* levels at or below it are air */
+    double window[2];       /* voxel values of densities 0 and 1 (the build volume's) */
     double step;            /* units of the smallest spacing */
     double dt;              /* world distance between samples */
     double build_ms;
@@ -223,13 +239,17 @@ struct vrc_cache {
     vrc__run *runs;         /* [n_runs] */
     float *ray_t0;          /* [rays]: world distance where the ray enters the box */
     /* PLAIN: densities and store records per sample; PACKED: densities
-     * are in the stream (density is NULL), and so are the records unless
-     * shading is lazy. */
-    uint8_t *density;       /* [n_samples] quantized densities */
+     * are in the stream (density and density16 are NULL), and so are the
+     * records unless shading is lazy. 8 density bits use `density`, 12
+     * and 16 use `density16` (one level per uint16_t). */
+    uint8_t *density;       /* [n_samples] quantized densities, 8 bits */
+    uint16_t *density16;    /* [n_samples] quantized densities, 12 or 16 bits */
     uint8_t *shade;         /* [n_samples * store bytes] the store's records */
     /* per segment: the min and max density; PACKED: and the segment's forms
-     * (3 bytes a segment, see encoding_packed.c). Always owned. */
-    uint8_t *segment_range; /* [2 or 3 * n_segments] */
+     * (3 values a segment, see encoding_packed.c). Always owned. 8 bits:
+     * segment_range; 12 and 16 bits: segment_range16 (the other is NULL). */
+    uint8_t *segment_range;    /* [2 or 3 * n_segments] */
+    uint16_t *segment_range16; /* [2 or 3 * n_segments] */
     /* PACKED: the segments of ray r are the bytes [ray_byte[r], ray_byte[r+1])
      * of the stream */
     uint8_t segment_bytes[256]; /* stream bytes of a full segment, by its forms */
@@ -261,7 +281,7 @@ typedef struct vrc__composite_job {
     /* visible_below[q]: how many densities below q are not transparent (in
      * either TF), so a segment [lo, hi] is visible iff
      * visible_below[hi + 1] > visible_below[lo]. */
-    const uint16_t *visible_below;
+    const uint32_t *visible_below; /* [levels + 1] */
     const float *cube;      /* REFLECTION_CUBE: D and S per texel */
     vrc__store_params store_params; /* lazy shading: how to make records */
     float termination;
@@ -297,6 +317,18 @@ void vrc__cube_fill(float *cube, uint32_t res, const vrc__light *light);
 
 /* cache_build.c: segments, and the index of segment ranges (PLAIN). */
 vrc_result vrc__cache_index_segments(vrc_cache *cache);
+/* A density in [0, 1] quantized to a level 0..max_q (max_q = 2^bits - 1),
+ * rounding half up: (uint32_t)(x * max_q + 0.5f) in float, clamped to
+ * [0, max_q]. At 8 bits it is vrc__quantize_unit. The build and the
+ * direct raycaster both quantize with it. */
+uint32_t vrc__quantize_level(float x, uint32_t max_q);
+/* The levels of a cache: 2^density_bits, its air level and window. */
+void vrc__cache_levels(vrc__levels *lv, const vrc_cache *cache);
+/* 12 and 16 bits store a uint16_t a density (`density16`). */
+static inline int vrc__wide_density(uint32_t density_bits)
+{
+    return density_bits > 8;
+}
 
 /* encoding_packed.c: the PACKED codec (the decoder is vrc__seg_decode in
  * segments.h). Bytes of one record in a cache's stream: the store's, or 0
@@ -315,17 +347,22 @@ size_t vrc__packed_segment_size(uint32_t forms, uint32_t n, const vrc_cache *cac
 
 /* composite.c: the tables of one composite (or direct render): the
  * classification (two TFs intermixed into one, or the second kept apart
- * for VRC_MIX_POST), which densities are visible, and the filled cube. */
+ * for VRC_MIX_POST), which densities are visible, and the filled cube.
+ * All have one entry per density level (2^density_bits). */
 typedef struct vrc__tables {
-    float lut[4 * 256];
-    float lut2[4 * 256];
-    uint16_t visible_below[257];
-    float *cube; /* REFLECTION_CUBE only */
+    float *lut;              /* [4 * levels] */
+    float *lut2;             /* [4 * levels] with a second TF, else NULL */
+    uint32_t *visible_below; /* [levels + 1] */
+    float *cube;             /* REFLECTION_CUBE only */
 } vrc__tables;
 
 vrc_result vrc__tables_make(vrc__tables *t, const vrc__composite_params *p, const vrc_tf *tf, double step,
-                            uint32_t air_q, uint32_t storage, uint32_t cube_resolution, const vrc__light *light);
+                            const vrc__levels *lv, uint32_t storage, uint32_t cube_resolution,
+                            const vrc__light *light);
 void vrc__tables_free(vrc__tables *t);
+/* visible_below with every level visible (entry q is q), for walks that
+ * visit every segment; long enough for any depth. */
+const uint32_t *vrc__all_visible(void);
 /* Resolve a composite's options and make its tables and job (pixels and
  * stride left unset). Free the tables with vrc__tables_free. */
 vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vrc__composite_params *params,

@@ -42,13 +42,11 @@ const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *l
 
 vrc_result vrc__lazy_shade_all(const vrc_cache *c)
 {
-    static uint16_t all_visible[257];
+    const uint32_t *all_visible = vrc__all_visible();
     vrc__composite_job job;
     size_t rays = (size_t)c->width * (size_t)c->height, r;
     const int packed = c->encoding == VRC_ENCODING_PACKED;
-    uint32_t q;
     if (!c->segment_state) return VRC_OK;
-    for (q = 0; q <= 256; q++) all_visible[q] = (uint16_t)q;
     memset(&job, 0, sizeof job);
     job.cache = c;
     vrc__light_setup(&job.store_params.light, &c->shading, c->camera.forward);
@@ -58,7 +56,7 @@ vrc_result vrc__lazy_shade_all(const vrc_cache *c)
         vrc__lazy_ray lr;
         vrc__lazy_ray_start(&lr, r);
         vrc__seg_start(&sg, c, r, packed);
-        while (packed ? vrc__seg_next(&sg, all_visible, 1) : vrc__seg_next(&sg, all_visible, 0))
+        while (vrc__seg_next_any(&sg, all_visible))
             (void)vrc__lazy_records(&job, &lr, &sg);
     }
     return VRC_OK;

@@ -60,7 +60,17 @@ vrc_result vrc__shading_resolve(vrc_shading *out, const vrc_shading *in)
     return VRC_OK;
 }
 
-vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_options *opts)
+uint32_t vrc__default_density_bits(const vrc_volume *volume)
+{
+    double span = volume->window[1] - volume->window[0];
+    if (volume->type == VRC_VOXEL_U8) return 8;
+    if (volume->type == VRC_VOXEL_F32) return 16;
+    /* integer voxels: one level per voxel value when 12 bits can give it */
+    return span >= -4095.0 && span <= 4095.0 ? 12 : 16;
+}
+
+vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_options *opts,
+                                     const vrc_volume *volume)
 {
     static const vrc_build_options defaults = VRC_BUILD_OPTIONS_INIT;
     vrc_result rc;
@@ -90,11 +100,12 @@ vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_opt
         return vrc__error(VRC_EINVAL, "vrc_build_options: air_threshold %g outside [0, 1)",
                           opts->air_threshold);
 
-    out->density_bits = opts->density_bits ? opts->density_bits : 8;
-    if (out->density_bits != 8)
-        return vrc__error(VRC_EUNSUPPORTED, "vrc_build_options: density_bits %u (only 8 is supported)",
+    out->density_bits = opts->density_bits ? opts->density_bits : vrc__default_density_bits(volume);
+    if (out->density_bits != 8 && out->density_bits != 12 && out->density_bits != 16)
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_build_options: density_bits %u (8, 12 or 16; 0 = by voxel type)",
                           (unsigned)opts->density_bits);
-    out->air_q = (uint32_t)floor(out->air_threshold * 255.0 + 0.5);
+    /* the air threshold at the cache's depth, rounded half up */
+    out->air_q = (uint32_t)floor(out->air_threshold * (double)((1u << out->density_bits) - 1) + 0.5);
 
     out->cube_resolution = opts->cube_resolution ? opts->cube_resolution : 32;
     if (out->cube_resolution < 2 || out->cube_resolution > 128)

@@ -20,6 +20,7 @@ typedef struct direct_job {
     float termination;
     float background[4];
     uint32_t air_q;
+    uint32_t max_q;           /* the highest density level: 2^bits - 1 */
     int32_t x0, x1, y0, y1;
     float *pixels;
     int32_t stride;
@@ -55,12 +56,12 @@ static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
         double p[3];
         const float *e, *e2;
         float d = 1.0f, s = 0.0f;
-        uint8_t q;
+        uint32_t q;
         vrc__ray_point(&ray, k, p);
-        q = vrc__quantize_unit(vrc__volume_density(job->volume, p));
+        q = vrc__quantize_level(vrc__volume_density(job->volume, p), job->max_q);
         if (q <= job->air_q) continue;
-        e = lut + 4 * q;
-        e2 = lut2 + 4 * q;
+        e = lut + 4 * (size_t)q;
+        e2 = job->post ? lut2 + 4 * (size_t)q : e;
         /* classified transparent: no need to shade */
         if (e[3] == 0.0f && (!job->post || e2[3] == 0.0f)) continue;
         if (shaded) direct_terms(job, p, &d, &s);
@@ -102,6 +103,7 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     vrc__composite_params cp;
     vrc__tables tables;
     vrc__light cube_light;
+    vrc__levels lv;
     direct_job job;
     vrc_result rc;
 
@@ -112,13 +114,18 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     if (image->width != camera->width || image->height != camera->height)
         return vrc__error(VRC_EMISMATCH, "vrc_render_direct: image is %dx%d but the camera is %dx%d",
                           (int)image->width, (int)image->height, (int)camera->width, (int)camera->height);
-    rc = vrc__build_params_resolve(&bp, build_opts);
+    rc = vrc__build_params_resolve(&bp, build_opts, volume);
     if (rc != VRC_OK) return rc;
     rc = vrc__composite_params_resolve(&cp, opts, camera->width, camera->height);
     if (rc != VRC_OK) return rc;
     /* as vrc_composite: the cube shades with the composite's light */
     vrc__light_setup(&cube_light, cp.has_shading ? &cp.shading : &bp.shading, camera->forward);
-    rc = vrc__tables_make(&tables, &cp, tf, bp.step, bp.air_q, bp.storage, bp.cube_resolution, &cube_light);
+    /* the levels a cache built with these options would have */
+    lv.levels = 1u << bp.density_bits;
+    lv.air_q = bp.air_q;
+    lv.window[0] = volume->window[0];
+    lv.window[1] = volume->window[1];
+    rc = vrc__tables_make(&tables, &cp, tf, bp.step, &lv, bp.storage, bp.cube_resolution, &cube_light);
     if (rc != VRC_OK) return rc;
 
     memset(&job, 0, sizeof job);
@@ -134,6 +141,7 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     job.termination = (float)cp.termination;
     memcpy(job.background, cp.background, sizeof job.background);
     job.air_q = bp.air_q;
+    job.max_q = lv.levels - 1;
     job.x0 = cp.rect[0];
     job.x1 = cp.rect[0] + cp.rect[2];
     job.y0 = cp.rect[1];

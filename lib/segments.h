@@ -3,9 +3,10 @@
  *
  *     vrc__seg s;
  *     vrc__seg_start(&s, cache, ray, packed);
- *     while (vrc__seg_next(&s, visible_below, packed))
- *         ... s.n samples: density s.dens[j], record
- *             fields s.field[f][j * s.field_stride[f]]
+ *     while (vrc__seg_next(&s, visible_below, packed, wide))
+ *         ... s.n samples: density vrc__seg_density(&s, j, wide) (s.dens[j]
+ *             at 8 bits, s.dens16[j] at 12 and 16), record fields
+ *             s.field[f][j * s.field_stride[f]]
  *
  * A field is read through a pointer and a stride: 0 for a constant, the
  * record size for interleaved records, 1 for a plane, so the PACKED forms
@@ -13,7 +14,8 @@
  *
  * Skipping a segment whose densities the TF makes fully transparent changes
  * no pixel, so a composite over the visible segments equals one over all
- * samples. `packed` is a compile-time constant in the loops that use it. */
+ * samples. `packed` and `wide` (12 or 16 density bits) are compile-time
+ * constants in the loops that use them. */
 #ifndef VRC_SEGMENTS_H
 #define VRC_SEGMENTS_H
 
@@ -35,12 +37,14 @@ typedef struct vrc__seg {
     uint64_t index;         /* its global segment index */
     uint64_t first;         /* its first sample (global index) */
     uint32_t n;             /* its samples */
-    const uint8_t *dens;    /* its n densities, contiguous */
+    const uint8_t *dens;    /* its n densities, contiguous (8 bits) */
+    const uint16_t *dens16; /* the same at 12 and 16 bits */
     /* its record fields, when stored with it (PRESHADE: diffuse, specular
      * bytes; REFLECTION_CUBE: field 0 is the little-endian index) */
     const uint8_t *field[2];
     uint32_t field_stride[2];
     uint8_t dbuf[VRC__SEGMENT];
+    uint16_t dbuf16[VRC__SEGMENT];
     uint8_t fbuf[2][VRC__SEGMENT * 2];
     uint8_t rbuf[VRC__SEGMENT * 2]; /* lazy shading's records */
 } vrc__seg;
@@ -92,17 +96,45 @@ static VRC__ALWAYS_INLINE const uint8_t *vrc__seg_field8(vrc__seg *s, int f, con
     return q + n;
 }
 
-/* Decode the PACKED segment at s->p (see encoding_packed.c) and advance
- * s->p past it. */
-static VRC__ALWAYS_INLINE void vrc__seg_decode(vrc__seg *s, uint32_t forms, const uint8_t *range, uint32_t n)
+/* The density of sample j of the current segment. */
+static VRC__ALWAYS_INLINE uint32_t vrc__seg_density(const vrc__seg *s, uint32_t j, const int wide)
+{
+    return wide ? (uint32_t)s->dens16[j] : (uint32_t)s->dens[j];
+}
+
+/* Decode the densities of a PACKED segment of 12 or 16 bits at q (forms:
+ * the range's min alone, 8-bit offsets from it, or raw little-endian
+ * values, always copied: the stream is not 2-byte aligned); returns their
+ * end. */
+static VRC__ALWAYS_INLINE const uint8_t *vrc__seg_decode_dens16(vrc__seg *s, const uint8_t *q, uint32_t df,
+                                                                 uint32_t lo, uint32_t n)
+{
+    uint32_t j;
+    if (df == 0) {
+        for (j = 0; j < n; j++) s->dbuf16[j] = (uint16_t)lo;
+    } else if (df == 1) {
+        for (j = 0; j < n; j++) s->dbuf16[j] = (uint16_t)(lo + q[j]);
+        q += n;
+    } else {
+        for (j = 0; j < n; j++) s->dbuf16[j] = (uint16_t)(q[2 * j] | q[2 * j + 1] << 8);
+        q += 2 * (size_t)n;
+    }
+    s->dens16 = s->dbuf16;
+    return q;
+}
+
+/* Decode the PACKED segment at s->p (see encoding_packed.c), whose
+ * densities' min is lo, and advance s->p past it. */
+static VRC__ALWAYS_INLINE void vrc__seg_decode(vrc__seg *s, uint32_t forms, uint32_t lo, uint32_t n, const int wide)
 {
     const uint8_t *q = s->p;
     uint32_t df = forms & 3, j;
-    if (df == 0) {
-        memset(s->dbuf, range[0], n);
+    if (wide) {
+        q = vrc__seg_decode_dens16(s, q, df, lo, n);
+    } else if (df == 0) {
+        memset(s->dbuf, (int)lo, n);
         s->dens = s->dbuf;
     } else if (df == 1) {
-        uint8_t lo = range[0];
         for (j = 0; j < (n + 1) / 2; j++) {
             s->dbuf[2 * j] = (uint8_t)(lo + (q[j] & 15));
             s->dbuf[2 * j + 1] = (uint8_t)(lo + (q[j] >> 4));
@@ -151,41 +183,63 @@ static VRC__ALWAYS_INLINE void vrc__seg_records(vrc__seg *s, const uint8_t *rec)
     s->field_stride[0] = s->field_stride[1] = 2;
 }
 
-static VRC__ALWAYS_INLINE int vrc__seg_visible(const uint16_t *vb, uint8_t lo, uint8_t hi)
+static VRC__ALWAYS_INLINE int vrc__seg_visible(const uint32_t *vb, uint32_t lo, uint32_t hi)
 {
     return vb[hi + 1] != vb[lo];
 }
 
 /* Advance to the next segment holding a visible density; 0 at the end. */
-static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint16_t *vb, const int packed)
+static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, const int packed, const int wide)
 {
     const vrc_cache *c = s->cache;
     while (s->next < s->seg_end) {
         uint64_t left = s->ray_end - s->next_first;
-        uint32_t n = left < VRC__SEGMENT ? (uint32_t)left : VRC__SEGMENT;
+        uint32_t n = left < VRC__SEGMENT ? (uint32_t)left : VRC__SEGMENT, lo, hi, forms;
+        size_t at = (packed ? 3 : 2) * (size_t)s->next;
         s->index = s->next++;
         s->first = s->next_first;
         s->next_first += n;
         s->n = n;
-        const uint8_t *range = c->segment_range + (packed ? 3 : 2) * s->index;
+        if (wide) {
+            const uint16_t *range = c->segment_range16 + at;
+            lo = range[0];
+            hi = range[1];
+            forms = packed ? range[2] : 0;
+        } else {
+            const uint8_t *range = c->segment_range + at;
+            lo = range[0];
+            hi = range[1];
+            forms = packed ? range[2] : 0;
+        }
         if (!packed) {
-            if (!vrc__seg_visible(vb, range[0], range[1])) continue;
-            s->dens = c->density + s->first;
+            if (!vrc__seg_visible(vb, lo, hi)) continue;
+            if (wide) s->dens16 = c->density16 + s->first;
+            else s->dens = c->density + s->first;
             if (s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
             return 1;
         } else {
-            uint32_t forms = range[2];
-            if (!vrc__seg_visible(vb, range[0], range[1])) {
+            if (!vrc__seg_visible(vb, lo, hi)) {
                 /* a full segment's size from the table; a ray's last, shorter one computed */
                 s->p += n == VRC__SEGMENT ? c->segment_bytes[forms] : vrc__packed_segment_size(forms, n, c);
                 continue;
             }
-            vrc__seg_decode(s, forms, range, n);
+            vrc__seg_decode(s, forms, lo, n, wide);
             if (!s->record_bytes && s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
             return 1;
         }
     }
     return 0;
+}
+
+/* vrc__seg_next with the encoding and depth read from the cache, for the
+ * walks outside the composite's hot loops (reading rays, exports, lazy
+ * shading of a whole cache). */
+static inline int vrc__seg_next_any(vrc__seg *s, const uint32_t *vb)
+{
+    const int packed = s->cache->encoding == VRC_ENCODING_PACKED;
+    if (vrc__wide_density(s->cache->density_bits))
+        return packed ? vrc__seg_next(s, vb, 1, 1) : vrc__seg_next(s, vb, 0, 1);
+    return packed ? vrc__seg_next(s, vb, 1, 0) : vrc__seg_next(s, vb, 0, 0);
 }
 
 #endif /* VRC_SEGMENTS_H */

@@ -140,13 +140,21 @@ vrc_result vrc_tf_lookup(const vrc_tf *tf, size_t index, double step, float rgba
     return VRC_OK;
 }
 
-void vrc__tf_classify(const vrc_tf *tf, double step, uint32_t levels, uint32_t air_q, float *lut)
+void vrc__tf_classify(const vrc_tf *tf, double step, const vrc__levels *lv, float *lut)
 {
-    uint32_t q;
+    uint32_t q, levels = lv->levels;
+    size_t last = (size_t)-1;
+    float a_last = 0.0f;
     for (q = 0; q < levels; q++) {
         size_t idx = (size_t)floor((double)q * (double)(tf->entries - 1) / (double)(levels - 1) + 0.5);
         const float *e = tf->rgba + 4 * idx;
-        float a = q <= air_q ? 0.0f : corrected_alpha(e[3], step);
+        float a;
+        /* at 12 and 16 bits many levels share an entry: correct it once */
+        if (idx != last) {
+            a_last = corrected_alpha(e[3], step);
+            last = idx;
+        }
+        a = q <= lv->air_q ? 0.0f : a_last;
         lut[4 * q + 0] = e[0] * a;
         lut[4 * q + 1] = e[1] * a;
         lut[4 * q + 2] = e[2] * a;

@@ -45,7 +45,8 @@ int main(void)
         CHECK(sizeof(vrc_shading) == 48);
         CHECK(sizeof(vrc_build_options) == 80);
         CHECK(sizeof(vrc_composite_options) == 80);
-        CHECK(sizeof(vrc_cache_stats) == 88);
+        CHECK(sizeof(vrc_cache_stats) == 104); /* version 2; version 1 was 88 */
+        CHECK(offsetof(vrc_cache_stats, window) == 88);
         CHECK(offsetof(vrc_build_options, shading) == 56);
         CHECK(offsetof(vrc_composite_options, shading) == 72);
     }

@@ -49,10 +49,18 @@ typedef struct vrc_build_options {
      *  smallest spacing; 0 = 1 (one voxel). At least 1/64. */
     double   step;
     /** Densities at or below this (in [0, 1], after quantization) are air:
-     *  not stored, and transparent whatever the TF says. 0 = only density
-     *  0 is air. */
+     *  not stored, and transparent whatever the TF says. It is quantized
+     *  at the cache's depth, half up: levels at or below
+     *  floor(air_threshold * (2^bits - 1) + 0.5) are air. 0 = only
+     *  density 0 is air. */
     double   air_threshold;
-    uint32_t density_bits;   /**< 0 = 8; 8 is the only value supported yet */
+    /** Bits of a quantized density: 8, 12 or 16 (2^bits levels; 12 and
+     *  16 store 16 bits a sample). 0 = by the volume's voxel type: 8 for
+     *  8-bit voxels; for wider integer voxels 12 when the window spans at
+     *  most 4095 values (one level per voxel value), else 16; 16 for
+     *  float voxels. A density d in [0, 1] becomes level
+     *  (uint32_t)(d * (2^bits - 1) + 0.5f), rounding half up. */
+    uint32_t density_bits;
     uint32_t cube_resolution;/**< REFLECTION_CUBE texels per cube edge, 2..128; 0 = 32 */
     int32_t  threads;        /**< worker threads; 0 = one per core */
     uint32_t reserved;       /**< 0 */
@@ -101,7 +109,7 @@ typedef struct vrc_cache_stats {
     uint32_t encoding;         /**< the vrc_encoding used (never DEFAULT) */
     uint32_t flags;            /**< the VRC_BUILD_* flags used */
     int32_t  width, height;    /**< image size */
-    uint32_t density_bits;
+    uint32_t density_bits;     /**< 8, 12 or 16: levels 0 .. 2^bits - 1 */
     uint32_t cube_resolution;  /**< 0 unless REFLECTION_CUBE */
     uint64_t rays;             /**< width * height */
     uint64_t samples;          /**< stored (non-air) samples */
@@ -110,10 +118,18 @@ typedef struct vrc_cache_stats {
     double   bytes_per_sample; /**< bytes / samples (0 when empty) */
     double   step;             /**< step used, in units of the smallest spacing */
     double   build_ms;         /**< wall time of the build */
+    /* ---- version 2 ---- */
+    /** The voxel values of densities 0 and 1 (the built volume's window):
+     *  level q stands for window[0] + q / (2^bits - 1) * (window[1] -
+     *  window[0]). A cache loaded from a format 1 file, which did not
+     *  record it, has [0, 1]. */
+    double   window[2];
 } vrc_cache_stats;
 
-#define VRC_CACHE_STATS_VERSION 1
-#define VRC_CACHE_STATS_INIT { VRC_CACHE_STATS_VERSION, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.0, 0.0, 0.0 }
+/** Version 1 is the same struct without window; the library accepts both
+ *  and fills only the fields of the version it is given. */
+#define VRC_CACHE_STATS_VERSION 2
+#define VRC_CACHE_STATS_INIT { VRC_CACHE_STATS_VERSION, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.0, 0.0, 0.0, { 0.0, 0.0 } }
 
 /** Fill *stats (whose version the caller sets; older versions get their
  *  fields only). Errors: VRC_EINVAL, VRC_EVERSION. Threading: any thread. */
@@ -130,10 +146,19 @@ VRC_API uint32_t vrc_cache_record_bytes(const vrc_cache *cache);
  *  box), its quantized density and its shading record (record_bytes each;
  *  a lazily shaded cache shades them now). Any output pointer may be NULL.
  *  *count gets the ray's sample count even when capacity is too small.
+ *  Densities are bytes: a cache of 12 or 16 density bits fails with
+ *  VRC_EUNSUPPORTED when `density` is not NULL (read it with
+ *  vrc_cache_read_ray16; with density NULL the call works at any depth).
  *  Errors: VRC_EINVAL (NULL cache or count, pixel outside), VRC_EBUFS
- *  (capacity < count). Threading: as vrc_composite. */
+ *  (capacity < count), VRC_EUNSUPPORTED. Threading: as vrc_composite. */
 VRC_API vrc_result vrc_cache_read_ray(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index,
                                       uint8_t *density, uint8_t *record, size_t capacity, size_t *count);
+
+/** vrc_cache_read_ray for any density depth: the densities are levels
+ *  0 .. 2^density_bits - 1 as uint16_t (an 8-bit cache gives 0..255).
+ *  Errors: VRC_EINVAL, VRC_EBUFS. Threading: as vrc_composite. */
+VRC_API vrc_result vrc_cache_read_ray16(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index,
+                                        uint16_t *density, uint8_t *record, size_t capacity, size_t *count);
 
 VRC_END_DECLS
 
