@@ -1,7 +1,9 @@
 /* tests/test_contract.c - the correctness contract:
  * composite(build(volume)) == render_direct(volume), bit for bit, over
  * many TFs, views, projections, voxel types, spacings, image sizes, steps,
- * storage kinds; and the same images for any thread count and tiling. */
+ * storage kinds; at every density depth (8, 12, 16 bits) for every storage
+ * x encoding x lazy shading; and the same images for any thread count and
+ * tiling. */
 #include "check.h"
 
 #include <math.h>
@@ -163,6 +165,68 @@ static void run_scenario(const scenario *s, vrc_tf **tfs)
     vrc_camera_free(cam);
 }
 
+/* The contract at one density depth for every storage x encoding x lazy
+ * shading, with one TF, two mixed (post and intermixed) and early
+ * termination off; a lazy cache composited twice (shading, then shaded).
+ * Every PACKED image also equals the PLAIN one, and both read back the
+ * same densities at the cache's depth. */
+static void run_depth_matrix(vrc_volume *vol, const char *name, uint32_t bits, vrc_tf **tfs)
+{
+    static const uint32_t storages[3] = { VRC_STORAGE_PRESHADE, VRC_STORAGE_REFLECTION_CUBE, VRC_STORAGE_NONE };
+    enum { W = 41, H = 35 };
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_camera *cam = NULL;
+    vrc_image *a = NULL, *b = NULL, *plain = NULL;
+    int si, enc, lazy, t, cases = 0, equal = 0;
+    co.width = W;
+    co.height = H;
+    REQUIRE_OK(vrc_camera_orbit(&cam, vol, 35, 25, 1.2, &co));
+    REQUIRE_OK(vrc_image_create(&a, W, H));
+    REQUIRE_OK(vrc_image_create(&b, W, H));
+    REQUIRE_OK(vrc_image_create(&plain, W, H));
+    for (si = 0; si < 3; si++)
+        for (lazy = 0; lazy <= (storages[si] != VRC_STORAGE_NONE); lazy++)
+            for (t = 0; t < 4; t++)
+                for (enc = VRC_ENCODING_PLAIN; enc <= VRC_ENCODING_PACKED; enc++) {
+                    vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+                    vrc_composite_options opts = VRC_COMPOSITE_OPTIONS_INIT;
+                    vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+                    vrc_cache *cache = NULL;
+                    int pass, ok = 1;
+                    bo.density_bits = bits;
+                    bo.storage = storages[si];
+                    bo.encoding = (uint32_t)enc;
+                    bo.flags = lazy ? VRC_BUILD_LAZY_SHADING : 0;
+                    bo.air_threshold = t == 3 ? 0.1 : 0.0;
+                    bo.threads = 2;
+                    if (t == 1) { opts.mix = VRC_MIX_POST; opts.tf2 = tfs[2]; }
+                    if (t == 2) { opts.mix = VRC_MIX_INTERMIX_SUM; opts.tf2 = tfs[8]; opts.termination = 1.0; }
+                    REQUIRE_OK(vrc_cache_build(&cache, vol, cam, &bo));
+                    CHECK_OK(vrc_cache_get_stats(&st, cache));
+                    CHECK(st.density_bits == bits);
+                    CHECK_OK(vrc_render_direct(b, vol, cam, tfs[4 + t], &bo, &opts));
+                    for (pass = 0; pass < 1 + lazy; pass++) {
+                        CHECK_OK(vrc_composite(a, cache, tfs[4 + t], &opts));
+                        ok = ok && images_equal(a, b);
+                    }
+                    if (enc == VRC_ENCODING_PLAIN) memcpy(vrc_image_data(plain), vrc_image_data_const(a), sizeof(float) * 4 * W * H);
+                    else ok = ok && images_equal(a, plain);
+                    CHECK(image_sum(a) > 0); /* something shows: the comparison can fail */
+                    cases++;
+                    if (ok) equal++;
+                    else if (contract_failures_reported++ < 5)
+                        fprintf(stderr, "contract broken: %s %u bits, storage %u, encoding %d, lazy %d, tf %d\n",
+                                name, (unsigned)bits, (unsigned)storages[si], enc, lazy, 4 + t);
+                    vrc_cache_free(cache);
+                }
+    CHECK(equal == cases);
+    printf("%-22s %2u bits: %d/%d storage x encoding x lazy x TF cases equal\n", name, (unsigned)bits, equal, cases);
+    vrc_image_free(a);
+    vrc_image_free(b);
+    vrc_image_free(plain);
+    vrc_camera_free(cam);
+}
+
 /* The same images whatever the threads of build and composite, and when
  * composited tile by tile into one image. */
 static void check_determinism(vrc_volume *vol, vrc_tf *tf)
@@ -247,6 +311,13 @@ int main(void)
             { "aniso f32 inside-ish zoom 4", a32, 60, 20, 4, VRC_PROJECTION_PERSPECTIVE, 33, 31, 1, 0, 0 },
         };
         for (i = 0; i < (int)(sizeof list / sizeof list[0]); i++) run_scenario(&list[i], tfs);
+    }
+    {
+        static const uint32_t depths[3] = { 8, 12, 16 };
+        for (i = 0; i < 3; i++) {
+            run_depth_matrix(a16, "aniso u16 0..4000", depths[i], tfs);
+            run_depth_matrix(ml, "marschner-lobb f32", depths[i], tfs);
+        }
     }
     check_determinism(sl, tfs[4]);
     check_determinism(a32, tfs[9]);
