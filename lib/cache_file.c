@@ -33,6 +33,7 @@ static const uint8_t cache_magic[8] = { 0x89, 'V', 'R', 'C', '\r', '\n', 0x1A, '
 
 #define PREAMBLE_BYTES 32u      /* magic .. n_sections */
 #define FIELDS_V1_BYTES 264u    /* the version 1 header fields */
+#define FIELDS_V2_BYTES 280u    /* version 2 appends the window (2 f64) */
 #define MAX_FIELDS_BYTES 65536u
 #define SECTION_ENTRY_BYTES 32u
 #define MAX_SECTIONS 64u
@@ -49,12 +50,14 @@ enum {
     SEC_SEGMENTS   = 7, /* u8 [3 * n_segments]: min, max density, forms (PACKED) */
     SEC_RAY_BYTE   = 8, /* u64 [rays + 1] (PACKED) */
     SEC_STREAM     = 9, /* u8 [stream bytes] (PACKED) */
-    SEC_KNOWN      = 9
+    SEC_DENSITY16  = 10, /* u16 [n_samples] (PLAIN, 12 or 16 density bits; format 2) */
+    SEC_SEGMENTS16 = 11, /* u16 [3 * n_segments] (PACKED, 12 or 16 density bits; format 2) */
+    SEC_KNOWN      = 11
 };
 
 static const char *const section_names[SEC_KNOWN + 1] = { "?", "ray_sample", "ray_run", "runs", "ray_t0",
                                                           "density", "shade", "segments", "ray_byte",
-                                                          "stream" };
+                                                          "stream", "density16", "segments16" };
 
 typedef char vrc__run_is_8_bytes[sizeof(vrc__run) == 8 ? 1 : -1];
 
@@ -192,7 +195,7 @@ static uint64_t align_up(uint64_t x)
     return (x + SECTION_ALIGN - 1) & ~(uint64_t)(SECTION_ALIGN - 1);
 }
 
-/* The header of a cache (fields at their version 1 offsets). */
+/* The header of a cache (fields at their version 2 offsets). */
 static void put_fields(uint8_t *h, const vrc_cache *c, uint64_t file_bytes)
 {
     const vrc_shading *s = &c->shading;
@@ -232,6 +235,8 @@ static void put_fields(uint8_t *h, const vrc_cache *c, uint64_t file_bytes)
     wr_f64(h + 272, cam->fovy_degrees);
     wr_f64(h + 280, cam->tan_half_fovy);
     wr_f64(h + 288, cam->ortho_height);
+    wr_f64(h + 296, c->window[0]);
+    wr_f64(h + 304, c->window[1]);
 }
 
 /* ---- options ---------------------------------------------------------------- */
@@ -322,7 +327,7 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
     uint64_t rays, pos;
     vrc__atomic_file f;
     vrc_result rc;
-    int ok;
+    int ok, wide;
 
     VRC__CHECK_ARG(cache != NULL, "cache");
     VRC__CHECK_ARG(path != NULL, "path");
@@ -332,9 +337,10 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
     if (opts->flags != 0)
         return vrc__error(VRC_EINVAL, "vrc_cache_save_options: unknown flags 0x%x", (unsigned)opts->flags);
     store = vrc__store_for(cache->storage);
-    if (!store || cache->density_bits != 8)
-        return vrc__error(VRC_EUNSUPPORTED, "vrc_cache_save: caches of storage %u, %u density bits cannot be saved",
-                          (unsigned)cache->storage, (unsigned)cache->density_bits);
+    if (!store)
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_cache_save: caches of storage %u cannot be saved",
+                          (unsigned)cache->storage);
+    wide = vrc__wide_density(cache->density_bits);
     /* a lazy cache is saved shaded: the file needs no volume */
     rc = vrc__lazy_shade_all(cache);
     if (rc != VRC_OK) return rc;
@@ -352,17 +358,20 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
     PLAN(SEC_RAY_RUN, cache->ray_run, (rays + 1) * 8, 8);
     PLAN(SEC_RUNS, cache->runs, cache->n_runs * 8, 4);
     PLAN(SEC_RAY_T0, cache->ray_t0, rays * 4, 4);
-    if (cache->encoding == VRC_ENCODING_PLAIN) {
+    if (cache->encoding == VRC_ENCODING_PLAIN && wide) {
+        PLAN(SEC_DENSITY16, cache->density16, cache->n_samples * 2, 2);
+    } else if (cache->encoding == VRC_ENCODING_PLAIN) {
         PLAN(SEC_DENSITY, cache->density, cache->n_samples, 1);
     } else {
-        PLAN(SEC_SEGMENTS, cache->segment_range, cache->n_segments * 3, 1);
+        if (wide) PLAN(SEC_SEGMENTS16, cache->segment_range16, cache->n_segments * 6, 2);
+        else PLAN(SEC_SEGMENTS, cache->segment_range, cache->n_segments * 3, 1);
         PLAN(SEC_RAY_BYTE, cache->ray_byte, (rays + 1) * 8, 8);
         PLAN(SEC_STREAM, cache->packed, cache->packed_bytes, 1);
     }
     if (cache->shade) PLAN(SEC_SHADE, cache->shade, cache->n_samples * store->bytes_per_sample, 1);
 #undef PLAN
 
-    header_bytes = PREAMBLE_BYTES + FIELDS_V1_BYTES + n_sec * SECTION_ENTRY_BYTES;
+    header_bytes = PREAMBLE_BYTES + FIELDS_V2_BYTES + n_sec * SECTION_ENTRY_BYTES;
     pos = align_up(header_bytes);
     for (i = 0; i < n_sec; i++) {
         sec[i].offset = pos;
@@ -387,13 +396,15 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
         uint32_t crc;
         memcpy(header, cache_magic, 8);
         wr_u32(header + 8, VRC_CACHE_FILE_VERSION);
-        wr_u32(header + 12, 1); /* oldest reader version that can read it */
+        /* oldest reader version that can read it: format 1 readers read
+         * 8-bit caches (they ignore the window); wider ones need format 2 */
+        wr_u32(header + 12, wide ? 2 : 1);
         wr_u32(header + 16, header_bytes);
-        wr_u32(header + 24, FIELDS_V1_BYTES);
+        wr_u32(header + 24, FIELDS_V2_BYTES);
         wr_u32(header + 28, n_sec);
         put_fields(header, cache, pos);
         for (i = 0; i < n_sec; i++) {
-            uint8_t *e = header + PREAMBLE_BYTES + FIELDS_V1_BYTES + i * SECTION_ENTRY_BYTES;
+            uint8_t *e = header + PREAMBLE_BYTES + FIELDS_V2_BYTES + i * SECTION_ENTRY_BYTES;
             wr_u32(e, sec[i].id);
             wr_u32(e + 4, SECTION_REQUIRED);
             wr_u64(e + 8, sec[i].offset);
@@ -454,8 +465,10 @@ static int finite3(const double *v)
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
-/* Header fields into `c`, checked. */
-static vrc_result parse_fields(vrc_cache *c, const uint8_t *h, const source *src)
+/* Header fields into `c`, checked: those of format `version`, whose header
+ * fields take fields_bytes. */
+static vrc_result parse_fields(vrc_cache *c, const uint8_t *h, uint32_t version, uint32_t fields_bytes,
+                               const source *src)
 {
     const char *n = src->name;
     vrc_shading *s = &c->shading;
@@ -489,14 +502,29 @@ static vrc_result parse_fields(vrc_cache *c, const uint8_t *h, const source *src
         FAIL("vrc_cache_load: '%s': unknown build flags 0x%x", n, (unsigned)c->flags);
     if (c->density_bits != 8 && c->density_bits != 12 && c->density_bits != 16)
         FAIL("vrc_cache_load: '%s': density_bits %u", n, (unsigned)c->density_bits);
+    if (version < 2 && c->density_bits != 8)
+        FAIL("vrc_cache_load: '%s': density_bits %u in a format 1 file (which has only 8)", n,
+             (unsigned)c->density_bits);
     if (c->storage == VRC_STORAGE_REFLECTION_CUBE ? (c->cube_resolution < 2 || c->cube_resolution > 128)
                                                    : c->cube_resolution != 0)
         FAIL("vrc_cache_load: '%s': cube_resolution %u does not fit storage %u", n,
              (unsigned)c->cube_resolution, (unsigned)c->storage);
-    if (!vrc__store_for(c->storage) || c->density_bits != 8)
-        return vrc__error(VRC_EUNSUPPORTED, "vrc_cache_load: '%s': storage %u, %u density bits are not supported "
-                          "by this build", n, (unsigned)c->storage, (unsigned)c->density_bits);
-    if (c->air_q > 254) FAIL("vrc_cache_load: '%s': air level %u outside 0..254", n, (unsigned)c->air_q);
+    if (!vrc__store_for(c->storage))
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_cache_load: '%s': storage %u is not supported by this build", n,
+                          (unsigned)c->storage);
+    if (c->air_q > (1u << c->density_bits) - 2)
+        FAIL("vrc_cache_load: '%s': air level %u outside 0..%u", n, (unsigned)c->air_q,
+             (unsigned)((1u << c->density_bits) - 2));
+    if (version >= 2 && fields_bytes >= FIELDS_V2_BYTES) {
+        c->window[0] = rd_f64(h + 296);
+        c->window[1] = rd_f64(h + 304);
+        if (!isfinite(c->window[0]) || !isfinite(c->window[1]) || c->window[0] == c->window[1])
+            FAIL("vrc_cache_load: '%s': window [%g, %g] is not finite or empty", n, c->window[0], c->window[1]);
+    } else {
+        /* format 1 did not record the window: voxel values are densities */
+        c->window[0] = 0.0;
+        c->window[1] = 1.0;
+    }
     c->step = rd_f64(h + 72);
     c->dt = rd_f64(h + 80);
     c->build_ms = rd_f64(h + 88);
@@ -673,6 +701,12 @@ static vrc_result check_contents(const vrc_cache *c, const char *name)
         if (c->density[i] <= c->air_q)
             FAIL("vrc_cache_load: '%s': sample %llu has density %u, at or below the air level %u", name,
                  (unsigned long long)i, (unsigned)c->density[i], (unsigned)c->air_q);
+    for (i = 0; c->density16 && i < c->n_samples; i++) {
+        uint32_t q = c->density16[i], max_q = (1u << c->density_bits) - 1;
+        if (q <= c->air_q || q > max_q)
+            FAIL("vrc_cache_load: '%s': sample %llu has density %u, outside the levels %u..%u above air", name,
+                 (unsigned long long)i, (unsigned)q, (unsigned)c->air_q + 1, (unsigned)max_q);
+    }
     if (c->storage == VRC_STORAGE_REFLECTION_CUBE && c->shade) {
         uint32_t texels = (uint32_t)vrc__cube_texels(c->cube_resolution);
         for (i = 0; i < c->n_samples; i++)
@@ -714,11 +748,11 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     uint32_t header_bytes, fields_bytes, n_sec, version, min_reader;
     section_info info[SEC_KNOWN + 1];
     const vrc__store *store;
-    uint8_t *segments = NULL; /* PACKED: the segment index as read */
+    uint8_t *segments = NULL; /* PACKED: the segment index as read (8 or 16-bit values) */
     vrc_cache *c;
     uint64_t rays, total;
     vrc_result rc;
-    int id, verify = !(p->flags & VRC_CACHE_LOAD_SKIP_CHECKSUMS);
+    int id, wide, verify = !(p->flags & VRC_CACHE_LOAD_SKIP_CHECKSUMS);
 
     c = (vrc_cache *)vrc__calloc(1, sizeof *c);
     if (!c) {
@@ -775,7 +809,7 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     if (version == 0 || min_reader == 0 || min_reader > version)
         BAD("vrc_cache_load: '%s': bad format version %u (reader %u)", n, (unsigned)version, (unsigned)min_reader);
 
-    CHECK(parse_fields(c, header, src));
+    CHECK(parse_fields(c, header, version, fields_bytes, src));
     CHECK(parse_sections(info, header + PREAMBLE_BYTES + fields_bytes, n_sec, header_bytes, src));
     CHECK(check_gaps(header + PREAMBLE_BYTES + fields_bytes, n_sec, header_bytes, src, verify));
     free(header);
@@ -787,14 +821,24 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     CHECK(check_section_size(info, SEC_RAY_RUN, (rays + 1) * 8, n));
     CHECK(check_section_size(info, SEC_RUNS, c->n_runs * 8, n));
     CHECK(check_section_size(info, SEC_RAY_T0, rays * 4, n));
+    wide = vrc__wide_density(c->density_bits);
+    /* the density and segment sections of the other depth have no place here */
+    if (info[wide ? SEC_DENSITY : SEC_DENSITY16].present || info[wide ? SEC_SEGMENTS : SEC_SEGMENTS16].present)
+        BAD("vrc_cache_load: '%s': a %s section in a cache of %u density bits", n,
+            section_names[info[wide ? SEC_DENSITY : SEC_DENSITY16].present ? (wide ? SEC_DENSITY : SEC_DENSITY16)
+                                                                            : (wide ? SEC_SEGMENTS : SEC_SEGMENTS16)],
+            (unsigned)c->density_bits);
     if (c->encoding == VRC_ENCODING_PLAIN) {
-        CHECK(check_section_size(info, SEC_DENSITY, c->n_samples, n));
-        if (info[SEC_SEGMENTS].present || info[SEC_RAY_BYTE].present || info[SEC_STREAM].present)
+        if (wide) CHECK(check_section_size(info, SEC_DENSITY16, c->n_samples * 2, n));
+        else CHECK(check_section_size(info, SEC_DENSITY, c->n_samples, n));
+        if (info[SEC_SEGMENTS].present || info[SEC_SEGMENTS16].present || info[SEC_RAY_BYTE].present ||
+            info[SEC_STREAM].present)
             BAD("vrc_cache_load: '%s': PACKED sections in a PLAIN cache", n);
     } else {
-        if (info[SEC_DENSITY].present) BAD("vrc_cache_load: '%s': a density section in a PACKED cache", n);
+        if (info[SEC_DENSITY].present || info[SEC_DENSITY16].present)
+            BAD("vrc_cache_load: '%s': a density section in a PACKED cache", n);
         CHECK(check_section_size(info, SEC_RAY_BYTE, (rays + 1) * 8, n));
-        if (!info[SEC_SEGMENTS].present || !info[SEC_STREAM].present)
+        if (!info[wide ? SEC_SEGMENTS16 : SEC_SEGMENTS].present || !info[SEC_STREAM].present)
             BAD("vrc_cache_load: '%s': a PACKED cache without its segments or stream", n);
         c->packed_bytes = info[SEC_STREAM].size; /* segments: checked against the rays below */
     }
@@ -818,7 +862,7 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     }
 
     for (id = 1; id <= SEC_KNOWN; id++) {
-        static const size_t elem[SEC_KNOWN + 1] = { 0, 8, 8, 4, 4, 1, 1, 1, 8, 1 };
+        static const size_t elem[SEC_KNOWN + 1] = { 0, 8, 8, 4, 4, 1, 1, 1, 8, 1, 2, 2 };
         uint8_t *data;
         if (!info[id].present) continue;
         if (mapping) {
@@ -838,7 +882,9 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
         case SEC_RAY_T0: c->ray_t0 = (float *)(void *)data; break;
         case SEC_DENSITY: c->density = data; break;
         case SEC_SHADE: c->shade = data; break;
-        case SEC_SEGMENTS: segments = data; break;
+        case SEC_DENSITY16: c->density16 = (uint16_t *)(void *)data; break;
+        case SEC_SEGMENTS:
+        case SEC_SEGMENTS16: segments = data; break;
         case SEC_RAY_BYTE: c->ray_byte = (uint64_t *)(void *)data; break;
         default: c->packed = data; break;
         }
@@ -851,15 +897,20 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     CHECK(vrc__cache_index_segments(c)); /* ray_segment; PLAIN: the empty-space index */
     if (c->encoding == VRC_ENCODING_PACKED) {
         /* the segment index is owned, also when the rest is mapped */
-        if (info[SEC_SEGMENTS].size != c->n_segments * 3)
-            BAD("vrc_cache_load: '%s': the segments section has %llu bytes, not %llu", n,
-                (unsigned long long)info[SEC_SEGMENTS].size, (unsigned long long)(c->n_segments * 3));
-        c->segment_range = (uint8_t *)vrc__malloc((size_t)info[SEC_SEGMENTS].size);
-        if (!c->segment_range) {
+        int sid = wide ? SEC_SEGMENTS16 : SEC_SEGMENTS;
+        uint64_t want = c->n_segments * 3 * (wide ? 2 : 1);
+        void *range;
+        if (info[sid].size != want)
+            BAD("vrc_cache_load: '%s': the %s section has %llu bytes, not %llu", n, section_names[sid],
+                (unsigned long long)info[sid].size, (unsigned long long)want);
+        range = vrc__malloc((size_t)want ? (size_t)want : 1);
+        if (!range) {
             rc = vrc__error(VRC_ENOMEM, "vrc_cache_load: out of memory");
             goto fail;
         }
-        memcpy(c->segment_range, segments, (size_t)info[SEC_SEGMENTS].size);
+        memcpy(range, segments, (size_t)want);
+        if (wide) c->segment_range16 = (uint16_t *)range;
+        else c->segment_range = (uint8_t *)range;
         if (!mapping) {
             free(segments);
             segments = NULL;

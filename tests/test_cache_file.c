@@ -213,10 +213,34 @@ static int same_stats(const vrc_cache *a, const vrc_cache *b)
     REQUIRE_OK(vrc_cache_get_stats(&sb, b));
     return sa.storage == sb.storage && sa.encoding == sb.encoding && sa.flags == sb.flags &&
            sa.width == sb.width && sa.height == sb.height && sa.density_bits == sb.density_bits &&
-           sa.samples == sb.samples && sa.runs == sb.runs && sa.step == sb.step && sa.build_ms == sb.build_ms;
+           sa.samples == sb.samples && sa.runs == sb.runs && sa.step == sb.step && sa.build_ms == sb.build_ms &&
+           sa.window[0] == sb.window[0] && sa.window[1] == sb.window[1];
+}
+
+/* 1 if both caches read back the same samples (indices, densities at
+ * their depth, records) on every ray. */
+static int same_rays(const vrc_cache *a, const vrc_cache *b)
+{
+    enum { CAP = 4096 };
+    static uint32_t ia[CAP], ib[CAP];
+    static uint16_t da[CAP], db[CAP];
+    static uint8_t ra[2 * CAP], rb[2 * CAP];
+    int32_t x, y;
+    for (y = 0; y < vrc_cache_height(a); y++)
+        for (x = 0; x < vrc_cache_width(a); x++) {
+            size_t na = 0, nb = 0;
+            REQUIRE_OK(vrc_cache_read_ray16(a, x, y, ia, da, ra, CAP, &na));
+            REQUIRE_OK(vrc_cache_read_ray16(b, x, y, ib, db, rb, CAP, &nb));
+            if (na != nb || memcmp(ia, ib, na * sizeof *ia) != 0 || memcmp(da, db, na * sizeof *da) != 0 ||
+                memcmp(ra, rb, na * vrc_cache_record_bytes(a)) != 0)
+                return 0;
+        }
+    return 1;
 }
 
 /* ---- tests ---------------------------------------------------------------- */
+
+static const char *format1_path; /* tests/data/cache-v1.vrcc (argv[1]) */
 
 static void test_options(void)
 {
@@ -315,18 +339,25 @@ static void test_round_trip(const fixture *f)
  * composited to the same images; a lazy cache loads shaded (its volume is
  * not in the file). Returns the bytes of a PACKED cube file for the
  * corruption tests. */
-static uint8_t *test_round_trip_kinds(const fixture *f, size_t *packed_size)
+/* Every storage x encoding x lazy x density depth saves and loads to the
+ * same composites, samples and stats. Returns the bytes of a PACKED
+ * reflection-cube file of `keep_bits` density bits (for the corruption
+ * tests) and, in *plain_wide, of a PLAIN 12-bit one. */
+static uint8_t *test_round_trip_kinds(const fixture *f, uint32_t keep_bits, size_t *packed_size, uint8_t **plain_wide,
+                                      size_t *plain_wide_size)
 {
     static const uint32_t storages[3] = { VRC_STORAGE_PRESHADE, VRC_STORAGE_REFLECTION_CUBE, VRC_STORAGE_NONE };
+    static const uint32_t depths[3] = { 8, 12, 16 };
     vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
     vrc_camera *cam = NULL;
     uint8_t *keep = NULL;
     char path[512];
-    int s, e, lazy;
+    int s, e, lazy, d;
     co.width = 41;
     co.height = 33;
     REQUIRE_OK(vrc_camera_orbit(&cam, f->volume, 50.0, 25.0, 1.1, &co));
     path_in_tmp(path, sizeof path, "kinds.vrcc");
+    for (d = 0; d < 3; d++)
     for (s = 0; s < 3; s++)
         for (e = VRC_ENCODING_PLAIN; e <= VRC_ENCODING_PACKED; e++)
             for (lazy = 0; lazy <= 1; lazy++) {
@@ -340,6 +371,8 @@ static uint8_t *test_round_trip_kinds(const fixture *f, size_t *packed_size)
                 bo.encoding = (uint32_t)e;
                 bo.flags = lazy ? VRC_BUILD_LAZY_SHADING : 0;
                 bo.cube_resolution = 20;
+                bo.density_bits = depths[d];
+                bo.air_threshold = 0.02;
                 REQUIRE_OK(vrc_cache_build(&orig, f->volume, cam, &bo));
                 CHECK_OK(vrc_cache_save(orig, path, NULL));
                 CHECK_OK(vrc_cache_load(&mapped, path, NULL));
@@ -353,12 +386,20 @@ static uint8_t *test_round_trip_kinds(const fixture *f, size_t *packed_size)
                     CHECK(same_composites(f, orig, read));
                     CHECK(same_composites(f, orig, mem));
                     CHECK(same_stats(orig, mem));
+                    CHECK(same_rays(orig, mapped));
+                    CHECK(same_rays(orig, read));
                     CHECK_OK(vrc_cache_get_stats(&st, mem));
-                    CHECK(st.storage == storages[s] && st.encoding == (uint32_t)e);
+                    CHECK(st.storage == storages[s] && st.encoding == (uint32_t)e && st.density_bits == depths[d]);
+                    CHECK(st.window[0] == 0.0 && st.window[1] == 255.0);
                 }
-                if (s == 1 && e == VRC_ENCODING_PACKED && !lazy) {
+                /* 8-bit files stay readable by format 1 readers; wider ones need format 2 */
+                if (bytes) CHECK(get32(bytes + 8) == 2 && get32(bytes + 12) == (depths[d] == 8 ? 1u : 2u));
+                if (s == 1 && e == VRC_ENCODING_PACKED && !lazy && depths[d] == keep_bits) {
                     keep = bytes;
                     *packed_size = size;
+                } else if (s == 0 && e == VRC_ENCODING_PLAIN && !lazy && depths[d] == 12) {
+                    *plain_wide = bytes;
+                    *plain_wide_size = size;
                 } else {
                     free(bytes);
                 }
@@ -370,6 +411,109 @@ static uint8_t *test_round_trip_kinds(const fixture *f, size_t *packed_size)
     unlink(path);
     vrc_camera_free(cam);
     return keep;
+}
+
+/* A PLAIN 12-bit file whose densities pass the top level (4095) or fall
+ * to air is refused, even with the checksums skipped: a level past the
+ * table would be read out of bounds. */
+static void test_wide_densities(const uint8_t *bytes, size_t size)
+{
+    vrc_cache_load_options skip = VRC_CACHE_LOAD_OPTIONS_INIT;
+    uint8_t *b = (uint8_t *)malloc(size), *e = section_entry((uint8_t *)bytes, 10);
+    static const uint16_t bad[2] = { 4096, 0 };
+    vrc_cache *c = NULL;
+    int k;
+    skip.flags = VRC_CACHE_LOAD_SKIP_CHECKSUMS;
+    CHECK(e != NULL && get64(e + 16) >= 2); /* the density16 section (id 10) */
+    CHECK(get32(bytes + 60) == 12);
+    for (k = 0; e && k < 2; k++) {
+        memcpy(b, bytes, size);
+        b[get64(e + 8)] = (uint8_t)bad[k];
+        b[get64(e + 8) + 1] = (uint8_t)(bad[k] >> 8);
+        CHECK_RC(vrc_cache_load_memory(&c, b, size, &skip), VRC_EFORMAT);
+        CHECK(strstr(vrc_error_message(), "outside the levels") != NULL);
+        CHECK(c == NULL);
+    }
+    /* a 12-bit cache cannot claim format 1 */
+    memcpy(b, bytes, size);
+    put32(b + 8, 1);
+    put32(b + 12, 1);
+    fix_header_crc(b);
+    CHECK_RC(vrc_cache_load_memory(&c, b, size, NULL), VRC_EFORMAT);
+    free(b);
+}
+
+/* tests/data/cache-v1.vrcc was saved by vrc 0.1 (cache format 1, recipe in
+ * tests/data/make_cache_v1.c): it still loads, mapped and read, and
+ * composites to the image of the same cache built now. */
+static void test_format1_file(const fixture *f)
+{
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+    vrc_cache_load_options lo = VRC_CACHE_LOAD_OPTIONS_INIT;
+    vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+    vrc_volume *v = NULL;
+    vrc_camera *cam = NULL;
+    vrc_cache *fresh = NULL, *old = NULL, *old_read = NULL;
+    size_t size = 0;
+    uint8_t *bytes = read_file(format1_path, &size);
+    CHECK(bytes != NULL);
+    if (!bytes) {
+        fprintf(stderr, "cannot read the format 1 file '%s'\n", format1_path);
+        return;
+    }
+    CHECK(get32(bytes + 8) == 1 && get32(bytes + 24) == 264); /* it is a format 1 file */
+    co.width = 16;
+    co.height = 16;
+    bo.encoding = VRC_ENCODING_PACKED;
+    bo.air_threshold = 0.05;
+    REQUIRE_OK(vrc_volume_create_phantom(&v, VRC_PHANTOM_SHEPP_LOGAN, 24, VRC_VOXEL_U8));
+    REQUIRE_OK(vrc_camera_orbit(&cam, v, 30, 20, 1, &co));
+    REQUIRE_OK(vrc_cache_build(&fresh, v, cam, &bo));
+    CHECK_OK(vrc_cache_load(&old, format1_path, NULL));
+    lo.flags = VRC_CACHE_LOAD_NO_MMAP;
+    CHECK_OK(vrc_cache_load(&old_read, format1_path, &lo));
+    if (old && old_read) {
+        CHECK(has_content(f, old));
+        CHECK(same_composites(f, fresh, old));
+        CHECK(same_composites(f, fresh, old_read));
+        CHECK(same_rays(fresh, old));
+        CHECK_OK(vrc_cache_get_stats(&st, old));
+        /* format 1 kept no window: it loads as [0, 1] */
+        CHECK(st.density_bits == 8 && st.window[0] == 0.0 && st.window[1] == 1.0);
+        CHECK(st.encoding == VRC_ENCODING_PACKED && st.samples > 100);
+    }
+    vrc_cache_free(old);
+    vrc_cache_free(old_read);
+    vrc_cache_free(fresh);
+    vrc_camera_free(cam);
+    vrc_volume_free(v);
+    free(bytes);
+}
+
+/* vrc_cache_stats version 1 callers (the struct without the window) get
+ * their fields and nothing written past them; version 2 gets the window. */
+static void test_stats_versions(const vrc_cache *cache)
+{
+    union {
+        vrc_cache_stats st;
+        uint8_t bytes[sizeof(vrc_cache_stats)];
+    } u;
+    size_t v1_size = offsetof(vrc_cache_stats, window), i;
+    int untouched = 1;
+    CHECK(VRC_CACHE_STATS_VERSION == 2);
+    memset(u.bytes, 0xA5, sizeof u.bytes);
+    u.st.version = 1;
+    CHECK_OK(vrc_cache_get_stats(&u.st, cache));
+    CHECK(u.st.density_bits == 8 && u.st.width == 37 && u.st.samples > 0 && u.st.step == 1.0);
+    for (i = v1_size; i < sizeof u.bytes; i++)
+        if (u.bytes[i] != 0xA5) untouched = 0;
+    CHECK(untouched);
+    u.st.version = 2;
+    CHECK_OK(vrc_cache_get_stats(&u.st, cache));
+    CHECK(u.st.window[0] == 0.0 && u.st.window[1] == 255.0); /* the u8 phantom's window */
+    u.st.version = 3;
+    CHECK_RC(vrc_cache_get_stats(&u.st, cache), VRC_EVERSION);
 }
 
 /* A camera that sees none of the volume: every section but the ray tables
@@ -592,14 +736,14 @@ static void test_versions(const fixture *f, const vrc_cache *orig, const uint8_t
     size_t xs = 0;
     /* a newer format that older readers must not read */
     memcpy(b, bytes, size);
-    put32(b + 8, 2);
-    put32(b + 12, 2);
+    put32(b + 8, VRC_CACHE_FILE_VERSION + 1);
+    put32(b + 12, VRC_CACHE_FILE_VERSION + 1);
     fix_header_crc(b);
     CHECK_RC(vrc_cache_load_memory(&c, b, size, NULL), VRC_EVERSION);
     CHECK(strstr(vrc_error_message(), "newer") != NULL || strstr(vrc_error_message(), "version") != NULL);
-    /* a newer format that still reads as version 1 */
+    /* a newer format that still reads as this one */
     memcpy(b, bytes, size);
-    put32(b + 8, 3);
+    put32(b + 8, VRC_CACHE_FILE_VERSION + 1);
     fix_header_crc(b);
     CHECK_OK(vrc_cache_load_memory(&c, b, size, NULL));
     if (c) CHECK(same_composites(f, orig, c));
@@ -696,7 +840,7 @@ static void test_failed_saves(const vrc_cache *cache)
     }
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
     fixture f;
     vrc_cache *cache;
@@ -710,6 +854,11 @@ int main(void)
         fprintf(stderr, "cannot create a temporary folder: %s\n", strerror(errno));
         return 1;
     }
+    if (argc < 2) {
+        fprintf(stderr, "usage: test_cache_file tests/data/cache-v1.vrcc\n");
+        return 1;
+    }
+    format1_path = argv[1];
     fixture_init(&f);
     test_options();
     test_round_trip(&f);
@@ -730,13 +879,29 @@ int main(void)
     test_limits(bytes, size);
     test_failed_saves(cache);
     free(bytes);
-    /* the same corruption tests on a PACKED reflection-cube file */
-    bytes = test_round_trip_kinds(&f, &size);
-    if (bytes) {
-        test_truncated(bytes, size);
-        test_bit_flips(&f, bytes, size);
-        free(bytes);
+    /* the same corruption tests on PACKED reflection-cube files of 8 and
+     * 12 bits and a PLAIN 16-bit one */
+    {
+        uint32_t keep_bits;
+        for (keep_bits = 8; keep_bits <= 12; keep_bits += 4) {
+            uint8_t *plain_wide = NULL;
+            size_t plain_wide_size = 0;
+            bytes = test_round_trip_kinds(&f, keep_bits, &size, &plain_wide, &plain_wide_size);
+            if (bytes) {
+                test_truncated(bytes, size);
+                test_bit_flips(&f, bytes, size);
+                free(bytes);
+            }
+            if (plain_wide && keep_bits == 12) {
+                test_truncated(plain_wide, plain_wide_size);
+                test_bit_flips(&f, plain_wide, plain_wide_size);
+                test_wide_densities(plain_wide, plain_wide_size);
+            }
+            free(plain_wide);
+        }
     }
+    test_format1_file(&f);
+    test_stats_versions(cache);
     unlink(path);
     vrc_cache_free(cache);
     fixture_free(&f);

@@ -19,8 +19,8 @@
 VRC_BEGIN_DECLS
 
 /** The cache file format version this library writes (and the newest it
- *  reads). */
-#define VRC_CACHE_FILE_VERSION 1
+ *  reads; format 1 files of vrc 0.1 still load, with window [0, 1]). */
+#define VRC_CACHE_FILE_VERSION 2
 
 /** Options of vrc_cache_save. NULL options mean all defaults. */
 typedef struct vrc_cache_save_options {
@@ -68,8 +68,8 @@ VRC_API vrc_result vrc_cache_load_options_init(vrc_cache_load_options *opts, uin
  *  no volume); it loads as a shaded cache.
  *
  *  Errors: VRC_EINVAL (NULL, bad options), VRC_EVERSION, VRC_EIO (with
- *  the file name and reason), VRC_ENOMEM, VRC_EUNSUPPORTED (density bits
- *  other than 8). Threading: any thread; composites may run on the cache
+ *  the file name and reason), VRC_ENOMEM. Every density depth is saved
+ *  (format 2; 8-bit caches stay readable by format 1 readers). Threading: any thread; composites may run on the cache
  *  meanwhile (a lazy cache's shading is safe to share, as in composites). */
 VRC_API vrc_result vrc_cache_save(const vrc_cache *cache, const char *path,
                                   const vrc_cache_save_options *opts);
