@@ -3,7 +3,8 @@
  * exactly the PLAIN samples on random and real volumes; the two-TF modes
  * against references computed here; a light change on a REFLECTION_CUBE
  * cache equals a fresh build with that light; concurrent composites of a
- * lazily shaded cache. */
+ * lazily shaded cache; the precision of 8, 12 and 16 density bits on a
+ * Hounsfield-unit phantom. */
 #define _POSIX_C_SOURCE 200809L
 #include "check.h"
 
@@ -457,6 +458,101 @@ static vrc_volume *load_data(const char *file, int32_t x, int32_t y, int32_t z)
     return v;
 }
 
+/* An int16 NRRD of Hounsfield units, made here: slabs along z (uniform
+ * in x and y) of air -1000 | bone 700 | fat -100 | soft tissue 40 (SOFT
+ * slices) | fat | bone | air, loaded with window -1024..3071 (12 bits of
+ * CT range: density (v + 1024) / 4095). */
+enum { HU_X = 12, HU_Y = 12, HU_Z = 40, HU_SOFT = 20 };
+
+static vrc_volume *hu_phantom(void)
+{
+    static const char header[] = "NRRD0004\ntype: int16\ndimension: 3\nsizes: 12 12 40\nencoding: raw\n"
+                                 "endian: little\nspacings: 1 1 1\n\n";
+    vrc_volume_load_options lo = VRC_VOLUME_LOAD_OPTIONS_INIT;
+    size_t n = (size_t)HU_X * HU_Y * HU_Z, hb = sizeof header - 1, i;
+    uint8_t *file = (uint8_t *)malloc(hb + 2 * n);
+    vrc_volume *v = NULL;
+    memcpy(file, header, hb);
+    for (i = 0; i < n; i++) {
+        int z = (int)(i / (HU_X * HU_Y));
+        int16_t hu = -1000;
+        if (z >= 4 && z < 36) hu = 700;          /* bone: z 4..5 and 34..35 */
+        if (z >= 6 && z < 34) hu = -100;         /* fat: z 6..9 and 30..33 */
+        if (z >= 10 && z < 10 + HU_SOFT) hu = 40; /* soft tissue: z 10..29 */
+        file[hb + 2 * i] = (uint8_t)(uint16_t)hu;
+        file[hb + 2 * i + 1] = (uint8_t)((uint16_t)hu >> 8);
+    }
+    lo.window[0] = -1024;
+    lo.window[1] = 3071;
+    REQUIRE_OK(vrc_volume_load_memory(&v, file, hb + 2 * n, &lo));
+    free(file);
+    return v;
+}
+
+/* A TF band 10 HU wide around 40 HU (a tent: opacity `peak` per unit
+ * length at 40, none at 35 and 45), in the relative domain of that window,
+ * 4096 entries: one per integer HU. At 8 bits the levels nearest 40 HU
+ * stand for 35.9 and 51.9 HU, so soft tissue is classified at a fifth of
+ * the band's opacity (aliased); at 12 bits level 1064 is 40 HU exactly,
+ * at 16 bits level 17028 is 40.005 HU, and both read the TF entry of 40 HU.
+ * The pixel through the soft tissue then has the analytic opacity
+ * 1 - (1 - peak)^HU_SOFT (step 1, HU_SOFT samples on the soft slices, the
+ * others outside the band). What is left is float rounding: the tent's
+ * evaluation at its peak (a few ulps) and HU_SOFT front-to-back steps
+ * (each below 1e-7 relative), far inside the bound of 1e-4 asserted. */
+static void test_precision(void)
+{
+    const double peak = 0.1, x35 = (35.0 + 1024) / 4095, x40 = (40.0 + 1024) / 4095, x45 = (45.0 + 1024) / 4095;
+    const float op[] = { 0.0f, 0.0f, (float)x35, 0.0f, (float)x40, (float)peak, (float)x45, 0.0f, 1.0f, 0.0f };
+    const double eye[3] = { 0, 0, 100 }, target[3] = { 0, 0, 0 }, up[3] = { 0, 1, 0 };
+    const double analytic = 1.0 - pow(1.0 - peak, HU_SOFT);
+    static const uint32_t depths[3] = { 8, 12, 16 };
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_volume *v = hu_phantom();
+    vrc_camera *cam = NULL;
+    vrc_tf *tf = NULL;
+    vrc_image *img = NULL, *direct = NULL;
+    int d;
+    co.projection = VRC_PROJECTION_ORTHOGRAPHIC;
+    co.width = co.height = 8;
+    co.ortho_height = 8; /* inside the slabs' 12 x 12 extent */
+    REQUIRE_OK(vrc_camera_look_at(&cam, eye, target, up, &co));
+    REQUIRE_OK(vrc_tf_from_points(&tf, NULL, 0, op, 5, 4096));
+    REQUIRE_OK(vrc_image_create(&img, 8, 8));
+    REQUIRE_OK(vrc_image_create(&direct, 8, 8));
+    for (d = 0; d < 3; d++) {
+        vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+        vrc_cache *c = NULL;
+        double alpha, err;
+        bo.density_bits = depths[d];
+        REQUIRE_OK(vrc_cache_build(&c, v, cam, &bo));
+        REQUIRE_OK(vrc_composite(img, c, tf, NULL));
+        REQUIRE_OK(vrc_render_direct(direct, v, cam, tf, &bo, NULL));
+        CHECK(same(img, direct));
+        alpha = vrc_image_data_const(img)[4 * (4 * 8 + 4) + 3];
+        err = fabs(alpha - analytic);
+        printf("precision: band 35..45 HU, %2u bits: soft-tissue pixel alpha %.6f, analytic %.6f, error %.2e\n",
+               (unsigned)depths[d], alpha, analytic, err);
+        if (depths[d] == 8) CHECK(err > 0.3); /* aliased: 1 - (1 - peak/5)^20 = 0.33 */
+        else CHECK(err <= 1e-4);
+        vrc_cache_free(c);
+    }
+    /* the default depth of these float voxels (int16 files load as f32) is 16 */
+    {
+        vrc_cache *c = NULL;
+        vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+        REQUIRE_OK(vrc_cache_build(&c, v, cam, NULL));
+        CHECK_OK(vrc_cache_get_stats(&st, c));
+        CHECK(st.density_bits == 16 && st.window[0] == -1024 && st.window[1] == 3071);
+        vrc_cache_free(c);
+    }
+    vrc_image_free(img);
+    vrc_image_free(direct);
+    vrc_tf_free(tf);
+    vrc_camera_free(cam);
+    vrc_volume_free(v);
+}
+
 int main(void)
 {
     vrc_volume *sl = NULL, *ml = NULL, *rnd, *neghip;
@@ -489,6 +585,7 @@ int main(void)
     test_cube_error(sl, tfs[2]);
     test_lazy_concurrent(sl, tfs[3], skin);
     test_lazy_keeps_volume(tfs[4]);
+    test_precision();
 
     for (i = 0; i < 5; i++) vrc_tf_free(tfs[i]);
     vrc_tf_free(skin);
