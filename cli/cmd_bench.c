@@ -12,13 +12,17 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: vrc bench [--volume FILE [--dims X,Y,Z --type T] [--spacing SX,SY,SZ] [--window LO,HI]]\n"
                "                 [--size WxH] [--frames N] [--step S] [--air A] [--threads N]\n"
-               "                 [--azimuth DEG] [--elevation DEG] [--zoom Z] [--roll DEG] [--ortho] [--json] [--quick]\n\n"
+               "                 [--azimuth DEG] [--elevation DEG] [--zoom Z] [--roll DEG] [--ortho] [--json] [--quick]\n"
+               "                 [--density-bits 8|12|16]\n\n"
                "FILE: NRRD, MetaImage or raw (with --dims and --type, as in 'vrc render').\n"
                "Without --volume, uses a procedural 256^3 body of air, soft and hard material.\n"
                "Composites N different TFs (default 16; a ramp whose threshold moves, as when a user\n"
                "drags a control point) and reports medians. Then a table of every storage kind and\n"
                "run encoding, lazy shading, a light change on a reflection-cube cache against a\n"
                "rebuild, and the cube's error against preshading (--quick leaves these out).\n"
+               "The composite at 12 and 16 density bits against 8 (PLAIN and PACKED preshade caches,\n"
+               "same TFs) is always measured; an 8-bit volume is widened to u16 (v * 257, the same\n"
+               "densities) for it, as CT data would be.\n"
                "--json prints one JSON object.\n");
 }
 
@@ -121,6 +125,70 @@ static void image_error(const vrc_image *a, const vrc_image *b, double *max, dou
     }
     *max = m;
     *mean = sum / (double)n;
+}
+
+/* An 8-bit volume as u16 with the same densities (v * 257 over 0..65535),
+ * so the depths compare on one volume; others are kept (NULL). */
+static vrc_result widen_u8(const vrc_volume *vol, vrc_volume **out, uint16_t **voxels)
+{
+    vrc_volume_desc d = VRC_VOLUME_DESC_INIT;
+    const uint8_t *v8 = (const uint8_t *)vrc_volume_voxels(vol);
+    size_t n, i;
+    *out = NULL;
+    *voxels = NULL;
+    if (vrc_volume_voxel_type(vol) != VRC_VOXEL_U8) return VRC_OK;
+    vrc_volume_dims(vol, d.dims);
+    vrc_volume_spacing(vol, d.spacing);
+    n = (size_t)d.dims[0] * (size_t)d.dims[1] * (size_t)d.dims[2];
+    *voxels = (uint16_t *)malloc(n * sizeof(uint16_t));
+    if (!*voxels) return VRC_ENOMEM;
+    for (i = 0; i < n; i++) (*voxels)[i] = (uint16_t)(v8[i] * 257u);
+    d.voxel_type = VRC_VOXEL_U16;
+    d.window[0] = 0;
+    d.window[1] = 65535;
+    d.flags = VRC_VOLUME_BORROW;
+    return vrc_volume_create(out, *voxels, n * sizeof(uint16_t), &d);
+}
+
+/* Composite time at 12 and 16 density bits against 8 on one view and the
+ * same TFs, for a PLAIN and a PACKED preshade cache: one line each (or
+ * JSON keys), as ratios measured side by side. */
+static int bench_depths(const vrc_volume *vol, const vrc_camera *cam, vrc_build_options bo, vrc_tf **tfs,
+                        int frames, int32_t threads, int json)
+{
+    static const uint32_t depths[3] = { 8, 12, 16 };
+    vrc_volume *wide = NULL;
+    uint16_t *voxels = NULL;
+    double ms[2][3] = { { 0, 0, 0 }, { 0, 0, 0 } };
+    int e, d;
+    vrc_result r = widen_u8(vol, &wide, &voxels);
+    for (e = 0; e < 2 && r == VRC_OK; e++)
+        for (d = 0; d < 3 && r == VRC_OK; d++) {
+            vrc_cache *c = NULL;
+            double gbps;
+            bo.storage = VRC_STORAGE_PRESHADE;
+            bo.encoding = e ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
+            bo.flags = 0;
+            bo.density_bits = depths[d];
+            r = vrc_cache_build(&c, wide ? wide : vol, cam, &bo);
+            if (r == VRC_OK) r = time_composites(c, tfs, frames, threads, &ms[e][d], &gbps);
+            vrc_cache_free(c);
+        }
+    vrc_volume_free(wide);
+    free(voxels);
+    if (r != VRC_OK) return cli_fail("bench", "density depths", r);
+    if (json)
+        printf(", \"composite_ms_8bit\": %.3f, \"composite_ms_12bit\": %.3f, \"composite_ms_16bit\": %.3f, "
+               "\"ratio_12_vs_8\": %.3f, \"ratio_16_vs_8\": %.3f, \"packed_composite_ms_8bit\": %.3f, "
+               "\"packed_ratio_12_vs_8\": %.3f, \"packed_ratio_16_vs_8\": %.3f",
+               ms[0][0], ms[0][1], ms[0][2], ms[0][1] / ms[0][0], ms[0][2] / ms[0][0], ms[1][0],
+               ms[1][1] / ms[1][0], ms[1][2] / ms[1][0]);
+    else
+        printf("  density bits 8/12/16  %6.2f / %.2f / %.2f ms plain (12: %.2fx, 16: %.2fx of 8), "
+               "packed %.2fx, %.2fx%s\n",
+               ms[0][0], ms[0][1], ms[0][2], ms[0][1] / ms[0][0], ms[0][2] / ms[0][0], ms[1][1] / ms[1][0],
+               ms[1][2] / ms[1][0], wide ? " (widened to u16)" : "");
+    return CLI_OK;
 }
 
 /* The method's variants on the same view: every storage x encoding, lazy
@@ -319,6 +387,11 @@ int cli_bench(int argc, char **argv)
             if (!cli_parse_double(val, &bo.air_threshold)) return cli_usage_error("bench", "bad --air '%s'", val);
         } else if ((val = cli_arg_value(argc, argv, &i, "--threads", &missing)) != NULL) {
             if (!cli_parse_int(val, 0, 256, &threads)) return cli_usage_error("bench", "bad --threads '%s'", val);
+        } else if ((val = cli_arg_value(argc, argv, &i, "--density-bits", &missing)) != NULL) {
+            long bits;
+            if (!cli_parse_int(val, 8, 16, &bits) || (bits != 8 && bits != 12 && bits != 16))
+                return cli_usage_error("bench", "bad --density-bits '%s' (8, 12 or 16)", val);
+            bo.density_bits = (uint32_t)bits;
         } else if (cli_is_flag(argv[i], "--json")) {
             json = 1;
         } else if (cli_is_flag(argv[i], "--quick")) {
@@ -394,6 +467,7 @@ int cli_bench(int argc, char **argv)
         printf("  memcpy bandwidth      %10.2f GB/s\n", mem);
         printf("  bandwidth fraction    %10.3f\n", mem > 0 ? gbps / mem : 0.0);
     }
+    if (rc == CLI_OK) rc = bench_depths(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
     if (rc == CLI_OK && !quick) rc = bench_method(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
     if (json && rc == CLI_OK) printf("}\n");
     for (f = 0; tfs && f < frames; f++) vrc_tf_free(tfs[f]);

@@ -12,6 +12,8 @@ static void usage(FILE *f)
                "         --size WxH (512x512)\n"
                "build:   --step S (1 voxel) --air A (density of air, 0) --storage preshade|cube|none\n"
                "         --encoding plain|packed --lazy --cube-res N (32) --threads N (0 = all cores)\n"
+               "         --density-bits 8|12|16 (default: 8 for 8-bit voxels, 12 for wider integer\n"
+               "         voxels whose window spans <= 4095 values, else 16)\n"
                "shading: --light X,Y,Z (toward the light; default: from the eye) --ambient A (0.25)\n"
                "         --diffuse D (0.75) --specular S (0.35) --shininess N (24)\n");
 }

@@ -365,6 +365,10 @@ int cli_build_arg(const char *cmd, int argc, char **argv, int *i, cli_build *b)
     } else if ((val = cli_arg_value(argc, argv, i, "--cube-res", &missing)) != NULL) {
         if (!cli_parse_int(val, 2, 128, &n)) return -cli_usage_error(cmd, "bad --cube-res '%s' (2..128)", val);
         o->cube_resolution = (uint32_t)n;
+    } else if ((val = cli_arg_value(argc, argv, i, "--density-bits", &missing)) != NULL) {
+        if (!cli_parse_int(val, 8, 16, &n) || (n != 8 && n != 12 && n != 16))
+            return -cli_usage_error(cmd, "bad --density-bits '%s' (8, 12 or 16)", val);
+        o->density_bits = (uint32_t)n;
     } else {
         return missing ? -cli_usage_error(cmd, "%s needs a value", argv[*i]) : 0;
     }
