@@ -169,8 +169,9 @@ typedef struct vrc_cache_stats {
     double   bytes_per_sample;
     double   step;
     double   build_ms;
+    double   window[2];
 } vrc_cache_stats;
-#define VRC_CACHE_STATS_VERSION 1
+#define VRC_CACHE_STATS_VERSION 2
 vrc_result vrc_cache_get_stats(vrc_cache_stats *stats, const vrc_cache *cache);
 
 /* composite.h */
@@ -249,6 +250,8 @@ CACHE_EXTRA = r"""
 uint32_t vrc_cache_record_bytes(const vrc_cache *cache);
 vrc_result vrc_cache_read_ray(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index,
                               uint8_t *density, uint8_t *record, size_t capacity, size_t *count);
+vrc_result vrc_cache_read_ray16(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index,
+                                uint16_t *density, uint8_t *record, size_t capacity, size_t *count);
 """
 
 # vrc/phantom.h

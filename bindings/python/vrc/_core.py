@@ -1014,6 +1014,8 @@ class CacheStats:
     bytes_per_sample: float
     step: float
     build_ms: float
+    #: voxel values of densities 0 and 1 (None from a library before 0.2)
+    window: object = None
 
     def as_dict(self):
         from dataclasses import asdict
@@ -1062,6 +1064,8 @@ class Cache(_Handle):
         keeps the volume, and its NumPy array, alive).
         shading: a vrc.Shading (None = defaults). threads: 0/None = one per
         core. max_bytes: cache size limit (None = 8 GiB).
+        density_bits: 8, 12 or 16 (None = by voxel type: 8 for uint8, 12
+        for wider integers whose window spans at most 4095 values, else 16).
         progress: callable(fraction) called on this thread; a true return
         cancels (vrc.Cancelled); an exception raised in it cancels the build
         and is re-raised here."""
@@ -1100,8 +1104,13 @@ class Cache(_Handle):
         """A CacheStats (vrc_cache_get_stats)."""
         s = ffi.new("vrc_cache_stats *")
         s.version = lib.VRC_CACHE_STATS_VERSION
-        check(lib.vrc_cache_get_stats(s, self._handle()))
+        rc = lib.vrc_cache_get_stats(s, self._handle())
+        if rc == lib.VRC_EVERSION:  # a 0.1 library: stats version 1, no window
+            s.version = 1
+            rc = lib.vrc_cache_get_stats(s, self._handle())
+        check(rc)
         return CacheStats(
+            window=(float(s.window[0]), float(s.window[1])) if s.version >= 2 else None,
             storage=_name_of(_STORAGES, s.storage), encoding=_name_of(_ENCODINGS, s.encoding),
             flags=int(s.flags), width=int(s.width), height=int(s.height),
             density_bits=int(s.density_bits), cube_resolution=int(s.cube_resolution),
@@ -1166,24 +1175,31 @@ class Cache(_Handle):
 
     def read_ray(self, x, y):
         """The stored samples of the ray of pixel (x, y), front to back
-        (vrc_cache_read_ray): a RaySamples of NumPy arrays `index`
-        (uint32, the sample's position along the ray in steps), `density`
-        (uint8, quantized) and `record` (uint8, shape (n, record_bytes))."""
+        (vrc_cache_read_ray, vrc_cache_read_ray16): a RaySamples of NumPy
+        arrays `index` (uint32, the sample's position along the ray in
+        steps), `density` (the quantized level: uint8 for an 8-bit cache,
+        uint16 for 12 and 16 bits) and `record` (uint8, shape (n,
+        record_bytes))."""
         if not has("vrc_cache_read_ray"):
             raise _missing("vrc_cache_read_ray")
         p = self._handle()
         xi, yi = _int(x, "x"), _int(y, "y")
         rb = int(lib.vrc_cache_record_bytes(p))
+        wide = self.stats.density_bits > 8
+        if wide and not has("vrc_cache_read_ray16"):
+            raise _missing("vrc_cache_read_ray16")
+        read, dtype, ctype = ((lib.vrc_cache_read_ray16, np.uint16, "uint16_t[]") if wide else
+                              (lib.vrc_cache_read_ray, np.uint8, "uint8_t[]"))
         count = ffi.new("size_t *")
         while True:
             n = int(count[0])
             index = np.empty(n, np.uint32)
-            density = np.empty(n, np.uint8)
+            density = np.empty(n, dtype)
             record = np.empty((n, rb), np.uint8)
-            rc = lib.vrc_cache_read_ray(
+            rc = read(
                 p, xi, yi,
                 ffi.from_buffer("uint32_t[]", index, require_writable=True),
-                ffi.from_buffer("uint8_t[]", density, require_writable=True),
+                ffi.from_buffer(ctype, density, require_writable=True),
                 ffi.from_buffer("uint8_t[]", record, require_writable=True) if rb else ffi.NULL,
                 n, count)
             if rc == lib.VRC_EBUFS and int(count[0]) > n:
