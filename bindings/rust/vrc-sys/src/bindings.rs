@@ -203,9 +203,11 @@ pub struct vrc_cache_stats {
     pub bytes_per_sample: f64,
     pub step: f64,
     pub build_ms: f64,
+    // version 2
+    pub window: [f64; 2],
 }
 
-pub const VRC_CACHE_STATS_VERSION: u32 = 1;
+pub const VRC_CACHE_STATS_VERSION: u32 = 2;
 
 // ---- composite.h ------------------------------------------------------------
 
@@ -293,7 +295,7 @@ pub const VRC_VOLUME_LOAD_OPTIONS_VERSION: u32 = 1;
 
 // ---- cache_file.h -----------------------------------------------------------
 
-pub const VRC_CACHE_FILE_VERSION: u32 = 1;
+pub const VRC_CACHE_FILE_VERSION: u32 = 2;
 
 /// Options of `vrc_cache_save`.
 #[repr(C)]
@@ -487,6 +489,16 @@ extern "C" {
         y: i32,
         index: *mut u32,
         density: *mut u8,
+        record: *mut u8,
+        capacity: usize,
+        count: *mut usize,
+    ) -> vrc_result;
+    pub fn vrc_cache_read_ray16(
+        cache: *const vrc_cache,
+        x: i32,
+        y: i32,
+        index: *mut u32,
+        density: *mut u16,
         record: *mut u8,
         capacity: usize,
         count: *mut usize,

@@ -140,7 +140,9 @@ pub struct BuildOptions {
     /// Densities at or below this (in [0, 1], after quantization) are air.
     /// Default 0.
     pub air_threshold: f64,
-    /// Density bits; 8 (the default) is the only value supported yet.
+    /// Density bits: 8, 12 or 16 (2^bits levels). 0 (the default) = by
+    /// the volume's voxel type: 8 for u8; 12 for wider integers whose
+    /// window spans at most 4095 values, else 16; 16 for f32.
     pub density_bits: u32,
     /// Reflection-cube texels per edge; 0 = 32.
     pub cube_resolution: u32,
@@ -160,7 +162,7 @@ impl Default for BuildOptions {
             lazy_shading: false,
             step: 1.0,
             air_threshold: 0.0,
-            density_bits: 8,
+            density_bits: 0,
             cube_resolution: 0,
             threads: 0,
             max_bytes: 0,
@@ -188,6 +190,11 @@ impl BuildOptions {
     /// Sets the step.
     pub fn step(mut self, step: f64) -> Self {
         self.step = step;
+        self
+    }
+    /// Sets the density bits (8, 12 or 16; 0 = by voxel type).
+    pub fn density_bits(mut self, bits: u32) -> Self {
+        self.density_bits = bits;
         self
     }
     /// Sets the air threshold.
@@ -376,7 +383,7 @@ pub struct CacheStats {
     pub width: u32,
     /// Image height.
     pub height: u32,
-    /// Density bits.
+    /// Density bits: 8, 12 or 16.
     pub density_bits: u32,
     /// Reflection-cube texels per edge (0 unless ReflectionCube).
     pub cube_resolution: u32,
@@ -394,6 +401,9 @@ pub struct CacheStats {
     pub step: f64,
     /// Wall time of the build in milliseconds.
     pub build_ms: f64,
+    /// The voxel values of densities 0 and 1 (the built volume's window;
+    /// [0, 1] for a cache from a format 1 file).
+    pub window: [f64; 2],
 }
 
 /// The stored samples of one ray ([`Cache::read_ray`]).
@@ -401,8 +411,8 @@ pub struct CacheStats {
 pub struct RaySamples {
     /// Index of each sample along the ray (distance t0 + index * step).
     pub index: Vec<u32>,
-    /// Quantized density of each sample.
-    pub density: Vec<u8>,
+    /// Quantized density of each sample: its level, 0 .. 2^density_bits - 1.
+    pub density: Vec<u16>,
     /// The shading records, `record_bytes` per sample.
     pub record: Vec<u8>,
     /// Bytes of one record.
@@ -590,6 +600,7 @@ impl<'a> Cache<'a> {
             bytes_per_sample: s.bytes_per_sample,
             step: s.step,
             build_ms: s.build_ms,
+            window: s.window,
         })
     }
 
@@ -634,14 +645,15 @@ impl<'a> Cache<'a> {
     }
 
     /// The stored samples of the ray of pixel (x, y), front to back,
-    /// decoded whatever the encoding. Errors: `InvalidArgument` (pixel
-    /// outside the image).
+    /// decoded whatever the encoding and density depth
+    /// (`vrc_cache_read_ray16`). Errors: `InvalidArgument` (pixel outside
+    /// the image).
     pub fn read_ray(&self, x: u32, y: u32) -> Result<RaySamples> {
         let (xi, yi) = (to_i32(x as usize, "x")?, to_i32(y as usize, "y")?);
         let mut count = 0usize;
         // SAFETY: NULL outputs with capacity 0 only ask for the count.
         let rc = unsafe {
-            sys::vrc_cache_read_ray(
+            sys::vrc_cache_read_ray16(
                 self.raw.as_ptr(),
                 xi,
                 yi,
@@ -665,7 +677,7 @@ impl<'a> Cache<'a> {
         let rec = if rb == 0 { ptr::null_mut() } else { out.record.as_mut_ptr() };
         // SAFETY: each buffer holds `count` samples.
         check(unsafe {
-            sys::vrc_cache_read_ray(
+            sys::vrc_cache_read_ray16(
                 self.raw.as_ptr(),
                 xi,
                 yi,

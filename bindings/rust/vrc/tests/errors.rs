@@ -69,7 +69,7 @@ fn bad_build_options() {
         ErrorCode::InvalidArgument,
         "air_threshold",
     );
-    let o = BuildOptions { density_bits: 12, ..Default::default() };
+    let o = BuildOptions { density_bits: 13, ..Default::default() };
     expect_err(Cache::build(&volume, &camera, &o), ErrorCode::Unsupported, "density_bits");
     expect_err(Cache::build(&volume, &camera, &BuildOptions::default().max_bytes(64)), ErrorCode::Limit, "");
 }
