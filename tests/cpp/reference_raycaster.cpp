@@ -202,8 +202,9 @@ bool clip_ray(const glm::dvec3 &o, const glm::dvec3 &d, const glm::dvec3 &half, 
 
 namespace {
 
-/* Bytes as the conventions quantize a value in [0, 1]. */
-int quantize(double x) { return int(std::floor(x * 255.0 + 0.5)); }
+/* Bytes as the conventions quantize a value in [0, 1] (densities: to
+ * levels 0..max_q, max_q = 2^density_bits - 1, half up likewise). */
+int quantize(double x, int max_q = 255) { return int(std::floor(x * double(max_q) + 0.5)); }
 
 /* How many bytes the quantized x may be off when x*255 carries an error of
  * up to eps: the largest |floor(y) - floor(x*255+0.5)| for y within eps of
@@ -217,16 +218,17 @@ int byte_deviation(double x, double eps)
 }
 
 struct Classifier {
-    std::vector<glm::dvec4> lut; /* 256 premultiplied, corrected entries */
-    int air_q = 0;
+    std::vector<glm::dvec4> lut; /* max_q + 1 premultiplied, corrected entries */
+    int air_q = 0, max_q = 255;
 
-    Classifier(const Table &tf, double step, double air_threshold)
+    Classifier(const Table &tf, double step, double air_threshold, int density_bits)
     {
-        air_q = quantize(air_threshold);
-        const size_t E = tf.size();
-        lut.resize(256);
-        for (int q = 0; q < 256; ++q) {
-            const size_t idx = (size_t(q) * (E - 1) * 2 + 255) / 510; /* floor(q(E-1)/255 + 1/2) */
+        max_q = (1 << density_bits) - 1;
+        air_q = quantize(air_threshold, max_q);
+        const size_t E = tf.size(), M = size_t(max_q);
+        lut.resize(M + 1);
+        for (int q = 0; q <= max_q; ++q) {
+            const size_t idx = (size_t(q) * (E - 1) * 2 + M) / (2 * M); /* floor(q(E-1)/max_q + 1/2) */
             const glm::dvec4 &c = tf[idx];
             const double a = 1.0 - std::pow(1.0 - c.a, step);
             lut[size_t(q)] = (q <= air_q) ? glm::dvec4(0.0) : glm::dvec4(glm::dvec3(c) * a, a);
@@ -242,7 +244,8 @@ struct Classifier {
 };
 
 /* Margin, in units of d * 255, within which single-precision density
- * interpolation may round to the other byte (its error is a few 1e-7). */
+ * interpolation may round to the other byte (its error is a few 1e-7);
+ * it scales with the levels (d * max_q). */
 constexpr double kQuantEps = 2.5e-4;
 /* Opacity accumulated in single precision may sit this far from ours. */
 constexpr double kTermEps = 2e-5;
@@ -273,7 +276,7 @@ struct Tracer {
 
     int q_at(const glm::dvec3 &o, const glm::dvec3 &d, double t) const
     {
-        return quantize(vol.sample(o + t * d));
+        return quantize(vol.sample(o + t * d), cls.max_q);
     }
 
     /* Largest gradient magnitude at the corners of the cell holding `pos`. */
@@ -302,11 +305,11 @@ struct Tracer {
             const glm::dvec3 pos = o + t * d;
             glm::dvec3 g;
             const double dens = vol.sample(pos, &g);
-            const double y = dens * 255.0 + 0.5;
+            const double y = dens * double(cls.max_q) + 0.5, qeps = kQuantEps * double(cls.max_q) / 255.0;
             const int q = int(std::floor(y));
             const double yfr = y - std::floor(y);
-            if ((yfr < kQuantEps && q > 0 && !cls.same(q, q - 1)) ||
-                (yfr > 1.0 - kQuantEps && q < 255 && !cls.same(q, q + 1)))
+            if ((yfr < qeps && q > 0 && !cls.same(q, q - 1)) ||
+                (yfr > 1.0 - qeps && q < cls.max_q && !cls.same(q, q + 1)))
                 out.why |= kWhyDensity;
             if (cls.is_air(q)) continue;
             const glm::dvec4 &e = cls.lut[size_t(q)];
@@ -361,7 +364,7 @@ Image render(const Volume &vol, const Camera &cam, const Table &tf, const Params
     img.height = cam.height;
     img.pixels.resize(size_t(cam.width) * size_t(cam.height));
 
-    const Classifier cls(tf, p.step, p.air_threshold);
+    const Classifier cls(tf, p.step, p.air_threshold, p.density_bits);
     const glm::dvec3 half = vol.half_extent();
     /* View direction from the GLM view matrix: its third row is -forward. */
     const glm::dvec3 forward = -glm::dvec3(cam.view[0][2], cam.view[1][2], cam.view[2][2]);

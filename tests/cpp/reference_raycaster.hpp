@@ -106,6 +106,7 @@ struct Params {
     double step = 1.0;           /* units of the smallest spacing */
     double air_threshold = 0.0;
     double termination = 0.99;
+    int density_bits = 8;        /* densities quantize to 2^bits levels */
     glm::dvec4 background{0.0};  /* premultiplied */
     Shading shading;
 };

@@ -230,6 +230,7 @@ struct Options {
     vrc_shading shading = VRC_SHADING_INIT;
     uint32_t storage = VRC_STORAGE_DEFAULT;
     uint32_t build_flags = 0;
+    uint32_t density_bits = 8;
     /* a feature the library may not have yet: VRC_EUNSUPPORTED is
      * reported as NOT RUN (and counted), anything else is checked */
     bool may_be_unsupported = false;
@@ -291,6 +292,7 @@ void run_case(const TestVolume &vol, const View &view, const TestTf &tf, const O
     bo.air_threshold = o.air;
     bo.storage = o.storage;
     bo.flags = o.build_flags;
+    bo.density_bits = o.density_bits;
     bo.threads = 2;
     if (o.custom_shading) bo.shading = &o.shading;
     vrc_composite_options cpo = VRC_COMPOSITE_OPTIONS_INIT;
@@ -324,6 +326,7 @@ void run_case(const TestVolume &vol, const View &view, const TestTf &tf, const O
     p.step = o.step > 0 ? o.step : 1.0;
     p.air_threshold = o.air;
     p.termination = o.termination > 0 ? o.termination : 0.99;
+    p.density_bits = int(o.density_bits);
     p.background = o.background;
     p.shading.shaded = o.storage != VRC_STORAGE_NONE;
     if (o.custom_shading) {
@@ -535,6 +538,19 @@ void group_options()
     o.build_flags = VRC_BUILD_LAZY_SHADING;
     o.may_be_unsupported = true;
     run_case(u8, orbit_view(290, -15), ramp, o, " lazy");
+
+    /* 12 and 16 density bits: the reference quantizes to as many levels */
+    for (uint32_t bits : {12u, 16u}) {
+        char tag[32];
+        o = Options();
+        o.density_bits = bits;
+        std::snprintf(tag, sizeof tag, " bits%u", unsigned(bits));
+        run_case(u8, v, ramp, o, tag);
+        run_case(an, orbit_view(150, 25), spike, o, tag);
+        o.storage = VRC_STORAGE_NONE;
+        std::snprintf(tag, sizeof tag, " bits%u storage-none", unsigned(bits));
+        run_case(an, orbit_view(100, -20, true), ramp, o, tag);
+    }
 
     o = Options();
     o.storage = VRC_STORAGE_NONE;
