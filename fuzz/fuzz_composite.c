@@ -34,7 +34,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     int k;
 
     if (size < 16 + 64) return 0;
-    /* header: dims 2..9 each, view, step, storage */
+    /* header: dims 2..9 each, view, step, storage, air, termination, depth */
     d.voxel_type = VRC_VOXEL_U8;
     d.dims[0] = 2 + data[0] % 8;
     d.dims[1] = 2 + data[1] % 8;
@@ -46,6 +46,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     bo.step = 0.25 + (data[7] % 8) * 0.25;
     bo.storage = (data[8] & 1) ? VRC_STORAGE_NONE : VRC_STORAGE_PRESHADE;
     bo.air_threshold = (data[9] % 4) * 0.1;
+    bo.density_bits = data[11] % 3 == 0 ? 8 : data[11] % 3 == 1 ? 12 : 16;
     opts.termination = 0.5 + (data[10] % 6) * 0.1;
     for (k = 0; k < 64; k++) table[k] = (float)data[16 + k] / 255.0f;
     data += 16 + 64;

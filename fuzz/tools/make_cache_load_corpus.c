@@ -76,6 +76,25 @@ int main(int argc, char **argv)
             vrc_cache_free(cache);
             vrc_camera_free(cam);
         }
+    for (s = 0; s < 2; s++) {
+        /* 12 and 16 density bits (format 2: u16 densities and segment ranges) */
+        vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+        vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+        vrc_camera *cam = NULL;
+        vrc_cache *cache = NULL;
+        co.width = 6;
+        co.height = 5;
+        bo.density_bits = s ? 16 : 12;
+        bo.encoding = s ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
+        bo.storage = s ? VRC_STORAGE_REFLECTION_CUBE : VRC_STORAGE_PRESHADE;
+        bo.cube_resolution = 4;
+        if (vrc_camera_orbit(&cam, vol, 30.0, 10.0, 1.0, &co) != VRC_OK) die("camera");
+        if (vrc_cache_build(&cache, vol, cam, &bo) != VRC_OK) die("build");
+        snprintf(path, sizeof path, "%s/valid_bits%d_%s.vrcc", argv[1], s ? 16 : 12, s ? "packed_cube" : "plain");
+        if (vrc_cache_save(cache, path, NULL) != VRC_OK) die("save");
+        vrc_cache_free(cache);
+        vrc_camera_free(cam);
+    }
     {
         /* a view that misses the volume: empty sections */
         vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;

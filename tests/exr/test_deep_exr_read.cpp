@@ -271,10 +271,12 @@ int main()
     vrc_tf *tf = nullptr;
     REQUIRE_OK(vrc_tf_from_points(&tf, color, 3, op, 4, 0));
 
-    // every storage, PLAIN and PACKED, eager and lazy: 3 x 2 x 2 cases
+    // every storage, PLAIN and PACKED, eager and lazy, 8, 12 and 16 density
+    // bits: 3 x 2 x 2 x 3 cases
     const uint32_t storages[3] = { VRC_STORAGE_PRESHADE, VRC_STORAGE_NONE, VRC_STORAGE_REFLECTION_CUBE };
-    for (int kind = 0; kind < 12; kind++) {
-        int s = kind % 3, packed = (kind / 3) % 2, lazy = kind / 6;
+    const uint32_t depths[3] = { 8, 12, 16 };
+    for (int kind = 0; kind < 36; kind++) {
+        int s = kind % 3, packed = (kind / 3) % 2, lazy = (kind / 6) % 2;
         vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
         co.width = 48;
         co.height = 36;
@@ -285,6 +287,7 @@ int main()
         bo.storage = storages[s];
         bo.encoding = packed ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
         bo.flags = lazy ? VRC_BUILD_LAZY_SHADING : 0;
+        bo.density_bits = depths[kind / 12];
         bo.step = s == 1 ? 0.6 : 1.0;
         vrc_cache *cache = nullptr;
         REQUIRE_OK(vrc_cache_build(&cache, vol, cam, &bo));
