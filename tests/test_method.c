@@ -535,6 +535,28 @@ static void test_precision(void)
                (unsigned)depths[d], alpha, analytic, err);
         if (depths[d] == 8) CHECK(err > 0.3); /* aliased: 1 - (1 - peak/5)^20 = 0.33 */
         else CHECK(err <= 1e-4);
+        {
+            /* the soft-tissue ray read back: 40 HU is level 66, 1064 or 17028 */
+            static const uint16_t soft_level[3] = { 66, 1064, 17028 };
+            uint32_t idx[64], idx8[64];
+            uint16_t lv[64];
+            uint8_t lv8[64];
+            size_t n = 0, n8 = 0, k, soft = 0;
+            CHECK_OK(vrc_cache_read_ray16(c, 4, 4, idx, lv, NULL, 64, &n));
+            for (k = 0; k < n; k++) soft += lv[k] == soft_level[d];
+            CHECK(soft == HU_SOFT);
+            if (depths[d] == 8) {
+                /* the byte reader gives the same levels */
+                CHECK_OK(vrc_cache_read_ray(c, 4, 4, idx8, lv8, NULL, 64, &n8));
+                CHECK(n8 == n && memcmp(idx8, idx, n * sizeof *idx) == 0);
+                for (k = 0; k < n && k < n8; k++) CHECK(lv8[k] == lv[k]);
+            } else {
+                /* bytes cannot hold these levels: refused, unless only the indices are asked */
+                CHECK_RC(vrc_cache_read_ray(c, 4, 4, idx8, lv8, NULL, 64, &n8), VRC_EUNSUPPORTED);
+                CHECK_OK(vrc_cache_read_ray(c, 4, 4, idx8, NULL, NULL, 64, &n8));
+                CHECK(n8 == n && memcmp(idx8, idx, n * sizeof *idx) == 0);
+            }
+        }
         vrc_cache_free(c);
     }
     /* the default depth of these float voxels (int16 files load as f32) is 16 */
