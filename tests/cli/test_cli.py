@@ -425,9 +425,36 @@ def test_ct_head(tmp):
     check(sum(info_histogram(out)) > 99.5, "CT head histogram sums to 100%")
 
 
+def test_density_bits(tmp):
+    """--density-bits for build, render and bench; info prints the depth and
+    window; build + composite equals render at 12 and 16 bits; the default
+    of a u16 volume whose window spans at most 4095 values is 12."""
+    dims = (24, 20, 16)
+    vals = raw_volume(dims)
+    vol = write(os.path.join(tmp, "d.raw"), struct.pack("<%dH" % len(vals), *[v * 16 for v in vals]), "wb")
+    rawf = ["--dims", "%d,%d,%d" % dims, "--type", "u16", "--window", "0,4080"]
+    view = ["--size", "40x32"]
+    for bits in ("12", "16", None):
+        cache = os.path.join(tmp, "d%s.vrcc" % bits)
+        flag = ["--density-bits", bits] if bits else []
+        vrc("build", vol, *rawf, *view, *flag, "-o", cache)
+        out, _ = vrc("info", cache)
+        want = bits or "12"
+        check(re.search(r"density\s+%s bits \(%d levels\), window 0 \.\. 4080" % (want, 1 << int(want)), out),
+              "info prints the depth and window (%s bits): %s" % (want, out))
+        a, b = os.path.join(tmp, "dc.png"), os.path.join(tmp, "dr.png")
+        vrc("composite", cache, "--tf", "hot", "-o", a)
+        vrc("render", vol, *rawf, *view, *flag, "--tf", "hot", "-o", b)
+        check(is_png(a) and read(a) == read(b), "build + composite == render at %s bits" % want)
+    vrc("build", vol, *rawf, "--density-bits", "10", "-o", os.path.join(tmp, "x.vrcc"), code=2)
+    out, _ = vrc("bench", "--volume", vol, *rawf, "--size", "24x24", "--frames", "2", "--quick", "--json")
+    check(all(k in out for k in ('"ratio_12_vs_8"', '"ratio_16_vs_8"', '"composite_ms_12bit"')),
+          "bench --json has the depth keys: " + out[-300:])
+
+
 def main():
     with tempfile.TemporaryDirectory(prefix="vrc-cli-") as tmp:
-        for t in (test_top_level, test_raw_workflow, test_phantom_files, test_ct_head):
+        for t in (test_top_level, test_raw_workflow, test_phantom_files, test_density_bits, test_ct_head):
             print("--", t.__name__)
             t(tmp)
     print("%d checks, %d failed" % (checks, len(failures)))
