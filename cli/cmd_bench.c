@@ -21,8 +21,8 @@ static void usage(FILE *f)
                "run encoding, lazy shading, a light change on a reflection-cube cache against a\n"
                "rebuild, and the cube's error against preshading (--quick leaves these out).\n"
                "The composite at 12 and 16 density bits against 8 (PLAIN and PACKED preshade caches,\n"
-               "same TFs) is always measured; an 8-bit volume is widened to u16 (v * 257, the same\n"
-               "densities) for it, as CT data would be.\n"
+               "same TFs, composited in turn) is always measured; an 8-bit volume is widened to u16\n"
+               "(v * 257, the same densities) for it, as CT data would be.\n"
                "--json prints one JSON object.\n");
 }
 
@@ -152,42 +152,53 @@ static vrc_result widen_u8(const vrc_volume *vol, vrc_volume **out, uint16_t **v
 
 /* Composite time at 12 and 16 density bits against 8 on one view and the
  * same TFs, for a PLAIN and a PACKED preshade cache: one line each (or
- * JSON keys), as ratios measured side by side. */
+ * JSON keys), as ratios of medians. The six caches are composited in turn
+ * for each TF, so a load that comes and goes touches every depth alike. */
 static int bench_depths(const vrc_volume *vol, const vrc_camera *cam, vrc_build_options bo, vrc_tf **tfs,
                         int frames, int32_t threads, int json)
 {
     static const uint32_t depths[3] = { 8, 12, 16 };
+    vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_volume *wide = NULL;
+    vrc_cache *c[6] = { NULL, NULL, NULL, NULL, NULL, NULL };
+    vrc_image *img = NULL;
     uint16_t *voxels = NULL;
-    double ms[2][3] = { { 0, 0, 0 }, { 0, 0, 0 } };
-    int e, d;
-    vrc_result r = widen_u8(vol, &wide, &voxels);
-    for (e = 0; e < 2 && r == VRC_OK; e++)
-        for (d = 0; d < 3 && r == VRC_OK; d++) {
-            vrc_cache *c = NULL;
-            double gbps;
-            bo.storage = VRC_STORAGE_PRESHADE;
-            bo.encoding = e ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
-            bo.flags = 0;
-            bo.density_bits = depths[d];
-            r = vrc_cache_build(&c, wide ? wide : vol, cam, &bo);
-            if (r == VRC_OK) r = time_composites(c, tfs, frames, threads, &ms[e][d], &gbps);
-            vrc_cache_free(c);
+    double ms[6] = { 0, 0, 0, 0, 0, 0 }, *t = (double *)calloc((size_t)frames * 6, sizeof(double));
+    int k, f;
+    vrc_result r = t ? widen_u8(vol, &wide, &voxels) : VRC_ENOMEM;
+    co.threads = threads;
+    for (k = 0; k < 6 && r == VRC_OK; k++) {
+        bo.storage = VRC_STORAGE_PRESHADE;
+        bo.encoding = k >= 3 ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
+        bo.flags = 0;
+        bo.density_bits = depths[k % 3];
+        r = vrc_cache_build(&c[k], wide ? wide : vol, cam, &bo);
+    }
+    if (r == VRC_OK) r = vrc_image_create(&img, vrc_camera_width(cam), vrc_camera_height(cam));
+    for (k = 0; k < 6 && r == VRC_OK; k++) r = vrc_composite(img, c[k], tfs[0], &co); /* warm up */
+    for (f = 0; f < frames && r == VRC_OK; f++)
+        for (k = 0; k < 6 && r == VRC_OK; k++) {
+            double t0 = cli_now_ms();
+            r = vrc_composite(img, c[k], tfs[f], &co);
+            t[(size_t)k * (size_t)frames + (size_t)f] = cli_now_ms() - t0;
         }
+    for (k = 0; k < 6 && r == VRC_OK; k++) ms[k] = median(t + (size_t)k * (size_t)frames, frames);
+    for (k = 0; k < 6; k++) vrc_cache_free(c[k]);
+    vrc_image_free(img);
     vrc_volume_free(wide);
     free(voxels);
+    free(t);
     if (r != VRC_OK) return cli_fail("bench", "density depths", r);
     if (json)
         printf(", \"composite_ms_8bit\": %.3f, \"composite_ms_12bit\": %.3f, \"composite_ms_16bit\": %.3f, "
                "\"ratio_12_vs_8\": %.3f, \"ratio_16_vs_8\": %.3f, \"packed_composite_ms_8bit\": %.3f, "
                "\"packed_ratio_12_vs_8\": %.3f, \"packed_ratio_16_vs_8\": %.3f",
-               ms[0][0], ms[0][1], ms[0][2], ms[0][1] / ms[0][0], ms[0][2] / ms[0][0], ms[1][0],
-               ms[1][1] / ms[1][0], ms[1][2] / ms[1][0]);
+               ms[0], ms[1], ms[2], ms[1] / ms[0], ms[2] / ms[0], ms[3], ms[4] / ms[3], ms[5] / ms[3]);
     else
         printf("  density bits 8/12/16  %6.2f / %.2f / %.2f ms plain (12: %.2fx, 16: %.2fx of 8), "
                "packed %.2fx, %.2fx%s\n",
-               ms[0][0], ms[0][1], ms[0][2], ms[0][1] / ms[0][0], ms[0][2] / ms[0][0], ms[1][1] / ms[1][0],
-               ms[1][2] / ms[1][0], wide ? " (widened to u16)" : "");
+               ms[0], ms[1], ms[2], ms[1] / ms[0], ms[2] / ms[0], ms[4] / ms[3], ms[5] / ms[3],
+               wide ? " (widened to u16)" : "");
     return CLI_OK;
 }
 
