@@ -12,13 +12,17 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: vrc bench [--volume FILE [--dims X,Y,Z --type T] [--spacing SX,SY,SZ] [--window LO,HI]]\n"
                "                 [--size WxH] [--frames N] [--step S] [--air A] [--threads N]\n"
-               "                 [--azimuth DEG] [--elevation DEG] [--zoom Z] [--roll DEG] [--ortho] [--json] [--quick]\n\n"
+               "                 [--azimuth DEG] [--elevation DEG] [--zoom Z] [--roll DEG] [--ortho] [--json] [--quick]\n"
+               "                 [--density-bits 8|12|16]\n\n"
                "FILE: NRRD, MetaImage or raw (with --dims and --type, as in 'vrc render').\n"
                "Without --volume, uses a procedural 256^3 body of air, soft and hard material.\n"
                "Composites N different TFs (default 16; a ramp whose threshold moves, as when a user\n"
                "drags a control point) and reports medians. Then a table of every storage kind and\n"
                "run encoding, lazy shading, a light change on a reflection-cube cache against a\n"
                "rebuild, and the cube's error against preshading (--quick leaves these out).\n"
+               "The composite at 12 and 16 density bits against 8 (PLAIN and PACKED preshade caches,\n"
+               "same TFs, composited in turn) is always measured; an 8-bit volume is widened to u16\n"
+               "(v * 257, the same densities) for it, as CT data would be.\n"
                "--json prints one JSON object.\n");
 }
 
@@ -121,6 +125,81 @@ static void image_error(const vrc_image *a, const vrc_image *b, double *max, dou
     }
     *max = m;
     *mean = sum / (double)n;
+}
+
+/* An 8-bit volume as u16 with the same densities (v * 257 over 0..65535),
+ * so the depths compare on one volume; others are kept (NULL). */
+static vrc_result widen_u8(const vrc_volume *vol, vrc_volume **out, uint16_t **voxels)
+{
+    vrc_volume_desc d = VRC_VOLUME_DESC_INIT;
+    const uint8_t *v8 = (const uint8_t *)vrc_volume_voxels(vol);
+    size_t n, i;
+    *out = NULL;
+    *voxels = NULL;
+    if (vrc_volume_voxel_type(vol) != VRC_VOXEL_U8) return VRC_OK;
+    vrc_volume_dims(vol, d.dims);
+    vrc_volume_spacing(vol, d.spacing);
+    n = (size_t)d.dims[0] * (size_t)d.dims[1] * (size_t)d.dims[2];
+    *voxels = (uint16_t *)malloc(n * sizeof(uint16_t));
+    if (!*voxels) return VRC_ENOMEM;
+    for (i = 0; i < n; i++) (*voxels)[i] = (uint16_t)(v8[i] * 257u);
+    d.voxel_type = VRC_VOXEL_U16;
+    d.window[0] = 0;
+    d.window[1] = 65535;
+    d.flags = VRC_VOLUME_BORROW;
+    return vrc_volume_create(out, *voxels, n * sizeof(uint16_t), &d);
+}
+
+/* Composite time at 12 and 16 density bits against 8 on one view and the
+ * same TFs, for a PLAIN and a PACKED preshade cache: one line each (or
+ * JSON keys), as ratios of medians. The six caches are composited in turn
+ * for each TF, so a load that comes and goes touches every depth alike. */
+static int bench_depths(const vrc_volume *vol, const vrc_camera *cam, vrc_build_options bo, vrc_tf **tfs,
+                        int frames, int32_t threads, int json)
+{
+    static const uint32_t depths[3] = { 8, 12, 16 };
+    vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_volume *wide = NULL;
+    vrc_cache *c[6] = { NULL, NULL, NULL, NULL, NULL, NULL };
+    vrc_image *img = NULL;
+    uint16_t *voxels = NULL;
+    double ms[6] = { 0, 0, 0, 0, 0, 0 }, *t = (double *)calloc((size_t)frames * 6, sizeof(double));
+    int k, f;
+    vrc_result r = t ? widen_u8(vol, &wide, &voxels) : VRC_ENOMEM;
+    co.threads = threads;
+    for (k = 0; k < 6 && r == VRC_OK; k++) {
+        bo.storage = VRC_STORAGE_PRESHADE;
+        bo.encoding = k >= 3 ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
+        bo.flags = 0;
+        bo.density_bits = depths[k % 3];
+        r = vrc_cache_build(&c[k], wide ? wide : vol, cam, &bo);
+    }
+    if (r == VRC_OK) r = vrc_image_create(&img, vrc_camera_width(cam), vrc_camera_height(cam));
+    for (k = 0; k < 6 && r == VRC_OK; k++) r = vrc_composite(img, c[k], tfs[0], &co); /* warm up */
+    for (f = 0; f < frames && r == VRC_OK; f++)
+        for (k = 0; k < 6 && r == VRC_OK; k++) {
+            double t0 = cli_now_ms();
+            r = vrc_composite(img, c[k], tfs[f], &co);
+            t[(size_t)k * (size_t)frames + (size_t)f] = cli_now_ms() - t0;
+        }
+    for (k = 0; k < 6 && r == VRC_OK; k++) ms[k] = median(t + (size_t)k * (size_t)frames, frames);
+    for (k = 0; k < 6; k++) vrc_cache_free(c[k]);
+    vrc_image_free(img);
+    vrc_volume_free(wide);
+    free(voxels);
+    free(t);
+    if (r != VRC_OK) return cli_fail("bench", "density depths", r);
+    if (json)
+        printf(", \"composite_ms_8bit\": %.3f, \"composite_ms_12bit\": %.3f, \"composite_ms_16bit\": %.3f, "
+               "\"ratio_12_vs_8\": %.3f, \"ratio_16_vs_8\": %.3f, \"packed_composite_ms_8bit\": %.3f, "
+               "\"packed_ratio_12_vs_8\": %.3f, \"packed_ratio_16_vs_8\": %.3f",
+               ms[0], ms[1], ms[2], ms[1] / ms[0], ms[2] / ms[0], ms[3], ms[4] / ms[3], ms[5] / ms[3]);
+    else
+        printf("  density bits 8/12/16  %6.2f / %.2f / %.2f ms plain (12: %.2fx, 16: %.2fx of 8), "
+               "packed %.2fx, %.2fx%s\n",
+               ms[0], ms[1], ms[2], ms[1] / ms[0], ms[2] / ms[0], ms[4] / ms[3], ms[5] / ms[3],
+               wide ? " (widened to u16)" : "");
+    return CLI_OK;
 }
 
 /* The method's variants on the same view: every storage x encoding, lazy
@@ -319,6 +398,11 @@ int cli_bench(int argc, char **argv)
             if (!cli_parse_double(val, &bo.air_threshold)) return cli_usage_error("bench", "bad --air '%s'", val);
         } else if ((val = cli_arg_value(argc, argv, &i, "--threads", &missing)) != NULL) {
             if (!cli_parse_int(val, 0, 256, &threads)) return cli_usage_error("bench", "bad --threads '%s'", val);
+        } else if ((val = cli_arg_value(argc, argv, &i, "--density-bits", &missing)) != NULL) {
+            long bits;
+            if (!cli_parse_int(val, 8, 16, &bits) || (bits != 8 && bits != 12 && bits != 16))
+                return cli_usage_error("bench", "bad --density-bits '%s' (8, 12 or 16)", val);
+            bo.density_bits = (uint32_t)bits;
         } else if (cli_is_flag(argv[i], "--json")) {
             json = 1;
         } else if (cli_is_flag(argv[i], "--quick")) {
@@ -394,6 +478,7 @@ int cli_bench(int argc, char **argv)
         printf("  memcpy bandwidth      %10.2f GB/s\n", mem);
         printf("  bandwidth fraction    %10.3f\n", mem > 0 ? gbps / mem : 0.0);
     }
+    if (rc == CLI_OK) rc = bench_depths(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
     if (rc == CLI_OK && !quick) rc = bench_method(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
     if (json && rc == CLI_OK) printf("}\n");
     for (f = 0; tfs && f < frames; f++) vrc_tf_free(tfs[f]);

@@ -76,8 +76,8 @@ int cli_composite(int argc, char **argv)
     if (rc == CLI_OK && outs.default_tf) rc = cli_default_tf("composite", NULL, &outs.tfs[0]);
     if (rc == CLI_OK) {
         vrc_cache_get_stats(&st, cache);
-        /* the cache's window comes with vrc_cache_stats version 2 (st.window) */
-        cli_outputs_print_landing(&outs, NULL, st.density_bits);
+        /* [0, 0]: a format 1 file, which did not record its window */
+        cli_outputs_print_landing(&outs, st.window[0] != st.window[1] ? st.window : NULL, st.density_bits);
         rc = cli_composite_outputs("composite", cache, &outs, &comp.opts);
     }
     vrc_cache_free(cache);

@@ -194,9 +194,18 @@ static size_t entry_of_level(const vrc_tf *tf, const vrc__levels *lv, uint32_t q
 void vrc__tf_classify(const vrc_tf *tf, double step, const vrc__levels *lv, float *lut)
 {
     uint32_t q;
+    size_t last = (size_t)-1;
+    float a_last = 0.0f;
     for (q = 0; q < lv->levels; q++) {
-        const float *e = tf->rgba + 4 * entry_of_level(tf, lv, q);
-        float a = q <= lv->air_q ? 0.0f : corrected_alpha(e[3], step);
+        size_t idx = entry_of_level(tf, lv, q);
+        const float *e = tf->rgba + 4 * idx;
+        float a;
+        /* at 12 and 16 bits many levels share an entry: correct it once */
+        if (idx != last) {
+            a_last = corrected_alpha(e[3], step);
+            last = idx;
+        }
+        a = q <= lv->air_q ? 0.0f : a_last;
         lut[4 * q + 0] = e[0] * a;
         lut[4 * q + 1] = e[1] * a;
         lut[4 * q + 2] = e[2] * a;

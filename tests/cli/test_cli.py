@@ -471,7 +471,7 @@ def test_tf_units(tmp):
         argv += ["--tf", spec, "-o", outs[-1]]
     out, _ = vrc("render", vol, *view, *argv)
     for spec in specs:
-        check("tf %s: voxel domain -1024..3072; volume window -1000..700 (8 bits); covers levels 0..255 (100%%)" % spec
+        check("tf %s: voxel domain -1024..3072; volume window -1000..700 (16 bits); covers levels 0..65535 (100%%)" % spec
               in out, "render says how %s lands on the volume: %s" % (spec, out))
     for k in range(1, len(outs)):
         check(is_png(outs[k]) and read(outs[k]) == read(outs[0]), "%s renders the image of %s" % (specs[k], specs[0]))
@@ -489,7 +489,7 @@ def test_tf_units(tmp):
         check("tried" in err and "volumeProperties" in err, "JSON detection says what it tried: " + err)
     # --tf-range places any TF in voxel values
     out, _ = vrc("render", vol, *view, "--tf", "bone", "--tf-range", "-1000,1000", "-o", os.path.join(tmp, "hu-r.png"))
-    check("tf bone: voxel domain -1000..1000; volume window -1000..700 (8 bits); covers levels 0..255 (100%)" in out,
+    check("tf bone: voxel domain -1000..1000; volume window -1000..700 (16 bits); covers levels 0..65535 (100%)" in out,
           "--tf-range sets the domain: " + out)
     out, _ = vrc("render", vol, *view, "--tf", "bone", "-o", os.path.join(tmp, "hu-rel.png"))
     check("tf bone: relative domain (spans the window); volume window -1000..700" in out, "a preset is relative: " + out)
@@ -508,10 +508,12 @@ def test_tf_units(tmp):
     b = os.path.join(tmp, "hu-default-c.png")
     _, err = vrc("composite", cache, "-o", b)
     check(is_png(b) and "grey ramp over the cache's window" in err, "composite without --tf: " + err)
-    # A saved cache must know its window to place a voxel TF. Until the cache file stores it
-    # (vrc_cache_stats v2), composite refuses clearly; after, it must equal render: flip this.
-    _, err = vrc("composite", cache, "--tf", vp, "-o", os.path.join(tmp, "hu-c.png"), code=1)
-    check("does not record its volume's window" in err, "composite of a voxel TF on a cache without its window: " + err)
+    # A saved cache knows its window: a voxel TF composites as render places it
+    c, r = os.path.join(tmp, "hu-c.png"), os.path.join(tmp, "hu-r.png")
+    out, _ = vrc("composite", cache, "--tf", vp, "-o", c)
+    check("voxel domain" in out and "volume window -1000..700" in out, "composite says how the TF lands: " + out)
+    vrc("render", vol, *view, "--tf", vp, "-o", r)
+    check(read(c) == read(r), "composite of a saved cache == render for a voxel TF")
 
 
 def test_ct_head(tmp):
@@ -560,12 +562,37 @@ def test_limits_and_special_files(tmp):
         _, err = vrc(*argv, code=3)
         check(time.monotonic() - t < 1.0 and "regular file" in err, "a FIFO fails at once: vrc %s: %s" % (argv[0], err))
     os.unlink(fifo)
+def test_density_bits(tmp):
+    """--density-bits for build, render and bench; info prints the depth and
+    window; build + composite equals render at 12 and 16 bits; the default
+    of a u16 volume whose window spans at most 4095 values is 12."""
+    dims = (24, 20, 16)
+    vals = raw_volume(dims)
+    vol = write(os.path.join(tmp, "d.raw"), struct.pack("<%dH" % len(vals), *[v * 16 for v in vals]), "wb")
+    rawf = ["--dims", "%d,%d,%d" % dims, "--type", "u16", "--window", "0,4080"]
+    view = ["--size", "40x32"]
+    for bits in ("12", "16", None):
+        cache = os.path.join(tmp, "d%s.vrcc" % bits)
+        flag = ["--density-bits", bits] if bits else []
+        vrc("build", vol, *rawf, *view, *flag, "-o", cache)
+        out, _ = vrc("info", cache)
+        want = bits or "12"
+        check(re.search(r"density\s+%s bits \(%d levels\), window 0 \.\. 4080" % (want, 1 << int(want)), out),
+              "info prints the depth and window (%s bits): %s" % (want, out))
+        a, b = os.path.join(tmp, "dc.png"), os.path.join(tmp, "dr.png")
+        vrc("composite", cache, "--tf", "hot", "-o", a)
+        vrc("render", vol, *rawf, *view, *flag, "--tf", "hot", "-o", b)
+        check(is_png(a) and read(a) == read(b), "build + composite == render at %s bits" % want)
+    vrc("build", vol, *rawf, "--density-bits", "10", "-o", os.path.join(tmp, "x.vrcc"), code=2)
+    out, _ = vrc("bench", "--volume", vol, *rawf, "--size", "24x24", "--frames", "2", "--quick", "--json")
+    check(all(k in out for k in ('"ratio_12_vs_8"', '"ratio_16_vs_8"', '"composite_ms_12bit"')),
+          "bench --json has the depth keys: " + out[-300:])
 
 
 def main():
     with tempfile.TemporaryDirectory(prefix="vrc-cli-") as tmp:
-        for t in (test_top_level, test_raw_workflow, test_phantom_files, test_tf_units, test_ct_head,
-                  test_limits_and_special_files):
+        for t in (test_top_level, test_raw_workflow, test_phantom_files, test_tf_units, test_density_bits,
+                  test_ct_head, test_limits_and_special_files):
             print("--", t.__name__)
             t(tmp)
     print("%d checks, %d failed" % (checks, len(failures)))

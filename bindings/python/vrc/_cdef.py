@@ -174,8 +174,9 @@ typedef struct vrc_cache_stats {
     double   bytes_per_sample;
     double   step;
     double   build_ms;
+    double   window[2];
 } vrc_cache_stats;
-#define VRC_CACHE_STATS_VERSION 1
+#define VRC_CACHE_STATS_VERSION 2
 vrc_result vrc_cache_get_stats(vrc_cache_stats *stats, const vrc_cache *cache);
 
 /* composite.h */
@@ -254,6 +255,8 @@ CACHE_EXTRA = r"""
 uint32_t vrc_cache_record_bytes(const vrc_cache *cache);
 vrc_result vrc_cache_read_ray(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index,
                               uint8_t *density, uint8_t *record, size_t capacity, size_t *count);
+vrc_result vrc_cache_read_ray16(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index,
+                                uint16_t *density, uint8_t *record, size_t capacity, size_t *count);
 """
 
 # vrc/phantom.h
@@ -293,7 +296,7 @@ const char *vrc_tf_preset_text(size_t i);
 
 # vrc/cache_file.h
 CACHE_FILE = r"""
-#define VRC_CACHE_FILE_VERSION 1
+#define VRC_CACHE_FILE_VERSION 2
 typedef struct vrc_cache_save_options {
     uint32_t version;
     uint32_t flags;
