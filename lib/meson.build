@@ -26,6 +26,7 @@ lib_sources = files(
   'phantom.c',
   'atomic_file.c',
   'file_open.c',
+  'png_encode.c',
   'png_writer.c',
 )
 lib_sources += files('cache_file.c', 'cache_samples.c', 'exr_writer.c')

@@ -125,3 +125,16 @@ test('test_read_paths', executable('test_read_paths', 'test_read_paths.c',
 test('test_limits', executable('test_limits', 'test_limits.c',
        dependencies : [vrc_dep], include_directories : inc, c_args : files_test_args),
      suite : 'unit', timeout : 120)
+
+# in-memory PNG (image.h): decoded back through libpng, rows inflated with zlib
+png_test_args = []
+png_test_deps = [vrc_dep]
+foreach d : [[png_dep, 'VRC_TEST_HAVE_PNG'], [zlib_dep, 'VRC_TEST_HAVE_ZLIB']]
+  if d[0].found()
+    png_test_args += '-D' + d[1] + '=1'
+    png_test_deps += d[0]
+  endif
+endforeach
+test('test_png_encode', executable('test_png_encode', 'test_png_encode.c',
+       dependencies : png_test_deps, include_directories : inc, c_args : png_test_args),
+     suite : 'unit')

@@ -33,6 +33,11 @@ int main(void)
         CHECK_OK(vrc_volume_desc_init(&b, VRC_VOLUME_DESC_VERSION));
         CHECK(memcmp(&a, &b, sizeof a) == 0);
     }
+    {
+        vrc_png_options a = VRC_PNG_OPTIONS_INIT, b;
+        CHECK_OK(vrc_png_options_init(&b, VRC_PNG_OPTIONS_VERSION));
+        CHECK(memcmp(&a, &b, sizeof a) == 0);
+    }
     /* the header this test was compiled with is the library it runs with */
     vrc_version(&major, &minor, &patch);
     CHECK(major == VRC_VERSION_MAJOR && minor == VRC_VERSION_MINOR && patch == VRC_VERSION_PATCH);

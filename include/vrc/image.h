@@ -55,6 +55,51 @@ VRC_API vrc_result vrc_image_to_rgba8(const vrc_image *image, uint8_t *buffer,
 VRC_API vrc_result vrc_image_write_png(const vrc_image *image, const char *path,
                                        const float background[3]);
 
+/** Speed/size trade-offs of vrc_image_encode_png. */
+typedef enum vrc_png_preset {
+    VRC_PNG_PRESET_DEFAULT = 0, /**< zlib level 6, libpng's adaptive filters */
+    VRC_PNG_PRESET_FAST    = 1, /**< zlib level 1, filter none: interactive frames */
+    VRC_PNG_PRESET_SMALL   = 2  /**< zlib level 9, adaptive filters */
+} vrc_png_preset;
+
+/** Options of vrc_image_encode_png. Zero fields take the defaults given;
+ *  NULL options mean all defaults. */
+typedef struct vrc_png_options {
+    uint32_t version;    /**< VRC_PNG_OPTIONS_VERSION */
+    uint32_t flags;      /**< none defined yet; 0 */
+    uint32_t preset;     /**< a vrc_png_preset; 0 = DEFAULT */
+    int32_t zlib_level;  /**< 1..9 overrides the preset's level; 0 = the preset's */
+} vrc_png_options;
+
+#define VRC_PNG_OPTIONS_VERSION 1
+#define VRC_PNG_OPTIONS_INIT { VRC_PNG_OPTIONS_VERSION, 0, 0, 0 }
+
+/** Fill *opts with defaults (all zero but the version).
+ *  Errors: VRC_EINVAL (NULL, version 0), VRC_EVERSION (newer than this
+ *  library). Threading: any thread. */
+VRC_API vrc_result vrc_png_options_init(vrc_png_options *opts, uint32_t version);
+
+/** Encode the image as an 8-bit RGBA PNG in memory (pixels as
+ *  vrc_image_to_rgba8 with the same `background`, NULL for none), into
+ *  the caller's `buffer` of `capacity` bytes. *size gets the PNG's length
+ *  in bytes; when it exceeds `capacity` the call fails with VRC_EBUFS and
+ *  *size still gets the length needed (buffer may be NULL with capacity 0
+ *  to ask for it; the encoding then runs once to measure).
+ *  Errors: VRC_EINVAL (NULL image or size, unknown preset, level or flags),
+ *  VRC_EVERSION, VRC_EBUFS, VRC_ENOMEM, VRC_EUNSUPPORTED (a build without
+ *  libpng). Threading: as the image (only read). */
+VRC_API vrc_result vrc_image_encode_png(const vrc_image *image, const float background[3],
+                                        const vrc_png_options *opts, uint8_t *buffer,
+                                        size_t capacity, size_t *size);
+
+/** As vrc_image_encode_png, into a buffer the library allocates: *out
+ *  gets it (release it with vrc_free), *size its length. On failure *out
+ *  is NULL and *size 0. Errors: as vrc_image_encode_png, without
+ *  VRC_EBUFS. Threading: as the image (only read). */
+VRC_API vrc_result vrc_image_encode_png_alloc(const vrc_image *image, const float background[3],
+                                              const vrc_png_options *opts, uint8_t **out,
+                                              size_t *size);
+
 VRC_END_DECLS
 
 #endif /* VRC_IMAGE_H */
