@@ -46,7 +46,7 @@ from .errors import (VrcError, InvalidArgument, OutOfMemory, LimitExceeded, VrcI
                      FormatError, Unsupported, VersionError, Cancelled, BufferTooSmall,
                      Mismatch, InternalError, check)
 from ._core import (Volume, Camera, Shading, TransferFunction, Image, Cache, CacheStats, RaySamples,
-                    render_direct, write_png, write_exr, to_rgba8)
+                    render_direct, write_png, write_exr, to_rgba8, encode_png)
 
 __version__ = "0.1.0"
 
@@ -64,7 +64,7 @@ def has_function(name):
 
 __all__ = [
     "Volume", "Camera", "Shading", "TransferFunction", "Image", "Cache", "CacheStats", "RaySamples",
-    "render_direct", "write_png", "write_exr", "to_rgba8",
+    "render_direct", "write_png", "write_exr", "to_rgba8", "encode_png",
     "VrcError", "InvalidArgument", "OutOfMemory", "LimitExceeded", "VrcIOError", "FormatError",
     "Unsupported", "VersionError", "Cancelled", "BufferTooSmall", "Mismatch", "InternalError",
     "check", "library_path", "library_version", "library_version_string", "has_function",

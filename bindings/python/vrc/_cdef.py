@@ -342,7 +342,29 @@ vrc_result vrc_export_deep_exr(const vrc_cache *cache, const vrc_tf *tf, const c
                                const vrc_composite_options *opts);
 """
 
-OPTIONAL = [CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR]
+# vrc/image.h, 0.2: in-memory PNG
+PNG_ENCODE = r"""
+typedef enum vrc_png_preset {
+    VRC_PNG_PRESET_DEFAULT = 0, VRC_PNG_PRESET_FAST = 1, VRC_PNG_PRESET_SMALL = 2
+} vrc_png_preset;
+typedef struct vrc_png_options {
+    uint32_t version;
+    uint32_t flags;
+    uint32_t preset;
+    int32_t zlib_level;
+} vrc_png_options;
+#define VRC_PNG_OPTIONS_VERSION 1
+vrc_result vrc_png_options_init(vrc_png_options *opts, uint32_t version);
+vrc_result vrc_image_encode_png(const vrc_image *image, const float background[3],
+                                const vrc_png_options *opts, uint8_t *buffer,
+                                size_t capacity, size_t *size);
+vrc_result vrc_image_encode_png_alloc(const vrc_image *image, const float background[3],
+                                      const vrc_png_options *opts, uint8_t **out,
+                                      size_t *size);
+"""
+
+OPTIONAL = [CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR,
+            PNG_ENCODE]
 
 # Structs whose layout tests/test_abi.py checks against the real headers,
 # with the header that declares each.
@@ -358,4 +380,5 @@ STRUCTS = {
     "vrc_cache_save_options": "vrc/cache_file.h",
     "vrc_cache_load_options": "vrc/cache_file.h",
     "vrc_exr_options": "vrc/exr.h",
+    "vrc_png_options": "vrc/image.h",
 }

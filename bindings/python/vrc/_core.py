@@ -916,6 +916,25 @@ class Image(_Handle):
         """Write an 8-bit RGBA PNG (vrc_image_write_png), atomically."""
         check(lib.vrc_image_write_png(self._handle(), _fspath(path), _background3(background)))
 
+    def encode_png(self, background=None, preset="default", zlib_level=0):
+        """The image as 8-bit RGBA PNG bytes, in memory
+        (vrc_image_encode_png_alloc; pixels as to_rgba8). preset "default"
+        (zlib 6), "fast" (zlib 1, filter none: interactive frames) or
+        "small" (zlib 9); zlib_level 1..9 overrides the preset's."""
+        if not has("vrc_image_encode_png_alloc"):
+            raise _missing("vrc_image_encode_png_alloc")
+        opts = ffi.new("vrc_png_options *")
+        check(lib.vrc_png_options_init(opts, lib.VRC_PNG_OPTIONS_VERSION))
+        opts.preset = _enum(_PNG_PRESETS, preset, "preset")
+        opts.zlib_level = _int(zlib_level, "zlib_level", 0, 9)
+        out = ffi.new("uint8_t **")
+        size = ffi.new("size_t *")
+        check(lib.vrc_image_encode_png_alloc(self._handle(), _background3(background), opts, out, size))
+        try:
+            return bytes(ffi.buffer(out[0], size[0]))
+        finally:
+            lib.vrc_free(out[0])
+
     def write_exr(self, path, pixel_type="half", compression="zip"):
         """Write an OpenEXR RGBA file (vrc_image_write_exr), premultiplied.
         pixel_type "half" or "float"; compression "none", "rle", "zips",
@@ -934,6 +953,7 @@ class Image(_Handle):
         return "<vrc.Image %dx%d>" % (self.width, self.height)
 
 
+_PNG_PRESETS = {"default": 0, "fast": 1, "small": 2}
 _EXR_PIXELS = {"default": 0, "half": 1, "float": 2}
 _EXR_COMPRESSIONS = {"default": 0, "none": 1, "rle": 2, "zips": 3, "zip": 4, "piz": 5}
 
@@ -971,6 +991,12 @@ def write_png(image, path, background=None):
     """Write a vrc.Image or an (H, W, 4) float32 premultiplied RGBA array
     as an 8-bit RGBA PNG. See Image.write_png."""
     _as_image(image).write_png(path, background)
+
+
+def encode_png(image, background=None, preset="default", zlib_level=0):
+    """PNG bytes of a vrc.Image or an (H, W, 4) float32 array. See
+    Image.encode_png."""
+    return _as_image(image).encode_png(background, preset, zlib_level)
 
 
 def to_rgba8(image, background=None):

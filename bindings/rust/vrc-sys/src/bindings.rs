@@ -355,6 +355,26 @@ pub struct vrc_exr_options {
 
 pub const VRC_EXR_OPTIONS_VERSION: u32 = 1;
 
+// ---- image.h: in-memory PNG (0.2) --------------------------------------------
+
+/// `enum vrc_png_preset`.
+pub type vrc_png_preset = c_uint;
+pub const VRC_PNG_PRESET_DEFAULT: vrc_png_preset = 0;
+pub const VRC_PNG_PRESET_FAST: vrc_png_preset = 1;
+pub const VRC_PNG_PRESET_SMALL: vrc_png_preset = 2;
+
+/// Options of `vrc_image_encode_png`.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_png_options {
+    pub version: u32,
+    pub flags: u32,
+    pub preset: u32,
+    pub zlib_level: i32,
+}
+
+pub const VRC_PNG_OPTIONS_VERSION: u32 = 1;
+
 // ---- tf_file.h --------------------------------------------------------------
 
 /// `enum vrc_tf_format`.
@@ -479,6 +499,22 @@ extern "C" {
         background: *const f32,
     ) -> vrc_result;
     pub fn vrc_image_write_png(image: *const vrc_image, path: *const c_char, background: *const f32) -> vrc_result;
+    pub fn vrc_png_options_init(opts: *mut vrc_png_options, version: u32) -> vrc_result;
+    pub fn vrc_image_encode_png(
+        image: *const vrc_image,
+        background: *const f32,
+        opts: *const vrc_png_options,
+        buffer: *mut u8,
+        capacity: usize,
+        size: *mut usize,
+    ) -> vrc_result;
+    pub fn vrc_image_encode_png_alloc(
+        image: *const vrc_image,
+        background: *const f32,
+        opts: *const vrc_png_options,
+        out: *mut *mut u8,
+        size: *mut usize,
+    ) -> vrc_result;
 
     // cache.h
     pub fn vrc_build_options_init(opts: *mut vrc_build_options, version: u32) -> vrc_result;

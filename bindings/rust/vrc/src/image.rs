@@ -102,6 +102,18 @@ impl ExrOptions {
     }
 }
 
+/// Speed/size trade-off of [`Image::encode_png`] (`vrc_png_preset`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum PngPreset {
+    /// zlib level 6, adaptive filters.
+    #[default]
+    Default,
+    /// zlib level 1, filter none: interactive frames.
+    Fast,
+    /// zlib level 9, adaptive filters.
+    Small,
+}
+
 impl Image {
     /// A new image cleared to transparent black. Errors: `InvalidArgument`
     /// (a side of 0), `Limit` (a side above 16384), `OutOfMemory`.
@@ -200,6 +212,31 @@ impl Image {
         let bg = background.as_ref().map_or(ptr::null(), |c| c.as_ptr());
         // SAFETY: path and background outlive the call.
         check(unsafe { sys::vrc_image_write_png(self.raw.as_ptr(), path.as_ptr(), bg) })
+    }
+
+    /// The image as 8-bit RGBA PNG bytes in memory (pixels as
+    /// [`Image::to_rgba8`]). `zlib_level` 1..=9 overrides the preset's
+    /// level, 0 keeps it. Errors: `InvalidArgument`, `Unsupported` (no libpng).
+    pub fn encode_png(&self, background: Option<[f32; 3]>, preset: PngPreset, zlib_level: i32) -> Result<Vec<u8>> {
+        let mut o = MaybeUninit::<sys::vrc_png_options>::uninit();
+        // SAFETY: init fills the whole struct.
+        check(unsafe { sys::vrc_png_options_init(o.as_mut_ptr(), sys::VRC_PNG_OPTIONS_VERSION) })?;
+        let mut o = unsafe { o.assume_init() };
+        o.preset = match preset {
+            PngPreset::Default => sys::VRC_PNG_PRESET_DEFAULT,
+            PngPreset::Fast => sys::VRC_PNG_PRESET_FAST,
+            PngPreset::Small => sys::VRC_PNG_PRESET_SMALL,
+        };
+        o.zlib_level = zlib_level;
+        let bg = background.as_ref().map_or(ptr::null(), |c| c.as_ptr());
+        let mut data: *mut u8 = ptr::null_mut();
+        let mut size = 0usize;
+        // SAFETY: the options and background outlive the call; on success
+        // the library hands over `size` bytes at `data`, freed below.
+        check(unsafe { sys::vrc_image_encode_png_alloc(self.raw.as_ptr(), bg, &o, &mut data, &mut size) })?;
+        let bytes = unsafe { std::slice::from_raw_parts(data, size) }.to_vec();
+        unsafe { sys::vrc_free(data.cast()) };
+        Ok(bytes)
     }
 
     /// Writes a flat RGBA OpenEXR file. Errors: `Io`, `Unsupported` (a

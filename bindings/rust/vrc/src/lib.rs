@@ -54,7 +54,7 @@ pub use cache::{
 };
 pub use camera::{Camera, CameraOptions, Projection};
 pub use error::{Error, ErrorCode, Result};
-pub use image::{ExrCompression, ExrOptions, ExrPixelType, Image};
+pub use image::{ExrCompression, ExrOptions, ExrPixelType, Image, PngPreset};
 pub use tf::{TfDomain, TfFormat, TfLoadOptions, TransferFunction};
 pub use volume::{
     Endian, FileVoxelType, Phantom, RawLayout, Volume, VolumeFormat, VolumeLoadOptions, VolumeOptions, Voxel, VoxelType,

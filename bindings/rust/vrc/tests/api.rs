@@ -181,6 +181,32 @@ fn png_written_through_the_library() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// In memory, the default preset gives the file writer's bytes (one
+/// encoder); the fast preset is another valid PNG; bad levels are refused.
+#[test]
+fn png_encoded_in_memory() {
+    let volume = sphere_u8();
+    let (_, camera) = views(&volume).swap_remove(1);
+    let cache = Cache::build(&volume, &camera, &BuildOptions::default()).unwrap();
+    let img = cache.composite_new(&tfs()[1].1, &CompositeOptions::default()).unwrap();
+    let bg = Some([0.0, 0.0, 0.0]);
+    let mem = match img.encode_png(bg, vrc::PngPreset::Default, 0) {
+        Ok(m) => m,
+        Err(e) => return assert_eq!(e.code(), vrc::ErrorCode::Unsupported, "{}", e),
+    };
+    let dir = std::env::temp_dir().join(format!("vrc-rust-encode-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("sphere.png");
+    img.write_png(&path, bg).unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), mem);
+    std::fs::remove_dir_all(&dir).unwrap();
+    let fast = img.encode_png(bg, vrc::PngPreset::Fast, 0).unwrap();
+    assert_eq!(&fast[..8], b"\x89PNG\r\n\x1a\n");
+    assert_ne!(fast, mem);
+    let e = img.encode_png(bg, vrc::PngPreset::Small, 10).unwrap_err();
+    assert_eq!(e.code(), vrc::ErrorCode::InvalidArgument);
+}
+
 #[test]
 fn stats_and_stream_bytes() {
     let volume = sphere_u8();
