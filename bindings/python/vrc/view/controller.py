@@ -1,0 +1,141 @@
+"""The editor's message protocol, shared by the web server and the Jupyter
+widget, and the latest-wins slot that keeps updates from queueing.
+
+Messages from the page (JSON objects, "type" says which):
+
+- ``hello``: answered with ``init`` (histogram, presets, TF, view, ...);
+- ``update`` {id, tf?, view? (with "phase": "drag" | "end"), light?}: merged
+  into the current state and put into the slot; the worker renders the
+  newest state only, so edits made while a frame is being made replace
+  each other there instead of queueing (``dropped`` counts them). A drag
+  phase renders the coarse, lazily shaded cache; anything else the full
+  one. A full build reports ``progress`` and is cancelled when a newer
+  update arrives;
+- ``preset`` {name}, ``load_tf`` {name, data (base64)}: answered with
+  ``tf`` {tf} (the page then sends an update);
+- ``save_tf`` {format, tf}: answered with ``file`` {name, mime, text};
+- ``drawn`` {id, draw_ms, total_ms}: the page's timing of a frame, kept in
+  ``timings``.
+
+Frames go out through ``emit_frame(meta, png)``, meta {type: "frame", id,
+quality, width, height, build_ms, composite_ms, encode_ms, server_ms,
+dropped}; other replies through ``emit_json``. Errors become ``error``
+{message}.
+"""
+
+import threading
+import time
+
+import vrc
+
+
+class LatestSlot:
+    """Holds at most one pending item: put() replaces what is there."""
+
+    def __init__(self):
+        self._cond = threading.Condition()
+        self._item = None
+        self._closed = False
+        self.dropped = 0
+
+    def put(self, item):
+        with self._cond:
+            if self._item is not None:
+                self.dropped += 1
+            self._item = item
+            self._cond.notify()
+
+    def pending(self):
+        with self._cond:
+            return self._item is not None
+
+    def take(self):
+        """The newest item, waiting for one; None once closed."""
+        with self._cond:
+            while self._item is None and not self._closed:
+                self._cond.wait()
+            item, self._item = self._item, None
+            return item
+
+    def close(self):
+        with self._cond:
+            self._closed = True
+            self._cond.notify_all()
+
+
+class Controller:
+    """Runs one page's messages against a Session. emit_json(dict) and
+    emit_frame(meta, png) may be called from the worker thread."""
+
+    def __init__(self, session, emit_json, emit_frame):
+        self.session = session
+        self.emit_json = emit_json
+        self.emit_frame = emit_frame
+        self.state = {"tf": session.tf, "view": dict(session.view, phase="end"),
+                      "light": session.init_message()["light"], "id": 0}
+        self.slot = LatestSlot()
+        self.timings = []
+        self._worker = threading.Thread(target=self._run, name="vrc-view-render", daemon=True)
+        self._worker.start()
+
+    def close(self):
+        self.slot.close()
+
+    def handle(self, msg):
+        """One message from the page."""
+        try:
+            kind = msg.get("type")
+            if kind == "hello":
+                self.emit_json(self.session.init_message())
+            elif kind == "update":
+                for k in ("tf", "view", "light"):
+                    if k in msg:
+                        self.state[k] = msg[k]
+                self.state["id"] = int(msg.get("id", 0))
+                self.state["received"] = time.perf_counter()
+                self.slot.put(dict(self.state))
+            elif kind == "preset":
+                self.emit_json({"type": "tf", "tf": self.session.preset_state(str(msg["name"])),
+                                "name": str(msg["name"])})
+            elif kind == "load_tf":
+                self.emit_json({"type": "tf", "tf": self.session.state_from_file(msg.get("name"), msg["data"]),
+                                "name": msg.get("name")})
+            elif kind == "save_tf":
+                self.emit_json(self.session.save_tf(msg["tf"], str(msg.get("format", "vrc"))))
+            elif kind == "drawn":
+                self.timings.append(msg)
+            else:
+                raise ValueError("unknown message type %r" % (kind,))
+        except (vrc.VrcError, ValueError, KeyError, TypeError) as e:
+            self.emit_json({"type": "error", "message": "%s: %s" % (type(e).__name__, e),
+                            "request": msg.get("type") if isinstance(msg, dict) else None})
+
+    def _run(self):
+        while True:
+            state = self.slot.take()
+            if state is None:
+                return
+            self._render(state)
+
+    def _render(self, state):
+        view = state["view"]
+        quality = "coarse" if view.get("phase") == "drag" else "full"
+        last = [0.0]
+
+        def progress(fraction):
+            if fraction - last[0] >= 0.02 or fraction >= 1.0:
+                last[0] = fraction
+                self.emit_json({"type": "progress", "id": state["id"], "fraction": fraction})
+            return self.slot.pending()  # a newer update cancels the build
+
+        try:
+            png, meta = self.session.render(state["tf"], view, state.get("light"), quality, progress)
+        except vrc.Cancelled:
+            self.emit_json({"type": "cancelled", "id": state["id"]})
+            return
+        except (vrc.VrcError, ValueError, KeyError, TypeError) as e:
+            self.emit_json({"type": "error", "message": "%s: %s" % (type(e).__name__, e), "id": state["id"]})
+            return
+        meta.update(type="frame", id=state["id"], dropped=self.slot.dropped,
+                    server_ms=(time.perf_counter() - state["received"]) * 1e3)
+        self.emit_frame(meta, png)

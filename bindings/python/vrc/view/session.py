@@ -1,0 +1,224 @@
+"""The viewer's model: a volume, its histogram, the caches of the current
+view and the one place that turns an editor state into a PNG frame.
+
+An editor state is plain JSON, the same for the browser page and the
+Jupyter widget::
+
+    tf    = {"range": [lo, hi], "points": [[x, opacity, "#rrggbb"], ...]}
+    view  = {"azimuth": deg, "elevation": deg, "zoom": z}
+    light = [azimuth, elevation] in degrees (reflection-cube caches) or None
+
+x is in voxel values; the editor's axis is the volume's window.
+"""
+
+import base64
+import os
+import time
+
+import numpy as np
+
+import vrc
+from vrc import tf_io
+
+#: numpy dtype names -> the raw_type names of vrc.Volume.load
+RAW_TYPES = ("u8", "i8", "u16", "i16", "u32", "i32", "f32", "f64")
+
+
+def load_volume(path=None, *, raw_type=None, raw_dims=None, spacing=None, raw_endian=None,
+                raw_header_bytes=0, phantom_size=128):
+    """A vrc.Volume from any file vrc reads (NRRD, MetaImage, raw with
+    raw_type and raw_dims), or the built-in Shepp-Logan phantom when path is
+    None."""
+    if path is None:
+        return vrc.Volume.phantom("shepp_logan", phantom_size)
+    return vrc.Volume.load(os.fspath(path), raw_type=raw_type, raw_dims=raw_dims, spacing=spacing,
+                           raw_endian=raw_endian, raw_header_bytes=raw_header_bytes)
+
+
+def _hex(rgb):
+    return "#%02x%02x%02x" % tuple(int(round(min(max(c, 0.0), 1.0) * 255)) for c in rgb)
+
+
+def _rgb(hexcolor):
+    s = str(hexcolor).lstrip("#")
+    if len(s) != 6:
+        raise ValueError("colour %r is not #rrggbb" % (hexcolor,))
+    return tuple(int(s[i:i + 2], 16) / 255.0 for i in (0, 2, 4))
+
+
+def _simplify(xs, values, tolerance, max_points):
+    """Indices of a piecewise-linear subset of the curve (xs, values[n, k])
+    within `tolerance` of it in every channel (Douglas-Peucker)."""
+    n = len(xs)
+    keep = {0, n - 1}
+    stack = [(0, n - 1)]
+    t = (xs - xs[0]) / max(xs[-1] - xs[0], 1e-300)
+    while stack and len(keep) < max_points:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        w = (t[i + 1:j] - t[i]) / max(t[j] - t[i], 1e-300)
+        line = values[i] + w[:, None] * (values[j] - values[i])
+        err = np.abs(values[i + 1:j] - line).max(axis=1)
+        k = int(np.argmax(err))
+        if err[k] > tolerance:
+            m = i + 1 + k
+            keep.add(m)
+            stack += [(i, m), (m, j)]
+    return sorted(keep)
+
+
+class Session:
+    """One volume in the viewer: histogram, presets, TF conversions and
+    frames. Not thread-safe: one caller at a time (the Controller's worker
+    renders; the rest are short calls that touch no cache)."""
+
+    def __init__(self, volume, *, size=512, coarse_factor=2, storage="preshade", threads=None,
+                 view=None, tf=None):
+        self.volume = volume
+        self.size = int(size)
+        self.coarse_size = max(16, self.size // int(coarse_factor))
+        self.storage = storage
+        self.threads = threads
+        lo, hi = volume.window
+        self.window = (float(lo), float(hi if hi > lo else lo + 1))
+        self.view = dict(view or {"azimuth": 30.0, "elevation": 20.0, "zoom": 1.0})
+        self._caches = {}  # quality -> (view key, vrc.Cache)
+        self._tf_key = None
+        self._tf = None
+        self._image = {}
+        self.tf = tf if tf is not None else self.preset_state("grayscale")
+
+    # -- describing the volume ---------------------------------------------
+
+    def histogram(self, bins=256):
+        """{"range": [lo, hi], "counts": [...]}: voxel counts over the window
+        in voxel units."""
+        arr = self.volume.array
+        counts, _ = np.histogram(arr, bins=bins, range=self.window)
+        return {"range": list(self.window), "counts": [int(c) for c in counts]}
+
+    def init_message(self):
+        return {"type": "init", "histogram": self.histogram(), "presets": vrc.TransferFunction.presets(),
+                "tf": self.tf, "view": self.view, "storage": self.storage, "size": self.size,
+                "coarse_size": self.coarse_size,
+                "light": [45.0, 30.0] if self.storage == "reflection_cube" else None,
+                "volume": {"dims": list(self.volume.dims), "dtype": str(self.volume.dtype),
+                           "window": list(self.window)}}
+
+    # -- transfer functions ------------------------------------------------
+
+    def state_from_tf(self, tf, samples=256, tolerance=1.5 / 255, max_points=48):
+        """Editor points approximating a vrc.TransferFunction over the
+        window: the TF is evaluated at `samples` voxel values as a composite
+        places it (its domain respected), then simplified."""
+        lo, hi = self.window
+        xs = np.linspace(lo, hi, samples)
+        table = tf.table
+        kind, (a, b) = tf.domain
+        if kind == "voxel":
+            t = (xs - a) / (b - a) if b > a else (xs >= a).astype(float)
+        else:
+            t = (xs - lo) / (hi - lo)
+        idx = np.floor(np.clip(t, 0.0, 1.0) * (len(table) - 1) + 0.5).astype(int)
+        values = table[idx].astype(np.float64)
+        keep = _simplify(xs, values, tolerance, max_points)
+        pts = [[float(xs[i]), round(float(values[i, 3]), 4), _hex(values[i, :3])] for i in keep]
+        return {"range": [lo, hi], "points": pts}
+
+    def preset_state(self, name):
+        return self.state_from_tf(vrc.TransferFunction.preset(name))
+
+    def state_from_file(self, name, data):
+        """Editor points of a TF file's bytes (any format vrc reads; the
+        file name's extension picks .vp and friends)."""
+        if isinstance(data, str):
+            data = base64.b64decode(data)
+        fmt = "auto"
+        lname = (name or "").lower()
+        if lname.endswith(".vp.json"):
+            fmt = "slicer_json"
+        elif lname.endswith(".vp"):
+            fmt = "slicer"
+        elif lname.endswith(".tfi"):
+            fmt = "voreen"
+        elif lname.endswith(".itf"):
+            fmt = "inviwo"
+        return self.state_from_tf(vrc.TransferFunction.parse(data, format=fmt))
+
+    @staticmethod
+    def points(state):
+        """[(x, opacity, (r, g, b))] of an editor state, checked and sorted."""
+        pts = []
+        for p in state["points"]:
+            x, a, c = p
+            x, a = float(x), float(a)
+            if not np.isfinite(x) or not 0.0 <= a <= 1.0:
+                raise ValueError("bad TF point %r" % (p,))
+            pts.append((x, a, _rgb(c)))
+        if len(pts) < 1:
+            raise ValueError("a TF needs at least one point")
+        return sorted(pts, key=lambda p: p[0])
+
+    def tf_from_state(self, state, entries=1024):
+        """The vrc.TransferFunction of an editor state: the points over the
+        window, in voxel values."""
+        lo, hi = self.window
+        pts = self.points(state)
+        t = [min(max((x - lo) / (hi - lo), 0.0), 1.0) for x, _, _ in pts]
+        color = [(ti,) + rgb for ti, (_, _, rgb) in zip(t, pts)]
+        opacity = [(ti, a) for ti, (_, a, _) in zip(t, pts)]
+        return vrc.TransferFunction.from_points(color=color, opacity=opacity,
+                                                entries=entries).with_range(lo, hi)
+
+    def save_tf(self, state, fmt, name="vrc-view"):
+        """{"type": "file", ...}: the TF as text in `fmt` (tf_io.FORMATS)."""
+        text, suffix, mime = tf_io.write(self.points(state), fmt, name=name)
+        return {"type": "file", "name": name + suffix, "mime": mime, "text": text}
+
+    # -- frames ------------------------------------------------------------
+
+    def _cache(self, view, quality, progress):
+        key = (round(float(view["azimuth"]), 4), round(float(view["elevation"]), 4),
+               round(float(view.get("zoom", 1.0)), 4))
+        have = self._caches.get(quality)
+        if have is not None and have[0] == key:
+            return have[1], 0.0
+        width = self.size if quality == "full" else self.coarse_size
+        cam = vrc.Camera.orbit(self.volume, key[0], key[1], key[2], width=width)
+        t0 = time.perf_counter()
+        cache = vrc.Cache.build(self.volume, cam, storage=self.storage, threads=self.threads,
+                                lazy_shading=(quality != "full"),
+                                progress=progress if quality == "full" else None)
+        build_ms = (time.perf_counter() - t0) * 1e3
+        if have is not None:
+            have[1].close()
+        self._caches[quality] = (key, cache)
+        return cache, build_ms
+
+    def render(self, tf, view, light=None, quality="full", progress=None, png_preset="fast"):
+        """Composite the cache of `view` (built when the view changed; a
+        lazily shaded one at coarse_size for quality "coarse") through the
+        editor state `tf`, encode a PNG. Returns (png bytes, meta dict with
+        the times in ms). The one place a TF becomes an image: the
+        changed-range recomposite and progressive paths of later versions
+        go here."""
+        cache, build_ms = self._cache(view, quality, progress)
+        key = repr(tf)
+        if key != self._tf_key:
+            self._tf, self._tf_key = self.tf_from_state(tf), key
+        shading = None
+        if light is not None and self.storage == "reflection_cube":
+            az, el = np.radians(float(light[0])), np.radians(float(light[1]))
+            shading = vrc.Shading(light_direction=(np.cos(el) * np.sin(az), -np.cos(el) * np.cos(az), np.sin(el)))
+        img = self._image.get(cache.shape)
+        if img is None:
+            img = self._image[cache.shape] = vrc.Image(cache.width, cache.height)
+        t0 = time.perf_counter()
+        cache.composite(self._tf, out=img, threads=self.threads, shading=shading)
+        t1 = time.perf_counter()
+        png = img.encode_png(preset=png_preset)
+        t2 = time.perf_counter()
+        self.tf, self.view = tf, dict(view)
+        return png, {"quality": quality, "width": cache.width, "height": cache.height,
+                     "build_ms": build_ms, "composite_ms": (t1 - t0) * 1e3, "encode_ms": (t2 - t1) * 1e3}
