@@ -1,0 +1,151 @@
+"""vrc.view without a browser: the Session's frames, the latest-wins slot
+and the Controller's protocol; the server refuses requests without the
+token (HTTP and WebSocket) and serves frames with it."""
+
+import asyncio
+import io
+import json
+import struct
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import vrc
+from vrc.view import Controller, LatestSlot, Session
+
+PIL = pytest.importorskip("PIL.Image")
+
+
+@pytest.fixture(scope="module")
+def session():
+    return Session(vrc.Volume.phantom("shepp_logan", 48), size=64, coarse_factor=4)
+
+
+def decode(png):
+    return np.asarray(PIL.open(io.BytesIO(png)).convert("RGBA"))
+
+
+def test_histogram_and_presets(session):
+    h = session.histogram()
+    assert sum(h["counts"]) == 48 ** 3 and h["range"] == list(session.window)
+    for name in vrc.TransferFunction.presets():
+        st = session.preset_state(name)
+        assert 2 <= len(st["points"]) <= 48
+        assert st["points"][0][0] == session.window[0] and st["points"][-1][0] == session.window[1]
+
+
+def test_render_full_coarse_and_transparent(session):
+    tf = session.preset_state("bone")
+    view = {"azimuth": 10, "elevation": 5, "zoom": 1}
+    png, meta = session.render(tf, view)
+    img = decode(png)
+    assert img.shape == (64, 64, 4) and img[..., 3].max() > 0 and meta["build_ms"] > 0
+    png2, meta2 = session.render(tf, view)  # same view: no rebuild
+    assert meta2["build_ms"] == 0 and png2 == png
+    coarse, cmeta = session.render(tf, dict(view, azimuth=50), quality="coarse")
+    assert decode(coarse).shape == (16, 16, 4) and cmeta["quality"] == "coarse"
+    clear = {"range": tf["range"], "points": [[p[0], 0.0, p[2]] for p in tf["points"]]}
+    assert decode(session.render(clear, view)[0])[..., 3].max() == 0
+
+
+def test_latest_slot_drops_older_items():
+    slot = LatestSlot()
+    for i in range(5):
+        slot.put(i)
+    assert slot.take() == 4 and slot.dropped == 4 and not slot.pending()
+    slot.close()
+    assert slot.take() is None
+
+
+class SlowSession:
+    """Stands in for a Session whose render takes a while."""
+
+    def __init__(self):
+        self.tf, self.view = {"points": []}, {"azimuth": 0, "elevation": 0}
+        self.rendered = []
+        self.gate = threading.Event()
+
+    def init_message(self):
+        return {"type": "init", "light": None}
+
+    def render(self, tf, view, light, quality, progress):
+        self.gate.wait(10)
+        self.rendered.append(tf)
+        return b"png", {"quality": quality}
+
+
+def test_controller_composites_only_the_newest_update():
+    s = SlowSession()
+    frames, msgs = [], []
+    ctl = Controller(s, msgs.append, lambda meta, png: frames.append(meta))
+    ctl.handle({"type": "update", "id": 1, "tf": "first"})
+    time.sleep(0.2)  # the worker is now inside render("first")
+    for i in range(2, 12):
+        ctl.handle({"type": "update", "id": i, "tf": "tf%d" % i})
+    s.gate.set()
+    t0 = time.time()
+    while len(frames) < 2 and time.time() - t0 < 10:
+        time.sleep(0.01)
+    time.sleep(0.2)
+    ctl.close()
+    assert s.rendered == ["first", "tf11"]
+    assert [f["id"] for f in frames] == [1, 11] and frames[-1]["dropped"] == 9
+    ctl.handle({"type": "nonsense"})
+    assert msgs[-1]["type"] == "error"
+
+
+def test_controller_replies(session):
+    msgs = []
+    ctl = Controller(session, msgs.append, lambda meta, png: None)
+    ctl.handle({"type": "hello"})
+    assert msgs[-1]["type"] == "init" and msgs[-1]["presets"] == vrc.TransferFunction.presets()
+    ctl.handle({"type": "preset", "name": "skin"})
+    assert msgs[-1]["type"] == "tf"
+    ctl.handle({"type": "save_tf", "format": "paraview", "tf": msgs[-1]["tf"]})
+    assert msgs[-1]["type"] == "file" and json.loads(msgs[-1]["text"])[0]["AbsoluteRange"] is True
+    ctl.handle({"type": "preset", "name": "no-such-preset"})
+    assert msgs[-1]["type"] == "error"
+    ctl.close()
+
+
+aiohttp = pytest.importorskip("aiohttp")
+
+
+def test_server_requires_the_token(session):
+    from vrc.view import server
+
+    async def main():
+        runner, url = await server.start(session)
+        base, token = url.split("?token=")
+        try:
+            async with aiohttp.ClientSession() as http:
+                for path in ("", "static/view.js", "ws"):
+                    for query in ("", "?token=", "?token=wrong" + token):
+                        async with http.get(base + path + query) as r:
+                            assert r.status == 403, (path, query)
+                    with pytest.raises(aiohttp.WSServerHandshakeError) as e:
+                        await http.ws_connect(base + "ws?token=x")
+                    assert e.value.status == 403
+                async with http.get(url) as r:
+                    assert r.status == 200 and "view.js" in await r.text()
+                async with http.get(base + "static/view.js?token=" + token) as r:
+                    assert r.status == 200 and "createEditor" in await r.text()
+                async with http.ws_connect(base + "ws?token=" + token) as ws:
+                    await ws.send_json({"type": "hello"})
+                    init = await ws.receive_json(timeout=30)
+                    assert init["type"] == "init"
+                    await ws.send_json({"type": "update", "id": 7, "tf": init["tf"], "view": init["view"]})
+                    while True:
+                        msg = await ws.receive(timeout=60)
+                        if msg.type == aiohttp.WSMsgType.BINARY:
+                            break
+                    n = struct.unpack(">I", msg.data[:4])[0]
+                    meta = json.loads(msg.data[4:4 + n])
+                    assert meta["id"] == 7 and decode(msg.data[4 + n:]).shape == (64, 64, 4)
+        finally:
+            await runner.cleanup()
+        assert base.startswith("http://127.0.0.1:")
+
+    asyncio.run(main())
