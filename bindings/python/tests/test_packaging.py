@@ -42,7 +42,26 @@ def test_subproject_has_every_folder_the_root_build_enters():
 
 
 def test_every_module_is_installed():
+    """Every module and page file under vrc/ (vrc.view's static page too)."""
     build = open(os.path.join(PKG_ROOT, "meson.build")).read()
-    listed = set(re.findall(r"'vrc/([\w.]+\.py)'", build))
-    present = {f for f in os.listdir(os.path.join(PKG_ROOT, "vrc")) if f.endswith(".py")}
+    kinds = (".py", ".html", ".js", ".css")
+    listed = {f for f in re.findall(r"'vrc/([\w./]+)'", build) if f.endswith(kinds)}
+    top = os.path.join(PKG_ROOT, "vrc")
+    present = set()
+    for folder, dirs, files in os.walk(top):
+        dirs[:] = [d for d in dirs if d != "__pycache__"]
+        for f in files:
+            if f.endswith(kinds):
+                present.add(os.path.relpath(os.path.join(folder, f), top).replace(os.sep, "/"))
     assert listed == present
+
+
+def test_wheel_is_tagged_py3_none_platform():
+    """meson-python tags a wheel py3-none-<platform> when nothing lands in
+    platlib: the Python sources go to purelib and libvrc to libdir (bundled
+    as .vrc.mesonpy.libs), which vrc/_lib.py searches."""
+    build = re.sub(r"#.*", "", open(os.path.join(PKG_ROOT, "meson.build")).read())
+    assert "pure : false" not in build
+    assert "install_dir : get_option('libdir')" in build
+    lib = open(os.path.join(PKG_ROOT, "vrc", "_lib.py")).read()
+    assert ".vrc.mesonpy.libs" in lib

@@ -5,8 +5,9 @@ Search order (the first that applies wins):
 1. ``VRC_LIBRARY``: the full path of a libvrc shared library. When it is
    set, nothing else is tried; a path that does not load is an ImportError.
 2. The package's own folder: a ``libvrc.so.*`` (or ``libvrc.so``,
-   ``libvrc*.dylib``, ``vrc.dll``) installed beside this module, as the
-   meson-python build of ``pip install ./bindings/python`` does.
+   ``libvrc*.dylib``, ``vrc.dll``) beside this module, or in
+   ``.vrc.mesonpy.libs`` beside the package, where the meson-python build of
+   ``pip install ./bindings/python`` bundles it.
 3. The system: ``ctypes.util.find_library("vrc")``, then ``libvrc.so.0``
    through the dynamic loader's own search (LD_LIBRARY_PATH, ld.so.cache).
 """
@@ -29,13 +30,17 @@ for _decl in _cdef.OPTIONAL:
 _HERE = os.path.dirname(os.path.abspath(__file__))
 
 
+_BUNDLED = os.path.join(os.path.dirname(_HERE), ".vrc.mesonpy.libs")
+
+
 def _candidates_beside():
     names = []
-    for pattern in ("libvrc.so.%d" % ABI_VERSION, "libvrc.so.*", "libvrc.so",
-                    "libvrc*.dylib", "vrc.dll"):
-        for path in sorted(glob.glob(os.path.join(_HERE, pattern))):
-            if path not in names:
-                names.append(path)
+    for folder in (_HERE, _BUNDLED):
+        for pattern in ("libvrc.so.%d" % ABI_VERSION, "libvrc.so.*", "libvrc.so",
+                        "libvrc*.dylib", "vrc.dll"):
+            for path in sorted(glob.glob(os.path.join(folder, pattern))):
+                if path not in names:
+                    names.append(path)
     return names
 
 
