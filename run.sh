@@ -39,6 +39,8 @@ deps_build() {
 deps_test() {
     deps_build
     apt_install g++ libglm-dev abigail-tools python3-venv python3-dev binutils
+    # headless Chromium for vrc.view's browser tests (Playwright drives it; no browser download)
+    apt_install chromium || echo "no chromium: the browser tests will skip"
     if ! command -v cargo >/dev/null 2>&1; then apt_install cargo rustc; fi
     local venv=$root/.venv stamp=$root/.venv/.vrc-requirements
     local want

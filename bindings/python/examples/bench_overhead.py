@@ -3,7 +3,9 @@ three ways in one run, as ratios (medians of N calls):
   - cache.composite(tf): the binding, allocating a new NumPy array per call
   - cache.composite(tf, out=image): the binding, writing a reused image
   - lib.vrc_composite(...): the raw C call through cffi, no binding code
-on the CT head at 512x512 when ../shared/data is there, else a phantom.
+on the CT head at 512x512 when it is found ($VRC_DATA_DIR, or shared/data
+above this folder, from any working directory; example_data.py), else a
+phantom.
 
     VRC_LIBRARY=build/lib/libvrc.so PYTHONPATH=bindings/python \\
         python3 bindings/python/examples/bench_overhead.py [CTHEAD.raw]
@@ -18,6 +20,9 @@ import numpy as np
 import vrc
 from vrc._lib import ffi, lib
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import example_data  # noqa: E402
+
 
 def median_ms(fn, n):
     gc.collect()  # the garbage of earlier runs is not this run's cost
@@ -29,8 +34,8 @@ def median_ms(fn, n):
     return statistics.median(times)
 
 
-path = sys.argv[1] if len(sys.argv) > 1 else "../shared/data/cthead_256x256x99_uint8.raw"
-if os.path.exists(path):
+path = sys.argv[1] if len(sys.argv) > 1 else example_data.find("cthead_256x256x99_uint8.raw")
+if path and os.path.exists(path):
     vol = vrc.Volume(np.fromfile(path, np.uint8).reshape(99, 256, 256), spacing=(1, 1, 2))
     what = "CT head"
 else:

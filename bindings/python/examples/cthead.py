@@ -2,16 +2,26 @@
 cache, and both at once; print each composite's time.
 
     VRC_LIBRARY=build/lib/libvrc.so PYTHONPATH=bindings/python \\
-        python3 bindings/python/examples/cthead.py ../shared/data/cthead_256x256x99_uint8.raw OUTDIR
+        python3 bindings/python/examples/cthead.py [CTHEAD.raw [OUTDIR]]
+
+Without CTHEAD.raw it looks in $VRC_DATA_DIR, then for shared/data above
+this folder (example_data.py), from any working directory.
 """
+import os
 import sys
 import time
 
 import numpy as np
 import vrc
 
-path = sys.argv[1] if len(sys.argv) > 1 else "../shared/data/cthead_256x256x99_uint8.raw"
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import example_data  # noqa: E402
+
+path = sys.argv[1] if len(sys.argv) > 1 else example_data.find("cthead_256x256x99_uint8.raw")
 out = sys.argv[2] if len(sys.argv) > 2 else "."
+if path is None:
+    sys.exit("cthead.py: pass the CT head (cthead_256x256x99_uint8.raw, 256x256x99 u8) "
+             "or set VRC_DATA_DIR to the folder holding it")
 
 voxels = np.fromfile(path, np.uint8).reshape(99, 256, 256)  # (Z, Y, X)
 head = vrc.Volume(voxels, spacing=(1, 1, 2))                 # zero-copy, keeps `voxels` alive

@@ -33,6 +33,11 @@ def parser():
     p.add_argument("--size", type=int, default=512, help="image side in pixels (default 512)")
     p.add_argument("--coarse", type=int, default=2,
                    help="the drag cache is SIZE/COARSE pixels a side (default 2: a quarter of the pixels)")
+    p.add_argument("--azimuth", type=float, default=30.0, help="first view: degrees about +z (default 30)")
+    p.add_argument("--elevation", type=float, default=20.0, help="first view: degrees above (default 20)")
+    p.add_argument("--zoom", type=float, default=1.0, help="1 fits the volume (default)")
+    p.add_argument("--roll", type=float, default=0.0,
+                   help="turn the camera about its view (180 for volumes stored upside down)")
     p.add_argument("--storage", choices=("preshade", "reflection_cube", "none"), default="preshade",
                    help="cache storage; reflection_cube adds a light control that needs no rebuild")
     p.add_argument("--threads", type=int, default=None, help="worker threads (default: one per core)")
@@ -49,7 +54,9 @@ def main(argv=None):
                              spacing=args.spacing, raw_endian=args.endian,
                              raw_header_bytes=args.header_bytes)
         session = Session(volume, size=args.size, coarse_factor=args.coarse, storage=args.storage,
-                          threads=args.threads)
+                          threads=args.threads,
+                          view={"azimuth": args.azimuth, "elevation": args.elevation, "zoom": args.zoom,
+                                "roll": args.roll})
     except (vrc.VrcError, ValueError, TypeError) as e:
         print("vrc-view: %s" % e, file=sys.stderr)
         return 2

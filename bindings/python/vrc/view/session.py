@@ -5,7 +5,7 @@ An editor state is plain JSON, the same for the browser page and the
 Jupyter widget::
 
     tf    = {"range": [lo, hi], "points": [[x, opacity, "#rrggbb"], ...]}
-    view  = {"azimuth": deg, "elevation": deg, "zoom": z}
+    view  = {"azimuth": deg, "elevation": deg, "zoom": z, "roll": deg}
     light = [azimuth, elevation] in degrees (reflection-cube caches) or None
 
 x is in voxel values; the editor's axis is the volume's window.
@@ -82,7 +82,7 @@ class Session:
         self.threads = threads
         lo, hi = volume.window
         self.window = (float(lo), float(hi if hi > lo else lo + 1))
-        self.view = dict(view or {"azimuth": 30.0, "elevation": 20.0, "zoom": 1.0})
+        self.view = dict({"azimuth": 30.0, "elevation": 20.0, "zoom": 1.0, "roll": 0.0}, **(view or {}))
         self._caches = {}  # quality -> (view key, vrc.Cache)
         self._tf_key = None
         self._tf = None
@@ -180,12 +180,12 @@ class Session:
 
     def _cache(self, view, quality, progress):
         key = (round(float(view["azimuth"]), 4), round(float(view["elevation"]), 4),
-               round(float(view.get("zoom", 1.0)), 4))
+               round(float(view.get("zoom", 1.0)), 4), round(float(view.get("roll", 0.0)), 4))
         have = self._caches.get(quality)
         if have is not None and have[0] == key:
             return have[1], 0.0
         width = self.size if quality == "full" else self.coarse_size
-        cam = vrc.Camera.orbit(self.volume, key[0], key[1], key[2], width=width)
+        cam = vrc.Camera.orbit(self.volume, key[0], key[1], key[2], width=width, roll=key[3])
         t0 = time.perf_counter()
         cache = vrc.Cache.build(self.volume, cam, storage=self.storage, threads=self.threads,
                                 lazy_shading=(quality != "full"),
