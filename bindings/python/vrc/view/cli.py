@@ -31,8 +31,8 @@ def parser():
     p.add_argument("--endian", choices=("little", "big"), help="raw files: byte order")
     p.add_argument("--header-bytes", type=int, default=0, help="raw files: bytes to skip")
     p.add_argument("--size", type=int, default=512, help="image side in pixels (default 512)")
-    p.add_argument("--coarse", type=int, default=2,
-                   help="the drag cache is SIZE/COARSE pixels a side (default 2: a quarter of the pixels)")
+    p.add_argument("--coarse", type=int, default=4,
+                   help="the drag cache is SIZE/COARSE pixels a side (default 4)")
     p.add_argument("--azimuth", type=float, default=30.0, help="first view: degrees about +z (default 30)")
     p.add_argument("--elevation", type=float, default=20.0, help="first view: degrees above (default 20)")
     p.add_argument("--zoom", type=float, default=1.0, help="1 fits the volume (default)")

@@ -73,7 +73,7 @@ class Session:
     frames. Not thread-safe: one caller at a time (the Controller's worker
     renders; the rest are short calls that touch no cache)."""
 
-    def __init__(self, volume, *, size=512, coarse_factor=2, storage="preshade", threads=None,
+    def __init__(self, volume, *, size=512, coarse_factor=4, storage="preshade", threads=None,
                  view=None, tf=None):
         self.volume = volume
         self.size = int(size)

@@ -115,7 +115,7 @@ export function createEditor(root, transport) {
     frames: 0, framesFull: 0, lastMeta: null, timings: [], errors: [], selected: -1,
     lastFullPng: null, lastFile: null,
   };
-  let seq = 0, inflight = null, pending = {}, settleWaiters = [];
+  let seq = 0, inflight = null, pending = {}, settleWaiters = [], frameWaiters = [];
   const sentAt = new Map(); // update id -> {t, kind}, for the edit-to-pixels time
   const ictx = imageCanvas.getContext("2d");
   const tctx = tfCanvas.getContext("2d");
@@ -211,6 +211,9 @@ export function createEditor(root, transport) {
   }
   // Resolves once no update is pending and the last frame is a full one.
   api.settle = () => new Promise((res) => { settleWaiters.push(res); checkSettled(); });
+  // Resolves with the timing of the first frame drawn for update `id` or later.
+  api.waitFrame = (id) => new Promise((res) => frameWaiters.push({ id, res }));
+  api.lastId = () => seq;
   api.sendTF = () => schedule({ tf: api.tf });
   api.setTF = (tf) => { api.tf = tf; api.selected = -1; drawTF(); api.sendTF(); };
   api.setView = (v) => { api.view = Object.assign({}, api.view, v); schedule({ view: Object.assign({}, api.view) }); };
@@ -223,6 +226,7 @@ export function createEditor(root, transport) {
       api.hist = msg.histogram; api.tf = msg.tf; api.view = Object.assign({ phase: "end" }, msg.view);
       api.storage = msg.storage; api.size = msg.size; api.light = msg.light;
       imageCanvas.width = imageCanvas.height = msg.size;
+      status.style.maxWidth = msg.size + "px";
       title.textContent = "volume " + msg.volume.dims.join("×") + " " + msg.volume.dtype + ", window " +
         fmt(msg.volume.window[0]) + "…" + fmt(msg.volume.window[1]) + " · " + msg.storage;
       msg.presets.forEach((p) => presetSel.appendChild(el("option", { value: p, text: p })));
@@ -264,10 +268,11 @@ export function createEditor(root, transport) {
     const timing = { id: meta.id, kind: sent ? sent.kind : "late", quality: meta.quality,
       total_ms: sent ? tDrawn - sent.t : null, receive_ms: sent ? tRecv - sent.t : null,
       draw_ms: tDrawn - tRecv, composite_ms: meta.composite_ms, encode_ms: meta.encode_ms,
-      build_ms: meta.build_ms, server_ms: meta.server_ms, bytes: png.length };
+      build_ms: meta.build_ms, server_ms: meta.server_ms, bytes: png.length, width: meta.width, height: meta.height };
     api.timings.push(timing);
     if (api.timings.length > 2000) api.timings.shift();
     transport.send({ type: "drawn", id: meta.id, draw_ms: timing.draw_ms, total_ms: timing.total_ms });
+    frameWaiters = frameWaiters.filter((w) => (meta.id >= w.id ? (w.res(timing), false) : true));
     setStatus(meta.width + "×" + meta.height + " " + meta.quality + " · composite " + meta.composite_ms.toFixed(1) +
       " ms · encode " + meta.encode_ms.toFixed(1) + " ms" + (meta.build_ms ? " · build " + meta.build_ms.toFixed(0) + " ms" : "") +
       (timing.total_ms ? " · edit to pixels " + timing.total_ms.toFixed(1) + " ms" : ""));
