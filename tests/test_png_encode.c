@@ -54,7 +54,7 @@ static int decodes_to(const uint8_t *png, size_t n, const vrc_image *img, const 
 }
 #endif
 
-#if VRC_TEST_HAVE_ZLIB
+#if VRC_TEST_HAVE_PNG && VRC_TEST_HAVE_ZLIB
 static uint32_t be32(const uint8_t *p)
 {
     return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
@@ -87,13 +87,15 @@ int main(void)
 {
     vrc_image *img = make_image();
     vrc_png_options fast = VRC_PNG_OPTIONS_INIT, bad = VRC_PNG_OPTIONS_INIT;
-    uint8_t *a = NULL, *b = NULL, *buf;
-    size_t na = 0, nb = 0, need = 0, got = 0;
-    const float grey[3] = {0.25f, 0.5f, 0.75f};
+    uint8_t *a = NULL;
+    size_t na = 0, need = 0, got = 0;
     fast.preset = VRC_PNG_PRESET_FAST;
 
 #if VRC_TEST_HAVE_PNG
     {
+        uint8_t *b = NULL, *buf;
+        size_t nb = 0;
+        const float grey[3] = {0.25f, 0.5f, 0.75f};
         vrc_png_options small = VRC_PNG_OPTIONS_INIT, lvl = VRC_PNG_OPTIONS_INIT;
         small.preset = VRC_PNG_PRESET_SMALL;
         lvl.zlib_level = 3;

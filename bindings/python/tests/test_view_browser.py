@@ -103,11 +103,14 @@ def test_adding_and_deleting_points_and_colour(page):
 def test_orbit_uses_the_coarse_cache_then_the_full_one(page):
     before = np.array(page.evaluate("Array.from(vrcView.imagePixels())"))
     az0 = page.evaluate("vrcView.view.azimuth")
+    shown = page.evaluate("vrcView.progressShown")
     box = page.locator(".vrc-image").bounding_box()
     cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     drag(page, (cx, cy), (cx + 120, cy + 30), steps=12)
     meta = settle(page)
     assert meta["quality"] == "full" and meta["width"] == SIZE
+    assert page.evaluate("vrcView.progressShown") > shown, "no progress bar during the full build"
+    assert page.is_hidden(".vrc-progress")
     assert page.evaluate("vrcView.view.azimuth") == pytest.approx(az0 - 60)
     qualities = page.evaluate("vrcView.timings.map(t => t.quality)")
     assert "coarse" in qualities, qualities

@@ -112,7 +112,7 @@ export function createEditor(root, transport) {
 
   const api = {
     tf: null, hist: null, view: null, light: null, storage: null, size: 512,
-    frames: 0, framesFull: 0, lastMeta: null, timings: [], errors: [], selected: -1,
+    frames: 0, framesFull: 0, progressShown: 0, lastMeta: null, timings: [], errors: [], selected: -1,
     lastFullPng: null, lastFile: null,
   };
   let seq = 0, inflight = null, pending = {}, settleWaiters = [], frameWaiters = [];
@@ -241,6 +241,7 @@ export function createEditor(root, transport) {
       download(msg.name, new Blob([msg.text], { type: msg.mime }));
     } else if (msg.type === "progress") {
       progress.hidden = false; progress.value = msg.fraction;
+      api.progressShown++;
       // a build is under way: a newer update may be sent (it cancels the build)
       if (inflight && msg.id === inflight.id) { inflight = null; flush(); }
     } else if (msg.type === "cancelled") {
