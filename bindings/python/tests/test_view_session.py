@@ -149,3 +149,19 @@ def test_server_requires_the_token(session):
         assert base.startswith("http://127.0.0.1:")
 
     asyncio.run(main())
+
+
+def test_load_volume_reads_files_and_the_cli_refuses_bad_ones(tmp_path, capsys):
+    from vrc.view import cli, load_volume
+    data = (np.arange(4 * 5 * 6) % 251).astype(np.uint8).reshape(6, 5, 4)
+    raw = tmp_path / "v.raw"
+    data.tofile(raw)
+    v = load_volume(raw, raw_type="u8", raw_dims=(4, 5, 6), spacing=(1, 1, 2))
+    assert v.dims == (4, 5, 6) and np.array_equal(v.array, data)
+    nrrd = tmp_path / "v.nrrd"
+    nrrd.write_bytes(b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 5 6\nspacings: 1 1 2\n"
+                     b"encoding: raw\n\n" + data.tobytes())
+    assert np.array_equal(load_volume(nrrd).array, data)
+    assert load_volume(None).dims[0] > 0  # the phantom
+    assert cli.main([str(tmp_path / "missing.nrrd")]) == 2
+    assert "missing.nrrd" in capsys.readouterr().err

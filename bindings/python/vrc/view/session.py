@@ -13,6 +13,7 @@ x is in voxel values; the editor's axis is the volume's window.
 
 import base64
 import os
+import threading
 import time
 
 import numpy as np
@@ -70,8 +71,9 @@ def _simplify(xs, values, tolerance, max_points):
 
 class Session:
     """One volume in the viewer: histogram, presets, TF conversions and
-    frames. Not thread-safe: one caller at a time (the Controller's worker
-    renders; the rest are short calls that touch no cache)."""
+    frames. render() takes a lock, so pages open at once (each with its
+    Controller) share the caches one frame at a time; the other calls touch
+    no cache."""
 
     def __init__(self, volume, *, size=512, coarse_factor=4, storage="preshade", threads=None,
                  view=None, tf=None):
@@ -87,6 +89,7 @@ class Session:
         self._tf_key = None
         self._tf = None
         self._image = {}
+        self._lock = threading.Lock()
         self.tf = tf if tf is not None else self.preset_state("grayscale")
 
     # -- describing the volume ---------------------------------------------
@@ -203,6 +206,10 @@ class Session:
         the times in ms). The one place a TF becomes an image: the
         changed-range recomposite and progressive paths of later versions
         go here."""
+        with self._lock:
+            return self._render(tf, view, light, quality, progress, png_preset)
+
+    def _render(self, tf, view, light, quality, progress, png_preset):
         cache, build_ms = self._cache(view, quality, progress)
         key = repr(tf)
         if key != self._tf_key:
