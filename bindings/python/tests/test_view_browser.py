@@ -204,3 +204,20 @@ def test_requests_without_the_token_are_refused(browser, server):
                            base.replace("http:", "ws:") + "ws?token=wrong")
     assert opened is False
     page.close()
+
+
+def test_dropping_a_tf_file_on_the_page(page):
+    # a ParaView preset in data values, dropped as a file onto the editor
+    text = ('[{"Name": "drop", "AbsoluteRange": true, "RGBPoints": [0, 0, 0, 1, 255, 0, 0, 1],'
+            ' "Points": [0, 0, 0.5, 0, 60, 0, 0.5, 0, 61, 0.7, 0.5, 0, 255, 0.7, 0.5, 0]}]')
+    frames = page.evaluate("vrcView.framesFull")
+    page.evaluate("""text => { const dt = new DataTransfer();
+        dt.items.add(new File([text], "drop.json", {type: "application/json"}));
+        document.querySelector(".vrc-view").dispatchEvent(new DragEvent("drop", {dataTransfer: dt, bubbles: true})); }""",
+                  text)
+    page.wait_for_function("vrcView.framesFull > %d" % frames)
+    settle(page)
+    pts = page.evaluate("vrcView.tf.points")
+    xs, ops = np.array([p[0] for p in pts]), np.array([p[1] for p in pts])
+    np.testing.assert_allclose(np.interp([30, 100, 200], xs, ops), [0, 0.7, 0.7], atol=0.02)
+    assert {p[2] for p in pts} == {"#0000ff"}
