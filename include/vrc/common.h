@@ -38,7 +38,7 @@ VRC_BEGIN_DECLS
 typedef int32_t vrc_result;
 
 /** Release memory that the library allocated and handed to the caller
- *  (for example a buffer from vrc_image_to_rgba8_alloc). NULL is fine.
+ *  (for example the PNG of vrc_image_encode_png_alloc). NULL is fine.
  *  Threading: any thread. */
 VRC_API void vrc_free(void *ptr);
 
