@@ -221,3 +221,13 @@ def test_dropping_a_tf_file_on_the_page(page):
     xs, ops = np.array([p[0] for p in pts]), np.array([p[1] for p in pts])
     np.testing.assert_allclose(np.interp([30, 100, 200], xs, ops), [0, 0.7, 0.7], atol=0.02)
     assert {p[2] for p in pts} == {"#0000ff"}
+
+
+def test_a_bad_tf_file_is_reported_not_applied(page, tmp_path):
+    bad = tmp_path / "bad.vp"
+    bad.write_text("this is not a volume property\n")
+    before = page.evaluate("JSON.stringify(vrcView.tf)")
+    page.set_input_files(".vrc-file", str(bad))
+    page.wait_for_function("vrcView.errors.length > 0")
+    assert page.evaluate("document.querySelector('.vrc-status').classList.contains('error')")
+    assert page.evaluate("JSON.stringify(vrcView.tf)") == before

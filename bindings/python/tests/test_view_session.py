@@ -165,3 +165,21 @@ def test_load_volume_reads_files_and_the_cli_refuses_bad_ones(tmp_path, capsys):
     assert load_volume(None).dims[0] > 0  # the phantom
     assert cli.main([str(tmp_path / "missing.nrrd")]) == 2
     assert "missing.nrrd" in capsys.readouterr().err
+
+
+def test_cli_prints_a_tokened_local_url_and_opens_the_browser(tmp_path):
+    """--open hands the printed URL to the web browser ($BROWSER here: a
+    command that writes it to a file)."""
+    import os
+    import shlex
+    import sys
+    from vrc.view.browser import ServerProcess
+    out = tmp_path / "opened.txt"
+    script = "import sys; open(%r, 'w').write(sys.argv[1])" % str(out)
+    env = dict(os.environ, BROWSER="%s -c %s %%s" % (shlex.quote(sys.executable), shlex.quote(script)))
+    with ServerProcess(["--open", "--size", "32"], env=env) as srv:
+        t0 = time.time()
+        while not out.exists() and time.time() - t0 < 20:
+            time.sleep(0.05)
+        assert out.read_text() == srv.url
+    assert srv.url.startswith("http://127.0.0.1:") and len(srv.url.split("token=")[1]) >= 20
