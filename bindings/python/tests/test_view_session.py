@@ -183,3 +183,16 @@ def test_cli_prints_a_tokened_local_url_and_opens_the_browser(tmp_path):
             time.sleep(0.05)
         assert out.read_text() == srv.url
     assert srv.url.startswith("http://127.0.0.1:") and len(srv.url.split("token=")[1]) >= 20
+
+
+def test_page_works_offline():
+    """The page loads nothing from elsewhere: no URL with a host in its
+    files, and only its own three files."""
+    import os
+    import re
+    from vrc.view import server
+    names = sorted(os.listdir(server.STATIC))
+    assert names == sorted(server._STATIC_FILES)
+    for name in names:
+        text = open(os.path.join(server.STATIC, name), encoding="utf-8").read()
+        assert not re.search(r"(https?:)?//[a-z0-9.-]+\.[a-z]{2,}/", text), name
