@@ -67,8 +67,8 @@ class SlowSession:
         self.rendered = []
         self.gate = threading.Event()
 
-    def init_message(self):
-        return {"type": "init", "light": None}
+    def default_light(self):
+        return None
 
     def render(self, tf, view, light, quality, progress):
         self.gate.wait(10)

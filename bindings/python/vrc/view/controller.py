@@ -14,8 +14,8 @@ Messages from the page (JSON objects, "type" says which):
 - ``preset`` {name}, ``load_tf`` {name, data (base64)}: answered with
   ``tf`` {tf} (the page then sends an update);
 - ``save_tf`` {format, tf}: answered with ``file`` {name, mime, text};
-- ``drawn`` {id, draw_ms, total_ms}: the page's timing of a frame, kept in
-  ``timings``.
+- ``drawn`` {id, draw_ms, total_ms}: the page's timing of a frame, the last
+  1000 kept in ``timings``.
 
 Frames go out through ``emit_frame(meta, png)``, meta {type: "frame", id,
 quality, width, height, build_ms, composite_ms, encode_ms, server_ms,
@@ -72,7 +72,7 @@ class Controller:
         self.emit_json = emit_json
         self.emit_frame = emit_frame
         self.state = {"tf": session.tf, "view": dict(session.view, phase="end"),
-                      "light": session.init_message()["light"], "id": 0}
+                      "light": session.default_light(), "id": 0}
         self.slot = LatestSlot()
         self.timings = []
         self._worker = threading.Thread(target=self._run, name="vrc-view-render", daemon=True)
@@ -104,6 +104,7 @@ class Controller:
                 self.emit_json(self.session.save_tf(msg["tf"], str(msg.get("format", "vrc"))))
             elif kind == "drawn":
                 self.timings.append(msg)
+                del self.timings[:-1000]  # the recent ones; a long session must not grow
             else:
                 raise ValueError("unknown message type %r" % (kind,))
         except (vrc.VrcError, ValueError, KeyError, TypeError) as e:

@@ -105,9 +105,14 @@ class Session:
         return {"type": "init", "histogram": self.histogram(), "presets": vrc.TransferFunction.presets(),
                 "tf": self.tf, "view": self.view, "storage": self.storage, "size": self.size,
                 "coarse_size": self.coarse_size,
-                "light": [45.0, 30.0] if self.storage == "reflection_cube" else None,
+                "light": self.default_light(),
                 "volume": {"dims": list(self.volume.dims), "dtype": str(self.volume.dtype),
                            "window": list(self.window)}}
+
+    def default_light(self):
+        """[azimuth, elevation] of the light for reflection-cube caches, whose
+        light can change without a rebuild; None otherwise (a headlight)."""
+        return [45.0, 30.0] if self.storage == "reflection_cube" else None
 
     # -- transfer functions ------------------------------------------------
 
