@@ -27,7 +27,7 @@ lib_sources = files(
   'png_writer.c',
 )
 lib_sources += files('cache_file.c', 'cache_samples.c', 'exr_writer.c')
-lib_sources += files('volume_file.c', 'volume_nrrd.c', 'volume_metaimage.c', 'volume_raw.c', 'tf_file.c', 'tf_json.c', 'tf_xml.c', 'tf_slicer.c', 'tf_presets.c')
+lib_sources += files('volume_file.c', 'volume_read.c', 'decompress.c', 'volume_nrrd.c', 'volume_metaimage.c', 'volume_raw.c', 'tf_file.c', 'tf_json.c', 'tf_xml.c', 'tf_slicer.c', 'tf_presets.c')
 
 lib_c_args = ['-DVRC_BUILDING_LIBRARY', '-D_POSIX_C_SOURCE=200809L']
 lib_deps = [m_dep, thread_dep]

@@ -1,6 +1,7 @@
 /* lib/volume_metaimage.c - MetaImage reader (.mha with LOCAL data, .mhd
  * with a data file), as written by ITK/SimpleITK's MetaIO. */
-#include "volume_file_internal.h"
+#include "volume_readers.h"
+#include "decompress.h"
 
 #include <errno.h>
 #include <math.h>

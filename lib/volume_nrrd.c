@@ -1,6 +1,7 @@
 /* lib/volume_nrrd.c - NRRD reader (attached .nrrd and detached .nhdr),
  * following the format definition of teem's nrrd (magics NRRD0001..5). */
-#include "volume_file_internal.h"
+#include "volume_readers.h"
+#include "decompress.h"
 
 #include <errno.h>
 #include <math.h>

@@ -1,5 +1,5 @@
 /* lib/volume_raw.c - headerless voxels described by the load options. */
-#include "volume_file_internal.h"
+#include "volume_readers.h"
 
 #include <string.h>
 

@@ -1,10 +1,13 @@
-/* lib/volume_file_internal.h - shared by the volume readers
- * (volume_file.c, volume_nrrd.c, volume_metaimage.c, volume_raw.c). */
-#ifndef VRC_VOLUME_FILE_INTERNAL_H
-#define VRC_VOLUME_FILE_INTERNAL_H
+/* lib/volume_read.h - what the volume readers (volume_nrrd.c,
+ * volume_metaimage.c, volume_raw.c) and the dispatcher (volume_file.c)
+ * share; implemented in volume_read.c. */
+#ifndef VRC_VOLUME_READ_H
+#define VRC_VOLUME_READ_H
 
 #include "internal.h"
 #include "volume_file.h"
+
+#include <stdio.h>
 
 /* Options with defaults filled in. */
 typedef struct vrc__vload {
@@ -41,6 +44,10 @@ vrc_result vrc__vdesc_bytes(const vrc__vload *lo, const vrc__vdesc *d, size_t *n
 vrc_result vrc__volume_from_bytes(vrc_volume **out, const vrc__vload *lo, const vrc__vdesc *d,
                                   const void *bytes, size_t nbytes, void *owned);
 
+/* The size of an open file, which must be a regular file (VRC_EIO naming
+ * `path` otherwise). */
+vrc_result vrc__regular_file_size(const char *path, FILE *f, uint64_t *size);
+
 /* Read a whole file; VRC_ELIMIT past max_bytes, VRC_EIO naming it. */
 vrc_result vrc__read_file(const char *path, uint64_t max_bytes, unsigned char **data,
                           size_t *size);
@@ -51,28 +58,10 @@ char *vrc__path_join(const char *dir, const char *name);
 /* The folder of a path ("." if none); malloc'd. */
 char *vrc__path_dir(const char *path);
 
-/* Decompress zlib or gzip data (detected from its header) into exactly
- * dst_size bytes after discarding the first `skip` decompressed bytes.
- * The stream must end there. VRC_EUNSUPPORTED without zlib. */
-vrc_result vrc__inflate_exact(const char *name, const unsigned char *src, size_t src_size,
-                              uint64_t skip, unsigned char *dst, size_t dst_size);
-
 /* Case-insensitive equality of a string and [s, s + n). */
 int vrc__strn_ieq(const char *s, size_t n, const char *lit);
-
-/* The parsers: `data` is a whole header file (NRRD, MetaImage) or the raw
- * voxels with their header bytes. */
-vrc_result vrc__volume_parse_nrrd(vrc_volume **out, const unsigned char *data, size_t size,
-                                  const vrc__vload *lo);
-vrc_result vrc__volume_parse_metaimage(vrc_volume **out, const unsigned char *data, size_t size,
-                                       const vrc__vload *lo);
-vrc_result vrc__volume_parse_raw(vrc_volume **out, const unsigned char *data, size_t size,
-                                 const vrc__vload *lo);
-
-/* Looks like a MetaImage header: its first key is a MetaImage key. */
-int vrc__looks_like_metaimage(const unsigned char *data, size_t size);
 
 /* Slack allowed for headers when reading whole files. */
 #define VRC__HEADER_SLACK ((uint64_t)1 << 26)
 
-#endif /* VRC_VOLUME_FILE_INTERNAL_H */
+#endif /* VRC_VOLUME_READ_H */
