@@ -126,14 +126,50 @@ vrc_result vrc_camera_look_at(vrc_camera **out, const double eye[3], const doubl
     return VRC_OK;
 }
 
+/* The radius of the sphere around the volume's box (half its longest
+ * diagonal) and the eye distance that fits it in the view; fills in the
+ * orthographic height the same way. */
+static double fit_distance(const vrc_volume *volume, vrc_camera_options *o, double zoom)
+{
+    double radius = 0;
+    int s1, s2, a, i;
+    /* the four diagonals of the parallelepiped: +-c0 +-c1 + c2 */
+    for (s1 = -1; s1 <= 1; s1 += 2)
+        for (s2 = -1; s2 <= 1; s2 += 2) {
+            double r2 = 0;
+            for (i = 0; i < 3; i++) {
+                double c = 0;
+                for (a = 0; a < 3; a++) {
+                    double ext = (double)(volume->dims[a] - 1) * volume->dir[3 * a + i];
+                    c += a == 0 ? ext * s1 : a == 1 ? ext * s2 : ext;
+                }
+                r2 += c * c;
+            }
+            if (r2 > radius) radius = r2;
+        }
+    radius = 0.5 * sqrt(radius);
+    if (o->projection == VRC_PROJECTION_PERSPECTIVE) return radius / sin(o->fovy_degrees * VRC__PI / 360.0) / zoom;
+    if (o->ortho_height == 0.0) o->ortho_height = 2.0 * radius / zoom;
+    return 2.0 * radius;
+}
+
+/* eye = center + dir * dist, looking at the centre */
+static vrc_result look_from(vrc_camera **out, const vrc_volume *volume, const double dir[3], double dist,
+                            const double up[3], const vrc_camera_options *o)
+{
+    double e[3];
+    int a;
+    for (a = 0; a < 3; a++) e[a] = volume->center[a] + dir[a] * dist; /* exact for centre 0 */
+    return vrc_camera_look_at(out, e, volume->center, up, o);
+}
+
 vrc_result vrc_camera_orbit(vrc_camera **out, const vrc_volume *volume, double azimuth_degrees,
                             double elevation_degrees, double zoom, const vrc_camera_options *opts)
 {
     vrc_camera_options o;
-    double radius = 0, dist, az, el, e[3];
-    static const double target[3] = { 0, 0, 0 }, up[3] = { 0, 0, 1 };
+    double dist, az, el, e[3], side;
+    static const double up[3] = { 0, 0, 1 };
     vrc_result rc;
-    int a;
 
     VRC__CHECK_ARG(out != NULL, "out");
     *out = NULL;
@@ -143,26 +179,77 @@ vrc_result vrc_camera_orbit(vrc_camera **out, const vrc_volume *volume, double a
     if (!(zoom > 0 && zoom < 1e6)) return vrc__error(VRC_EINVAL, "vrc_camera_orbit: zoom %g must be > 0", zoom);
     rc = resolve_options(&o, opts);
     if (rc != VRC_OK) return rc;
-    for (a = 0; a < 3; a++) {
-        double ext = (double)(volume->dims[a] - 1) * volume->spacing[a];
-        radius += ext * ext;
-    }
-    radius = 0.5 * sqrt(radius);
     if (elevation_degrees > 89.9) elevation_degrees = 89.9;
     if (elevation_degrees < -89.9) elevation_degrees = -89.9;
     az = azimuth_degrees * VRC__PI / 180.0;
     el = elevation_degrees * VRC__PI / 180.0;
-    e[0] = sin(az) * cos(el);
-    e[1] = -cos(az) * cos(el);
+    /* Azimuth 0 looks from the front: anterior is -y in LPS (and in the
+     * default frame), +y in RAS, where the other horizontal axis flips too,
+     * so positive azimuth still turns the eye toward the patient's left. */
+    side = volume->space == VRC_SPACE_RAS ? -1.0 : 1.0;
+    e[0] = side * (sin(az) * cos(el));
+    e[1] = -side * (cos(az) * cos(el));
     e[2] = sin(el);
-    if (o.projection == VRC_PROJECTION_PERSPECTIVE) {
-        dist = radius / sin(o.fovy_degrees * VRC__PI / 360.0) / zoom;
-    } else {
-        dist = 2.0 * radius;
-        if (o.ortho_height == 0.0) o.ortho_height = 2.0 * radius / zoom;
+    dist = fit_distance(volume, &o, zoom);
+    return look_from(out, volume, e, dist, up, &o);
+}
+
+static const char *const view_names[] = { "", "anterior", "posterior", "left", "right", "superior", "inferior" };
+
+const char *vrc_view_name(uint32_t view)
+{
+    return view >= 1 && view <= VRC_VIEW_INFERIOR ? view_names[view] : "none";
+}
+
+uint32_t vrc_view_from_name(const char *name)
+{
+    uint32_t v;
+    if (!name) return 0;
+    for (v = 1; v <= VRC_VIEW_INFERIOR; v++) {
+        const char *a = name, *b = view_names[v];
+        while (*a && *b && (*a | 0x20) == *b) a++, b++;
+        if (!*a && !*b) return v;
     }
-    for (a = 0; a < 3; a++) e[a] *= dist;
-    return vrc_camera_look_at(out, e, target, up, &o);
+    return 0;
+}
+
+vrc_result vrc_camera_view(vrc_camera **out, const vrc_volume *volume, uint32_t view, double zoom,
+                           const vrc_camera_options *opts)
+{
+    /* Slicer's 3D view presets in RAS: where the eye is, and the image's up.
+     * Superior looks down with posterior up; inferior looks up with
+     * anterior up. */
+    static const double ras[7][2][3] = {
+        { { 0, 0, 0 }, { 0, 0, 0 } },
+        { { 0, 1, 0 }, { 0, 0, 1 } },   /* anterior */
+        { { 0, -1, 0 }, { 0, 0, 1 } },  /* posterior */
+        { { -1, 0, 0 }, { 0, 0, 1 } },  /* left */
+        { { 1, 0, 0 }, { 0, 0, 1 } },   /* right */
+        { { 0, 0, 1 }, { 0, -1, 0 } },  /* superior */
+        { { 0, 0, -1 }, { 0, 1, 0 } },  /* inferior */
+    };
+    vrc_camera_options o;
+    double dir[3], up[3], dist;
+    vrc_result rc;
+    int a;
+
+    VRC__CHECK_ARG(out != NULL, "out");
+    *out = NULL;
+    VRC__CHECK_ARG(volume != NULL, "volume");
+    if (view < 1 || view > VRC_VIEW_INFERIOR)
+        return vrc__error(VRC_EINVAL, "vrc_camera_view: unknown view %u", (unsigned)view);
+    if (!(zoom > 0 && zoom < 1e6)) return vrc__error(VRC_EINVAL, "vrc_camera_view: zoom %g must be > 0", zoom);
+    rc = resolve_options(&o, opts);
+    if (rc != VRC_OK) return rc;
+    for (a = 0; a < 3; a++) {
+        /* RAS is the world as it is; LPS (and the default frame, taken as
+         * LPS like an orbit's azimuth 0) negate x and y */
+        double f = (a < 2 && volume->space != VRC_SPACE_RAS) ? -1.0 : 1.0;
+        dir[a] = f * ras[view][0][a];
+        up[a] = f * ras[view][1][a];
+    }
+    dist = fit_distance(volume, &o, zoom);
+    return look_from(out, volume, dir, dist, up, &o);
 }
 
 void vrc_camera_free(vrc_camera *camera)

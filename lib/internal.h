@@ -76,9 +76,23 @@ struct vrc_volume {
     float *lut;              /* u8/u16: voxel value -> density */
     float f32_lo, f32_scale; /* f32: density = clamp((v - lo) * scale) */
     size_t stride_y, stride_z;
+    /* Where the voxels lie (vrc_volume_set_geometry). The index point of a
+     * world point x is inv * (x - center) + (dims - 1) / 2. When the
+     * matrix is diagonal (the default, flips included), axis_scale holds
+     * its diagonal and the per-axis arithmetic of the default convention
+     * is used, so volumes without orientation sample exactly as before. */
+    uint32_t space;
+    int oriented;            /* a geometry was set */
+    int diagonal;            /* the matrix is diagonal */
+    double axis_scale[3];    /* diagonal: the signed world step of each axis */
+    double dir[9];           /* column a = dir[3a .. 3a+2] */
+    double inv[9];           /* row-major inverse: index_i = sum_j inv[3i+j] * x_j */
+    double center[3];        /* world centre of the box */
 };
 
 vrc_volume *vrc__volume_retain(const vrc_volume *volume);
+/* The index-space point of a world point (not clamped). */
+void vrc__volume_to_index(const vrc_volume *v, const double world[3], double p[3]);
 
 /* Trilinear density at a point in voxel-index coordinates, clamped to the
  * box. The single definition used by the build, the direct raycaster and

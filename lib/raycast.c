@@ -1,7 +1,28 @@
-/* lib/raycast.c - rays of a camera, clipped to the volume's box. */
+/* lib/raycast.c - rays of a camera, clipped to the volume's box.
+ *
+ * Cameras live in world space; sampling runs in voxel-index space. A ray is
+ * carried into index space through the inverse of the volume's
+ * index-to-world matrix, with t kept as world distance, so the step and the
+ * opacity correction do not depend on the orientation. For a diagonal
+ * matrix (the default convention, and axis flips) the clipping runs per
+ * axis in world units exactly as it always has; any other matrix clips
+ * against the index box [0, n-1]. */
 #include "internal.h"
 
 #include <math.h>
+
+/* Clip [*tmin, *tmax] to the slab lo <= o + t d <= hi; 0 if the ray misses. */
+static int clip_slab(double o, double d, double lo, double hi, double *tmin, double *tmax)
+{
+    if (d == 0.0) return !(o < lo || o > hi);
+    {
+        double t1 = (lo - o) / d, t2 = (hi - o) / d;
+        if (t1 > t2) { double t = t1; t1 = t2; t2 = t; }
+        if (t1 > *tmin) *tmin = t1;
+        if (t2 < *tmax) *tmax = t2;
+    }
+    return 1;
+}
 
 void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *volume, double dt,
                     int32_t px, int32_t py)
@@ -12,20 +33,26 @@ void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *v
     ray->dt = dt;
     ray->n = 0;
     ray->t0 = 0;
-    for (a = 0; a < 3; a++) {
-        /* voxel-index coordinates; t stays world distance */
-        double half = 0.5 * (double)(volume->dims[a] - 1);
-        double lo = -half * volume->spacing[a], hi = half * volume->spacing[a];
-        ray->origin[a] = o[a] / volume->spacing[a] + half;
-        ray->dir[a] = d[a] / volume->spacing[a];
-        if (d[a] == 0.0) {
-            if (o[a] < lo || o[a] > hi) return;
-        } else {
-            double t1 = (lo - o[a]) / d[a], t2 = (hi - o[a]) / d[a];
-            if (t1 > t2) { double t = t1; t1 = t2; t2 = t; }
-            if (t1 > tmin) tmin = t1;
-            if (t2 < tmax) tmax = t2;
+    for (a = 0; a < 3; a++) o[a] -= volume->center[a]; /* exact for the default centre 0 */
+    if (volume->diagonal) {
+        for (a = 0; a < 3; a++) {
+            /* voxel-index coordinates; t stays world distance */
+            double half = 0.5 * (double)(volume->dims[a] - 1), s = volume->axis_scale[a];
+            double ext = half * fabs(s);
+            ray->origin[a] = o[a] / s + half;
+            ray->dir[a] = d[a] / s;
+            if (!clip_slab(o[a], d[a], -ext, ext, &tmin, &tmax)) return;
         }
+    } else {
+        for (a = 0; a < 3; a++) {
+            const double *r = volume->inv + 3 * a;
+            double half = 0.5 * (double)(volume->dims[a] - 1);
+            ray->origin[a] = r[0] * o[0] + r[1] * o[1] + r[2] * o[2] + half;
+            ray->dir[a] = r[0] * d[0] + r[1] * d[1] + r[2] * d[2];
+        }
+        for (a = 0; a < 3; a++)
+            if (!clip_slab(ray->origin[a], ray->dir[a], 0.0, (double)(volume->dims[a] - 1), &tmin, &tmax))
+                return;
     }
     if (!(tmax >= tmin)) return;
     {

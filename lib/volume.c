@@ -92,6 +92,12 @@ vrc_result vrc_volume_create(vrc_volume **out, const void *voxels, size_t size_b
     v->window[1] = hi;
     v->stride_y = (size_t)v->dims[0];
     v->stride_z = (size_t)v->dims[0] * (size_t)v->dims[1];
+    v->diagonal = 1;
+    for (a = 0; a < 3; a++) {
+        v->axis_scale[a] = v->spacing[a];
+        v->dir[4 * a] = v->spacing[a];
+        v->inv[4 * a] = 1.0 / v->spacing[a];
+    }
 
     if (desc->flags & VRC_VOLUME_BORROW) {
         v->voxels = voxels;
@@ -166,6 +172,145 @@ void vrc_volume_window(const vrc_volume *volume, double window[2])
 const void *vrc_volume_voxels(const vrc_volume *volume)
 {
     return volume->voxels;
+}
+
+/* ---- geometry ------------------------------------------------------------ */
+
+const char *vrc_space_name(uint32_t space)
+{
+    switch (space) {
+    case VRC_SPACE_RAS: return "RAS";
+    case VRC_SPACE_LPS: return "LPS";
+    default: return "unknown";
+    }
+}
+
+static double det3(const double m[9])
+{
+    /* columns c0 = m[0..2], c1 = m[3..5], c2 = m[6..8]: det = c0 . (c1 x c2) */
+    return m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) +
+           m[2] * (m[3] * m[7] - m[4] * m[6]);
+}
+
+vrc_result vrc_volume_geometry_init(vrc_volume_geometry *geometry, uint32_t version)
+{
+    static const vrc_volume_geometry defaults = VRC_VOLUME_GEOMETRY_INIT;
+    vrc_result rc;
+    VRC__CHECK_ARG(geometry != NULL, "geometry");
+    rc = vrc__check_version(version, VRC_VOLUME_GEOMETRY_VERSION, "vrc_volume_geometry");
+    if (rc != VRC_OK) return rc;
+    *geometry = defaults;
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+vrc_result vrc_volume_set_geometry(vrc_volume *v, const vrc_volume_geometry *g)
+{
+    double len[3], det, vol = 1.0, inv[9];
+    const double *m;
+    int a, i, diagonal = 1;
+    vrc_result rc;
+
+    VRC__CHECK_ARG(v != NULL, "volume");
+    VRC__CHECK_ARG(g != NULL, "geometry");
+    rc = vrc__check_version(g->version, VRC_VOLUME_GEOMETRY_VERSION, "vrc_volume_geometry");
+    if (rc != VRC_OK) return rc;
+    if (g->space > VRC_SPACE_LPS)
+        return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: unknown space %u", (unsigned)g->space);
+    if (__atomic_load_n(&v->refcount, __ATOMIC_ACQUIRE) != 1)
+        return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: the volume is held by a lazily shaded cache");
+    m = g->directions;
+    for (a = 0; a < 3; a++) {
+        if (!isfinite(g->origin[a]) || !(fabs(g->origin[a]) < 1e30))
+            return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: origin[%d] = %g is not finite", a, g->origin[a]);
+        for (i = 0; i < 3; i++) {
+            if (!isfinite(m[3 * a + i]))
+                return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: directions are not finite");
+            if (i != a && m[3 * a + i] != 0.0) diagonal = 0;
+        }
+        len[a] = sqrt(m[3 * a] * m[3 * a] + m[3 * a + 1] * m[3 * a + 1] + m[3 * a + 2] * m[3 * a + 2]);
+        if (!(len[a] > 0 && len[a] < 1e30))
+            return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: axis %d has a step of length %g "
+                              "(must be > 0 and < 1e30)", a, len[a]);
+        vol *= len[a];
+    }
+    det = det3(m);
+    /* |det| is the cell volume; relative to the product of the steps it is
+     * the sine-like measure of how far from flat the cell is. */
+    if (!(fabs(det) > 1e-9 * vol))
+        return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: the directions are (nearly) coplanar: "
+                          "the matrix is singular");
+    /* inverse = adjugate / det, row-major */
+    inv[0] = (m[4] * m[8] - m[7] * m[5]) / det;
+    inv[1] = (m[7] * m[2] - m[1] * m[8]) / det;
+    inv[2] = (m[1] * m[5] - m[4] * m[2]) / det;
+    inv[3] = (m[6] * m[5] - m[3] * m[8]) / det;
+    inv[4] = (m[0] * m[8] - m[6] * m[2]) / det;
+    inv[5] = (m[3] * m[2] - m[0] * m[5]) / det;
+    inv[6] = (m[3] * m[7] - m[6] * m[4]) / det;
+    inv[7] = (m[6] * m[1] - m[0] * m[7]) / det;
+    inv[8] = (m[0] * m[4] - m[3] * m[1]) / det;
+
+    v->space = g->space;
+    v->oriented = 1;
+    v->diagonal = diagonal;
+    memcpy(v->dir, m, sizeof v->dir);
+    v->min_spacing = 1e300;
+    for (a = 0; a < 3; a++) {
+        v->spacing[a] = len[a];
+        if (len[a] < v->min_spacing) v->min_spacing = len[a];
+        v->axis_scale[a] = m[4 * a];
+    }
+    if (diagonal)
+        for (i = 0; i < 9; i++) inv[i] = i % 4 == 0 ? 1.0 / m[i] : 0.0;
+    memcpy(v->inv, inv, sizeof v->inv);
+    for (i = 0; i < 3; i++) {
+        double c = g->origin[i];
+        for (a = 0; a < 3; a++) c += m[3 * a + i] * 0.5 * (double)(v->dims[a] - 1);
+        v->center[i] = c;
+    }
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+vrc_result vrc_volume_get_geometry(const vrc_volume *v, vrc_volume_geometry *g)
+{
+    vrc_result rc;
+    int a, i;
+    VRC__CHECK_ARG(v != NULL, "volume");
+    VRC__CHECK_ARG(g != NULL, "geometry");
+    rc = vrc__check_version(g->version, VRC_VOLUME_GEOMETRY_VERSION, "vrc_volume_geometry");
+    if (rc != VRC_OK) return rc;
+    g->space = v->space;
+    memcpy(g->directions, v->dir, sizeof v->dir);
+    for (i = 0; i < 3; i++) {
+        double o = v->center[i];
+        for (a = 0; a < 3; a++) o -= v->dir[3 * a + i] * 0.5 * (double)(v->dims[a] - 1);
+        g->origin[i] = o;
+    }
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+void vrc_volume_center(const vrc_volume *volume, double center[3])
+{
+    memcpy(center, volume->center, 3 * sizeof(double));
+}
+
+void vrc__volume_to_index(const vrc_volume *v, const double x[3], double p[3])
+{
+    int a;
+    if (v->diagonal) {
+        /* the default convention's arithmetic, exactly (center is 0 there) */
+        for (a = 0; a < 3; a++)
+            p[a] = (x[a] - v->center[a]) / v->axis_scale[a] + 0.5 * (double)(v->dims[a] - 1);
+        return;
+    }
+    for (a = 0; a < 3; a++) {
+        const double *r = v->inv + 3 * a;
+        p[a] = r[0] * (x[0] - v->center[0]) + r[1] * (x[1] - v->center[1]) + r[2] * (x[2] - v->center[2]) +
+               0.5 * (double)(v->dims[a] - 1);
+    }
 }
 
 /* ---- sampling ------------------------------------------------------------ */
@@ -273,16 +418,25 @@ void vrc__volume_gradient(const vrc_volume *v, const double p[3], float grad[3])
                 gy[m] = n[c][b + 1][a] - n[c][b - 1][a];
                 gz[m] = n[c + 1][b][a] - n[c - 1][b][a];
             }
-    grad[0] = trilinear(gx, fx, fy, fz) * (float)(0.5 / v->spacing[0]);
-    grad[1] = trilinear(gy, fx, fy, fz) * (float)(0.5 / v->spacing[1]);
-    grad[2] = trilinear(gz, fx, fy, fz) * (float)(0.5 / v->spacing[2]);
+    if (v->diagonal) {
+        grad[0] = trilinear(gx, fx, fy, fz) * (float)(0.5 / v->axis_scale[0]);
+        grad[1] = trilinear(gy, fx, fy, fz) * (float)(0.5 / v->axis_scale[1]);
+        grad[2] = trilinear(gz, fx, fy, fz) * (float)(0.5 / v->axis_scale[2]);
+    } else {
+        /* index-space differences to world space: the gradient goes
+         * through the inverse transpose of the index-to-world matrix */
+        double t[3];
+        t[0] = 0.5 * (double)trilinear(gx, fx, fy, fz);
+        t[1] = 0.5 * (double)trilinear(gy, fx, fy, fz);
+        t[2] = 0.5 * (double)trilinear(gz, fx, fy, fz);
+        for (a = 0; a < 3; a++)
+            grad[a] = (float)(v->inv[a] * t[0] + v->inv[3 + a] * t[1] + v->inv[6 + a] * t[2]);
+    }
 }
 
 float vrc_volume_sample(const vrc_volume *volume, const double point[3])
 {
     double p[3];
-    int a;
-    for (a = 0; a < 3; a++)
-        p[a] = point[a] / volume->spacing[a] + 0.5 * (double)(volume->dims[a] - 1);
+    vrc__volume_to_index(volume, point, p);
     return vrc__volume_density(volume, p);
 }

@@ -194,6 +194,37 @@ static void voxel_xyz(const vrc__vdesc *d, size_t i, int *x, int *y, int *z)
     *z = (int)(i / ((size_t)d->dims[0] * (size_t)d->dims[1]));
 }
 
+/* Give a new volume the header's orientation; a spacing option rescales
+ * that axis's step. Frees the volume on failure. */
+static vrc_result place_volume(vrc_volume *v, const vrc__vload *lo, const vrc__vdesc *d, vrc_volume **out)
+{
+    vrc_volume_geometry g = VRC_VOLUME_GEOMETRY_INIT;
+    vrc_result rc;
+    int a, i;
+    if (!d->has_geometry) {
+        v->space = d->space; /* the default box, with an anatomical meaning */
+        return VRC_OK;
+    }
+    g.space = d->space;
+    memcpy(g.directions, d->directions, sizeof g.directions);
+    memcpy(g.origin, d->origin, sizeof g.origin);
+    for (a = 0; a < 3; a++) {
+        const double *c = d->directions + 3 * a;
+        double len = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        if (lo->spacing[a] != 0.0 && len > 0)
+            for (i = 0; i < 3; i++) g.directions[3 * a + i] = c[i] / len * lo->spacing[a];
+    }
+    rc = vrc_volume_set_geometry(v, &g);
+    if (rc != VRC_OK) {
+        char msg[512];
+        snprintf(msg, sizeof msg, "%s", vrc_error_message());
+        vrc_volume_free(v);
+        *out = NULL;
+        return vrc__error(rc, "%s: %s", lo->name, msg);
+    }
+    return VRC_OK;
+}
+
 vrc_result vrc__volume_from_bytes(vrc_volume **out, const vrc__vload *lo, const vrc__vdesc *d,
                                   const void *bytes, size_t nbytes, void *owned)
 {
@@ -323,6 +354,6 @@ vrc_result vrc__volume_from_bytes(vrc_volume **out, const vrc__vload *lo, const 
         (*out)->owned = buf;
         (*out)->voxels = buf;
     }
-    return VRC_OK;
+    return place_volume(*out, lo, d, out);
 }
 

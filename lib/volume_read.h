@@ -29,6 +29,13 @@ typedef struct vrc__vdesc {
     int big_endian;
     int32_t dims[3];
     double spacing[3];       /* 0 = 1 */
+    /* Orientation from the header: the world space (a vrc_space), and,
+     * when has_geometry, the index-to-world matrix (columns, spacing
+     * included) and the world position of voxel (0, 0, 0). */
+    uint32_t space;
+    int has_geometry;
+    double directions[9];
+    double origin[3];
 } vrc__vdesc;
 
 /* Bytes of one voxel of a vrc_file_voxel_type; 0 if unknown. */

@@ -58,16 +58,48 @@ VRC_API vrc_result vrc_camera_look_at(vrc_camera **out, const double eye[3],
                                       const double target[3], const double up[3],
                                       const vrc_camera_options *opts);
 
-/** Camera orbiting the volume's centre (the origin). The volume's +z axis
- *  is up. Azimuth 0 and elevation 0 look along +y (from the -y side);
- *  positive azimuth turns the eye counter-clockwise around +z seen from
- *  above; positive elevation raises it toward +z (clamped to +-89.9).
- *  zoom 1 fits the volume's bounding sphere in the view; 2 is twice as
- *  close. opts may be NULL. Errors as vrc_camera_look_at, and VRC_EINVAL
- *  for zoom <= 0. Threading: any thread. */
+/** Camera orbiting the centre of the volume's box (vrc_volume_center),
+ *  in world space: +z is up. Azimuth 0 and elevation 0 look at the front:
+ *  for a volume in RAS or LPS (vrc_volume_geometry.space), the eye is on
+ *  the anterior side, as Slicer's default 3D view; for a volume without a
+ *  space (raw voxels, the default convention), it is on the -y side
+ *  looking along +y, as LPS would put the front. Positive azimuth turns
+ *  the eye counter-clockwise around +z seen from above (toward the
+ *  patient's left); positive elevation raises it toward +z (clamped to
+ *  +-89.9). zoom 1 fits the sphere around the volume's box in the view; 2
+ *  is twice as close. opts may be NULL. Errors as vrc_camera_look_at, and
+ *  VRC_EINVAL for zoom <= 0. Threading: any thread. */
 VRC_API vrc_result vrc_camera_orbit(vrc_camera **out, const vrc_volume *volume,
                                     double azimuth_degrees, double elevation_degrees,
                                     double zoom, const vrc_camera_options *opts);
+
+/** Named views (since 0.2), as 3D Slicer's view presets. */
+typedef enum vrc_view {
+    VRC_VIEW_ANTERIOR  = 1, /**< eye in front (anterior), up superior: the face */
+    VRC_VIEW_POSTERIOR = 2, /**< eye behind, up superior */
+    VRC_VIEW_LEFT      = 3, /**< eye on the patient's left, up superior */
+    VRC_VIEW_RIGHT     = 4, /**< eye on the patient's right, up superior */
+    VRC_VIEW_SUPERIOR  = 5, /**< eye above, looking down, posterior up */
+    VRC_VIEW_INFERIOR  = 6  /**< eye below, looking up, anterior up */
+} vrc_view;
+
+/** Camera looking at the centre of the volume's box from one of the named
+ *  sides, at the distance of vrc_camera_orbit with this zoom. The sides
+ *  are anatomical: for RAS data anterior is +y, for LPS data -y; a volume
+ *  without a space is taken as LPS, so its anterior view is the orbit's
+ *  azimuth 0. opts (may be NULL) gives the projection, size and roll.
+ *  Errors: VRC_EINVAL (NULL, unknown view, zoom <= 0), and those of
+ *  vrc_camera_look_at. Threading: any thread. */
+VRC_API vrc_result vrc_camera_view(vrc_camera **out, const vrc_volume *volume, uint32_t view,
+                                   double zoom, const vrc_camera_options *opts);
+
+/** "anterior", "posterior", "left", "right", "superior", "inferior", or
+ *  "none" for another value. Threading: any thread. */
+VRC_API const char *vrc_view_name(uint32_t view);
+
+/** The vrc_view of a name (case-insensitive), 0 for NULL or an unknown
+ *  name. Threading: any thread. */
+VRC_API uint32_t vrc_view_from_name(const char *name);
 
 /** Release a camera. NULL is fine. Threading: one thread per handle. */
 VRC_API void vrc_camera_free(vrc_camera *camera);

@@ -90,6 +90,65 @@ VRC_API void vrc_volume_window(const vrc_volume *volume, double window[2]);
  *  Threading: any thread. */
 VRC_API const void *vrc_volume_voxels(const vrc_volume *volume);
 
+/* ---- orientation (since 0.2) ------------------------------------------- */
+
+/** The anatomical meaning of a volume's world axes. */
+typedef enum vrc_space {
+    VRC_SPACE_UNKNOWN = 0, /**< none: the volume's own frame (see vrc_camera_orbit) */
+    VRC_SPACE_RAS     = 1, /**< +x right, +y anterior, +z superior (3D Slicer's world) */
+    VRC_SPACE_LPS     = 2  /**< +x left, +y posterior, +z superior (ITK, DICOM) */
+} vrc_space;
+
+/** Where the voxels lie in the world: the index-to-world map
+ *  world = origin + D * (x, y, z) for voxel (x, y, z), with D the 3x3
+ *  matrix whose column a is directions[3a .. 3a+2], the world step of
+ *  one voxel along index axis a (spacing included, as NRRD's `space
+ *  directions` and MetaImage's TransformMatrix times ElementSpacing).
+ *  Axis flips (negative entries), permutations and oblique (non-axis-
+ *  aligned, sheared) matrices are all rendered; D must be invertible.
+ *
+ *  A volume whose geometry was never set keeps the default convention of
+ *  vrc_volume_desc: D = diag(spacing), the box centred on the origin, space
+ *  VRC_SPACE_UNKNOWN. */
+typedef struct vrc_volume_geometry {
+    uint32_t version;       /**< VRC_VOLUME_GEOMETRY_VERSION */
+    uint32_t space;         /**< a vrc_space */
+    double   directions[9]; /**< column a = directions[3a .. 3a+2] */
+    double   origin[3];     /**< world position of voxel (0, 0, 0) */
+} vrc_volume_geometry;
+
+#define VRC_VOLUME_GEOMETRY_VERSION 1
+#define VRC_VOLUME_GEOMETRY_INIT \
+    { VRC_VOLUME_GEOMETRY_VERSION, 0, { 0, 0, 0, 0, 0, 0, 0, 0, 0 }, { 0, 0, 0 } }
+
+/** Fill *geometry with defaults (all zero but the version). VRC_EVERSION
+ *  for a newer version, VRC_EINVAL for NULL or version 0.
+ *  Threading: any thread. */
+VRC_API vrc_result vrc_volume_geometry_init(vrc_volume_geometry *geometry, uint32_t version);
+
+/** Place the volume in the world (vrc_volume_load does this from the
+ *  file). Set it right after vrc_volume_create, before any camera, cache
+ *  or other thread uses the volume: it changes what they see.
+ *  vrc_volume_spacing then reports the length of each column.
+ *  Errors: VRC_EINVAL (NULL, unknown space, non-finite values, a column
+ *  of zero length or over 1e30, a singular matrix, a volume already held
+ *  by a lazily shaded cache), VRC_EVERSION. Threading: one thread. */
+VRC_API vrc_result vrc_volume_set_geometry(vrc_volume *volume, const vrc_volume_geometry *geometry);
+
+/** The volume's geometry as used (for a volume that never had one, the
+ *  default convention above written out). geometry->version must be set
+ *  (VRC_VOLUME_GEOMETRY_INIT). Errors: VRC_EINVAL, VRC_EVERSION.
+ *  Threading: any thread. */
+VRC_API vrc_result vrc_volume_get_geometry(const vrc_volume *volume, vrc_volume_geometry *geometry);
+
+/** The world position of the centre of the volume's box (the origin for
+ *  the default convention); cameras orbit around it. Threading: any. */
+VRC_API void vrc_volume_center(const vrc_volume *volume, double center[3]);
+
+/** "unknown", "RAS" or "LPS" ("unknown" for any other value).
+ *  Threading: any thread. */
+VRC_API const char *vrc_space_name(uint32_t space);
+
 /** The density in [0, 1] at a world-space point, trilinearly interpolated
  *  exactly as the cache build samples it (unquantized). Points outside the
  *  box are clamped to it. Threading: any thread. */
