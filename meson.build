@@ -22,6 +22,8 @@ thread_dep = dependency('threads')
 png_dep = dependency('libpng', required : get_option('png'))
 exr_dep = dependency('OpenEXR', version : '>= 3.1', required : get_option('exr'))
 zlib_dep = dependency('zlib', required : get_option('zlib'))
+# libbz2 ships no pkg-config file on Debian
+bzip2_dep = cc.find_library('bz2', has_headers : ['bzlib.h'], required : get_option('bzip2'))
 cjson_dep = dependency('libcjson', required : get_option('json'))
 expat_dep = dependency('expat', required : get_option('xml'))
 
@@ -48,6 +50,7 @@ summary({
   'PNG (libpng)' : png_dep.found(),
   'EXR (OpenEXRCore)' : exr_dep.found(),
   'zlib (gzip volumes)' : zlib_dep.found(),
+  'libbz2 (bzip2 NRRD)' : bzip2_dep.found(),
   'JSON TFs (cJSON)' : cjson_dep.found(),
   'XML TFs (expat)' : expat_dep.found(),
 }, section : 'Optional formats')

@@ -31,7 +31,7 @@ apt_install() {
 
 # What building and the demo need.
 deps_build() {
-    apt_install gcc libc6-dev meson ninja-build pkg-config libpng-dev libopenexr-dev zlib1g-dev \
+    apt_install gcc libc6-dev meson ninja-build pkg-config libpng-dev libopenexr-dev zlib1g-dev libbz2-dev \
         libcjson-dev libexpat1-dev python3
 }
 

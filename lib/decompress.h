@@ -12,4 +12,8 @@
 vrc_result vrc__inflate_exact(const char *name, const unsigned char *src, size_t src_size,
                               uint64_t skip, unsigned char *dst, size_t dst_size);
 
+/* The same for a bzip2 stream. VRC_EUNSUPPORTED without libbz2. */
+vrc_result vrc__bunzip2_exact(const char *name, const unsigned char *src, size_t src_size,
+                              uint64_t skip, unsigned char *dst, size_t dst_size);
+
 #endif /* VRC_DECOMPRESS_H */

@@ -6,7 +6,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define VRC__MESSAGE_MAX 1024
 
 /* A pthread key rather than __thread keeps this plain C99. */
 static pthread_key_t message_key;
@@ -18,20 +17,27 @@ static void message_key_create(void)
     message_key_ok = pthread_key_create(&message_key, free) == 0;
 }
 
-static char *thread_message(int create)
+/* The calling thread's text slots (VRC__MESSAGE_MAX bytes each): slot 0 is
+ * the last error, slot 1 the warnings of the last volume load. */
+char *vrc__thread_text(int slot, int create)
 {
     char *msg;
     pthread_once(&message_once, message_key_create);
     if (!message_key_ok) return NULL;
     msg = (char *)pthread_getspecific(message_key);
     if (!msg && create) {
-        msg = (char *)calloc(1, VRC__MESSAGE_MAX);
+        msg = (char *)calloc(2, VRC__MESSAGE_MAX);
         if (msg && pthread_setspecific(message_key, msg) != 0) {
             free(msg);
             msg = NULL;
         }
     }
-    return msg;
+    return msg ? msg + (size_t)slot * VRC__MESSAGE_MAX : NULL;
+}
+
+static char *thread_message(int create)
+{
+    return vrc__thread_text(0, create);
 }
 
 vrc_result vrc__error(vrc_result rc, const char *fmt, ...)

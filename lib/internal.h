@@ -23,6 +23,11 @@ vrc_result vrc__error(vrc_result rc, const char *fmt, ...) VRC__PRINTF(2, 3);
 /* An options struct's version: VRC_EINVAL for 0, VRC_EVERSION when newer
  * than `current`; the message names `what` (options.c). */
 vrc_result vrc__check_version(uint32_t version, uint32_t current, const char *what);
+/* Per-thread texts of VRC__MESSAGE_MAX bytes: slot 0 the last error, slot 1
+ * the last volume load's warnings (volume_read.c). NULL if none exists and
+ * create is 0, or when out of memory. */
+#define VRC__MESSAGE_MAX 1024
+char *vrc__thread_text(int slot, int create);
 /* Mark the calling thread's last call as successful. */
 void vrc__clear_error(void);
 /* The same for a NULL argument: names it in the message. */

@@ -31,7 +31,7 @@ lib_sources += files('volume_file.c', 'volume_read.c', 'decompress.c', 'volume_n
 
 lib_c_args = ['-DVRC_BUILDING_LIBRARY', '-D_POSIX_C_SOURCE=200809L']
 lib_deps = [m_dep, thread_dep]
-foreach d : [[png_dep, 'VRC_HAVE_PNG'], [exr_dep, 'VRC_HAVE_EXR'], [zlib_dep, 'VRC_HAVE_ZLIB'],
+foreach d : [[png_dep, 'VRC_HAVE_PNG'], [exr_dep, 'VRC_HAVE_EXR'], [zlib_dep, 'VRC_HAVE_ZLIB'], [bzip2_dep, 'VRC_HAVE_BZIP2'],
              [cjson_dep, 'VRC_HAVE_CJSON'], [expat_dep, 'VRC_HAVE_EXPAT']]
   if d[0].found()
     lib_c_args += '-D' + d[1] + '=1'

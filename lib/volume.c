@@ -240,16 +240,18 @@ vrc_result vrc_volume_set_geometry(vrc_volume *v, const vrc_volume_geometry *g)
     if (!(fabs(det) > 1e-9 * vol))
         return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: the directions are (nearly) coplanar: "
                           "the matrix is singular");
-    /* inverse = adjugate / det, row-major */
-    inv[0] = (m[4] * m[8] - m[7] * m[5]) / det;
-    inv[1] = (m[7] * m[2] - m[1] * m[8]) / det;
-    inv[2] = (m[1] * m[5] - m[4] * m[2]) / det;
-    inv[3] = (m[6] * m[5] - m[3] * m[8]) / det;
-    inv[4] = (m[0] * m[8] - m[6] * m[2]) / det;
-    inv[5] = (m[3] * m[2] - m[0] * m[5]) / det;
-    inv[6] = (m[3] * m[7] - m[6] * m[4]) / det;
-    inv[7] = (m[6] * m[1] - m[0] * m[7]) / det;
-    inv[8] = (m[0] * m[4] - m[3] * m[1]) / det;
+    /* inverse = adjugate / det, row-major; M(i, j) is row i, column j */
+#define M(i, j) m[3 * (j) + (i)]
+    inv[0] = (M(1, 1) * M(2, 2) - M(1, 2) * M(2, 1)) / det;
+    inv[1] = (M(0, 2) * M(2, 1) - M(0, 1) * M(2, 2)) / det;
+    inv[2] = (M(0, 1) * M(1, 2) - M(0, 2) * M(1, 1)) / det;
+    inv[3] = (M(1, 2) * M(2, 0) - M(1, 0) * M(2, 2)) / det;
+    inv[4] = (M(0, 0) * M(2, 2) - M(0, 2) * M(2, 0)) / det;
+    inv[5] = (M(0, 2) * M(1, 0) - M(0, 0) * M(1, 2)) / det;
+    inv[6] = (M(1, 0) * M(2, 1) - M(1, 1) * M(2, 0)) / det;
+    inv[7] = (M(0, 1) * M(2, 0) - M(0, 0) * M(2, 1)) / det;
+    inv[8] = (M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0)) / det;
+#undef M
 
     v->space = g->space;
     v->oriented = 1;

@@ -149,6 +149,7 @@ vrc_result vrc_volume_load(vrc_volume **out, const char *path,
     VRC__CHECK_ARG(out != NULL, "out");
     *out = NULL;
     VRC__CHECK_ARG(path != NULL, "path");
+    vrc__load_warning_clear();
     rc = resolve_options(&lo, opts, "vrc_volume_load");
     if (rc != VRC_OK) return rc;
     lo.name = path;
@@ -207,6 +208,7 @@ vrc_result vrc_volume_load_memory(vrc_volume **out, const void *data, size_t siz
     VRC__CHECK_ARG(out != NULL, "out");
     *out = NULL;
     VRC__CHECK_ARG(data != NULL || size == 0, "data");
+    vrc__load_warning_clear();
     rc = resolve_options(&lo, opts, "vrc_volume_load_memory");
     if (rc != VRC_OK) return rc;
     lo.name = "<memory>";

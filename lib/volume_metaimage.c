@@ -13,20 +13,26 @@
 enum {
     K_OBJECT_TYPE, K_NDIMS, K_DIM_SIZE, K_ELEMENT_TYPE, K_ELEMENT_SPACING, K_ELEMENT_SIZE,
     K_MSB, K_ELEMENT_MSB, K_BINARY_DATA, K_COMPRESSED, K_COMPRESSED_SIZE, K_HEADER_SIZE,
-    K_CHANNELS, K_DATA_FILE, K_COUNT
+    K_CHANNELS, K_DATA_FILE, K_TRANSFORM, K_OFFSET, K_ANATOMICAL, K_COUNT
 };
 
 static const char *const keys[K_COUNT] = {
     "ObjectType", "NDims", "DimSize", "ElementType", "ElementSpacing", "ElementSize",
     "BinaryDataByteOrderMSB", "ElementByteOrderMSB", "BinaryData", "CompressedData",
     "CompressedDataSize", "HeaderSize", "ElementNumberOfChannels", "ElementDataFile",
+    "TransformMatrix", "Offset", "AnatomicalOrientation",
+};
+
+/* Other names MetaIO accepts for the same keys. */
+static const struct { const char *name; int key; } aliases[] = {
+    { "Rotation", K_TRANSFORM }, { "Orientation", K_TRANSFORM },
+    { "Position", K_OFFSET }, { "Origin", K_OFFSET },
 };
 
 /* Other keys MetaIO writes; only used to recognise a header. */
 static const char *const other_keys[] = {
-    "Comment", "ObjectSubType", "TransformType", "Name", "ID", "ParentID", "Color", "Position",
-    "Orientation", "Offset", "Origin", "CenterOfRotation", "TransformMatrix", "Rotation",
-    "AnatomicalOrientation", "ElementMin", "ElementMax", "Modality", "SequenceID",
+    "Comment", "ObjectSubType", "TransformType", "Name", "ID", "ParentID", "Color",
+    "CenterOfRotation", "ElementMin", "ElementMax", "Modality", "SequenceID",
 };
 
 static const struct { const char *name; uint32_t type; } element_types[] = {
@@ -51,13 +57,18 @@ typedef struct mha_header {
     long header_size;
     int local;
     char data_file[MAX_VALUE];
+    int n_transform, n_offset;
+    double transform[9], offset[3];
 } mha_header;
 
 static int key_index(const char *s, size_t n)
 {
     int k;
+    size_t i;
     for (k = 0; k < K_COUNT; k++)
         if (vrc__strn_ieq(s, n, keys[k])) return k;
+    for (i = 0; i < sizeof aliases / sizeof aliases[0]; i++)
+        if (vrc__strn_ieq(s, n, aliases[i].name)) return aliases[i].key;
     return -1;
 }
 
@@ -228,6 +239,35 @@ static vrc_result parse_key(mha_header *h, int k, const char *v)
             return vrc__error(VRC_EUNSUPPORTED, "%s: MetaImage line %d: %ld channels; vrc reads scalar volumes",
                               h->lo->name, h->line, x[0]);
         return VRC_OK;
+    case K_TRANSFORM:
+        if (!parse_doubles(v, h->transform, 9, &h->n_transform)) return fail(h, "must be numbers", name);
+        for (i = 0; i < h->n_transform; i++)
+            if (!isfinite(h->transform[i])) return fail(h, "must be finite", name);
+        return VRC_OK;
+    case K_OFFSET:
+        if (!parse_doubles(v, h->offset, 3, &h->n_offset)) return fail(h, "must be numbers", name);
+        for (i = 0; i < h->n_offset; i++)
+            if (!isfinite(h->offset[i])) return fail(h, "must be finite", name);
+        return VRC_OK;
+    case K_ANATOMICAL: {
+        /* informative only: ITK and VTK place the voxels by TransformMatrix
+         * and Offset in LPS, and so does vrc; say when it looks wrong */
+        static const char *const pairs[3] = { "RL", "AP", "SI" };
+        int used[3] = { 0, 0, 0 }, ok = strlen(v) == 3;
+        for (i = 0; ok && i < 3; i++) {
+            int p, found = 0;
+            for (p = 0; p < 3; p++)
+                if (strchr(pairs[p], v[i] & ~0x20) && v[i]) {
+                    found = !used[p];
+                    used[p] = 1;
+                }
+            ok = found;
+        }
+        if (!ok)
+            vrc__load_warn("%s: MetaImage line %d: AnatomicalOrientation '%.20s' is not three of R/L, A/P, "
+                           "S/I; ignored", h->lo->name, h->line, v);
+        return VRC_OK;
+    }
     case K_DATA_FILE:
         if (!v[0]) return fail(h, "is empty", name);
         if (vrc__strn_ieq(v, strlen(v), "LOCAL")) {
@@ -251,9 +291,22 @@ static vrc_result check_header(mha_header *h, vrc__vdesc *d)
     for (a = 0; a < 3; a++)
         if (!(h->seen & (1u << required[a])))
             return vrc__error(VRC_EFORMAT, "%s: MetaImage header has no %s", name, keys[required[a]]);
+    if (h->ndims == 2)
+        return vrc__error(VRC_EUNSUPPORTED, "%s: MetaImage line %d: NDims = 2 is a 2-D image; vrc renders 3-D "
+                          "volumes (write the slices as one image with NDims = 3)", name, h->line_of[K_NDIMS]);
+    if (h->ndims == 4)
+        return vrc__error(VRC_EUNSUPPORTED, "%s: MetaImage line %d: NDims = 4 holds several volumes; vrc "
+                          "renders one 3-D scalar volume: extract one first (e.g. SimpleITK's "
+                          "image[:, :, :, t]) and write it with NDims = 3", name, h->line_of[K_NDIMS]);
     if (h->ndims != 3)
         return vrc__error(VRC_EUNSUPPORTED, "%s: MetaImage line %d: NDims = %ld; vrc reads 3-D volumes only",
                           name, h->line_of[K_NDIMS], h->ndims);
+    if ((h->seen & (1u << K_TRANSFORM)) && h->n_transform != 9)
+        return vrc__error(VRC_EFORMAT, "%s: MetaImage line %d: TransformMatrix has %d values for NDims 3 (9)",
+                          name, h->line_of[K_TRANSFORM], h->n_transform);
+    if ((h->seen & (1u << K_OFFSET)) && h->n_offset != 3)
+        return vrc__error(VRC_EFORMAT, "%s: MetaImage line %d: Offset has %d values for NDims 3", name,
+                          h->line_of[K_OFFSET], h->n_offset);
     if (h->n_dims != 3)
         return vrc__error(VRC_EFORMAT, "%s: MetaImage line %d: DimSize has %d values for NDims 3", name,
                           h->line_of[K_DIM_SIZE], h->n_dims);
@@ -276,6 +329,21 @@ static vrc_result check_header(mha_header *h, vrc__vdesc *d)
         d->dims[a] = (int32_t)h->dims[a];
         if (h->seen & (1u << K_ELEMENT_SPACING)) d->spacing[a] = h->spacing[a];
         else if (h->seen & (1u << K_ELEMENT_SIZE)) d->spacing[a] = h->size[a];
+    }
+    /* ITK's world is LPS. TransformMatrix holds the direction of index
+     * axis a in its values 3a..3a+2 (ITK's MetaImageIO reads it so), scaled
+     * here by the spacing; Offset is where voxel (0, 0, 0) lies. */
+    d->space = VRC_SPACE_LPS;
+    if (h->seen & ((1u << K_TRANSFORM) | (1u << K_OFFSET))) {
+        int i;
+        d->has_geometry = 1;
+        for (a = 0; a < 3; a++) {
+            double sp = d->spacing[a] > 0 ? d->spacing[a] : 1.0;
+            for (i = 0; i < 3; i++)
+                d->directions[3 * a + i] =
+                    ((h->seen & (1u << K_TRANSFORM)) ? h->transform[3 * a + i] : (double)(a == i)) * sp;
+            d->origin[a] = (h->seen & (1u << K_OFFSET)) ? h->offset[a] : 0.0;
+        }
     }
     return VRC_OK;
 }
@@ -306,15 +374,13 @@ static vrc_result read_payload(vrc_volume **out, const mha_header *h, const vrc_
         return vrc__volume_from_bytes(out, h->lo, d, p, n, NULL);
     } else {
         unsigned char *buf;
-        if (h->seen & (1u << K_COMPRESSED_SIZE)) {
-            if (h->compressed_size > n)
-                return vrc__error(VRC_EFORMAT, "%s: CompressedDataSize %llu, but only %zu bytes follow", where,
-                                  (unsigned long long)h->compressed_size, n);
-            if (h->compressed_size < n)
-                return vrc__error(VRC_EFORMAT, "%s: %zu bytes follow the %llu bytes of CompressedDataSize",
-                                  where, n - (size_t)h->compressed_size,
-                                  (unsigned long long)h->compressed_size);
-        }
+        /* A stale CompressedDataSize is common (writers that patch the
+         * header late); VTK and ITK decode the stream to its end, and so
+         * does vrc, saying so. The decoded size is still checked exactly. */
+        if ((h->seen & (1u << K_COMPRESSED_SIZE)) && h->compressed_size != n)
+            vrc__load_warn("%s: CompressedDataSize is %llu, but %zu bytes of compressed data follow; "
+                           "decoded the zlib stream to its end", where,
+                           (unsigned long long)h->compressed_size, n);
         buf = (unsigned char *)vrc__malloc(need);
         if (!buf) return vrc__error(VRC_ENOMEM, "%s: out of memory (%zu bytes)", where, need);
         rc = vrc__inflate_exact(where, p, n, 0, buf, need);

@@ -25,18 +25,35 @@ typedef struct nrrd_header {
     double spacings[MAX_AXES];
     int n_dirs;
     double dir_len[MAX_AXES];        /* 0 = "none" */
+    double dirs[MAX_AXES][3];        /* the vectors of 'space directions' */
+    int dir_comps;                   /* components of each vector */
+    uint32_t space;                  /* a vrc_space */
+    int space_dim;                   /* 0 = not given */
+    int flip_x;                      /* left-anterior-superior: negate x into RAS */
+    int n_origin;
+    double origin[3];
     int endian;                      /* 0 unset, 1 little, 2 big */
-    int encoding;                    /* 0 unset, 1 raw, 2 gzip */
+    int encoding;                    /* 0 unset, then an ENC_ value */
     long byte_skip;
     long line_skip;
+    /* 'data file': one name (n_list 0), a LIST of names (in `list`), or a
+     * printf form 'name%03d.raw min max step' (fn_step != 0); subdim is the
+     * dimension of what each file holds (0 = dimension - 1). */
     char data_file[MAX_VALUE];
+    int list_mode;                   /* the lines after 'data file: LIST' are names */
+    char **list;
+    size_t n_list, cap_list;
+    long fn_min, fn_max, fn_step;
+    long subdim;
     unsigned seen;                   /* bit per field, to refuse repeats */
-    int line_of[16];                 /* the line of each field */
+    int line_of[32];                 /* the line of each field */
 } nrrd_header;
+
+enum { ENC_RAW = 1, ENC_GZIP, ENC_BZIP2, ENC_ASCII };
 
 enum {
     F_TYPE, F_DIMENSION, F_SIZES, F_SPACINGS, F_DIRS, F_ENDIAN, F_ENCODING, F_BYTE_SKIP,
-    F_LINE_SKIP, F_DATA_FILE, F_IGNORED
+    F_LINE_SKIP, F_DATA_FILE, F_SPACE, F_SPACE_DIM, F_ORIGIN, F_IGNORED
 };
 
 static const struct { const char *name; int field; } fields[] = {
@@ -44,10 +61,10 @@ static const struct { const char *name; int field; } fields[] = {
     { "spacings", F_SPACINGS }, { "space directions", F_DIRS }, { "endian", F_ENDIAN },
     { "encoding", F_ENCODING }, { "byte skip", F_BYTE_SKIP }, { "byteskip", F_BYTE_SKIP },
     { "line skip", F_LINE_SKIP }, { "lineskip", F_LINE_SKIP }, { "data file", F_DATA_FILE },
-    { "datafile", F_DATA_FILE },
+    { "datafile", F_DATA_FILE }, { "space", F_SPACE }, { "space dimension", F_SPACE_DIM },
+    { "space origin", F_ORIGIN },
     /* Standard fields that do not change the voxels vrc reads. */
-    { "content", F_IGNORED }, { "space", F_IGNORED }, { "space dimension", F_IGNORED },
-    { "space origin", F_IGNORED }, { "space units", F_IGNORED }, { "kinds", F_IGNORED },
+    { "content", F_IGNORED }, { "space units", F_IGNORED }, { "kinds", F_IGNORED },
     { "centers", F_IGNORED }, { "centerings", F_IGNORED }, { "labels", F_IGNORED },
     { "units", F_IGNORED }, { "min", F_IGNORED }, { "max", F_IGNORED },
     { "old min", F_IGNORED }, { "oldmin", F_IGNORED }, { "old max", F_IGNORED },
@@ -178,12 +195,36 @@ static vrc_result parse_spacings(nrrd_header *h, const char *v)
 }
 
 /* "(a,b,c) (d,e,f) none ..." -> vector lengths. */
+/* "(x,y,z)" at *v into out[0..n); 0 if malformed. */
+static int parse_vector(const char **pv, double *out, int cap, int *n)
+{
+    const char *v = *pv;
+    double x;
+    *n = 0;
+    while (*v == ' ') v++;
+    if (*v != '(') return 0;
+    v++;
+    for (;;) {
+        if (!parse_double(&v, &x, ",)") || !isfinite(x) || *n == cap) return 0;
+        out[(*n)++] = x;
+        while (*v == ' ') v++;
+        if (*v == ',') {
+            v++;
+            continue;
+        }
+        if (*v == ')') break;
+        return 0;
+    }
+    *pv = v + 1;
+    return 1;
+}
+
 static vrc_result parse_dirs(nrrd_header *h, const char *v)
 {
     h->n_dirs = 0;
     while (*v) {
-        double len2 = 0, x;
-        int n = 0;
+        double len2 = 0, c[3];
+        int n = 0, k;
         while (*v == ' ') v++;
         if (h->n_dirs == MAX_AXES)
             return fail(h, VRC_EFORMAT, "'space directions' has too many vectors");
@@ -193,25 +234,156 @@ static vrc_result parse_dirs(nrrd_header *h, const char *v)
             continue;
         }
         if (*v != '(') return fail(h, VRC_EFORMAT, "'space directions' expects (x,y,z) vectors or none");
-        v++;
-        for (;;) {
-            if (!parse_double(&v, &x, ",)") || !isfinite(x) || n == 3)
-                return fail(h, VRC_EFORMAT, "'space directions' has a malformed vector");
-            len2 += x * x;
-            n++;
-            while (*v == ' ') v++;
-            if (*v == ',') {
-                v++;
-                continue;
-            }
-            if (*v == ')') break;
-            return fail(h, VRC_EFORMAT, "'space directions' has a malformed vector");
+        if (!parse_vector(&v, c, 3, &n))
+            return fail(h, VRC_EFORMAT, "'space directions' has a malformed vector (3 numbers are read)");
+        if (h->dir_comps && n != h->dir_comps)
+            return fail(h, VRC_EFORMAT, "'space directions' vectors differ in length");
+        h->dir_comps = n;
+        for (k = 0; k < 3; k++) {
+            h->dirs[h->n_dirs][k] = k < n ? c[k] : 0.0;
+            len2 += k < n ? c[k] * c[k] : 0.0;
         }
-        v++;
         if (!(len2 > 0 && sqrt(len2) < 1e30))
             return fail(h, VRC_EFORMAT, "'space directions' has a zero-length vector");
         h->dir_len[h->n_dirs++] = sqrt(len2);
     }
+    return VRC_OK;
+}
+
+/* A printf form's one conversion: %d, %Nd or %0Nd ("%%" is a literal %).
+ * Returns 1 with the conversion's position and width, 0 if the name has
+ * none, -1 if it has more than one or another conversion. */
+static int find_conversion(const char *f, size_t *at, size_t *len, int *width, int *zero)
+{
+    size_t i;
+    int found = 0;
+    for (i = 0; f[i]; i++) {
+        size_t j = i + 1;
+        int w = 0, z = 0;
+        if (f[i] != '%') continue;
+        if (f[j] == '%') {
+            i = j;
+            continue;
+        }
+        if (f[j] == '0') {
+            z = 1;
+            j++;
+        }
+        while (f[j] >= '0' && f[j] <= '9' && w < 100) w = w * 10 + (f[j++] - '0');
+        if (f[j] != 'd' || found || w >= 100) return -1;
+        found = 1;
+        *at = i;
+        *len = j + 1 - i;
+        *width = w;
+        *zero = z;
+        i = j;
+    }
+    return found;
+}
+
+/* The name of file `index` (counting from 0) of a printf form into out;
+ * 0 if it does not fit. */
+static int format_name(const nrrd_header *h, long index, char *out, size_t cap)
+{
+    size_t at = 0, len = 0, o = 0, i;
+    int width = 0, zero = 0, n;
+    char num[64];
+    long value = h->fn_min + index * h->fn_step;
+    find_conversion(h->data_file, &at, &len, &width, &zero);
+    n = snprintf(num, sizeof num, zero ? "%0*ld" : "%*ld", width, value);
+    if (n < 0 || (size_t)n >= sizeof num) return 0;
+    for (i = 0; h->data_file[i]; i++) {
+        const char *piece = NULL;
+        size_t pl = 1;
+        char c = h->data_file[i];
+        if (i == at) {
+            piece = num;
+            pl = (size_t)n;
+            i += len - 1;
+        } else if (c == '%' && h->data_file[i + 1] == '%') {
+            i++;
+        }
+        if (o + pl + 1 > cap) return 0;
+        if (piece) memcpy(out + o, piece, pl);
+        else out[o] = c;
+        o += pl;
+    }
+    out[o] = 0;
+    return 1;
+}
+
+static vrc_result parse_data_file(nrrd_header *h, const char *v)
+{
+    char tok[MAX_VALUE];
+    const char *p = v, *sp = strchr(v, ' ');
+    size_t at, len;
+    int width, zero, conv;
+    long nums[4];
+    int n = 0;
+
+    if (!v[0]) return fail(h, VRC_EFORMAT, "'data file' is empty");
+    /* "LIST [subdim]": the names follow, one a line, to the end of the header */
+    if (vrc__strn_ieq(v, sp ? (size_t)(sp - v) : strlen(v), "LIST")) {
+        h->list_mode = 1;
+        if (sp) {
+            p = sp;
+            if (!parse_long(&p, &h->subdim) || *p || h->subdim < 1)
+                return fail(h, VRC_EFORMAT, "'data file: LIST' takes one optional sub-dimension, a whole number >= 1");
+        }
+        return VRC_OK;
+    }
+    /* "name%03d.raw min max step [subdim]" */
+    if (sp && (size_t)(sp - v) < sizeof tok) {
+        memcpy(tok, v, (size_t)(sp - v));
+        tok[sp - v] = 0;
+        conv = find_conversion(tok, &at, &len, &width, &zero);
+        if (conv != 0) {
+            if (conv < 0)
+                return fail(h, VRC_EFORMAT, "'data file' format needs exactly one %d conversion (such as %03d)");
+            p = sp;
+            while (*p && n < 4) {
+                if (!parse_long(&p, &nums[n])) break;
+                n++;
+                while (*p == ' ') p++;
+            }
+            if (*p || n < 3)
+                return fail(h, VRC_EFORMAT, "'data file' format form is 'name%d min max step [subdim]'");
+            if (nums[2] == 0 || (nums[2] > 0 && nums[1] < nums[0]) || (nums[2] < 0 && nums[1] > nums[0]) ||
+                labs(nums[0]) > 0x7fffffffL || labs(nums[1]) > 0x7fffffffL)
+                return fail(h, VRC_EFORMAT, "'data file' min, max and step do not count from min to max");
+            if (n == 4 && nums[3] < 1) return fail(h, VRC_EFORMAT, "'data file' sub-dimension must be >= 1");
+            memcpy(h->data_file, tok, strlen(tok) + 1);
+            h->fn_min = nums[0];
+            h->fn_max = nums[1];
+            h->fn_step = nums[2];
+            h->subdim = n == 4 ? nums[3] : 0;
+            return VRC_OK;
+        }
+    }
+    memcpy(h->data_file, v, strlen(v) + 1);
+    return VRC_OK;
+}
+
+/* One name of a 'data file: LIST'. */
+static vrc_result add_list_name(nrrd_header *h, const char *line, size_t len)
+{
+    char *name;
+    while (len > 0 && (line[len - 1] == ' ' || line[len - 1] == '\t')) len--;
+    while (len > 0 && (*line == ' ' || *line == '\t')) line++, len--;
+    if (len == 0) return VRC_OK;
+    if (len >= MAX_VALUE) return fail(h, VRC_EFORMAT, "data file name too long");
+    if (h->n_list == h->cap_list) {
+        size_t cap = h->cap_list ? h->cap_list * 2 : 64;
+        char **l = (char **)vrc__realloc_array(h->list, cap, sizeof *l);
+        if (!l) return vrc__error(VRC_ENOMEM, "%s: out of memory", h->lo->name);
+        h->list = l;
+        h->cap_list = cap;
+    }
+    name = (char *)vrc__malloc(len + 1);
+    if (!name) return vrc__error(VRC_ENOMEM, "%s: out of memory", h->lo->name);
+    memcpy(name, line, len);
+    name[len] = 0;
+    h->list[h->n_list++] = name;
     return VRC_OK;
 }
 
@@ -271,19 +443,55 @@ static vrc_result parse_field(nrrd_header *h, const char *name, size_t name_len,
         else return fail(h, VRC_EFORMAT, "'endian' must be little or big");
         return VRC_OK;
     case F_ENCODING:
-        if (vrc__strn_ieq(v, strlen(v), "raw")) h->encoding = 1;
+        if (vrc__strn_ieq(v, strlen(v), "raw")) h->encoding = ENC_RAW;
         else if (vrc__strn_ieq(v, strlen(v), "gzip") || vrc__strn_ieq(v, strlen(v), "gz"))
-            h->encoding = 2;
+            h->encoding = ENC_GZIP;
+        else if (vrc__strn_ieq(v, strlen(v), "bzip2") || vrc__strn_ieq(v, strlen(v), "bz2"))
+            h->encoding = ENC_BZIP2;
         else if (vrc__strn_ieq(v, strlen(v), "ascii") || vrc__strn_ieq(v, strlen(v), "text") ||
-                 vrc__strn_ieq(v, strlen(v), "txt") || vrc__strn_ieq(v, strlen(v), "hex") ||
-                 vrc__strn_ieq(v, strlen(v), "bzip2") || vrc__strn_ieq(v, strlen(v), "bz2")) {
-            snprintf(msg, sizeof msg, "encoding '%.20s' is not supported (raw and gzip are)", v);
-            return fail(h, VRC_EUNSUPPORTED, msg);
+                 vrc__strn_ieq(v, strlen(v), "txt"))
+            h->encoding = ENC_ASCII;
+        else if (vrc__strn_ieq(v, strlen(v), "hex")) {
+            return fail(h, VRC_EUNSUPPORTED, "encoding 'hex' is not supported (raw, gzip, bzip2 and ascii are)");
         } else {
             snprintf(msg, sizeof msg, "unknown encoding '%.60s'", v);
             return fail(h, VRC_EFORMAT, msg);
         }
         return VRC_OK;
+    case F_SPACE: {
+        /* the 3-D spaces of the format; LAS is RAS with x negated */
+        static const struct { const char *a, *b; uint32_t space; int flip_x; } spaces[] = {
+            { "right-anterior-superior", "RAS", VRC_SPACE_RAS, 0 },
+            { "left-anterior-superior", "LAS", VRC_SPACE_RAS, 1 },
+            { "left-posterior-superior", "LPS", VRC_SPACE_LPS, 0 },
+            { "scanner-xyz", "scanner-xyz", VRC_SPACE_UNKNOWN, 0 },
+            { "3D-right-handed", "3D-right-handed", VRC_SPACE_UNKNOWN, 0 },
+            { "3D-left-handed", "3D-left-handed", VRC_SPACE_UNKNOWN, 0 },
+        };
+        for (i = 0; i < sizeof spaces / sizeof spaces[0]; i++)
+            if (vrc__strn_ieq(v, strlen(v), spaces[i].a) || vrc__strn_ieq(v, strlen(v), spaces[i].b)) {
+                h->space = spaces[i].space;
+                h->flip_x = spaces[i].flip_x;
+                h->space_dim = 3;
+                return VRC_OK;
+            }
+        snprintf(msg, sizeof msg, "space '%.60s' is not supported (RAS, LAS, LPS, scanner-xyz, "
+                 "3D-right-handed and 3D-left-handed are)", v);
+        return fail(h, VRC_EUNSUPPORTED, msg);
+    }
+    case F_SPACE_DIM:
+        if (!parse_long(&p, &x) || *p || x < 1)
+            return fail(h, VRC_EFORMAT, "'space dimension' must be a whole number >= 1");
+        if (x != 3) return fail(h, VRC_EUNSUPPORTED, "'space dimension' must be 3 (a 3-D world)");
+        h->space_dim = 3;
+        return VRC_OK;
+    case F_ORIGIN: {
+        int n;
+        if (!parse_vector(&p, h->origin, 3, &n) || (*p && *p != ' '))
+            return fail(h, VRC_EFORMAT, "'space origin' must be a vector (x,y,z)");
+        h->n_origin = n;
+        return VRC_OK;
+    }
     case F_BYTE_SKIP:
         if (!parse_long(&p, &x) || *p || x < -1)
             return fail(h, VRC_EFORMAT, "'byte skip' must be a whole number >= -1");
@@ -295,11 +503,7 @@ static vrc_result parse_field(nrrd_header *h, const char *name, size_t name_len,
         h->line_skip = x;
         return VRC_OK;
     case F_DATA_FILE:
-        if (!v[0]) return fail(h, VRC_EFORMAT, "'data file' is empty");
-        if (strchr(v, ' ') || vrc__strn_ieq(v, strlen(v), "LIST"))
-            return fail(h, VRC_EUNSUPPORTED, "'data file' lists several files; vrc reads one");
-        memcpy(h->data_file, v, strlen(v) + 1);
-        return VRC_OK;
+        return parse_data_file(h, v);
     }
     return VRC_OK;
 }
@@ -331,73 +535,309 @@ static vrc_result check_header(nrrd_header *h, vrc__vdesc *d)
     if (h->type_unsupported)
         return vrc__error(VRC_EUNSUPPORTED, "%s: NRRD line %d: type '%s' is not supported (8, 16 and "
                           "32-bit integers, float and double are)", name, h->line_of[F_TYPE], h->type_name);
+    if (h->dimension == 2)
+        return vrc__error(VRC_EUNSUPPORTED,
+                          "%s: NRRD line %d: dimension 2 is a 2-D image; vrc renders 3-D volumes (stack the "
+                          "slices into one file of dimension 3, or keep one file per slice and list them "
+                          "with 'data file: LIST' or 'data file: slice%%03d.raw 0 N-1 1' under dimension 3)",
+                          name, h->line_of[F_DIMENSION]);
+    if (h->dimension == 4) {
+        int unit = -1;
+        for (a = 0; a < 4; a++)
+            if (h->sizes[a] == 1) unit = a;
+        if (unit >= 0)
+            return vrc__error(VRC_EUNSUPPORTED,
+                              "%s: NRRD line %d: dimension 4 with axis %d of size 1; write it as dimension 3 "
+                              "without that axis (its sizes, spacings or space directions dropped)",
+                              name, h->line_of[F_DIMENSION], unit);
+        return vrc__error(VRC_EUNSUPPORTED,
+                          "%s: NRRD line %d: dimension 4 (sizes %ld %ld %ld %ld) holds several volumes or "
+                          "components; vrc renders one 3-D scalar volume: extract one first (e.g. 'unu "
+                          "slice -a 0 -p 0' for the first component, or -a 3 for a time point)",
+                          name, h->line_of[F_DIMENSION], h->sizes[0], h->sizes[1], h->sizes[2], h->sizes[3]);
+    }
     if (h->dimension != 3)
         return vrc__error(VRC_EUNSUPPORTED, "%s: NRRD line %d: dimension %ld; vrc reads 3-D scalar volumes only",
                           name, h->line_of[F_DIMENSION], h->dimension);
-    if (vrc__file_voxel_size(h->type) > 1 && !h->endian)
+    if (vrc__file_voxel_size(h->type) > 1 && !h->endian && h->encoding != ENC_ASCII)
         return vrc__error(VRC_EFORMAT, "%s: NRRD header has no 'endian', required for type '%s'",
                           name, vrc_file_voxel_type_name(h->type));
-    if (h->byte_skip == -1 && h->encoding != 1)
+    if (h->byte_skip == -1 && h->encoding != ENC_RAW)
         return vrc__error(VRC_EFORMAT, "%s: NRRD line %d: 'byte skip: -1' needs raw encoding", name,
                           h->line_of[F_BYTE_SKIP]);
+    if ((h->seen & (1u << F_DIRS)) && h->dir_comps != 3)
+        return vrc__error(VRC_EUNSUPPORTED, "%s: NRRD line %d: 'space directions' vectors have %d components; "
+                          "vrc reads a 3-D world", name, h->line_of[F_DIRS], h->dir_comps);
+    if ((h->seen & (1u << F_ORIGIN)) && h->n_origin != 3)
+        return vrc__error(VRC_EFORMAT, "%s: NRRD line %d: 'space origin' has %d components, 3 expected", name,
+                          h->line_of[F_ORIGIN], h->n_origin);
+    if ((h->seen & (1u << F_DATA_FILE)) && h->subdim > 3)
+        return vrc__error(VRC_EFORMAT, "%s: NRRD line %d: 'data file' sub-dimension %ld exceeds the dimension 3",
+                          name, h->line_of[F_DATA_FILE], h->subdim);
+    if (h->list_mode && h->n_list == 0)
+        return vrc__error(VRC_EFORMAT, "%s: NRRD line %d: 'data file: LIST' names no files", name,
+                          h->line_of[F_DATA_FILE]);
     memset(d, 0, sizeof *d);
     d->type = h->type;
     d->big_endian = h->endian == 2;
+    if (h->encoding == ENC_ASCII) {
+        /* text is decoded to host order */
+        const uint16_t one = 1;
+        d->big_endian = *(const unsigned char *)&one == 0;
+    }
+    d->space = h->space;
     for (a = 0; a < 3; a++) {
         d->dims[a] = (int32_t)h->sizes[a];
         if (h->seen & (1u << F_DIRS)) d->spacing[a] = h->dir_len[a];
         else if (h->seen & (1u << F_SPACINGS)) d->spacing[a] = h->spacings[a];
     }
+    if ((h->seen & (1u << F_DIRS)) && h->dir_len[0] > 0 && h->dir_len[1] > 0 && h->dir_len[2] > 0) {
+        /* the index-to-world map; LAS comes in as RAS */
+        d->has_geometry = 1;
+        for (a = 0; a < 3; a++) {
+            int k;
+            for (k = 0; k < 3; k++) d->directions[3 * a + k] = h->dirs[a][k];
+            d->origin[a] = h->n_origin == 3 ? h->origin[a] : 0.0;
+            if (h->flip_x) d->directions[3 * a] = -d->directions[3 * a];
+        }
+        if (h->flip_x) d->origin[0] = -d->origin[0];
+    }
     return VRC_OK;
 }
 
-/* The voxels from a data blob: line skip, byte skip, decoding. */
-static vrc_result read_payload(vrc_volume **out, const nrrd_header *h, const vrc__vdesc *d,
-                               const char *where, const unsigned char *p, size_t n)
+/* Skip the header's 'line skip' lines of a data blob. */
+static vrc_result skip_lines(const nrrd_header *h, const char *where, const unsigned char **p, size_t *n)
 {
-    size_t need, k;
     long lines;
-    vrc_result rc = vrc__vdesc_bytes(h->lo, d, &need);
-    if (rc != VRC_OK) return rc;
     for (lines = 0; lines < h->line_skip; lines++) {
-        const unsigned char *nl = (const unsigned char *)memchr(p, '\n', n);
+        const unsigned char *nl = (const unsigned char *)memchr(*p, '\n', *n);
+        size_t k;
         if (!nl)
             return vrc__error(VRC_EFORMAT, "%s: 'line skip: %ld', but the data has only %ld lines",
                               where, h->line_skip, lines);
-        k = (size_t)(nl - p) + 1;
-        p += k;
-        n -= k;
+        k = (size_t)(nl - *p) + 1;
+        *p += k;
+        *n -= k;
     }
-    if (h->encoding == 1) {
-        if (h->byte_skip == -1) {
-            if (n < need)
-                return vrc__error(VRC_EFORMAT, "%s: %zu bytes of data, %zu needed", where, n, need);
-            p += n - need;
-            n = need;
-        } else {
-            if ((uint64_t)h->byte_skip > n)
-                return vrc__error(VRC_EFORMAT, "%s: 'byte skip: %ld' passes the end of the data (%zu bytes)",
-                                  where, h->byte_skip, n);
-            p += h->byte_skip;
-            n -= (size_t)h->byte_skip;
-            if (n < need)
-                return vrc__error(VRC_EFORMAT, "%s: truncated: %zu bytes of voxel data, %zu needed", where,
-                                  n, need);
-            if (n > need)
-                return vrc__error(VRC_EFORMAT, "%s: %zu bytes follow the %zu bytes of voxel data", where,
-                                  n - need, need);
+    return VRC_OK;
+}
+
+/* Raw bytes after 'byte skip': exactly `need` of them must remain (or the
+ * last `need` with byte skip -1). */
+static vrc_result raw_span(const nrrd_header *h, const char *where, const unsigned char **p, size_t *n,
+                           size_t need)
+{
+    if (h->byte_skip == -1) {
+        if (*n < need) return vrc__error(VRC_EFORMAT, "%s: %zu bytes of data, %zu needed", where, *n, need);
+        *p += *n - need;
+        *n = need;
+        return VRC_OK;
+    }
+    if ((uint64_t)h->byte_skip > *n)
+        return vrc__error(VRC_EFORMAT, "%s: 'byte skip: %ld' passes the end of the data (%zu bytes)", where,
+                          h->byte_skip, *n);
+    *p += h->byte_skip;
+    *n -= (size_t)h->byte_skip;
+    if (*n < need)
+        return vrc__error(VRC_EFORMAT, "%s: truncated: %zu bytes of voxel data, %zu needed", where, *n, need);
+    if (*n > need)
+        return vrc__error(VRC_EFORMAT, "%s: %zu bytes follow the %zu bytes of voxel data", where, *n - need, need);
+    return VRC_OK;
+}
+
+/* ASCII data: `count` numbers separated by blanks, line ends or commas,
+ * stored in host order in the type's own width. */
+static vrc_result ascii_into(const nrrd_header *h, const char *where, const unsigned char *p, size_t n,
+                             unsigned char *dst, size_t count)
+{
+    size_t i = 0, k, vs = vrc__file_voxel_size(h->type);
+    for (k = 0; k < count; k++) {
+        char tok[80], *end;
+        size_t len = 0;
+        double v;
+        while (i < n && (p[i] == ' ' || p[i] == '\t' || p[i] == '\r' || p[i] == '\n' || p[i] == ','))
+            i++;
+        while (i < n && !(p[i] == ' ' || p[i] == '\t' || p[i] == '\r' || p[i] == '\n' || p[i] == ',')) {
+            if (len + 1 >= sizeof tok)
+                return vrc__error(VRC_EFORMAT, "%s: ASCII value %zu is too long", where, k);
+            tok[len++] = (char)p[i++];
         }
+        if (len == 0)
+            return vrc__error(VRC_EFORMAT, "%s: ASCII data ends after %zu of %zu values", where, k, count);
+        tok[len] = 0;
+        v = strtod(tok, &end);
+        if (*end || end == tok)
+            return vrc__error(VRC_EFORMAT, "%s: ASCII value %zu '%.40s' is not a number", where, k, tok);
+        switch (h->type) {
+        case VRC_FILE_VOXEL_F32: {
+            float f = (float)v;
+            if (!isfinite(v) || !isfinite(f))
+                return vrc__error(VRC_EFORMAT, "%s: ASCII value %zu is not a finite float", where, k);
+            memcpy(dst + k * vs, &f, 4);
+            break;
+        }
+        case VRC_FILE_VOXEL_F64:
+            if (!isfinite(v)) return vrc__error(VRC_EFORMAT, "%s: ASCII value %zu is not finite", where, k);
+            memcpy(dst + k * vs, &v, 8);
+            break;
+        default: {
+            static const double lo[] = { 0, 0, -128, 0, -32768, 0, -2147483648.0 };
+            static const double hi[] = { 0, 255, 127, 65535, 32767, 4294967295.0, 2147483647.0 };
+            if (v != floor(v) || !(v >= lo[h->type] && v <= hi[h->type]))
+                return vrc__error(VRC_EFORMAT, "%s: ASCII value %zu '%.40s' is not a %s", where, k, tok,
+                                  vrc_file_voxel_type_name(h->type));
+            switch (h->type) {
+            case VRC_FILE_VOXEL_U8: { uint8_t x = (uint8_t)v; memcpy(dst + k, &x, 1); break; }
+            case VRC_FILE_VOXEL_I8: { int8_t x = (int8_t)v; memcpy(dst + k, &x, 1); break; }
+            case VRC_FILE_VOXEL_U16: { uint16_t x = (uint16_t)v; memcpy(dst + 2 * k, &x, 2); break; }
+            case VRC_FILE_VOXEL_I16: { int16_t x = (int16_t)v; memcpy(dst + 2 * k, &x, 2); break; }
+            case VRC_FILE_VOXEL_U32: { uint32_t x = (uint32_t)v; memcpy(dst + 4 * k, &x, 4); break; }
+            default: { int32_t x = (int32_t)v; memcpy(dst + 4 * k, &x, 4); break; }
+            }
+        }
+        }
+    }
+    while (i < n && (p[i] == ' ' || p[i] == '\t' || p[i] == '\r' || p[i] == '\n' || p[i] == ',')) i++;
+    if (i < n) return vrc__error(VRC_EFORMAT, "%s: more ASCII data follows the %zu values", where, count);
+    return VRC_OK;
+}
+
+/* Decode one data blob (a whole file, or attached data) into exactly
+ * `need` bytes at dst: line skip, byte skip, then the encoding. */
+static vrc_result piece_into(const nrrd_header *h, const char *where, const unsigned char *p, size_t n,
+                             unsigned char *dst, size_t need)
+{
+    vrc_result rc = skip_lines(h, where, &p, &n);
+    if (rc != VRC_OK) return rc;
+    switch (h->encoding) {
+    case ENC_RAW:
+        rc = raw_span(h, where, &p, &n, need);
+        if (rc == VRC_OK) memcpy(dst, p, need);
+        return rc;
+    case ENC_GZIP: return vrc__inflate_exact(where, p, n, (uint64_t)h->byte_skip, dst, need);
+    case ENC_BZIP2: return vrc__bunzip2_exact(where, p, n, (uint64_t)h->byte_skip, dst, need);
+    default:
+        if ((uint64_t)h->byte_skip > n)
+            return vrc__error(VRC_EFORMAT, "%s: 'byte skip: %ld' passes the end of the data", where, h->byte_skip);
+        return ascii_into(h, where, p + h->byte_skip, n - (size_t)h->byte_skip, dst,
+                          need / vrc__file_voxel_size(h->type));
+    }
+}
+
+/* The voxels from one data blob holding the whole volume. Raw data is
+ * used in place. */
+static vrc_result read_payload(vrc_volume **out, const nrrd_header *h, const vrc__vdesc *d,
+                               const char *where, const unsigned char *p, size_t n)
+{
+    size_t need;
+    unsigned char *buf;
+    vrc_result rc = vrc__vdesc_bytes(h->lo, d, &need);
+    if (rc != VRC_OK) return rc;
+    if (h->encoding == ENC_RAW) {
+        rc = skip_lines(h, where, &p, &n);
+        if (rc == VRC_OK) rc = raw_span(h, where, &p, &n, need);
+        if (rc != VRC_OK) return rc;
         return vrc__volume_from_bytes(out, h->lo, d, p, n, NULL);
-    } else {
-        unsigned char *buf = (unsigned char *)vrc__malloc(need);
-        if (!buf) return vrc__error(VRC_ENOMEM, "%s: out of memory (%zu bytes)", where, need);
-        rc = vrc__inflate_exact(where, p, n, (uint64_t)h->byte_skip, buf, need);
-        if (rc != VRC_OK) {
-            free(buf);
-            return rc;
-        }
-        return vrc__volume_from_bytes(out, h->lo, d, buf, need, buf);
     }
+    buf = (unsigned char *)vrc__malloc(need);
+    if (!buf) return vrc__error(VRC_ENOMEM, "%s: out of memory (%zu bytes)", where, need);
+    rc = piece_into(h, where, p, n, buf, need);
+    if (rc != VRC_OK) {
+        free(buf);
+        return rc;
+    }
+    return vrc__volume_from_bytes(out, h->lo, d, buf, need, buf);
+}
+
+/* How many files the 'data file' field names (0: the data is attached). */
+static size_t data_file_count(const nrrd_header *h)
+{
+    if (h->list_mode) return h->n_list;
+    if (h->fn_step != 0) return (size_t)((h->fn_max - h->fn_min) / h->fn_step) + 1;
+    return h->data_file[0] ? 1 : 0;
+}
+
+/* Read a detached file (named by index i of the field) whole. */
+static vrc_result read_data_file(const nrrd_header *h, size_t i, size_t piece, char **path,
+                                 unsigned char **file, size_t *fsize)
+{
+    const vrc__vload *lo = h->lo;
+    char name[MAX_VALUE + 64];
+    uint64_t limit;
+    *path = NULL;
+    if (h->list_mode) snprintf(name, sizeof name, "%s", h->list[i]);
+    else if (h->fn_step != 0) {
+        if (!format_name(h, (long)i, name, sizeof name))
+            return vrc__error(VRC_EFORMAT, "%s: NRRD line %d: data file name too long", lo->name,
+                              h->line_of[F_DATA_FILE]);
+    } else snprintf(name, sizeof name, "%s", h->data_file);
+    if (!lo->base_dir)
+        return vrc__error(VRC_EUNSUPPORTED,
+                          "%s: NRRD line %d: detached data file '%s' needs a base folder "
+                          "(vrc_volume_load_options.base_dir)",
+                          lo->name, h->line_of[F_DATA_FILE], name);
+    if (!(*path = vrc__path_join(lo->base_dir, name))) return vrc__error(VRC_ENOMEM, "%s: out of memory", lo->name);
+    limit = (uint64_t)piece + VRC__HEADER_SLACK + (h->byte_skip > 0 ? (uint64_t)h->byte_skip : 0);
+    /* text takes more bytes than the values; compressed data fewer */
+    if (h->encoding == ENC_ASCII) limit += (uint64_t)piece * 32;
+    if (h->byte_skip == -1) limit = UINT64_MAX;
+    return vrc__read_file(*path, limit, file, fsize);
+}
+
+/* The voxels from the detached files, each holding one piece of
+ * `subdim` dimensions (all of them when there is one file). */
+static vrc_result read_detached(vrc_volume **out, const nrrd_header *h, const vrc__vdesc *d)
+{
+    const vrc__vload *lo = h->lo;
+    size_t need, piece, pieces = 1, files = data_file_count(h), i;
+    long subdim = h->subdim ? h->subdim : 2;
+    unsigned char *buf = NULL;
+    vrc_result rc = vrc__vdesc_bytes(lo, d, &need);
+    int a;
+    if (rc != VRC_OK) return rc;
+    if (files == 1 && !h->subdim) subdim = 3;
+    for (a = (int)subdim; a < 3; a++) pieces *= (size_t)d->dims[a];
+    piece = need / pieces;
+    if (files != pieces)
+        return vrc__error(VRC_EFORMAT,
+                          "%s: NRRD line %d: 'data file' names %zu files, but %d x %d x %d voxels in files of "
+                          "%ld dimensions make %zu",
+                          lo->name, h->line_of[F_DATA_FILE], files, (int)d->dims[0], (int)d->dims[1],
+                          (int)d->dims[2], subdim, pieces);
+    if (files == 1) {
+        char *path;
+        unsigned char *file = NULL;
+        size_t fsize = 0;
+        rc = read_data_file(h, 0, piece, &path, &file, &fsize);
+        if (rc == VRC_OK) rc = read_payload(out, h, d, path, file, fsize);
+        free(file);
+        free(path);
+        return rc;
+    }
+    buf = (unsigned char *)vrc__malloc(need);
+    if (!buf) return vrc__error(VRC_ENOMEM, "%s: out of memory (%zu bytes)", lo->name, need);
+    for (i = 0; i < files && rc == VRC_OK; i++) {
+        char *path;
+        unsigned char *file = NULL;
+        size_t fsize = 0;
+        rc = read_data_file(h, i, piece, &path, &file, &fsize);
+        if (rc == VRC_OK) rc = piece_into(h, path, file, fsize, buf + i * piece, piece);
+        free(file);
+        free(path);
+    }
+    if (rc != VRC_OK) {
+        free(buf);
+        return rc;
+    }
+    return vrc__volume_from_bytes(out, lo, d, buf, need, buf);
+}
+
+static void header_free(nrrd_header *h)
+{
+    size_t i;
+    for (i = 0; i < h->n_list; i++) free(h->list[i]);
+    free(h->list);
+    free(h);
 }
 
 vrc_result vrc__volume_parse_nrrd(vrc_volume **out, const unsigned char *data, size_t size,
@@ -433,6 +873,11 @@ vrc_result vrc__volume_parse_nrrd(vrc_volume **out, const unsigned char *data, s
                 rc = fail(h, VRC_EFORMAT, "not a NRRD file (no NRRD magic)");
             break;
         }
+        if (h->list_mode) {
+            /* after 'data file: LIST' every line to the end names a file */
+            rc = add_list_name(h, line, len);
+            continue;
+        }
         if (len == 0) {
             /* The blank line ends the header; attached data follows. */
             ended = 1;
@@ -454,31 +899,8 @@ vrc_result vrc__volume_parse_nrrd(vrc_volume **out, const unsigned char *data, s
         size_t need;
         rc = vrc__vdesc_bytes(lo, &d, &need);
     }
-    if (rc == VRC_OK && h->data_file[0]) {
-        char *path, *where;
-        unsigned char *file = NULL;
-        size_t fsize = 0;
-        if (!lo->base_dir) {
-            rc = vrc__error(VRC_EUNSUPPORTED,
-                            "%s: NRRD line %d: detached data file '%s' needs a base folder "
-                            "(vrc_volume_load_options.base_dir)",
-                            lo->name, h->line_of[F_DATA_FILE], h->data_file);
-        } else if (!(path = vrc__path_join(lo->base_dir, h->data_file))) {
-            rc = vrc__error(VRC_ENOMEM, "%s: out of memory", lo->name);
-        } else {
-            size_t need = 0;
-            uint64_t limit;
-            vrc__vdesc_bytes(lo, &d, &need);
-            limit = (uint64_t)need + VRC__HEADER_SLACK + (h->byte_skip > 0 ? (uint64_t)h->byte_skip : 0);
-            if (h->byte_skip == -1) limit = UINT64_MAX;
-            rc = vrc__read_file(path, limit, &file, &fsize);
-            where = path;
-            if (rc == VRC_OK) {
-                rc = read_payload(out, h, &d, where, file, fsize);
-                free(file);
-            }
-            free(path);
-        }
+    if (rc == VRC_OK && data_file_count(h) > 0) {
+        rc = read_detached(out, h, &d);
     } else if (rc == VRC_OK) {
         if (!ended)
             rc = vrc__error(VRC_EFORMAT,
@@ -487,6 +909,6 @@ vrc_result vrc__volume_parse_nrrd(vrc_volume **out, const unsigned char *data, s
         else
             rc = read_payload(out, h, &d, lo->name, data + data_start, size - data_start);
     }
-    free(h);
+    header_free(h);
     return rc;
 }

@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <float.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -357,3 +358,41 @@ vrc_result vrc__volume_from_bytes(vrc_volume **out, const vrc__vload *lo, const 
     return place_volume(*out, lo, d, out);
 }
 
+
+/* ---- warnings -------------------------------------------------------------- */
+
+#define WARNING_MAX VRC__MESSAGE_MAX
+
+static char *thread_warning(int create)
+{
+    return vrc__thread_text(1, create);
+}
+
+void vrc__load_warning_clear(void)
+{
+    char *w = thread_warning(0);
+    if (w) w[0] = 0;
+}
+
+void vrc__load_warn(const char *fmt, ...)
+{
+    char *w = thread_warning(1);
+    size_t used;
+    va_list ap;
+    if (!w) return;
+    used = strlen(w);
+    if (used && used + 2 < WARNING_MAX) {
+        w[used++] = '\n'; /* several warnings, one a line */
+        w[used] = 0;
+    }
+    if (used + 1 >= WARNING_MAX) return;
+    va_start(ap, fmt);
+    vsnprintf(w + used, WARNING_MAX - used, fmt, ap);
+    va_end(ap);
+}
+
+const char *vrc_volume_load_warning(void)
+{
+    const char *w = thread_warning(0);
+    return w ? w : "";
+}

@@ -68,6 +68,11 @@ char *vrc__path_dir(const char *path);
 /* Case-insensitive equality of a string and [s, s + n). */
 int vrc__strn_ieq(const char *s, size_t n, const char *lit);
 
+/* Warnings of the current load (what a file got wrong that vrc read
+ * anyway): cleared when a load starts, read with vrc_volume_load_warning. */
+void vrc__load_warning_clear(void);
+void vrc__load_warn(const char *fmt, ...) VRC__PRINTF(1, 2);
+
 /* Slack allowed for headers when reading whole files. */
 #define VRC__HEADER_SLACK ((uint64_t)1 << 26)
 

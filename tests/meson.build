@@ -73,6 +73,9 @@ test_volume_file_exe = executable('test_volume_file', 'test_volume_file.c',
 test('test_volume_file', test_volume_file_exe, suite : 'unit', env : test_env, timeout : 120)
 test('test_volume_file_data', test_volume_file_exe, args : ['--data'], suite : 'unit',
      env : test_env, timeout : 120)
+test('test_orientation', executable('test_orientation', 'test_orientation.c',
+  dependencies : [vrc_dep, m_dep], include_directories : inc),
+  suite : 'unit', env : test_env, timeout : 120)
 test_tf_file_exe = executable('test_tf_file', 'test_tf_file.c',
   dependencies : files_test_deps, include_directories : inc, c_args : files_test_args)
 test('test_tf_file', test_tf_file_exe, suite : 'unit', env : test_env, timeout : 120)

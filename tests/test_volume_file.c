@@ -413,7 +413,9 @@ static void test_nrrd_errors(void)
     expect_nrrd("NRRD0004\ntype: uchar\ndimension: 2\nsizes: 2 2\nencoding: raw\n\n", 4, VRC_EUNSUPPORTED,
                 "dimension 2");
     expect_nrrd("NRRD0004\ntype: uchar\ndimension: 4\nsizes: 1 2 2 2\nencoding: raw\n\n", 8,
-                VRC_EUNSUPPORTED, "3-D");
+                VRC_EUNSUPPORTED, "as dimension 3");
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 4\nsizes: 2 2 2 3\nencoding: raw\n\n", 24,
+                VRC_EUNSUPPORTED, "extract one");
     expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2\nencoding: raw\n\n", 4, VRC_EFORMAT,
                 "line 4");
     expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 x 2\nencoding: raw\n\n", 8, VRC_EFORMAT,
@@ -427,7 +429,9 @@ static void test_nrrd_errors(void)
     expect_nrrd("NRRD0004\ntype: int64\ndimension: 3\nsizes: 2 2 2\nendian: little\nencoding: raw\n\n", 64,
                 VRC_EUNSUPPORTED, "int64");
     expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: ascii\n\n", 0,
-                VRC_EUNSUPPORTED, "ascii");
+                VRC_EFORMAT, "ASCII data ends after 0 of 8");
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: hex\n\n", 0,
+                VRC_EUNSUPPORTED, "hex");
     expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: rle\n\n", 0, VRC_EFORMAT,
                 "encoding");
     expect_nrrd("NRRD0004\ntype: short\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n", 16, VRC_EFORMAT,
@@ -455,7 +459,21 @@ static void test_nrrd_errors(void)
     expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: x.raw\n", 0,
                 VRC_EUNSUPPORTED, "base");
     expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
-                "data file: x%03d.raw 1 10 1\n", 0, VRC_EUNSUPPORTED, "several");
+                "data file: x%03d.raw 1 10 1\n", 0, VRC_EFORMAT, "names 10 files");
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                "data file: x%03d.raw 1 2 1\n", 0, VRC_EUNSUPPORTED, "base");
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                "data file: x%d%d.raw 1 2 1\n", 0, VRC_EFORMAT, "exactly one");
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                "data file: x%s.raw 1 2 1\n", 0, VRC_EFORMAT, "exactly one");
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                "data file: x%d.raw 5 1 1\n", 0, VRC_EFORMAT, "count from min to max");
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                "data file: LIST\n", 0, VRC_EFORMAT, "names no files");
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                "data file: LIST 4\na\n", 0, VRC_EFORMAT, "sub-dimension");
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                "space: right-anterior-superior-time\n\n", 8, VRC_EUNSUPPORTED, "space");
     expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: gzip\nbyte skip: -1\n\n", 8,
                 VRC_EFORMAT, "raw encoding");
     expect_nrrd("NRRD0004\nno colon here\n\n", 0, VRC_EFORMAT, "line 2");
@@ -641,8 +659,9 @@ static void test_metaimage(void)
         CHECK_OK(load_mem(&v, &b, NULL));
         check_pattern(v, "i16", dims);
         vrc_volume_free(v);
+        CHECK(strcmp(vrc_volume_load_warning(), "") == 0);
         CHECK_RC(vrc_volume_load_memory(&v, b.p, b.n - 1, NULL), VRC_EFORMAT);
-        CHECK(message_has("CompressedDataSize"));
+        CHECK(message_has("truncated"));
         free(b.p);
         free(z.p);
         free(vox.p);

@@ -147,6 +147,14 @@ VRC_API vrc_result vrc_volume_load(vrc_volume **out, const char *path,
 VRC_API vrc_result vrc_volume_load_memory(vrc_volume **out, const void *data, size_t size,
                                           const vrc_volume_load_options *opts);
 
+/** What the last vrc_volume_load or vrc_volume_load_memory on this thread
+ *  read although the file got it wrong, one warning a line (since 0.2), or
+ *  "" when there was nothing to say. A successful load may warn, e.g. of a
+ *  MetaImage CompressedDataSize that disagrees with the data (the zlib
+ *  stream is decoded to its end, as VTK and ITK do). Valid until the next
+ *  load on this thread. Threading: per thread. */
+VRC_API const char *vrc_volume_load_warning(void);
+
 /** The name of a vrc_file_voxel_type ("u8", "i16", ...), or "none" for an
  *  unknown value. Threading: any thread. */
 VRC_API const char *vrc_file_voxel_type_name(uint32_t type);
