@@ -221,7 +221,8 @@ static vrc_result place_volume(vrc_volume *v, const vrc__vload *lo, const vrc__v
         snprintf(msg, sizeof msg, "%s", vrc_error_message());
         vrc_volume_free(v);
         *out = NULL;
-        return vrc__error(rc, "%s: %s", lo->name, msg);
+        /* a file's bad matrix is a malformed file, not a bad argument */
+        return vrc__error(rc == VRC_EINVAL ? VRC_EFORMAT : rc, "%s: %s", lo->name, msg);
     }
     return VRC_OK;
 }

@@ -59,7 +59,7 @@ test('readme_example', python3,
 # VRC_VOLUME_DUMP).
 files_test_args = []
 files_test_deps = [vrc_dep, m_dep]
-foreach d : [[zlib_dep, 'VRC_TEST_HAVE_ZLIB'], [cjson_dep, 'VRC_TEST_HAVE_CJSON'],
+foreach d : [[zlib_dep, 'VRC_TEST_HAVE_ZLIB'], [bzip2_dep, 'VRC_TEST_HAVE_BZIP2'], [cjson_dep, 'VRC_TEST_HAVE_CJSON'],
              [expat_dep, 'VRC_TEST_HAVE_EXPAT']]
   if d[0].found()
     files_test_args += '-D' + d[1] + '=1'
@@ -67,6 +67,9 @@ foreach d : [[zlib_dep, 'VRC_TEST_HAVE_ZLIB'], [cjson_dep, 'VRC_TEST_HAVE_CJSON'
 endforeach
 if zlib_dep.found()
   files_test_deps += zlib_dep
+endif
+if bzip2_dep.found()
+  files_test_deps += bzip2_dep
 endif
 test_volume_file_exe = executable('test_volume_file', 'test_volume_file.c',
   dependencies : files_test_deps, include_directories : inc, c_args : files_test_args)

@@ -10,10 +10,14 @@
 #include <math.h>
 #include <stdint.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #if defined(VRC_TEST_HAVE_ZLIB)
 #include <zlib.h>
+#endif
+#if defined(VRC_TEST_HAVE_BZIP2)
+#include <bzlib.h>
 #endif
 
 /* ---- helpers ------------------------------------------------------------- */
@@ -730,6 +734,381 @@ static void test_metaimage(void)
 
 /* ---- raw ----------------------------------------------------------------- */
 
+
+/* ---- tolerance: ASCII, bzip2, several data files, orientation ------------ */
+
+static void test_nrrd_ascii(void)
+{
+    const int dims[3] = { 4, 3, 2 };
+    size_t t;
+    for (t = 0; t < sizeof all_types / sizeof all_types[0]; t++) {
+        const char *type = all_types[t];
+        buf b = { NULL, 0 };
+        char h[300], num[64];
+        size_t i;
+        vrc_volume *v = NULL;
+        snprintf(h, sizeof h, "NRRD0005\ntype: %s\ndimension: 3\nsizes: 4 3 2\nencoding: %s\n\n",
+                 nrrd_type(type, 0), t % 2 ? "text" : "ascii");
+        buf_str(&b, h);
+        for (i = 0; i < 24; i++) {
+            /* blanks, line ends and commas all separate values */
+            snprintf(num, sizeof num, "%.17g%s", pattern(i, type), i % 5 == 4 ? "\n" : i % 3 ? ", " : " ");
+            buf_str(&b, num);
+        }
+        CHECK_OK(load_mem(&v, &b, NULL));
+        check_pattern(v, type, dims);
+        vrc_volume_free(v);
+        free(b.p);
+    }
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: ascii\n\n1 2 3 4 5 6 7 8 9", 0,
+                VRC_EFORMAT, "more ASCII data");
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: ascii\n\n1 2 3 4 5 6 7 256", 0,
+                VRC_EFORMAT, "is not a u8");
+    expect_nrrd("NRRD0004\ntype: short\ndimension: 3\nsizes: 2 2 2\nencoding: ascii\n\n1 2 3 4 5 6 7 1.5", 0,
+                VRC_EFORMAT, "is not a i16");
+    expect_nrrd("NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nencoding: ascii\n\n1 2 3 4 5 6 7 x", 0,
+                VRC_EFORMAT, "not a number");
+    expect_nrrd("NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nencoding: ascii\n\n1 2 3 4 5 6 7 1e99", 0,
+                VRC_EFORMAT, "finite float");
+}
+
+#if defined(VRC_TEST_HAVE_BZIP2)
+static buf bzip2_buf(const buf *b)
+{
+    buf out = { NULL, 0 };
+    unsigned int n = (unsigned int)(b->n + b->n / 50 + 1024);
+    out.p = (unsigned char *)malloc(n);
+    if (!out.p || BZ2_bzBuffToBuffCompress((char *)out.p, &n, (char *)b->p, (unsigned int)b->n, 9, 0, 0) != BZ_OK)
+        exit(1);
+    out.n = n;
+    return out;
+}
+#endif
+
+/* Compressed data holding far more than the header declares stops at the
+ * declared size: quickly, and without allocating more. */
+static void test_bombs(void)
+{
+    buf zeros = { NULL, 0 };
+    zeros.n = (size_t)64 << 20;
+    zeros.p = (unsigned char *)calloc(1, zeros.n);
+    if (!zeros.p) exit(1);
+#if defined(VRC_TEST_HAVE_ZLIB)
+    {
+        buf z = compress_buf(&zeros, 1), b = { NULL, 0 };
+        vrc_volume *v = NULL;
+        double t0 = (double)clock();
+        buf_str(&b, "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16 16 16\nencoding: gzip\n\n");
+        buf_add(&b, z.p, z.n);
+        CHECK_RC(load_mem(&v, &b, NULL), VRC_EFORMAT);
+        CHECK(message_has("more than the 4096 bytes"));
+        free(b.p);
+        b.p = NULL;
+        b.n = 0;
+        free(z.p);
+        z = compress_buf(&zeros, 0);
+        buf_str(&b, "ObjectType = Image\nNDims = 3\nDimSize = 16 16 16\nElementType = MET_UCHAR\n"
+                    "CompressedData = True\nElementDataFile = LOCAL\n");
+        buf_add(&b, z.p, z.n);
+        CHECK_RC(load_mem(&v, &b, NULL), VRC_EFORMAT);
+        CHECK(message_has("more than the 4096 bytes"));
+        CHECK(((double)clock() - t0) / CLOCKS_PER_SEC < 1.0);
+        free(b.p);
+        free(z.p);
+    }
+#endif
+#if defined(VRC_TEST_HAVE_BZIP2)
+    {
+        buf z = bzip2_buf(&zeros), b = { NULL, 0 };
+        vrc_volume *v = NULL;
+        double t0 = (double)clock();
+        buf_str(&b, "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16 16 16\nencoding: bzip2\n\n");
+        buf_add(&b, z.p, z.n);
+        CHECK_RC(load_mem(&v, &b, NULL), VRC_EFORMAT);
+        CHECK(message_has("more than the 4096 bytes"));
+        CHECK(((double)clock() - t0) / CLOCKS_PER_SEC < 1.0);
+        free(b.p);
+        free(z.p);
+    }
+#endif
+    free(zeros.p);
+}
+
+static void test_nrrd_bzip2(void)
+{
+#if defined(VRC_TEST_HAVE_BZIP2)
+    const int dims[3] = { 5, 3, 4 };
+    buf vox = make_voxels("i16", 0, dims), z = bzip2_buf(&vox), b = { NULL, 0 };
+    vrc_volume *v = NULL;
+    size_t n;
+    buf_str(&b, "NRRD0004\ntype: short\ndimension: 3\nsizes: 5 3 4\nendian: little\nencoding: bz2\n\n");
+    buf_add(&b, z.p, z.n);
+    CHECK_OK(load_mem(&v, &b, NULL));
+    check_pattern(v, "i16", dims);
+    vrc_volume_free(v);
+    /* every truncation is refused */
+    for (n = b.n - z.n; n < b.n; n += 7) {
+        vrc_result rc = vrc_volume_load_memory(&v, b.p, n, NULL);
+        CHECK(rc == VRC_EFORMAT && v == NULL);
+    }
+    /* trailing bytes and corruption */
+    buf_add(&b, "xx", 2);
+    CHECK_RC(load_mem(&v, &b, NULL), VRC_EFORMAT);
+    CHECK(message_has("follow the end"));
+    b.n -= 2;
+    b.p[b.n - z.n + 20] ^= 0x55;
+    CHECK_RC(load_mem(&v, &b, NULL), VRC_EFORMAT);
+    free(b.p);
+    free(z.p);
+    free(vox.p);
+#endif
+}
+
+/* One data file per slice (the default sub-dimension), per row (LIST 1),
+ * and the printf form counting up or down. */
+static void test_nrrd_data_files(void)
+{
+    const int dims[3] = { 6, 4, 93 };
+    buf vox = make_voxels("u16", 0, dims);
+    const size_t slice = 6 * 4 * 2, row = 6 * 2;
+    char hdr[8192], name[64];
+    vrc_volume *v = NULL;
+    int z, y;
+    size_t off;
+
+    /* the 93-file shape of the teem examples: quarter.%d 1 93 1 */
+    for (z = 0; z < 93; z++) {
+        snprintf(name, sizeof name, "quarter.%d", z + 1);
+        write_file(tmp_path(name), vox.p + (size_t)z * slice, slice);
+    }
+    snprintf(hdr, sizeof hdr, "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 6 4 93\nendian: little\n"
+             "encoding: raw\nspacings: 1 1 2\ndata file: quarter.%%d 1 93 1\n");
+    write_file(tmp_path("quarter.nhdr"), hdr, strlen(hdr));
+    CHECK_OK(vrc_volume_load(&v, tmp_path("quarter.nhdr"), NULL));
+    check_pattern(v, "u16", dims);
+    vrc_volume_free(v);
+    /* counting down, zero-padded, the sub-dimension given */
+    for (z = 0; z < 93; z++) {
+        snprintf(name, sizeof name, "down%03d.raw", 200 - 2 * z);
+        write_file(tmp_path(name), vox.p + (size_t)z * slice, slice);
+    }
+    snprintf(hdr, sizeof hdr, "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 6 4 93\nendian: little\n"
+             "encoding: raw\ndata file: down%%03d.raw 200 16 -2 2\n");
+    write_file(tmp_path("down.nhdr"), hdr, strlen(hdr));
+    CHECK_OK(vrc_volume_load(&v, tmp_path("down.nhdr"), NULL));
+    check_pattern(v, "u16", dims);
+    vrc_volume_free(v);
+    /* a missing one names itself */
+    remove(tmp_path("down050.raw"));
+    CHECK_RC(vrc_volume_load(&v, tmp_path("down.nhdr"), NULL), VRC_EIO);
+    CHECK(message_has("down050.raw"));
+
+    /* LIST 1: one file per row, 4 * 93 of them */
+    off = (size_t)snprintf(hdr, sizeof hdr, "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 6 4 93\n"
+                           "endian: little\nencoding: raw\ndata file: LIST 1\n");
+    for (z = 0; z < 93; z++)
+        for (y = 0; y < 4; y++) {
+            snprintf(name, sizeof name, "row-%d-%d.raw", z, y);
+            write_file(tmp_path(name), vox.p + (size_t)z * slice + (size_t)y * row, row);
+            off += (size_t)snprintf(hdr + off, sizeof hdr - off, "%s\n", name);
+        }
+    write_file(tmp_path("rows.nhdr"), hdr, strlen(hdr));
+    CHECK_OK(vrc_volume_load(&v, tmp_path("rows.nhdr"), NULL));
+    check_pattern(v, "u16", dims);
+    vrc_volume_free(v);
+    /* a LIST of slices that falls one short */
+    off = (size_t)snprintf(hdr, sizeof hdr, "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 6 4 93\n"
+                           "endian: little\nencoding: raw\ndata file: LIST\n");
+    for (z = 1; z < 93; z++) off += (size_t)snprintf(hdr + off, sizeof hdr - off, "quarter.%d\n", z);
+    write_file(tmp_path("short.nhdr"), hdr, strlen(hdr));
+    CHECK_RC(vrc_volume_load(&v, tmp_path("short.nhdr"), NULL), VRC_EFORMAT);
+    CHECK(message_has("names 92 files"));
+#if defined(VRC_TEST_HAVE_ZLIB)
+    /* gzip per file, with LIST naming two halves (sub-dimension 3 would be one) */
+    {
+        buf half1 = { NULL, 0 }, half2 = { NULL, 0 }, z1, z2;
+        const int d2[3] = { 6, 4, 2 };
+        buf v2 = make_voxels("u16", 0, d2);
+        buf_add(&half1, v2.p, slice);
+        buf_add(&half2, v2.p + slice, slice);
+        z1 = compress_buf(&half1, 1);
+        z2 = compress_buf(&half2, 1);
+        write_file(tmp_path("h1.raw.gz"), z1.p, z1.n);
+        write_file(tmp_path("h2.raw.gz"), z2.p, z2.n);
+        snprintf(hdr, sizeof hdr, "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 6 4 2\nendian: little\n"
+                 "encoding: gzip\ndata file: LIST\nh1.raw.gz\nh2.raw.gz\n");
+        write_file(tmp_path("halves.nhdr"), hdr, strlen(hdr));
+        CHECK_OK(vrc_volume_load(&v, tmp_path("halves.nhdr"), NULL));
+        check_pattern(v, "u16", d2);
+        vrc_volume_free(v);
+        free(half1.p);
+        free(half2.p);
+        free(z1.p);
+        free(z2.p);
+        free(v2.p);
+    }
+#endif
+    free(vox.p);
+}
+
+static void check_geometry(const vrc_volume *v, uint32_t space, const double dir[9], const double origin[3])
+{
+    vrc_volume_geometry g = VRC_VOLUME_GEOMETRY_INIT;
+    int i, bad = 0;
+    if (!v) {
+        CHECK(v != NULL);
+        return;
+    }
+    CHECK_OK(vrc_volume_get_geometry(v, &g));
+    CHECK(g.space == space);
+    for (i = 0; i < 9; i++) bad += fabs(g.directions[i] - dir[i]) > 1e-12;
+    for (i = 0; i < 3; i++) bad += fabs(g.origin[i] - origin[i]) > 1e-9;
+    if (bad) {
+        fprintf(stderr, "  geometry: space %u, directions", (unsigned)g.space);
+        for (i = 0; i < 9; i++) fprintf(stderr, " %g", g.directions[i]);
+        fprintf(stderr, ", origin %g %g %g\n", g.origin[0], g.origin[1], g.origin[2]);
+    }
+    CHECK(bad == 0);
+}
+
+static void test_orientation_fields(void)
+{
+    const int dims[3] = { 5, 3, 4 };
+    vrc_volume *v = NULL;
+    buf b;
+    {
+        const double dir[9] = { 0, 0.5, 0, 3, 0, 4, 0, 0, -1.5 }, origin[3] = { 1, 2, 3 };
+        b = nrrd_file("u8", 0, dims, "space: right-anterior-superior\nspace directions: (0,0.5,0) (3,0,4) "
+                      "(0,0,-1.5)\nspace origin: (1,2,3)\n", 0);
+        CHECK_OK(load_mem(&v, &b, NULL));
+        check_geometry(v, VRC_SPACE_RAS, dir, origin);
+        vrc_volume_free(v);
+        free(b.p);
+    }
+    {
+        /* LAS arrives as RAS: x negated */
+        const double dir[9] = { -2, 0, 0, 0, 1, 0, 0, 0, 1 }, origin[3] = { -10, 20, 30 };
+        b = nrrd_file("u8", 0, dims, "space: LAS\nspace directions: (2,0,0) (0,1,0) (0,0,1)\n"
+                      "space origin: (10,20,30)\n", 0);
+        CHECK_OK(load_mem(&v, &b, NULL));
+        check_geometry(v, VRC_SPACE_RAS, dir, origin);
+        vrc_volume_free(v);
+        free(b.p);
+    }
+    {
+        /* a spacing option rescales that axis's step, keeping its direction */
+        vrc_volume_load_options o = VRC_VOLUME_LOAD_OPTIONS_INIT;
+        const double dir[9] = { 0, 0, 7, 1, 0, 0, 0, 1, 0 }, origin[3] = { 0, 0, 0 };
+        o.spacing[0] = 7;
+        b = nrrd_file("u8", 0, dims, "space: scanner-xyz\nspace directions: (0,0,2) (1,0,0) (0,1,0)\n", 0);
+        CHECK_OK(load_mem(&v, &b, &o));
+        check_geometry(v, VRC_SPACE_UNKNOWN, dir, origin);
+        vrc_volume_free(v);
+        free(b.p);
+    }
+    /* spacings only: the default convention, its space kept */
+    {
+        double sp[3];
+        vrc_volume_geometry g = VRC_VOLUME_GEOMETRY_INIT;
+        b = nrrd_file("u8", 0, dims, "spacings: 2 1 1\n", 0);
+        CHECK_OK(load_mem(&v, &b, NULL));
+        CHECK_OK(vrc_volume_get_geometry(v, &g));
+        CHECK(g.space == VRC_SPACE_UNKNOWN && g.origin[0] == -4 && g.directions[0] == 2);
+        vrc_volume_spacing(v, sp);
+        CHECK(sp[0] == 2);
+        vrc_volume_free(v);
+        free(b.p);
+    }
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nspace: RAS\n"
+                "space directions: (1,0,0) (0,1,0) (1,1,0)\n\n", 8, VRC_EFORMAT, "singular");
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nspace: RAS\n"
+                "space directions: (1,0,0) (0,1,0) (0,0,1)\nspace origin: (1,2)\n\n", 8, VRC_EFORMAT,
+                "space origin");
+    expect_nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nspace dimension: 4\n\n", 8,
+                VRC_EUNSUPPORTED, "space dimension");
+
+    /* MetaImage: TransformMatrix's values 3a..3a+2 are index axis a, scaled
+     * by ElementSpacing; Offset is voxel (0, 0, 0); the world is LPS */
+    {
+        const double dir[9] = { 0, -0.5, 0, 1, 0, 0, 0, 0, 2.5 }, origin[3] = { -7, 8.5, 9 };
+        b = mha_file("u8", 0, dims, "");
+        {
+            /* mha_file writes an identity and a zero Offset: replace them */
+            unsigned char *t = (unsigned char *)strstr((char *)b.p, "TransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset = 0 0 0\n");
+            buf c = { NULL, 0 };
+            size_t head = (size_t)(t - b.p), skip = strlen("TransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset = 0 0 0\n");
+            buf_add(&c, b.p, head);
+            buf_str(&c, "Rotation = 0 -1 0 1 0 0 0 0 1\nPosition = -7 8.5 9\nAnatomicalOrientation = RAI\n");
+            buf_add(&c, b.p + head + skip, b.n - head - skip);
+            CHECK_OK(load_mem(&v, &c, NULL));
+            check_geometry(v, VRC_SPACE_LPS, dir, origin);
+            CHECK(strcmp(vrc_volume_load_warning(), "") == 0);
+            vrc_volume_free(v);
+            free(c.p);
+        }
+        free(b.p);
+    }
+    {
+        buf c = { NULL, 0 };
+        buf_str(&c, "ObjectType = Image\nNDims = 4\nDimSize = 2 2 2 2\nElementType = MET_UCHAR\n"
+                    "ElementDataFile = LOCAL\n");
+        buf_add(&c, "0123456789abcdef", 16);
+        CHECK_RC(load_mem(&v, &c, NULL), VRC_EUNSUPPORTED);
+        CHECK(message_has("extract one"));
+        free(c.p);
+        c.p = NULL;
+        c.n = 0;
+        buf_str(&c, "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\n"
+                    "TransformMatrix = 1 0 0 0 1 0\nElementDataFile = LOCAL\n01234567");
+        CHECK_RC(load_mem(&v, &c, NULL), VRC_EFORMAT);
+        CHECK(message_has("TransformMatrix has 6 values"));
+        free(c.p);
+        c.p = NULL;
+        c.n = 0;
+        buf_str(&c, "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\n"
+                    "AnatomicalOrientation = XYZ\nElementDataFile = LOCAL\n01234567");
+        CHECK_OK(load_mem(&v, &c, NULL));
+        CHECK(strstr(vrc_volume_load_warning(), "AnatomicalOrientation") != NULL);
+        vrc_volume_free(v);
+        free(c.p);
+    }
+}
+
+/* The .mhd + .zraw shape that writers leave with a stale
+ * CompressedDataSize: decoded to the end of the stream, with a warning. */
+static void test_stale_compressed_size(void)
+{
+#if defined(VRC_TEST_HAVE_ZLIB)
+    const int dims[3] = { 5, 3, 4 };
+    buf vox = make_voxels("i16", 0, dims), z = compress_buf(&vox, 0);
+    char h[400];
+    vrc_volume *v = NULL;
+    size_t stale;
+    for (stale = 0; stale < 3; stale++) {
+        size_t claimed = stale == 0 ? z.n + 1000 : stale == 1 ? z.n / 2 : 0;
+        snprintf(h, sizeof h, "ObjectType = Image\nNDims = 3\nDimSize = 5 3 4\nElementType = MET_SHORT\n"
+                 "ElementSpacing = 1 1 1\nCompressedData = True\nCompressedDataSize = %zu\n"
+                 "ElementDataFile = stale.zraw\n", claimed);
+        write_file(tmp_path("stale.zraw"), z.p, z.n);
+        write_file(tmp_path("stale.mhd"), h, strlen(h));
+        CHECK_OK(vrc_volume_load(&v, tmp_path("stale.mhd"), NULL));
+        check_pattern(v, "i16", dims);
+        CHECK(strstr(vrc_volume_load_warning(), "CompressedDataSize") != NULL);
+        CHECK(strstr(vrc_volume_load_warning(), "stale.zraw") != NULL);
+        vrc_volume_free(v);
+    }
+    /* the warning is cleared by the next load */
+    snprintf(h, sizeof h, "ObjectType = Image\nNDims = 3\nDimSize = 5 3 4\nElementType = MET_SHORT\n"
+             "CompressedData = True\nCompressedDataSize = %zu\nElementDataFile = stale.zraw\n", z.n);
+    write_file(tmp_path("fresh.mhd"), h, strlen(h));
+    CHECK_OK(vrc_volume_load(&v, tmp_path("fresh.mhd"), NULL));
+    CHECK(strcmp(vrc_volume_load_warning(), "") == 0);
+    vrc_volume_free(v);
+    free(z.p);
+    free(vox.p);
+#endif
+}
+
 static void test_raw(void)
 {
     const int dims[3] = { 7, 3, 2 };
@@ -942,6 +1321,12 @@ int main(int argc, char **argv)
     }
     test_nrrd_detached();
     test_metaimage();
+    test_nrrd_ascii();
+    test_nrrd_bzip2();
+    test_bombs();
+    test_nrrd_data_files();
+    test_orientation_fields();
+    test_stale_compressed_size();
     test_raw();
     {
         char cmd[128];
