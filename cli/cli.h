@@ -48,9 +48,11 @@ int cli_has_ext(const char *path, const char *ext);
  * advance *i past its value), 0 when not, and -CLI_USAGE after printing a
  * usage error. */
 
-/* Camera flags: --azimuth --elevation --zoom --ortho --size. */
+/* Camera flags: --azimuth --elevation --view --zoom --roll --ortho --size. */
 typedef struct cli_view {
     double azimuth, elevation, zoom, roll;
+    uint32_t view;           /* a vrc_view from --view, 0 = orbit */
+    int orbit_given;         /* --azimuth or --elevation seen */
     uint32_t projection;
     int32_t width, height;
 } cli_view;

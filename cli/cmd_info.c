@@ -7,10 +7,11 @@
 static void usage(FILE *f)
 {
     fprintf(f, "usage: vrc info FILE [--dims X,Y,Z --type T [--endian little|big] [--header-bytes N]]\n"
-               "                     [--spacing SX,SY,SZ] [--window LO,HI]\n\n"
+               "                     [--spacing SX,SY,SZ] [--window LO,HI|auto] [--bins N]\n\n"
                "Describes FILE, found by its extension and content:\n"
                "  a volume (.nrrd .nhdr .mhd .mha, or raw with --dims and --type): dims, voxel type,\n"
-               "    spacing, window, the voxels' min and max and a histogram of the densities;\n"
+               "    spacing, orientation (space, index-to-world matrix, origin), window, min and max,\n"
+               "    the 1st/50th/99th percentiles and a histogram of the voxel values (--bins N, 16);\n"
                "  a cache (.vrcc, from 'vrc build'): image size, storage, encoding, samples, bytes;\n"
                "  a transfer function (.json .vp .tfi .itf .txt ...): entries and its opacity curve.\n");
 }
@@ -44,16 +45,21 @@ static void print_bar(double share)
     printf("%-40.*s", (int)(share * 40.0 + 0.5), bar);
 }
 
-static int info_volume(const cli_volume_src *src)
+#define MAX_BINS 256
+
+static int info_volume(const cli_volume_src *src, int nbins)
 {
     static const char *const types[] = { "?", "u8", "u16", "f32" };
+    static const double fractions[3] = { 0.01, 0.5, 0.99 };
     vrc_volume *vol = NULL;
+    vrc_volume_geometry g = VRC_VOLUME_GEOMETRY_INIT;
     int32_t d[3];
-    double sp[3], win[2], lo = 0, hi = 0, span;
-    uint64_t bins[8] = { 0 }, near_zero = 0, n, k;
+    double sp[3], win[2], lo = 0, hi = 0, span, width, pct[3], center[3];
+    uint64_t bins[MAX_BINS] = { 0 }, near_zero = 0, n, k;
     uint32_t type;
     const void *vox;
     int rc = cli_load_volume("info", src, &vol), b;
+    vrc_result r;
     if (rc != CLI_OK) return rc;
     vrc_volume_dims(vol, d);
     vrc_volume_spacing(vol, sp);
@@ -68,11 +74,21 @@ static int info_volume(const cli_volume_src *src)
         double dens = (v - win[0]) / span;
         if (k == 0 || v < lo) lo = v;
         if (k == 0 || v > hi) hi = v;
-        dens = dens < 0 ? 0 : dens > 1 ? 1 : dens;
         if (dens < 0.02) near_zero++;
-        b = (int)(dens * 8.0);
-        bins[b > 7 ? 7 : b]++;
     }
+    /* the histogram in voxel values, over min .. max */
+    width = hi > lo ? (hi - lo) / nbins : 1.0;
+    for (k = 0; k < n; k++) {
+        double v = type == VRC_VOXEL_U8 ? ((const uint8_t *)vox)[k]
+                   : type == VRC_VOXEL_U16 ? ((const uint16_t *)vox)[k] : ((const float *)vox)[k];
+        b = (int)((v - lo) / width);
+        bins[b >= nbins ? nbins - 1 : b < 0 ? 0 : b]++;
+    }
+    if ((r = vrc_volume_percentiles(vol, fractions, 3, pct)) != VRC_OK || (r = vrc_volume_get_geometry(vol, &g)) != VRC_OK) {
+        vrc_volume_free(vol);
+        return cli_fail("info", "volume", r);
+    }
+    vrc_volume_center(vol, center);
     printf("%s: volume\n", src->path);
     printf("  dims      %d x %d x %d (%llu voxels)\n", (int)d[0], (int)d[1], (int)d[2], (unsigned long long)n);
     printf("  type      %s", types[type <= 3 ? type : 0]);
@@ -80,13 +96,19 @@ static int info_volume(const cli_volume_src *src)
         printf(" (converted from the file's %s)", vrc_file_voxel_type_name(src->opts.raw_type));
     printf("\n");
     printf("  spacing   %g, %g, %g\n", sp[0], sp[1], sp[2]);
+    printf("  space     %s; voxel (x, y, z) at origin + x*(%g, %g, %g) + y*(%g, %g, %g) + z*(%g, %g, %g)\n",
+           vrc_space_name(g.space), g.directions[0], g.directions[1], g.directions[2], g.directions[3],
+           g.directions[4], g.directions[5], g.directions[6], g.directions[7], g.directions[8]);
+    printf("  origin    %g, %g, %g (voxel 0, 0, 0); box centre %g, %g, %g\n", g.origin[0], g.origin[1],
+           g.origin[2], center[0], center[1], center[2]);
     printf("  window    %g .. %g (voxel values mapped to densities 0 .. 1)\n", win[0], win[1]);
     printf("  values    min %g, max %g\n", lo, hi);
+    printf("  percentiles  1st %g, 50th %g, 99th %g (voxel values)\n", pct[0], pct[1], pct[2]);
     printf("  near zero %.1f%% of voxels (density < 0.02)\n", 100.0 * (double)near_zero / (double)n);
-    printf("  histogram of densities:\n");
-    for (b = 0; b < 8; b++) {
+    printf("  histogram of voxel values (%d bins of %g):\n", nbins, width);
+    for (b = 0; b < nbins; b++) {
         double share = (double)bins[b] / (double)n;
-        printf("    %.3f-%.3f |", b / 8.0, (b + 1) / 8.0);
+        printf("    %12.6g .. %-12.6g |", lo + b * width, lo + (b + 1) * width);
         print_bar(share);
         printf("| %5.1f%%\n", 100.0 * share);
     }
@@ -173,7 +195,8 @@ int cli_info(int argc, char **argv)
     unsigned char head[64];
     size_t n;
     FILE *f;
-    int i, kind;
+    int i, kind, nbins = 16, missing;
+    const char *val;
 
     cli_volume_defaults(&src);
     for (i = 1; i < argc; i++) {
@@ -184,6 +207,12 @@ int cli_info(int argc, char **argv)
         }
         if ((used = cli_volume_arg("info", argc, argv, &i, &src)) != 0) {
             if (used < 0) return CLI_USAGE;
+        } else if ((val = cli_arg_value(argc, argv, &i, "--bins", &missing)) != NULL || missing) {
+            long nb;
+            if (missing) return cli_usage_error("info", "--bins needs a value");
+            if (!cli_parse_int(val, 1, MAX_BINS, &nb))
+                return cli_usage_error("info", "bad --bins '%s' (1 .. %d)", val, MAX_BINS);
+            nbins = (int)nb;
         } else if (argv[i][0] == '-') {
             return cli_usage_error("info", "unknown option '%s'", argv[i]);
         } else if (src.path) {
@@ -193,7 +222,7 @@ int cli_info(int argc, char **argv)
         }
     }
     if (!src.path) return cli_usage_error("info", "no file given");
-    if (cli_volume_is_raw(&src)) return info_volume(&src);
+    if (cli_volume_is_raw(&src)) return info_volume(&src, nbins);
     if (!(f = fopen(src.path, "rb"))) {
         fprintf(stderr, "vrc info: cannot open '%s': %s\n", src.path, strerror(errno));
         return CLI_IO;
@@ -201,7 +230,7 @@ int cli_info(int argc, char **argv)
     n = fread(head, 1, sizeof head, f);
     fclose(f);
     kind = detect(src.path, head, n);
-    if (kind == KIND_VOLUME) return info_volume(&src);
+    if (kind == KIND_VOLUME) return info_volume(&src, nbins);
     if (kind == KIND_CACHE) return info_cache(src.path);
     if (kind == KIND_TF) return info_tf(src.path);
     fprintf(stderr, "vrc info: '%s' is %s, not a volume, cache or transfer-function file\n", src.path,

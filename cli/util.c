@@ -112,6 +112,8 @@ void cli_view_defaults(cli_view *v, int32_t w, int32_t h)
     v->elevation = 20;
     v->zoom = 1.0;
     v->roll = 0.0;
+    v->view = 0;
+    v->orbit_given = 0;
     v->projection = VRC_PROJECTION_PERSPECTIVE;
     v->width = w;
     v->height = h;
@@ -127,11 +129,19 @@ int cli_view_arg(const char *cmd, int argc, char **argv, int *i, cli_view *v)
     }
     if ((val = cli_arg_value(argc, argv, i, "--azimuth", &missing)) != NULL) {
         if (!cli_parse_double(val, &v->azimuth)) return -cli_usage_error(cmd, "bad --azimuth '%s'", val);
-        return 1;
+        v->orbit_given = 1;
+        return v->view ? -cli_usage_error(cmd, "--view and --azimuth/--elevation exclude each other") : 1;
     }
     if ((val = cli_arg_value(argc, argv, i, "--elevation", &missing)) != NULL) {
         if (!cli_parse_double(val, &v->elevation)) return -cli_usage_error(cmd, "bad --elevation '%s'", val);
-        return 1;
+        v->orbit_given = 1;
+        return v->view ? -cli_usage_error(cmd, "--view and --azimuth/--elevation exclude each other") : 1;
+    }
+    if ((val = cli_arg_value(argc, argv, i, "--view", &missing)) != NULL) {
+        if (!(v->view = vrc_view_from_name(val)))
+            return -cli_usage_error(cmd, "bad --view '%s' (anterior, posterior, left, right, superior or "
+                                    "inferior)", val);
+        return v->orbit_given ? -cli_usage_error(cmd, "--view and --azimuth/--elevation exclude each other") : 1;
     }
     if ((val = cli_arg_value(argc, argv, i, "--zoom", &missing)) != NULL) {
         if (!cli_parse_double(val, &v->zoom) || v->zoom <= 0)
@@ -159,6 +169,7 @@ vrc_result cli_view_camera(const cli_view *v, const vrc_volume *vol, vrc_camera 
     co.roll_degrees = v->roll;
     co.width = v->width;
     co.height = v->height;
+    if (v->view) return vrc_camera_view(out, vol, v->view, v->zoom, &co);
     return vrc_camera_orbit(out, vol, v->azimuth, v->elevation, v->zoom, &co);
 }
 
@@ -213,8 +224,15 @@ int cli_volume_arg(const char *cmd, int argc, char **argv, int *i, cli_volume_sr
         if (!cli_parse_doubles(val, o->spacing, 3) || o->spacing[0] <= 0 || o->spacing[1] <= 0 || o->spacing[2] <= 0)
             return -cli_usage_error(cmd, "bad --spacing '%s' (three numbers > 0)", val);
     } else if ((val = cli_arg_value(argc, argv, i, "--window", &missing)) != NULL) {
-        if (!cli_parse_doubles(val, o->window, 2) || o->window[0] == o->window[1])
-            return -cli_usage_error(cmd, "bad --window '%s' (LO,HI, two different numbers)", val);
+        if (strcmp(val, "auto") == 0) {
+            /* the 1st and 99th percentiles of the voxel values */
+            o->flags |= VRC_VOLUME_LOAD_AUTO_WINDOW;
+            o->window[0] = o->window[1] = 0.0;
+        } else if (!cli_parse_doubles(val, o->window, 2) || o->window[0] == o->window[1]) {
+            return -cli_usage_error(cmd, "bad --window '%s' (LO,HI, two different numbers, or auto)", val);
+        } else {
+            o->flags &= ~(uint32_t)VRC_VOLUME_LOAD_AUTO_WINDOW;
+        }
     } else {
         return missing ? -cli_usage_error(cmd, "%s needs a value", argv[*i]) : 0;
     }
@@ -240,6 +258,15 @@ int cli_load_volume(const char *cmd, const cli_volume_src *s, vrc_volume **out)
         return cli_usage_error(cmd, "'%s' is a raw file: give --dims X,Y,Z and --type u8|u16|f32|...", s->path);
     }
     rc = vrc_volume_load(out, s->path, &o);
+    if (rc == VRC_OK && *vrc_volume_load_warning()) {
+        /* read, but the file got something wrong: say what, one a line */
+        const char *w = vrc_volume_load_warning(), *nl;
+        while (*w) {
+            nl = strchr(w, '\n');
+            fprintf(stderr, "vrc %s: warning: %.*s\n", cmd, nl ? (int)(nl - w) : (int)strlen(w), w);
+            w = nl ? nl + 1 : w + strlen(w);
+        }
+    }
     return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "volume", rc);
 }
 

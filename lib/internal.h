@@ -96,6 +96,10 @@ struct vrc_volume {
 };
 
 vrc_volume *vrc__volume_retain(const vrc_volume *volume);
+/* vrc_volume_percentiles on bare voxels of a vrc_voxel_type (count > 0,
+ * fractions checked). */
+vrc_result vrc__percentiles_of(uint32_t type, const void *voxels, size_t count, const double *fractions,
+                               size_t n, double *values);
 /* The index-space point of a world point (not clamped). */
 void vrc__volume_to_index(const vrc_volume *v, const double world[3], double p[3]);
 

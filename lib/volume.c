@@ -174,6 +174,101 @@ const void *vrc_volume_voxels(const vrc_volume *volume)
     return volume->voxels;
 }
 
+/* ---- percentiles ---------------------------------------------------------- */
+
+#define FLOAT_BINS 65536
+
+vrc_result vrc__percentiles_of(uint32_t type, const void *voxels, size_t count, const double *fractions,
+                               size_t n, double *values)
+{
+    size_t levels = type == VRC_VOXEL_U8 ? 256 : 65536, i, k;
+    uint64_t *hist = (uint64_t *)vrc__calloc(levels, sizeof(uint64_t));
+    double lo = 0, width = 1;
+    if (!hist) return vrc__error(VRC_ENOMEM, "vrc_volume_percentiles: out of memory");
+    if (type == VRC_VOXEL_U8) {
+        const uint8_t *u = (const uint8_t *)voxels;
+        for (i = 0; i < count; i++) hist[u[i]]++;
+    } else if (type == VRC_VOXEL_U16) {
+        const uint16_t *u = (const uint16_t *)voxels;
+        for (i = 0; i < count; i++) hist[u[i]]++;
+    } else {
+        const float *f = (const float *)voxels;
+        float mn = f[0], mx = f[0];
+        for (i = 1; i < count; i++) {
+            if (f[i] < mn) mn = f[i];
+            if (f[i] > mx) mx = f[i];
+        }
+        lo = mn;
+        width = mx > mn ? ((double)mx - (double)mn) / FLOAT_BINS : 1.0;
+        for (i = 0; i < count; i++) {
+            size_t b = (size_t)(((double)f[i] - lo) / width);
+            hist[b >= FLOAT_BINS ? FLOAT_BINS - 1 : b]++;
+        }
+    }
+    for (k = 0; k < n; k++) {
+        /* the smallest level with at least ceil(fraction * count) voxels at or below it */
+        double want = fractions[k] * (double)count;
+        uint64_t need = (uint64_t)ceil(want), seen = 0;
+        if (need < 1) need = 1;
+        for (i = 0; i < levels; i++) {
+            seen += hist[i];
+            if (seen >= need) break;
+        }
+        if (i == levels) i = levels - 1;
+        values[k] = lo + (double)i * width;
+        if (type == VRC_VOXEL_F32) {
+            /* refine inside the float bin: a second histogram of its range,
+             * keeping the smallest value of each sub-bin, so the answer is
+             * a voxel's own value */
+            const float *f = (const float *)voxels;
+            double blo = lo + (double)i * width, sub = width / FLOAT_BINS;
+            uint64_t below = seen - hist[i], *h2 = (uint64_t *)vrc__calloc(FLOAT_BINS, sizeof(uint64_t));
+            float *mins = (float *)vrc__malloc_array(FLOAT_BINS, sizeof(float));
+            size_t j;
+            if (!h2 || !mins) {
+                free(h2);
+                free(mins);
+                free(hist);
+                return vrc__error(VRC_ENOMEM, "vrc_volume_percentiles: out of memory");
+            }
+            for (j = 0; j < count; j++) {
+                size_t b = (size_t)(((double)f[j] - lo) / width), c;
+                if (b >= FLOAT_BINS) b = FLOAT_BINS - 1;
+                if (b != i) continue;
+                c = (size_t)(((double)f[j] - blo) / sub);
+                if (c >= FLOAT_BINS) c = FLOAT_BINS - 1;
+                if (!h2[c] || f[j] < mins[c]) mins[c] = f[j];
+                h2[c]++;
+            }
+            for (j = 0; j < FLOAT_BINS; j++) {
+                below += h2[j];
+                if (below >= need) break;
+            }
+            if (j < FLOAT_BINS) values[k] = mins[j];
+            free(h2);
+            free(mins);
+        }
+    }
+    free(hist);
+    return VRC_OK;
+}
+
+vrc_result vrc_volume_percentiles(const vrc_volume *volume, const double *fractions, size_t n, double *values)
+{
+    size_t k, count;
+    vrc_result rc;
+    VRC__CHECK_ARG(volume != NULL, "volume");
+    VRC__CHECK_ARG(fractions != NULL || n == 0, "fractions");
+    VRC__CHECK_ARG(values != NULL || n == 0, "values");
+    for (k = 0; k < n; k++)
+        if (!(fractions[k] >= 0 && fractions[k] <= 1))
+            return vrc__error(VRC_EINVAL, "vrc_volume_percentiles: fraction %g outside [0, 1]", fractions[k]);
+    count = (size_t)volume->dims[0] * (size_t)volume->dims[1] * (size_t)volume->dims[2];
+    rc = vrc__percentiles_of(volume->type, volume->voxels, count, fractions, n, values);
+    if (rc == VRC_OK) vrc__clear_error();
+    return rc;
+}
+
 /* ---- geometry ------------------------------------------------------------ */
 
 const char *vrc_space_name(uint32_t space)

@@ -36,7 +36,7 @@ static vrc_result resolve_options(vrc__vload *lo, const vrc_volume_load_options 
         vrc_result rc = vrc__check_version(opts->version, VRC_VOLUME_LOAD_OPTIONS_VERSION, fn);
         if (rc != VRC_OK) return rc;
     }
-    if (opts->flags != 0)
+    if (opts->flags & ~(uint32_t)VRC_VOLUME_LOAD_AUTO_WINDOW)
         return vrc__error(VRC_EINVAL, "%s: unknown flags 0x%x", fn, (unsigned)opts->flags);
     if (opts->format > VRC_VOLUME_FORMAT_RAW)
         return vrc__error(VRC_EINVAL, "%s: unknown format %u", fn, (unsigned)opts->format);
@@ -57,6 +57,7 @@ static vrc_result resolve_options(vrc__vload *lo, const vrc_volume_load_options 
         return vrc__error(VRC_EINVAL, "%s: window [%g, %g] is empty or not finite", fn,
                           opts->window[0], opts->window[1]);
     lo->format = opts->format;
+    lo->flags = opts->flags;
     lo->raw_type = opts->raw_type;
     lo->raw_big = opts->raw_endian == VRC_ENDIAN_BIG;
     memcpy(lo->raw_dims, opts->raw_dims, sizeof lo->raw_dims);

@@ -195,6 +195,37 @@ static void voxel_xyz(const vrc__vdesc *d, size_t i, int *x, int *y, int *z)
     *z = (int)(i / ((size_t)d->dims[0] * (size_t)d->dims[1]));
 }
 
+/* The default window of a file's voxels: 0..255 for u8 (the desc's zeros),
+ * min..max for the rest, min..min+1 when constant. */
+static void default_window(vrc_volume_desc *desc, const void *vox, size_t count)
+{
+    double mn, mx;
+    size_t i;
+    if (desc->voxel_type == VRC_VOXEL_U8) return;
+    if (desc->voxel_type == VRC_VOXEL_U16) {
+        const uint16_t *u = (const uint16_t *)vox;
+        uint16_t a16 = u[0], b16 = u[0];
+        for (i = 1; i < count; i++) {
+            if (u[i] < a16) a16 = u[i];
+            if (u[i] > b16) b16 = u[i];
+        }
+        mn = a16;
+        mx = b16;
+    } else {
+        const float *f = (const float *)vox;
+        float af = f[0], bf = f[0];
+        for (i = 1; i < count; i++) {
+            if (f[i] < af) af = f[i];
+            if (f[i] > bf) bf = f[i];
+        }
+        mn = af;
+        mx = bf;
+    }
+    if (mx <= mn) mx = mn + 1;
+    desc->window[0] = mn;
+    desc->window[1] = mx;
+}
+
 /* Give a new volume the header's orientation; a spacing option rescales
  * that axis's step. Frees the volume on failure. */
 static vrc_result place_volume(vrc_volume *v, const vrc__vload *lo, const vrc__vdesc *d, vrc_volume **out)
@@ -317,30 +348,22 @@ vrc_result vrc__volume_from_bytes(vrc_volume **out, const vrc__vload *lo, const 
     if (lo->window[0] != 0.0 || lo->window[1] != 0.0) {
         desc.window[0] = lo->window[0];
         desc.window[1] = lo->window[1];
-    } else if (desc.voxel_type != VRC_VOXEL_U8) {
-        double mn, mx;
-        if (desc.voxel_type == VRC_VOXEL_U16) {
-            const uint16_t *u = (const uint16_t *)vox;
-            uint16_t a16 = u[0], b16 = u[0];
-            for (i = 1; i < count; i++) {
-                if (u[i] < a16) a16 = u[i];
-                if (u[i] > b16) b16 = u[i];
-            }
-            mn = a16;
-            mx = b16;
-        } else {
-            const float *f = (const float *)vox;
-            float af = f[0], bf = f[0];
-            for (i = 1; i < count; i++) {
-                if (f[i] < af) af = f[i];
-                if (f[i] > bf) bf = f[i];
-            }
-            mn = af;
-            mx = bf;
+    } else if (lo->flags & VRC_VOLUME_LOAD_AUTO_WINDOW) {
+        static const double fractions[2] = { 0.01, 0.99 };
+        double p[2];
+        rc = vrc__percentiles_of(desc.voxel_type, vox, count, fractions, 2, p);
+        if (rc != VRC_OK) {
+            free(buf);
+            return rc;
         }
-        if (mx <= mn) mx = mn + 1;
-        desc.window[0] = mn;
-        desc.window[1] = mx;
+        if (p[1] > p[0]) {
+            desc.window[0] = p[0];
+            desc.window[1] = p[1];
+        } else {
+            default_window(&desc, vox, count);
+        }
+    } else {
+        default_window(&desc, vox, count);
     }
 
     if (buf) desc.flags = VRC_VOLUME_BORROW;

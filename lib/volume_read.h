@@ -12,6 +12,7 @@
 /* Options with defaults filled in. */
 typedef struct vrc__vload {
     uint32_t format;
+    uint32_t flags;          /* VRC_VOLUME_LOAD_* */
     uint32_t raw_type;
     int raw_big;
     int32_t raw_dims[3];

@@ -149,6 +149,17 @@ VRC_API void vrc_volume_center(const vrc_volume *volume, double center[3]);
  *  Threading: any thread. */
 VRC_API const char *vrc_space_name(uint32_t space);
 
+/** Voxel values at the given fractions of the sorted voxels (0.5 = the
+ *  median, 0.01 = the 1st percentile): value k is the smallest voxel value
+ *  with at least fractions[k] * count voxels at or below it. Exact for u8
+ *  and u16 voxels; for f32 found by two histogram passes of 65536 bins,
+ *  exact unless distinct values lie closer than 2^-32 of the data's range
+ *  (then the smallest value of that narrow interval).
+ *  Errors: VRC_EINVAL (NULL, a fraction outside [0, 1]), VRC_ENOMEM.
+ *  Threading: any thread (since 0.2). */
+VRC_API vrc_result vrc_volume_percentiles(const vrc_volume *volume, const double *fractions, size_t n,
+                                          double *values);
+
 /** The density in [0, 1] at a world-space point, trilinearly interpolated
  *  exactly as the cache build samples it (unquantized). Points outside the
  *  box are clamped to it. Threading: any thread. */

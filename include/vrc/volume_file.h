@@ -77,11 +77,18 @@ typedef enum vrc_endian {
 /** Default of vrc_volume_load_options.max_voxels: 2^31. */
 #define VRC_VOLUME_LOAD_DEFAULT_MAX_VOXELS (UINT64_C(1) << 31)
 
+/** Flag of vrc_volume_load_options (since 0.2): when window is 0, 0, take
+ *  the window from the data's 1st and 99th percentiles (see
+ *  vrc_volume_percentiles), so a few outliers (metal in CT, hot pixels)
+ *  do not squeeze the tissue into a few density levels. A volume whose
+ *  1st and 99th percentiles coincide gets the default window instead. */
+#define VRC_VOLUME_LOAD_AUTO_WINDOW 0x1u
+
 /** Options of vrc_volume_load and vrc_volume_load_memory. Zero fields take
  *  the defaults given; NULL options mean all defaults. */
 typedef struct vrc_volume_load_options {
     uint32_t version;     /**< VRC_VOLUME_LOAD_OPTIONS_VERSION */
-    uint32_t flags;       /**< none defined yet; 0 */
+    uint32_t flags;       /**< VRC_VOLUME_LOAD_AUTO_WINDOW or 0 */
     /** A vrc_volume_format; 0 = by extension (.nrrd .nhdr .mhd .mha),
      *  else raw when raw_type is set, else by content (NRRD magic,
      *  MetaImage keys). */
