@@ -102,7 +102,7 @@ exr_export = executable('exr_export', 'tools/exr_export.c', dependencies : [vrc_
 
 # the vrc command line, end to end (suite 'cli'): tests/cli/test_cli.py
 cli_test_args = [files('cli/test_cli.py'), vrc_cli]
-foreach d : [[exr_dep, '--exr'], [cjson_dep, '--json'], [zlib_dep, '--zlib']]
+foreach d : [[exr_dep, '--exr'], [cjson_dep, '--json'], [zlib_dep, '--zlib'], [bzip2_dep, '--bzip2']]
   if d[0].found()
     cli_test_args += d[1]
   endif

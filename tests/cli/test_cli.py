@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """End-to-end tests of the `vrc` command line (meson suite 'cli').
 
-usage: test_cli.py VRC [--exr] [--json] [--zlib] [--no-png]
+usage: test_cli.py VRC [--exr] [--json] [--zlib] [--bzip2] [--no-png]
 
 Runs every subcommand on small volumes written here (a raw u8 volume, a
 head phantom as NRRD and MetaImage) in a temporary folder: build ->
@@ -11,7 +11,9 @@ same bytes as composite) -> export-deep, the demo, and the exit codes
 head, the same on it; without, that part is skipped with a message.
 Exit 0 when every check passes, 1 otherwise, 77 (skip) without PNG.
 """
+import bz2
 import gzip
+import math
 import os
 import pty
 import re
@@ -20,6 +22,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+import zlib
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 EXR_MAGIC = b"\x76\x2f\x31\x01"  # 20000630 little-endian
@@ -32,6 +35,7 @@ VRC = args[0]
 HAVE_EXR = "--exr" in args
 HAVE_JSON = "--json" in args
 HAVE_ZLIB = "--zlib" in args
+HAVE_BZIP2 = "--bzip2" in args
 if "--no-png" in args:
     print("SKIP: this build has no PNG writer (libpng); the CLI tests need it")
     sys.exit(77)
@@ -131,15 +135,30 @@ def info_histogram(out):
     return [float(x) for x in re.findall(r"\|\s*([\d.]+)%", out)]
 
 
-def expected_histogram(values, lo, hi):
-    bins = [0] * 8
+def expected_histogram(values, lo, hi, nbins=16):
+    """The share of voxels per bin of voxel values over min..max, and the
+    share below density 0.02 of the window lo..hi."""
+    bins = [0] * nbins
     near = 0
+    vmin, vmax = min(values), max(values)
+    width = (vmax - vmin) / nbins if vmax > vmin else 1.0
     for v in values:
         d = min(1.0, max(0.0, (v - lo) / (hi - lo)))
         near += d < 0.02
-        bins[min(7, int(d * 8.0))] += 1
+        bins[min(nbins - 1, int((v - vmin) / width))] += 1
     n = len(values)
     return [100.0 * b / n for b in bins], 100.0 * near / n
+
+
+def percentile(values, fraction):
+    """The smallest value with at least ceil(fraction * n) values at or below it."""
+    s = sorted(values)
+    return s[max(1, math.ceil(fraction * len(s))) - 1]
+
+
+def info_percentiles(out):
+    m = re.search(r"percentiles\s+1st (\S+), 50th (\S+), 99th (\S+)", out)
+    return tuple(float(x) for x in m.groups()) if m else None
 
 
 def run_tty(argv):
@@ -272,7 +291,17 @@ def test_raw_workflow(tmp):
     check(info_values(out) == (min(vals), max(vals)), "info shows min and max: %r" % (info_values(out),))
     hist, near = expected_histogram(vals, 0, 255)
     got = info_histogram(out)
-    check(len(got) == 8 and all(abs(g - e) <= 0.051 for g, e in zip(got, hist)), "info histogram %s == %s" % (got, hist))
+    check(len(got) == 16 and all(abs(g - e) <= 0.051 for g, e in zip(got, hist)), "info histogram %s == %s" % (got, hist))
+    check(info_percentiles(out) == tuple(percentile(vals, f) for f in (0.01, 0.5, 0.99)),
+          "info percentiles %r" % (info_percentiles(out),))
+    out, _ = vrc("info", vol, *rawf, "--bins", "5")
+    hist, _ = expected_histogram(vals, 0, 255, 5)
+    got = info_histogram(out)
+    check(len(got) == 5 and all(abs(g - e) <= 0.051 for g, e in zip(got, hist)), "info --bins 5: %s == %s" % (got, hist))
+    vrc("info", vol, *rawf, "--bins", "0", code=2)
+    # --window auto: the 1st and 99th percentiles
+    out, _ = vrc("info", vol, *rawf, "--window", "auto")
+    check("window    %g .. %g" % (percentile(vals, 0.01), percentile(vals, 0.99)) in out, "--window auto: " + out)
     check("near zero %.1f%%" % near in out, "info near-zero share %.1f%%" % near)
     out, _ = vrc("info", cache)
     check("ray-sample cache" in out and "96 x 80" in out and "samples   %d " % samples in out and "bytes/sample" in out,
@@ -405,6 +434,135 @@ def test_phantom_files(tmp):
     post, inter = (read(os.path.join(demo, "shepp-logan-skin+skull-%s.png" % k)) for k in ("post", "intermix"))
     check(post != inter, "post and intermix differ")
 
+def read_png_rgba(path):
+    """The pixels of an 8-bit RGBA PNG as written by vrc: rows of (r, g, b, a)."""
+    data = read(path)
+    pos, idat, w, h = 8, b"", 0, 0
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            w, h = struct.unpack(">II", body[:8])
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    raw, rows, stride, prev = zlib.decompress(idat), [], w * 4, bytearray(w * 4)
+    for y in range(h):
+        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - 4] if i >= 4 else 0
+            b = prev[i]
+            c = prev[i - 4] if i >= 4 else 0
+            if f == 1:
+                line[i] = (line[i] + a) & 255
+            elif f == 2:
+                line[i] = (line[i] + b) & 255
+            elif f == 3:
+                line[i] = (line[i] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        rows.append([tuple(line[4 * x:4 * x + 4]) for x in range(w)])
+        prev = line
+    return rows
+
+
+def marked_head(world_of_index, n=36):
+    """A head phantom with a red nose (anterior), a green left ear and a
+    blue crown, sampled at the RAS world point of each voxel."""
+    vox = bytearray(n * n * n)
+    for z in range(n):
+        for y in range(n):
+            for x in range(n):
+                r, a, s = world_of_index(x, y, z)
+                v = 0
+                if r * r + (a - 13) ** 2 + s * s < 16:
+                    v = 130
+                elif (r + 13) ** 2 + a * a + s * s < 16:
+                    v = 190
+                elif r * r + a * a + (s - 13) ** 2 < 16:
+                    v = 250
+                elif r * r + a * a + s * s < 144:
+                    v = 70
+                vox[x + n * (y + n * z)] = v
+    return bytes(vox)
+
+
+def test_orientation_and_files(tmp):
+    h = 17.5
+    # RAS with the first axis flipped and the other two swapped: index y runs
+    # superior, index z anterior
+    nrrd = os.path.join(tmp, "marked.nrrd")
+    with open(nrrd, "wb") as f:
+        f.write(b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 36 36 36\nencoding: raw\n"
+                b"space: right-anterior-superior\nspace directions: (-1,0,0) (0,0,1) (0,1,0)\n"
+                b"space origin: (17.5,-17.5,-17.5)\n\n")
+        f.write(marked_head(lambda x, y, z: (h - x, z - h, y - h)))
+    # the same head in LPS as MetaImage (ITK's world), identity directions
+    mha = os.path.join(tmp, "marked.mha")
+    with open(mha, "wb") as f:
+        f.write(b"ObjectType = Image\nNDims = 3\nDimSize = 36 36 36\nElementType = MET_UCHAR\n"
+                b"TransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset = -17.5 -17.5 -17.5\nElementDataFile = LOCAL\n")
+        f.write(marked_head(lambda x, y, z: (h - x, h - y, z - h)))  # LPS x, y are -R, -A
+    tf = ("0:0.5,0.5,0.5,0; 0.2:0.5,0.5,0.5,0; 0.24:0.5,0.5,0.5,0.35; 0.31:0.5,0.5,0.5,0.35; 0.35:0.5,0.5,0.5,0;"
+          "0.46:1,0,0,0; 0.48:1,0,0,0.35; 0.54:1,0,0,0.35; 0.56:1,0,0,0; 0.71:0,1,0,0; 0.73:0,1,0,0.35;"
+          "0.77:0,1,0,0.35; 0.79:0,1,0,0; 0.94:0,0,1,0; 0.96:0,0,1,0.35; 1:0,0,1,0.35")
+
+    def mark(px):
+        r, g, b, a = px
+        if a < 128:
+            return "."
+        return "n" if r > 2 * max(g, b) else "e" if g > 2 * max(r, b) else "c" if b > 2 * max(r, g) else "h"
+
+    for vol in (nrrd, mha):
+        out, _ = vrc("info", vol)
+        check(("RAS" if vol == nrrd else "LPS") in out and "box centre 0, 0, 0" in out, "info orientation: " + out)
+        for view, want in (("anterior", "nce.."), ("posterior", "hc..e"), ("left", "ec..n"),
+                           ("superior", "c.en.")):
+            png = os.path.join(tmp, "marked-%s.png" % view)
+            vrc("render", vol, "--view", view, "--ortho", "--size", "48x48", "--storage", "none", "--tf", tf, "-o", png)
+            rows = read_png_rgba(png)
+            o = round(14.5 / (math.sqrt(3) * 35 / 48))  # 14.5 mm in pixels of the ortho view
+            got = "".join(mark(rows[y][x]) for x, y in ((24, 24), (24, 24 - o), (24 + o, 24), (24, 24 + o), (24 - o, 24)))
+            check(got == want, "%s --view %s: centre/up/right/down/left show %r, want %r" % (vol, view, got, want))
+        # azimuth 0, elevation 0 is the anterior view
+        a0 = os.path.join(tmp, "marked-az0.png")
+        vrc("render", vol, "--azimuth", "0", "--elevation", "0", "--ortho", "--size", "48x48", "--storage", "none",
+            "--tf", tf, "-o", a0)
+        check(mark(read_png_rgba(a0)[24][24]) == "n", "%s: azimuth 0 shows the nose" % vol)
+    _, err = vrc("render", nrrd, "--view", "anterior", "--azimuth", "10", "--tf", tf, "-o", "x.png", code=2)
+    check("exclude" in err, "--view with --azimuth is refused: " + err)
+    _, err = vrc("render", nrrd, "--view", "front", "--tf", tf, "-o", "x.png", code=2)
+    check("anterior" in err, "an unknown --view names the choices: " + err)
+
+    # real-world shapes of files: 93 slices in printf form, bzip2, a stale zraw
+    vals = bytes((i * 7) % 251 for i in range(8 * 6 * 93))
+    for z in range(93):
+        write(os.path.join(tmp, "quarter.%d" % (z + 1)), vals[z * 48:(z + 1) * 48], "wb")
+    nhdr = write(os.path.join(tmp, "quarter.nhdr"), "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 8 6 93\n"
+                 "encoding: raw\ndata file: quarter.%d 1 93 1\n")
+    out, _ = vrc("info", nhdr)
+    check("8 x 6 x 93" in out and info_values(out) == (min(vals), max(vals)), "93-file NRRD: " + out)
+    bzf = os.path.join(tmp, "bz.nrrd")
+    write(bzf, b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 8 6 93\nencoding: bzip2\n\n" + bz2.compress(vals), "wb")
+    if HAVE_BZIP2:
+        out, err = vrc("info", bzf)
+        check("8 x 6 x 93" in out and info_values(out) == (min(vals), max(vals)), "bzip2 NRRD: " + out + err)
+    else:
+        _, err = vrc("info", bzf, code=1)
+        check("libbz2" in err, "without libbz2, bzip2 is refused saying so: " + err)
+    if HAVE_ZLIB:
+        write(os.path.join(tmp, "stale.zraw"), zlib.compress(vals), "wb")
+        mhd = write(os.path.join(tmp, "stale.mhd"), "ObjectType = Image\nNDims = 3\nDimSize = 8 6 93\n"
+                    "ElementType = MET_UCHAR\nCompressedData = True\nCompressedDataSize = 12\n"
+                    "ElementDataFile = stale.zraw\n")
+        out, err = vrc("info", mhd)
+        check("8 x 6 x 93" in out and "warning" in err and "CompressedDataSize" in err, "stale zraw: " + out + err)
+    _, err = vrc("info", write(os.path.join(tmp, "slice.nrrd"), "NRRD0004\ntype: uchar\ndimension: 2\nsizes: 2 2\n"
+                                "encoding: raw\n\nabcd"), code=1)
+    check("2-D image" in err and "dimension 3" in err, "a 2-D NRRD says what works: " + err)
+
 
 def test_ct_head(tmp):
     data = os.environ.get("VRC_DATA_DIR", "")
@@ -427,7 +585,7 @@ def test_ct_head(tmp):
 
 def main():
     with tempfile.TemporaryDirectory(prefix="vrc-cli-") as tmp:
-        for t in (test_top_level, test_raw_workflow, test_phantom_files, test_ct_head):
+        for t in (test_top_level, test_raw_workflow, test_phantom_files, test_orientation_and_files, test_ct_head):
             print("--", t.__name__)
             t(tmp)
     print("%d checks, %d failed" % (checks, len(failures)))
