@@ -73,6 +73,12 @@ def run_dump(path, *extra, ok=True):
         "spacing": [float(v) for v in info["spacing"]],
         "window": [float(v) for v in info["window"]],
         "voxels": vox,
+        "space": info["space"][0],
+        # column a: the world step of index axis a
+        "directions": np.array([float(v) for v in info["directions"]]).reshape(3, 3).T,
+        "origin": [float(v) for v in info["origin"]],
+        "warnings": [" ".join(v) for k, v in ((line.split()[0], line.split()[1:]) for line in r.stdout.splitlines())
+                     if k == "warning"],
     }
 
 
@@ -107,17 +113,100 @@ def test_pynrrd(tmp_path, dtype, endian, encoding, detached):
 
 
 @pytest.mark.parametrize("dtype", ["int16", "float32"])
-def test_pynrrd_space_directions(tmp_path, dtype):
+@pytest.mark.parametrize("space", ["left-posterior-superior", "right-anterior-superior"])
+def test_pynrrd_space_directions(tmp_path, dtype, space):
     data = sample(dtype)
     path = str(tmp_path / "dirs.nrrd")
+    dirs = np.array([[0.0, 0.8, 0.0], [-0.6, 0.0, 0.0], [0.0, 0.3, 3.0]])  # a flip, a permutation, a shear
     header = {
-        "space": "left-posterior-superior",
-        "space directions": np.array([[0.0, 0.8, 0.0], [0.6, 0.0, 0.0], [0.0, 0.0, 3.0]]),
+        "space": space,
+        "space directions": dirs,
         "space origin": np.array([10.0, -5.0, 2.0]),
         "kinds": ["domain", "domain", "domain"],
     }
     nrrd.write(path, data, header, index_order="C")
-    check(run_dump(path), data, [0.8, 0.6, 3.0])
+    got = run_dump(path)
+    check(got, data, np.linalg.norm(dirs, axis=1))
+    # as pynrrd reads it back: row a of 'space directions' is index axis a
+    back = nrrd.read_header(path)
+    assert got["space"] == ("LPS" if space.startswith("left") else "RAS")
+    np.testing.assert_allclose(got["directions"], np.asarray(back["space directions"]).T, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(got["origin"], back["space origin"], rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("dtype", TYPES)
+@pytest.mark.parametrize("endian", ["<", ">"])
+def test_pynrrd_bzip2_and_ascii(tmp_path, dtype, endian):
+    """bzip2 and ASCII NRRDs as pynrrd writes them, read as pynrrd reads them."""
+    data = sample(dtype)
+    stored = data.astype(data.dtype.newbyteorder(endian))
+    for encoding in ("bzip2", "ascii"):
+        path = str(tmp_path / ("vol-%s.nrrd" % encoding))
+        nrrd.write(path, stored, {"encoding": encoding, "spacings": [0.5, 1.25, 2.0]}, index_order="C")
+        back, _ = nrrd.read(path, index_order="C")
+        np.testing.assert_array_equal(back, data)
+        check(run_dump(path), back, [0.5, 1.25, 2.0])
+
+
+def test_simpleitk_direction_and_origin(tmp_path):
+    """ITK's direction matrix (column a = index axis a), origin and spacing,
+    through MetaImage and ITK's NRRD writer; ITK's world is LPS."""
+    data = sample("int16")
+    c, s = np.cos(0.3), np.sin(0.3)
+    direction = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, -1.0]])  # a turn and a flip
+    for suffix in (".mha", ".nrrd"):
+        img = sitk.GetImageFromArray(data)
+        img.SetSpacing((0.75, 1.5, 2.25))
+        img.SetOrigin((1.0, -2.0, 3.5))
+        img.SetDirection(direction.reshape(9).tolist())
+        path = str(tmp_path / ("dir" + suffix))
+        sitk.WriteImage(img, path)
+        got = run_dump(path)
+        check(got, data, [0.75, 1.5, 2.25])
+        assert got["space"] == "LPS"
+        back = sitk.ReadImage(path)
+        want = np.array(back.GetDirection()).reshape(3, 3) * np.array(back.GetSpacing())
+        np.testing.assert_allclose(got["directions"], want, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(got["origin"], back.GetOrigin(), rtol=0, atol=1e-12)
+        # the world position of a voxel agrees with ITK's
+        idx = (3, 1, 4)
+        world = np.array(got["origin"]) + got["directions"] @ np.array(idx, dtype=float)
+        np.testing.assert_allclose(world, back.TransformIndexToPhysicalPoint(idx), atol=1e-9)
+
+
+def test_simpleitk_stale_compressed_size(tmp_path):
+    """A compressed .mhd/.zraw whose CompressedDataSize is wrong: read to the
+    end of the zlib stream, with a warning, voxels as SimpleITK wrote them."""
+    data = sample("int16")
+    img = sitk.GetImageFromArray(data)
+    path = str(tmp_path / "stale.mhd")
+    sitk.WriteImage(img, path, True)
+    header = open(path).read()
+    assert "CompressedDataSize" in header
+    lines = [("CompressedDataSize = 17" if line.startswith("CompressedDataSize") else line)
+             for line in header.splitlines()]
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    got = run_dump(path)
+    check(got, data, [1.0, 1.0, 1.0])
+    assert any("CompressedDataSize" in w for w in got["warnings"]), got["warnings"]
+    assert "stale.zraw" in open(path).read()
+    fresh = str(tmp_path / "fresh.mhd")
+    sitk.WriteImage(img, fresh, True)
+    assert run_dump(fresh)["warnings"] == []  # a right size: nothing to say
+
+
+def test_printf_data_files(tmp_path):
+    """93 slice files named by 'data file: quarter.%d 1 93 1'."""
+    rng = np.random.default_rng(5)
+    data = rng.integers(0, 4096, size=(93, 6, 8)).astype("<u2")
+    for z in range(93):
+        data[z].tofile(str(tmp_path / ("quarter.%d" % (z + 1))))
+    path = str(tmp_path / "quarter.nhdr")
+    with open(path, "w") as f:
+        f.write("NRRD0004\ntype: ushort\ndimension: 3\nsizes: 8 6 93\nendian: little\nencoding: raw\n"
+                "spacings: 1 1 2\ndata file: quarter.%d 1 93 1\n")
+    check(run_dump(path), data, [1.0, 1.0, 2.0])
 
 
 @pytest.mark.parametrize("dtype", TYPES)

@@ -5,7 +5,8 @@
  *   volume_dump [--raw TYPE X Y Z] [--big] [--offset N] [--spacing SX SY SZ]
  *               [--window LO HI] [--out PATH] FILE
  *       prints "dims", "type" (u8, u16 or f32), "spacing", "window",
- *       "min", "max", "sum" lines; --out writes the voxels as vrc holds
+ *       "min", "max", "sum", "space", "directions" (column after column),
+ *       "origin" lines, and "warning" lines if the load warned; --out writes the voxels as vrc holds
  *       them (native type, host byte order) to PATH.
  *   volume_dump --tf [--entries N] [--range LO HI] [--preset NAME] FILE
  *       prints "entries N", then one "r g b a" line per entry.
@@ -122,6 +123,18 @@ int main(int argc, char **argv)
     printf("spacing %.17g %.17g %.17g\n", sp[0], sp[1], sp[2]);
     printf("window %.17g %.17g\n", w[0], w[1]);
     printf("min %.17g\nmax %.17g\nsum %.17g\n", mn, mx, sum);
+    {
+        vrc_volume_geometry g = VRC_VOLUME_GEOMETRY_INIT;
+        const char *warning = vrc_volume_load_warning(), *nl;
+        if (vrc_volume_get_geometry(v, &g) != VRC_OK) return fail(VRC_EINTERNAL);
+        printf("space %s\ndirections", vrc_space_name(g.space));
+        for (k = 0; k < 9; k++) printf(" %.17g", g.directions[k]);
+        printf("\norigin %.17g %.17g %.17g\n", g.origin[0], g.origin[1], g.origin[2]);
+        for (; *warning; warning = nl ? nl + 1 : warning + strlen(warning)) {
+            nl = strchr(warning, '\n');
+            printf("warning %.*s\n", nl ? (int)(nl - warning) : (int)strlen(warning), warning);
+        }
+    }
     if (out_path) {
         FILE *f = fopen(out_path, "wb");
         if (!f || fwrite(vox, vs, count, f) != count || fclose(f) != 0) {

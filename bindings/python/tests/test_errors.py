@@ -50,17 +50,42 @@ def test_message_comes_from_library(volume):
     assert info2.value.message != e.message
 
 
-@pytest.mark.parametrize("dtype", [np.int8, np.int16, np.int32, np.float64, np.int64, bool,
-                                   np.complex64])
+@pytest.mark.parametrize("dtype", [np.int64, np.uint64, bool, np.complex64, np.dtype("U1")])
 def test_volume_bad_dtype(dtype):
-    with pytest.raises(TypeError, match="uint8, uint16 or float32"):
+    # the message names the dtype it cannot take and what it takes
+    with pytest.raises(TypeError, match=r"%s.*not taken.*int16" % np.dtype(dtype).name):
         vrc.Volume(np.zeros((4, 4, 4), dtype))
 
 
-def test_volume_non_native_byte_order():
-    a = np.zeros((4, 4, 4), np.dtype(np.uint16).newbyteorder())
-    with pytest.raises(TypeError, match="native byte order"):
+@pytest.mark.parametrize("dtype", [np.int8, np.int16, np.int32, np.uint32, np.float16, np.float64])
+def test_volume_converted_dtypes(dtype):
+    # converted once to float32, values unchanged (CT data is int16)
+    a = (np.arange(64).reshape(4, 4, 4) * 3 - 90).astype(dtype) if np.dtype(dtype).kind != "u" \
+        else (np.arange(64).reshape(4, 4, 4) * 3).astype(dtype)
+    v = vrc.Volume(a)
+    assert v.converted and v.dtype == np.float32
+    assert np.array_equal(v.array, a.astype(np.float32))
+    assert v.window == (float(a.min()), float(a.max()))
+    if dtype == np.int16:
+        assert not a.flags.writeable or a[0, 0, 0] == -90  # the caller's array is untouched
+
+
+def test_volume_converted_refuses_bad_floats():
+    a = np.zeros((4, 4, 4), np.float64)
+    a[1, 2, 3] = np.inf
+    with pytest.raises(ValueError, match=r"\(1, 2, 3\).*not finite"):
         vrc.Volume(a)
+    a[1, 2, 3] = 1e300
+    with pytest.raises(ValueError, match="float32 range"):
+        vrc.Volume(a)
+
+
+def test_volume_non_native_byte_order():
+    # another byte order is converted to native once
+    a = (np.arange(64, dtype=np.uint16).reshape(4, 4, 4) * 1000).astype(np.dtype(np.uint16).newbyteorder())
+    v = vrc.Volume(a)
+    assert v.converted and v.dtype == np.uint16
+    assert np.array_equal(v.array, a.astype(np.uint16))
 
 
 @pytest.mark.parametrize("shape", [(4, 4), (4, 4, 4, 1), (1, 4, 4), (4, 4, 1), (4,), ()])

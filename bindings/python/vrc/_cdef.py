@@ -237,6 +237,36 @@ const char *vrc_file_voxel_type_name(uint32_t type);
 uint32_t vrc_file_voxel_type_from_name(const char *name);
 """
 
+# volume.h, camera.h and volume_file.h: orientation, named views,
+# percentiles, load warnings (0.2)
+ORIENTATION = r"""
+typedef enum vrc_space { VRC_SPACE_UNKNOWN = 0, VRC_SPACE_RAS = 1, VRC_SPACE_LPS = 2 } vrc_space;
+typedef struct vrc_volume_geometry {
+    uint32_t version;
+    uint32_t space;
+    double   directions[9];
+    double   origin[3];
+} vrc_volume_geometry;
+#define VRC_VOLUME_GEOMETRY_VERSION 1
+vrc_result vrc_volume_geometry_init(vrc_volume_geometry *geometry, uint32_t version);
+vrc_result vrc_volume_set_geometry(vrc_volume *volume, const vrc_volume_geometry *geometry);
+vrc_result vrc_volume_get_geometry(const vrc_volume *volume, vrc_volume_geometry *geometry);
+void vrc_volume_center(const vrc_volume *volume, double center[3]);
+const char *vrc_space_name(uint32_t space);
+vrc_result vrc_volume_percentiles(const vrc_volume *volume, const double *fractions, size_t n,
+                                  double *values);
+typedef enum vrc_view {
+    VRC_VIEW_ANTERIOR = 1, VRC_VIEW_POSTERIOR = 2, VRC_VIEW_LEFT = 3, VRC_VIEW_RIGHT = 4,
+    VRC_VIEW_SUPERIOR = 5, VRC_VIEW_INFERIOR = 6
+} vrc_view;
+vrc_result vrc_camera_view(vrc_camera **out, const vrc_volume *volume, uint32_t view,
+                           double zoom, const vrc_camera_options *opts);
+const char *vrc_view_name(uint32_t view);
+uint32_t vrc_view_from_name(const char *name);
+#define VRC_VOLUME_LOAD_AUTO_WINDOW 1
+const char *vrc_volume_load_warning(void);
+"""
+
 # composite.h, later additions
 COMPOSITE_EXTRA = r"""
 vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache,
@@ -333,12 +363,13 @@ vrc_result vrc_export_deep_exr(const vrc_cache *cache, const vrc_tf *tf, const c
                                const vrc_composite_options *opts);
 """
 
-OPTIONAL = [CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR]
+OPTIONAL = [CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR, ORIENTATION]
 
 # Structs whose layout tests/test_abi.py checks against the real headers,
 # with the header that declares each.
 STRUCTS = {
     "vrc_volume_desc": "vrc/volume.h",
+    "vrc_volume_geometry": "vrc/volume.h",
     "vrc_camera_options": "vrc/camera.h",
     "vrc_shading": "vrc/shading.h",
     "vrc_build_options": "vrc/cache.h",

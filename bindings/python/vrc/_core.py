@@ -21,6 +21,61 @@ _VOXEL_TYPES = {
     np.dtype(np.float32): lib.VRC_VOXEL_F32,
 }
 _VOXEL_DTYPES = {v: k for k, v in _VOXEL_TYPES.items()}
+# Converted once to float32 (a copy the Volume keeps), values unchanged, as
+# vrc_volume_load converts these voxel types of files.
+_CONVERTED_DTYPES = (np.dtype(np.int8), np.dtype(np.int16), np.dtype(np.int32),
+                     np.dtype(np.uint32), np.dtype(np.float64), np.dtype(np.float16))
+_ACCEPTED = "uint8, uint16, float32 (used as they are), int8, int16, int32, uint32, float16, float64 (converted)"
+_SPACES = {"unknown": 0, "ras": 1, "lps": 2}
+
+
+def _space_name(value):
+    return {0: "unknown", 1: "RAS", 2: "LPS"}.get(int(value), int(value))
+
+
+class VolumeFileWarning(UserWarning):
+    """A volume file was read although it got something wrong (a stale
+    MetaImage CompressedDataSize, ...): vrc_volume_load_warning's text."""
+_VIEWS = ("anterior", "posterior", "left", "right", "superior", "inferior")
+
+
+def _voxels_for_vrc(array):
+    """(array vrc can read, converted?): uint8/uint16/float32 in native
+    order as they are; the other numeric types, and other byte orders,
+    converted once to float32 or to native order (one copy)."""
+    dt = array.dtype
+    native = dt.newbyteorder("=") if dt.byteorder in "<>" else dt
+    if native in _VOXEL_TYPES:
+        if native != dt:
+            return array.astype(native), True  # byte order: one copy
+        return array, False
+    if native in _CONVERTED_DTYPES:
+        if native.kind == "f" and array.size:
+            finite = np.isfinite(array)
+            if not finite.all():
+                bad = np.argwhere(~finite)[0]
+                raise ValueError("Volume voxel %s (z, y, x) is not finite" % (tuple(int(i) for i in bad),))
+            big = np.abs(array) > np.finfo(np.float32).max
+            if big.any():
+                bad = np.argwhere(big)[0]
+                raise ValueError("Volume voxel %s (z, y, x) = %g is outside the float32 range"
+                                 % (tuple(int(i) for i in bad), array[tuple(bad)]))
+        return np.ascontiguousarray(array, dtype=np.float32), True
+    if native.kind in "iu" and native.itemsize == 8:
+        raise TypeError("Volume voxels of %s (64-bit integers) are not taken: convert them, e.g. "
+                        "array.astype(numpy.float32) or numpy.int32; vrc takes %s" % (dt.name, _ACCEPTED))
+    raise TypeError("Volume voxels of %s are not taken; vrc takes %s" % (dt.name, _ACCEPTED))
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Where a volume's voxels lie: world = origin + directions @ (x, y, z)
+    for voxel (x, y, z), so column a of the 3x3 `directions` is the world
+    step of index axis a (spacing included; x is the last NumPy axis).
+    `space` is "RAS", "LPS" or "unknown"."""
+    space: str
+    directions: np.ndarray
+    origin: tuple
 
 _PROJECTIONS = {
     "perspective": lib.VRC_PROJECTION_PERSPECTIVE,
@@ -199,26 +254,32 @@ class Volume(_Handle):
     """A scalar volume.
 
     ``Volume(array, spacing=None, window=None, copy=False)``: `array` is a
-    3-D NumPy array of uint8, uint16 or float32 in native byte order, shape
-    (Z, Y, X) (so x varies fastest, as vrc lays voxels out), C-contiguous,
-    each axis at least 2. `spacing` is (sx, sy, sz) in world units, in x, y,
-    z order (the reverse of the array's axes); None = 1. `window` is
-    (value at density 0, value at density 1); None = the library default
-    (0..255, 0..65535, float min..max).
+    3-D NumPy array, shape (Z, Y, X) (so x varies fastest, as vrc lays
+    voxels out), C-contiguous, each axis at least 2. uint8, uint16 and
+    float32 in native byte order are used as they are. int8, int16, int32,
+    uint32, float16 and float64 (CT data is int16) are converted once to
+    float32 with their values unchanged, as vrc_volume_load converts files:
+    that is one copy, which the Volume keeps (int32/uint32 above 2^24 and
+    float64 lose precision; a non-finite float is a ValueError). Other byte
+    orders are converted to native order (one copy). Any other dtype (int64,
+    bool, complex, ...) is a TypeError that names it.
+
+    `spacing` is (sx, sy, sz) in world units, in x, y, z order (the reverse
+    of the array's axes); None = 1. `window` is (value at density 0, value
+    at density 1), or "auto" for the 1st and 99th percentiles of the voxel
+    values; None = the library default (0..255, 0..65535, float min..max).
+    `geometry` (optional) places the voxels in the world, see
+    :meth:`set_geometry`.
 
     By default the voxels are not copied (VRC_VOLUME_BORROW): the Volume
-    keeps `array` alive, and the caller must not modify it while the Volume
-    or any lazily shaded Cache built from it lives. ``copy=True`` lets the
-    library take its own copy.
+    keeps `array` (or its converted copy) alive, and the caller must not
+    modify it while the Volume or any lazily shaded Cache built from it
+    lives. ``copy=True`` lets the library take its own copy.
     """
 
-    def __init__(self, array, spacing=None, window=None, *, copy=False):
+    def __init__(self, array, spacing=None, window=None, *, copy=False, geometry=None):
         if not isinstance(array, np.ndarray):
             raise TypeError("Volume needs a numpy.ndarray, not %s" % type(array).__name__)
-        vt = _VOXEL_TYPES.get(array.dtype)
-        if vt is None:
-            raise TypeError("Volume voxels must be uint8, uint16 or float32 in native byte "
-                            "order, not %s" % array.dtype)
         if array.ndim != 3:
             raise ValueError("Volume array must be 3-D (Z, Y, X), not of shape %s" % (array.shape,))
         if min(array.shape) < 2:
@@ -226,6 +287,12 @@ class Volume(_Handle):
         if not (array.flags.c_contiguous and array.flags.aligned):
             raise ValueError("Volume array must be C-contiguous and aligned; "
                              "pass numpy.ascontiguousarray(array)")
+        array, converted = _voxels_for_vrc(array)
+        vt = _VOXEL_TYPES[array.dtype]
+        if isinstance(window, str):
+            if window != "auto":
+                raise ValueError("window must be (lo, hi), 'auto' or None, not %r" % window)
+            window = self._auto_window(array, vt)
         desc = ffi.new("vrc_volume_desc *")
         check(lib.vrc_volume_desc_init(desc, lib.VRC_VOLUME_DESC_VERSION))
         desc.flags = 0 if copy else lib.VRC_VOLUME_BORROW
@@ -243,12 +310,39 @@ class Volume(_Handle):
         # Borrowed voxels: the array lives as long as this object; caches
         # that keep the volume (lazy shading) keep it too (see Cache).
         self._array = None if copy else array
+        self.converted = converted
+        if geometry is not None:
+            if not isinstance(geometry, Geometry):
+                raise TypeError("geometry must be a vrc.Geometry, not %s" % type(geometry).__name__)
+            self.set_geometry(geometry.directions, geometry.origin, geometry.space)
+
+    @staticmethod
+    def _auto_window(array, vt):
+        """The 1st and 99th percentiles, as vrc_volume_percentiles finds them."""
+        if not has("vrc_volume_percentiles"):
+            raise _missing("vrc_volume_percentiles")
+        desc = ffi.new("vrc_volume_desc *")
+        check(lib.vrc_volume_desc_init(desc, lib.VRC_VOLUME_DESC_VERSION))
+        desc.flags = lib.VRC_VOLUME_BORROW
+        desc.voxel_type = vt
+        z, y, x = array.shape
+        desc.dims = [x, y, z]
+        out = ffi.new("vrc_volume **")
+        check(lib.vrc_volume_create(out, ffi.from_buffer(array), array.nbytes, desc))
+        try:
+            f = ffi.new("double[2]", [0.01, 0.99])
+            v = ffi.new("double[2]")
+            check(lib.vrc_volume_percentiles(out[0], f, 2, v))
+        finally:
+            lib.vrc_volume_free(out[0])
+        return None if v[1] <= v[0] else (v[0], v[1])
 
     @classmethod
     def _adopt(cls, ptr):
         self = cls.__new__(cls)
         self._set(ptr, lib.vrc_volume_free)
         self._array = None
+        self.converted = False
         return self
 
     @classmethod
@@ -311,7 +405,11 @@ class Volume(_Handle):
         opts.raw_header_bytes = _int(raw_header_bytes, "raw_header_bytes", 0, 2**63 - 1)
         if spacing is not None:
             opts.spacing = _floats(spacing, 3, "spacing")
-        if window is not None:
+        if isinstance(window, str):
+            if window != "auto":
+                raise ValueError("window must be (lo, hi), 'auto' or None, not %r" % window)
+            opts.flags |= lib.VRC_VOLUME_LOAD_AUTO_WINDOW
+        elif window is not None:
             opts.window = _floats(window, 2, "window")
         opts.max_voxels = _int(max_voxels, "max_voxels", 0, 2**64 - 1)
         if base_dir is not None:
@@ -335,7 +433,7 @@ class Volume(_Handle):
                                  spacing, window, max_voxels, None, keep)
         out = ffi.new("vrc_volume **")
         check(lib.vrc_volume_load(out, _fspath(path), opts))
-        return cls._adopt(out[0])
+        return cls._adopt(out[0])._take_warning()
 
     @classmethod
     def load_memory(cls, data, *, format="auto", raw_type=None, raw_dims=None,
@@ -352,7 +450,18 @@ class Volume(_Handle):
         buf = ffi.from_buffer(data)
         out = ffi.new("vrc_volume **")
         check(lib.vrc_volume_load_memory(out, buf, len(buf), opts))
-        return cls._adopt(out[0])
+        return cls._adopt(out[0])._take_warning()
+
+    def _take_warning(self):
+        """Keep the load's warnings (vrc_volume_load_warning) as
+        `load_warning` and issue them as a VolumeFileWarning."""
+        self.load_warning = ""
+        if has("vrc_volume_load_warning"):
+            self.load_warning = ffi.string(lib.vrc_volume_load_warning()).decode("utf-8", "replace")
+        if self.load_warning:
+            import warnings
+            warnings.warn(self.load_warning, VolumeFileWarning, stacklevel=3)
+        return self
 
     # -- properties ----------------------------------------------------------
 
@@ -398,6 +507,53 @@ class Volume(_Handle):
         shape = self.shape
         n = shape[0] * shape[1] * shape[2] * dt.itemsize
         return _view(p, lib.vrc_volume_voxels(p), n, dt, shape, True)
+
+    # -- orientation --------------------------------------------------------
+
+    @property
+    def geometry(self):
+        """The :class:`Geometry` (vrc_volume_get_geometry): for a volume that
+        never had one, diag(spacing) with the box centred on the origin."""
+        if not has("vrc_volume_get_geometry"):
+            raise _missing("vrc_volume_get_geometry")
+        g = ffi.new("vrc_volume_geometry *")
+        check(lib.vrc_volume_geometry_init(g, lib.VRC_VOLUME_GEOMETRY_VERSION))
+        check(lib.vrc_volume_get_geometry(self._handle(), g))
+        d = np.array(list(g.directions), dtype=np.float64).reshape(3, 3).T.copy()  # columns
+        return Geometry(_space_name(g.space), d, tuple(g.origin))
+
+    def set_geometry(self, directions, origin=(0.0, 0.0, 0.0), space="unknown"):
+        """Place the voxels in the world (vrc_volume_set_geometry): column a
+        of the 3x3 `directions` is the world step of index axis a (x, y, z),
+        `origin` the world position of voxel (0, 0, 0), `space` "RAS",
+        "LPS" or "unknown". Before building caches or cameras from it."""
+        if not has("vrc_volume_set_geometry"):
+            raise _missing("vrc_volume_set_geometry")
+        d = np.asarray(directions, dtype=np.float64)
+        if d.shape != (3, 3):
+            raise ValueError("directions must be 3x3, not of shape %s" % (d.shape,))
+        g = ffi.new("vrc_volume_geometry *")
+        check(lib.vrc_volume_geometry_init(g, lib.VRC_VOLUME_GEOMETRY_VERSION))
+        g.space = _enum(_SPACES, space, "space")
+        g.directions = [float(v) for v in d.T.reshape(9)]
+        g.origin = _floats(origin, 3, "origin")
+        check(lib.vrc_volume_set_geometry(self._handle(), g))
+
+    @property
+    def center(self):
+        """The world position of the centre of the volume's box."""
+        c = ffi.new("double[3]")
+        lib.vrc_volume_center(self._handle(), c)
+        return (c[0], c[1], c[2])
+
+    def percentiles(self, fractions=(0.01, 0.5, 0.99)):
+        """Voxel values at these fractions of the sorted voxels
+        (vrc_volume_percentiles), in the voxels' own units."""
+        fr = [_num(f, "fraction") for f in fractions]
+        f = ffi.new("double[]", fr)
+        v = ffi.new("double[]", max(1, len(fr)))
+        check(lib.vrc_volume_percentiles(self._handle(), f, len(fr), v))
+        return tuple(v[i] for i in range(len(fr)))
 
     def sample(self, point):
         """Density in [0, 1] at the world-space point (x, y, z), trilinear,
@@ -467,15 +623,34 @@ class Camera(_Handle):
     @classmethod
     def orbit(cls, volume, azimuth=0.0, elevation=0.0, zoom=1.0, width=512, height=None,
               projection="perspective", *, fovy=None, ortho_height=None, roll=0.0):
-        """Orbit the volume's centre (vrc_camera_orbit): +z is up, azimuth 0
-        and elevation 0 look along +y, angles in degrees, zoom 1 fits the
-        bounding sphere. height None = width; fovy None = 30 degrees; roll
-        turns the camera about its view direction (180: upside down)."""
+        """Orbit the centre of the volume's box (vrc_camera_orbit): +z is up;
+        azimuth 0 and elevation 0 look at the front (from anterior for RAS
+        and LPS volumes, from -y along +y for a volume without a space);
+        positive azimuth turns toward the patient's left; angles in degrees,
+        zoom 1 fits the bounding sphere. height None = width; fovy None = 30
+        degrees; roll turns the camera about its view direction."""
         v = _require(volume, Volume, "volume")
         opts = _camera_options(width, height, projection, fovy, ortho_height, roll)
         out = ffi.new("vrc_camera **")
         check(lib.vrc_camera_orbit(out, v, _num(azimuth, "azimuth"),
                                    _num(elevation, "elevation"), _num(zoom, "zoom"), opts))
+        return cls._adopt(out[0])
+
+    @classmethod
+    def view(cls, volume, view="anterior", zoom=1.0, width=512, height=None,
+             projection="perspective", *, fovy=None, ortho_height=None, roll=0.0):
+        """A named view (vrc_camera_view), as 3D Slicer's presets:
+        "anterior" (the face), "posterior", "left", "right", "superior"
+        (looking down, posterior up), "inferior" (looking up, anterior up),
+        read in the volume's space (RAS or LPS; none is taken as LPS)."""
+        v = _require(volume, Volume, "volume")
+        if not has("vrc_camera_view"):
+            raise _missing("vrc_camera_view")
+        if view not in _VIEWS:
+            raise ValueError("unknown view %r (one of %s)" % (view, ", ".join(_VIEWS)))
+        opts = _camera_options(width, height, projection, fovy, ortho_height, roll)
+        out = ffi.new("vrc_camera **")
+        check(lib.vrc_camera_view(out, v, lib.vrc_view_from_name(view.encode()), _num(zoom, "zoom"), opts))
         return cls._adopt(out[0])
 
     @classmethod

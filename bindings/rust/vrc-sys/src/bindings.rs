@@ -65,6 +65,25 @@ pub struct vrc_volume_desc {
 
 pub const VRC_VOLUME_DESC_VERSION: u32 = 1;
 
+/// World spaces (`enum vrc_space`).
+pub type vrc_space = c_uint;
+pub const VRC_SPACE_UNKNOWN: vrc_space = 0;
+pub const VRC_SPACE_RAS: vrc_space = 1;
+pub const VRC_SPACE_LPS: vrc_space = 2;
+
+/// Where a volume's voxels lie (`vrc_volume_set_geometry`): column a of
+/// the index-to-world matrix is `directions[3a..3a+3]`.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_volume_geometry {
+    pub version: u32,
+    pub space: u32,
+    pub directions: [f64; 9],
+    pub origin: [f64; 3],
+}
+
+pub const VRC_VOLUME_GEOMETRY_VERSION: u32 = 1;
+
 // ---- camera.h ---------------------------------------------------------------
 
 /// A camera (opaque).
@@ -79,6 +98,15 @@ pub struct vrc_camera {
 pub type vrc_projection = c_uint;
 pub const VRC_PROJECTION_PERSPECTIVE: vrc_projection = 0;
 pub const VRC_PROJECTION_ORTHOGRAPHIC: vrc_projection = 1;
+
+/// Named views (`enum vrc_view`).
+pub type vrc_view = c_uint;
+pub const VRC_VIEW_ANTERIOR: vrc_view = 1;
+pub const VRC_VIEW_POSTERIOR: vrc_view = 2;
+pub const VRC_VIEW_LEFT: vrc_view = 3;
+pub const VRC_VIEW_RIGHT: vrc_view = 4;
+pub const VRC_VIEW_SUPERIOR: vrc_view = 5;
+pub const VRC_VIEW_INFERIOR: vrc_view = 6;
 
 /// Projection and image size of a camera.
 #[repr(C)]
@@ -290,6 +318,7 @@ pub struct vrc_volume_load_options {
 }
 
 pub const VRC_VOLUME_LOAD_OPTIONS_VERSION: u32 = 1;
+pub const VRC_VOLUME_LOAD_AUTO_WINDOW: u32 = 1;
 
 // ---- cache_file.h -----------------------------------------------------------
 
@@ -407,6 +436,17 @@ extern "C" {
     pub fn vrc_volume_window(volume: *const vrc_volume, window: *mut f64);
     pub fn vrc_volume_voxels(volume: *const vrc_volume) -> *const c_void;
     pub fn vrc_volume_sample(volume: *const vrc_volume, point: *const f64) -> f32;
+    pub fn vrc_volume_geometry_init(geometry: *mut vrc_volume_geometry, version: u32) -> vrc_result;
+    pub fn vrc_volume_set_geometry(volume: *mut vrc_volume, geometry: *const vrc_volume_geometry) -> vrc_result;
+    pub fn vrc_volume_get_geometry(volume: *const vrc_volume, geometry: *mut vrc_volume_geometry) -> vrc_result;
+    pub fn vrc_volume_center(volume: *const vrc_volume, center: *mut f64);
+    pub fn vrc_space_name(space: u32) -> *const c_char;
+    pub fn vrc_volume_percentiles(
+        volume: *const vrc_volume,
+        fractions: *const f64,
+        n: usize,
+        values: *mut f64,
+    ) -> vrc_result;
 
     // camera.h
     pub fn vrc_camera_options_init(opts: *mut vrc_camera_options, version: u32) -> vrc_result;
@@ -433,6 +473,15 @@ extern "C" {
     pub fn vrc_camera_projection_matrix(camera: *const vrc_camera, near_distance: f64, far_distance: f64, m: *mut f64);
     pub fn vrc_camera_ray(camera: *const vrc_camera, x: f64, y: f64, origin: *mut f64, direction: *mut f64);
     pub fn vrc_camera_eye(camera: *const vrc_camera, eye: *mut f64, forward: *mut f64);
+    pub fn vrc_camera_view(
+        out: *mut *mut vrc_camera,
+        volume: *const vrc_volume,
+        view: u32,
+        zoom: f64,
+        opts: *const vrc_camera_options,
+    ) -> vrc_result;
+    pub fn vrc_view_name(view: u32) -> *const c_char;
+    pub fn vrc_view_from_name(name: *const c_char) -> u32;
 
     // tf.h
     pub fn vrc_tf_create(out: *mut *mut vrc_tf, rgba: *const f32, entries: usize) -> vrc_result;
@@ -535,6 +584,7 @@ extern "C" {
     ) -> vrc_result;
     pub fn vrc_file_voxel_type_name(type_: u32) -> *const c_char;
     pub fn vrc_file_voxel_type_from_name(name: *const c_char) -> u32;
+    pub fn vrc_volume_load_warning() -> *const c_char;
 
     // cache_file.h
     pub fn vrc_cache_save_options_init(opts: *mut vrc_cache_save_options, version: u32) -> vrc_result;

@@ -105,6 +105,23 @@ impl CameraOptions {
     }
 }
 
+/// Named views of [`Camera::view`] (`vrc_view`), as 3D Slicer's presets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum View {
+    /// From the front, up superior: the face.
+    Anterior,
+    /// From behind, up superior.
+    Posterior,
+    /// From the patient's left, up superior.
+    Left,
+    /// From the patient's right, up superior.
+    Right,
+    /// From above, looking down, posterior up.
+    Superior,
+    /// From below, looking up, anterior up.
+    Inferior,
+}
+
 /// A camera (`vrc_camera`). Immutable once created: `Send` and `Sync`.
 pub struct Camera {
     raw: NonNull<sys::vrc_camera>,
@@ -150,9 +167,12 @@ impl Camera {
         Camera::from_out(out)
     }
 
-    /// A camera orbiting the volume's centre, +z up: azimuth 0 and
-    /// elevation 0 look along +y; zoom 1 fits the bounding sphere. Errors
-    /// as [`Camera::look_at`], and `InvalidArgument` for zoom <= 0.
+    /// A camera orbiting the centre of the volume's box, +z up: azimuth 0
+    /// and elevation 0 look at the front (from anterior for RAS and LPS
+    /// volumes, from -y along +y for a volume without a space); positive
+    /// azimuth turns toward the patient's left; zoom 1 fits the bounding
+    /// sphere. Errors as [`Camera::look_at`], and `InvalidArgument` for
+    /// zoom <= 0.
     pub fn orbit(
         volume: &Volume<'_>,
         azimuth_degrees: f64,
@@ -166,6 +186,25 @@ impl Camera {
         check(unsafe {
             sys::vrc_camera_orbit(&mut out, volume.as_ptr(), azimuth_degrees, elevation_degrees, zoom, &o)
         })?;
+        Camera::from_out(out)
+    }
+
+    /// A named view (`vrc_camera_view`), as 3D Slicer's presets, read in
+    /// the volume's space (RAS or LPS; none is taken as LPS), at the
+    /// distance of [`Camera::orbit`] with this zoom.
+    pub fn view(volume: &Volume<'_>, view: View, zoom: f64, opts: &CameraOptions) -> Result<Camera> {
+        let o = opts.c_options()?;
+        let v = match view {
+            View::Anterior => sys::VRC_VIEW_ANTERIOR,
+            View::Posterior => sys::VRC_VIEW_POSTERIOR,
+            View::Left => sys::VRC_VIEW_LEFT,
+            View::Right => sys::VRC_VIEW_RIGHT,
+            View::Superior => sys::VRC_VIEW_SUPERIOR,
+            View::Inferior => sys::VRC_VIEW_INFERIOR,
+        };
+        let mut out = ptr::null_mut();
+        // SAFETY: the volume is only read during the call.
+        check(unsafe { sys::vrc_camera_view(&mut out, volume.as_ptr(), v, zoom, &o) })?;
         Camera::from_out(out)
     }
 

@@ -52,12 +52,13 @@ pub use cache::{
     render_direct, BuildOptions, Cache, CacheLoadOptions, CacheStats, CompositeOptions, Encoding, Mix, RaySamples,
     Rect, Shading, Storage,
 };
-pub use camera::{Camera, CameraOptions, Projection};
+pub use camera::{Camera, CameraOptions, Projection, View};
 pub use error::{Error, ErrorCode, Result};
 pub use image::{ExrCompression, ExrOptions, ExrPixelType, Image};
 pub use tf::{TfFormat, TfLoadOptions, TransferFunction};
 pub use volume::{
-    Endian, FileVoxelType, Phantom, RawLayout, Volume, VolumeFormat, VolumeLoadOptions, VolumeOptions, Voxel, VoxelType,
+    volume_load_warning, Endian, FileVoxelType, Geometry, Phantom, RawLayout, Space, Volume, VolumeFormat,
+    VolumeLoadOptions, VolumeOptions, Voxel, VoxelType,
 };
 
 /// The raw declarations, for what this crate does not wrap.

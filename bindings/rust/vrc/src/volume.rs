@@ -293,12 +293,118 @@ impl<'a> Volume<'a> {
         }
     }
 
+    /// Where the voxels lie in the world (`vrc_volume_get_geometry`): for a
+    /// volume that never had one, diag(spacing) with the box centred on 0.
+    pub fn geometry(&self) -> Geometry {
+        let mut g = MaybeUninit::<sys::vrc_volume_geometry>::uninit();
+        // SAFETY: init fills the struct; get only writes it.
+        let g = unsafe {
+            sys::vrc_volume_geometry_init(g.as_mut_ptr(), sys::VRC_VOLUME_GEOMETRY_VERSION);
+            sys::vrc_volume_get_geometry(self.raw.as_ptr(), g.as_mut_ptr());
+            g.assume_init()
+        };
+        let d = g.directions;
+        Geometry {
+            space: Space::from_raw(g.space),
+            directions: [[d[0], d[1], d[2]], [d[3], d[4], d[5]], [d[6], d[7], d[8]]],
+            origin: g.origin,
+        }
+    }
+
+    /// Places the voxels in the world (`vrc_volume_set_geometry`); before
+    /// any camera or cache is made from the volume. Errors:
+    /// `InvalidArgument` (a singular or non-finite matrix).
+    pub fn set_geometry(&mut self, geometry: &Geometry) -> Result<()> {
+        let mut g = MaybeUninit::<sys::vrc_volume_geometry>::uninit();
+        // SAFETY: init fills the whole struct.
+        check(unsafe { sys::vrc_volume_geometry_init(g.as_mut_ptr(), sys::VRC_VOLUME_GEOMETRY_VERSION) })?;
+        let mut g = unsafe { g.assume_init() };
+        g.space = geometry.space.raw();
+        for a in 0..3 {
+            g.directions[3 * a..3 * a + 3].copy_from_slice(&geometry.directions[a]);
+        }
+        g.origin = geometry.origin;
+        // SAFETY: &mut self: no camera or cache reads the volume meanwhile.
+        check(unsafe { sys::vrc_volume_set_geometry(self.raw.as_ptr(), &g) })
+    }
+
+    /// The world position of the centre of the volume's box.
+    pub fn center(&self) -> [f64; 3] {
+        let mut c = [0.0; 3];
+        // SAFETY: valid handle, 3 doubles out.
+        unsafe { sys::vrc_volume_center(self.raw.as_ptr(), c.as_mut_ptr()) };
+        c
+    }
+
+    /// Voxel values at these fractions of the sorted voxels (0.5: the
+    /// median), in the voxels' units (`vrc_volume_percentiles`).
+    pub fn percentiles(&self, fractions: &[f64]) -> Result<Vec<f64>> {
+        let mut v = vec![0.0; fractions.len()];
+        // SAFETY: n doubles in and out.
+        check(unsafe {
+            sys::vrc_volume_percentiles(self.raw.as_ptr(), fractions.as_ptr(), fractions.len(), v.as_mut_ptr())
+        })?;
+        Ok(v)
+    }
+
     /// The unquantized density in [0, 1] at a world-space point, sampled
     /// exactly as the cache build does (points outside are clamped).
     pub fn sample(&self, point: [f64; 3]) -> f32 {
         // SAFETY: valid handle, 3 doubles in.
         unsafe { sys::vrc_volume_sample(self.raw.as_ptr(), point.as_ptr()) }
     }
+}
+
+/// The anatomical meaning of a volume's world axes (`vrc_space`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Space {
+    /// None: the volume's own frame.
+    Unknown,
+    /// +x right, +y anterior, +z superior (3D Slicer's world).
+    Ras,
+    /// +x left, +y posterior, +z superior (ITK, DICOM).
+    Lps,
+}
+
+impl Space {
+    fn raw(self) -> u32 {
+        match self {
+            Space::Unknown => sys::VRC_SPACE_UNKNOWN,
+            Space::Ras => sys::VRC_SPACE_RAS,
+            Space::Lps => sys::VRC_SPACE_LPS,
+        }
+    }
+
+    fn from_raw(v: u32) -> Space {
+        match v {
+            sys::VRC_SPACE_RAS => Space::Ras,
+            sys::VRC_SPACE_LPS => Space::Lps,
+            _ => Space::Unknown,
+        }
+    }
+}
+
+/// Where a volume's voxels lie: world = origin + sum over a of
+/// index[a] * directions[a], so `directions[a]` is the world step of one
+/// voxel along index axis a (spacing included).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Geometry {
+    /// The space of the world coordinates.
+    pub space: Space,
+    /// The world step of index axes x, y and z.
+    pub directions: [[f64; 3]; 3],
+    /// The world position of voxel (0, 0, 0).
+    pub origin: [f64; 3],
+}
+
+/// What the last [`Volume::load`] or [`Volume::load_memory`] on this
+/// thread read although the file got it wrong (one warning a line), or ""
+/// (`vrc_volume_load_warning`).
+pub fn volume_load_warning() -> String {
+    // SAFETY: a NUL-terminated per-thread string, valid until the next load.
+    unsafe { std::ffi::CStr::from_ptr(sys::vrc_volume_load_warning()) }
+        .to_string_lossy()
+        .into_owned()
 }
 
 /// File formats of [`Volume::load`].
@@ -382,6 +488,9 @@ pub struct VolumeLoadOptions {
     pub max_voxels: u64,
     /// [`Volume::load_memory`]: the folder for a detached header's data file.
     pub base_dir: Option<PathBuf>,
+    /// With `window` `None`: the window from the 1st and 99th percentiles
+    /// of the voxel values (`VRC_VOLUME_LOAD_AUTO_WINDOW`).
+    pub auto_window: bool,
 }
 
 impl VolumeLoadOptions {
@@ -412,6 +521,9 @@ impl VolumeLoadOptions {
         o.spacing = self.spacing;
         o.window = self.window.unwrap_or([0.0, 0.0]);
         o.max_voxels = self.max_voxels;
+        if self.auto_window {
+            o.flags |= sys::VRC_VOLUME_LOAD_AUTO_WINDOW;
+        }
         let base = match &self.base_dir {
             Some(d) => Some(path_to_cstring(d)?),
             None => None,

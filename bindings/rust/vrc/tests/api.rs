@@ -250,3 +250,33 @@ fn read_ray_matches_the_stats() {
         assert_eq!(cache.read_ray(cache.width(), 0).unwrap_err().code(), vrc::ErrorCode::InvalidArgument);
     }
 }
+
+/// Orientation: a geometry set and read back, the volume's centre, and a
+/// named view that looks at the front of a RAS volume from +y.
+#[test]
+fn geometry_and_named_views() {
+    let voxels: Vec<u8> = (0..4 * 3 * 2).map(|i| i as u8 * 10).collect();
+    let mut v = Volume::new(&voxels, [4, 3, 2], &vrc::VolumeOptions::default()).unwrap();
+    let g0 = v.geometry();
+    assert_eq!(g0.space, vrc::Space::Unknown);
+    assert_eq!(g0.directions, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+    assert_eq!(g0.origin, [-1.5, -1.0, -0.5]);
+    let g = vrc::Geometry {
+        space: vrc::Space::Ras,
+        directions: [[0.0, 2.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 0.5]],
+        origin: [10.0, 20.0, 30.0],
+    };
+    v.set_geometry(&g).unwrap();
+    assert_eq!(v.geometry(), g);
+    assert_eq!(v.spacing(), [2.0, 1.0, 0.5]);
+    let c = v.center();
+    assert!((c[0] - 9.0).abs() < 1e-12 && (c[1] - 23.0).abs() < 1e-12 && (c[2] - 30.25).abs() < 1e-12);
+    let singular = vrc::Geometry { directions: [[1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 1.0]], ..g };
+    assert!(v.set_geometry(&singular).is_err());
+    let cam = vrc::Camera::view(&v, vrc::View::Anterior, 1.0, &vrc::CameraOptions::default()).unwrap();
+    let (eye, forward) = cam.eye();
+    assert!(eye[1] > c[1] && forward[1] < -0.999, "anterior looks from +y: {:?} {:?}", eye, forward);
+    let p = v.percentiles(&[0.0, 0.5, 1.0]).unwrap();
+    assert_eq!(p, vec![0.0, 110.0, 230.0]);
+    assert_eq!(vrc::volume_load_warning(), "");
+}
