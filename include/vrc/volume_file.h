@@ -7,23 +7,42 @@
  *   NRRD0001..NRRD0005. Fields: `type` (uint8/uchar/unsigned char,
  *   int8/signed char, uint16/ushort/unsigned short, int16/short,
  *   uint32/uint/unsigned int, int32/int, float, double and their other
- *   spellings), `dimension` (3 only), `sizes`, `endian` (required for
- *   multi-byte types), `encoding` (raw, gzip/gz), `spacings` (nan = 1),
- *   `space directions` (each vector's length is the axis spacing; the
- *   rotation is dropped), `byte skip` (-1 = data ends the file, raw only;
- *   for gzip it skips decompressed bytes), `line skip`, `data file` (one
- *   file name, relative to the header's folder, or absolute). Other
- *   standard fields are accepted and ignored; an unknown field, a repeated
- *   field or a malformed value is an error naming the line.
+ *   spellings), `dimension` (3 only; 2-D and 4-D files are refused saying
+ *   what would work), `sizes`, `endian` (required for multi-byte types in
+ *   binary encodings), `encoding` (raw, gzip/gz, bzip2/bz2 through libbz2,
+ *   ascii/text/txt: numbers separated by blanks, line ends or commas),
+ *   `spacings` (nan = 1), `space` (right-anterior-superior/RAS,
+ *   left-anterior-superior/LAS (read as RAS, x negated),
+ *   left-posterior-superior/LPS, scanner-xyz, 3D-right-handed,
+ *   3D-left-handed), `space dimension` (3), `space directions` (the
+ *   index-to-world matrix, kept whole: see vrc_volume_geometry; each
+ *   vector's length is also the axis spacing), `space origin`, `byte skip`
+ *   (-1 = data ends the file, raw only; for gzip and bzip2 it skips
+ *   decompressed bytes), `line skip`, `data file` in its three forms: one
+ *   file name (relative to the header's folder, or absolute), `LIST
+ *   [subdim]` with the names on the lines that follow, and the printf form
+ *   `name%03d.raw min max step [subdim]` (exactly one %d conversion, %0Nd
+ *   and %Nd allowed, %% a literal %; step may be negative). subdim is the
+ *   dimension each file holds (default 2: one slice a file, or 3 for a
+ *   single file); line skip, byte skip and the encoding apply to each
+ *   file. Other standard fields are accepted and ignored; an unknown
+ *   field, a repeated field or a malformed value is an error naming the
+ *   line.
  * - MetaImage (`.mha` with `ElementDataFile = LOCAL`, `.mhd` with a data
  *   file name). Keys: ObjectType (Image), NDims (3), DimSize, ElementType
  *   (MET_UCHAR, MET_CHAR, MET_USHORT, MET_SHORT, MET_UINT, MET_INT,
  *   MET_FLOAT, MET_DOUBLE), ElementSpacing (ElementSize if no spacing),
- *   BinaryDataByteOrderMSB / ElementByteOrderMSB, BinaryData (True only),
- *   CompressedData (zlib) with optional CompressedDataSize, HeaderSize
- *   (-1 = data ends the file), ElementNumberOfChannels (1 only),
- *   ElementDataFile (LOCAL or one file name; lists are refused). Other keys
- *   are ignored.
+ *   TransformMatrix (also Rotation, Orientation: values 3a..3a+2 are the
+ *   direction of index axis a, as ITK reads them), Offset (also Position,
+ *   Origin: voxel (0, 0, 0)), AnatomicalOrientation (checked, not used:
+ *   the matrix places the voxels, as in ITK), BinaryDataByteOrderMSB /
+ *   ElementByteOrderMSB, BinaryData (True only), CompressedData (zlib)
+ *   with optional CompressedDataSize (when it disagrees with the bytes
+ *   that follow, the stream is decoded to its end with a warning, see
+ *   vrc_volume_load_warning), HeaderSize (-1 = data ends the file),
+ *   ElementNumberOfChannels (1 only), ElementDataFile (LOCAL or one file
+ *   name; lists are refused). The world is LPS (ITK's). Other keys are
+ *   ignored.
  * - raw: headerless voxels, x fastest; the options give dims, type,
  *   byte order, header offset and spacing. The file size must equal
  *   header offset + voxel bytes exactly.
@@ -36,7 +55,14 @@
  *
  * Default window (when opts->window is 0, 0): 0..255 for u8 files, the
  * data's min..max for every other type (u16 included: 16-bit scans rarely
- * fill 0..65535). A constant volume gets min..min+1.
+ * fill 0..65535). A constant volume gets min..min+1. With
+ * VRC_VOLUME_LOAD_AUTO_WINDOW: the 1st..99th percentiles.
+ *
+ * Orientation: NRRD `space directions`/`space origin` and MetaImage
+ * TransformMatrix/Offset become the volume's geometry
+ * (vrc_volume_get_geometry), in the file's space (RAS, LPS or unknown); a
+ * MetaImage without them keeps the centred default box, in LPS. A raw file
+ * has no orientation: the default convention of vrc_volume_desc.
  */
 #ifndef VRC_VOLUME_FILE_H
 #define VRC_VOLUME_FILE_H
@@ -133,13 +159,17 @@ VRC_API vrc_result vrc_volume_load_options_init(vrc_volume_load_options *opts,
  *  vrc_volume_free; on failure *out is NULL and vrc_error_message() names
  *  the file, the line or key, and what is wrong.
  *
+ *  Compressed data is decoded into a buffer of the declared size and no
+ *  more: a stream holding more is an error once the buffer is full.
+ *
  *  Errors: VRC_EINVAL (NULL, bad options, raw without type or dims),
  *  VRC_EVERSION, VRC_EIO (a file cannot be opened or read), VRC_EFORMAT
  *  (malformed header, truncated or surplus data, corrupt compressed data,
- *  non-finite voxels), VRC_EUNSUPPORTED (valid but not handled: dimension
- *  other than 3, an axis of 1 voxel, 64-bit integers, ASCII/bzip2
- *  encodings, several data files, compressed data in a build without
- *  zlib), VRC_ELIMIT (more than max_voxels), VRC_ENOMEM.
+ *  non-finite voxels, a singular orientation matrix, data files that do
+ *  not add up to the sizes), VRC_EUNSUPPORTED (valid but not handled:
+ *  dimension other than 3, an axis of 1 voxel, 64-bit integers, hex
+ *  encoding, MetaImage file lists, compressed data in a build without
+ *  zlib or libbz2), VRC_ELIMIT (more than max_voxels), VRC_ENOMEM.
  *  Threading: any thread. */
 VRC_API vrc_result vrc_volume_load(vrc_volume **out, const char *path,
                                    const vrc_volume_load_options *opts);
