@@ -182,8 +182,11 @@ vrc_result vrc__percentiles_of(uint32_t type, const void *voxels, size_t count, 
                                size_t n, double *values)
 {
     size_t levels = type == VRC_VOXEL_U8 ? 256 : 65536, i, k;
-    uint64_t *hist = (uint64_t *)vrc__calloc(levels, sizeof(uint64_t));
+    uint64_t *hist;
     double lo = 0, width = 1;
+    if (type != VRC_VOXEL_U8 && type != VRC_VOXEL_U16 && type != VRC_VOXEL_F32)
+        return vrc__error(VRC_EINTERNAL, "vrc_volume_percentiles: voxel type %u", (unsigned)type);
+    hist = (uint64_t *)vrc__calloc(levels, sizeof(uint64_t));
     if (!hist) return vrc__error(VRC_ENOMEM, "vrc_volume_percentiles: out of memory");
     if (type == VRC_VOXEL_U8) {
         const uint8_t *u = (const uint8_t *)voxels;

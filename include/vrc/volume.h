@@ -27,10 +27,12 @@ typedef enum vrc_voxel_type {
  *  Layout: x varies fastest, then y, then z; voxel (x, y, z) is at index
  *  x + dims[0] * (y + dims[1] * z), with no padding.
  *
- *  World space: voxel centres lie on a grid with the given spacing,
- *  centred on the origin, so voxel (x, y, z) sits at
- *  ((x - (dims[0]-1)/2) * spacing[0], ...). The volume's box spans the
- *  voxel centres, where trilinear interpolation is defined.
+ *  World space (the default convention): voxel centres lie on a grid with
+ *  the given spacing, centred on the origin, so voxel (x, y, z) sits at
+ *  ((x - (dims[0]-1)/2) * spacing[0], ...). vrc_volume_set_geometry
+ *  places them otherwise (flipped, permuted, oblique, off the origin). The
+ *  volume's box spans the voxel centres, where trilinear interpolation is
+ *  defined.
  *
  *  Densities: a voxel value v maps to the density
  *  clamp((v - window[0]) / (window[1] - window[0]), 0, 1). The cache
