@@ -59,6 +59,7 @@ typedef struct mha_header {
     char data_file[MAX_VALUE];
     int n_transform, n_offset;
     double transform[9], offset[3];
+    int has_anat, anat_axis[3], anat_sign[3]; /* AnatomicalOrientation, in LPS */
 } mha_header;
 
 static int key_index(const char *s, size_t n)
@@ -250,19 +251,21 @@ static vrc_result parse_key(mha_header *h, int k, const char *v)
             if (!isfinite(h->offset[i])) return fail(h, "must be finite", name);
         return VRC_OK;
     case K_ANATOMICAL: {
-        /* informative only: ITK and VTK place the voxels by TransformMatrix
-         * and Offset in LPS, and so does vrc; say when it looks wrong */
-        static const char *const pairs[3] = { "RL", "AP", "SI" };
+        /* ITK's codes name the side each index axis runs *from*: RAI is
+         * x toward L, y toward P, z toward S, the identity in LPS */
+        static const char letters[] = "RLAPIS";
         int used[3] = { 0, 0, 0 }, ok = strlen(v) == 3;
         for (i = 0; ok && i < 3; i++) {
-            int p, found = 0;
-            for (p = 0; p < 3; p++)
-                if (strchr(pairs[p], v[i] & ~0x20) && v[i]) {
-                    found = !used[p];
-                    used[p] = 1;
-                }
-            ok = found;
+            const char *at = v[i] ? strchr(letters, v[i] & ~0x20) : NULL;
+            int k = at ? (int)(at - letters) : -1;
+            ok = k >= 0 && !used[k / 2];
+            if (ok) {
+                used[k / 2] = 1;
+                h->anat_axis[i] = k / 2;
+                h->anat_sign[i] = k % 2 ? -1 : 1;
+            }
         }
+        h->has_anat = ok;
         if (!ok)
             vrc__load_warn("%s: MetaImage line %d: AnatomicalOrientation '%.20s' is not three of R/L, A/P, "
                            "S/I; ignored", h->lo->name, h->line, v);
@@ -332,16 +335,34 @@ static vrc_result check_header(mha_header *h, vrc__vdesc *d)
     }
     /* ITK's world is LPS. TransformMatrix holds the direction of index
      * axis a in its values 3a..3a+2 (ITK's MetaImageIO reads it so), scaled
-     * here by the spacing; Offset is where voxel (0, 0, 0) lies. */
+     * here by the spacing; Offset is where voxel (0, 0, 0) lies. Without a
+     * matrix, AnatomicalOrientation gives the axes' directions. */
     d->space = VRC_SPACE_LPS;
-    if (h->seen & ((1u << K_TRANSFORM) | (1u << K_OFFSET))) {
+    if ((h->seen & (1u << K_TRANSFORM)) && h->has_anat) {
+        /* both: the matrix rules (as in ITK); say when the code disagrees */
+        int agree = 1, i;
+        for (a = 0; a < 3; a++) {
+            const double *c = h->transform + 3 * a;
+            int big = 0;
+            for (i = 1; i < 3; i++)
+                if (fabs(c[i]) > fabs(c[big])) big = i;
+            if (big != h->anat_axis[a] || (c[big] > 0) != (h->anat_sign[a] > 0)) agree = 0;
+        }
+        if (!agree)
+            vrc__load_warn("%s: MetaImage lines %d and %d: AnatomicalOrientation disagrees with TransformMatrix; "
+                           "the matrix places the voxels", name, h->line_of[K_ANATOMICAL], h->line_of[K_TRANSFORM]);
+    }
+    if (h->seen & ((1u << K_TRANSFORM) | (1u << K_OFFSET)) || h->has_anat) {
         int i;
         d->has_geometry = 1;
         for (a = 0; a < 3; a++) {
             double sp = d->spacing[a] > 0 ? d->spacing[a] : 1.0;
-            for (i = 0; i < 3; i++)
-                d->directions[3 * a + i] =
-                    ((h->seen & (1u << K_TRANSFORM)) ? h->transform[3 * a + i] : (double)(a == i)) * sp;
+            for (i = 0; i < 3; i++) {
+                double u = (double)(a == i);
+                if (h->seen & (1u << K_TRANSFORM)) u = h->transform[3 * a + i];
+                else if (h->has_anat) u = h->anat_axis[a] == i ? (double)h->anat_sign[a] : 0.0;
+                d->directions[3 * a + i] = u * sp;
+            }
             d->origin[a] = (h->seen & (1u << K_OFFSET)) ? h->offset[a] : 0.0;
         }
     }

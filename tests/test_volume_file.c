@@ -1028,25 +1028,43 @@ static void test_orientation_fields(void)
                 VRC_EUNSUPPORTED, "space dimension");
 
     /* MetaImage: TransformMatrix's values 3a..3a+2 are index axis a, scaled
-     * by ElementSpacing; Offset is voxel (0, 0, 0); the world is LPS */
+     * by ElementSpacing; Offset is voxel (0, 0, 0); the world is LPS.
+     * AnatomicalOrientation names the side each axis runs from (ITK's RAI
+     * is the identity); it gives the axes when there is no matrix. */
     {
-        const double dir[9] = { 0, -0.5, 0, 1, 0, 0, 0, 0, 2.5 }, origin[3] = { -7, 8.5, 9 };
-        b = mha_file("u8", 0, dims, "");
-        {
+        static const struct {
+            const char *keys, *warning;
+            double dir[9], origin[3];
+        } cases[] = {
+            { "Rotation = 0 -1 0 1 0 0 0 0 1\nPosition = -7 8.5 9\nAnatomicalOrientation = PRI\n", NULL,
+              { 0, -0.5, 0, 1, 0, 0, 0, 0, 2.5 }, { -7, 8.5, 9 } },
+            { "Rotation = 0 -1 0 1 0 0 0 0 1\nPosition = -7 8.5 9\nAnatomicalOrientation = RAI\n",
+              "disagrees with TransformMatrix", { 0, -0.5, 0, 1, 0, 0, 0, 0, 2.5 }, { -7, 8.5, 9 } },
+            { "AnatomicalOrientation = LAS\n", NULL, { -0.5, 0, 0, 0, 1, 0, 0, 0, -2.5 }, { 0, 0, 0 } },
+            { "Origin = 1 2 3\nAnatomicalOrientation = SPR\n", NULL, { 0, 0, -0.5, 0, -1, 0, 2.5, 0, 0 },
+              { 1, 2, 3 } },
+        };
+        size_t k;
+        for (k = 0; k < sizeof cases / sizeof cases[0]; k++) {
             /* mha_file writes an identity and a zero Offset: replace them */
-            unsigned char *t = (unsigned char *)strstr((char *)b.p, "TransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset = 0 0 0\n");
+            const char *plain = "TransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset = 0 0 0\n";
             buf c = { NULL, 0 };
-            size_t head = (size_t)(t - b.p), skip = strlen("TransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset = 0 0 0\n");
+            unsigned char *t;
+            size_t head, skip = strlen(plain);
+            b = mha_file("u8", 0, dims, "");
+            t = (unsigned char *)strstr((char *)b.p, plain);
+            head = (size_t)(t - b.p);
             buf_add(&c, b.p, head);
-            buf_str(&c, "Rotation = 0 -1 0 1 0 0 0 0 1\nPosition = -7 8.5 9\nAnatomicalOrientation = RAI\n");
+            buf_str(&c, cases[k].keys);
             buf_add(&c, b.p + head + skip, b.n - head - skip);
             CHECK_OK(load_mem(&v, &c, NULL));
-            check_geometry(v, VRC_SPACE_LPS, dir, origin);
-            CHECK(strcmp(vrc_volume_load_warning(), "") == 0);
+            check_geometry(v, VRC_SPACE_LPS, cases[k].dir, cases[k].origin);
+            if (cases[k].warning) CHECK(strstr(vrc_volume_load_warning(), cases[k].warning) != NULL);
+            else CHECK(strcmp(vrc_volume_load_warning(), "") == 0);
             vrc_volume_free(v);
             free(c.p);
+            free(b.p);
         }
-        free(b.p);
     }
     {
         buf c = { NULL, 0 };

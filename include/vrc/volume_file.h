@@ -34,8 +34,10 @@
  *   MET_FLOAT, MET_DOUBLE), ElementSpacing (ElementSize if no spacing),
  *   TransformMatrix (also Rotation, Orientation: values 3a..3a+2 are the
  *   direction of index axis a, as ITK reads them), Offset (also Position,
- *   Origin: voxel (0, 0, 0)), AnatomicalOrientation (checked, not used:
- *   the matrix places the voxels, as in ITK), BinaryDataByteOrderMSB /
+ *   Origin: voxel (0, 0, 0)), AnatomicalOrientation (ITK's code of the
+ *   side each axis runs from, RAI = the identity: it gives the axes when
+ *   there is no TransformMatrix; with one, the matrix places the voxels, as
+ *   in ITK, and a disagreement is a warning), BinaryDataByteOrderMSB /
  *   ElementByteOrderMSB, BinaryData (True only), CompressedData (zlib)
  *   with optional CompressedDataSize (when it disagrees with the bytes
  *   that follow, the stream is decoded to its end with a warning, see

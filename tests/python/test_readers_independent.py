@@ -174,6 +174,28 @@ def test_simpleitk_direction_and_origin(tmp_path):
         np.testing.assert_allclose(world, back.TransformIndexToPhysicalPoint(idx), atol=1e-9)
 
 
+@pytest.mark.parametrize("direction", [(1, 0, 0, 0, 1, 0, 0, 0, 1), (-1, 0, 0, 0, 1, 0, 0, 0, -1),
+                                       (0, 1, 0, 0, 0, -1, 1, 0, 0)])
+def test_simpleitk_anatomical_orientation_alone(tmp_path, direction):
+    """SimpleITK writes AnatomicalOrientation beside TransformMatrix; with
+    the matrix taken out, the code alone gives the same axes."""
+    img = sitk.GetImageFromArray(sample("uint8"))
+    img.SetSpacing((0.5, 1.0, 2.0))
+    img.SetDirection(direction)
+    path = str(tmp_path / "ao.mha")
+    sitk.WriteImage(img, path)
+    blob = open(path, "rb").read()
+    head, data = blob.split(b"ElementDataFile = LOCAL\n", 1)
+    lines = [line for line in head.decode().splitlines() if not line.startswith("TransformMatrix")]
+    assert any(line.startswith("AnatomicalOrientation") for line in lines)
+    with open(path, "wb") as f:
+        f.write(("\n".join(lines) + "\nElementDataFile = LOCAL\n").encode() + data)
+    got = run_dump(path)
+    want = np.array(direction, dtype=float).reshape(3, 3) * np.array([0.5, 1.0, 2.0])
+    np.testing.assert_allclose(got["directions"], want, atol=1e-12)
+    assert got["warnings"] == []
+
+
 def test_simpleitk_stale_compressed_size(tmp_path):
     """A compressed .mhd/.zraw whose CompressedDataSize is wrong: read to the
     end of the zlib stream, with a warning, voxels as SimpleITK wrote them."""
