@@ -67,7 +67,7 @@ def _voxels_for_vrc(array):
     raise TypeError("Volume voxels of %s are not taken; vrc takes %s" % (dt.name, _ACCEPTED))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # an array field: compare its parts yourself
 class Geometry:
     """Where a volume's voxels lie: world = origin + directions @ (x, y, z)
     for voxel (x, y, z), so column a of the 3x3 `directions` is the world
