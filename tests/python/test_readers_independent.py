@@ -136,16 +136,20 @@ def test_pynrrd_space_directions(tmp_path, dtype, space):
 
 @pytest.mark.parametrize("dtype", TYPES)
 @pytest.mark.parametrize("endian", ["<", ">"])
-def test_pynrrd_bzip2_and_ascii(tmp_path, dtype, endian):
+@pytest.mark.parametrize("encoding", ["bzip2", "ascii"])
+def test_pynrrd_bzip2_and_ascii(tmp_path, dtype, endian, encoding):
     """bzip2 and ASCII NRRDs as pynrrd writes them, read as pynrrd reads them."""
     data = sample(dtype)
     stored = data.astype(data.dtype.newbyteorder(endian))
-    for encoding in ("bzip2", "ascii"):
-        path = str(tmp_path / ("vol-%s.nrrd" % encoding))
-        nrrd.write(path, stored, {"encoding": encoding, "spacings": [0.5, 1.25, 2.0]}, index_order="C")
-        back, _ = nrrd.read(path, index_order="C")
-        np.testing.assert_array_equal(back, data)
-        check(run_dump(path), back, [0.5, 1.25, 2.0])
+    path = str(tmp_path / ("vol-%s.nrrd" % encoding))
+    nrrd.write(path, stored, {"encoding": encoding, "spacings": [0.5, 1.25, 2.0]}, index_order="C")
+    back, _ = nrrd.read(path, index_order="C")
+    np.testing.assert_array_equal(back, data)
+    if encoding == "bzip2":
+        r = subprocess.run([DUMP, path], capture_output=True, text=True)
+        if r.returncode != 0 and "libbz2, which this build lacks" in r.stderr:
+            pytest.skip("this libvrc was built without libbz2 (it says so: %s)" % r.stderr.strip())
+    check(run_dump(path), back, [0.5, 1.25, 2.0])
 
 
 def test_simpleitk_direction_and_origin(tmp_path):

@@ -564,8 +564,9 @@ class Volume(_Handle):
     def __repr__(self):
         if self.closed:
             return "<vrc.Volume closed>"
-        return "<vrc.Volume dims=%s %s spacing=%s window=%s>" % (
-            self.dims, self.dtype, self.spacing, self.window)
+        space = self.geometry.space if has("vrc_volume_get_geometry") else "unknown"
+        return "<vrc.Volume dims=%s %s spacing=%s window=%s space=%s>" % (
+            self.dims, self.dtype, self.spacing, self.window, space)
 
 
 def _fspath(path):
