@@ -424,7 +424,10 @@ class Volume(_Handle):
         """Load a NRRD (.nrrd/.nhdr), MetaImage (.mha/.mhd) or raw file
         (vrc_volume_load). Raw files need `raw_type` ("u8", "i16", ... or a
         numpy dtype) and `raw_dims` (X, Y, Z). `spacing` (x, y, z) and
-        `window` override the file's. Raises vrc.Unsupported when the loaded
+        `window` override the file's; window="auto" takes the 1st and 99th
+        percentiles. The file's orientation becomes the volume's
+        :attr:`geometry`; what the file got wrong but was read anyway is in
+        `load_warning` and issued as a :class:`VolumeFileWarning`. Raises vrc.Unsupported when the loaded
         library has no file support."""
         if not has("vrc_volume_load"):
             raise _missing("vrc_volume_load")

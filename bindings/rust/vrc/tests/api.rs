@@ -280,3 +280,48 @@ fn geometry_and_named_views() {
     assert_eq!(p, vec![0.0, 110.0, 230.0]);
     assert_eq!(vrc::volume_load_warning(), "");
 }
+
+/// A zlib stream of stored (uncompressed) deflate blocks, so the test needs
+/// no compressor.
+fn zlib_stored(data: &[u8]) -> Vec<u8> {
+    let mut out = vec![0x78, 0x01];
+    let chunks: Vec<&[u8]> = data.chunks(65535).collect();
+    for (i, c) in chunks.iter().enumerate() {
+        out.push(if i + 1 == chunks.len() { 1 } else { 0 });
+        let n = c.len() as u16;
+        out.extend_from_slice(&n.to_le_bytes());
+        out.extend_from_slice(&(!n).to_le_bytes());
+        out.extend_from_slice(c);
+    }
+    let (mut a, mut b) = (1u32, 0u32);
+    for &x in data {
+        a = (a + x as u32) % 65521;
+        b = (b + a) % 65521;
+    }
+    out.extend_from_slice(&((b << 16) | a).to_be_bytes());
+    out
+}
+
+/// A MetaImage whose CompressedDataSize is stale loads, with a warning; the
+/// window can come from the percentiles.
+#[test]
+fn stale_compressed_size_warns_and_auto_window() {
+    let voxels: Vec<u8> = (0..5 * 4 * 3).map(|i| (i * 4) as u8).collect();
+    let mut file = b"ObjectType = Image\nNDims = 3\nDimSize = 5 4 3\nElementType = MET_UCHAR\n\
+CompressedData = True\nCompressedDataSize = 7\nElementDataFile = LOCAL\n"
+        .to_vec();
+    let z = zlib_stored(&voxels);
+    file.extend_from_slice(&z);
+    let opts = vrc::VolumeLoadOptions { auto_window: true, ..Default::default() };
+    match Volume::load_memory(&file, &opts) {
+        Ok(v) => {
+            assert!(vrc::volume_load_warning().contains("CompressedDataSize"), "{}", vrc::volume_load_warning());
+            assert_eq!(v.voxels::<u8>().unwrap(), &voxels[..]);
+            assert_eq!(v.geometry().space, vrc::Space::Lps);
+            // 60 voxels 0, 4, ..., 236: the 1st percentile is 0, the 99th 236
+            assert_eq!(v.window(), [0.0, 236.0]);
+        }
+        // a build without zlib says so
+        Err(e) => assert!(e.to_string().contains("zlib"), "{}", e),
+    }
+}
