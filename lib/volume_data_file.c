@@ -7,7 +7,7 @@
  * the file, or a voxel value, in the message would tell it. So once the
  * file is open, a failure names the header, its line and the data file,
  * and why in general terms, but never a size or a value. */
-#include "volume_file_internal.h"
+#include "volume_read.h"
 
 vrc_result vrc__data_file_error(vrc_result rc, const char *header, const char *format, int line,
                                 const char *path)

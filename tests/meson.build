@@ -59,7 +59,7 @@ test('readme_example', python3,
 # VRC_VOLUME_DUMP).
 files_test_args = []
 files_test_deps = [vrc_dep, m_dep]
-foreach d : [[zlib_dep, 'VRC_TEST_HAVE_ZLIB'], [cjson_dep, 'VRC_TEST_HAVE_CJSON'],
+foreach d : [[zlib_dep, 'VRC_TEST_HAVE_ZLIB'], [bzip2_dep, 'VRC_TEST_HAVE_BZIP2'], [cjson_dep, 'VRC_TEST_HAVE_CJSON'],
              [expat_dep, 'VRC_TEST_HAVE_EXPAT']]
   if d[0].found()
     files_test_args += '-D' + d[1] + '=1'
@@ -68,11 +68,17 @@ endforeach
 if zlib_dep.found()
   files_test_deps += zlib_dep
 endif
+if bzip2_dep.found()
+  files_test_deps += bzip2_dep
+endif
 test_volume_file_exe = executable('test_volume_file', 'test_volume_file.c',
   dependencies : files_test_deps, include_directories : inc, c_args : files_test_args)
 test('test_volume_file', test_volume_file_exe, suite : 'unit', env : test_env, timeout : 120)
 test('test_volume_file_data', test_volume_file_exe, args : ['--data'], suite : 'unit',
      env : test_env, timeout : 120)
+test('test_orientation', executable('test_orientation', 'test_orientation.c',
+  dependencies : [vrc_dep, m_dep], include_directories : inc),
+  suite : 'unit', env : test_env, timeout : 120)
 test_tf_file_exe = executable('test_tf_file', 'test_tf_file.c',
   dependencies : files_test_deps, include_directories : inc, c_args : files_test_args)
 test('test_tf_file', test_tf_file_exe, suite : 'unit', env : test_env, timeout : 120)
@@ -97,7 +103,7 @@ exr_export = executable('exr_export', 'tools/exr_export.c', dependencies : [vrc_
 
 # the vrc command line, end to end (suite 'cli'): tests/cli/test_cli.py
 cli_test_args = [files('cli/test_cli.py'), vrc_cli]
-foreach d : [[exr_dep, '--exr'], [cjson_dep, '--json'], [expat_dep, '--xml'], [zlib_dep, '--zlib']]
+foreach d : [[exr_dep, '--exr'], [cjson_dep, '--json'], [expat_dep, '--xml'], [zlib_dep, '--zlib'], [bzip2_dep, '--bzip2']]
   if d[0].found()
     cli_test_args += d[1]
   endif

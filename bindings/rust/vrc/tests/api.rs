@@ -276,3 +276,78 @@ fn read_ray_matches_the_stats() {
         assert_eq!(cache.read_ray(cache.width(), 0).unwrap_err().code(), vrc::ErrorCode::InvalidArgument);
     }
 }
+
+/// Orientation: a geometry set and read back, the volume's centre, and a
+/// named view that looks at the front of a RAS volume from +y.
+#[test]
+fn geometry_and_named_views() {
+    let voxels: Vec<u8> = (0..4 * 3 * 2).map(|i| i as u8 * 10).collect();
+    let mut v = Volume::new(&voxels, [4, 3, 2], &vrc::VolumeOptions::default()).unwrap();
+    let g0 = v.geometry();
+    assert_eq!(g0.space, vrc::Space::Unknown);
+    assert_eq!(g0.directions, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+    assert_eq!(g0.origin, [-1.5, -1.0, -0.5]);
+    let g = vrc::Geometry {
+        space: vrc::Space::Ras,
+        directions: [[0.0, 2.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 0.5]],
+        origin: [10.0, 20.0, 30.0],
+    };
+    v.set_geometry(&g).unwrap();
+    assert_eq!(v.geometry(), g);
+    assert_eq!(v.spacing(), [2.0, 1.0, 0.5]);
+    let c = v.center();
+    assert!((c[0] - 9.0).abs() < 1e-12 && (c[1] - 23.0).abs() < 1e-12 && (c[2] - 30.25).abs() < 1e-12);
+    let singular = vrc::Geometry { directions: [[1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 1.0]], ..g };
+    assert!(v.set_geometry(&singular).is_err());
+    let cam = vrc::Camera::view(&v, vrc::View::Anterior, 1.0, &vrc::CameraOptions::default()).unwrap();
+    let (eye, forward) = cam.eye();
+    assert!(eye[1] > c[1] && forward[1] < -0.999, "anterior looks from +y: {:?} {:?}", eye, forward);
+    let p = v.percentiles(&[0.0, 0.5, 1.0]).unwrap();
+    assert_eq!(p, vec![0.0, 110.0, 230.0]);
+    assert_eq!(vrc::volume_load_warning(), "");
+}
+
+/// A zlib stream of stored (uncompressed) deflate blocks, so the test needs
+/// no compressor.
+fn zlib_stored(data: &[u8]) -> Vec<u8> {
+    let mut out = vec![0x78, 0x01];
+    let chunks: Vec<&[u8]> = data.chunks(65535).collect();
+    for (i, c) in chunks.iter().enumerate() {
+        out.push(if i + 1 == chunks.len() { 1 } else { 0 });
+        let n = c.len() as u16;
+        out.extend_from_slice(&n.to_le_bytes());
+        out.extend_from_slice(&(!n).to_le_bytes());
+        out.extend_from_slice(c);
+    }
+    let (mut a, mut b) = (1u32, 0u32);
+    for &x in data {
+        a = (a + x as u32) % 65521;
+        b = (b + a) % 65521;
+    }
+    out.extend_from_slice(&((b << 16) | a).to_be_bytes());
+    out
+}
+
+/// A MetaImage whose CompressedDataSize is stale loads, with a warning; the
+/// window can come from the percentiles.
+#[test]
+fn stale_compressed_size_warns_and_auto_window() {
+    let voxels: Vec<u8> = (0..5 * 4 * 3).map(|i| (i * 4) as u8).collect();
+    let mut file = b"ObjectType = Image\nNDims = 3\nDimSize = 5 4 3\nElementType = MET_UCHAR\n\
+CompressedData = True\nCompressedDataSize = 7\nElementDataFile = LOCAL\n"
+        .to_vec();
+    let z = zlib_stored(&voxels);
+    file.extend_from_slice(&z);
+    let opts = vrc::VolumeLoadOptions { auto_window: true, ..Default::default() };
+    match Volume::load_memory(&file, &opts) {
+        Ok(v) => {
+            assert!(vrc::volume_load_warning().contains("CompressedDataSize"), "{}", vrc::volume_load_warning());
+            assert_eq!(v.voxels::<u8>().unwrap(), &voxels[..]);
+            assert_eq!(v.geometry().space, vrc::Space::Lps);
+            // 60 voxels 0, 4, ..., 236: the 1st percentile is 0, the 99th 236
+            assert_eq!(v.window(), [0.0, 236.0]);
+        }
+        // a build without zlib says so
+        Err(e) => assert!(e.to_string().contains("zlib"), "{}", e),
+    }
+}

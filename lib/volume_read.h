@@ -1,14 +1,18 @@
-/* lib/volume_file_internal.h - shared by the volume readers
- * (volume_file.c, volume_nrrd.c, volume_metaimage.c, volume_raw.c). */
-#ifndef VRC_VOLUME_FILE_INTERNAL_H
-#define VRC_VOLUME_FILE_INTERNAL_H
+/* lib/volume_read.h - what the volume readers (volume_nrrd.c,
+ * volume_metaimage.c, volume_raw.c) and the dispatcher (volume_file.c)
+ * share; implemented in volume_read.c. */
+#ifndef VRC_VOLUME_READ_H
+#define VRC_VOLUME_READ_H
 
 #include "internal.h"
 #include "volume_file.h"
 
+#include <stdio.h>
+
 /* Options with defaults filled in. */
 typedef struct vrc__vload {
     uint32_t format;
+    uint32_t flags;          /* VRC_VOLUME_LOAD_* */
     uint32_t raw_type;
     int raw_big;
     int32_t raw_dims[3];
@@ -26,6 +30,13 @@ typedef struct vrc__vdesc {
     int big_endian;
     int32_t dims[3];
     double spacing[3];       /* 0 = 1 */
+    /* Orientation from the header: the world space (a vrc_space), and,
+     * when has_geometry, the index-to-world matrix (columns, spacing
+     * included) and the world position of voxel (0, 0, 0). */
+    uint32_t space;
+    int has_geometry;
+    double directions[9];
+    double origin[3];
 } vrc__vdesc;
 
 /* Bytes of one voxel of a vrc_file_voxel_type; 0 if unknown. */
@@ -41,6 +52,13 @@ vrc_result vrc__vdesc_bytes(const vrc__vload *lo, const vrc__vdesc *d, size_t *n
 vrc_result vrc__volume_from_bytes(vrc_volume **out, const vrc__vload *lo, const vrc__vdesc *d,
                                   const void *bytes, size_t nbytes, void *owned);
 
+/* The result of reading a detached data file, with a message that names
+ * `header` (format and line) and `path` but no size or voxel value of the
+ * data file (volume_data_file.c). VRC_EIO and VRC_EUNSUPPORTED keep
+ * theirs. */
+vrc_result vrc__data_file_error(vrc_result rc, const char *header, const char *format, int line,
+                                const char *path);
+
 /* Read a whole file; VRC_ELIMIT past max_bytes, VRC_EIO naming it. */
 vrc_result vrc__read_file(const char *path, uint64_t max_bytes, unsigned char **data,
                           size_t *size);
@@ -51,39 +69,15 @@ char *vrc__path_join(const char *dir, const char *name);
 /* The folder of a path ("." if none); malloc'd. */
 char *vrc__path_dir(const char *path);
 
-/* Decompress zlib or gzip data (detected from its header) into exactly
- * dst_size bytes after discarding the first `skip` decompressed bytes.
- * The stream must end there. VRC_EUNSUPPORTED without zlib. */
-vrc_result vrc__inflate_exact(const char *name, const unsigned char *src, size_t src_size,
-                              uint64_t skip, unsigned char *dst, size_t dst_size);
-
 /* Case-insensitive equality of a string and [s, s + n). */
 int vrc__strn_ieq(const char *s, size_t n, const char *lit);
 
-/* The parsers: `data` is a whole header file (NRRD, MetaImage) or the raw
- * voxels with their header bytes. */
-vrc_result vrc__volume_parse_nrrd(vrc_volume **out, const unsigned char *data, size_t size,
-                                  const vrc__vload *lo);
-vrc_result vrc__volume_parse_metaimage(vrc_volume **out, const unsigned char *data, size_t size,
-                                       const vrc__vload *lo);
-vrc_result vrc__volume_parse_raw(vrc_volume **out, const unsigned char *data, size_t size,
-                                 const vrc__vload *lo);
-
-/* VRC_ELIMIT unless raw_header_bytes + need fits in 64 bits and in a
- * size_t (a header near 2^64 would otherwise wrap the size check). */
-vrc_result vrc__raw_header_fits(const vrc__vload *lo, size_t need);
-
-/* The result of reading a detached data file, with a message that names
- * `header` (format and line) and `path` but no size or voxel value of the
- * data file (volume_data_file.c). VRC_EIO and VRC_EUNSUPPORTED keep
- * theirs. */
-vrc_result vrc__data_file_error(vrc_result rc, const char *header, const char *format, int line,
-                                const char *path);
-
-/* Looks like a MetaImage header: its first key is a MetaImage key. */
-int vrc__looks_like_metaimage(const unsigned char *data, size_t size);
+/* Warnings of the current load (what a file got wrong that vrc read
+ * anyway): cleared when a load starts, read with vrc_volume_load_warning. */
+void vrc__load_warning_clear(void);
+void vrc__load_warn(const char *fmt, ...) VRC__PRINTF(1, 2);
 
 /* Slack allowed for headers when reading whole files. */
 #define VRC__HEADER_SLACK ((uint64_t)1 << 26)
 
-#endif /* VRC_VOLUME_FILE_INTERNAL_H */
+#endif /* VRC_VOLUME_READ_H */
