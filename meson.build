@@ -17,6 +17,15 @@ ver = meson.project_version().split('.')
 add_project_arguments(cc.get_supported_arguments(['-ffp-contract=off', '-fno-math-errno']),
                       language : 'c')
 
+# Fuzzing builds (clang): instrument everything for libFuzzer's coverage;
+# only fuzz/ links the fuzzer itself.
+if get_option('fuzzing')
+  if cc.get_id() != 'clang'
+    error('-Dfuzzing=true needs clang (CC=clang meson setup ...)')
+  endif
+  add_project_arguments('-fsanitize=fuzzer-no-link', language : 'c')
+endif
+
 m_dep = cc.find_library('m', required : false)
 thread_dep = dependency('threads')
 png_dep = dependency('libpng', required : get_option('png'))
@@ -34,14 +43,9 @@ subdir('lib')
 subdir('cli')
 if get_option('tests')
   subdir('tests')
-  subdir('fuzz') # defines fuzz_targets
-  foreach t : fuzz_targets
-    test('fuzz_' + t,
-         executable('fuzz_' + t + '_replay', 'fuzz/fuzz_' + t + '.c', 'fuzz/replay_driver.c',
-                    dependencies : [vrc_static_dep], c_args : ['-D_POSIX_C_SOURCE=200809L']),
-         args : [meson.project_source_root() / 'fuzz' / 'corpus' / t],
-         suite : 'fuzz', timeout : 300)
-  endforeach
+endif
+if get_option('tests') or get_option('fuzzing')
+  subdir('fuzz') # the corpus replay tests and the libFuzzer executables
 endif
 
 summary({

@@ -7,7 +7,9 @@
 #                     replay, C++/GLM reference, EXR), the sanitizer build,
 #                     Python and Rust; ends with "N passed, N failed"
 #   ./run.sh bench    vrc bench on the CT head of ../shared/data (or procedural)
-#   ./run.sh fuzz     run every fuzz target under libFuzzer for FUZZ_SECONDS each
+#   ./run.sh fuzz [TARGET...]  run the fuzz targets (all, or those named, e.g.
+#                     nrrd; or FUZZ_TARGETS="a b") under libFuzzer with ASan and
+#                     UBSan, FUZZ_SECONDS each (60), FUZZ_JOBS at once (1)
 #   ./run.sh deps     only install what is missing
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -155,6 +157,74 @@ print("installed package OK:", vrc.library_path)'); then
     [ "$failed" -eq 0 ]
 }
 
+# libFuzzer with ASan+UBSan (build-fuzz/): each target for FUZZ_SECONDS,
+# FUZZ_JOBS at a time; new inputs go to build-fuzz/corpus-NAME, crashes to
+# build-fuzz/artifacts-NAME/. A name may be partial ("nrrd").
+run_fuzz() {
+    deps_build
+    apt_install clang libclang-rt-14-dev
+    log "building the libFuzzer targets (build-fuzz/, clang, ASan+UBSan)"
+    CC=clang build build-fuzz -Dfuzzing=true -Dtests=false -Db_sanitize=address,undefined \
+        -Db_lundef=false -Dbuildtype=debugoptimized
+    local all=() want=() t name sel
+    for t in build-fuzz/fuzz/fuzz_*_libfuzzer; do
+        name=${t##*/fuzz_}
+        all+=("${name%_libfuzzer}")
+    done
+    [ ${#all[@]} -gt 0 ] || { echo "no libFuzzer targets were built" >&2; return 1; }
+    # shellcheck disable=SC2206
+    sel=("$@")
+    # shellcheck disable=SC2206
+    [ ${#sel[@]} -gt 0 ] || sel=(${FUZZ_TARGETS:-})
+    if [ ${#sel[@]} -eq 0 ]; then
+        want=("${all[@]}")
+    else
+        for t in "${sel[@]}"; do
+            local found=0
+            for name in "${all[@]}"; do
+                if [ "$name" = "$t" ] || [[ "$name" == *"$t"* ]]; then
+                    want+=("$name")
+                    found=1
+                fi
+            done
+            [ $found -eq 1 ] || { echo "no fuzz target matches '$t' (targets: ${all[*]})" >&2; return 2; }
+        done
+    fi
+    local secs=${FUZZ_SECONDS:-60} jobs=${FUZZ_JOBS:-1} running=0
+    # UBSan findings stop the run like ASan's; a leak is a finding too.
+    export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+    for name in "${want[@]}"; do
+        mkdir -p "build-fuzz/corpus-$name" "build-fuzz/artifacts-$name"
+        log "fuzzing $name for $secs s (log: build-fuzz/fuzz-$name.log)"
+        "build-fuzz/fuzz/fuzz_${name}_libfuzzer" -max_total_time="$secs" -timeout=20 -print_final_stats=1 \
+            -artifact_prefix="build-fuzz/artifacts-$name/" \
+            "build-fuzz/corpus-$name" "fuzz/corpus/$name" >"build-fuzz/fuzz-$name.log" 2>&1 &
+        running=$((running + 1))
+        if [ "$running" -ge "$jobs" ]; then
+            wait -n || true
+            running=$((running - 1))
+        fi
+    done
+    wait || true
+    local bad=0 execs cov ft crashes
+    echo
+    printf '%-18s %10s %8s %8s %s\n' target execs cov ft findings
+    for name in "${want[@]}"; do
+        execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "build-fuzz/fuzz-$name.log" | tail -1)
+        cov=$(grep -Eo 'cov: [0-9]+' "build-fuzz/fuzz-$name.log" | tail -1 | grep -Eo '[0-9]+' || true)
+        ft=$(grep -Eo 'ft: [0-9]+' "build-fuzz/fuzz-$name.log" | tail -1 | grep -Eo '[0-9]+' || true)
+        crashes=$(find "build-fuzz/artifacts-$name" -type f | wc -l)
+        if [ -z "$execs" ] || [ "$crashes" -gt 0 ]; then
+            bad=1
+            printf '%-18s %10s %8s %8s %s\n' "$name" "${execs:-?}" "${cov:-?}" "${ft:-?}" \
+                "FAILED: $crashes input(s) in build-fuzz/artifacts-$name/; see build-fuzz/fuzz-$name.log"
+        else
+            printf '%-18s %10s %8s %8s %s\n' "$name" "$execs" "${cov:-?}" "${ft:-?}" none
+        fi
+    done
+    [ "$bad" -eq 0 ]
+}
+
 case "$cmd" in
 deps)
     deps_test
@@ -182,19 +252,10 @@ bench)
     fi
     ;;
 fuzz)
-    deps_build
-    apt_install clang libclang-rt-14-dev
-    CC=clang build build-fuzz -Dfuzzing=true -Db_sanitize=address,undefined -Db_lundef=false
-    for t in build-fuzz/fuzz/fuzz_*_libfuzzer; do
-        name=${t##*/fuzz_}
-        name=${name%_libfuzzer}
-        log "fuzzing $name for ${FUZZ_SECONDS:-60} s"
-        mkdir -p "build-fuzz/corpus-$name"
-        "$t" -max_total_time="${FUZZ_SECONDS:-60}" "build-fuzz/corpus-$name" "fuzz/corpus/$name"
-    done
+    run_fuzz "${@:2}"
     ;;
 *)
-    sed -n '2,13p' "$0"
+    sed -n '2,15p' "$0"
     exit 2
     ;;
 esac

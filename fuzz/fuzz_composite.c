@@ -1,7 +1,14 @@
 /* fuzz/fuzz_composite.c - determinism and the contract on arbitrary input:
- * the bytes make a small volume, a TF and a view; the cache composite must
- * equal the direct render, and two composites with different thread counts
- * and tilings must hash the same. Any difference aborts. */
+ * the bytes make a small volume, a TF and a view, and pick the storage
+ * (every kind), the encoding, lazy shading and a mix mode; the cache
+ * composite must equal the direct render, and two composites with
+ * different thread counts and tilings must hash the same. Any difference
+ * or failure aborts.
+ *
+ * Header (16 bytes): 0-2 dims, 3 spacing, 4 projection, 5-6 image size,
+ * 7 step, 8 storage, 9 air, 10 termination, 11 azimuth, 12 flags (1 PACKED,
+ * 2 lazy shading), 13 cube resolution, 14 mix mode; then 64 bytes of TF
+ * (16 RGBA entries; tf2 reads them backwards), then the voxels. */
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,10 +33,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     vrc_volume *vol = NULL;
     vrc_camera *cam = NULL;
     vrc_cache *cache = NULL;
-    vrc_tf *tf = NULL;
+    vrc_tf *tf = NULL, *tf2 = NULL;
     vrc_image *a = NULL, *b = NULL;
-    float table[4 * 16];
+    float table[4 * 16], table2[4 * 16];
     uint64_t ha, hb;
+    double azimuth;
     size_t i, nvox;
     int k;
 
@@ -44,10 +52,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     co.width = 1 + data[5] % 24;
     co.height = 1 + data[6] % 24;
     bo.step = 0.25 + (data[7] % 8) * 0.25;
-    bo.storage = (data[8] & 1) ? VRC_STORAGE_NONE : VRC_STORAGE_PRESHADE;
+    bo.storage = data[8] % 4; /* DEFAULT, PRESHADE, REFLECTION_CUBE, NONE */
+    bo.encoding = (data[12] & 1) ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
+    if (data[12] & 2) bo.flags |= VRC_BUILD_LAZY_SHADING;
+    bo.cube_resolution = 2 + data[13] % 31;
+    opts.mix = data[14] % 4;
     bo.air_threshold = (data[9] % 4) * 0.1;
     opts.termination = 0.5 + (data[10] % 6) * 0.1;
-    for (k = 0; k < 64; k++) table[k] = (float)data[16 + k] / 255.0f;
+    azimuth = (double)data[11] * 1.5;
+    for (k = 0; k < 64; k++) {
+        table[k] = (float)data[16 + k] / 255.0f;
+        table2[k] = (float)data[16 + 63 - k] / 255.0f;
+    }
+    /* the voxels follow the header; a short input leaves the rest zero */
     data += 16 + 64;
     size -= 16 + 64;
     nvox = (size_t)d.dims[0] * (size_t)d.dims[1] * (size_t)d.dims[2];
@@ -58,8 +75,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (vrc_volume_create(&vol, vox, nvox, &d) != VRC_OK) abort();
         free(vox);
     }
-    if (vrc_camera_orbit(&cam, vol, (double)data[0 % (size ? size : 1)] * 1.5, 10, 1.0, &co) != VRC_OK) abort();
-    if (vrc_tf_create(&tf, table, 16) != VRC_OK) abort();
+    if (vrc_camera_orbit(&cam, vol, azimuth, 10, 1.0, &co) != VRC_OK) abort();
+    if (vrc_tf_create(&tf, table, 16) != VRC_OK || vrc_tf_create(&tf2, table2, 16) != VRC_OK) abort();
+    if (opts.mix) opts.tf2 = tf2;
     if (vrc_cache_build(&cache, vol, cam, &bo) != VRC_OK) abort();
     if (vrc_image_create(&a, co.width, co.height) != VRC_OK || vrc_image_create(&b, co.width, co.height) != VRC_OK)
         abort();
@@ -85,6 +103,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     vrc_image_free(b);
     vrc_cache_free(cache);
     vrc_tf_free(tf);
+    vrc_tf_free(tf2);
     vrc_camera_free(cam);
     vrc_volume_free(vol);
     return 0;

@@ -141,7 +141,7 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
         if (job->shade_now) vrc__volume_gradient(job->volume, p, sc->grads + 3 * stored);
         stored++;
     }
-    if (job->shade_now)
+    if (job->shade_now && stored) /* a row's first rays may have no arrays yet: no NULL + 0 */
         job->store->encode(&job->store_params, sc->grads, stored, c->shade + first * job->store->bytes_per_sample);
     c->n_samples += stored;
     c->ray_samples[x] = stored;

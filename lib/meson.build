@@ -40,13 +40,18 @@ foreach d : [[png_dep, 'VRC_HAVE_PNG'], [exr_dep, 'VRC_HAVE_EXR'], [zlib_dep, 'V
 endforeach
 
 map_file = meson.current_source_dir() / 'vrc.map'
+lib_link_args = ['-Wl,--version-script=' + map_file]
+# clang leaves the sanitizer runtimes out of shared libraries (the
+# executable brings them), so --no-undefined holds only without them.
+if cc.get_id() != 'clang' or get_option('b_sanitize') == 'none'
+  lib_link_args += '-Wl,--no-undefined'
+endif
 vrc_lib = both_libraries('vrc', lib_sources,
   include_directories : inc,
   c_args : lib_c_args,
   dependencies : lib_deps,
   gnu_symbol_visibility : 'hidden',
-  link_args : cc.get_supported_link_arguments(['-Wl,--version-script=' + map_file,
-                                                '-Wl,--no-undefined']),
+  link_args : cc.get_supported_link_arguments(lib_link_args),
   link_depends : map_file,
   version : abi_version + '.' + ver[1] + '.' + ver[2],
   soversion : abi_version,

@@ -18,7 +18,8 @@ vrc_result vrc__volume_parse_raw(vrc_volume **out, const unsigned char *data, si
     memcpy(d.dims, lo->raw_dims, sizeof d.dims);
     rc = vrc__vdesc_bytes(lo, &d, &need);
     if (rc != VRC_OK) return rc;
-    if ((uint64_t)size != lo->raw_header_bytes + (uint64_t)need)
+    /* header_bytes may be near 2^64: compare without adding to it */
+    if (lo->raw_header_bytes > (uint64_t)size || (uint64_t)size - lo->raw_header_bytes != (uint64_t)need)
         return vrc__error(VRC_EFORMAT,
                           "%s: %zu bytes, but %d x %d x %d %s voxels after a header of %llu bytes "
                           "need %llu",
