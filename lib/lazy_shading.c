@@ -42,7 +42,7 @@ const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *l
 
 vrc_result vrc__lazy_shade_all(const vrc_cache *c)
 {
-    static uint16_t all_visible[257];
+    uint16_t all_visible[257]; /* per call: a static table raced between concurrent saves */
     vrc__composite_job job;
     size_t rays = (size_t)c->width * (size_t)c->height, r;
     const int packed = c->encoding == VRC_ENCODING_PACKED;

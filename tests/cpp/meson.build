@@ -17,7 +17,7 @@ test_reference = executable('test_reference', 'test_reference.cpp',
   link_with : reference_lib,
   dependencies : [vrc_dep, glm_dep],
   override_options : cpp_opts)
-foreach group : ['ml', 'shell', 'aniso', 'options', 'neghip']
+foreach group : ['ml', 'shell', 'aniso', 'options', 'cube', 'neghip']
   test('reference-' + group, test_reference, args : [group],
        suite : 'cpp', env : test_env, timeout : 120)
 endforeach

@@ -251,6 +251,70 @@ constexpr double kCountEps = 1e-6;
 /* The zero-gradient cut-off of the conventions. */
 constexpr double kGradMin = 1e-6;
 
+/* ---- the reflection cube, modelled from its definition (see Shading) ---- */
+
+struct Texel {
+    int axis, u, v;
+};
+
+/* Blinn-Phong terms of direction n (any length > 0), two-sided, clamped. */
+void light_terms(const Shading &sh, const glm::dvec3 &L, const glm::dvec3 &H, const glm::dvec3 &n, double &D,
+                 double &S)
+{
+    const glm::dvec3 N = glm::normalize(n);
+    D = std::min(1.0, sh.ambient + sh.diffuse * std::fabs(glm::dot(N, L)));
+    S = std::min(1.0, sh.specular * std::pow(std::min(1.0, std::fabs(glm::dot(N, H))), sh.shininess));
+}
+
+/* The texel's centre direction on its face. */
+glm::dvec3 texel_direction(const Texel &t, int res)
+{
+    glm::dvec3 d;
+    d[t.axis] = 1.0;
+    d[(t.axis + 1) % 3] = (t.u + 0.5) / res * 2.0 - 1.0;
+    d[(t.axis + 2) % 3] = (t.v + 0.5) / res * 2.0 - 1.0;
+    return d;
+}
+
+/* The in-face texel coordinate (fractional, before flooring) of slope s. */
+double texel_coord(double s, int res) { return (s + 1.0) * 0.5 * res; }
+int texel_clamp(double c, int res) { return glm::clamp(int(std::floor(c)), 0, res - 1); }
+
+/* The texel of gradient g on face `axis`; the candidates a float
+ * implementation may take instead are appended to `alt` when the gradient's
+ * error `gerr` (absolute, per component) can move a coordinate across a
+ * texel edge. */
+Texel texel_on_face(const glm::dvec3 &g, int axis, int res, double gerr, std::vector<Texel> *alt)
+{
+    const int b = (axis + 1) % 3, c = (axis + 2) % 3;
+    const double m = g[axis];
+    const double sb = g[b] / m, sc = g[c] / m;
+    const double cb = texel_coord(sb, res), cc = texel_coord(sc, res);
+    const Texel t{axis, texel_clamp(cb, res), texel_clamp(cc, res)};
+    if (alt) {
+        /* error of a slope g_b / g_a and of its float evaluation, in texels */
+        auto margin = [&](double s) {
+            /* a component exactly 0 comes from exactly equal voxels (a
+             * symmetric volume), which single precision gives exactly too:
+             * its coordinate, res/2, is no texel edge in doubt */
+            if (s == 0.0) return 0.0;
+            return 0.5 * res * (2.0 * gerr * (1.0 + std::fabs(s)) / std::fabs(m) + 4e-7 * (1.0 + std::fabs(s))) + 1e-6;
+        };
+        const double eb = margin(sb), ec = margin(sc);
+        const int ub[2] = {texel_clamp(cb - eb, res), texel_clamp(cb + eb, res)};
+        const int vc[2] = {texel_clamp(cc - ec, res), texel_clamp(cc + ec, res)};
+        for (int i = 0; i < 2; ++i)
+            for (int j = 0; j < 2; ++j)
+                if (ub[i] != t.u || vc[j] != t.v) alt->push_back(Texel{axis, ub[i], vc[j]});
+    }
+    return t;
+}
+
+int major_axis(const glm::dvec3 &a)
+{
+    return a.x >= a.y ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2);
+}
+
 /* One ray's compositing, with the bookkeeping of what may round the other
  * way in single precision. */
 struct Tracer {
@@ -317,8 +381,37 @@ struct Tracer {
                 /* bound of the float gradient's error at this point */
                 const double gerr = 2.0 * (grad_abs_err + 5e-7 * cell_gradient_max(pos));
                 if (std::fabs(gl - kGradMin) < 2.0 * gerr + 1e-7 * kGradMin) out.why |= kWhyGradient;
-                double Dr, Sr;
-                if (gl < kGradMin) {
+                double Dr = 0.0, Sr = 0.0;
+                if (sh.cube_resolution > 0) {
+                    /* unquantized terms of the texel (or of "no normal") */
+                    const int res = sh.cube_resolution;
+                    if (gl < kGradMin) {
+                        D = std::min(1.0, sh.ambient + sh.diffuse);
+                        S = 0.0;
+                    } else {
+                        const glm::dvec3 ag = glm::abs(g);
+                        const int a = major_axis(ag);
+                        std::vector<Texel> alt;
+                        const Texel t = texel_on_face(g, a, res, gerr, &alt);
+                        /* a near tie of the largest components: the other face too */
+                        for (int o = 0; o < 3; ++o)
+                            if (o != a && ag[o] >= ag[a] - 2.0 * gerr - 1e-6 * ag[a]) {
+                                alt.push_back(texel_on_face(g, o, res, gerr, nullptr));
+                                texel_on_face(g, o, res, gerr, &alt);
+                            }
+                        light_terms(sh, L, H, texel_direction(t, res), D, S);
+                        double dD = 0.0, dS = 0.0;
+                        for (const Texel &x : alt) {
+                            double Dx, Sx;
+                            light_terms(sh, L, H, texel_direction(x, res), Dx, Sx);
+                            dD = std::max(dD, std::fabs(Dx - D));
+                            dS = std::max(dS, std::fabs(Sx - S));
+                        }
+                        if (!alt.empty()) ++out.cube_near_texel_edge;
+                        const double w = 1.0 - A;
+                        out.shade_slack += w * (std::max(e.r, std::max(e.g, e.b)) * dD + e.a * dS);
+                    }
+                } else if (gl < kGradMin) {
                     Dr = sh.ambient + sh.diffuse;
                     Sr = 0.0;
                     devD = byte_deviation(glm::clamp(Dr, 0.0, 1.0), 1e-3);
@@ -335,8 +428,10 @@ struct Tracer {
                     devD = byte_deviation(glm::clamp(Dr, 0.0, 1.0), epsD);
                     devS = byte_deviation(glm::clamp(Sr, 0.0, 1.0), epsS);
                 }
-                D = quantize(glm::clamp(Dr, 0.0, 1.0)) / 255.0;
-                S = quantize(glm::clamp(Sr, 0.0, 1.0)) / 255.0;
+                if (sh.cube_resolution <= 0) {
+                    D = quantize(glm::clamp(Dr, 0.0, 1.0)) / 255.0;
+                    S = quantize(glm::clamp(Sr, 0.0, 1.0)) / 255.0;
+                }
             }
             const double w = 1.0 - A;
             C += w * (glm::dvec3(e) * D + S * e.a);

@@ -98,6 +98,20 @@ glm::dvec3 orbit_eye(const Volume &volume, double azimuth_degrees, double elevat
 
 struct Shading {
     bool shaded = true;                   /* false: emission-absorption (D = 1, S = 0) */
+    /* > 0: REFLECTION_CUBE with this many texels per cube edge. The normal
+     * is quantized to a texel of a cube map and the sample shaded as the
+     * texel's centre direction, unquantized (the cube holds floats):
+     *  - N is flipped so that its largest-magnitude component (ties: x
+     *    before y before z) is positive; that axis a picks the face,
+     *    b = (a+1) mod 3 and c = (a+2) mod 3 the in-face axes;
+     *  - texel coordinates u = floor((N_b/N_a + 1)/2 * res), v likewise
+     *    from N_c, each clamped to 0..res-1; index (a*res + v)*res + u,
+     *    and 3*res^2 when the gradient vanishes (shaded as no normal);
+     *  - the texel's direction has component 1 on a and (u+0.5)/res*2-1,
+     *    (v+0.5)/res*2-1 on b and c; D and S are those of its unit vector.
+     * Where float rounding of the gradient may pick a neighbouring texel
+     * (or face), the difference of the candidates' shading is the slack. */
+    int cube_resolution = 0;
     glm::dvec3 light_direction{0.0};      /* toward the light; zero = headlight */
     double ambient = 0.25, diffuse = 0.75, specular = 0.35, shininess = 24.0;
 };
@@ -124,6 +138,7 @@ struct Pixel {
     bool structural = false;     /* why & kWhyStructural */
     uint32_t why = 0;
     double shade_slack = 0.0;
+    int cube_near_texel_edge = 0; /* cube: samples whose texel is in doubt */
     /* kWhyCount: the pixel with one sample more or fewer at the exit face
      * (or the one sample of a grazing ray); a float count may give either. */
     bool has_alt = false;

@@ -41,8 +41,15 @@
  * correction, one-sided diffuse, no early termination, TF index floored,
  * unquantized D, a changed air level or shininess) each fail the suite.
  *
+ * REFLECTION_CUBE (group cube) is checked the same way against the
+ * reference's own model of the cube mapping (reference_raycaster.hpp,
+ * Shading::cube_resolution): its shading terms are floats, so the slack is
+ * only that of samples whose texel float rounding may change; measured
+ * at most 1.1e-6 beyond it. A one-texel shift of the normal quantization
+ * fails 35 checks.
+ *
  * Usage: test_reference GROUP, GROUP one of ml, shell, aniso, options,
- * neghip (neghip reads $VRC_DATA_DIR/neghip_64x64x64_uint8.raw and exits 77,
+ * cube, neghip (neghip reads $VRC_DATA_DIR/neghip_64x64x64_uint8.raw and exits 77,
  * skipped, when the folder or the file is missing). */
 #include "reference_raycaster.hpp"
 #include "test_util.hpp"
@@ -230,12 +237,12 @@ struct Options {
     vrc_shading shading = VRC_SHADING_INIT;
     uint32_t storage = VRC_STORAGE_DEFAULT;
     uint32_t build_flags = 0;
-    /* a feature the library may not have yet: VRC_EUNSUPPORTED is
-     * reported as NOT RUN (and counted), anything else is checked */
-    bool may_be_unsupported = false;
+    uint32_t encoding = VRC_ENCODING_DEFAULT;
+    uint32_t cube_resolution = 0; /* REFLECTION_CUBE: 0 = the library's 32 */
+    /* REFLECTION_CUBE: a light and material given at composite time */
+    bool composite_shading = false;
+    vrc_shading cshading = VRC_SHADING_INIT;
 };
-
-int g_not_run = 0;
 
 struct Worst {
     double max_abs = 0, mean = 0, frac_off = 0, structural = 0, clean_excess = -1, clean_max = 0;
@@ -298,18 +305,13 @@ void run_case(const TestVolume &vol, const View &view, const TestTf &tf, const O
     for (int k = 0; k < 4; ++k) cpo.background[k] = float(o.background[k]);
     cpo.threads = 2;
 
+    bo.encoding = o.encoding;
+    bo.cube_resolution = o.cube_resolution;
+    if (o.composite_shading) cpo.shading = &o.cshading;
+    /* every storage, encoding and lazy shading is always compiled in: no
+     * "unsupported" is accepted */
     vrc_cache *cache_raw = nullptr;
-    if (o.may_be_unsupported) {
-        const vrc_result rc = vrc_cache_build(&cache_raw, vol.vrc.get(), cam.get(), &bo);
-        if (rc == VRC_EUNSUPPORTED) {
-            std::printf("  %-56s NOT RUN: %s\n", name, vrc_error_message());
-            ++g_not_run;
-            return;
-        }
-        VT_CHECK(rc == VRC_OK, "%s: vrc_cache_build -> %s (%s)", name, vrc_result_string(rc), vrc_error_message());
-    } else {
-        VT_OK(vrc_cache_build(&cache_raw, vol.vrc.get(), cam.get(), &bo));
-    }
+    VT_OK(vrc_cache_build(&cache_raw, vol.vrc.get(), cam.get(), &bo));
     vt::CachePtr cache(cache_raw);
     vrc_image *i1 = nullptr, *i2 = nullptr;
     VT_OK(vrc_image_create(&i1, view.W, view.H));
@@ -326,13 +328,16 @@ void run_case(const TestVolume &vol, const View &view, const TestTf &tf, const O
     p.termination = o.termination > 0 ? o.termination : 0.99;
     p.background = o.background;
     p.shading.shaded = o.storage != VRC_STORAGE_NONE;
-    if (o.custom_shading) {
-        p.shading.light_direction = glm::dvec3(o.shading.light_direction[0], o.shading.light_direction[1],
-                                               o.shading.light_direction[2]);
-        p.shading.ambient = o.shading.ambient;
-        p.shading.diffuse = o.shading.diffuse;
-        p.shading.specular = o.shading.specular;
-        p.shading.shininess = o.shading.shininess;
+    if (o.storage == VRC_STORAGE_REFLECTION_CUBE) p.shading.cube_resolution = o.cube_resolution ? int(o.cube_resolution) : 32;
+    /* the cube shades with the composite's light when one is given */
+    const bool use_c = o.composite_shading && o.storage == VRC_STORAGE_REFLECTION_CUBE;
+    if (o.custom_shading || use_c) {
+        const vrc_shading &sh = use_c ? o.cshading : o.shading;
+        p.shading.light_direction = glm::dvec3(sh.light_direction[0], sh.light_direction[1], sh.light_direction[2]);
+        p.shading.ambient = sh.ambient;
+        p.shading.diffuse = sh.diffuse;
+        p.shading.specular = sh.specular;
+        p.shading.shininess = sh.shininess;
     }
     vrcref::Table table;
     for (size_t i = 0; i < tf.rgba.size(); i += 4)
@@ -437,6 +442,20 @@ void run_case(const TestVolume &vol, const View &view, const TestTf &tf, const O
     ++g_worst.cases;
 }
 
+/* A light from (1, -2, 3) with a non-default material. */
+vrc_shading side_light()
+{
+    vrc_shading s = VRC_SHADING_INIT;
+    s.light_direction[0] = 1.0;
+    s.light_direction[1] = -2.0;
+    s.light_direction[2] = 3.0;
+    s.ambient = 0.1f;
+    s.diffuse = 0.9f;
+    s.specular = 0.6f;
+    s.shininess = 8.0f;
+    return s;
+}
+
 /* ---- groups ------------------------------------------------------------------- */
 
 void group_ml()
@@ -521,20 +540,18 @@ void group_options()
 
     o = Options();
     o.custom_shading = true;
-    o.shading.light_direction[0] = 1.0;
-    o.shading.light_direction[1] = -2.0;
-    o.shading.light_direction[2] = 3.0;
-    o.shading.ambient = 0.1f;
-    o.shading.diffuse = 0.9f;
-    o.shading.specular = 0.6f;
-    o.shading.shininess = 8.0f;
+    o.shading = side_light();
     run_case(u8, v, ramp, o, " light(1,-2,3)");
     run_case(an, orbit_view(250, 40), opaque, o, " light(1,-2,3)");
 
     o = Options();
     o.build_flags = VRC_BUILD_LAZY_SHADING;
-    o.may_be_unsupported = true;
     run_case(u8, orbit_view(290, -15), ramp, o, " lazy");
+    o.encoding = VRC_ENCODING_PACKED;
+    run_case(an, orbit_view(200, 30), spike, o, " lazy packed");
+    o = Options();
+    o.encoding = VRC_ENCODING_PACKED;
+    run_case(u8, v, opaque, o, " packed");
 
     o = Options();
     o.storage = VRC_STORAGE_NONE;
@@ -554,6 +571,46 @@ void group_options()
     la.ortho = true;
     la.ortho_height = 50.0;
     run_case(an, la, opaque, Options(), " tilted");
+}
+
+/* REFLECTION_CUBE against the reference's own model of the cube (faces,
+ * texel index, texel-centre directions): every resolution class, both
+ * projections, PLAIN and PACKED, lazy, and a light given at composite
+ * time. A texel off by one moves D by about diffuse * 2/res per sample,
+ * far beyond the tolerance, so the mapping is checked per pixel. */
+void group_cube()
+{
+    const std::vector<double> ml = marschner_lobb(41);
+    const TestVolume u8 = make_test_volume("ml-u8", quantize_to<uint8_t>(ml, 255.0), vrcref::VoxelType::U8,
+                                           glm::ivec3(41), glm::dvec3(1.0));
+    const glm::ivec3 sdims(48);
+    const TestVolume sh = make_test_volume("shell-u16", quantize_to<uint16_t>(shell(48), 60000.0),
+                                           vrcref::VoxelType::U16, sdims, glm::dvec3(1.0), glm::dvec2(2000, 60000));
+    const glm::ivec3 adims(50, 36, 24);
+    const TestVolume an = make_test_volume("aniso-f32", to_float(aniso(adims, glm::dvec3(1, 1, 2)), 100.0, 20.0),
+                                           vrcref::VoxelType::F32, adims, glm::dvec3(1, 1, 2));
+    const TestTf ramp = tf_ramp(), opaque = tf_opaque(0.45), sopaque = tf_opaque(0.5), spike = tf_spike(0.6);
+    Options o;
+    o.storage = VRC_STORAGE_REFLECTION_CUBE;
+    run_case(u8, orbit_view(40, 20), ramp, o, " cube32");
+    run_case(u8, orbit_view(135, -40), opaque, o, " cube32");
+    run_case(sh, orbit_view(110, -35, true), sopaque, o, " cube32");
+    run_case(an, orbit_view(70, 35), spike, o, " cube32");
+    for (uint32_t res : {2u, 7u, 128u}) {
+        o.cube_resolution = res;
+        run_case(sh, orbit_view(20, 30), sopaque, o, (" cube" + std::to_string(res)).c_str());
+    }
+    o.cube_resolution = 16;
+    o.encoding = VRC_ENCODING_PACKED;
+    run_case(u8, orbit_view(260, 70), opaque, o, " cube16 packed");
+    o.build_flags = VRC_BUILD_LAZY_SHADING;
+    run_case(an, orbit_view(210, -50), ramp, o, " cube16 packed lazy");
+    o = Options();
+    o.storage = VRC_STORAGE_REFLECTION_CUBE;
+    o.composite_shading = true;
+    o.cshading = side_light();
+    run_case(u8, orbit_view(40, 20), opaque, o, " cube32 relit(1,-2,3)");
+    run_case(sh, orbit_view(300, 10, true), sopaque, o, " cube32 relit(1,-2,3)");
 }
 
 int group_neghip()
@@ -604,11 +661,12 @@ int main(int argc, char **argv)
     else if (group == "shell") group_shell();
     else if (group == "aniso") group_aniso();
     else if (group == "options") group_options();
+    else if (group == "cube") group_cube();
     else if (group == "neghip") {
         const int rc = group_neghip();
         if (rc == 77) return 77;
     } else {
-        std::fprintf(stderr, "usage: %s ml|shell|aniso|options|neghip\n", argv[0]);
+        std::fprintf(stderr, "usage: %s ml|shell|aniso|options|cube|neghip\n", argv[0]);
         return 2;
     }
     std::printf("tolerances: non-structural |d| <= %.0e + shade slack; slack > 1/255 <= %.0f%%; structural <= %.0f%%; "
@@ -619,6 +677,5 @@ int main(int argc, char **argv)
                 "non-structural max %.3g (excess over tolerance %+.2g)\n",
                 g_worst.cases, g_worst.max_abs, g_worst.mean, 100 * g_worst.frac_off, 100 * g_worst.structural,
                 g_worst.clean_max, g_worst.clean_excess);
-    if (g_not_run) std::printf("%d case(s) NOT RUN: a feature unsupported by this build\n", g_not_run);
     return vt::finish(("test_reference " + group).c_str());
 }

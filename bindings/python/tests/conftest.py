@@ -97,10 +97,11 @@ def skip_unless(function):
 
 
 
-def build_or_skip(volume, camera, **opts):
-    """Cache.build, skipping the test when this libvrc build does not
-    support the options (vrc.Unsupported, e.g. a storage not written yet)."""
+def build_or_fail(volume, camera, **opts):
+    """Cache.build. Every storage, encoding, lazy shading and mix mode is
+    always compiled into libvrc (it has no query for a feature compiled
+    out), so vrc.Unsupported here is a failure, never a skip."""
     try:
         return vrc.Cache.build(volume, camera, **opts)
     except vrc.Unsupported as e:
-        pytest.skip("not supported by this libvrc: %s" % e.message)
+        pytest.fail("libvrc refused %r as unsupported: %s" % (opts, e.message))

@@ -192,10 +192,7 @@ def test_cache_save_load_round_trip(tmp_path, volume, camera):
     skip_unless("vrc_cache_save")
     cache = vrc.Cache.build(volume, camera)
     path = tmp_path / "c.vrcc"
-    try:
-        cache.save(path)
-    except vrc.Unsupported as e:
-        pytest.skip("cache files not supported: %s" % e.message)
+    cache.save(path)  # always compiled in: Unsupported fails the test
     assert path.stat().st_size > 0
     tf = tf_ramp()
     ref = cache.composite(tf).copy()

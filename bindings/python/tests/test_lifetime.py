@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 
 import vrc
-from conftest import blob, tf_ramp, build_or_skip
+from conftest import blob, tf_ramp, build_or_fail
 
 
 def _reference(lazy=False):
     a = blob(32)
     v = vrc.Volume(a)
     cam = vrc.Camera.orbit(v, 40, 25, 1.1, 32, 24)
-    build_or_skip(v, cam, lazy_shading=lazy)
+    build_or_fail(v, cam, lazy_shading=lazy)
     return vrc.render_direct(v, cam, tf_ramp(), lazy_shading=lazy).copy()
 
 
@@ -49,7 +49,7 @@ def test_lazy_cache_keeps_borrowed_array_alive():
     ref_arr = weakref.ref(a)
     v = vrc.Volume(a)
     cam = vrc.Camera.orbit(v, 40, 25, 1.1, 32, 24)
-    cache = build_or_skip(v, cam, lazy_shading=True)
+    cache = build_or_fail(v, cam, lazy_shading=True)
     expect = vrc.render_direct(v, cam, tf_ramp()).copy()
     del a, v
     gc.collect()

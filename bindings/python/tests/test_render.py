@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import vrc
-from conftest import blob, TF_MAKERS, tf_ramp, tf_step, build_or_skip
+from conftest import blob, TF_MAKERS, tf_ramp, tf_step, build_or_fail
 
 VIEWS = {
     "front": dict(azimuth=0, elevation=0, zoom=1.0),
@@ -70,7 +70,7 @@ def test_look_at_and_eye_inside(volume):
 ])
 def test_build_options_equal_direct(volume, camera, opts):
     tf = tf_ramp()
-    cache = build_or_skip(volume, camera, **opts)
+    cache = build_or_fail(volume, camera, **opts)
     a = cache.composite(tf)
     b = vrc.render_direct(volume, camera, tf, **opts)
     assert np.array_equal(a, b)
@@ -118,10 +118,6 @@ def test_two_tfs(volume, camera):
     cache = vrc.Cache.build(volume, camera)
     t1, t2 = tf_ramp(), tf_step()
     a, b = cache.composite(t1), cache.composite(t2)
-    try:
-        cache.composite(t1, tf2=t2, mix="post")
-    except vrc.Unsupported as e:
-        pytest.skip("not supported by this libvrc: %s" % e.message)
     for mix in ("post", "intermix_sum", "intermix_max"):
         m = cache.composite(t1, tf2=t2, mix=mix)
         assert np.array_equal(m, vrc.render_direct(volume, camera, t1, tf2=t2, mix=mix))
@@ -283,7 +279,7 @@ def test_reflection_cube_relight(volume, camera):
     """A reflection-cube cache takes a new light at composite time, and
     equals the direct raycaster given the same light."""
     tf = tf_ramp()
-    cache = build_or_skip(volume, camera, storage="reflection_cube")
+    cache = build_or_fail(volume, camera, storage="reflection_cube")
     assert cache.stats.storage == "reflection_cube" and cache.stats.cube_resolution > 0
     side = vrc.Shading(light_direction=(1.0, 0.0, 0.3), specular=0.9)
     lit = cache.composite(tf, shading=side)

@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use vrc::{
-    render_direct, BuildOptions, Cache, CompositeOptions, Encoding, ErrorCode, Image, Mix, Rect, Shading, Storage,
+    render_direct, BuildOptions, Cache, CompositeOptions, Encoding, Image, Mix, Rect, Shading, Storage,
     TransferFunction,
 };
 
@@ -65,79 +65,59 @@ fn composite_equals_render_direct() {
     assert!(lit_pixels > compared * 50, "only {} lit pixels in {} images", lit_pixels, compared);
 }
 
-/// The build storage/encoding/lazy combinations: each one the library
-/// supports must keep the contract; an unsupported one must be refused
-/// the same way by both paths.
+/// Every storage x encoding x lazy combination keeps the contract. The
+/// library has no way to report a feature compiled out, so all of them are
+/// always built in: "unsupported" from any of them is a failure.
 #[test]
-fn every_storage_and_encoding_keeps_the_contract_or_is_refused() {
+fn every_storage_and_encoding_keeps_the_contract() {
     let volume = sphere_u8();
     let (_, camera) = views(&volume).swap_remove(1);
     let tfs = tfs();
-    let mut supported = Vec::new();
-    let mut refused = Vec::new();
+    let mut checked = 0;
     for storage in [Storage::Preshade, Storage::ReflectionCube, Storage::DensityOnly] {
         for encoding in [Encoding::Plain, Encoding::Packed] {
             for lazy in [false, true] {
                 let build = BuildOptions::default().storage(storage).encoding(encoding).lazy_shading(lazy);
                 let name = format!("{:?}/{:?}/lazy {}", storage, encoding, lazy);
                 let mut direct = Image::new(camera.width(), camera.height()).unwrap();
-                let tf = &tfs[1].1;
-                match Cache::build(&volume, &camera, &build) {
-                    Ok(cache) => {
-                        let stats = cache.stats().unwrap();
-                        assert_eq!(
-                            (stats.storage, stats.encoding, stats.lazy_shading),
-                            (storage, encoding, lazy),
-                            "{}",
-                            name
-                        );
-                        for (tname, tf) in &tfs {
-                            let a = cache.composite_new(tf, &CompositeOptions::default()).unwrap();
-                            render_direct(&mut direct, &volume, &camera, tf, &build, &CompositeOptions::default())
-                                .unwrap();
-                            assert_bit_equal(a.data(), direct.data(), camera.width(), &format!("{} / {}", name, tname));
-                        }
-                        supported.push(name);
-                    }
-                    Err(e) => {
-                        assert_eq!(e.code(), ErrorCode::Unsupported, "{}: {}", name, e);
-                        assert!(!e.message().is_empty());
-                        let d = render_direct(&mut direct, &volume, &camera, tf, &build, &CompositeOptions::default());
-                        assert_eq!(d.map_err(|e| e.code()), Err(ErrorCode::Unsupported), "{}: render_direct", name);
-                        refused.push(name);
-                    }
+                let cache = Cache::build(&volume, &camera, &build).unwrap_or_else(|e| panic!("{}: {}", name, e));
+                let stats = cache.stats().unwrap();
+                assert_eq!((stats.storage, stats.encoding, stats.lazy_shading), (storage, encoding, lazy), "{}", name);
+                for (tname, tf) in &tfs {
+                    let a = cache
+                        .composite_new(tf, &CompositeOptions::default())
+                        .unwrap_or_else(|e| panic!("{} / {}: composite: {}", name, tname, e));
+                    render_direct(&mut direct, &volume, &camera, tf, &build, &CompositeOptions::default())
+                        .unwrap_or_else(|e| panic!("{} / {}: render_direct: {}", name, tname, e));
+                    assert_bit_equal(a.data(), direct.data(), camera.width(), &format!("{} / {}", name, tname));
+                    checked += 1;
                 }
             }
         }
     }
-    eprintln!("supported: {:?}\nrefused as unsupported: {:?}", supported, refused);
-    assert!(supported.contains(&"Preshade/Plain/lazy false".to_string()));
-    assert!(supported.contains(&"DensityOnly/Plain/lazy false".to_string()));
+    assert_eq!(checked, 3 * 2 * 2 * tfs.len());
 }
 
-/// Two TFs: each mix mode keeps the contract, or both paths refuse it.
+/// Two TFs: each mix mode keeps the contract (always built in, so
+/// "unsupported" is a failure).
 #[test]
-fn mix_modes_keep_the_contract_or_are_refused() {
+fn mix_modes_keep_the_contract() {
     let volume = marschner_lobb_f32(20);
     let (_, camera) = views(&volume).swap_remove(0);
     let tfs = tfs();
     let (a, b) = (&tfs[0].1, &tfs[1].1);
     let cache = Cache::build(&volume, &camera, &BuildOptions::default()).unwrap();
+    let plain = cache.composite_new(a, &CompositeOptions::default()).unwrap();
     let mixes = [Mix::Post { tf: b, weight: 0.3 }, Mix::IntermixSum(b), Mix::IntermixMax(b)];
     for mix in mixes {
         let opts = CompositeOptions::default().mix(mix);
         let mut direct = Image::new(camera.width(), camera.height()).unwrap();
-        let d = render_direct(&mut direct, &volume, &camera, a, &BuildOptions::default(), &opts);
-        match cache.composite_new(a, &opts) {
-            Ok(img) => {
-                d.unwrap();
-                assert_bit_equal(img.data(), direct.data(), camera.width(), &format!("{:?}", mix));
-            }
-            Err(e) => {
-                assert_eq!(e.code(), ErrorCode::Unsupported, "{:?}: {}", mix, e);
-                assert_eq!(d.map_err(|e| e.code()), Err(ErrorCode::Unsupported));
-            }
-        }
+        render_direct(&mut direct, &volume, &camera, a, &BuildOptions::default(), &opts)
+            .unwrap_or_else(|e| panic!("{:?}: render_direct: {}", mix, e));
+        let img = cache.composite_new(a, &opts).unwrap_or_else(|e| panic!("{:?}: composite: {}", mix, e));
+        assert_bit_equal(img.data(), direct.data(), camera.width(), &format!("{:?}", mix));
+        // a mix that ignored tf2 would give the single-TF image
+        assert!(img.data() != plain.data(), "{:?}: the image of tf alone", mix);
     }
 }
 
