@@ -90,6 +90,7 @@ run_tests() {
     [ "${CI:-}" = "true" ] && werror=(-Dwerror=true)
     log "building (build/)"
     build build -Dbuildtype=debugoptimized "${werror[@]}"
+    rm -f build/pytest-output.txt build/cargo-output.txt
     log "C suites: unit, abi, headers, fuzz replay, cpp (GLM reference), exr"
     meson test -C build --no-rebuild --print-errorlogs 2>&1 | tee build/test-summary.txt || true
     count_meson build/test-summary.txt
@@ -101,14 +102,28 @@ run_tests() {
         tee build-asan/test-summary.txt || true
     count_meson build-asan/test-summary.txt
 
+    # The suites that run threads on shared caches: composites, lazy
+    # shading (concurrent composites and concurrent saves), the contract.
+    log "the concurrent suites under ThreadSanitizer (build-tsan/)"
+    local tsan_tests=(test_contract test_method test_concurrent_save test_api)
+    if [ ! -f build-tsan/build.ninja ]; then
+        meson setup build-tsan -Db_sanitize=thread -Dbuildtype=debugoptimized -Dglm_tests=disabled "${werror[@]}"
+    fi
+    ninja -C build-tsan "${tsan_tests[@]/#/tests/}"
+    TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+        meson test -C build-tsan --no-rebuild --print-errorlogs "${tsan_tests[@]}" 2>&1 |
+        tee build-tsan/test-summary.txt || true
+    count_meson build-tsan/test-summary.txt
+
     if [ -d bindings/python/tests ]; then
         log "Python (pytest)"
         local out rc=0
         out=$(VRC_LIBRARY="$root/build/lib/libvrc.so" PYTHONPATH="$root/bindings/python" \
             VRC_BUILD_DIR="$root/build" VRC_DATA_DIR="$root/../shared/data" \
-            "$root/.venv/bin/python" -m pytest -q -p no:cacheprovider bindings/python/tests \
+            "$root/.venv/bin/python" -m pytest -q -rs -p no:cacheprovider bindings/python/tests \
             $( [ -d tests/python ] && echo tests/python ) 2>&1) || rc=$?
         echo "$out"
+        echo "$out" > build/pytest-output.txt
         local p f s
         p=$(echo "$out" | grep -Eo '[0-9]+ passed' | tail -1 | grep -Eo '[0-9]+' || true)
         f=$(echo "$out" | grep -Eo '[0-9]+ (failed|error|errors)' | awk '{s+=$1} END {print s+0}' || true)
@@ -140,15 +155,38 @@ print("installed package OK:", vrc.library_path)'); then
     if [ -f bindings/rust/Cargo.toml ]; then
         log "Rust (cargo test)"
         local out rc=0
+        # cargo has no skip: a test that skips prints a line starting
+        # "vrc-test SKIPPED" and returns; --show-output shows it, and it is
+        # counted as skipped instead of passed.
         out=$(cd bindings/rust && VRC_LIB_DIR="$root/build/lib" VRC_INCLUDE_DIR="$root/include" \
-            VRC_BUILD_DIR="$root/build" cargo test --offline 2>&1) || rc=$?
+            VRC_BUILD_DIR="$root/build" VRC_DATA_DIR="$root/../shared/data" \
+            cargo test --offline -- --show-output 2>&1) || rc=$?
         echo "$out"
-        local p f
+        echo "$out" > build/cargo-output.txt
+        local p f s
         p=$(echo "$out" | sed -n 's/^test result: .*\. \([0-9]*\) passed; \([0-9]*\) failed.*/\1/p' | awk '{s+=$1} END {print s+0}')
         f=$(echo "$out" | sed -n 's/^test result: .*\. \([0-9]*\) passed; \([0-9]*\) failed.*/\2/p' | awk '{s+=$1} END {print s+0}')
+        s=$(echo "$out" | grep -c '^vrc-test SKIPPED' || true)
+        p=$((p - s))
+        skipped=$((skipped + s))
         passed=$((passed + p))
         failed=$((failed + f))
         if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then failed=$((failed + 1)); fi
+    fi
+
+    # With the data folder present (as in CI) nothing may skip for its lack.
+    # Every such skip prints "SKIP (no data)" (C, C++, the CLI test, pytest
+    # reasons) or "vrc-test SKIPPED (no data)" (Rust).
+    if [ -d "$root/../shared/data" ]; then
+        local nodata
+        nodata=$(cat build/meson-logs/testlog.txt build-asan/meson-logs/testlog.txt \
+            build/pytest-output.txt build/cargo-output.txt 2>/dev/null | grep -c 'SKIP.* (no data)' || true)
+        if [ "$nodata" -gt 0 ]; then
+            echo "FAILED: $nodata test(s) skipped for lack of data, but ../shared/data exists:"
+            cat build/meson-logs/testlog.txt build-asan/meson-logs/testlog.txt build/pytest-output.txt \
+                build/cargo-output.txt 2>/dev/null | grep 'SKIP.* (no data)' | sort | uniq -c
+            failed=$((failed + nodata))
+        fi
     fi
 
     echo

@@ -20,6 +20,10 @@ inc_root = include_directories('../include')
 foreach t : unit_tests
   exe = executable(t, t + '.c', dependencies : [vrc_dep, m_dep, thread_dep], include_directories : inc)
   test(t, exe, suite : 'unit', env : test_env, timeout : 120)
+  if t == 'test_method'
+    # the part on ../shared/data, its own test so a missing folder skips (77)
+    test(t + '_data', exe, args : ['--data'], suite : 'unit', env : test_env, timeout : 120)
+  endif
 endforeach
 
 # abi: the exported symbols, INIT == init(), versions, abidiff to the baseline
@@ -105,3 +109,4 @@ if not png_dep.found()
   cli_test_args += '--no-png'
 endif
 test('cli', python3, args : cli_test_args, env : test_env, suite : 'cli', timeout : 600)
+test('cli_data', python3, args : cli_test_args + ['--data'], env : test_env, suite : 'cli', timeout : 600)

@@ -457,7 +457,7 @@ static vrc_volume *load_data(const char *file, int32_t x, int32_t y, int32_t z)
     return v;
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
     vrc_volume *sl = NULL, *ml = NULL, *rnd, *neghip;
     vrc_tf *tfs[5], *skin = NULL, *bone = NULL;
@@ -466,6 +466,17 @@ int main(void)
     float bone_op[] = { 0.0f, 0.0f, 0.8f, 0.0f, 0.95f, 0.9f };
     float bone_col[] = { 0.0f, 1.0f, 1.0f, 0.9f };
     int i;
+    if (argc > 1 && strcmp(argv[1], "--data") == 0) {
+        /* test_method --data: the real volume, its own test (exit 77 = skipped) */
+        neghip = load_data("neghip_64x64x64_uint8.raw", 64, 64, 64);
+        if (!neghip) {
+            printf("SKIP (no data): neghip_64x64x64_uint8.raw not in VRC_DATA_DIR (../shared/data)\n");
+            return 77;
+        }
+        check_round_trip(neghip, "neghip", 96, 96);
+        vrc_volume_free(neghip);
+        return check_report("test_method --data");
+    }
     for (i = 0; i < 5; i++) tfs[i] = random_tf();
     REQUIRE_OK(vrc_tf_from_points(&skin, skin_col, 1, skin_op, 4, 256));
     REQUIRE_OK(vrc_tf_from_points(&bone, bone_col, 1, bone_op, 3, 256));
@@ -477,13 +488,6 @@ int main(void)
     test_matrix(ml, tfs, 3);
     check_round_trip(rnd, "random", 40, 40);
     check_round_trip(sl, "shepp-logan", 64, 64);
-    neghip = load_data("neghip_64x64x64_uint8.raw", 64, 64, 64);
-    if (neghip) {
-        check_round_trip(neghip, "neghip", 96, 96);
-        vrc_volume_free(neghip);
-    } else {
-        printf("neghip: skipped, ../shared/data (VRC_DATA_DIR) is absent\n");
-    }
     test_two_tfs(sl, skin, bone);
     test_relight(sl, tfs[1]);
     test_cube_error(sl, tfs[2]);

@@ -821,13 +821,13 @@ static int test_data(void)
     vrc_volume *v = NULL;
     FILE *f;
     if (!dir || !*dir) {
-        printf("SKIP: VRC_DATA_DIR is not set\n");
+        printf("SKIP (no data): VRC_DATA_DIR is not set\n");
         return 77;
     }
     snprintf(path, sizeof path, "%s/bucky_32x32x32_uint8.raw", dir);
     f = fopen(path, "rb");
     if (!f) {
-        printf("SKIP: %s is absent (the shared data folder is not here)\n", path);
+        printf("SKIP (no data): %s is absent (the shared data folder is not here)\n", path);
         return 77;
     }
     fclose(f);

@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """End-to-end tests of the `vrc` command line (meson suite 'cli').
 
-usage: test_cli.py VRC [--exr] [--json] [--zlib] [--no-png]
+usage: test_cli.py VRC [--exr] [--json] [--zlib] [--no-png] [--data]
 
 Runs every subcommand on small volumes written here (a raw u8 volume, a
 head phantom as NRRD and MetaImage) in a temporary folder: build ->
 composite (PNG and EXR, several TFs) -> info on each file -> render (the
 same bytes as composite) -> export-deep, the demo, and the exit codes
-(0 ok, 1 vrc error, 2 usage, 3 I/O). With VRC_DATA_DIR holding the CT
-head, the same on it; without, that part is skipped with a message.
+(0 ok, 1 vrc error, 2 usage, 3 I/O). --data: only the same on the CT
+head of VRC_DATA_DIR (exit 77, skipped, when it is absent).
 Exit 0 when every check passes, 1 otherwise, 77 (skip) without PNG.
 """
 import gzip
@@ -410,8 +410,8 @@ def test_ct_head(tmp):
     data = os.environ.get("VRC_DATA_DIR", "")
     head = os.path.join(data, "cthead_256x256x99_uint8.raw")
     if not data or not os.path.exists(head):
-        print("SKIP (CT head part): %s not found (set VRC_DATA_DIR to ../shared/data)" % head)
-        return
+        print("SKIP (no data): %s not found (set VRC_DATA_DIR to ../shared/data)" % head)
+        sys.exit(77)
     rawf = ["--dims", "256,256,99", "--type", "u8", "--spacing", "1,1,2"]
     view = ["--size", "128x128", "--air", "0.15"]
     cache = os.path.join(tmp, "cthead.vrcc")
@@ -426,8 +426,10 @@ def test_ct_head(tmp):
 
 
 def main():
+    # --data: only the part on ../shared/data (its own meson test, 77 = skipped)
+    tests = (test_ct_head,) if "--data" in sys.argv else (test_top_level, test_raw_workflow, test_phantom_files)
     with tempfile.TemporaryDirectory(prefix="vrc-cli-") as tmp:
-        for t in (test_top_level, test_raw_workflow, test_phantom_files, test_ct_head):
+        for t in tests:
             print("--", t.__name__)
             t(tmp)
     print("%d checks, %d failed" % (checks, len(failures)))

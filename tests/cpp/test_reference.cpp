@@ -617,13 +617,13 @@ int group_neghip()
 {
     const char *dir = std::getenv("VRC_DATA_DIR");
     if (!dir || !*dir) {
-        std::printf("SKIP: VRC_DATA_DIR is not set; the neghip case needs ../shared/data\n");
+        std::printf("SKIP (no data): VRC_DATA_DIR is not set; the neghip case needs ../shared/data\n");
         return 77;
     }
     const std::string path = std::string(dir) + "/neghip_64x64x64_uint8.raw";
     std::ifstream in(path, std::ios::binary);
     if (!in) {
-        std::printf("SKIP: %s not found (data folder absent)\n", path.c_str());
+        std::printf("SKIP (no data): %s not found (data folder absent)\n", path.c_str());
         return 77;
     }
     std::vector<uint8_t> vox(64 * 64 * 64);

@@ -97,6 +97,16 @@ def skip_unless(function):
 
 
 
+def data_file(name):
+    """The path of `name` in VRC_DATA_DIR (../shared/data), or skip the
+    test with the "SKIP (no data)" reason that ./run.sh test checks: with
+    the folder present, nothing may skip for lack of it."""
+    path = os.path.join(os.environ.get("VRC_DATA_DIR", ""), name)
+    if not os.environ.get("VRC_DATA_DIR") or not os.path.isfile(path):
+        pytest.skip("SKIP (no data): %s not found (set VRC_DATA_DIR to ../shared/data)" % path)
+    return path
+
+
 def build_or_fail(volume, camera, **opts):
     """Cache.build. Every storage, encoding, lazy shading and mix mode is
     always compiled into libvrc (it has no query for a feature compiled

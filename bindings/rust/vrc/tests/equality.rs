@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use vrc::{
     render_direct, BuildOptions, Cache, CompositeOptions, Encoding, Image, Mix, Rect, Shading, Storage,
-    TransferFunction,
+    TransferFunction, Volume,
 };
 
 fn build_variants() -> Vec<(&'static str, BuildOptions)> {
@@ -192,4 +192,27 @@ fn different_settings_do_differ() {
     assert_ne!(a.to_vec(), direct.to_vec());
     let b = cache.composite_new(&tfs[1].1, &CompositeOptions::default()).unwrap();
     assert_ne!(a.to_vec(), b.to_vec());
+}
+
+/// The contract on a real volume of ../shared/data (skipped, and counted so
+/// by ./run.sh test, when the folder is absent).
+#[test]
+fn real_volume_keeps_the_contract() {
+    let path = match data_file("neghip_64x64x64_uint8.raw") {
+        Some(p) => p,
+        None => return,
+    };
+    let voxels = std::fs::read(&path).unwrap();
+    assert_eq!(voxels.len(), 64 * 64 * 64, "{}", path.display());
+    let volume = Volume::from_u8(&voxels, [64, 64, 64], [1.0, 1.0, 1.0]).unwrap();
+    let (_, camera) = views(&volume).swap_remove(1);
+    let tfs = tfs();
+    for storage in [Storage::Preshade, Storage::ReflectionCube, Storage::DensityOnly] {
+        let build = BuildOptions::default().storage(storage).encoding(Encoding::Packed);
+        let cache = Cache::build(&volume, &camera, &build).unwrap();
+        let a = cache.composite_new(&tfs[1].1, &CompositeOptions::default()).unwrap();
+        let mut direct = Image::new(camera.width(), camera.height()).unwrap();
+        render_direct(&mut direct, &volume, &camera, &tfs[1].1, &build, &CompositeOptions::default()).unwrap();
+        assert_bit_equal(a.data(), direct.data(), camera.width(), &format!("neghip {:?}", storage));
+    }
 }

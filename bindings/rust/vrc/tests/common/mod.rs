@@ -144,3 +144,20 @@ pub fn assert_bit_equal(a: &[f32], b: &[f32], width: u32, what: &str) {
 pub fn nonzero_pixels(a: &[f32]) -> usize {
     a.chunks(4).filter(|p| p[3] > 0.0).count()
 }
+
+/// The folder of real volumes (`VRC_DATA_DIR`, else ../shared/data beside
+/// the checkout) holding `file`, or None after printing the skip marker
+/// that `./run.sh test` counts as skipped (cargo has no skip of its own):
+/// a test calls this and returns on None.
+pub fn data_file(file: &str) -> Option<std::path::PathBuf> {
+    let dir = std::env::var_os("VRC_DATA_DIR")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../../shared/data"));
+    let path = dir.join(file);
+    if path.is_file() {
+        Some(path)
+    } else {
+        println!("vrc-test SKIPPED (no data): {} not found", path.display());
+        None
+    }
+}
