@@ -1,9 +1,12 @@
 /* cli/cmd_bench.c - `vrc bench`: build, composite and direct rendering of
- * one view measured in one run, with the machine's memcpy bandwidth as the
- * yardstick of the composite's streaming rate. Figures are ratios of
- * things measured side by side, so a noisy machine moves both. */
+ * one view measured in one run, with a streaming read of as many bytes as a
+ * composite reads, on as many threads, as the yardstick of the composite's
+ * streaming rate. Figures are ratios of things measured side by side, so a
+ * noisy machine moves both. */
 #include "cli.h"
 
+#include <pthread.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -44,61 +47,113 @@ static vrc_result bench_tf(int f, int n, vrc_tf **out)
     return vrc_tf_from_points(out, color, 3, opacity, 4, 256);
 }
 
-/* Best of three copies of a buffer far larger than the caches. */
-static double memcpy_gbps(void)
+/* One thread's share of the streaming read: sum its slice, 8 bytes at a
+ * time with four chains, so the loads stream and do not wait on each other. */
+typedef struct read_slice {
+    const uint64_t *p;
+    size_t words;
+    uint64_t sum;
+} read_slice;
+
+static void *read_slice_run(void *arg)
 {
-    size_t n = (size_t)256 << 20;
-    char *a = (char *)malloc(n), *b = (char *)malloc(n);
-    double best = 1e30;
-    int k;
-    if (!a || !b) {
-        free(a);
-        free(b);
-        return 0;
+    read_slice *s = (read_slice *)arg;
+    uint64_t a = 0, b = 0, c = 0, d = 0;
+    size_t i = 0;
+    for (; i + 4 <= s->words; i += 4) {
+        a += s->p[i];
+        b += s->p[i + 1];
+        c += s->p[i + 2];
+        d += s->p[i + 3];
     }
-    memset(a, 1, n);
-    memset(b, 2, n);
-    for (k = 0; k < 3; k++) {
-        double t0 = cli_now_ms(), dt;
-        memcpy(k % 2 ? a : b, k % 2 ? b : a, n);
-        dt = cli_now_ms() - t0;
-        if (dt < best) best = dt;
-    }
-    k = a[n / 3] + b[n / 2]; /* keep the copies observable */
-    free(a);
-    free(b);
-    return k >= 0 ? (double)n / (best * 1e6) : 0;
+    for (; i < s->words; i++) a += s->p[i];
+    s->sum = a + b + c + d;
+    return NULL;
 }
 
-/* Median composite ms over the frames with `threads`; stream bytes too. */
+/* GB/s of reading `bytes` bytes once, split over `threads` threads: the
+ * best of 5 reads of one buffer. This is what a composite does in one
+ * frame, read `bytes` (vrc_composite_count_bytes) on `threads` threads, so
+ * the composite's rate over this one is the fraction of the bandwidth it
+ * gets. 0 on failure. */
+static double read_gbps(uint64_t bytes, long threads)
+{
+    size_t words = (size_t)((bytes + 7) / 8), t;
+    uint64_t *buf;
+    read_slice *sl;
+    pthread_t *th;
+    char *started;
+    double best = 1e30;
+    uint64_t sink = 0;
+    int k;
+    if (words == 0 || threads < 1 || (uint64_t)words > SIZE_MAX / 8) return 0;
+    buf = (uint64_t *)malloc(words * 8);
+    sl = (read_slice *)calloc((size_t)threads, sizeof *sl);
+    th = (pthread_t *)calloc((size_t)threads, sizeof *th);
+    started = (char *)calloc((size_t)threads, 1);
+    if (!buf || !sl || !th || !started) {
+        free(buf);
+        free(sl);
+        free(th);
+        free(started);
+        return 0;
+    }
+    for (t = 0; t < words; t++) buf[t] = (uint64_t)t * 0x9e3779b97f4a7c15ULL;
+    for (k = 0; k < 6; k++) {
+        double t0 = cli_now_ms(), dt;
+        for (t = 0; t < (size_t)threads; t++) {
+            size_t lo = words * t / (size_t)threads, hi = words * (t + 1) / (size_t)threads;
+            sl[t].p = buf + lo;
+            sl[t].words = hi - lo;
+            /* slice 0 on this thread; a slice whose thread fails, too */
+            started[t] = t > 0 && pthread_create(&th[t], NULL, read_slice_run, &sl[t]) == 0;
+            if (!started[t]) read_slice_run(&sl[t]);
+        }
+        for (t = 1; t < (size_t)threads; t++)
+            if (started[t]) pthread_join(th[t], NULL);
+        dt = cli_now_ms() - t0;
+        for (t = 0; t < (size_t)threads; t++) sink += sl[t].sum;
+        if (k > 0 && dt < best) best = dt; /* the first read warms the pages */
+    }
+    free(buf);
+    free(sl);
+    free(th);
+    free(started);
+    return sink != 1 ? (double)bytes / (best * 1e6) : 0; /* keep the sums observable */
+}
+
+/* Median composite ms over the frames with `threads`; its streaming rate
+ * (the bytes each frame reads, vrc_composite_count_bytes, over its time)
+ * and the median bytes a frame reads. */
 static vrc_result time_composites(vrc_cache *cache, vrc_tf **tfs, int n, int32_t threads, double *ms,
-                                  double *gbps)
+                                  double *gbps, double *frame_bytes)
 {
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_image *img = NULL;
     double *t = (double *)calloc((size_t)n, sizeof(double)), *rate = (double *)calloc((size_t)n, sizeof(double));
-    double per_sample, per_ray;
-    uint64_t rays = (uint64_t)vrc_cache_width(cache) * (uint64_t)vrc_cache_height(cache);
+    double *read = (double *)calloc((size_t)n, sizeof(double));
     vrc_result r = vrc_image_create(&img, vrc_cache_width(cache), vrc_cache_height(cache));
     int f;
-    if (!t || !rate) r = VRC_ENOMEM;
+    if (!t || !rate || !read) r = VRC_ENOMEM;
     co.threads = threads;
-    vrc_cache_stream_bytes(cache, &per_sample, &per_ray);
     if (r == VRC_OK) r = vrc_composite(img, cache, tfs[0], &co); /* warm up */
     for (f = 0; f < n && r == VRC_OK; f++) {
-        uint64_t visited = 0;
+        uint64_t bytes = 0;
         double t0 = cli_now_ms();
         r = vrc_composite(img, cache, tfs[f], &co);
         t[f] = cli_now_ms() - t0;
-        if (r == VRC_OK) r = vrc_composite_count_samples(&visited, cache, tfs[f], &co);
-        rate[f] = ((double)visited * per_sample + (double)rays * per_ray) / (t[f] * 1e6);
+        if (r == VRC_OK) r = vrc_composite_count_bytes(&bytes, cache, tfs[f], &co);
+        read[f] = (double)bytes;
+        rate[f] = (double)bytes / (t[f] * 1e6);
     }
     if (r == VRC_OK) {
         *ms = median(t, n);
         *gbps = median(rate, n);
+        if (frame_bytes) *frame_bytes = median(read, n);
     }
     free(t);
     free(rate);
+    free(read);
     vrc_image_free(img);
     return r;
 }
@@ -158,7 +213,7 @@ static int bench_method(const vrc_volume *vol, const vrc_camera *cam, vrc_build_
             bo.flags = 0;
             r = vrc_cache_build(&c, vol, cam, &bo);
             build_ms = cli_now_ms() - t0;
-            if (r == VRC_OK) r = time_composites(c, tfs, frames, threads, &ms, &gbps);
+            if (r == VRC_OK) r = time_composites(c, tfs, frames, threads, &ms, &gbps, NULL);
             if (r == VRC_OK) r = vrc_cache_get_stats(&st, c);
             if (r == VRC_OK) {
                 if (e == VRC_ENCODING_PLAIN) plain_ms[s] = ms;
@@ -292,6 +347,7 @@ int cli_bench(int argc, char **argv)
     long frames = 16, threads = 0;
     int i, rc = CLI_OK, json = 0, quick = 0, f, n_direct = 3;
     double build_ms = 0, direct[3], direct_ms = 0, comp_ms = 0, comp1_ms = 0, gbps = 0, gbps1 = 0, mem = 0;
+    double frame_bytes = 0;
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     vrc_result r;
     const char *what;
@@ -363,21 +419,23 @@ int cli_bench(int argc, char **argv)
         if (r != VRC_OK) rc = cli_fail("bench", "direct render", r);
     }
     if (rc == CLI_OK) direct_ms = median(direct, n_direct);
-    if (rc == CLI_OK && (r = time_composites(cache, tfs, (int)frames, (int32_t)threads, &comp_ms, &gbps)) != VRC_OK)
+    if (rc == CLI_OK &&
+        (r = time_composites(cache, tfs, (int)frames, (int32_t)threads, &comp_ms, &gbps, &frame_bytes)) != VRC_OK)
         rc = cli_fail("bench", "composite", r);
-    if (rc == CLI_OK && (r = time_composites(cache, tfs, (int)frames, 1, &comp1_ms, &gbps1)) != VRC_OK)
+    if (rc == CLI_OK && (r = time_composites(cache, tfs, (int)frames, 1, &comp1_ms, &gbps1, NULL)) != VRC_OK)
         rc = cli_fail("bench", "composite", r);
-    if (rc == CLI_OK) mem = memcpy_gbps();
+    /* the yardstick: a streaming read of what a frame reads, on as many threads */
+    if (rc == CLI_OK) mem = read_gbps((uint64_t)frame_bytes, threads);
 
     if (rc == CLI_OK && json) {
         printf("{\"volume\": \"%s\", \"width\": %d, \"height\": %d, \"frames\": %ld, \"step\": %g, "
                "\"air_threshold\": %g, \"build_ms\": %.3f, \"direct_ms\": %.3f, \"composite_ms\": %.3f, "
                "\"composite_1thread_ms\": %.3f, \"speedup_vs_direct\": %.2f, \"samples\": %llu, "
-               "\"bytes\": %llu, \"bytes_per_sample\": %.3f, \"stream_gbps\": %.3f, \"memcpy_gbps\": %.3f, "
+               "\"bytes\": %llu, \"bytes_per_sample\": %.3f, \"frame_bytes\": %.0f, \"stream_gbps\": %.3f, \"read_gbps\": %.3f, "
                "\"bandwidth_fraction\": %.3f, \"threads\": %ld, \"thread_scaling\": %.3f",
                what, (int)view.width, (int)view.height, frames, st.step, bo.air_threshold, build_ms, direct_ms,
                comp_ms, comp1_ms, direct_ms / comp_ms, (unsigned long long)st.samples,
-               (unsigned long long)st.bytes, st.bytes_per_sample, gbps, mem, mem > 0 ? gbps / mem : 0.0, threads,
+               (unsigned long long)st.bytes, st.bytes_per_sample, frame_bytes, gbps, mem, mem > 0 ? gbps / mem : 0.0, threads,
                comp1_ms / comp_ms);
     } else if (rc == CLI_OK) {
         printf("vrc bench: %s, %dx%d, step %g, air %g, %ld TFs, %ld threads\n", what, (int)view.width,
@@ -390,8 +448,9 @@ int cli_bench(int argc, char **argv)
         printf("  speedup vs direct     %10.1f x\n", direct_ms / comp_ms);
         printf("  composite, 1 thread   %10.2f ms\n", comp1_ms);
         printf("  thread scaling        %10.2f x  (%ld threads vs 1)\n", comp1_ms / comp_ms, threads);
+        printf("  bytes read per frame  %10.0f  (median; vrc_composite_count_bytes)\n", frame_bytes);
         printf("  composite streams     %10.2f GB/s\n", gbps);
-        printf("  memcpy bandwidth      %10.2f GB/s\n", mem);
+        printf("  read bandwidth        %10.2f GB/s  (the same bytes, streamed on %ld threads)\n", mem, threads);
         printf("  bandwidth fraction    %10.3f\n", mem > 0 ? gbps / mem : 0.0);
     }
     if (rc == CLI_OK && !quick) rc = bench_method(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);

@@ -137,45 +137,75 @@ vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf 
 typedef struct count_task {
     const vrc__composite_job *job;
     int32_t y0, y1;
-    uint64_t *per_band;
+    uint64_t *samples; /* per band */
+    uint64_t *bytes;   /* per band */
 } count_task;
 
-/* The opacity-only walk of the composite (first TF, or the intermixed
- * one), with the same skipping and termination, so it counts the samples
- * a composite decodes and reads. */
+/* The opacity-only walk of the composite, with the same skipping and
+ * termination (both TFs of VRC_MIX_POST), so it counts the samples a
+ * composite decodes and the bytes it reads from the cache: per ray its
+ * offsets, per segment visited its range, the densities of the samples it
+ * visits (PACKED: the whole stream of each segment it decodes) and the
+ * records of the samples it composites (a lazy cache also reads a state
+ * byte per segment). */
 static vrc_result count_band(void *ctx, size_t task, int worker)
 {
     const count_task *t = (const count_task *)ctx;
     const vrc__composite_job *job = t->job;
     const vrc_cache *c = job->cache;
-    const int packed = c->encoding == VRC_ENCODING_PACKED;
+    const int packed = c->encoding == VRC_ENCODING_PACKED, dual = job->lut2 != NULL;
+    const vrc__store *store = vrc__store_for(c->storage);
+    const uint64_t record = store ? store->bytes_per_sample : 0, lazy = c->segment_state != NULL;
+    const uint64_t per_ray = (packed ? 3 : 2) * sizeof(uint64_t), per_segment = packed ? 3 : 2;
     int32_t y0 = t->y0 + (int32_t)task * VRC__BAND_ROWS, x, y;
     int32_t y1 = y0 + VRC__BAND_ROWS < t->y1 ? y0 + VRC__BAND_ROWS : t->y1;
-    uint64_t n = 0;
+    uint64_t n = 0, bytes = 0;
     (void)worker;
     for (y = y0; y < y1; y++)
         for (x = job->x0; x < job->x1; x++) {
             vrc__seg sg;
-            float acc = 0.0f;
-            vrc__seg_start(&sg, c, (size_t)y * (size_t)c->width + (size_t)x, packed);
+            float acc = 0.0f, acc2 = 0.0f;
+            int done1 = 0, done2 = !dual;
+            const size_t r = (size_t)y * (size_t)c->width + (size_t)x;
+            uint64_t examined; /* segments whose range was read: up to the last one visited */
+            vrc__seg_start(&sg, c, r, packed);
+            bytes += per_ray;
             while (vrc__seg_next(&sg, job->visible_below, packed)) {
                 uint32_t j;
+                if (packed) bytes += vrc__packed_segment_size(c->segment_range[3 * sg.index + 2], sg.n, c);
+                if (lazy && record) bytes += 1;
                 for (j = 0; j < sg.n; j++) {
-                    float a = job->lut[4 * sg.dens[j] + 3];
+                    float a = job->lut[4 * sg.dens[j] + 3], a2 = dual ? job->lut2[4 * sg.dens[j] + 3] : 0.0f;
                     n++;
-                    if (a == 0.0f) continue;
-                    acc += (1.0f - acc) * a;
-                    if (acc >= job->termination) goto done;
+                    if (!packed) bytes += 1;
+                    if (a == 0.0f && a2 == 0.0f) continue;
+                    if (!packed || lazy) bytes += record;
+                    if (!done1 && a != 0.0f) {
+                        acc += (1.0f - acc) * a;
+                        done1 = acc >= job->termination;
+                    }
+                    if (!done2 && a2 != 0.0f) {
+                        acc2 += (1.0f - acc2) * a2;
+                        done2 = acc2 >= job->termination;
+                    }
+                    if (done1 && done2) goto done;
                 }
             }
-        done:;
+            sg.index = sg.seg_end - 1; /* not terminated: every segment was examined */
+        done:
+            if (c->ray_segment[r] < sg.seg_end) {
+                examined = sg.index + 1 - c->ray_segment[r];
+                bytes += per_segment * examined;
+            }
         }
-    t->per_band[task] = n;
+    t->samples[task] = n;
+    t->bytes[task] = bytes;
     return VRC_OK;
 }
 
-vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache, const vrc_tf *tf,
-                                       const vrc_composite_options *opts)
+/* Run count_band over the composite's rectangle: samples and bytes. */
+static vrc_result count_reads(uint64_t *samples, uint64_t *bytes, const vrc_cache *cache, const vrc_tf *tf,
+                              const vrc_composite_options *opts)
 {
     vrc__composite_params params;
     vrc__composite_job job;
@@ -183,24 +213,45 @@ vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache
     count_task t;
     size_t bands, b;
     vrc_result rc;
-    VRC__CHECK_ARG(samples != NULL, "samples");
     VRC__CHECK_ARG(cache != NULL, "cache");
     VRC__CHECK_ARG(tf != NULL, "tf");
-    *samples = 0;
     rc = vrc__composite_setup(&job, &tables, &params, cache, tf, opts);
     if (rc != VRC_OK) return rc;
     t.job = &job;
     t.y0 = params.rect[1];
     t.y1 = params.rect[1] + params.rect[3];
     bands = ((size_t)params.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS;
-    t.per_band = (uint64_t *)vrc__calloc(bands, sizeof(uint64_t));
-    if (!t.per_band) rc = vrc__error(VRC_ENOMEM, "vrc_composite_count_samples: out of memory");
+    t.samples = (uint64_t *)vrc__calloc(bands, sizeof(uint64_t));
+    t.bytes = (uint64_t *)vrc__calloc(bands, sizeof(uint64_t));
+    if (!t.samples || !t.bytes) rc = vrc__error(VRC_ENOMEM, "counting a composite's reads: out of memory");
     else rc = vrc__parallel_for(params.threads, bands, count_band, &t, NULL, NULL);
-    for (b = 0; t.per_band && b < bands; b++) *samples += t.per_band[b];
-    free(t.per_band);
+    for (b = 0; rc == VRC_OK && b < bands; b++) {
+        *samples += t.samples[b];
+        *bytes += t.bytes[b];
+    }
+    free(t.samples);
+    free(t.bytes);
     vrc__tables_free(&tables);
     if (rc == VRC_OK) vrc__clear_error();
     return rc;
+}
+
+vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache, const vrc_tf *tf,
+                                       const vrc_composite_options *opts)
+{
+    uint64_t bytes = 0;
+    VRC__CHECK_ARG(samples != NULL, "samples");
+    *samples = 0;
+    return count_reads(samples, &bytes, cache, tf, opts);
+}
+
+vrc_result vrc_composite_count_bytes(uint64_t *bytes, const vrc_cache *cache, const vrc_tf *tf,
+                                     const vrc_composite_options *opts)
+{
+    uint64_t samples = 0;
+    VRC__CHECK_ARG(bytes != NULL, "bytes");
+    *bytes = 0;
+    return count_reads(&samples, bytes, cache, tf, opts);
 }
 
 void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, double *per_ray)

@@ -68,6 +68,18 @@ VRC_API vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const
 VRC_API vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache,
                                                const vrc_tf *tf, const vrc_composite_options *opts);
 
+/** Count the bytes a composite with these arguments reads from the
+ *  cache (for benchmarks: what a frame streams): per ray its offsets, the
+ *  range of every segment it examines, the densities of the samples it
+ *  visits in the segments it does not skip (PACKED: each such segment's
+ *  whole stream), and the shading record of each sample it composites (not
+ *  those of transparent or skipped samples, nor any after termination).
+ *  Tables built per composite (TF, reflection cube) are not counted.
+ *  Writes nothing else. Errors: as vrc_composite. Threading: as
+ *  vrc_composite. */
+VRC_API vrc_result vrc_composite_count_bytes(uint64_t *bytes, const vrc_cache *cache, const vrc_tf *tf,
+                                             const vrc_composite_options *opts);
+
 /** Bytes a composite reads per stored sample it visits (density plus the
  *  store's terms), and per ray (offsets). Threading: any thread. */
 VRC_API void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, double *per_ray);

@@ -245,5 +245,7 @@ def test_count_samples(volume, camera):
     faint = vrc.TransferFunction.from_points(opacity=[(0, 0.001)])
     n_opaque, n_faint = cache.count_samples(opaque), cache.count_samples(faint)
     assert 0 < n_opaque < n_faint <= cache.stats.samples
+    b_opaque, b_faint = cache.count_bytes(opaque), cache.count_bytes(faint)
+    assert 16 * cache.stats.rays + n_faint <= b_faint and b_opaque < b_faint
     per_sample, per_ray = cache.stream_bytes
     assert per_sample > 0 and per_ray >= 0

@@ -242,6 +242,8 @@ COMPOSITE_EXTRA = r"""
 vrc_result vrc_composite_count_samples(uint64_t *samples, const vrc_cache *cache,
                                        const vrc_tf *tf, const vrc_composite_options *opts);
 void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, double *per_ray);
+vrc_result vrc_composite_count_bytes(uint64_t *bytes, const vrc_cache *cache,
+                                     const vrc_tf *tf, const vrc_composite_options *opts);
 """
 
 # cache.h, later additions

@@ -1131,19 +1131,32 @@ class Cache(_Handle):
         check(lib.vrc_composite(ip, p, t, opts))
         return img.array
 
-    def count_samples(self, tf, *, termination=None, threads=None, rect=None, tf2=None,
-                      mix=None, mix_weight=None, shading=None):
-        """The stored samples a composite with these arguments reads
-        (vrc_composite_count_samples)."""
-        if not has("vrc_composite_count_samples"):
-            raise _missing("vrc_composite_count_samples")
+    def _count(self, function, tf, termination, threads, rect, tf2, mix, mix_weight, shading):
+        """Call vrc_composite_count_<what>(out, cache, tf, opts)."""
+        if not has(function):
+            raise _missing(function)
         t = _require(tf, TransferFunction, "tf")
         keep = []
         opts = _composite_options(termination, None, threads, rect, tf2, mix, mix_weight,
                                   shading, keep)
         n = ffi.new("uint64_t *")
-        check(lib.vrc_composite_count_samples(n, self._handle(), t, opts))
+        check(getattr(lib, function)(n, self._handle(), t, opts))
         return int(n[0])
+
+    def count_samples(self, tf, *, termination=None, threads=None, rect=None, tf2=None,
+                      mix=None, mix_weight=None, shading=None):
+        """The stored samples a composite with these arguments reads
+        (vrc_composite_count_samples)."""
+        return self._count("vrc_composite_count_samples", tf, termination, threads, rect, tf2,
+                           mix, mix_weight, shading)
+
+    def count_bytes(self, tf, *, termination=None, threads=None, rect=None, tf2=None,
+                    mix=None, mix_weight=None, shading=None):
+        """The bytes a composite with these arguments reads from the cache:
+        offsets, segment ranges, the densities it visits and the records it
+        composites (vrc_composite_count_bytes)."""
+        return self._count("vrc_composite_count_bytes", tf, termination, threads, rect, tf2,
+                           mix, mix_weight, shading)
 
     @property
     def stream_bytes(self):

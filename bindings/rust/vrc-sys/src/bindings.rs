@@ -507,6 +507,12 @@ extern "C" {
         opts: *const vrc_composite_options,
     ) -> vrc_result;
     pub fn vrc_cache_stream_bytes(cache: *const vrc_cache, per_sample: *mut f64, per_ray: *mut f64);
+    pub fn vrc_composite_count_bytes(
+        bytes: *mut u64,
+        cache: *const vrc_cache,
+        tf: *const vrc_tf,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
     pub fn vrc_render_direct(
         image: *mut vrc_image,
         volume: *const vrc_volume,

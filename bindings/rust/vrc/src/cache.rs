@@ -625,6 +625,18 @@ impl<'a> Cache<'a> {
         Ok(n)
     }
 
+    /// The bytes a composite with these arguments reads from the cache:
+    /// offsets, segment ranges, densities of the samples it visits and
+    /// records of those it composites.
+    pub fn count_bytes(&self, tf: &TransferFunction, opts: &CompositeOptions<'_>) -> Result<u64> {
+        let shading = opts.shading.map(Shading::to_raw);
+        let o = opts.c_options(&shading)?;
+        let mut n = 0u64;
+        // SAFETY: handles and options outlive the call.
+        check(unsafe { sys::vrc_composite_count_bytes(&mut n, self.raw.as_ptr(), tf.as_ptr(), &o) })?;
+        Ok(n)
+    }
+
     /// Bytes of one sample's shading record: 2 for Preshade (diffuse and
     /// specular bytes), 2 for ReflectionCube (a little-endian texel index),
     /// 0 for DensityOnly.

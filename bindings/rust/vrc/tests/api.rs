@@ -172,6 +172,10 @@ fn stats_and_stream_bytes() {
     assert!(read > 0 && read <= s.samples);
     let opaque = TransferFunction::from_points(&[], &[], 0).unwrap();
     assert!(cache.count_samples(&opaque, &CompositeOptions::default()).unwrap() < read, "early termination reads less");
+    let bytes = cache.count_bytes(&tf, &CompositeOptions::default()).unwrap();
+    // offsets of every ray, plus at least a density per sample visited
+    assert!(bytes >= 16 * s.rays as u64 + read, "{} bytes for {} samples", bytes, read);
+    assert!(cache.count_bytes(&opaque, &CompositeOptions::default()).unwrap() < bytes);
     let (per_sample, per_ray) = cache.stream_bytes();
     assert!(per_sample >= 1.0 && per_ray > 0.0);
 }
