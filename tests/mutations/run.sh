@@ -68,7 +68,7 @@ except OSError as e:
     print("no such file"); sys.exit(1)
 n = text.count(find)
 if n != 1:
-    print("found %d times" % n); sys.exit(1)
+    print("search string found %d times" % n); sys.exit(1)
 if len(sys.argv) < 5:
     open(path, "w").write(text.replace(find, repl))
 EOF
@@ -112,7 +112,7 @@ for i in "${!names[@]}"; do
     if [ $# -gt 0 ] && ! printf '%s\n' "$@" | grep -qx -- "$name"; then continue; fi
     echo "== $name ($file)"
     if ! why=$(apply "$src/$file" "${finds[$i]}" "${repls[$i]}" --check); then
-        results+=("$name|$file|did not apply: search string $why")
+        results+=("$name|$file|did not apply ($why)")
         bad=1
         continue
     fi
