@@ -1,6 +1,7 @@
 /* lib/lazy_shading.c - shading on first use. */
 #include "lazy_shading.h"
 
+#include <sched.h>
 #include <string.h>
 
 const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *lr, vrc__seg *sg)
@@ -61,5 +62,9 @@ vrc_result vrc__lazy_shade_all(const vrc_cache *c)
         while (packed ? vrc__seg_next(&sg, all_visible, 1) : vrc__seg_next(&sg, all_visible, 0))
             (void)vrc__lazy_records(&job, &lr, &sg);
     }
+    /* A segment another thread is still shading (BUSY) is not in c->shade
+     * yet: wait for it, so a save reads every record (found by TSan). */
+    for (r = 0; r < c->ray_segment[rays]; r++)
+        while (__atomic_load_n(&c->segment_state[r], __ATOMIC_ACQUIRE) != VRC__LAZY_SHADED) sched_yield();
     return VRC_OK;
 }

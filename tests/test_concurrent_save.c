@@ -69,7 +69,7 @@ static void run_storage(const vrc_volume *vol, const vrc_camera *cam, const vrc_
     save_arg sa[2];
     composite_arg ca;
     pthread_t th[3];
-    int k;
+    int k, round;
 
     bo.storage = storage;
     bo.encoding = encoding;
@@ -93,26 +93,30 @@ static void run_storage(const vrc_volume *vol, const vrc_camera *cam, const vrc_
         vrc_cache_free(lazy[k]);
     }
 
-    /* one lazy cache, saved by two threads while a third composites it */
-    REQUIRE_OK(vrc_cache_build(&lazy[0], vol, cam, &bo));
-    ca.cache = lazy[0];
-    ca.tf = tf;
-    REQUIRE_OK(vrc_image_create(&ca.image, W, H));
-    for (k = 0; k < 2; k++) {
-        sa[k].cache = lazy[0];
-        snprintf(sa[k].path, sizeof sa[k].path, "%s/shared%d.vrcc", dir, k);
-        CHECK(pthread_create(&th[k], NULL, save_worker, &sa[k]) == 0);
+    /* one lazy cache, saved by two threads while a third composites it;
+     * a few rounds, as a save that returns while another thread still
+     * writes a segment's records shows only sometimes */
+    for (round = 0; round < 8; round++) {
+        REQUIRE_OK(vrc_cache_build(&lazy[0], vol, cam, &bo));
+        ca.cache = lazy[0];
+        ca.tf = tf;
+        REQUIRE_OK(vrc_image_create(&ca.image, W, H));
+        for (k = 0; k < 2; k++) {
+            sa[k].cache = lazy[0];
+            snprintf(sa[k].path, sizeof sa[k].path, "%s/shared%d.vrcc", dir, k);
+            CHECK(pthread_create(&th[k], NULL, save_worker, &sa[k]) == 0);
+        }
+        CHECK(pthread_create(&th[2], NULL, composite_worker, &ca) == 0);
+        for (k = 0; k < 3; k++) pthread_join(th[k], NULL);
+        CHECK_OK(ca.rc);
+        CHECK(same(ca.image, want));
+        for (k = 0; k < 2; k++) {
+            CHECK_OK(sa[k].rc);
+            check_file(sa[k].path, tf, want);
+        }
+        vrc_image_free(ca.image);
+        vrc_cache_free(lazy[0]);
     }
-    CHECK(pthread_create(&th[2], NULL, composite_worker, &ca) == 0);
-    for (k = 0; k < 3; k++) pthread_join(th[k], NULL);
-    CHECK_OK(ca.rc);
-    CHECK(same(ca.image, want));
-    for (k = 0; k < 2; k++) {
-        CHECK_OK(sa[k].rc);
-        check_file(sa[k].path, tf, want);
-    }
-    vrc_image_free(ca.image);
-    vrc_cache_free(lazy[0]);
     vrc_image_free(want);
     vrc_cache_free(eager);
 }
