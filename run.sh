@@ -4,8 +4,9 @@
 #
 #   ./run.sh demo     build and render procedural volumes into demo-out/
 #   ./run.sh test     build and run every suite: C (unit, abi, headers, fuzz
-#                     replay, C++/GLM reference, EXR), the sanitizer build,
-#                     Python and Rust; ends with "N passed, N failed"
+#                     replay, C++/GLM reference, EXR), again under ASan+UBSan,
+#                     the threaded ones under TSan, Python and Rust; ends with
+#                     "N passed, N failed, N skipped"
 #   ./run.sh bench    vrc bench on the CT head of ../shared/data (or procedural)
 #   ./run.sh fuzz [TARGET...]  run the fuzz targets (all, or those named, e.g.
 #                     nrrd; or FUZZ_TARGETS="a b") under libFuzzer with ASan and
@@ -293,7 +294,7 @@ fuzz)
     run_fuzz "${@:2}"
     ;;
 *)
-    sed -n '2,15p' "$0"
+    sed -n '2,16p' "$0"
     exit 2
     ;;
 esac
