@@ -30,8 +30,8 @@ vrc_result vrc__volume_parse_raw(vrc_volume **out, const unsigned char *data, si
     rc = vrc__vdesc_bytes(lo, &d, &need);
     if (rc == VRC_OK) rc = vrc__raw_header_fits(lo, need);
     if (rc != VRC_OK) return rc;
-    /* no wrap-around from here: header + need fits in a size_t */
-    if (size != (size_t)lo->raw_header_bytes + need)
+    /* header_bytes may be near 2^64: compare without adding to it */
+    if (lo->raw_header_bytes > (uint64_t)size || (uint64_t)size - lo->raw_header_bytes != (uint64_t)need)
         return vrc__error(VRC_EFORMAT,
                           "%s: %zu bytes, but %d x %d x %d %s voxels after a header of %llu bytes "
                           "need %llu",
