@@ -200,10 +200,9 @@ static int info_tf(const char *path, const cli_tf_opts *to, const cli_volume_src
     if (vsrc->path) {
         vrc_volume *vol = NULL;
         double window[2];
-        vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
         if ((rc = cli_load_volume("info", vsrc, &vol)) == CLI_OK) {
             vrc_volume_window(vol, window);
-            cli_print_tf_landing(path, tf, window, bo.density_bits ? bo.density_bits : 8);
+            cli_print_tf_landing(path, tf, window, vrc_volume_default_density_bits(vol));
         }
         vrc_volume_free(vol);
     }

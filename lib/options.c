@@ -69,6 +69,11 @@ uint32_t vrc__default_density_bits(const vrc_volume *volume)
     return span >= -4095.0 && span <= 4095.0 ? 12 : 16;
 }
 
+uint32_t vrc_volume_default_density_bits(const vrc_volume *volume)
+{
+    return volume ? vrc__default_density_bits(volume) : 0;
+}
+
 vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_options *opts,
                                      const vrc_volume *volume)
 {

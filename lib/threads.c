@@ -92,7 +92,11 @@ vrc_result vrc__parallel_for(int workers, size_t n_tasks, vrc__task_fn fn, void 
         }
         /* Threads that could not start leave their work to the others. */
     }
-    /* The calling thread works too, and alone reports progress. */
+    /* The calling thread works too, and alone reports progress: 0 before
+     * its first task (so a caller always hears of the start, and may
+     * cancel before any work), then after each of its tasks, then 1. */
+    if (progress && progress(0.0, payload) != 0)
+        fail(&l, vrc__error(VRC_ECANCELLED, "cancelled by the progress callback"));
     while (run_one(&l, 0)) {
         if (progress) {
             size_t done = __atomic_load_n(&l.done, __ATOMIC_ACQUIRE);

@@ -480,6 +480,47 @@ static void test_image_and_png(void)
     vrc_image_free(img);
 }
 
+/* The depth a build takes when density_bits is 0, by voxel type and window. */
+static void test_default_density_bits(void)
+{
+    vrc_volume_desc d = VRC_VOLUME_DESC_INIT;
+    vrc_volume *v = NULL;
+    vrc_cache *c = NULL;
+    vrc_camera *cam = NULL;
+    vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+    uint8_t vox[8] = { 0 };
+    uint16_t vox16[8] = { 0, 100, 200, 300, 400, 500, 600, 4000 };
+    float fvox[8] = { 0, 1, 2, 3, 4, 5, 6, 7 };
+    struct { uint32_t type; const void *vox; size_t size; double lo, hi; uint32_t bits; } cases[] = {
+        { VRC_VOXEL_U8, vox, sizeof vox, 0, 0, 8 },
+        { VRC_VOXEL_U16, vox16, sizeof vox16, 0, 0, 16 }, /* the default window 0..65535 */
+        { VRC_VOXEL_U16, vox16, sizeof vox16, 0, 4095, 12 },
+        { VRC_VOXEL_U16, vox16, sizeof vox16, 0, 4096, 16 },
+        { VRC_VOXEL_F32, fvox, sizeof fvox, 0, 0, 16 },
+    };
+    size_t i;
+    CHECK(vrc_volume_default_density_bits(NULL) == 0);
+    for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        d.voxel_type = cases[i].type;
+        d.dims[0] = d.dims[1] = d.dims[2] = 2;
+        d.window[0] = cases[i].lo;
+        d.window[1] = cases[i].hi;
+        CHECK_OK(vrc_volume_create(&v, cases[i].vox, cases[i].size, &d));
+        CHECK(vrc_volume_default_density_bits(v) == cases[i].bits);
+        /* and a build with density_bits 0 takes it */
+        CHECK_OK(vrc_camera_orbit(&cam, v, 10, 10, 1, NULL));
+        CHECK_OK(vrc_cache_build(&c, v, cam, NULL));
+        CHECK_OK(vrc_cache_get_stats(&st, c));
+        CHECK(st.density_bits == cases[i].bits);
+        vrc_cache_free(c);
+        vrc_camera_free(cam);
+        vrc_volume_free(v);
+        c = NULL;
+        cam = NULL;
+        v = NULL;
+    }
+}
+
 int main(void)
 {
     test_errors_and_versions();
@@ -491,5 +532,6 @@ int main(void)
     test_camera_versions_and_roll();
     test_cache_and_composite_api();
     test_image_and_png();
+    test_default_density_bits();
     return check_report("test_api");
 }

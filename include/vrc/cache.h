@@ -83,6 +83,11 @@ typedef struct vrc_build_options {
  *  Threading: any thread. */
 VRC_API vrc_result vrc_build_options_init(vrc_build_options *opts, uint32_t version);
 
+/** The density_bits a build of `volume` uses when the option is 0 (see
+ *  vrc_build_options.density_bits): 8, 12 or 16. NULL handle: 0.
+ *  Threading: any thread. Since 0.2. */
+VRC_API uint32_t vrc_volume_default_density_bits(const vrc_volume *volume);
+
 /** Cast every ray of `camera` through `volume` once and keep each ray's
  *  non-air samples. Rays are clipped to the volume's box; the first sample
  *  of a ray lies where it enters the box and the others follow at `step`.
@@ -149,9 +154,10 @@ VRC_API uint32_t vrc_cache_record_bytes(const vrc_cache *cache);
 
 /** Read the stored samples of the ray of pixel (x, y), front to back,
  *  decoded whatever the encoding: for each, its index along the ray (the
- *  sample at distance t0 + index * step from where the ray enters the
- *  box), its quantized density and its shading record (record_bytes each;
- *  a lazily shaded cache shades them now). Any output pointer may be NULL.
+ *  sample at world distance index * step from where the ray enters the
+ *  box, the step in world units; doc/sampling-contract.md, section 3),
+ *  its quantized density and its shading record (record_bytes each; a
+ *  lazily shaded cache shades them now). Any output pointer may be NULL.
  *  *count gets the ray's sample count even when capacity is too small.
  *  Densities are bytes: a cache of 12 or 16 density bits fails with
  *  VRC_EUNSUPPORTED when `density` is not NULL (read it with

@@ -654,9 +654,9 @@ def test_tf_units(tmp):
     vrc("render", vol, *view, "--tf", "bone", "--tf-range", "5,5", "-o", os.path.join(tmp, "x.png"), code=2)
     # info TF --volume: the domain and the levels it covers
     out, _ = vrc("info", vp, "--volume", vol)
-    check("domain    voxel values -1024 .. 3072" in out and "covers levels 0..255 (100%)" in out, "info TF --volume: " + out)
+    check("domain    voxel values -1024 .. 3072" in out and "(16 bits); covers levels 0..65535 (100%)" in out, "info TF --volume: " + out)
     out, _ = vrc("info", vp, "--tf-range", "-1000,-150", "--volume", vol)
-    check("covers levels 0..127 (50%)" in out, "info shows the levels a narrow domain covers: " + out)
+    check("covers levels 0..32767 (50%)" in out, "info shows the levels a narrow domain covers: " + out)
     # no --tf: a grey ramp over the data range, said on stderr
     a = os.path.join(tmp, "hu-default.png")
     out, err = vrc("render", vol, *view, "-o", a)
