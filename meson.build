@@ -17,11 +17,22 @@ ver = meson.project_version().split('.')
 add_project_arguments(cc.get_supported_arguments(['-ffp-contract=off', '-fno-math-errno']),
                       language : 'c')
 
+# Fuzzing builds (clang): instrument everything for libFuzzer's coverage;
+# only fuzz/ links the fuzzer itself.
+if get_option('fuzzing')
+  if cc.get_id() != 'clang'
+    error('-Dfuzzing=true needs clang (CC=clang meson setup ...)')
+  endif
+  add_project_arguments('-fsanitize=fuzzer-no-link', language : 'c')
+endif
+
 m_dep = cc.find_library('m', required : false)
 thread_dep = dependency('threads')
 png_dep = dependency('libpng', required : get_option('png'))
 exr_dep = dependency('OpenEXR', version : '>= 3.1', required : get_option('exr'))
 zlib_dep = dependency('zlib', required : get_option('zlib'))
+# libbz2 ships no pkg-config file on Debian
+bzip2_dep = cc.find_library('bz2', has_headers : ['bzlib.h'], required : get_option('bzip2'))
 cjson_dep = dependency('libcjson', required : get_option('json'))
 expat_dep = dependency('expat', required : get_option('xml'))
 
@@ -34,20 +45,16 @@ subdir('lib')
 subdir('cli')
 if get_option('tests')
   subdir('tests')
-  subdir('fuzz') # defines fuzz_targets
-  foreach t : fuzz_targets
-    test('fuzz_' + t,
-         executable('fuzz_' + t + '_replay', 'fuzz/fuzz_' + t + '.c', 'fuzz/replay_driver.c',
-                    dependencies : [vrc_static_dep], c_args : ['-D_POSIX_C_SOURCE=200809L']),
-         args : [meson.project_source_root() / 'fuzz' / 'corpus' / t],
-         suite : 'fuzz', timeout : 300)
-  endforeach
+endif
+if get_option('tests') or get_option('fuzzing')
+  subdir('fuzz') # the corpus replay tests and the libFuzzer executables
 endif
 
 summary({
   'PNG (libpng)' : png_dep.found(),
   'EXR (OpenEXRCore)' : exr_dep.found(),
   'zlib (gzip volumes)' : zlib_dep.found(),
+  'libbz2 (bzip2 NRRD)' : bzip2_dep.found(),
   'JSON TFs (cJSON)' : cjson_dep.found(),
   'XML TFs (expat)' : expat_dep.found(),
 }, section : 'Optional formats')

@@ -15,7 +15,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     uint32_t format;
     vrc_result rc;
     if (size < 1) return 0;
-    format = data[0] % 7u;
+    format = (data[0] & 0x3fu) % (VRC_TF_FORMAT_LAST + 1u); /* every format, AUTO included */
     o.entries = (data[0] & 0x80) ? 7 : 0;
     if (data[0] & 0x40) o.preset = "Cool to Warm";
     rc = vrc_tf_parse(&tf, (const char *)data + 1, size - 1, format, &o);

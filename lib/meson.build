@@ -30,12 +30,13 @@ lib_sources = files(
   'png_writer.c',
 )
 lib_sources += files('cache_file.c', 'cache_samples.c', 'exr_writer.c')
-lib_sources += files('volume_file.c', 'volume_nrrd.c', 'volume_metaimage.c', 'volume_raw.c', 'volume_data_file.c',
-                      'tf_file.c', 'tf_points.c', 'tf_text.c', 'tf_json.c', 'tf_json_limits.c', 'tf_xml.c', 'tf_slicer.c', 'tf_presets.c')
+lib_sources += files('volume_file.c', 'volume_read.c', 'decompress.c', 'volume_nrrd.c', 'volume_metaimage.c', 'volume_raw.c',
+                      'volume_data_file.c', 'tf_file.c', 'tf_points.c', 'tf_text.c', 'tf_json.c', 'tf_json_limits.c',
+                      'tf_xml.c', 'tf_slicer.c', 'tf_presets.c')
 
 lib_c_args = ['-DVRC_BUILDING_LIBRARY', '-D_POSIX_C_SOURCE=200809L']
 lib_deps = [m_dep, thread_dep]
-foreach d : [[png_dep, 'VRC_HAVE_PNG'], [exr_dep, 'VRC_HAVE_EXR'], [zlib_dep, 'VRC_HAVE_ZLIB'],
+foreach d : [[png_dep, 'VRC_HAVE_PNG'], [exr_dep, 'VRC_HAVE_EXR'], [zlib_dep, 'VRC_HAVE_ZLIB'], [bzip2_dep, 'VRC_HAVE_BZIP2'],
              [cjson_dep, 'VRC_HAVE_CJSON'], [expat_dep, 'VRC_HAVE_EXPAT']]
   if d[0].found()
     lib_c_args += '-D' + d[1] + '=1'
@@ -44,13 +45,18 @@ foreach d : [[png_dep, 'VRC_HAVE_PNG'], [exr_dep, 'VRC_HAVE_EXR'], [zlib_dep, 'V
 endforeach
 
 map_file = meson.current_source_dir() / 'vrc.map'
+lib_link_args = ['-Wl,--version-script=' + map_file]
+# clang leaves the sanitizer runtimes out of shared libraries (the
+# executable brings them), so --no-undefined holds only without them.
+if cc.get_id() != 'clang' or get_option('b_sanitize') == 'none'
+  lib_link_args += '-Wl,--no-undefined'
+endif
 vrc_lib = both_libraries('vrc', lib_sources,
   include_directories : inc,
   c_args : lib_c_args,
   dependencies : lib_deps,
   gnu_symbol_visibility : 'hidden',
-  link_args : cc.get_supported_link_arguments(['-Wl,--version-script=' + map_file,
-                                                '-Wl,--no-undefined']),
+  link_args : cc.get_supported_link_arguments(lib_link_args),
   link_depends : map_file,
   version : abi_version + '.' + ver[1] + '.' + ver[2],
   soversion : abi_version,

@@ -97,10 +97,21 @@ def skip_unless(function):
 
 
 
-def build_or_skip(volume, camera, **opts):
-    """Cache.build, skipping the test when this libvrc build does not
-    support the options (vrc.Unsupported, e.g. a storage not written yet)."""
+def data_file(name):
+    """The path of `name` in VRC_DATA_DIR (../shared/data), or skip the
+    test with the "SKIP (no data)" reason that ./run.sh test checks: with
+    the folder present, nothing may skip for lack of it."""
+    path = os.path.join(os.environ.get("VRC_DATA_DIR", ""), name)
+    if not os.environ.get("VRC_DATA_DIR") or not os.path.isfile(path):
+        pytest.skip("SKIP (no data): %s not found (set VRC_DATA_DIR to ../shared/data)" % path)
+    return path
+
+
+def build_or_fail(volume, camera, **opts):
+    """Cache.build. Every storage, encoding, lazy shading and mix mode is
+    always compiled into libvrc (it has no query for a feature compiled
+    out), so vrc.Unsupported here is a failure, never a skip."""
     try:
         return vrc.Cache.build(volume, camera, **opts)
     except vrc.Unsupported as e:
-        pytest.skip("not supported by this libvrc: %s" % e.message)
+        pytest.fail("libvrc refused %r as unsupported: %s" % (opts, e.message))
