@@ -598,6 +598,7 @@ extern "C" {
         capacity: usize,
         count: *mut usize,
     ) -> vrc_result;
+    pub fn vrc_volume_default_density_bits(volume: *const vrc_volume) -> u32;
 
     // composite.h
     pub fn vrc_composite_options_init(opts: *mut vrc_composite_options, version: u32) -> vrc_result;
