@@ -6,6 +6,7 @@
  * thread count. */
 #include "internal.h"
 #include "cache_estimate.h"
+#include "sampling.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -38,6 +39,9 @@ typedef struct build_job {
     int wide;              /* 12 or 16 density bits: uint16_t densities */
     size_t density_bytes;  /* 1 or 2 */
     uint32_t max_q;        /* the highest level: 2^density_bits - 1 */
+    const float *diffs;    /* the volume's central differences, or NULL: on the fly */
+    const float *block_max;/* the volume's block maxima, or NULL */
+    float air_bound;       /* blocks at or below it are air (vrc__air_density_bound) */
     double dt;
     int32_t width;
     row_chunk *rows;
@@ -107,6 +111,8 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
     uint32_t k, air_q = job->params->air_q, max_q = job->max_q, stored = 0, runs = 0;
     int in_run = 0;
     size_t first = c->n_samples;
+    const vrc_volume *v = job->volume;
+    vrc__cell_memo memo;
     vrc_result rc;
 
     vrc__ray_setup(&ray, job->camera, job->volume, job->dt, x, y);
@@ -121,11 +127,19 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
         sc->grads = g;
         sc->cap = ray.n;
     }
+    vrc__cell_memo_reset(&memo);
     for (k = 0; k < ray.n; k++) {
         double p[3];
+        vrc__cell cl;
         uint32_t q;
         vrc__ray_point(&ray, k, p);
-        q = vrc__quantize_level(vrc__volume_density(job->volume, p), max_q);
+        vrc__cell_at(v, p, &cl);
+        /* air blocks: no interpolation (the same level <= air_q either way) */
+        if (job->block_max && vrc__cell_is_air(v, job->block_max, job->air_bound, &cl)) {
+            in_run = 0;
+            continue;
+        }
+        q = vrc__quantize_level(vrc__cell_density(v, &cl, &memo), max_q);
         if (q <= air_q) {
             in_run = 0;
             continue;
@@ -144,7 +158,7 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
         c->runs[c->n_runs - 1].count++;
         if (job->wide) ((uint16_t *)c->density)[first + stored] = (uint16_t)q;
         else ((uint8_t *)c->density)[first + stored] = (uint8_t)q;
-        if (job->shade_now) vrc__volume_gradient(job->volume, p, sc->grads + 3 * stored);
+        if (job->shade_now) vrc__cell_gradient(v, job->diffs, &cl, &memo, sc->grads + 3 * stored);
         stored++;
     }
     if (job->shade_now && stored) /* a row's first rays may have no arrays yet: no NULL + 0 */
@@ -276,6 +290,10 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     job.wide = vrc__wide_density(params.density_bits);
     job.density_bytes = job.wide ? 2 : 1;
     job.max_q = (1u << params.density_bits) - 1;
+    /* kept by the volume for every later view (volume_derived.c) */
+    job.block_max = vrc__volume_block_max(volume);
+    job.air_bound = vrc__air_density_bound(params.air_q, job.max_q);
+    job.diffs = job.shade_now ? vrc__volume_differences(volume, params.threads) : NULL;
     job.rows = (row_chunk *)vrc__calloc((size_t)camera->height, sizeof(row_chunk));
     job.scratch = (scratch *)vrc__calloc((size_t)params.threads, sizeof(scratch));
     if (!job.rows || !job.scratch) {

@@ -4,6 +4,7 @@
 
 #include "vrc.h"
 
+#include <pthread.h>
 #include <stdarg.h>
 
 #if defined(__GNUC__)
@@ -97,6 +98,14 @@ struct vrc_volume {
     double dir[9];           /* column a = dir[3a .. 3a+2] */
     double inv[9];           /* row-major inverse: index_i = sum_j inv[3i+j] * x_j */
     double center[3];        /* world centre of the box */
+    /* Kept for sampling (volume_derived.c, sampling.h): derived from the
+     * voxels on first need, immutable after, read through acquire loads. */
+    pthread_mutex_t derived_lock;
+    const float *diffs;      /* atomic: per-voxel central differences, or NULL */
+    int diffs_tried;         /* under derived_lock: 1 once kept or refused */
+    uint64_t diffs_limit;    /* most bytes the differences may take */
+    const float *block_max;  /* atomic: per block of cells, or NULL */
+    int32_t block_dims[3];   /* blocks along each axis */
 };
 
 vrc_volume *vrc__volume_retain(const vrc_volume *volume);

@@ -7,6 +7,7 @@ lib_sources = files(
   'version.c',
   'options.c',
   'volume.c',
+  'volume_derived.c',
   'camera.c',
   'tf.c',
   'shading.c',

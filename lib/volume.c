@@ -1,5 +1,6 @@
 /* lib/volume.c - volumes, the density window and trilinear sampling. */
 #include "internal.h"
+#include "sampling.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -127,6 +128,7 @@ vrc_result vrc_volume_create(vrc_volume **out, const void *voxels, size_t size_b
     }
     v->f32_lo = (float)lo;
     v->f32_scale = (float)scale;
+    vrc__volume_derived_init(v);
     *out = v;
     vrc__clear_error();
     return VRC_OK;
@@ -143,6 +145,7 @@ void vrc_volume_free(vrc_volume *volume)
 {
     if (!volume) return;
     if (__atomic_sub_fetch(&volume->refcount, 1, __ATOMIC_ACQ_REL) != 0) return;
+    vrc__volume_derived_free(volume);
     free(volume->lut);
     free(volume->owned);
     free(volume);
@@ -416,125 +419,52 @@ void vrc__volume_to_index(const vrc_volume *v, const double x[3], double p[3])
     }
 }
 
-/* ---- sampling ------------------------------------------------------------ */
-
-static inline float f32_density(const vrc_volume *v, float x)
-{
-    float d = (x - v->f32_lo) * v->f32_scale;
-    return d < 0.0f ? 0.0f : d > 1.0f ? 1.0f : d;
-}
-
-/* The density of voxel at linear index i. */
-static inline float voxel_density(const vrc_volume *v, size_t i)
-{
-    switch (v->type) {
-    case VRC_VOXEL_U8: return v->lut[((const uint8_t *)v->voxels)[i]];
-    case VRC_VOXEL_U16: return v->lut[((const uint16_t *)v->voxels)[i]];
-    default: return f32_density(v, ((const float *)v->voxels)[i]);
-    }
-}
-
-/* Split coordinate x of an axis with n voxels into a cell index in
- * [0, n-2] and a fraction in [0, 1]. */
-static inline int32_t cell(double x, int32_t n, float *frac)
-{
-    int32_t i;
-    if (!(x > 0)) x = 0; /* also catches NaN */
-    if (x > (double)(n - 1)) x = (double)(n - 1);
-    i = (int32_t)x;
-    if (i > n - 2) i = n - 2;
-    *frac = (float)(x - (double)i);
-    return i;
-}
-
-static inline float lerp(float a, float b, float t)
-{
-    return a + (b - a) * t;
-}
-
-static inline float trilinear(const float c[8], float fx, float fy, float fz)
-{
-    float x00 = lerp(c[0], c[1], fx), x10 = lerp(c[2], c[3], fx);
-    float x01 = lerp(c[4], c[5], fx), x11 = lerp(c[6], c[7], fx);
-    return lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz);
-}
+/* ---- sampling (sampling.h) ------------------------------------------------ */
 
 float vrc__volume_density(const vrc_volume *v, const double p[3])
 {
-    float fx, fy, fz, c[8];
-    int32_t i = cell(p[0], v->dims[0], &fx);
-    int32_t j = cell(p[1], v->dims[1], &fy);
-    int32_t k = cell(p[2], v->dims[2], &fz);
-    size_t base = (size_t)i + v->stride_y * (size_t)j + v->stride_z * (size_t)k;
-    size_t sy = v->stride_y, sz = v->stride_z;
-    if (v->type == VRC_VOXEL_U8) {
-        const uint8_t *s = (const uint8_t *)v->voxels + base;
-        const float *t = v->lut;
-        c[0] = t[s[0]]; c[1] = t[s[1]]; c[2] = t[s[sy]]; c[3] = t[s[sy + 1]];
-        c[4] = t[s[sz]]; c[5] = t[s[sz + 1]]; c[6] = t[s[sz + sy]]; c[7] = t[s[sz + sy + 1]];
-    } else {
-        c[0] = voxel_density(v, base);
-        c[1] = voxel_density(v, base + 1);
-        c[2] = voxel_density(v, base + sy);
-        c[3] = voxel_density(v, base + sy + 1);
-        c[4] = voxel_density(v, base + sz);
-        c[5] = voxel_density(v, base + sz + 1);
-        c[6] = voxel_density(v, base + sz + sy);
-        c[7] = voxel_density(v, base + sz + sy + 1);
-    }
-    return trilinear(c, fx, fy, fz);
+    vrc__cell c;
+    float corners[8];
+    vrc__cell_at(v, p, &c);
+    vrc__cell_corners(v, c.base, corners);
+    return vrc__trilinear(corners, c.fx, c.fy, c.fz);
 }
 
-static inline int32_t clampi(int32_t x, int32_t hi)
+void vrc__cell_differences(const vrc_volume *v, const vrc__cell *cl, float g[24])
 {
-    return x < 0 ? 0 : x > hi ? hi : x;
-}
-
-void vrc__volume_gradient(const vrc_volume *v, const double p[3], float grad[3])
-{
-    float fx, fy, fz;
     float n[4][4][4]; /* densities of voxels i-1..i+2, j-1..j+2, k-1..k+2 */
-    float gx[8], gy[8], gz[8];
-    int32_t i = cell(p[0], v->dims[0], &fx);
-    int32_t j = cell(p[1], v->dims[1], &fy);
-    int32_t k = cell(p[2], v->dims[2], &fz);
     size_t xs[4], ys[4], zs[4];
     int a, b, c, m;
 
     for (a = 0; a < 4; a++) {
-        xs[a] = (size_t)clampi(i - 1 + a, v->dims[0] - 1);
-        ys[a] = (size_t)clampi(j - 1 + a, v->dims[1] - 1) * v->stride_y;
-        zs[a] = (size_t)clampi(k - 1 + a, v->dims[2] - 1) * v->stride_z;
+        xs[a] = (size_t)vrc__clampi(cl->i - 1 + a, v->dims[0] - 1);
+        ys[a] = (size_t)vrc__clampi(cl->j - 1 + a, v->dims[1] - 1) * v->stride_y;
+        zs[a] = (size_t)vrc__clampi(cl->k - 1 + a, v->dims[2] - 1) * v->stride_z;
     }
     for (c = 0; c < 4; c++)
         for (b = 0; b < 4; b++)
             for (a = 0; a < 4; a++) {
                 /* the 8 corners of the 4x4x4 block are never used */
                 if ((a == 0 || a == 3) + (b == 0 || b == 3) + (c == 0 || c == 3) > 1) continue;
-                n[c][b][a] = voxel_density(v, xs[a] + ys[b] + zs[c]);
+                n[c][b][a] = vrc__voxel_density(v, xs[a] + ys[b] + zs[c]);
             }
     m = 0;
     for (c = 1; c <= 2; c++)
         for (b = 1; b <= 2; b++)
             for (a = 1; a <= 2; a++, m++) {
-                gx[m] = n[c][b][a + 1] - n[c][b][a - 1];
-                gy[m] = n[c][b + 1][a] - n[c][b - 1][a];
-                gz[m] = n[c + 1][b][a] - n[c - 1][b][a];
+                g[m] = n[c][b][a + 1] - n[c][b][a - 1];
+                g[8 + m] = n[c][b + 1][a] - n[c][b - 1][a];
+                g[16 + m] = n[c + 1][b][a] - n[c - 1][b][a];
             }
-    if (v->diagonal) {
-        grad[0] = trilinear(gx, fx, fy, fz) * (float)(0.5 / v->axis_scale[0]);
-        grad[1] = trilinear(gy, fx, fy, fz) * (float)(0.5 / v->axis_scale[1]);
-        grad[2] = trilinear(gz, fx, fy, fz) * (float)(0.5 / v->axis_scale[2]);
-    } else {
-        /* index-space differences to world space: the gradient goes
-         * through the inverse transpose of the index-to-world matrix */
-        double t[3];
-        t[0] = 0.5 * (double)trilinear(gx, fx, fy, fz);
-        t[1] = 0.5 * (double)trilinear(gy, fx, fy, fz);
-        t[2] = 0.5 * (double)trilinear(gz, fx, fy, fz);
-        for (a = 0; a < 3; a++)
-            grad[a] = (float)(v->inv[a] * t[0] + v->inv[3 + a] * t[1] + v->inv[6 + a] * t[2]);
-    }
+}
+
+void vrc__volume_gradient(const vrc_volume *v, const double p[3], float grad[3])
+{
+    vrc__cell c;
+    vrc__cell_memo m;
+    vrc__cell_at(v, p, &c);
+    vrc__cell_memo_reset(&m);
+    vrc__cell_gradient(v, vrc__volume_differences_kept(v), &c, &m, grad);
 }
 
 float vrc_volume_sample(const vrc_volume *volume, const double point[3])

@@ -1,0 +1,143 @@
+/* lib/volume_derived.c - what a volume keeps so every view samples faster:
+ * the central differences of its densities at every voxel (the gradients'
+ * inputs, as VTK keeps its normals), and the highest density of each block
+ * of cells (air blocks are skipped without interpolating).
+ *
+ * Both are derived from the voxels, which never change (a borrowed volume's
+ * memory must stay unchanged, vrc_volume_create), so they are computed once,
+ * by the first call that needs them, under the volume's lock, and published
+ * with a release store; readers load them with acquire and never lock. */
+#include "internal.h"
+#include "sampling.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#define DEFAULT_LIMIT_MB 1024u
+
+void vrc__volume_derived_init(vrc_volume *v)
+{
+    const char *env = getenv("VRC_GRADIENT_CACHE_MB");
+    uint64_t mb = DEFAULT_LIMIT_MB;
+    int a;
+    if (env && *env) {
+        char *end = NULL;
+        unsigned long long x = strtoull(env, &end, 10);
+        if (end && *end == '\0') mb = x > (1ull << 40) ? (1ull << 40) : (uint64_t)x;
+    }
+    v->diffs_limit = mb << 20;
+    for (a = 0; a < 3; a++) v->block_dims[a] = ((v->dims[a] - 2) >> VRC__BLOCK_SHIFT) + 1; /* cells 0..n-2 */
+    pthread_mutex_init(&v->derived_lock, NULL);
+}
+
+void vrc__volume_derived_free(vrc_volume *v)
+{
+    free((void *)v->diffs);
+    free((void *)v->block_max);
+    pthread_mutex_destroy(&v->derived_lock);
+}
+
+/* ---- central differences ------------------------------------------------- */
+
+typedef struct diff_job {
+    const vrc_volume *v;
+    float *out;
+} diff_job;
+
+/* Slice z: each voxel's differences with its clamped neighbours, the
+ * very subtractions vrc__cell_differences makes at a cell's corners. */
+static vrc_result diff_slice(void *ctx, size_t task, int worker)
+{
+    const diff_job *job = (const diff_job *)ctx;
+    const vrc_volume *v = job->v;
+    int32_t nx = v->dims[0], ny = v->dims[1], nz = v->dims[2], x, y, z = (int32_t)task;
+    size_t sy = v->stride_y, sz = v->stride_z;
+    size_t z0 = (size_t)vrc__clampi(z - 1, nz - 1) * sz, z1 = (size_t)vrc__clampi(z + 1, nz - 1) * sz;
+    (void)worker;
+    for (y = 0; y < ny; y++) {
+        size_t y0 = (size_t)vrc__clampi(y - 1, ny - 1) * sy, y1 = (size_t)vrc__clampi(y + 1, ny - 1) * sy;
+        size_t row = (size_t)y * sy, slice = (size_t)z * sz;
+        float *o = job->out + 3 * (slice + row);
+        for (x = 0; x < nx; x++, o += 3) {
+            size_t x0 = (size_t)vrc__clampi(x - 1, nx - 1), x1 = (size_t)vrc__clampi(x + 1, nx - 1);
+            o[0] = vrc__voxel_density(v, x1 + row + slice) - vrc__voxel_density(v, x0 + row + slice);
+            o[1] = vrc__voxel_density(v, (size_t)x + y1 + slice) - vrc__voxel_density(v, (size_t)x + y0 + slice);
+            o[2] = vrc__voxel_density(v, (size_t)x + row + z1) - vrc__voxel_density(v, (size_t)x + row + z0);
+        }
+    }
+    return VRC_OK;
+}
+
+const float *vrc__volume_differences_kept(const vrc_volume *v)
+{
+    return __atomic_load_n(&v->diffs, __ATOMIC_ACQUIRE);
+}
+
+const float *vrc__volume_differences(const vrc_volume *v, int threads)
+{
+    vrc_volume *w = (vrc_volume *)v; /* the lazily kept part is the volume's own */
+    const float *d = vrc__volume_differences_kept(v);
+    if (d) return d;
+    pthread_mutex_lock(&w->derived_lock);
+    if (!w->diffs_tried) {
+        size_t voxels = v->stride_z * (size_t)v->dims[2], bytes;
+        float *out = NULL;
+        w->diffs_tried = 1;
+        if (vrc__mul_size(voxels, 3 * sizeof(float), &bytes) && (uint64_t)bytes <= v->diffs_limit)
+            out = (float *)vrc__malloc(bytes);
+        if (out) {
+            diff_job job;
+            job.v = v;
+            job.out = out;
+            if (vrc__parallel_for(threads, (size_t)v->dims[2], diff_slice, &job, NULL, NULL) == VRC_OK)
+                __atomic_store_n(&w->diffs, (const float *)out, __ATOMIC_RELEASE);
+            else
+                free(out);
+        }
+    }
+    pthread_mutex_unlock(&w->derived_lock);
+    return vrc__volume_differences_kept(v);
+}
+
+/* ---- air blocks ------------------------------------------------------------ */
+
+static float block_max_of(const vrc_volume *v, const int32_t b[3])
+{
+    int32_t lo[3], hi[3], x, y, z, a;
+    float mx = 0.0f;
+    for (a = 0; a < 3; a++) {
+        lo[a] = b[a] << VRC__BLOCK_SHIFT;
+        hi[a] = lo[a] + (1 << VRC__BLOCK_SHIFT); /* the far corners of the block's last cells */
+        if (hi[a] > v->dims[a] - 1) hi[a] = v->dims[a] - 1;
+    }
+    for (z = lo[2]; z <= hi[2]; z++)
+        for (y = lo[1]; y <= hi[1]; y++) {
+            size_t row = (size_t)y * v->stride_y + (size_t)z * v->stride_z;
+            for (x = lo[0]; x <= hi[0]; x++) {
+                float d = vrc__voxel_density(v, row + (size_t)x);
+                if (d > mx) mx = d;
+            }
+        }
+    return mx;
+}
+
+const float *vrc__volume_block_max(const vrc_volume *v)
+{
+    vrc_volume *w = (vrc_volume *)v;
+    const float *kept = __atomic_load_n(&v->block_max, __ATOMIC_ACQUIRE);
+    if (kept) return kept;
+    pthread_mutex_lock(&w->derived_lock);
+    if (!w->block_max) {
+        size_t n = (size_t)v->block_dims[0] * (size_t)v->block_dims[1] * (size_t)v->block_dims[2], i = 0;
+        float *out = (float *)vrc__malloc_array(n, sizeof(float));
+        if (out) {
+            int32_t b[3];
+            for (b[2] = 0; b[2] < v->block_dims[2]; b[2]++)
+                for (b[1] = 0; b[1] < v->block_dims[1]; b[1]++)
+                    for (b[0] = 0; b[0] < v->block_dims[0]; b[0]++) out[i++] = block_max_of(v, b);
+            __atomic_store_n(&w->block_max, (const float *)out, __ATOMIC_RELEASE);
+        }
+    }
+    pthread_mutex_unlock(&w->derived_lock);
+    return __atomic_load_n(&v->block_max, __ATOMIC_ACQUIRE);
+}
