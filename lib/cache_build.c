@@ -1,7 +1,7 @@
 /* lib/cache_build.c - cast every ray once and keep its non-air samples.
  *
- * Each row of the image is one task. A task writes its rays' samples into a
- * chunk of its own; when all rows are done the chunks are concatenated in
+ * Each band of rows of the image is one task. Each row writes its rays'
+ * samples into a chunk of its own; when all rows are done the chunks are concatenated in
  * row order into the cache's arrays. So the cache is the same whatever the
  * thread count. */
 #include "internal.h"
@@ -26,6 +26,7 @@ typedef struct row_chunk {
 
 typedef struct scratch {
     float *grads;          /* 3 floats per stored sample of the current ray */
+    vrc__cell *cells;      /* the cell of each stored sample of the current ray */
     size_t cap;
 } scratch;
 
@@ -43,7 +44,7 @@ typedef struct build_job {
     const float *block_max;/* the volume's block maxima, or NULL */
     float air_bound;       /* blocks at or below it are air (vrc__air_density_bound) */
     double dt;
-    int32_t width;
+    int32_t width, height;
     row_chunk *rows;
     scratch *scratch;      /* one per worker */
     uint64_t bytes;        /* atomic: bytes held by all chunks */
@@ -105,6 +106,20 @@ static vrc_result grow_runs(build_job *job, row_chunk *c)
     return VRC_OK;
 }
 
+#define PREFETCH_AHEAD 4
+
+static void shade_cells(const build_job *job, scratch *sc, uint32_t n, vrc__cell_memo *memo)
+{
+    const vrc_volume *v = job->volume;
+    uint32_t m;
+    for (m = 0; m < n; m++) {
+#if defined(__GNUC__)
+        if (job->diffs && m + PREFETCH_AHEAD < n) vrc__cell_prefetch(v, job->diffs, sc->cells[m + PREFETCH_AHEAD].base);
+#endif
+        vrc__cell_gradient(v, job->diffs, &sc->cells[m], memo, sc->grads + 3 * m);
+    }
+}
+
 static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x, int32_t y)
 {
     vrc__ray ray;
@@ -123,8 +138,11 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
     }
     if (job->shade_now && sc->cap < ray.n) {
         float *g = (float *)vrc__realloc_array(sc->grads, ray.n, 3 * sizeof(float));
-        if (!g) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
-        sc->grads = g;
+        vrc__cell *cells;
+        if (g) sc->grads = g;
+        cells = g ? (vrc__cell *)vrc__realloc_array(sc->cells, ray.n, sizeof *cells) : NULL;
+        if (!cells) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
+        sc->cells = cells;
         sc->cap = ray.n;
     }
     vrc__cell_memo_reset(&memo);
@@ -137,6 +155,7 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
         /* air blocks: no interpolation (the same level <= air_q either way) */
         if (job->block_max && vrc__cell_is_air(v, job->block_max, job->air_bound, &cl)) {
             in_run = 0;
+            k = vrc__ray_block_last(&ray, v, k, &cl);
             continue;
         }
         q = vrc__quantize_level(vrc__cell_density(v, &cl, &memo), max_q);
@@ -158,9 +177,12 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
         c->runs[c->n_runs - 1].count++;
         if (job->wide) ((uint16_t *)c->density)[first + stored] = (uint16_t)q;
         else ((uint8_t *)c->density)[first + stored] = (uint8_t)q;
-        if (job->shade_now) vrc__cell_gradient(v, job->diffs, &cl, &memo, sc->grads + 3 * stored);
+        if (job->shade_now) sc->cells[stored] = cl;
         stored++;
     }
+    /* the gradients of the stored samples, in a pass of their own that
+     * fetches the differences a few samples ahead */
+    if (job->shade_now) shade_cells(job, sc, stored, &memo);
     if (job->shade_now && stored) /* a row's first rays may have no arrays yet: no NULL + 0 */
         job->store->encode(&job->store_params, sc->grads, stored, c->shade + first * job->store->bytes_per_sample);
     c->n_samples += stored;
@@ -169,21 +191,43 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
     return VRC_OK;
 }
 
-static vrc_result build_row(void *ctx, size_t task, int worker)
+static vrc_result row_start(build_job *job, row_chunk *c)
 {
-    build_job *job = (build_job *)ctx;
-    row_chunk *c = &job->rows[task];
-    int32_t x, w = job->width;
-    vrc_result rc = charge(job, (size_t)w * 12);
+    size_t w = (size_t)job->width;
+    vrc_result rc = charge(job, w * 12);
     if (rc != VRC_OK) return rc;
-    c->ray_samples = (uint32_t *)vrc__malloc_array((size_t)w, sizeof(uint32_t));
-    c->ray_runs = (uint32_t *)vrc__malloc_array((size_t)w, sizeof(uint32_t));
-    c->ray_t0 = (float *)vrc__malloc_array((size_t)w, sizeof(float));
+    c->ray_samples = (uint32_t *)vrc__malloc_array(w, sizeof(uint32_t));
+    c->ray_runs = (uint32_t *)vrc__malloc_array(w, sizeof(uint32_t));
+    c->ray_t0 = (float *)vrc__malloc_array(w, sizeof(float));
     if (!c->ray_samples || !c->ray_runs || !c->ray_t0)
         return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
-    for (x = 0; x < w; x++) {
-        rc = build_ray(job, c, &job->scratch[worker], x, (int32_t)task);
+    return VRC_OK;
+}
+
+/* A task is a band of BAND_ROWS rows, cast in tiles of TILE_COLUMNS rays
+ * of each row in turn: neighbouring rays read the same voxels and
+ * differences while they are still in the cache. Each row keeps its own
+ * chunk, filled in column order, so the cache does not depend on it. */
+#define BAND_ROWS 4
+#define TILE_COLUMNS 16
+
+static vrc_result build_band(void *ctx, size_t task, int worker)
+{
+    build_job *job = (build_job *)ctx;
+    int32_t y0 = (int32_t)task * BAND_ROWS, y1 = y0 + BAND_ROWS, x0, x, y, w = job->width;
+    vrc_result rc;
+    if (y1 > job->height) y1 = job->height;
+    for (y = y0; y < y1; y++) {
+        rc = row_start(job, &job->rows[y]);
         if (rc != VRC_OK) return rc;
+    }
+    for (x0 = 0; x0 < w; x0 += TILE_COLUMNS) {
+        int32_t x1 = x0 + TILE_COLUMNS < w ? x0 + TILE_COLUMNS : w;
+        for (y = y0; y < y1; y++)
+            for (x = x0; x < x1; x++) {
+                rc = build_ray(job, &job->rows[y], &job->scratch[worker], x, y);
+                if (rc != VRC_OK) return rc;
+            }
     }
     return VRC_OK;
 }
@@ -284,6 +328,7 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     job.store = vrc__store_for(params.storage);
     job.dt = cache->dt;
     job.width = camera->width;
+    job.height = camera->height;
     vrc__light_setup(&job.store_params.light, &params.shading, camera->forward);
     job.store_params.cube_resolution = params.cube_resolution;
     job.shade_now = job.store->bytes_per_sample && !(params.flags & VRC_BUILD_LAZY_SHADING);
@@ -299,7 +344,7 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     if (!job.rows || !job.scratch) {
         rc = vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
     } else {
-        rc = vrc__parallel_for(params.threads, (size_t)camera->height, build_row, &job, params.progress,
+        rc = vrc__parallel_for(params.threads, ((size_t)camera->height + BAND_ROWS - 1) / BAND_ROWS, build_band, &job, params.progress,
                                params.progress_payload);
         if (rc == VRC_OK) rc = assemble(cache, &job);
         if (rc == VRC_OK) rc = vrc__cache_index_segments(cache);
@@ -314,7 +359,10 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     if (job.rows)
         for (y = 0; y < camera->height; y++) chunk_free(&job.rows[y]);
     if (job.scratch)
-        for (i = 0; i < params.threads; i++) free(job.scratch[i].grads);
+        for (i = 0; i < params.threads; i++) {
+            free(job.scratch[i].grads);
+            free(job.scratch[i].cells);
+        }
     free(job.rows);
     free(job.scratch);
     if (rc != VRC_OK) {

@@ -8,6 +8,7 @@
  * axis in world units exactly as it always has; any other matrix clips
  * against the index box [0, n-1]. */
 #include "internal.h"
+#include "sampling.h"
 
 #include <math.h>
 
@@ -68,4 +69,46 @@ void vrc__ray_point(const vrc__ray *ray, uint32_t k, double p[3])
     p[0] = ray->origin[0] + t * ray->dir[0];
     p[1] = ray->origin[1] + t * ray->dir[1];
     p[2] = ray->origin[2] + t * ray->dir[2];
+}
+
+/* The ray's samples in a block: each coordinate of vrc__ray_point is a
+ * monotone function of k (every operation rounds monotonically), and so is
+ * the cell and block it falls in, so when samples k and k2 share a block
+ * every sample between them does too. The exit is estimated from the
+ * block's faces and then checked on the sample itself. */
+static int same_block(const vrc_volume *v, const vrc__ray *ray, uint32_t k, const vrc__cell *c)
+{
+    double p[3];
+    vrc__cell d;
+    vrc__ray_point(ray, k, p);
+    vrc__cell_at(v, p, &d);
+    return (d.i >> VRC__BLOCK_SHIFT) == (c->i >> VRC__BLOCK_SHIFT) &&
+           (d.j >> VRC__BLOCK_SHIFT) == (c->j >> VRC__BLOCK_SHIFT) &&
+           (d.k >> VRC__BLOCK_SHIFT) == (c->k >> VRC__BLOCK_SHIFT);
+}
+
+uint32_t vrc__ray_block_last(const vrc__ray *ray, const vrc_volume *v, uint32_t k, const vrc__cell *c)
+{
+    int32_t cell[3];
+    double t_exit = 1e300, steps;
+    uint32_t k2;
+    int a;
+    cell[0] = c->i;
+    cell[1] = c->j;
+    cell[2] = c->k;
+    for (a = 0; a < 3; a++) {
+        int32_t b = cell[a] >> VRC__BLOCK_SHIFT, last = (v->dims[a] - 2) >> VRC__BLOCK_SHIFT;
+        double d = ray->dir[a], face, t;
+        if (d > 0 && b < last) face = (double)((b + 1) << VRC__BLOCK_SHIFT);
+        else if (d < 0 && b > 0) face = (double)(b << VRC__BLOCK_SHIFT);
+        else continue; /* clamping keeps the ray in this block along a */
+        t = (face - ray->origin[a]) / d;
+        if (t < t_exit) t_exit = t;
+    }
+    steps = floor((t_exit - ray->t0) / ray->dt);
+    if (!(steps > (double)k)) return k;
+    k2 = steps >= (double)(ray->n - 1) ? ray->n - 1 : (uint32_t)steps;
+    if (same_block(v, ray, k2, c)) return k2;
+    if (k2 > k + 1 && same_block(v, ray, k2 - 1, c)) return k2 - 1;
+    return k;
 }

@@ -3,6 +3,7 @@
  * classified before they are shaded, as a good raycaster does. */
 #include "internal.h"
 #include "composite_step.h"
+#include "sampling.h"
 
 #include <string.h>
 
@@ -21,17 +22,20 @@ typedef struct direct_job {
     float background[4];
     uint32_t air_q;
     uint32_t max_q;           /* the highest density level: 2^bits - 1 */
+    const float *diffs;       /* the volume's central differences, or NULL: on the fly */
+    const float *block_max;   /* the volume's block maxima, or NULL */
+    float air_bound;          /* blocks at or below it are air */
     int32_t x0, x1, y0, y1;
     float *pixels;
     int32_t stride;
 } direct_job;
 
 /* The shading terms a cache of this storage would give the sample. */
-static void direct_terms(const direct_job *job, const double p[3], float *d, float *s)
+static void direct_terms(const direct_job *job, const vrc__cell *cl, vrc__cell_memo *memo, float *d, float *s)
 {
     float g[3];
     uint8_t rec[2];
-    vrc__volume_gradient(job->volume, p, g);
+    vrc__cell_gradient(job->volume, job->diffs, cl, memo, g);
     job->store->encode(&job->store_params, g, 1, rec);
     if (job->store->kind == VRC_STORAGE_REFLECTION_CUBE) {
         const float *t = job->tables->cube + 2 * (rec[0] | rec[1] << 8);
@@ -51,20 +55,30 @@ static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
     uint32_t k;
     const int shaded = job->store->bytes_per_sample != 0;
     const float *lut = job->tables->lut, *lut2 = job->tables->lut2;
-    vrc__ray_setup(&ray, job->camera, job->volume, job->dt, x, y);
+    const vrc_volume *v = job->volume;
+    vrc__cell_memo memo;
+    vrc__ray_setup(&ray, job->camera, v, job->dt, x, y);
+    vrc__cell_memo_reset(&memo);
     for (k = 0; k < ray.n; k++) {
         double p[3];
+        vrc__cell cl;
         const float *e, *e2;
         float d = 1.0f, s = 0.0f;
         uint32_t q;
         vrc__ray_point(&ray, k, p);
-        q = vrc__quantize_level(vrc__volume_density(job->volume, p), job->max_q);
+        vrc__cell_at(v, p, &cl);
+        /* as the build: air blocks are skipped whole */
+        if (job->block_max && vrc__cell_is_air(v, job->block_max, job->air_bound, &cl)) {
+            k = vrc__ray_block_last(&ray, v, k, &cl);
+            continue;
+        }
+        q = vrc__quantize_level(vrc__cell_density(v, &cl, &memo), job->max_q);
         if (q <= job->air_q) continue;
         e = lut + 4 * (size_t)q;
         e2 = job->post ? lut2 + 4 * (size_t)q : e;
         /* classified transparent: no need to shade */
         if (e[3] == 0.0f && (!job->post || e2[3] == 0.0f)) continue;
-        if (shaded) direct_terms(job, p, &d, &s);
+        if (shaded) direct_terms(job, &cl, &memo, &d, &s);
         if (!job->post) {
             if (shaded ? vrc__acc_add(&acc, e, d, s, job->termination)
                        : vrc__acc_add_unshaded(&acc, e, job->termination))
@@ -142,6 +156,10 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     memcpy(job.background, cp.background, sizeof job.background);
     job.air_q = bp.air_q;
     job.max_q = lv.levels - 1;
+    /* the same kept data as the build, so the same samples at its speed */
+    job.block_max = vrc__volume_block_max(volume);
+    job.air_bound = vrc__air_density_bound(job.air_q, job.max_q);
+    job.diffs = job.store->bytes_per_sample ? vrc__volume_differences(volume, cp.threads) : NULL;
     job.x0 = cp.rect[0];
     job.x1 = cp.rect[0] + cp.rect[2];
     job.y0 = cp.rect[1];

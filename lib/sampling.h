@@ -12,6 +12,8 @@
 
 #include "internal.h"
 
+#include <string.h>
+
 /* A sample's cell: voxel (i, j, k) at linear index base, fractions in [0, 1]. */
 typedef struct vrc__cell {
     int32_t i, j, k;
@@ -99,7 +101,7 @@ static VRC__ALWAYS_INLINE void vrc__cell_corners(const vrc_volume *v, size_t bas
 typedef struct vrc__cell_memo {
     size_t density_base, gradient_base;
     float density[8];
-    float gradient[24]; /* x differences of the 8 corners, then y, then z */
+    float gradient[32]; /* the 8 corners' differences (vrc__cell_differences) */
 } vrc__cell_memo;
 
 static VRC__ALWAYS_INLINE void vrc__cell_memo_reset(vrc__cell_memo *m)
@@ -142,6 +144,10 @@ static VRC__ALWAYS_INLINE int vrc__cell_is_air(const vrc_volume *v, const float 
     return block_max[b] <= air_bound;
 }
 
+/* raycast.c: the last sample of the ray (k or later) in the block of
+ * sample k, whose cell is c: samples k..that one may be skipped together. */
+uint32_t vrc__ray_block_last(const vrc__ray *ray, const vrc_volume *v, uint32_t k, const vrc__cell *c);
+
 /* ---- gradients --------------------------------------------------------------- */
 
 static VRC__ALWAYS_INLINE int32_t vrc__clampi(int32_t x, int32_t hi)
@@ -150,44 +156,87 @@ static VRC__ALWAYS_INLINE int32_t vrc__clampi(int32_t x, int32_t hi)
 }
 
 /* The central differences (index space, not halved) at the cell's 8 corners,
- * from the voxels: g[m] x, g[8 + m] y, g[16 + m] z. */
-void vrc__cell_differences(const vrc_volume *v, const vrc__cell *c, float g[24]);
+ * from the voxels: corner m's x, y and z in g[4m .. 4m+2] (g[4m+3] unused). */
+void vrc__cell_differences(const vrc_volume *v, const vrc__cell *c, float g[32]);
 
-/* The same from the volume's precomputed differences (3 floats a voxel). */
+/* The same from the volume's precomputed differences (3 floats a voxel,
+ * one float of padding after the last, so 4 floats load from any voxel). */
 static VRC__ALWAYS_INLINE void vrc__cell_differences_kept(const vrc_volume *v, const float *diffs, size_t base,
-                                                          float g[24])
+                                                          float g[32])
 {
-    size_t sy = v->stride_y, sz = v->stride_z, o[8];
-    int m;
-    o[0] = base; o[1] = base + 1; o[2] = base + sy; o[3] = base + sy + 1;
-    o[4] = base + sz; o[5] = base + sz + 1; o[6] = base + sz + sy; o[7] = base + sz + sy + 1;
-    for (m = 0; m < 8; m++) {
-        const float *d = diffs + 3 * o[m];
-        g[m] = d[0];
-        g[8 + m] = d[1];
-        g[16 + m] = d[2];
+    size_t sy = v->stride_y, sz = v->stride_z;
+    memcpy(g, diffs + 3 * base, 4 * sizeof(float));
+    memcpy(g + 4, diffs + 3 * (base + 1), 4 * sizeof(float));
+    memcpy(g + 8, diffs + 3 * (base + sy), 4 * sizeof(float));
+    memcpy(g + 12, diffs + 3 * (base + sy + 1), 4 * sizeof(float));
+    memcpy(g + 16, diffs + 3 * (base + sz), 4 * sizeof(float));
+    memcpy(g + 20, diffs + 3 * (base + sz + 1), 4 * sizeof(float));
+    memcpy(g + 24, diffs + 3 * (base + sz + sy), 4 * sizeof(float));
+    memcpy(g + 28, diffs + 3 * (base + sz + sy + 1), 4 * sizeof(float));
+}
+
+#if defined(__GNUC__)
+/* Ask for the differences of the cell at `base` ahead of their use. */
+static VRC__ALWAYS_INLINE void vrc__cell_prefetch(const vrc_volume *v, const float *diffs, size_t base)
+{
+    size_t sy = v->stride_y, sz = v->stride_z;
+    __builtin_prefetch(diffs + 3 * base);
+    __builtin_prefetch(diffs + 3 * (base + sy));
+    __builtin_prefetch(diffs + 3 * (base + sz));
+    __builtin_prefetch(diffs + 3 * (base + sy + sz));
+}
+
+/* Four lanes of the same float operations: the three axes' trilinear mixes
+ * at once, each lane exactly the scalar vrc__trilinear. */
+typedef float vrc__v4 __attribute__((vector_size(16)));
+
+static VRC__ALWAYS_INLINE vrc__v4 vrc__lerp4(vrc__v4 a, vrc__v4 b, vrc__v4 t)
+{
+    return a + (b - a) * t;
+}
+#endif
+
+/* The trilinear mixes of the x, y and z differences into t[0..2]. */
+static VRC__ALWAYS_INLINE void vrc__trilinear3(const float g[32], const vrc__cell *c, float t[4])
+{
+#if defined(__GNUC__)
+    vrc__v4 k[8], fx = { c->fx, c->fx, c->fx, c->fx }, fy = { c->fy, c->fy, c->fy, c->fy };
+    vrc__v4 fz = { c->fz, c->fz, c->fz, c->fz }, x00, x10, x01, x11, r;
+    memcpy(k, g, sizeof k);
+    x00 = vrc__lerp4(k[0], k[1], fx);
+    x10 = vrc__lerp4(k[2], k[3], fx);
+    x01 = vrc__lerp4(k[4], k[5], fx);
+    x11 = vrc__lerp4(k[6], k[7], fx);
+    r = vrc__lerp4(vrc__lerp4(x00, x10, fy), vrc__lerp4(x01, x11, fy), fz);
+    memcpy(t, &r, sizeof r);
+#else
+    int a, m;
+    for (a = 0; a < 3; a++) {
+        float k[8];
+        for (m = 0; m < 8; m++) k[m] = g[4 * m + a];
+        t[a] = vrc__trilinear(k, c->fx, c->fy, c->fz);
     }
+#endif
 }
 
 /* The world-space gradient from the corners' differences. */
-static VRC__ALWAYS_INLINE void vrc__gradient_from(const vrc_volume *v, const float g[24], const vrc__cell *c,
+static VRC__ALWAYS_INLINE void vrc__gradient_from(const vrc_volume *v, const float g[32], const vrc__cell *c,
                                                   float grad[3])
 {
-    float fx = c->fx, fy = c->fy, fz = c->fz;
+    float t[4];
+    vrc__trilinear3(g, c, t);
     if (v->diagonal) {
-        grad[0] = vrc__trilinear(g, fx, fy, fz) * (float)(0.5 / v->axis_scale[0]);
-        grad[1] = vrc__trilinear(g + 8, fx, fy, fz) * (float)(0.5 / v->axis_scale[1]);
-        grad[2] = vrc__trilinear(g + 16, fx, fy, fz) * (float)(0.5 / v->axis_scale[2]);
+        grad[0] = t[0] * (float)(0.5 / v->axis_scale[0]);
+        grad[1] = t[1] * (float)(0.5 / v->axis_scale[1]);
+        grad[2] = t[2] * (float)(0.5 / v->axis_scale[2]);
     } else {
         /* index-space differences to world space: the gradient goes
          * through the inverse transpose of the index-to-world matrix */
-        double t[3];
+        double h[3];
         int a;
-        t[0] = 0.5 * (double)vrc__trilinear(g, fx, fy, fz);
-        t[1] = 0.5 * (double)vrc__trilinear(g + 8, fx, fy, fz);
-        t[2] = 0.5 * (double)vrc__trilinear(g + 16, fx, fy, fz);
+        for (a = 0; a < 3; a++) h[a] = 0.5 * (double)t[a];
         for (a = 0; a < 3; a++)
-            grad[a] = (float)(v->inv[a] * t[0] + v->inv[3 + a] * t[1] + v->inv[6 + a] * t[2]);
+            grad[a] = (float)(v->inv[a] * h[0] + v->inv[3 + a] * h[1] + v->inv[6 + a] * h[2]);
     }
 }
 

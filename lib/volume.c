@@ -430,7 +430,7 @@ float vrc__volume_density(const vrc_volume *v, const double p[3])
     return vrc__trilinear(corners, c.fx, c.fy, c.fz);
 }
 
-void vrc__cell_differences(const vrc_volume *v, const vrc__cell *cl, float g[24])
+void vrc__cell_differences(const vrc_volume *v, const vrc__cell *cl, float g[32])
 {
     float n[4][4][4]; /* densities of voxels i-1..i+2, j-1..j+2, k-1..k+2 */
     size_t xs[4], ys[4], zs[4];
@@ -452,9 +452,10 @@ void vrc__cell_differences(const vrc_volume *v, const vrc__cell *cl, float g[24]
     for (c = 1; c <= 2; c++)
         for (b = 1; b <= 2; b++)
             for (a = 1; a <= 2; a++, m++) {
-                g[m] = n[c][b][a + 1] - n[c][b][a - 1];
-                g[8 + m] = n[c][b + 1][a] - n[c][b - 1][a];
-                g[16 + m] = n[c + 1][b][a] - n[c - 1][b][a];
+                g[4 * m] = n[c][b][a + 1] - n[c][b][a - 1];
+                g[4 * m + 1] = n[c][b + 1][a] - n[c][b - 1][a];
+                g[4 * m + 2] = n[c + 1][b][a] - n[c - 1][b][a];
+                g[4 * m + 3] = 0.0f;
             }
 }
 

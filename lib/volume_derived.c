@@ -83,10 +83,13 @@ const float *vrc__volume_differences(const vrc_volume *v, int threads)
         size_t voxels = v->stride_z * (size_t)v->dims[2], bytes;
         float *out = NULL;
         w->diffs_tried = 1;
-        if (vrc__mul_size(voxels, 3 * sizeof(float), &bytes) && (uint64_t)bytes <= v->diffs_limit)
+        /* one float of padding: 4 floats load from the last voxel (sampling.h) */
+        if (vrc__mul_size(voxels, 3 * sizeof(float), &bytes) && vrc__add_size(bytes, sizeof(float), &bytes) &&
+            (uint64_t)bytes <= v->diffs_limit)
             out = (float *)vrc__malloc(bytes);
         if (out) {
             diff_job job;
+            out[3 * voxels] = 0.0f;
             job.v = v;
             job.out = out;
             if (vrc__parallel_for(threads, (size_t)v->dims[2], diff_slice, &job, NULL, NULL) == VRC_OK)
