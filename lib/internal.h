@@ -106,6 +106,7 @@ struct vrc_volume {
     uint64_t diffs_limit;    /* most bytes the differences may take */
     const float *block_max;  /* atomic: per block of cells, or NULL */
     int32_t block_dims[3];   /* blocks along each axis */
+    int no_air_blocks;       /* VRC_AIR_BLOCKS=0 at create: never make block_max */
 };
 
 vrc_volume *vrc__volume_retain(const vrc_volume *volume);

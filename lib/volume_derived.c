@@ -26,6 +26,9 @@ void vrc__volume_derived_init(vrc_volume *v)
         if (end && *end == '\0') mb = x > (1ull << 40) ? (1ull << 40) : (uint64_t)x;
     }
     v->diffs_limit = mb << 20;
+    /* VRC_AIR_BLOCKS=0: no air blocks, so tests can compare with plain sampling */
+    env = getenv("VRC_AIR_BLOCKS");
+    v->no_air_blocks = env && strcmp(env, "0") == 0;
     for (a = 0; a < 3; a++) v->block_dims[a] = ((v->dims[a] - 2) >> VRC__BLOCK_SHIFT) + 1; /* cells 0..n-2 */
     pthread_mutex_init(&v->derived_lock, NULL);
 }
@@ -128,7 +131,7 @@ const float *vrc__volume_block_max(const vrc_volume *v)
 {
     vrc_volume *w = (vrc_volume *)v;
     const float *kept = __atomic_load_n(&v->block_max, __ATOMIC_ACQUIRE);
-    if (kept) return kept;
+    if (kept || v->no_air_blocks) return kept;
     pthread_mutex_lock(&w->derived_lock);
     if (!w->block_max) {
         size_t n = (size_t)v->block_dims[0] * (size_t)v->block_dims[1] * (size_t)v->block_dims[2], i = 0;
@@ -143,4 +146,16 @@ const float *vrc__volume_block_max(const vrc_volume *v)
     }
     pthread_mutex_unlock(&w->derived_lock);
     return __atomic_load_n(&v->block_max, __ATOMIC_ACQUIRE);
+}
+
+uint64_t vrc_volume_kept_bytes(const vrc_volume *volume)
+{
+    uint64_t bytes = 0;
+    if (!volume) return 0;
+    if (vrc__volume_differences_kept(volume))
+        bytes += (uint64_t)volume->stride_z * (uint64_t)volume->dims[2] * 3 * sizeof(float) + sizeof(float);
+    if (__atomic_load_n(&volume->block_max, __ATOMIC_ACQUIRE))
+        bytes += (uint64_t)volume->block_dims[0] * (uint64_t)volume->block_dims[1] * (uint64_t)volume->block_dims[2] *
+                 sizeof(float);
+    return bytes;
 }

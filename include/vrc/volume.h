@@ -171,6 +171,22 @@ VRC_API vrc_result vrc_volume_percentiles(const vrc_volume *volume, const double
  *  box are clamped to it. NULL handle: 0. Threading: any thread. */
 VRC_API float vrc_volume_sample(const vrc_volume *volume, const double point[3]);
 
+/* ---- what a volume keeps for faster builds (since 0.2) ------------------ */
+
+/** Bytes the volume keeps, beyond its voxels, to sample every view faster,
+ *  as VTK keeps its normals. The first shaded build or direct render
+ *  computes the central differences of the densities at every voxel
+ *  (12 bytes a voxel, computed on the build's threads) and keeps them until
+ *  the volume is freed, so later views read them instead of 32 voxels a
+ *  sample; the first build of any kind keeps the highest density of each
+ *  block of 8^3 cells (4 bytes a block), so samples in air blocks cost
+ *  nothing. The differences are kept only while they take at most
+ *  VRC_GRADIENT_CACHE_MB MiB (environment, read when the volume is
+ *  created; default 1024, 0 = never): past it gradients are computed on
+ *  the fly, with the same results bit for bit. NULL handle: 0.
+ *  Threading: any thread; builds from one volume may run at once. */
+VRC_API uint64_t vrc_volume_kept_bytes(const vrc_volume *volume);
+
 VRC_END_DECLS
 
 #endif /* VRC_VOLUME_H */

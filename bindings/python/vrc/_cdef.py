@@ -258,6 +258,7 @@ vrc_result vrc_volume_geometry_init(vrc_volume_geometry *geometry, uint32_t vers
 vrc_result vrc_volume_set_geometry(vrc_volume *volume, const vrc_volume_geometry *geometry);
 vrc_result vrc_volume_get_geometry(const vrc_volume *volume, vrc_volume_geometry *geometry);
 void vrc_volume_center(const vrc_volume *volume, double center[3]);
+uint64_t vrc_volume_kept_bytes(const vrc_volume *volume);
 const char *vrc_space_name(uint32_t space);
 vrc_result vrc_volume_percentiles(const vrc_volume *volume, const double *fractions, size_t n,
                                   double *values);

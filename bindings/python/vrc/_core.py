@@ -549,6 +549,13 @@ class Volume(_Handle):
         lib.vrc_volume_center(self._handle(), c)
         return (c[0], c[1], c[2])
 
+    @property
+    def kept_bytes(self):
+        """Bytes the volume keeps beyond its voxels to sample views faster
+        (vrc_volume_kept_bytes): its gradients' differences once a shaded
+        build needed them, and its air blocks."""
+        return int(lib.vrc_volume_kept_bytes(self._handle()))
+
     def percentiles(self, fractions=(0.01, 0.5, 0.99)):
         """Voxel values at these fractions of the sorted voxels
         (vrc_volume_percentiles), in the voxels' own units."""

@@ -450,6 +450,7 @@ extern "C" {
     pub fn vrc_volume_set_geometry(volume: *mut vrc_volume, geometry: *const vrc_volume_geometry) -> vrc_result;
     pub fn vrc_volume_get_geometry(volume: *const vrc_volume, geometry: *mut vrc_volume_geometry) -> vrc_result;
     pub fn vrc_volume_center(volume: *const vrc_volume, center: *mut f64);
+    pub fn vrc_volume_kept_bytes(volume: *const vrc_volume) -> u64;
     pub fn vrc_space_name(space: u32) -> *const c_char;
     pub fn vrc_volume_percentiles(
         volume: *const vrc_volume,
