@@ -426,7 +426,7 @@ int cli_bench(int argc, char **argv)
     long frames = 16, threads = 0;
     int i, rc = CLI_OK, json = 0, quick = 0, f, n_direct = 3;
     double build_ms = 0, direct[3], direct_ms = 0, comp_ms = 0, comp1_ms = 0, gbps = 0, gbps1 = 0, mem = 0;
-    double frame_bytes = 0;
+    double frame_bytes = 0, build_warm_ms = 0;
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     vrc_result r;
     const char *what;
@@ -493,6 +493,22 @@ int cli_bench(int argc, char **argv)
         if (r != VRC_OK) rc = cli_fail("bench", "cache build", r);
         else vrc_cache_get_stats(&st, cache);
     }
+    /* a later view (10 degrees on): the volume has kept its gradients' data */
+    if (rc == CLI_OK) {
+        cli_view later = view;
+        vrc_camera *cam2 = NULL;
+        vrc_cache *c2 = NULL;
+        later.azimuth += 10.0;
+        r = cli_view_camera(&later, vol, &cam2);
+        if (r == VRC_OK) {
+            double t0 = cli_now_ms();
+            r = vrc_cache_build(&c2, vol, cam2, &bo);
+            build_warm_ms = cli_now_ms() - t0;
+        }
+        if (r != VRC_OK) rc = cli_fail("bench", "cache build of a later view", r);
+        vrc_cache_free(c2);
+        vrc_camera_free(cam2);
+    }
     if (rc == CLI_OK && (r = vrc_image_create(&img, view.width, view.height)) != VRC_OK) rc = cli_fail("bench", "image", r);
     /* direct renders of the first, middle and last TF: the baseline */
     for (f = 0; f < n_direct && rc == CLI_OK; f++) {
@@ -521,10 +537,12 @@ int cli_bench(int argc, char **argv)
                comp_ms, comp1_ms, direct_ms / comp_ms, (unsigned long long)st.samples,
                (unsigned long long)st.bytes, st.bytes_per_sample, frame_bytes, gbps, mem, mem > 0 ? gbps / mem : 0.0, threads,
                comp1_ms / comp_ms);
+        printf(", \"build_cold_ms\": %.3f, \"build_warm_ms\": %.3f", build_ms, build_warm_ms);
     } else if (rc == CLI_OK) {
         printf("vrc bench: %s, %dx%d, step %g, air %g, %ld TFs, %ld threads\n", what, (int)view.width,
                (int)view.height, st.step, bo.air_threshold, frames, threads);
         printf("  build                 %10.1f ms\n", build_ms);
+        printf("  build, a later view   %10.1f ms  (the volume keeps its gradients' differences)\n", build_warm_ms);
         printf("  samples stored        %10llu  (%.2f bytes/sample, %.1f MB)\n", (unsigned long long)st.samples,
                st.bytes_per_sample, (double)st.bytes / 1e6);
         printf("  direct render         %10.1f ms  (median of %d TFs)\n", direct_ms, n_direct);

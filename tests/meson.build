@@ -137,6 +137,8 @@ test('test_limits', executable('test_limits', 'test_limits.c',
        dependencies : [vrc_dep], include_directories : inc, c_args : files_test_args),
      suite : 'unit', timeout : 120)
 # build (issue 10 item 6): what a volume keeps to build faster changes no sample
-test('test_sampling_kept', executable('test_sampling_kept', 'test_sampling_kept.c',
-       dependencies : [vrc_dep, thread_dep, m_dep], include_directories : inc),
-     suite : 'unit', timeout : 300)
+# test_sampling_race: its concurrent part alone, a target of its own for the TSan stage of run.sh
+foreach t : ['test_sampling_kept', 'test_sampling_race']
+  test(t, executable(t, 'test_sampling_kept.c', dependencies : [vrc_dep, thread_dep, m_dep], include_directories : inc),
+       args : t == 'test_sampling_race' ? ['race'] : [], suite : 'unit', timeout : 300)
+endforeach

@@ -345,10 +345,15 @@ static void check_concurrent_first_use(void)
     free(vox);
 }
 
-int main(void)
+/* "race": only the concurrent part (the ThreadSanitizer stage runs it). */
+int main(int argc, char **argv)
 {
     static const uint32_t types[] = { VRC_VOXEL_U8, VRC_VOXEL_U16, VRC_VOXEL_F32 };
     int ty, g;
+    if (argc > 1 && strcmp(argv[1], "race") == 0) {
+        check_concurrent_first_use();
+        return check_report("test_sampling_kept race");
+    }
     for (ty = 0; ty < 3; ty++)
         for (g = 0; g < 3; g++) compare_volume(types[ty], g);
     check_bound();

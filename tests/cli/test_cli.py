@@ -745,6 +745,7 @@ def test_density_bits(tmp):
     out, _ = vrc("bench", "--volume", vol, *rawf, "--size", "24x24", "--frames", "2", "--quick", "--json")
     check(all(k in out for k in ('"ratio_12_vs_8"', '"ratio_16_vs_8"', '"composite_ms_12bit"')),
           "bench --json has the depth keys: " + out[-300:])
+    check('"build_cold_ms"' in out and '"build_warm_ms"' in out, "bench --json has the build keys: " + out[:300])
 
 
 def main():
