@@ -128,6 +128,7 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
     size_t first = c->n_samples;
     const vrc_volume *v = job->volume;
     vrc__cell_memo memo;
+    vrc__block_walk walk;
     vrc_result rc;
 
     vrc__ray_setup(&ray, job->camera, job->volume, job->dt, x, y);
@@ -146,6 +147,7 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
         sc->cap = ray.n;
     }
     vrc__cell_memo_reset(&memo);
+    vrc__block_walk_init(&walk, &ray);
     for (k = 0; k < ray.n; k++) {
         double p[3];
         vrc__cell cl;
@@ -155,7 +157,7 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
         /* air blocks: no interpolation (the same level <= air_q either way) */
         if (job->block_max && vrc__cell_is_air(v, job->block_max, job->air_bound, &cl)) {
             in_run = 0;
-            k = vrc__ray_block_last(&ray, v, k, &cl);
+            k = vrc__ray_block_last(&ray, &walk, v, k, &cl);
             continue;
         }
         q = vrc__quantize_level(vrc__cell_density(v, &cl, &memo), max_q);

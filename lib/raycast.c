@@ -87,7 +87,15 @@ static int same_block(const vrc_volume *v, const vrc__ray *ray, uint32_t k, cons
            (d.k >> VRC__BLOCK_SHIFT) == (c->k >> VRC__BLOCK_SHIFT);
 }
 
-uint32_t vrc__ray_block_last(const vrc__ray *ray, const vrc_volume *v, uint32_t k, const vrc__cell *c)
+void vrc__block_walk_init(vrc__block_walk *w, const vrc__ray *ray)
+{
+    int a;
+    for (a = 0; a < 3; a++) w->inv_dir[a] = ray->dir[a] != 0.0 ? 1.0 / ray->dir[a] : 0.0;
+    w->inv_dt = 1.0 / ray->dt;
+}
+
+uint32_t vrc__ray_block_last(const vrc__ray *ray, const vrc__block_walk *w, const vrc_volume *v, uint32_t k,
+                             const vrc__cell *c)
 {
     int32_t cell[3];
     double t_exit = 1e300, steps;
@@ -102,10 +110,10 @@ uint32_t vrc__ray_block_last(const vrc__ray *ray, const vrc_volume *v, uint32_t 
         if (d > 0 && b < last) face = (double)((b + 1) << VRC__BLOCK_SHIFT);
         else if (d < 0 && b > 0) face = (double)(b << VRC__BLOCK_SHIFT);
         else continue; /* clamping keeps the ray in this block along a */
-        t = (face - ray->origin[a]) / d;
+        t = (face - ray->origin[a]) * w->inv_dir[a]; /* an estimate: checked below */
         if (t < t_exit) t_exit = t;
     }
-    steps = floor((t_exit - ray->t0) / ray->dt);
+    steps = floor((t_exit - ray->t0) * w->inv_dt);
     if (!(steps > (double)k)) return k;
     k2 = steps >= (double)(ray->n - 1) ? ray->n - 1 : (uint32_t)steps;
     if (same_block(v, ray, k2, c)) return k2;

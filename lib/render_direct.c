@@ -57,8 +57,10 @@ static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
     const float *lut = job->tables->lut, *lut2 = job->tables->lut2;
     const vrc_volume *v = job->volume;
     vrc__cell_memo memo;
+    vrc__block_walk walk;
     vrc__ray_setup(&ray, job->camera, v, job->dt, x, y);
     vrc__cell_memo_reset(&memo);
+    vrc__block_walk_init(&walk, &ray);
     for (k = 0; k < ray.n; k++) {
         double p[3];
         vrc__cell cl;
@@ -69,7 +71,7 @@ static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
         vrc__cell_at(v, p, &cl);
         /* as the build: air blocks are skipped whole */
         if (job->block_max && vrc__cell_is_air(v, job->block_max, job->air_bound, &cl)) {
-            k = vrc__ray_block_last(&ray, v, k, &cl);
+            k = vrc__ray_block_last(&ray, &walk, v, k, &cl);
             continue;
         }
         q = vrc__quantize_level(vrc__cell_density(v, &cl, &memo), job->max_q);

@@ -144,9 +144,18 @@ static VRC__ALWAYS_INLINE int vrc__cell_is_air(const vrc_volume *v, const float 
     return block_max[b] <= air_bound;
 }
 
-/* raycast.c: the last sample of the ray (k or later) in the block of
- * sample k, whose cell is c: samples k..that one may be skipped together. */
-uint32_t vrc__ray_block_last(const vrc__ray *ray, const vrc_volume *v, uint32_t k, const vrc__cell *c);
+/* raycast.c: walking a ray's air blocks. The reciprocals of a ray's
+ * direction and step, once per ray (vrc__block_walk_init). */
+typedef struct vrc__block_walk {
+    double inv_dir[3];
+    double inv_dt;
+} vrc__block_walk;
+
+void vrc__block_walk_init(vrc__block_walk *w, const vrc__ray *ray);
+/* The last sample of the ray (k or later) in the block of sample k, whose
+ * cell is c: samples k..that one may be skipped together. */
+uint32_t vrc__ray_block_last(const vrc__ray *ray, const vrc__block_walk *w, const vrc_volume *v, uint32_t k,
+                             const vrc__cell *c);
 
 /* ---- gradients --------------------------------------------------------------- */
 
