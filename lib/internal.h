@@ -190,8 +190,14 @@ vrc_result vrc__shading_resolve(vrc_shading *out, const vrc_shading *in);
 void vrc__light_setup(vrc__light *light, const vrc_shading *shading, const double forward[3]);
 /* The diffuse and specular terms of a gradient, unquantized in [0, 1]. */
 void vrc__light_terms(const vrc__light *light, const float grad[3], float *d, float *s);
-/* Terms quantized to bytes as stored; byte b means b / 255. */
-uint8_t vrc__quantize_unit(float x);
+/* Terms quantized to bytes as stored; byte b means b / 255. Inline: the
+ * build quantizes two terms a sample. */
+static inline uint8_t vrc__quantize_unit(float x)
+{
+    if (!(x > 0.0f)) return 0;
+    if (x >= 1.0f) return 255;
+    return (uint8_t)(x * 255.0f + 0.5f);
+}
 extern const float vrc__unit_from_byte[256];
 
 /* ---- image.c ------------------------------------------------------------- */

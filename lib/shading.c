@@ -9,13 +9,6 @@
 #define U64(i) U16(i), U16(i + 16), U16(i + 32), U16(i + 48)
 const float vrc__unit_from_byte[256] = { U64(0), U64(64), U64(128), U64(192) };
 
-uint8_t vrc__quantize_unit(float x)
-{
-    if (!(x > 0.0f)) return 0;
-    if (x >= 1.0f) return 255;
-    return (uint8_t)(x * 255.0f + 0.5f);
-}
-
 static void normalize3f(float v[3])
 {
     float len = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
