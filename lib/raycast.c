@@ -113,8 +113,8 @@ uint32_t vrc__ray_block_last(const vrc__ray *ray, const vrc__block_walk *w, cons
         t = (face - ray->origin[a]) * w->inv_dir[a]; /* an estimate: checked below */
         if (t < t_exit) t_exit = t;
     }
-    steps = floor((t_exit - ray->t0) * w->inv_dt);
-    if (!(steps > (double)k)) return k;
+    steps = (t_exit - ray->t0) * w->inv_dt; /* truncated below: floor for what passes */
+    if (!(steps >= (double)k + 1.0)) return k;
     k2 = steps >= (double)(ray->n - 1) ? ray->n - 1 : (uint32_t)steps;
     if (same_block(v, ray, k2, c)) return k2;
     if (k2 > k + 1 && same_block(v, ray, k2 - 1, c)) return k2 - 1;

@@ -122,7 +122,7 @@ static VRC__ALWAYS_INLINE float vrc__cell_density(const vrc_volume *v, const vrc
 
 /* Cells are grouped in blocks of VRC__BLOCK^3; a block's maximum is the
  * highest density of the voxels at its cells' corners (volume_derived.c). */
-#define VRC__BLOCK_SHIFT 3
+#define VRC__BLOCK_SHIFT 4
 
 /* The highest density (float) that is surely air for a build with these
  * levels: a trilinear mix of densities at or below it quantizes at or below

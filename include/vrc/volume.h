@@ -179,7 +179,7 @@ VRC_API float vrc_volume_sample(const vrc_volume *volume, const double point[3])
  *  (12 bytes a voxel, computed on the build's threads) and keeps them until
  *  the volume is freed, so later views read them instead of 32 voxels a
  *  sample; the first build of any kind keeps the highest density of each
- *  block of 8^3 cells (4 bytes a block), so samples in air blocks cost
+ *  block of 16^3 cells (4 bytes a block), so samples in air blocks cost
  *  nothing. The differences are kept only while they take at most
  *  VRC_GRADIENT_CACHE_MB MiB (environment, read when the volume is
  *  created; default 1024, 0 = never): past it gradients are computed on
