@@ -340,7 +340,8 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     /* kept by the volume for every later view (volume_derived.c) */
     job.block_max = vrc__volume_block_max(volume);
     job.air_bound = vrc__air_density_bound(params.air_q, job.max_q);
-    job.diffs = job.shade_now ? vrc__volume_differences(volume, params.threads) : NULL;
+    /* a lazily shaded cache shades from them at its first composites */
+    job.diffs = job.store->bytes_per_sample ? vrc__volume_differences(volume, params.threads) : NULL;
     job.rows = (row_chunk *)vrc__calloc((size_t)camera->height, sizeof(row_chunk));
     job.scratch = (scratch *)vrc__calloc((size_t)params.threads, sizeof(scratch));
     if (!job.rows || !job.scratch) {
