@@ -106,7 +106,7 @@ static vrc_result grow_runs(build_job *job, row_chunk *c)
     return VRC_OK;
 }
 
-#define PREFETCH_AHEAD 4
+#define PREFETCH_AHEAD 6
 
 static void shade_cells(const build_job *job, scratch *sc, uint32_t n, vrc__cell_memo *memo)
 {

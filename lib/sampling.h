@@ -189,10 +189,15 @@ static VRC__ALWAYS_INLINE void vrc__cell_differences_kept(const vrc_volume *v, c
 static VRC__ALWAYS_INLINE void vrc__cell_prefetch(const vrc_volume *v, const float *diffs, size_t base)
 {
     size_t sy = v->stride_y, sz = v->stride_z;
+    /* the two corners on a row are 24 bytes from 3 * base: both ends */
     __builtin_prefetch(diffs + 3 * base);
+    __builtin_prefetch(diffs + 3 * base + 5);
     __builtin_prefetch(diffs + 3 * (base + sy));
+    __builtin_prefetch(diffs + 3 * (base + sy) + 5);
     __builtin_prefetch(diffs + 3 * (base + sz));
+    __builtin_prefetch(diffs + 3 * (base + sz) + 5);
     __builtin_prefetch(diffs + 3 * (base + sy + sz));
+    __builtin_prefetch(diffs + 3 * (base + sy + sz) + 5);
 }
 
 /* Four lanes of the same float operations: the three axes' trilinear mixes

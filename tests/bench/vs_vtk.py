@@ -10,7 +10,7 @@ prints both medians per TF change and their ratio, the cost of a new view
 lazy build plus first composite), and writes the two images side by side.
 
 usage: vs_vtk.py [--volume RAW --dims X,Y,Z --spacing SX,SY,SZ] [--size N]
-                 [--frames N] [--out DIR] [--json]
+                 [--frames N] [--air A] [--out DIR] [--json]
 
 Without --volume it uses the CT head of ../shared/data when present, else a
 procedural phantom. Needs `vtk` (pip) and OSMesa (Debian libosmesa6):
@@ -154,6 +154,8 @@ def main():
     ap.add_argument("--spacing", default="1,1,1")
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--frames", type=int, default=16)
+    ap.add_argument("--air", type=float, default=0.0,
+                    help="vrc's air threshold (0: every non-zero sample is cached, whatever the TF)")
     ap.add_argument("--out", default="vs-vtk-out")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
@@ -197,15 +199,15 @@ def main():
 
     # --- vrc: a build per view, then one composite per TF change
     t0 = time.perf_counter()
-    cache = vrc.Cache.build(head, camera, shading=shading)
+    cache = vrc.Cache.build(head, camera, shading=shading, air_threshold=args.air)
     vrc_build_ms = (time.perf_counter() - t0) * 1e3
     t0 = time.perf_counter()
-    lazy = vrc.Cache.build(head, camera, shading=shading, lazy_shading=True)
+    lazy = vrc.Cache.build(head, camera, shading=shading, air_threshold=args.air, lazy_shading=True)
     lazy.composite(tfs[n // 2], background=(0, 0, 0, 1))
     vrc_lazy_ms = (time.perf_counter() - t0) * 1e3
     del lazy
     t0 = time.perf_counter()
-    vrc.Cache.build(head, camera2, shading=shading).composite(tfs[n // 2], background=(0, 0, 0, 1))
+    vrc.Cache.build(head, camera2, shading=shading, air_threshold=args.air).composite(tfs[n // 2], background=(0, 0, 0, 1))
     vrc_view_ms = (time.perf_counter() - t0) * 1e3
     out = vrc.Image(args.size, args.size)
     cache.composite(tfs[0], out=out)  # warm
@@ -218,7 +220,7 @@ def main():
 
     vtk_med, vrc_med = statistics.median(vtk_ms), statistics.median(vrc_ms)
     result = {
-        "volume": what, "size": args.size, "frames": n,
+        "volume": what, "size": args.size, "frames": n, "vrc_air_threshold": args.air,
         "vtk_version": vtk.vtkVersion.GetVTKVersion(),
         "vtk_tf_change_ms": vtk_med, "vrc_tf_change_ms": vrc_med, "tf_change_ratio": vtk_med / vrc_med,
         "vtk_first_render_ms": vtk_first_ms, "vrc_build_ms": vrc_build_ms,
@@ -238,7 +240,7 @@ def main():
     if args.json:
         print(json.dumps(result))
         return 0
-    print(f"{what}, {args.size}x{args.size}, shaded, {n} TF changes, VTK {result['vtk_version']}")
+    print(f"{what}, {args.size}x{args.size}, shaded, {n} TF changes, VTK {result['vtk_version']}, vrc air {args.air:g}")
     print("| | VTK fixed-point raycaster | vrc | vrc / VTK time |")
     print("|---|---:|---:|---:|")
     print(f"| TF change (median of {n}) | {vtk_med:.1f} ms | {vrc_med:.2f} ms | **1/{vtk_med / vrc_med:.0f}** |")
