@@ -4,6 +4,7 @@
 
 #include "vrc.h"
 
+#include <pthread.h>
 #include <stdarg.h>
 
 #if defined(__GNUC__)
@@ -97,6 +98,15 @@ struct vrc_volume {
     double dir[9];           /* column a = dir[3a .. 3a+2] */
     double inv[9];           /* row-major inverse: index_i = sum_j inv[3i+j] * x_j */
     double center[3];        /* world centre of the box */
+    /* Kept for sampling (volume_derived.c, sampling.h): derived from the
+     * voxels on first need, immutable after, read through acquire loads. */
+    pthread_mutex_t derived_lock;
+    const float *diffs;      /* atomic: per-voxel central differences, or NULL */
+    int diffs_tried;         /* under derived_lock: 1 once kept or refused */
+    uint64_t diffs_limit;    /* most bytes the differences may take */
+    const float *block_max;  /* atomic: per block of cells, or NULL */
+    int32_t block_dims[3];   /* blocks along each axis */
+    int no_air_blocks;       /* VRC_AIR_BLOCKS=0 at create: never make block_max */
 };
 
 vrc_volume *vrc__volume_retain(const vrc_volume *volume);
@@ -180,8 +190,14 @@ vrc_result vrc__shading_resolve(vrc_shading *out, const vrc_shading *in);
 void vrc__light_setup(vrc__light *light, const vrc_shading *shading, const double forward[3]);
 /* The diffuse and specular terms of a gradient, unquantized in [0, 1]. */
 void vrc__light_terms(const vrc__light *light, const float grad[3], float *d, float *s);
-/* Terms quantized to bytes as stored; byte b means b / 255. */
-uint8_t vrc__quantize_unit(float x);
+/* Terms quantized to bytes as stored; byte b means b / 255. Inline: the
+ * build quantizes two terms a sample. */
+static inline uint8_t vrc__quantize_unit(float x)
+{
+    if (!(x > 0.0f)) return 0;
+    if (x >= 1.0f) return 255;
+    return (uint8_t)(x * 255.0f + 0.5f);
+}
 extern const float vrc__unit_from_byte[256];
 
 /* ---- image.c ------------------------------------------------------------- */

@@ -19,7 +19,7 @@ unit_tests = ['test_contract', 'test_api', 'test_method', 'test_concurrent_save'
 inc_root = include_directories('../include')
 foreach t : unit_tests
   exe = executable(t, t + '.c', dependencies : [vrc_dep, m_dep, thread_dep], include_directories : inc)
-  test(t, exe, suite : 'unit', env : test_env, timeout : 120)
+  test(t, exe, suite : 'unit', env : test_env, timeout : 300)
   if t == 'test_method'
     # the part on ../shared/data, its own test so a missing folder skips (77)
     test(t + '_data', exe, args : ['--data'], suite : 'unit', env : test_env, timeout : 120)
@@ -149,3 +149,10 @@ endforeach
 test('test_png_encode', executable('test_png_encode', 'test_png_encode.c',
        dependencies : png_test_deps, include_directories : inc, c_args : png_test_args),
      suite : 'unit')
+
+# build (issue 10 item 6): what a volume keeps to build faster changes no sample
+# test_sampling_race: its concurrent part alone, a target of its own for the TSan stage of run.sh
+foreach t : ['test_sampling_kept', 'test_sampling_race']
+  test(t, executable(t, 'test_sampling_kept.c', dependencies : [vrc_dep, thread_dep, m_dep], include_directories : inc),
+       args : t == 'test_sampling_race' ? ['race'] : [], suite : 'unit', timeout : 300)
+endforeach

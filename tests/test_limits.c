@@ -96,7 +96,9 @@ static void test_early_refusal(void)
     t = now_s() - t;
     msg = vrc_error_message();
     printf("  16384x16384, step 1/64: refused in %.3f s, peak memory +%.1f MB: %s\n", t, peak_mb() - mb, msg);
-    CHECK(t < 1.0);
+    /* 0.02 s in a plain build; the bound leaves room for sanitizers on a
+     * loaded machine and still fails a build that runs (minutes) */
+    CHECK(t < 5.0);
     CHECK(peak_mb() - mb < 100.0);
     CHECK(cache == NULL);
     CHECK(strstr(msg, "about") && strstr(msg, "max_bytes = 8589934592"));

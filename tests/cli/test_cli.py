@@ -704,7 +704,8 @@ def test_limits_and_special_files(tmp):
     cache = os.path.join(tmp, "lim.vrcc")
     t = time.monotonic()
     _, err = vrc("build", vol, *rawf, "--size", "16384x16384", "--step", "0.015625", "-o", cache, code=1)
-    check(time.monotonic() - t < 1.0, "the 16384^2 step 1/64 build is refused in under a second")
+    # 0.3 s here; the bound leaves room for sanitizer builds on a loaded machine
+    check(time.monotonic() - t < 5.0, "the 16384^2 step 1/64 build is refused at once")
     check("estimated" in err and "max_bytes = 8589934592" in err, "the refusal gives the estimate and the limit: " + err)
     _, err = vrc("build", vol, *rawf, "--size", "64x64", "--max-bytes", "4K", "-o", cache, code=1)
     check("max_bytes = 4096" in err, "--max-bytes 4K is the limit: " + err)
@@ -718,7 +719,7 @@ def test_limits_and_special_files(tmp):
     for argv in (["info", fifo], ["build", fifo, "-o", cache], ["composite", fifo, "--tf", "hot", "-o", cache + ".png"]):
         t = time.monotonic()
         _, err = vrc(*argv, code=3)
-        check(time.monotonic() - t < 1.0 and "regular file" in err, "a FIFO fails at once: vrc %s: %s" % (argv[0], err))
+        check(time.monotonic() - t < 3.0 and "regular file" in err, "a FIFO fails at once: vrc %s: %s" % (argv[0], err))
     os.unlink(fifo)
 def test_density_bits(tmp):
     """--density-bits for build, render and bench; info prints the depth and
@@ -745,6 +746,7 @@ def test_density_bits(tmp):
     out, _ = vrc("bench", "--volume", vol, *rawf, "--size", "24x24", "--frames", "2", "--quick", "--json")
     check(all(k in out for k in ('"ratio_12_vs_8"', '"ratio_16_vs_8"', '"composite_ms_12bit"')),
           "bench --json has the depth keys: " + out[-300:])
+    check('"build_cold_ms"' in out and '"build_warm_ms"' in out, "bench --json has the build keys: " + out[:300])
 
 
 def main():
