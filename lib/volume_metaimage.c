@@ -256,7 +256,9 @@ static vrc_result parse_key(mha_header *h, int k, const char *v)
         static const char letters[] = "RLAPIS";
         int used[3] = { 0, 0, 0 }, ok = strlen(v) == 3;
         for (i = 0; ok && i < 3; i++) {
-            const char *at = v[i] ? strchr(letters, v[i] & ~0x20) : NULL;
+            /* upper case; a NUL (from a space) must not match the terminator */
+            int c = v[i] & ~0x20;
+            const char *at = c ? strchr(letters, c) : NULL;
             int k = at ? (int)(at - letters) : -1;
             ok = k >= 0 && !used[k / 2];
             if (ok) {
