@@ -137,6 +137,7 @@ vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vr
     memcpy(job->background, params->background, sizeof job->background);
     job->x0 = params->rect[0];
     job->x1 = params->rect[0] + params->rect[2];
+    job->x_step = 1;
     return VRC_OK;
 }
 

@@ -14,14 +14,16 @@
 
 static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job, int32_t y0, int32_t y1,
                                                     const int packed, const int lazy, const int dual,
-                                                    const int wide)
+                                                    const int wide, const int track)
 {
     const vrc_cache *c = job->cache;
     const float term = job->termination;
+    const uint32_t shift = job->mask_shift;
     int32_t x, y;
     (void)lazy;
+    (void)shift;
     for (y = y0; y < y1; y++) {
-        for (x = job->x0; x < job->x1; x++) {
+        for (x = job->x0; x < job->x1; x += job->x_step) {
             size_t r = (size_t)y * (size_t)c->width + (size_t)x;
             float *px = job->pixels + 4 * ((size_t)y * (size_t)job->stride + (size_t)x);
             vrc__acc acc = { 0.0f, 0.0f, 0.0f, 0.0f }, acc2 = { 0.0f, 0.0f, 0.0f, 0.0f };
@@ -31,15 +33,22 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
             vrc__lazy_ray lr;
             if (lazy) vrc__lazy_ray_start(&lr, r);
 #endif
+            uint64_t mask = 0, seen = 0; /* track: the levels' bins; segments accounted for */
             vrc__seg_start(&sg, c, r, packed);
+            if (track) seen = sg.next;
             while (vrc__seg_next(&sg, job->visible_below, packed, wide)) {
                 uint32_t j;
+                if (track) {
+                    mask |= vrc__mask_skipped(c, seen, sg.index, shift, packed, wide);
+                    seen = sg.index + 1;
+                }
 #if VRC__STORE_RECORD_BYTES
                 if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
 #endif
                 for (j = 0; j < sg.n; j++) {
                     const uint32_t q = vrc__seg_density(&sg, j, wide);
                     const float *e = job->lut + 4 * (size_t)q;
+                    if (track) mask |= (uint64_t)1 << (q >> shift);
                     if (!dual) {
                         if (e[3] == 0.0f) continue;
 #if VRC__STORE_RECORD_BYTES
@@ -69,38 +78,48 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                     }
                 }
             }
+            if (track) mask |= vrc__mask_skipped(c, seen, sg.seg_end, shift, packed, wide);
         done:
+            if (track) job->ray_mask[r] = mask;
             if (!dual) vrc__acc_finish(&acc, job->background, px);
             else vrc__acc_finish_post(&acc, &acc2, job->background, job->mix_weight, px);
         }
     }
 }
 
-/* The specialized loops of one density depth. */
+/* The specialized loops of one density depth (and tracking or not). */
 static VRC__ALWAYS_INLINE void composite_rows_depth(const vrc__composite_job *job, int32_t y0, int32_t y1,
-                                                     const int wide)
+                                                     const int wide, const int track)
 {
     const int packed = job->cache->encoding == VRC_ENCODING_PACKED;
     const int lazy = job->cache->segment_state != NULL;
     const int dual = job->lut2 != NULL;
-    if (!packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 0, 0, 0, wide);
-    else if (!packed && !lazy && dual) composite_rows_impl(job, y0, y1, 0, 0, 1, wide);
-    else if (packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 1, 0, 0, wide);
-    else if (packed && !lazy && dual) composite_rows_impl(job, y0, y1, 1, 0, 1, wide);
+    if (!packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 0, 0, 0, wide, track);
+    else if (!packed && !lazy && dual) composite_rows_impl(job, y0, y1, 0, 0, 1, wide, track);
+    else if (packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 1, 0, 0, wide, track);
+    else if (packed && !lazy && dual) composite_rows_impl(job, y0, y1, 1, 0, 1, wide, track);
 #if VRC__STORE_RECORD_BYTES
-    else if (!packed && lazy && !dual) composite_rows_impl(job, y0, y1, 0, 1, 0, wide);
-    else if (!packed && lazy && dual) composite_rows_impl(job, y0, y1, 0, 1, 1, wide);
-    else if (packed && lazy && !dual) composite_rows_impl(job, y0, y1, 1, 1, 0, wide);
-    else composite_rows_impl(job, y0, y1, 1, 1, 1, wide);
+    else if (!packed && lazy && !dual) composite_rows_impl(job, y0, y1, 0, 1, 0, wide, track);
+    else if (!packed && lazy && dual) composite_rows_impl(job, y0, y1, 0, 1, 1, wide, track);
+    else if (packed && lazy && !dual) composite_rows_impl(job, y0, y1, 1, 1, 0, wide, track);
+    else composite_rows_impl(job, y0, y1, 1, 1, 1, wide, track);
 #else
-    else composite_rows_impl(job, y0, y1, packed, 0, dual, wide);
+    else composite_rows_impl(job, y0, y1, packed, 0, dual, wide, track);
 #endif
 }
 
 /* The composite_rows of a store: picks the specialized loop (8-bit
- * densities, or 16-bit ones for 12 and 16 density bits). */
+ * densities, or 16-bit ones for 12 and 16 density bits; writing each ray's
+ * level bins for a composite state, or not). */
 static void composite_rows_dispatch(const vrc__composite_job *job, int32_t y0, int32_t y1)
 {
-    if (vrc__wide_density(job->cache->density_bits)) composite_rows_depth(job, y0, y1, 1);
-    else composite_rows_depth(job, y0, y1, 0);
+    const int wide = vrc__wide_density(job->cache->density_bits);
+    if (job->ray_mask) {
+        if (wide) composite_rows_depth(job, y0, y1, 1, 1);
+        else composite_rows_depth(job, y0, y1, 0, 1);
+    } else if (wide) {
+        composite_rows_depth(job, y0, y1, 1, 0);
+    } else {
+        composite_rows_depth(job, y0, y1, 0, 0);
+    }
 }

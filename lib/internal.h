@@ -316,8 +316,15 @@ typedef struct vrc__composite_job {
     float termination;
     float background[4];
     int32_t x0, x1;         /* columns [x0, x1) */
+    int32_t x_step;         /* every x_step-th column from x0 (1: all) */
     float *pixels;          /* the image, row-major */
     int32_t stride;         /* pixels per row */
+    /* composite_state.c: when set, each ray composited writes here (at its
+     * ray index) the bins of the density levels it passed up to its
+     * termination: bit (q >> mask_shift) for the samples of the segments it
+     * visits, and the bins of [lo, hi] of the segments it skips. */
+    uint64_t *ray_mask;
+    uint32_t mask_shift;
 } vrc__composite_job;
 
 /* A shading store: how records are encoded at build and read at composite. */

@@ -231,6 +231,26 @@ static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, con
     return 0;
 }
 
+/* The bins (bit q >> shift) of the levels [lo, hi]. */
+static VRC__ALWAYS_INLINE uint64_t vrc__mask_range(uint32_t lo, uint32_t hi, uint32_t shift)
+{
+    uint32_t a = lo >> shift, b = hi >> shift;
+    return (~(uint64_t)0 << a) & (~(uint64_t)0 >> (63 - b));
+}
+
+/* The bins of the ranges of segments [from, to) (those a walk skipped). */
+static VRC__ALWAYS_INLINE uint64_t vrc__mask_skipped(const vrc_cache *c, uint64_t from, uint64_t to, uint32_t shift,
+                                                     const int packed, const int wide)
+{
+    uint64_t m = 0, k;
+    for (k = from; k < to; k++) {
+        size_t at = (packed ? 3 : 2) * (size_t)k;
+        if (wide) m |= vrc__mask_range(c->segment_range16[at], c->segment_range16[at + 1], shift);
+        else m |= vrc__mask_range(c->segment_range[at], c->segment_range[at + 1], shift);
+    }
+    return m;
+}
+
 /* vrc__seg_next with the encoding and depth read from the cache, for the
  * walks outside the composite's hot loops (reading rays, exports, lazy
  * shading of a whole cache). */

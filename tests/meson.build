@@ -136,3 +136,8 @@ test('test_read_paths', executable('test_read_paths', 'test_read_paths.c',
 test('test_limits', executable('test_limits', 'test_limits.c',
        dependencies : [vrc_dep], include_directories : inc, c_args : files_test_args),
      suite : 'unit', timeout : 120)
+
+# issue 10 (perf): composite state, coarse passes and coarse views
+test('test_progressive', executable('test_progressive', 'test_progressive.c',
+       dependencies : [vrc_dep, m_dep, thread_dep], include_directories : inc),
+     suite : 'unit', timeout : 300)

@@ -15,6 +15,7 @@
 #include "image.h"
 #include "cache.h"
 #include "composite.h"
+#include "progressive.h"
 #include "cache_file.h"
 #include "exr.h"
 #include "phantom.h"

@@ -1,0 +1,82 @@
+/* vrc/progressive.h - composites that follow an edit: a composite state
+ * that recomposites only the rays a TF change touches, a coarse pass and
+ * its refinement, and a coarse cache of a new view.
+ *
+ * All are driven by the host: each call does its work on up to `threads`
+ * workers and joins them before it returns, so no thread of vrc runs
+ * between calls and a host's event loop decides what runs when. */
+#ifndef VRC_PROGRESSIVE_H
+#define VRC_PROGRESSIVE_H
+
+#include "common.h"
+#include "cache.h"
+#include "camera.h"
+#include "composite.h"
+
+VRC_BEGIN_DECLS
+
+/** The last composite of a cache, kept to recomposite only what changes:
+ *  the last TF's classification, the image it was written into and, per
+ *  ray, the bins of the density levels its samples passed up to its
+ *  termination (levels of skipped transparent segments included). */
+typedef struct vrc_composite_state vrc_composite_state;
+
+/** Make a state for composites of `cache` with `opts` (copied, NULL =
+ *  defaults; its tf2 and shading pointers must stay valid). The cache must
+ *  outlive the state. Errors: VRC_EINVAL, VRC_EVERSION, VRC_ENOMEM.
+ *  Threading: any thread. */
+VRC_API vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache *cache,
+                                              const vrc_composite_options *opts);
+
+/** Composite `tf` into `image` (the cache's size). The first call, and
+ *  any call with another image (or after the image's pixels were changed
+ *  by anything else: call vrc_composite_state_reset), composites every ray
+ *  of the rectangle; later calls recomposite only the rays whose levels up
+ *  to their termination meet the levels whose classification changed, and
+ *  keep the other pixels. The image then equals vrc_composite's with the
+ *  same arguments, bit for bit. *changed (may be NULL) gets the number of
+ *  rays composited. Errors: as vrc_composite; after an error the next call
+ *  composites every ray. Threading: one thread at a time per state. */
+VRC_API vrc_result vrc_composite_state_update(vrc_composite_state *state, vrc_image *image, const vrc_tf *tf,
+                                              uint64_t *changed);
+
+/** Forget the last image: the next update composites every ray.
+ *  NULL: no-op. */
+VRC_API void vrc_composite_state_reset(vrc_composite_state *state);
+
+/** NULL: no-op. */
+VRC_API void vrc_composite_state_free(vrc_composite_state *state);
+
+/** Coarse pass: composite every k-th ray each way of the rectangle
+ *  (columns x0, x0 + k, ..., rows likewise; k = 2 .. 16) and fill every
+ *  other pixel from the nearest composited ray (the upper or left one on a
+ *  tie). The composited pixels equal vrc_composite's. Errors: as
+ *  vrc_composite, VRC_EINVAL for k. Threading: as vrc_composite. */
+VRC_API vrc_result vrc_composite_coarse(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
+                                        const vrc_composite_options *opts);
+
+/** Refinement of a coarse pass with the same arguments: composite every
+ *  ray the coarse pass left out, so the image equals vrc_composite's, bit
+ *  for bit. Errors and threading: as vrc_composite_coarse. */
+VRC_API vrc_result vrc_composite_refine(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
+                                        const vrc_composite_options *opts);
+
+/** A coarse cache of a new view, for a first image while the user moves
+ *  the camera: the rays of `camera` at 1/k of its width and height
+ *  (rounded up; k = 2 .. 16), built with `opts` (VRC_BUILD_LAZY_SHADING
+ *  makes it cheaper still). Composite it with vrc_composite_coarse_view;
+ *  the full cache follows with vrc_cache_build. Errors: as
+ *  vrc_cache_build, VRC_EINVAL for k. Threading: as vrc_cache_build. */
+VRC_API vrc_result vrc_cache_build_coarse(vrc_cache **out, const vrc_volume *volume, const vrc_camera *camera,
+                                          int32_t k, const vrc_build_options *opts);
+
+/** Composite a coarse cache (vrc_cache_build_coarse with the same k) into
+ *  `image` of the full view's size: each coarse ray fills its k x k block.
+ *  opts' rect must be 0 (the whole image). Errors: as vrc_composite,
+ *  VRC_EMISMATCH when the sizes do not fit k. Threading: as vrc_composite. */
+VRC_API vrc_result vrc_composite_coarse_view(vrc_image *image, const vrc_cache *coarse, const vrc_tf *tf,
+                                             int32_t k, const vrc_composite_options *opts);
+
+VRC_END_DECLS
+
+#endif /* VRC_PROGRESSIVE_H */

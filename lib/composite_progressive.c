@@ -1,0 +1,114 @@
+/* lib/composite_progressive.c - a coarse pass and its refinement, and a
+ * coarse cache of a new view (see vrc/progressive.h). */
+#include "composite_select.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#define COARSE_K_MAX 16
+
+static vrc_result check_k(int32_t k, const char *fn)
+{
+    if (k < 2 || k > COARSE_K_MAX) return vrc__error(VRC_EINVAL, "%s: k = %d is not in 2 .. %d", fn, (int)k, COARSE_K_MAX);
+    return VRC_OK;
+}
+
+/* Composite the rays of `mode` (GRID or REST) of the options' rectangle. */
+static vrc_result composite_part(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
+                                 const vrc_composite_options *opts, uint32_t mode, const char *fn)
+{
+    vrc__composite_params params;
+    vrc__composite_job job;
+    vrc__tables tables;
+    vrc__select sel;
+    vrc_result rc;
+    VRC__CHECK_ARG(image != NULL, "image");
+    VRC__CHECK_ARG(cache != NULL, "cache");
+    VRC__CHECK_ARG(tf != NULL, "tf");
+    rc = check_k(k, fn);
+    if (rc != VRC_OK) return rc;
+    if (image->width != cache->width || image->height != cache->height)
+        return vrc__error(VRC_EMISMATCH, "%s: image is %dx%d but the cache is %dx%d", fn, (int)image->width,
+                          (int)image->height, (int)cache->width, (int)cache->height);
+    rc = vrc__composite_setup(&job, &tables, &params, cache, tf, opts);
+    if (rc != VRC_OK) return rc;
+    job.pixels = image->pixels;
+    job.stride = image->width;
+    memset(&sel, 0, sizeof sel);
+    sel.mode = mode;
+    sel.k = k;
+    rc = vrc__composite_select(&job, params.rect, params.threads, &sel, NULL);
+    vrc__tables_free(&tables);
+    if (rc == VRC_OK) vrc__clear_error();
+    return rc;
+}
+
+vrc_result vrc_composite_coarse(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
+                                const vrc_composite_options *opts)
+{
+    return composite_part(image, cache, tf, k, opts, VRC__SELECT_GRID, "vrc_composite_coarse");
+}
+
+vrc_result vrc_composite_refine(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
+                                const vrc_composite_options *opts)
+{
+    return composite_part(image, cache, tf, k, opts, VRC__SELECT_REST, "vrc_composite_refine");
+}
+
+static int32_t coarse_side(int32_t side, int32_t k)
+{
+    return (side + k - 1) / k;
+}
+
+vrc_result vrc_cache_build_coarse(vrc_cache **out, const vrc_volume *volume, const vrc_camera *camera, int32_t k,
+                                  const vrc_build_options *opts)
+{
+    vrc_camera small;
+    vrc_result rc;
+    VRC__CHECK_ARG(out != NULL, "out");
+    *out = NULL;
+    VRC__CHECK_ARG(camera != NULL, "camera");
+    rc = check_k(k, "vrc_cache_build_coarse");
+    if (rc != VRC_OK) return rc;
+    /* the same eye, basis and field of view at fewer pixels */
+    small = *camera;
+    small.width = coarse_side(camera->width, k);
+    small.height = coarse_side(camera->height, k);
+    return vrc_cache_build(out, volume, &small, opts);
+}
+
+vrc_result vrc_composite_coarse_view(vrc_image *image, const vrc_cache *coarse, const vrc_tf *tf, int32_t k,
+                                     const vrc_composite_options *opts)
+{
+    vrc_image *small = NULL;
+    int32_t x, y, w, h;
+    vrc_result rc;
+    VRC__CHECK_ARG(image != NULL, "image");
+    VRC__CHECK_ARG(coarse != NULL, "coarse");
+    rc = check_k(k, "vrc_composite_coarse_view");
+    if (rc != VRC_OK) return rc;
+    w = image->width;
+    h = image->height;
+    if (coarse->width != coarse_side(w, k) || coarse->height != coarse_side(h, k))
+        return vrc__error(VRC_EMISMATCH, "vrc_composite_coarse_view: a %dx%d image at k = %d needs a %dx%d cache, not %dx%d",
+                          (int)w, (int)h, (int)k, (int)coarse_side(w, k), (int)coarse_side(h, k), (int)coarse->width,
+                          (int)coarse->height);
+    if (opts && (opts->rect[2] || opts->rect[3] || opts->rect[0] || opts->rect[1]))
+        return vrc__error(VRC_EINVAL, "vrc_composite_coarse_view: a rect is not supported");
+    rc = vrc_image_create(&small, coarse->width, coarse->height);
+    if (rc == VRC_OK) rc = vrc_composite(small, coarse, tf, opts);
+    if (rc == VRC_OK) {
+        for (y = 0; y < h; y++) {
+            const float *src = small->pixels + 4 * (size_t)(y / k) * (size_t)small->width;
+            float *dst = image->pixels + 4 * (size_t)y * (size_t)w;
+            if (y % k == 0) {
+                for (x = 0; x < w; x++) memcpy(dst + 4 * (size_t)x, src + 4 * (size_t)(x / k), 4 * sizeof(float));
+            } else {
+                memcpy(dst, dst - 4 * (size_t)w, 4 * sizeof(float) * (size_t)w); /* the row above, same source */
+            }
+        }
+        vrc__clear_error();
+    }
+    vrc_image_free(small);
+    return rc;
+}

@@ -1,0 +1,138 @@
+/* lib/composite_state.c - recomposite only the rays a TF change touches.
+ *
+ * A TF that changes only over some density levels changes no pixel whose
+ * ray, up to its termination, passes none of them: its samples classify
+ * the same, so it composites the same and stops at the same sample
+ * (samples in skipped segments were transparent and stay so). Each ray's
+ * composite records the bins (64 a depth) of the levels it passed; an
+ * update diffs the new classification against the last, and recomposites
+ * the rays whose bins meet the changed ones, through the same loop. The
+ * bins kept for the other rays stay a superset of what they pass. */
+#include "composite_select.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#define STATE_BINS_LOG2 6 /* 64 bins: one uint64_t a ray */
+
+struct vrc_composite_state {
+    const vrc_cache *cache;
+    vrc_composite_options opts;
+    vrc_shading shading;        /* opts.shading points here when given */
+    vrc__tables last;           /* the last update's classification */
+    uint64_t *ray_mask;         /* [rays] */
+    const vrc_image *image;     /* the image last written, NULL: none */
+    const float *pixels;
+};
+
+vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache *cache,
+                                      const vrc_composite_options *opts)
+{
+    vrc_composite_state *st;
+    vrc__composite_params params;
+    vrc_result rc;
+    VRC__CHECK_ARG(out != NULL, "out");
+    *out = NULL;
+    VRC__CHECK_ARG(cache != NULL, "cache");
+    rc = vrc__composite_params_resolve(&params, opts, cache->width, cache->height);
+    if (rc != VRC_OK) return rc;
+    st = (vrc_composite_state *)vrc__calloc(1, sizeof *st);
+    if (!st) return vrc__error(VRC_ENOMEM, "vrc_composite_state_create: out of memory");
+    st->ray_mask = (uint64_t *)vrc__malloc_array((size_t)cache->width * (size_t)cache->height, sizeof(uint64_t));
+    if (!st->ray_mask) {
+        free(st);
+        return vrc__error(VRC_ENOMEM, "vrc_composite_state_create: out of memory for %dx%d rays", (int)cache->width,
+                          (int)cache->height);
+    }
+    st->cache = cache;
+    if (opts) st->opts = *opts;
+    else vrc_composite_options_init(&st->opts, VRC_COMPOSITE_OPTIONS_VERSION);
+    if (opts && opts->shading) {
+        st->shading = *opts->shading;
+        st->opts.shading = &st->shading;
+    }
+    *out = st;
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+/* The bins of the levels whose classification differs between a and b. */
+static uint64_t changed_bins(const vrc__tables *a, const vrc__tables *b, uint32_t levels, uint32_t shift)
+{
+    uint64_t m = 0;
+    uint32_t q;
+    for (q = 0; q < levels; q++) {
+        int differs = memcmp(a->lut + 4 * (size_t)q, b->lut + 4 * (size_t)q, 4 * sizeof(float)) != 0;
+        if (!differs && a->lut2) differs = memcmp(a->lut2 + 4 * (size_t)q, b->lut2 + 4 * (size_t)q, 4 * sizeof(float)) != 0;
+        if (differs) m |= (uint64_t)1 << (q >> shift);
+    }
+    return m;
+}
+
+vrc_result vrc_composite_state_update(vrc_composite_state *st, vrc_image *image, const vrc_tf *tf,
+                                      uint64_t *changed)
+{
+    vrc__composite_params params;
+    vrc__composite_job job;
+    vrc__tables tables;
+    vrc__select sel;
+    vrc__levels lv;
+    uint64_t rays = 0;
+    vrc_result rc;
+    const vrc_cache *c;
+    if (changed) *changed = 0;
+    VRC__CHECK_ARG(st != NULL, "state");
+    VRC__CHECK_ARG(image != NULL, "image");
+    VRC__CHECK_ARG(tf != NULL, "tf");
+    c = st->cache;
+    if (image->width != c->width || image->height != c->height)
+        return vrc__error(VRC_EMISMATCH, "vrc_composite_state_update: image is %dx%d but the cache is %dx%d",
+                          (int)image->width, (int)image->height, (int)c->width, (int)c->height);
+    rc = vrc__composite_setup(&job, &tables, &params, c, tf, &st->opts);
+    if (rc != VRC_OK) {
+        vrc_composite_state_reset(st);
+        return rc;
+    }
+    vrc__cache_levels(&lv, c);
+    job.pixels = image->pixels;
+    job.stride = image->width;
+    job.ray_mask = st->ray_mask;
+    job.mask_shift = c->density_bits - STATE_BINS_LOG2;
+    memset(&sel, 0, sizeof sel);
+    if (st->image == image && st->pixels == image->pixels && st->last.lut) {
+        sel.mode = VRC__SELECT_MASK;
+        sel.change = changed_bins(&tables, &st->last, lv.levels, job.mask_shift);
+    } else {
+        sel.mode = VRC__SELECT_ALL;
+    }
+    if (sel.mode == VRC__SELECT_ALL || sel.change)
+        rc = vrc__composite_select(&job, params.rect, params.threads, &sel, &rays);
+    vrc__tables_free(&st->last);
+    if (rc != VRC_OK) {
+        vrc__tables_free(&tables);
+        vrc_composite_state_reset(st);
+        return rc;
+    }
+    st->last = tables;
+    st->image = image;
+    st->pixels = image->pixels;
+    if (changed) *changed = rays;
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+void vrc_composite_state_reset(vrc_composite_state *st)
+{
+    if (!st) return;
+    vrc__tables_free(&st->last);
+    st->image = NULL;
+    st->pixels = NULL;
+}
+
+void vrc_composite_state_free(vrc_composite_state *st)
+{
+    if (!st) return;
+    vrc__tables_free(&st->last);
+    free(st->ray_mask);
+    free(st);
+}

@@ -1,0 +1,245 @@
+/* tests/test_progressive.c - vrc/progressive.h through the public API: a
+ * composite state's updates equal full composites bit for bit over many
+ * random narrow TF edits (every storage, encoding, depth, lazy shading,
+ * thread count, a rectangle) and recomposite fewer rays than a full
+ * composite; a coarse pass plus its refinement equals a full composite, and
+ * the coarse pass alone fills each pixel from its nearest composited ray; a
+ * coarse view is its coarse cache's composite, each ray filling its block. */
+#define _POSIX_C_SOURCE 200809L
+#include "check.h"
+
+#define W 44
+#define H 36
+#define TABLE 256
+
+static int same(const vrc_image *a, const vrc_image *b)
+{
+    return memcmp(vrc_image_data_const(a), vrc_image_data_const(b), (size_t)W * H * 4 * sizeof(float)) == 0;
+}
+
+/* A random table: colour ramps, opacity 0 on random bands (so segments are
+ * skipped), else up to 1 per unit length (so rays terminate). */
+static void random_table(float *t)
+{
+    int q;
+    for (q = 0; q < TABLE; q++) {
+        t[4 * q] = (float)check_rand();
+        t[4 * q + 1] = (float)q / (TABLE - 1);
+        t[4 * q + 2] = (float)check_rand();
+        t[4 * q + 3] = q < 40 || (q / 16) % 3 == 1 ? 0.0f : (float)check_rand();
+    }
+}
+
+/* Change up to 10 entries from a random one: new opacity (sometimes 0) and colour. */
+static void narrow_edit(float *t)
+{
+    int a = (int)(check_rand() * TABLE), w = 1 + (int)(check_rand() * 10), q;
+    for (q = a; q < a + w && q < TABLE; q++) {
+        t[4 * q] = (float)check_rand();
+        t[4 * q + 3] = check_rand() < 0.3 ? 0.0f : (float)check_rand();
+    }
+}
+
+static void check_state(const vrc_cache *c, const char *what)
+{
+    static float table[4 * TABLE];
+    vrc_composite_options opts = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_composite_state *st = NULL;
+    vrc_image *img = NULL, *full = NULL;
+    uint64_t changed = 0, total_changed = 0, edits = 0;
+    int e, fails = 0;
+    REQUIRE_OK(vrc_image_create(&img, W, H));
+    REQUIRE_OK(vrc_image_create(&full, W, H));
+    random_table(table);
+    for (e = 0; e < 40; e++) {
+        vrc_tf *tf = NULL;
+        opts.threads = 1 + e % 3;
+        if (e == 0) REQUIRE_OK(vrc_composite_state_create(&st, c, &opts));
+        if (e > 0) narrow_edit(table);
+        REQUIRE_OK(vrc_tf_create(&tf, table, TABLE));
+        CHECK_OK(vrc_composite_state_update(st, img, tf, &changed));
+        CHECK_OK(vrc_composite(full, c, tf, &opts));
+        if (!same(img, full)) fails++;
+        if (e == 0) CHECK(changed == (uint64_t)W * H);
+        else {
+            total_changed += changed;
+            edits++;
+        }
+        if (e == 20) { /* the same TF again: nothing to do */
+            CHECK_OK(vrc_composite_state_update(st, img, tf, &changed));
+            CHECK(changed == 0);
+            CHECK(same(img, full));
+        }
+        vrc_tf_free(tf);
+    }
+    if (fails) fprintf(stderr, "%s: %d of 40 updates differ from a full composite\n", what, fails);
+    CHECK(fails == 0);
+    /* narrow edits touch some rays, not all of them every time */
+    CHECK(total_changed > 0 && total_changed < edits * W * H);
+    /* after a reset, a full composite again */
+    vrc_composite_state_reset(st);
+    {
+        vrc_tf *tf = NULL;
+        REQUIRE_OK(vrc_tf_create(&tf, table, TABLE));
+        CHECK_OK(vrc_composite_state_update(st, img, tf, &changed));
+        CHECK(changed == (uint64_t)W * H);
+        vrc_tf_free(tf);
+    }
+    vrc_composite_state_free(st);
+    vrc_image_free(img);
+    vrc_image_free(full);
+}
+
+static void check_state_rect(const vrc_cache *c)
+{
+    static float table[4 * TABLE];
+    vrc_composite_options opts = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_composite_state *st = NULL;
+    vrc_image *img = NULL, *full = NULL;
+    uint64_t changed = 0;
+    int e;
+    opts.rect[0] = 5;
+    opts.rect[1] = 3;
+    opts.rect[2] = 20;
+    opts.rect[3] = 17;
+    REQUIRE_OK(vrc_image_create(&img, W, H));
+    REQUIRE_OK(vrc_image_create(&full, W, H));
+    REQUIRE_OK(vrc_composite_state_create(&st, c, &opts));
+    random_table(table);
+    for (e = 0; e < 10; e++) {
+        vrc_tf *tf = NULL;
+        if (e > 0) narrow_edit(table);
+        REQUIRE_OK(vrc_tf_create(&tf, table, TABLE));
+        CHECK_OK(vrc_composite_state_update(st, img, tf, &changed));
+        CHECK_OK(vrc_composite(full, c, tf, &opts));
+        CHECK(same(img, full));
+        CHECK(changed <= 20 * 17);
+        vrc_tf_free(tf);
+    }
+    vrc_composite_state_free(st);
+    vrc_image_free(img);
+    vrc_image_free(full);
+}
+
+static void check_progressive(const vrc_cache *c, const vrc_tf *tf)
+{
+    vrc_composite_options opts = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_image *img = NULL, *full = NULL;
+    int32_t k, threads;
+    REQUIRE_OK(vrc_image_create(&img, W, H));
+    REQUIRE_OK(vrc_image_create(&full, W, H));
+    for (threads = 1; threads <= 3; threads++)
+        for (k = 2; k <= 5; k++) {
+            const float *p, *f;
+            int32_t x, y, bad = 0;
+            opts.threads = threads;
+            CHECK_OK(vrc_composite(full, c, tf, &opts));
+            CHECK_OK(vrc_composite_coarse(img, c, tf, k, &opts));
+            p = vrc_image_data(img);
+            f = vrc_image_data(full);
+            for (y = 0; y < H; y++)
+                for (x = 0; x < W; x++) {
+                    /* nearest grid ray, the lower one on a tie, clamped to the last */
+                    int32_t gx = (x + (k - 1) / 2) / k * k, gy = (y + (k - 1) / 2) / k * k;
+                    if (gx > (W - 1) / k * k) gx = (W - 1) / k * k;
+                    if (gy > (H - 1) / k * k) gy = (H - 1) / k * k;
+                    if (memcmp(p + 4 * (y * W + x), f + 4 * (gy * W + gx), 4 * sizeof(float)) != 0) bad++;
+                }
+            CHECK(bad == 0);
+            CHECK_OK(vrc_composite_refine(img, c, tf, k, &opts));
+            CHECK(same(img, full));
+        }
+    /* a rectangle: refine after coarse equals a full composite of it */
+    opts.rect[0] = 3;
+    opts.rect[1] = 7;
+    opts.rect[2] = 31;
+    opts.rect[3] = 22;
+    memset(vrc_image_data(img), 0, (size_t)W * H * 4 * sizeof(float));
+    memset(vrc_image_data(full), 0, (size_t)W * H * 4 * sizeof(float));
+    CHECK_OK(vrc_composite(full, c, tf, &opts));
+    CHECK_OK(vrc_composite_coarse(img, c, tf, 4, &opts));
+    CHECK(!same(img, full)); /* the coarse pass alone is not the image */
+    CHECK_OK(vrc_composite_refine(img, c, tf, 4, &opts));
+    CHECK(same(img, full));
+    CHECK_RC(vrc_composite_coarse(img, c, tf, 1, &opts), VRC_EINVAL);
+    CHECK_RC(vrc_composite_refine(img, c, tf, 17, &opts), VRC_EINVAL);
+    vrc_image_free(img);
+    vrc_image_free(full);
+}
+
+static void check_coarse_view(const vrc_volume *vol, const vrc_camera *cam, const vrc_tf *tf)
+{
+    vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+    vrc_cache *coarse = NULL;
+    vrc_image *img = NULL, *small = NULL;
+    vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+    int32_t x, y, bad = 0;
+    const int32_t k = 4;
+    bo.flags = VRC_BUILD_LAZY_SHADING;
+    REQUIRE_OK(vrc_image_create(&img, W, H));
+    REQUIRE_OK(vrc_cache_build_coarse(&coarse, vol, cam, k, &bo));
+    CHECK_OK(vrc_cache_get_stats(&st, coarse));
+    CHECK(st.width == (W + k - 1) / k && st.height == (H + k - 1) / k);
+    CHECK_OK(vrc_composite_coarse_view(img, coarse, tf, k, NULL));
+    REQUIRE_OK(vrc_image_create(&small, st.width, st.height));
+    CHECK_OK(vrc_composite(small, coarse, tf, NULL));
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++)
+            if (memcmp(vrc_image_data(img) + 4 * (y * W + x),
+                       vrc_image_data(small) + 4 * ((y / k) * st.width + x / k), 4 * sizeof(float)) != 0)
+                bad++;
+    CHECK(bad == 0);
+    CHECK_RC(vrc_composite_coarse_view(img, coarse, tf, 2, NULL), VRC_EMISMATCH);
+    CHECK_RC(vrc_cache_build_coarse(&coarse, vol, cam, 0, &bo), VRC_EINVAL);
+    CHECK(coarse == NULL);
+    vrc_image_free(small);
+    vrc_image_free(img);
+}
+
+int main(void)
+{
+    static const uint32_t storages[] = { VRC_STORAGE_PRESHADE, VRC_STORAGE_NONE, VRC_STORAGE_REFLECTION_CUBE };
+    static const uint32_t bits[] = { 8, 12, 16 };
+    static float table[4 * TABLE];
+    vrc_volume *vol = NULL;
+    vrc_camera *cam = NULL;
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_tf *tf = NULL;
+    size_t s, e, b, lazy;
+
+    REQUIRE_OK(vrc_volume_create_phantom(&vol, VRC_PHANTOM_SHEPP_LOGAN, 40, VRC_VOXEL_U16));
+    co.width = W;
+    co.height = H;
+    REQUIRE_OK(vrc_camera_orbit(&cam, vol, 30, 20, 1.0, &co));
+    random_table(table);
+    REQUIRE_OK(vrc_tf_create(&tf, table, TABLE));
+
+    for (s = 0; s < 3; s++)
+        for (e = 0; e < 2; e++)
+            for (b = 0; b < 3; b++)
+                for (lazy = 0; lazy < (storages[s] == VRC_STORAGE_NONE ? 1u : 2u); lazy++) {
+                    vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+                    vrc_cache *c = NULL;
+                    char what[96];
+                    bo.storage = storages[s];
+                    bo.encoding = e ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
+                    bo.density_bits = bits[b];
+                    bo.flags = lazy ? VRC_BUILD_LAZY_SHADING : 0;
+                    bo.air_threshold = 0.05;
+                    snprintf(what, sizeof what, "storage %u, %s, %u bits%s", (unsigned)bo.storage,
+                             e ? "packed" : "plain", (unsigned)bits[b], lazy ? ", lazy" : "");
+                    REQUIRE_OK(vrc_cache_build(&c, vol, cam, &bo));
+                    check_state(c, what);
+                    if (s == 0 && b == 0) check_state_rect(c);
+                    check_progressive(c, tf);
+                    vrc_cache_free(c);
+                }
+    check_coarse_view(vol, cam, tf);
+    CHECK_RC(vrc_composite_state_create(NULL, NULL, NULL), VRC_EINVAL);
+    vrc_composite_state_free(NULL);
+    vrc_composite_state_reset(NULL);
+    vrc_tf_free(tf);
+    vrc_camera_free(cam);
+    vrc_volume_free(vol);
+    return check_report("test_progressive");
+}
