@@ -4,6 +4,7 @@
  * streaming rate. Figures are ratios of things measured side by side, so a
  * noisy machine moves both. */
 #include "cli.h"
+#include "bench_progressive.h"
 
 #include <pthread.h>
 #include <stdint.h>
@@ -537,6 +538,9 @@ int cli_bench(int argc, char **argv)
         printf("  read bandwidth        %10.2f GB/s  (the same bytes, streamed on %ld threads)\n", mem, threads);
         printf("  bandwidth fraction    %10.3f\n", mem > 0 ? gbps / mem : 0.0);
     }
+    if (rc == CLI_OK)
+        rc = bench_progressive(vol, cam, &bo, cache, tfs[frames / 2], (int)frames, (int32_t)threads, comp_ms, build_ms,
+                               json);
     if (rc == CLI_OK) rc = bench_depths(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
     if (rc == CLI_OK && !quick) rc = bench_method(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
     if (json && rc == CLI_OK) printf("}\n");

@@ -46,7 +46,7 @@ from .errors import (VrcError, InvalidArgument, OutOfMemory, LimitExceeded, VrcI
                      FormatError, Unsupported, VersionError, Cancelled, BufferTooSmall,
                      Mismatch, InternalError, check)
 from ._core import (Volume, Geometry, VolumeFileWarning, Camera, Shading, TransferFunction, Image, Cache, CacheStats, RaySamples,
-                    render_direct, write_png, write_exr, to_rgba8)
+                    CompositeState, render_direct, write_png, write_exr, to_rgba8)
 
 __version__ = "0.1.0"
 
@@ -64,6 +64,7 @@ def has_function(name):
 
 __all__ = [
     "Volume", "Geometry", "VolumeFileWarning", "Camera", "Shading", "TransferFunction", "Image", "Cache", "CacheStats", "RaySamples",
+    "CompositeState",
     "render_direct", "write_png", "write_exr", "to_rgba8",
     "VrcError", "InvalidArgument", "OutOfMemory", "LimitExceeded", "VrcIOError", "FormatError",
     "Unsupported", "VersionError", "Cancelled", "BufferTooSmall", "Mismatch", "InternalError",

@@ -374,7 +374,26 @@ vrc_result vrc_export_deep_exr(const vrc_cache *cache, const vrc_tf *tf, const c
                                const vrc_composite_options *opts);
 """
 
-OPTIONAL = [CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR, ORIENTATION]
+# vrc/progressive.h
+PROGRESSIVE = r"""
+typedef struct vrc_composite_state vrc_composite_state;
+vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache *cache,
+                                      const vrc_composite_options *opts);
+vrc_result vrc_composite_state_update(vrc_composite_state *state, vrc_image *image, const vrc_tf *tf,
+                                      uint64_t *changed);
+void vrc_composite_state_reset(vrc_composite_state *state);
+void vrc_composite_state_free(vrc_composite_state *state);
+vrc_result vrc_composite_coarse(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
+                                const vrc_composite_options *opts);
+vrc_result vrc_composite_refine(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
+                                const vrc_composite_options *opts);
+vrc_result vrc_cache_build_coarse(vrc_cache **out, const vrc_volume *volume, const vrc_camera *camera,
+                                  int32_t k, const vrc_build_options *opts);
+vrc_result vrc_composite_coarse_view(vrc_image *image, const vrc_cache *coarse, const vrc_tf *tf,
+                                     int32_t k, const vrc_composite_options *opts);
+"""
+
+OPTIONAL = [PROGRESSIVE, CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR, ORIENTATION]
 
 # Structs whose layout tests/test_abi.py checks against the real headers,
 # with the header that declares each.

@@ -1189,8 +1189,8 @@ def _build_options(step, air_threshold, storage, encoding, lazy_shading, shading
     return opts
 
 
-def _composite_options(termination, background, threads, rect, tf2, mix, mix_weight, shading,
-                       keep):
+def _composite_options(termination=None, background=None, threads=None, rect=None, tf2=None,
+                       mix=None, mix_weight=None, shading=None, keep=None):
     opts = ffi.new("vrc_composite_options *")
     check(lib.vrc_composite_options_init(opts, lib.VRC_COMPOSITE_OPTIONS_VERSION))
     if termination is not None:
@@ -1362,6 +1362,90 @@ class Cache(_Handle):
         check(lib.vrc_composite(ip, p, t, opts))
         return img.array
 
+    def composite_state(self, *, termination=None, background=None, threads=None, rect=None,
+                        tf2=None, mix=None, mix_weight=None, shading=None):
+        """A CompositeState over this cache (vrc_composite_state_create):
+        ``img, changed = state.update(tf)`` then recomposites only the rays
+        a TF edit touches. Options as :meth:`composite`, fixed for the
+        state's life."""
+        return CompositeState(self, termination=termination, background=background,
+                              threads=threads, rect=rect, tf2=tf2, mix=mix,
+                              mix_weight=mix_weight, shading=shading)
+
+    def _progressive(self, function, tf, k, out, options):
+        if not has(function):
+            raise _missing(function)
+        t = _require(tf, TransferFunction, "tf")
+        p = self._handle()
+        img = _target_image(out, int(lib.vrc_cache_width(p)), int(lib.vrc_cache_height(p)))
+        keep = []
+        opts = _composite_options(keep=keep, **options)
+        check(getattr(lib, function)(img._handle(), p, t, _int(k, "k"), opts))
+        return img
+
+    def composite_coarse(self, tf, k=4, *, out=None, termination=None, background=None,
+                         threads=None, rect=None, tf2=None, mix=None, mix_weight=None,
+                         shading=None):
+        """The coarse pass (vrc_composite_coarse): every k-th ray each way
+        (k = 2 .. 16), the other pixels filled from the nearest. Returns the
+        vrc.Image written (`out`, or a new one): pass it to
+        :meth:`composite_refine` to complete it."""
+        return self._progressive("vrc_composite_coarse", tf, k, out, dict(
+            termination=termination, background=background, threads=threads, rect=rect, tf2=tf2,
+            mix=mix, mix_weight=mix_weight, shading=shading))
+
+    def composite_refine(self, tf, k=4, *, out, termination=None, background=None, threads=None,
+                         rect=None, tf2=None, mix=None, mix_weight=None, shading=None):
+        """Complete a coarse pass made with the same arguments into `out`
+        (vrc_composite_refine): it then equals :meth:`composite`'s image, bit
+        for bit. Returns `out`."""
+        return self._progressive("vrc_composite_refine", tf, k, out, dict(
+            termination=termination, background=background, threads=threads, rect=rect, tf2=tf2,
+            mix=mix, mix_weight=mix_weight, shading=shading))
+
+    @classmethod
+    def build_coarse(cls, volume, camera, k=4, *, lazy_shading=True, **build_args):
+        """A coarse cache of a new view (vrc_cache_build_coarse): the rays of
+        `camera` at 1/k of its size (rounded up), for a first image while the
+        camera moves; composite it with :meth:`composite_coarse_view`. Other
+        arguments as :meth:`build` (lazy shading by default: cheaper)."""
+        if not has("vrc_cache_build_coarse"):
+            raise _missing("vrc_cache_build_coarse")
+        v = _require(volume, Volume, "volume")
+        c = _require(camera, Camera, "camera")
+        args = dict(step=None, air_threshold=None, storage=None, encoding=None, shading=None,
+                    threads=None, max_bytes=None, cube_resolution=None, density_bits=None)
+        unknown = set(build_args) - set(args)
+        if unknown:
+            raise TypeError("build_coarse() got unexpected arguments: %s" % ", ".join(sorted(unknown)))
+        args.update(build_args)
+        prog = _Progress(None)
+        opts = _build_options(args["step"], args["air_threshold"], args["storage"], args["encoding"],
+                              lazy_shading, args["shading"], args["threads"], args["max_bytes"],
+                              args["cube_resolution"], args["density_bits"], prog)
+        out = ffi.new("vrc_cache **")
+        rc = lib.vrc_cache_build_coarse(out, v, c, _int(k, "k"), opts)
+        prog.finish(rc)
+        self = cls._adopt(out[0])
+        self._keep = volume._array if lazy_shading else None
+        return self
+
+    def composite_coarse_view(self, tf, k, width, height, *, out=None, termination=None,
+                              background=None, threads=None, tf2=None, mix=None, mix_weight=None,
+                              shading=None):
+        """Composite this coarse cache (build_coarse with the same k) into a
+        `width` x `height` image, each ray filling its k x k block
+        (vrc_composite_coarse_view). Returns the vrc.Image (`out` or new)."""
+        if not has("vrc_composite_coarse_view"):
+            raise _missing("vrc_composite_coarse_view")
+        t = _require(tf, TransferFunction, "tf")
+        img = _target_image(out, _int(width, "width"), _int(height, "height"))
+        keep = []
+        opts = _composite_options(termination, background, threads, None, tf2, mix, mix_weight,
+                                  shading, keep)
+        check(lib.vrc_composite_coarse_view(img._handle(), self._handle(), t, _int(k, "k"), opts))
+        return img
+
     def _count(self, function, tf, termination, threads, rect, tf2, mix, mix_weight, shading):
         """Call vrc_composite_count_<what>(out, cache, tf, opts)."""
         if not has(function):
@@ -1511,6 +1595,44 @@ class Cache(_Handle):
         s = self.stats
         return "<vrc.Cache %dx%d %s samples=%d bytes=%d>" % (s.width, s.height, s.storage,
                                                             s.samples, s.bytes)
+
+
+class CompositeState(_Handle):
+    """The last composite of a cache, to recomposite only what a TF edit
+    changes (vrc_composite_state). It owns its image::
+
+        state = cache.composite_state()
+        img, changed = state.update(tf)      # the first: every ray
+        img, changed = state.update(edited)  # only the rays the edit touches
+
+    `img` is the (H, W, 4) float32 view of :attr:`image`, equal bit for
+    bit to ``cache.composite(edited)``; `changed` counts the rays
+    composited. The state keeps its cache alive. One thread at a time."""
+
+    def __init__(self, cache, **options):
+        if not has("vrc_composite_state_create"):
+            raise _missing("vrc_composite_state_create")
+        self._cache = _require(cache, Cache, "cache")
+        self._keep = []
+        opts = _composite_options(keep=self._keep, **options)
+        out = ffi.new("vrc_composite_state **")
+        check(lib.vrc_composite_state_create(out, cache._handle(), opts))
+        self._set(out[0], lib.vrc_composite_state_free)
+        self._opts = opts  # its tf2 and shading pointers must stay valid
+        self.image = Image(cache.width, cache.height)
+
+    def update(self, tf):
+        """Composite `tf` (vrc_composite_state_update): returns (pixels,
+        rays composited)."""
+        t = _require(tf, TransferFunction, "tf")
+        n = ffi.new("uint64_t *")
+        check(lib.vrc_composite_state_update(self._handle(), self.image._handle(), t, n))
+        return self.image.array, int(n[0])
+
+    def reset(self):
+        """Forget the last image: the next update composites every ray
+        (after writing into :attr:`image` yourself)."""
+        lib.vrc_composite_state_reset(self._handle())
 
 
 def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=None,

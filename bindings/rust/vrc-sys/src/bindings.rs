@@ -176,6 +176,12 @@ pub struct vrc_cache {
     _unused: [u8; 0],
     _marker: ::std::marker::PhantomData<(*mut u8, ::std::marker::PhantomPinned)>,
 }
+/// `vrc_composite_state` (progressive.h): opaque.
+#[repr(C)]
+pub struct vrc_composite_state {
+    _unused: [u8; 0],
+    _marker: ::std::marker::PhantomData<(*mut u8, ::std::marker::PhantomPinned)>,
+}
 
 /// `enum vrc_storage`.
 pub type vrc_storage = c_uint;
@@ -582,6 +588,48 @@ extern "C" {
         bytes: *mut u64,
         cache: *const vrc_cache,
         tf: *const vrc_tf,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
+    // progressive.h
+    pub fn vrc_composite_state_create(
+        out: *mut *mut vrc_composite_state,
+        cache: *const vrc_cache,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
+    pub fn vrc_composite_state_update(
+        state: *mut vrc_composite_state,
+        image: *mut vrc_image,
+        tf: *const vrc_tf,
+        changed: *mut u64,
+    ) -> vrc_result;
+    pub fn vrc_composite_state_reset(state: *mut vrc_composite_state);
+    pub fn vrc_composite_state_free(state: *mut vrc_composite_state);
+    pub fn vrc_composite_coarse(
+        image: *mut vrc_image,
+        cache: *const vrc_cache,
+        tf: *const vrc_tf,
+        k: i32,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
+    pub fn vrc_composite_refine(
+        image: *mut vrc_image,
+        cache: *const vrc_cache,
+        tf: *const vrc_tf,
+        k: i32,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
+    pub fn vrc_cache_build_coarse(
+        out: *mut *mut vrc_cache,
+        volume: *const vrc_volume,
+        camera: *const vrc_camera,
+        k: i32,
+        opts: *const vrc_build_options,
+    ) -> vrc_result;
+    pub fn vrc_composite_coarse_view(
+        image: *mut vrc_image,
+        coarse: *const vrc_cache,
+        tf: *const vrc_tf,
+        k: i32,
         opts: *const vrc_composite_options,
     ) -> vrc_result;
     pub fn vrc_render_direct(

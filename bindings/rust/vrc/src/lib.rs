@@ -45,6 +45,7 @@ mod cache;
 mod camera;
 mod error;
 mod image;
+mod progressive;
 mod tf;
 mod volume;
 
@@ -54,6 +55,7 @@ pub use cache::{
 };
 pub use camera::{Camera, CameraOptions, Projection, View};
 pub use error::{Error, ErrorCode, Result};
+pub use progressive::CompositeState;
 pub use image::{ExrCompression, ExrOptions, ExrPixelType, Image};
 pub use tf::{TfDomain, TfFormat, TfLoadOptions, TransferFunction};
 pub use volume::{

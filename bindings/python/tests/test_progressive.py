@@ -1,0 +1,79 @@
+"""The composite state and the progressive composites through the binding:
+updates after narrow TF edits equal full composites bit for bit and
+recomposite fewer rays; a coarse pass plus its refinement equals a full
+composite; a coarse view fills each k x k block from one ray."""
+
+import numpy as np
+import pytest
+
+import vrc
+from conftest import blob
+
+
+def table(rng):
+    t = np.zeros((256, 4), np.float32)
+    t[:, 0] = rng.random(256)
+    t[:, 1] = np.linspace(0, 1, 256)
+    t[:, 2] = rng.random(256)
+    t[60:, 3] = rng.random(196) * 0.8
+    t[120:140, 3] = 0.0
+    return t
+
+
+@pytest.fixture(scope="module")
+def scene():
+    vol = vrc.Volume(blob(28))
+    cam = vrc.Camera.orbit(vol, 35, 25, 1.1, 40, 32)
+    return vol, cam
+
+
+@pytest.mark.parametrize("encoding", ["plain", "packed"])
+@pytest.mark.parametrize("threads", [1, 2])
+def test_state_updates_equal_full_composites(scene, encoding, threads):
+    vol, cam = scene
+    cache = vrc.Cache.build(vol, cam, encoding=encoding, air_threshold=0.05)
+    rng = np.random.default_rng(7)
+    t = table(rng)
+    state = cache.composite_state(threads=threads)
+    img, changed = state.update(vrc.TransferFunction(t))
+    assert changed == cache.width * cache.height
+    assert np.array_equal(img, cache.composite(vrc.TransferFunction(t), threads=threads))
+    fewer = 0
+    for _ in range(15):
+        a = int(rng.integers(0, 250))
+        t[a:a + 6, 3] = rng.random(6) * 0.8
+        tf = vrc.TransferFunction(t)
+        img, changed = state.update(tf)
+        assert img.tobytes() == cache.composite(tf, threads=threads).tobytes()
+        fewer += changed < cache.width * cache.height
+    assert fewer > 0
+    assert state.update(tf)[1] == 0  # the same TF: nothing to do
+    state.reset()
+    assert state.update(tf)[1] == cache.width * cache.height
+
+
+def test_coarse_and_refine(scene):
+    vol, cam = scene
+    cache = vrc.Cache.build(vol, cam)
+    tf = vrc.TransferFunction(table(np.random.default_rng(3)))
+    full = cache.composite(tf)
+    img = cache.composite_coarse(tf, 4)
+    a = img.array
+    assert np.array_equal(a[::4, ::4], full[::4, ::4])
+    assert np.array_equal(a[1, 1], a[0, 0])  # filled from the nearest ray
+    cache.composite_refine(tf, 4, out=img)
+    assert img.array.tobytes() == full.tobytes()
+    with pytest.raises(vrc.InvalidArgument):
+        cache.composite_coarse(tf, 1)
+
+
+def test_coarse_view(scene):
+    vol, cam = scene
+    coarse = vrc.Cache.build_coarse(vol, cam, 4)
+    assert (coarse.width, coarse.height) == (10, 8)
+    tf = vrc.TransferFunction(table(np.random.default_rng(5)))
+    img = coarse.composite_coarse_view(tf, 4, 40, 32).array
+    small = coarse.composite(tf)
+    assert np.array_equal(img, np.repeat(np.repeat(small, 4, axis=0), 4, axis=1))
+    with pytest.raises(vrc.Mismatch):
+        coarse.composite_coarse_view(tf, 2, 40, 32)

@@ -1,0 +1,78 @@
+//! The composite state and the progressive composites: updates after
+//! narrow TF edits equal full composites bit for bit and recomposite fewer
+//! rays; coarse + refine equals a full composite; a coarse view fills each
+//! k x k block from one ray.
+
+mod common;
+
+use common::*;
+use vrc::{BuildOptions, Cache, CameraOptions, CompositeOptions, CompositeState, Encoding, Image, TransferFunction};
+
+fn table(rng: &mut Lcg) -> Vec<[f32; 4]> {
+    (0..256)
+        .map(|q| {
+            let a = if q < 60 || (120..140).contains(&q) { 0.0 } else { 0.8 * rng.next() };
+            [rng.next(), q as f32 / 255.0, rng.next(), a]
+        })
+        .collect()
+}
+
+#[test]
+fn state_updates_equal_full_composites() {
+    let vol = sphere_u8();
+    let cam = vrc::Camera::orbit(&vol, 35.0, 25.0, 1.2, &CameraOptions::default().size(40, 32)).unwrap();
+    for enc in [Encoding::Plain, Encoding::Packed] {
+        let cache = Cache::build(&vol, &cam, &BuildOptions::default().encoding(enc).air_threshold(0.05)).unwrap();
+        let opts = CompositeOptions::default();
+        let mut state = CompositeState::new(&cache, &opts).unwrap();
+        let mut img = Image::new(40, 32).unwrap();
+        let mut rng = Lcg(11);
+        let mut t = table(&mut rng);
+        let tf = TransferFunction::from_table(&t).unwrap();
+        assert_eq!(state.update(&mut img, &tf).unwrap(), 40 * 32);
+        let mut fewer = 0;
+        for _ in 0..15 {
+            let a = (rng.next() * 250.0) as usize;
+            for e in t.iter_mut().skip(a).take(6) {
+                e[3] = 0.8 * rng.next();
+            }
+            let tf = TransferFunction::from_table(&t).unwrap();
+            let changed = state.update(&mut img, &tf).unwrap();
+            if changed < 40 * 32 {
+                fewer += 1;
+            }
+            let full = cache.composite_new(&tf, &opts).unwrap();
+            assert_bit_equal(img.data(), full.data(), 40, "state update");
+        }
+        assert!(fewer > 0);
+        state.reset();
+        assert_eq!(state.update(&mut img, &tf).unwrap(), 40 * 32);
+    }
+}
+
+#[test]
+fn coarse_refine_and_coarse_view() {
+    let vol = sphere_u8();
+    let cam = vrc::Camera::orbit(&vol, 35.0, 25.0, 1.2, &CameraOptions::default().size(40, 32)).unwrap();
+    let cache = Cache::build(&vol, &cam, &BuildOptions::default()).unwrap();
+    let tf = TransferFunction::from_table(&table(&mut Lcg(5))).unwrap();
+    let opts = CompositeOptions::default();
+    let full = cache.composite_new(&tf, &opts).unwrap();
+    let mut img = Image::new(40, 32).unwrap();
+    cache.composite_coarse(&mut img, &tf, 4, &opts).unwrap();
+    assert_eq!(img.data()[..4], full.data()[..4]);
+    cache.composite_refine(&mut img, &tf, 4, &opts).unwrap();
+    assert_bit_equal(img.data(), full.data(), 40, "coarse + refine");
+    assert!(cache.composite_coarse(&mut img, &tf, 1, &opts).is_err());
+
+    let coarse = Cache::build_coarse(&vol, &cam, 4, &BuildOptions::default()).unwrap();
+    assert_eq!((coarse.width(), coarse.height()), (10, 8));
+    let small = coarse.composite_new(&tf, &opts).unwrap();
+    coarse.composite_coarse_view(&mut img, &tf, 4, &opts).unwrap();
+    for y in 0..32usize {
+        for x in 0..40usize {
+            let (a, b) = (4 * (y * 40 + x), 4 * ((y / 4) * 10 + x / 4));
+            assert_eq!(img.data()[a..a + 4], small.data()[b..b + 4]);
+        }
+    }
+}

@@ -1,0 +1,14 @@
+/* cli/bench_progressive.h - the part of `vrc bench` on edits and previews. */
+#ifndef VRC_CLI_BENCH_PROGRESSIVE_H
+#define VRC_CLI_BENCH_PROGRESSIVE_H
+
+#include "cli.h"
+
+/* Narrow TF edits through a composite state, the k = 4 coarse pass and its
+ * refinement, and a coarse view change, each against the full operation
+ * (full_ms: the composite; build_ms: the eager build), in one run; prints
+ * text or JSON members. Returns a CLI_* code. */
+int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_build_options *bo, const vrc_cache *cache,
+                      const vrc_tf *tf, int frames, int32_t threads, double full_ms, double build_ms, int json);
+
+#endif
