@@ -12,18 +12,6 @@
 #define EDIT_WIDTH 10 /* levels the edited control point spans */
 #define COARSE_K 4
 
-static int cmp_ms(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median_ms(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_ms);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 /* Frame f's table: `base` with a tent of EDIT_WIDTH levels from `at`, its
  * peak opacity moving with f. */
 static vrc_result edit_tf(const float *base, size_t entries, size_t at, int f, vrc_tf **out)
@@ -80,8 +68,8 @@ static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at
     }
     if (r == VRC_OK) r = vrc_composite(full, cache, e, &co);
     if (r == VRC_OK) {
-        *ms = median_ms(t, frames);
-        *rays = median_ms(n, frames);
+        *ms = bench_median(t, frames);
+        *rays = bench_median(n, frames);
         *identical = same_image(img, full);
     }
     vrc_tf_free(e);
@@ -115,8 +103,8 @@ static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, int fram
         b[f] = cli_now_ms() - t0;
     }
     if (r == VRC_OK) {
-        *coarse_ms = median_ms(a, frames);
-        *refine_ms = median_ms(b, frames);
+        *coarse_ms = bench_median(a, frames);
+        *refine_ms = bench_median(b, frames);
         *identical = same_image(img, full);
     }
     vrc_image_free(img);
@@ -147,7 +135,7 @@ static vrc_result time_coarse_view(const vrc_volume *vol, const vrc_camera *cam,
         t[f] = cli_now_ms() - t0;
         vrc_cache_free(coarse);
     }
-    if (r == VRC_OK) *ms = median_ms(t, 5);
+    if (r == VRC_OK) *ms = bench_median(t, 5);
     vrc_image_free(img);
     return r;
 }

@@ -4,6 +4,9 @@
 
 #include "cli.h"
 
+/* The median of n values (sorts them; cmd_bench.c). */
+double bench_median(double *v, int n);
+
 /* Narrow TF edits through a composite state, the k = 4 coarse pass and its
  * refinement, and a coarse view change, each against the full operation
  * (full_ms: the composite; build_ms: the eager build), in one run; prints

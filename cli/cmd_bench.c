@@ -36,7 +36,7 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-static double median(double *v, int n)
+double bench_median(double *v, int n)
 {
     qsort(v, (size_t)n, sizeof *v, cmp_double);
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
@@ -152,9 +152,9 @@ static vrc_result time_composites(vrc_cache *cache, vrc_tf **tfs, int n, int32_t
         rate[f] = (double)bytes / (t[f] * 1e6);
     }
     if (r == VRC_OK) {
-        *ms = median(t, n);
-        *gbps = median(rate, n);
-        if (frame_bytes) *frame_bytes = median(read, n);
+        *ms = bench_median(t, n);
+        *gbps = bench_median(rate, n);
+        if (frame_bytes) *frame_bytes = bench_median(read, n);
     }
     free(t);
     free(rate);
@@ -238,7 +238,7 @@ static int bench_depths(const vrc_volume *vol, const vrc_camera *cam, vrc_build_
             r = vrc_composite(img, c[k], tfs[f], &co);
             t[(size_t)k * (size_t)frames + (size_t)f] = cli_now_ms() - t0;
         }
-    for (k = 0; k < 6 && r == VRC_OK; k++) ms[k] = median(t + (size_t)k * (size_t)frames, frames);
+    for (k = 0; k < 6 && r == VRC_OK; k++) ms[k] = bench_median(t + (size_t)k * (size_t)frames, frames);
     for (k = 0; k < 6; k++) vrc_cache_free(c[k]);
     vrc_image_free(img);
     vrc_volume_free(wide);
@@ -503,7 +503,7 @@ int cli_bench(int argc, char **argv)
         direct[f] = cli_now_ms() - t0;
         if (r != VRC_OK) rc = cli_fail("bench", "direct render", r);
     }
-    if (rc == CLI_OK) direct_ms = median(direct, n_direct);
+    if (rc == CLI_OK) direct_ms = bench_median(direct, n_direct);
     if (rc == CLI_OK &&
         (r = time_composites(cache, tfs, (int)frames, (int32_t)threads, &comp_ms, &gbps, &frame_bytes)) != VRC_OK)
         rc = cli_fail("bench", "composite", r);
