@@ -241,6 +241,7 @@ static int same_rays(const vrc_cache *a, const vrc_cache *b)
 /* ---- tests ---------------------------------------------------------------- */
 
 static const char *format1_path; /* tests/data/cache-v1.vrcc (argv[1]) */
+static const char *format2_path; /* tests/data/cache-v2-12bit.vrcc (argv[2]) */
 
 static void test_options(void)
 {
@@ -481,6 +482,55 @@ static void test_format1_file(const fixture *f)
         CHECK_OK(vrc_cache_get_stats(&st, old));
         /* format 1 kept no window: it loads as [0, 0], unknown */
         CHECK(st.density_bits == 8 && st.window[0] == 0.0 && st.window[1] == 0.0);
+        CHECK(st.encoding == VRC_ENCODING_PACKED && st.samples > 100);
+    }
+    vrc_cache_free(old);
+    vrc_cache_free(old_read);
+    vrc_cache_free(fresh);
+    vrc_camera_free(cam);
+    vrc_volume_free(v);
+    free(bytes);
+}
+
+/* tests/data/cache-v2-12bit.vrcc was saved by the format 2 code (recipe
+ * in tests/data/make_cache_v2.c: a 12-bit PACKED cache): it still loads,
+ * mapped and read, and composites to the image of the same cache built now,
+ * with its depth and window. */
+static void test_format2_file(const fixture *f)
+{
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+    vrc_cache_load_options lo = VRC_CACHE_LOAD_OPTIONS_INIT;
+    vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+    vrc_volume *v = NULL;
+    vrc_camera *cam = NULL;
+    vrc_cache *fresh = NULL, *old = NULL, *old_read = NULL;
+    size_t size = 0;
+    uint8_t *bytes = read_file(format2_path, &size);
+    CHECK(bytes != NULL);
+    if (!bytes) {
+        fprintf(stderr, "cannot read the format 2 file '%s'\n", format2_path);
+        return;
+    }
+    CHECK(get32(bytes + 8) == 2); /* it is a format 2 file */
+    co.width = 16;
+    co.height = 16;
+    bo.encoding = VRC_ENCODING_PACKED;
+    bo.air_threshold = 0.05;
+    bo.density_bits = 12;
+    REQUIRE_OK(vrc_volume_create_phantom(&v, VRC_PHANTOM_SHEPP_LOGAN, 24, VRC_VOXEL_U16));
+    REQUIRE_OK(vrc_camera_orbit(&cam, v, 30, 20, 1, &co));
+    REQUIRE_OK(vrc_cache_build(&fresh, v, cam, &bo));
+    CHECK_OK(vrc_cache_load(&old, format2_path, NULL));
+    lo.flags = VRC_CACHE_LOAD_NO_MMAP;
+    CHECK_OK(vrc_cache_load(&old_read, format2_path, &lo));
+    if (old && old_read) {
+        CHECK(has_content(f, old));
+        CHECK(same_composites(f, fresh, old));
+        CHECK(same_composites(f, fresh, old_read));
+        CHECK(same_rays(fresh, old));
+        CHECK_OK(vrc_cache_get_stats(&st, old));
+        CHECK(st.density_bits == 12 && st.window[0] == 0.0 && st.window[1] == 65535.0);
         CHECK(st.encoding == VRC_ENCODING_PACKED && st.samples > 100);
     }
     vrc_cache_free(old);
@@ -869,11 +919,12 @@ int main(int argc, char **argv)
         fprintf(stderr, "cannot create a temporary folder: %s\n", strerror(errno));
         return 1;
     }
-    if (argc < 2) {
-        fprintf(stderr, "usage: test_cache_file tests/data/cache-v1.vrcc\n");
+    if (argc < 3) {
+        fprintf(stderr, "usage: test_cache_file tests/data/cache-v1.vrcc tests/data/cache-v2-12bit.vrcc\n");
         return 1;
     }
     format1_path = argv[1];
+    format2_path = argv[2];
     fixture_init(&f);
     test_options();
     test_round_trip(&f);
@@ -916,6 +967,7 @@ int main(int argc, char **argv)
         }
     }
     test_format1_file(&f);
+    test_format2_file(&f);
     test_stats_versions(cache);
     unlink(path);
     vrc_cache_free(cache);
