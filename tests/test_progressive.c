@@ -30,13 +30,15 @@ static void random_table(float *t)
     }
 }
 
-/* Change up to 10 entries from a random one: new opacity (sometimes 0) and colour. */
+/* Change up to 10 entries from a random one: a new colour, and a new
+ * opacity (sometimes 0) unless the edit changes the colour only. */
 static void narrow_edit(float *t)
 {
     int a = (int)(check_rand() * TABLE), w = 1 + (int)(check_rand() * 10), q;
+    int colour_only = check_rand() < 0.3;
     for (q = a; q < a + w && q < TABLE; q++) {
         t[4 * q] = (float)check_rand();
-        t[4 * q + 3] = check_rand() < 0.3 ? 0.0f : (float)check_rand();
+        if (!colour_only) t[4 * q + 3] = check_rand() < 0.3 ? 0.0f : (float)check_rand();
     }
 }
 

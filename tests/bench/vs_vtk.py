@@ -7,7 +7,8 @@ vtkFixedPointVolumeRayCastMapper and to vrc. Only the TF changes between
 frames: VTK re-renders the volume, vrc composites its cache. The script
 prints both medians per TF change and their ratio, the cost of a new view
 (VTK's first render, gradients included, against vrc's eager build and its
-lazy build plus first composite), and writes the two images side by side.
+lazy build plus first composite), vrc's narrow edit, coarse pass and coarse
+view change (vrc/progressive.h), and writes the two images side by side.
 
 usage: vs_vtk.py [--volume RAW --dims X,Y,Z --spacing SX,SY,SZ] [--size N]
                  [--frames N] [--out DIR] [--json]
@@ -216,7 +217,32 @@ def main():
         vrc_ms.append((time.perf_counter() - t0) * 1e3)
     vrc_image = vrc.to_rgba8(cache.composite(tfs[n // 2], background=(0, 0, 0, 1)))[..., :3]
 
+    # edits and previews (vrc/progressive.h): a control point of 10 levels
+    # at dense bone whose opacity moves, through a composite state; the k = 4
+    # coarse pass; a coarse view (lazy k = 4 build + composite)
+    state = cache.composite_state(background=(0, 0, 0, 1))
+    state.update(tfs[n // 2])
+    base = np.array(tfs[n // 2].table, np.float32)
+    edit_ms = []
+    for f in range(n):
+        t = base.copy()
+        t[204:214, 3] = 0.2 + 0.6 * (f % 7) / 6.0
+        tf = vrc.TransferFunction(t)
+        t0 = time.perf_counter()
+        state.update(tf)
+        edit_ms.append((time.perf_counter() - t0) * 1e3)
+    coarse_ms = []
+    for f in range(n):
+        t0 = time.perf_counter()
+        cache.composite_coarse(tfs[f], 4, background=(0, 0, 0, 1), out=out)
+        coarse_ms.append((time.perf_counter() - t0) * 1e3)
+    t0 = time.perf_counter()
+    vrc.Cache.build_coarse(head, camera2, 4, shading=shading).composite_coarse_view(
+        tfs[n // 2], 4, args.size, args.size, background=(0, 0, 0, 1))
+    vrc_coarse_view_ms = (time.perf_counter() - t0) * 1e3
+
     vtk_med, vrc_med = statistics.median(vtk_ms), statistics.median(vrc_ms)
+    edit_med, coarse_med = statistics.median(edit_ms), statistics.median(coarse_ms)
     result = {
         "volume": what, "size": args.size, "frames": n,
         "vtk_version": vtk.vtkVersion.GetVTKVersion(),
@@ -226,6 +252,9 @@ def main():
         "vtk_new_view_ms": vtk_view_ms, "vrc_new_view_build_and_composite_ms": vrc_view_ms,
         "build_vs_vtk_first": vrc_build_ms / vtk_first_ms,
         "lazy_vs_vtk_first": vrc_lazy_ms / vtk_first_ms,
+        "vrc_narrow_edit_ms": edit_med, "narrow_edit_vs_composite": vrc_med / edit_med,
+        "vrc_coarse_pass_ms": coarse_med, "coarse_pass_fraction": coarse_med / vrc_med,
+        "vrc_coarse_view_ms": vrc_coarse_view_ms, "coarse_view_fraction_of_build": vrc_coarse_view_ms / vrc_build_ms,
         "mean_abs_pixel_difference": float(np.abs(vtk_image.astype(float) - vrc_image.astype(float)).mean()),
     }
     os.makedirs(args.out, exist_ok=True)
@@ -247,6 +276,11 @@ def main():
     print(f"| new view: vrc lazy build + first composite | | {vrc_lazy_ms:.0f} ms | {vrc_lazy_ms / vtk_first_ms:.2f}x |")
     print(f"| later view change: VTK render vs vrc build + composite | {vtk_view_ms:.0f} ms | {vrc_view_ms:.0f} ms "
           f"| {vrc_view_ms / vtk_view_ms:.2f}x |")
+    print(f"| 10-level TF edit at dense bone (composite state) | {vtk_med:.1f} ms | {edit_med:.2f} ms "
+          f"| **1/{vtk_med / edit_med:.0f}** ({vrc_med / edit_med:.1f}x faster than a full composite) |")
+    print(f"| k = 4 coarse pass | | {coarse_med:.2f} ms | {coarse_med / vrc_med:.2f} of a full composite |")
+    print(f"| coarse view change (lazy k = 4 build + composite) | {vtk_view_ms:.0f} ms | {vrc_coarse_view_ms:.0f} ms "
+          f"| {vrc_coarse_view_ms / vrc_build_ms:.3f} of the eager build |")
     print(f"side by side (VTK left, vrc right): {side}; mean |difference| "
           f"{result['mean_abs_pixel_difference']:.1f} of 255")
     return 0

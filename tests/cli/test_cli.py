@@ -14,6 +14,7 @@ Exit 0 when every check passes, 1 otherwise, 77 (skip) without PNG.
 import bz2
 import gzip
 import math
+import json
 import os
 import pty
 import re
@@ -745,6 +746,10 @@ def test_density_bits(tmp):
     out, _ = vrc("bench", "--volume", vol, *rawf, "--size", "24x24", "--frames", "2", "--quick", "--json")
     check(all(k in out for k in ('"ratio_12_vs_8"', '"ratio_16_vs_8"', '"composite_ms_12bit"')),
           "bench --json has the depth keys: " + out[-300:])
+    j = json.loads(out)
+    check(len(j["narrow_edit"]) == 3 and all(e["identical"] for e in j["narrow_edit"]) and
+          j["coarse"]["refined_identical"] and j["coarse"]["coarse_ms"] > 0 and j["coarse"]["view_ms"] > 0,
+          "bench --json has the narrow edits, the coarse pass and the coarse view: " + out[-300:])
 
 
 def main():
