@@ -198,6 +198,72 @@ static void check_coarse_view(const vrc_volume *vol, const vrc_camera *cam, cons
     vrc_image_free(img);
 }
 
+/* A ray whose only samples at the edited levels lie in segments it skipped:
+ * a slab along z of faint material (200), then transparent material whose
+ * density climbs from 80 to 125, then faint material again. The edit makes
+ * levels 118..121, met only deep in the transparent slab, visible: the
+ * rays through it must be recomposited although no segment they visited
+ * held those levels. */
+static void check_skipped_levels(void)
+{
+    enum { NX = 8, NY = 8, NZ = 96 };
+    static uint8_t vox[NZ][NY][NX];
+    static float table[4 * TABLE];
+    vrc_volume_desc d = VRC_VOLUME_DESC_INIT;
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+    vrc_composite_state *st = NULL;
+    vrc_volume *vol = NULL;
+    vrc_camera *cam = NULL;
+    vrc_cache *c = NULL;
+    vrc_image *img = NULL, *full = NULL;
+    vrc_tf *tf = NULL, *edited = NULL;
+    const double eye[3] = { 0.3, 0.2, -120.0 }, target[3] = { 0.0, 0.0, 0.0 }, up[3] = { 0.0, 1.0, 0.0 };
+    uint64_t changed = 0;
+    int x, y, z, q;
+    for (z = 0; z < NZ; z++)
+        for (y = 0; y < NY; y++)
+            for (x = 0; x < NX; x++)
+                vox[z][y][x] = (uint8_t)(z < 10 || z >= 86 ? 0 : z < 26 || z >= 76 ? 200 : 80 + (z - 26) * 45 / 49);
+    d.voxel_type = VRC_VOXEL_U8;
+    d.dims[0] = NX;
+    d.dims[1] = NY;
+    d.dims[2] = NZ;
+    REQUIRE_OK(vrc_volume_create(&vol, vox, sizeof vox, &d));
+    co.projection = VRC_PROJECTION_ORTHOGRAPHIC;
+    co.width = co.height = 8;
+    co.ortho_height = 6.0;
+    REQUIRE_OK(vrc_camera_look_at(&cam, eye, target, up, &co));
+    bo.air_threshold = 0.1;
+    for (q = 0; q < TABLE; q++) {
+        table[4 * q] = table[4 * q + 1] = table[4 * q + 2] = 1.0f;
+        table[4 * q + 3] = q >= 180 ? 0.02f : 0.0f;
+    }
+    REQUIRE_OK(vrc_tf_create(&tf, table, TABLE));
+    for (q = 118; q <= 121; q++) table[4 * q + 3] = 0.5f;
+    REQUIRE_OK(vrc_tf_create(&edited, table, TABLE));
+    REQUIRE_OK(vrc_image_create(&img, 8, 8));
+    REQUIRE_OK(vrc_image_create(&full, 8, 8));
+    for (x = 0; x < 2; x++) {
+        bo.encoding = x ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
+        REQUIRE_OK(vrc_cache_build(&c, vol, cam, &bo));
+        REQUIRE_OK(vrc_composite_state_create(&st, c, NULL));
+        CHECK_OK(vrc_composite_state_update(st, img, tf, NULL));
+        CHECK_OK(vrc_composite_state_update(st, img, edited, &changed));
+        CHECK_OK(vrc_composite(full, c, edited, NULL));
+        CHECK(changed > 0);
+        CHECK(memcmp(vrc_image_data_const(img), vrc_image_data_const(full), 8 * 8 * 4 * sizeof(float)) == 0);
+        vrc_composite_state_free(st);
+        vrc_cache_free(c);
+    }
+    vrc_tf_free(tf);
+    vrc_tf_free(edited);
+    vrc_image_free(img);
+    vrc_image_free(full);
+    vrc_camera_free(cam);
+    vrc_volume_free(vol);
+}
+
 int main(void)
 {
     static const uint32_t storages[] = { VRC_STORAGE_PRESHADE, VRC_STORAGE_NONE, VRC_STORAGE_REFLECTION_CUBE };
@@ -237,6 +303,7 @@ int main(void)
                     vrc_cache_free(c);
                 }
     check_coarse_view(vol, cam, tf);
+    check_skipped_levels();
     CHECK_RC(vrc_composite_state_create(NULL, NULL, NULL), VRC_EINVAL);
     vrc_composite_state_free(NULL);
     vrc_composite_state_reset(NULL);
