@@ -192,6 +192,7 @@ static void check_coarse_view(const vrc_volume *vol, const vrc_camera *cam, cons
                 bad++;
     CHECK(bad == 0);
     CHECK_RC(vrc_composite_coarse_view(img, coarse, tf, 2, NULL), VRC_EMISMATCH);
+    vrc_cache_free(coarse);
     CHECK_RC(vrc_cache_build_coarse(&coarse, vol, cam, 0, &bo), VRC_EINVAL);
     CHECK(coarse == NULL);
     vrc_image_free(small);
