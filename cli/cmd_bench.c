@@ -4,6 +4,7 @@
  * streaming rate. Figures are ratios of things measured side by side, so a
  * noisy machine moves both. */
 #include "cli.h"
+#include "bench_progressive.h"
 
 #include <pthread.h>
 #include <stdint.h>
@@ -23,6 +24,9 @@ static void usage(FILE *f)
                "drags a control point) and reports medians. Then a table of every storage kind and\n"
                "run encoding, lazy shading, a light change on a reflection-cube cache against a\n"
                "rebuild, and the cube's error against preshading (--quick leaves these out).\n"
+               "Always: a 10-level TF edit at three places through a composite state, the k=4 coarse\n"
+               "pass and its refinement against a full composite, and a coarse view change (lazy k=4\n"
+               "build + composite) against the eager build (vrc/progressive.h).\n"
                "The composite at 12 and 16 density bits against 8 (PLAIN and PACKED preshade caches,\n"
                "same TFs, composited in turn) is always measured; an 8-bit volume is widened to u16\n"
                "(v * 257, the same densities) for it, as CT data would be.\n"
@@ -35,7 +39,7 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-static double median(double *v, int n)
+double bench_median(double *v, int n)
 {
     qsort(v, (size_t)n, sizeof *v, cmp_double);
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
@@ -151,9 +155,9 @@ static vrc_result time_composites(vrc_cache *cache, vrc_tf **tfs, int n, int32_t
         rate[f] = (double)bytes / (t[f] * 1e6);
     }
     if (r == VRC_OK) {
-        *ms = median(t, n);
-        *gbps = median(rate, n);
-        if (frame_bytes) *frame_bytes = median(read, n);
+        *ms = bench_median(t, n);
+        *gbps = bench_median(rate, n);
+        if (frame_bytes) *frame_bytes = bench_median(read, n);
     }
     free(t);
     free(rate);
@@ -237,7 +241,7 @@ static int bench_depths(const vrc_volume *vol, const vrc_camera *cam, vrc_build_
             r = vrc_composite(img, c[k], tfs[f], &co);
             t[(size_t)k * (size_t)frames + (size_t)f] = cli_now_ms() - t0;
         }
-    for (k = 0; k < 6 && r == VRC_OK; k++) ms[k] = median(t + (size_t)k * (size_t)frames, frames);
+    for (k = 0; k < 6 && r == VRC_OK; k++) ms[k] = bench_median(t + (size_t)k * (size_t)frames, frames);
     for (k = 0; k < 6; k++) vrc_cache_free(c[k]);
     vrc_image_free(img);
     vrc_volume_free(wide);
@@ -518,7 +522,7 @@ int cli_bench(int argc, char **argv)
         direct[f] = cli_now_ms() - t0;
         if (r != VRC_OK) rc = cli_fail("bench", "direct render", r);
     }
-    if (rc == CLI_OK) direct_ms = median(direct, n_direct);
+    if (rc == CLI_OK) direct_ms = bench_median(direct, n_direct);
     if (rc == CLI_OK &&
         (r = time_composites(cache, tfs, (int)frames, (int32_t)threads, &comp_ms, &gbps, &frame_bytes)) != VRC_OK)
         rc = cli_fail("bench", "composite", r);
@@ -555,6 +559,9 @@ int cli_bench(int argc, char **argv)
         printf("  read bandwidth        %10.2f GB/s  (the same bytes, streamed on %ld threads)\n", mem, threads);
         printf("  bandwidth fraction    %10.3f\n", mem > 0 ? gbps / mem : 0.0);
     }
+    if (rc == CLI_OK)
+        rc = bench_progressive(vol, cam, &bo, cache, tfs[frames / 2], (int)frames, (int32_t)threads, comp_ms, build_ms,
+                               json);
     if (rc == CLI_OK) rc = bench_depths(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
     if (rc == CLI_OK && !quick) rc = bench_method(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
     if (json && rc == CLI_OK) printf("}\n");

@@ -92,7 +92,7 @@ volume_dump = executable('volume_dump', 'tools/volume_dump.c', dependencies : [v
 # cache files and EXR output (cache_file.h, exr.h; "files")
 test('test_cache_file', executable('test_cache_file', 'test_cache_file.c',
        dependencies : [vrc_dep, m_dep], include_directories : inc),
-     args : [meson.current_source_dir() / 'data' / 'cache-v1.vrcc'],
+     args : [meson.current_source_dir() / 'data' / 'cache-v1.vrcc', meson.current_source_dir() / 'data' / 'cache-v2-12bit.vrcc'],
      suite : 'unit', env : test_env, timeout : 180)
 test_exr_exe = executable('test_exr', 'test_exr.c', dependencies : [vrc_dep, m_dep],
   include_directories : inc, c_args : exr_dep.found() ? ['-DVRC_TEST_HAVE_EXR=1'] : [])
@@ -156,3 +156,8 @@ foreach t : ['test_sampling_kept', 'test_sampling_race']
   test(t, executable(t, 'test_sampling_kept.c', dependencies : [vrc_dep, thread_dep, m_dep], include_directories : inc),
        args : t == 'test_sampling_race' ? ['race'] : [], suite : 'unit', timeout : 300)
 endforeach
+
+# issue 10 (perf): composite state, coarse passes and coarse views
+test('test_progressive', executable('test_progressive', 'test_progressive.c',
+       dependencies : [vrc_dep, m_dep, thread_dep], include_directories : inc),
+     suite : 'unit', timeout : 300)
