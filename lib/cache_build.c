@@ -109,7 +109,7 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
     size_t first = c->n_samples;
     vrc_result rc;
 
-    vrc__ray_setup(&ray, job->camera, job->volume, job->dt, x, y);
+    vrc__ray_setup_depth(&ray, job->camera, job->volume, job->dt, x, y, &job->params->depth_in);
     c->ray_t0[x] = (float)ray.t0;
     if (c->cap_samples < c->n_samples + ray.n) {
         rc = grow_samples(job, c, c->n_samples + ray.n);
@@ -242,6 +242,7 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     VRC__CHECK_ARG(volume != NULL, "volume");
     VRC__CHECK_ARG(camera != NULL, "camera");
     rc = vrc__build_params_resolve(&params, opts, volume);
+    if (rc == VRC_OK) rc = vrc__depth_check(&params.depth_in, camera, 1, "vrc_cache_build");
     /* refuse what cannot fit before allocating anything (cache_estimate.c) */
     if (rc == VRC_OK) rc = vrc__cache_refuse_early(volume, camera, &params, params.step * volume->min_spacing);
     if (rc != VRC_OK) return rc;

@@ -279,6 +279,10 @@ void vrc_camera_view_matrix(const vrc_camera *c, double m[16])
         memset(m, 0, 16 * sizeof(double));
         return;
     }
+    if (c->from_matrices) {
+        memcpy(m, c->view, sizeof c->view);
+        return;
+    }
     for (a = 0; a < 3; a++) {
         m[a * 4 + 0] = c->right[a];
         m[a * 4 + 1] = c->up[a];
@@ -296,6 +300,12 @@ void vrc_camera_projection_matrix(const vrc_camera *c, double n, double f, doubl
     double aspect;
     memset(m, 0, 16 * sizeof(double));
     if (!c) return;
+    if (c->from_matrices) { /* the host's own, whatever near and far */
+        (void)n;
+        (void)f;
+        memcpy(m, c->proj, sizeof c->proj);
+        return;
+    }
     aspect = (double)c->width / (double)c->height;
     if (c->projection == VRC_PROJECTION_PERSPECTIVE) {
         m[0] = 1.0 / (aspect * c->tan_half_fovy);
@@ -322,6 +332,10 @@ void vrc_camera_ray(const vrc_camera *c, double x, double y, double origin[3], d
         memset(direction, 0, 3 * sizeof(double));
         return;
     }
+    if (c->from_matrices) {
+        vrc__camera_matrix_ray(c, x, y, origin, direction);
+        return;
+    }
     aspect = (double)c->width / (double)c->height;
     nx = 2.0 * x / (double)c->width - 1.0;
     ny = 1.0 - 2.0 * y / (double)c->height;
@@ -346,4 +360,225 @@ void vrc_camera_eye(const vrc_camera *camera, double eye[3], double forward[3])
     static const double zero[3] = { 0, 0, 0 };
     memcpy(eye, camera ? camera->eye : zero, 3 * sizeof(double));
     memcpy(forward, camera ? camera->forward : zero, 3 * sizeof(double));
+}
+
+/* ---- cameras from the host's matrices ------------------------------------ */
+
+vrc_result vrc_camera_matrix_options_init(vrc_camera_matrix_options *opts, uint32_t version)
+{
+    static const vrc_camera_matrix_options defaults = VRC_CAMERA_MATRIX_OPTIONS_INIT;
+    vrc_result rc;
+    VRC__CHECK_ARG(opts != NULL, "opts");
+    rc = vrc__check_version(version, VRC_CAMERA_MATRIX_OPTIONS_VERSION, "vrc_camera_matrix_options");
+    if (rc != VRC_OK) return rc;
+    *opts = defaults;
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+/* out = a * b, column-major 4x4 */
+static void mat4_mul(const double a[16], const double b[16], double out[16])
+{
+    int r, c, k;
+    for (c = 0; c < 4; c++)
+        for (r = 0; r < 4; r++) {
+            double sum = 0.0;
+            for (k = 0; k < 4; k++) sum += a[4 * k + r] * b[4 * c + k];
+            out[4 * c + r] = sum;
+        }
+}
+
+/* Inverse by Gauss-Jordan elimination with partial pivoting; 0 when the
+ * matrix is singular (a pivot below 1e-300 or relatively tiny). */
+static int mat4_inverse(const double m[16], double inv[16])
+{
+    double a[4][8], scale = 0.0;
+    int r, c, k;
+    for (r = 0; r < 4; r++)
+        for (c = 0; c < 4; c++) {
+            a[r][c] = m[4 * c + r];
+            a[r][c + 4] = r == c ? 1.0 : 0.0;
+            if (fabs(a[r][c]) > scale) scale = fabs(a[r][c]);
+        }
+    if (!(scale > 0.0) || !isfinite(scale)) return 0;
+    for (c = 0; c < 4; c++) {
+        int p = c;
+        for (r = c + 1; r < 4; r++)
+            if (fabs(a[r][c]) > fabs(a[p][c])) p = r;
+        if (!(fabs(a[p][c]) > 1e-13 * scale)) return 0;
+        if (p != c)
+            for (k = 0; k < 8; k++) {
+                double t = a[c][k];
+                a[c][k] = a[p][k];
+                a[p][k] = t;
+            }
+        {
+            double d = a[c][c];
+            for (k = 0; k < 8; k++) a[c][k] /= d;
+        }
+        for (r = 0; r < 4; r++) {
+            double f = a[r][c];
+            if (r == c || f == 0.0) continue;
+            for (k = 0; k < 8; k++) a[r][k] -= f * a[c][k];
+        }
+    }
+    for (r = 0; r < 4; r++)
+        for (c = 0; c < 4; c++) inv[4 * c + r] = a[r][c + 4];
+    return 1;
+}
+
+/* The world point of NDC (x, y, z) and 1, or 0 when it lies at infinity. */
+static int unproject(const vrc_camera *c, double x, double y, double z, double out[3])
+{
+    const double *m = c->inv_view_proj;
+    double w = m[3] * x + m[7] * y + m[11] * z + m[15];
+    int a;
+    if (!(fabs(w) > 1e-300)) return 0;
+    for (a = 0; a < 3; a++) out[a] = (m[a] * x + m[4 + a] * y + m[8 + a] * z + m[12 + a]) / w;
+    return 1;
+}
+
+static void ndc_xy(const vrc_camera *c, double x, double y, double *nx, double *ny)
+{
+    *nx = 2.0 * x / (double)c->width - 1.0;
+    *ny = 1.0 - 2.0 * y / (double)c->height;
+    if (c->matrix_flags & VRC_CAMERA_NDC_Y_DOWN) *ny = -*ny;
+}
+
+void vrc__camera_matrix_ray(const vrc_camera *c, double x, double y, double origin[3], double direction[3])
+{
+    double nx, ny, p[3];
+    int a;
+    ndc_xy(c, x, y, &nx, &ny);
+    unproject(c, nx, ny, c->ndc_near, p); /* the near plane is finite: checked at creation */
+    if (c->projection == VRC_PROJECTION_PERSPECTIVE) {
+        for (a = 0; a < 3; a++) {
+            origin[a] = c->eye[a];
+            direction[a] = p[a] - c->eye[a];
+        }
+        normalize3(direction);
+    } else {
+        double q[3], back;
+        unproject(c, nx, ny, c->ndc_far, q);
+        for (a = 0; a < 3; a++) direction[a] = q[a] - p[a];
+        normalize3(direction);
+        /* start on the plane through the eye across the view, as look_at */
+        for (a = 0; a < 3; a++) q[a] = p[a] - c->eye[a];
+        back = dot3(q, c->forward) / dot3(direction, c->forward);
+        for (a = 0; a < 3; a++) origin[a] = p[a] - direction[a] * back;
+    }
+}
+
+double vrc__camera_depth_of_point(const vrc_camera *c, const double p[3])
+{
+    const double *m = c->view_proj;
+    double z = m[2] * p[0] + m[6] * p[1] + m[10] * p[2] + m[14];
+    double w = m[3] * p[0] + m[7] * p[1] + m[11] * p[2] + m[15];
+    double ndc = z / w;
+    return c->depth_range == VRC_DEPTH_RANGE_ZERO_TO_ONE ? ndc : 0.5 * ndc + 0.5;
+}
+
+double vrc__camera_t_of_depth(const vrc_camera *c, double x, double y, double depth, const double origin[3],
+                              const double direction[3])
+{
+    double nx, ny, ndc = c->depth_range == VRC_DEPTH_RANGE_ZERO_TO_ONE ? depth : 2.0 * depth - 1.0, p[3];
+    ndc_xy(c, x, y, &nx, &ny);
+    if (!unproject(c, nx, ny, ndc, p)) return HUGE_VAL; /* an infinite far plane */
+    p[0] -= origin[0];
+    p[1] -= origin[1];
+    p[2] -= origin[2];
+    return dot3(p, direction);
+}
+
+vrc_result vrc_camera_from_matrices(vrc_camera **out, const double view[16], const double projection[16],
+                                    int32_t width, int32_t height, const vrc_camera_matrix_options *opts)
+{
+    static const vrc_camera_matrix_options defaults = VRC_CAMERA_MATRIX_OPTIONS_INIT;
+    double inv_view[16], pn[3], pf[3];
+    vrc_camera *c;
+    vrc_result rc;
+    int a, fin = 1, near_finite, far_finite;
+    const double lo_z = opts && opts->depth_range == VRC_DEPTH_RANGE_ZERO_TO_ONE ? 0.0 : -1.0;
+
+    VRC__CHECK_ARG(out != NULL, "out");
+    *out = NULL;
+    VRC__CHECK_ARG(view != NULL, "view");
+    VRC__CHECK_ARG(projection != NULL, "projection");
+    if (!opts) opts = &defaults;
+    rc = vrc__check_version(opts->version, VRC_CAMERA_MATRIX_OPTIONS_VERSION, "vrc_camera_matrix_options");
+    if (rc != VRC_OK) return rc;
+    if (opts->depth_range > VRC_DEPTH_RANGE_ZERO_TO_ONE || (opts->flags & ~VRC_CAMERA_NDC_Y_DOWN) || opts->reserved)
+        return vrc__error(VRC_EINVAL, "vrc_camera_matrix_options: depth_range %u or flags 0x%x unknown",
+                          (unsigned)opts->depth_range, (unsigned)opts->flags);
+    if (width < 1 || height < 1 || width > VRC__MAX_IMAGE_SIDE || height > VRC__MAX_IMAGE_SIDE)
+        return vrc__error(VRC_ELIMIT, "vrc_camera_from_matrices: image %dx%d outside 1..%d pixels a side", (int)width,
+                          (int)height, VRC__MAX_IMAGE_SIDE);
+    for (a = 0; a < 16; a++) fin &= isfinite(view[a]) && isfinite(projection[a]);
+    if (!fin) return vrc__error(VRC_EINVAL, "vrc_camera_from_matrices: the matrices must be finite");
+    if (view[3] != 0.0 || view[7] != 0.0 || view[11] != 0.0 || view[15] != 1.0)
+        return vrc__error(VRC_EINVAL, "vrc_camera_from_matrices: the view's last row must be 0 0 0 1 (an affine map)");
+    if (projection[3] != 0.0 || projection[7] != 0.0 || (projection[11] == 0.0) == (projection[15] == 0.0))
+        return vrc__error(VRC_EINVAL, "vrc_camera_from_matrices: the projection's last row (%g %g %g %g) is neither "
+                          "perspective (0 0 c 0) nor orthographic (0 0 0 d)",
+                          projection[3], projection[7], projection[11], projection[15]);
+    c = (vrc_camera *)vrc__calloc(1, sizeof *c);
+    if (!c) return vrc__error(VRC_ENOMEM, "vrc_camera_from_matrices: out of memory");
+    c->from_matrices = 1;
+    c->projection = projection[11] != 0.0 ? VRC_PROJECTION_PERSPECTIVE : VRC_PROJECTION_ORTHOGRAPHIC;
+    c->width = width;
+    c->height = height;
+    c->depth_range = opts->depth_range;
+    c->matrix_flags = opts->flags;
+    memcpy(c->view, view, sizeof c->view);
+    memcpy(c->proj, projection, sizeof c->proj);
+    mat4_mul(projection, view, c->view_proj);
+    if (!mat4_inverse(view, inv_view) || !mat4_inverse(c->view_proj, c->inv_view_proj)) {
+        free(c);
+        return vrc__error(VRC_EINVAL, "vrc_camera_from_matrices: the view or the projection is singular");
+    }
+    /* the eye, and the basis of the inverse view's columns (as look_at's) */
+    for (a = 0; a < 3; a++) {
+        c->eye[a] = inv_view[12 + a];
+        c->right[a] = inv_view[a];
+        c->up[a] = inv_view[4 + a];
+        c->forward[a] = -inv_view[8 + a];
+    }
+    if (!normalize3(c->right) || !normalize3(c->up) || !normalize3(c->forward)) {
+        free(c);
+        return vrc__error(VRC_EINVAL, "vrc_camera_from_matrices: the view has a zero axis");
+    }
+    /* which end of the NDC depth range is near: the one closer along the
+     * view (reversed-Z puts near at 1); an end at infinity is far */
+    near_finite = unproject(c, 0.0, 0.0, lo_z, pn);
+    far_finite = unproject(c, 0.0, 0.0, 1.0, pf);
+    if (!near_finite && !far_finite) {
+        free(c);
+        return vrc__error(VRC_EINVAL, "vrc_camera_from_matrices: both depth planes lie at infinity");
+    }
+    for (a = 0; a < 3; a++) {
+        pn[a] -= c->eye[a];
+        pf[a] -= c->eye[a];
+    }
+    if (near_finite && (!far_finite || dot3(pn, c->forward) < dot3(pf, c->forward))) {
+        c->ndc_near = lo_z;
+        c->ndc_far = 1.0;
+    } else if (far_finite && (!near_finite || dot3(pf, c->forward) < dot3(pn, c->forward))) {
+        c->ndc_near = 1.0;
+        c->ndc_far = lo_z;
+    } else {
+        free(c);
+        return vrc__error(VRC_EINVAL, "vrc_camera_from_matrices: the near and far planes lie at one depth");
+    }
+    /* a look_at camera's fields, for code that reads them */
+    c->fovy_degrees = 30.0;
+    c->tan_half_fovy = tan(15.0 * VRC__PI / 180.0);
+    c->ortho_height = 1.0;
+    *out = c;
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+int vrc_camera_has_matrices(const vrc_camera *camera)
+{
+    return camera && camera->from_matrices;
 }

@@ -166,6 +166,7 @@ vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf 
     task.y1 = params.rect[1] + params.rect[3];
     bands = ((size_t)params.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS;
     rc = vrc__parallel_for(params.threads, bands, composite_band, &task, NULL, NULL);
+    if (rc == VRC_OK) rc = vrc__composite_depth(&job, &params); /* host.h: depth out */
     vrc__tables_free(&tables);
     if (rc != VRC_OK) return rc;
     vrc__clear_error();

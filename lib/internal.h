@@ -97,6 +97,14 @@ struct vrc_volume {
     double dir[9];           /* column a = dir[3a .. 3a+2] */
     double inv[9];           /* row-major inverse: index_i = sum_j inv[3i+j] * x_j */
     double center[3];        /* world centre of the box */
+    /* vrc_volume_set_model_matrix (volume_model.c): the placement before
+     * the model, which set_geometry drops (has_model = 0) */
+    int has_model;
+    struct vrc__placement {
+        uint32_t space;
+        int oriented, diagonal;
+        double spacing[3], min_spacing, axis_scale[3], dir[9], inv[9], center[3];
+    } base;
 };
 
 vrc_volume *vrc__volume_retain(const vrc_volume *volume);
@@ -124,7 +132,24 @@ struct vrc_camera {
     double fovy_degrees;
     double tan_half_fovy;
     double ortho_height;
+    /* vrc_camera_from_matrices: rays unproject pixel centres through
+     * inv_view_proj; eye, forward, right and up come from the view */
+    int from_matrices;
+    uint32_t depth_range;    /* a vrc_depth_range */
+    uint32_t matrix_flags;   /* VRC_CAMERA_NDC_Y_DOWN */
+    double view[16], proj[16]; /* the host's, column-major */
+    double view_proj[16];    /* column-major projection * view */
+    double inv_view_proj[16];
+    double ndc_near, ndc_far; /* NDC z of the near and far planes */
 };
+
+/* The ray of pixel centre (x, y) of a matrix camera (camera.c). */
+void vrc__camera_matrix_ray(const vrc_camera *c, double x, double y, double origin[3], double direction[3]);
+/* A world point's depth buffer value, and the distance along the ray of
+ * pixel point (x, y) of a depth buffer value (HUGE_VAL at infinity). */
+double vrc__camera_depth_of_point(const vrc_camera *c, const double p[3]);
+double vrc__camera_t_of_depth(const vrc_camera *c, double x, double y, double depth, const double origin[3],
+                              const double direction[3]);
 
 /* ---- raycast.c ----------------------------------------------------------- */
 
@@ -144,6 +169,43 @@ typedef struct vrc__ray {
 void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *volume,
                     double dt, int32_t px, int32_t py);
 void vrc__ray_point(const vrc__ray *ray, uint32_t k, double p[3]);
+
+/* ---- depth.c: the host's depth images ------------------------------------ */
+
+/* A depth image of the host, in (build) or out (composite), as resolved
+ * from the options; data NULL: none. */
+typedef struct vrc__depth_image {
+    float *data;
+    uint32_t convention;  /* a vrc_depth_convention */
+    uint32_t flags;       /* VRC_DEPTH_BOTTOM_UP, VRC_DEPTH_NO_HIT_SET */
+    int32_t stride;       /* floats per row; 0 = the image's width */
+    float threshold;      /* depth out: opacity of a hit */
+    double no_hit;        /* depth out with VRC_DEPTH_NO_HIT_SET */
+} vrc__depth_image;
+
+/* Check the depth image against the camera it is used with (a BUFFER
+ * depth needs a matrix camera; depth in has no NaN). */
+vrc_result vrc__depth_check(const vrc__depth_image *d, const vrc_camera *camera, int is_input, const char *fn);
+/* vrc__ray_setup, then the ray's samples cut to t <= the depth of its
+ * pixel in `depth_in` (data NULL: none): the one place depth in acts, for
+ * the build and the direct raycaster alike. */
+void vrc__ray_setup_depth(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *volume, double dt,
+                          int32_t px, int32_t py, const vrc__depth_image *depth_in);
+/* Where depth out puts pixel (x, y): its float in d->data. */
+float *vrc__depth_at(const vrc__depth_image *d, const vrc_camera *camera, int32_t x, int32_t y);
+/* A distance along the pixel's ray as a depth of d's convention, and the
+ * no-hit value. */
+double vrc__depth_from_t(const vrc__depth_image *d, const vrc_camera *camera, int32_t x, int32_t y, double t);
+double vrc__depth_no_hit(const vrc__depth_image *d, const vrc_camera *camera);
+/* Depth out's rule, one sample at a time: the opacity went from a0 to a1
+ * at the sample at distance t (the one before at t - dt). Returns 1 when
+ * the threshold is reached, with *t_hit. */
+static inline int vrc__depth_crossed(float thr, float a0, float a1, double t, double dt, double *t_hit)
+{
+    if (!(a1 >= thr)) return 0;
+    *t_hit = t - dt + dt * (double)((thr - a0) / (a1 - a0));
+    return 1;
+}
 
 /* ---- tf.c ---------------------------------------------------------------- */
 
@@ -206,6 +268,7 @@ typedef struct vrc__build_params {
     vrc_shading shading;
     vrc_progress_cb progress;
     void *progress_payload;
+    vrc__depth_image depth_in; /* version 2 */
 } vrc__build_params;
 
 typedef struct vrc__composite_params {
@@ -218,6 +281,7 @@ typedef struct vrc__composite_params {
     float mix_weight;
     int has_shading;
     vrc_shading shading;
+    vrc__depth_image depth_out; /* version 2 */
 } vrc__composite_params;
 
 /* The volume sets the default density_bits (vrc__default_density_bits). */
@@ -396,5 +460,7 @@ const uint32_t *vrc__all_visible(void);
  * stride left unset). Free the tables with vrc__tables_free. */
 vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vrc__composite_params *params,
                                 const vrc_cache *cache, const vrc_tf *tf, const vrc_composite_options *opts);
+/* composite_depth.c: depth out of a composite (nothing without depth_out). */
+vrc_result vrc__composite_depth(const vrc__composite_job *job, const vrc__composite_params *params);
 
 #endif /* VRC_INTERNAL_H */

@@ -28,6 +28,8 @@ lib_sources = files(
   'file_open.c',
   'png_writer.c',
 )
+# host.h: embedding in a host renderer
+lib_sources += files('depth.c', 'composite_depth.c', 'host_buffer.c', 'volume_model.c')
 lib_sources += files('cache_file.c', 'cache_samples.c', 'exr_writer.c')
 lib_sources += files('volume_file.c', 'volume_read.c', 'decompress.c', 'volume_nrrd.c', 'volume_metaimage.c', 'volume_raw.c',
                       'volume_data_file.c', 'tf_file.c', 'tf_points.c', 'tf_text.c', 'tf_json.c', 'tf_json_limits.c',

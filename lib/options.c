@@ -6,6 +6,7 @@
 #include "internal.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 vrc_result vrc__check_version(uint32_t version, uint32_t current, const char *what)
@@ -34,8 +35,30 @@ vrc_result vrc__check_version(uint32_t version, uint32_t current, const char *wh
 VRC__DEFINE_INIT(vrc_volume_desc_init, vrc_volume_desc, VRC_VOLUME_DESC_VERSION, VRC_VOLUME_DESC_INIT)
 VRC__DEFINE_INIT(vrc_camera_options_init, vrc_camera_options, VRC_CAMERA_OPTIONS_VERSION, VRC_CAMERA_OPTIONS_INIT)
 VRC__DEFINE_INIT(vrc_shading_init, vrc_shading, VRC_SHADING_VERSION, VRC_SHADING_INIT)
-VRC__DEFINE_INIT(vrc_build_options_init, vrc_build_options, VRC_BUILD_OPTIONS_VERSION, VRC_BUILD_OPTIONS_INIT)
-VRC__DEFINE_INIT(vrc_composite_options_init, vrc_composite_options, VRC_COMPOSITE_OPTIONS_VERSION, VRC_COMPOSITE_OPTIONS_INIT)
+
+/* Structs that grew: version 1 callers own only the bytes before the first
+ * version 2 field, so only those are written, with version 1. */
+#define VRC__DEFINE_INIT_V2(fn, type, current, init, first_v2)                         \
+    vrc_result fn(type *opts, uint32_t version)                                       \
+    {                                                                                 \
+        static const type defaults = init;                                            \
+        vrc_result rc;                                                                \
+        VRC__CHECK_ARG(opts != NULL, "opts");                                         \
+        rc = vrc__check_version(version, current, #type);                             \
+        if (rc != VRC_OK) return rc;                                                  \
+        if (version == 1) {                                                           \
+            memcpy(opts, &defaults, offsetof(type, first_v2));                        \
+            opts->version = 1;                                                        \
+        } else {                                                                      \
+            *opts = defaults;                                                         \
+        }                                                                             \
+        vrc__clear_error();                                                           \
+        return VRC_OK;                                                                \
+    }
+
+VRC__DEFINE_INIT_V2(vrc_build_options_init, vrc_build_options, VRC_BUILD_OPTIONS_VERSION, VRC_BUILD_OPTIONS_INIT, depth)
+VRC__DEFINE_INIT_V2(vrc_composite_options_init, vrc_composite_options, VRC_COMPOSITE_OPTIONS_VERSION,
+                    VRC_COMPOSITE_OPTIONS_INIT, depth_out)
 
 vrc_result vrc__shading_resolve(vrc_shading *out, const vrc_shading *in)
 {
@@ -122,6 +145,16 @@ vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_opt
     if (rc != VRC_OK) return rc;
     out->progress = opts->progress;
     out->progress_payload = opts->progress_payload;
+    if (opts->version >= 2) { /* host.h: depth in */
+        if (opts->depth_convention > VRC_DEPTH_DISTANCE || (opts->depth_flags & ~VRC_DEPTH_BOTTOM_UP) ||
+            opts->depth_stride < 0 || opts->reserved2 != 0)
+            return vrc__error(VRC_EINVAL, "vrc_build_options: depth convention %u, flags 0x%x or stride %d invalid",
+                              (unsigned)opts->depth_convention, (unsigned)opts->depth_flags, (int)opts->depth_stride);
+        out->depth_in.data = (float *)(uintptr_t)opts->depth;
+        out->depth_in.convention = opts->depth_convention;
+        out->depth_in.flags = opts->depth_flags;
+        out->depth_in.stride = opts->depth_stride;
+    }
     return VRC_OK;
 }
 
@@ -181,5 +214,24 @@ vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
     out->has_shading = opts->shading != NULL;
     rc = vrc__shading_resolve(&out->shading, opts->shading);
     if (rc != VRC_OK) return rc;
+    out->depth_out.threshold = 0.5f;
+    if (opts->version >= 2) { /* host.h: depth out */
+        vrc__depth_image *d = &out->depth_out;
+        if (opts->depth_convention > VRC_DEPTH_DISTANCE || (opts->depth_flags & ~(VRC_DEPTH_BOTTOM_UP | VRC_DEPTH_NO_HIT_SET)) ||
+            (opts->depth_stride != 0 && opts->depth_stride < width))
+            return vrc__error(VRC_EINVAL, "vrc_composite_options: depth convention %u, flags 0x%x or stride %d invalid",
+                              (unsigned)opts->depth_convention, (unsigned)opts->depth_flags, (int)opts->depth_stride);
+        if (opts->depth_threshold != 0.0f) d->threshold = opts->depth_threshold;
+        if (!(d->threshold > 0.0f && (double)d->threshold <= out->termination))
+            return vrc__error(VRC_EINVAL, "vrc_composite_options: depth_threshold %g outside (0, termination %g]",
+                              (double)d->threshold, out->termination);
+        if ((opts->depth_flags & VRC_DEPTH_NO_HIT_SET) && isnan(opts->depth_no_hit))
+            return vrc__error(VRC_EINVAL, "vrc_composite_options: depth_no_hit is NaN");
+        d->data = opts->depth_out;
+        d->convention = opts->depth_convention;
+        d->flags = opts->depth_flags;
+        d->stride = opts->depth_stride;
+        d->no_hit = opts->depth_no_hit;
+    }
     return VRC_OK;
 }

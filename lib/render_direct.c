@@ -14,6 +14,8 @@ typedef struct direct_job {
     const vrc__store *store;
     vrc__store_params store_params;
     const vrc__tables *tables;
+    const vrc__depth_image *depth_in;  /* host.h: rays cut at the host's depth */
+    const vrc__depth_image *depth_out; /* host.h: where opacity reaches the threshold */
     int post;                 /* VRC_MIX_POST: two accumulators */
     float mix_weight;
     double dt;
@@ -51,7 +53,12 @@ static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
     uint32_t k;
     const int shaded = job->store->bytes_per_sample != 0;
     const float *lut = job->tables->lut, *lut2 = job->tables->lut2;
-    vrc__ray_setup(&ray, job->camera, job->volume, job->dt, x, y);
+    /* depth out: the cache's rule (composite_depth.c), from its float t0 */
+    const float thr = job->depth_out->data ? job->depth_out->threshold : 2.0f;
+    int hit = 0;
+    double t_hit = 0.0, t0f;
+    vrc__ray_setup_depth(&ray, job->camera, job->volume, job->dt, x, y, job->depth_in);
+    t0f = (double)(float)ray.t0;
     for (k = 0; k < ray.n; k++) {
         double p[3];
         const float *e, *e2;
@@ -66,13 +73,18 @@ static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
         if (e[3] == 0.0f && (!job->post || e2[3] == 0.0f)) continue;
         if (shaded) direct_terms(job, p, &d, &s);
         if (!job->post) {
-            if (shaded ? vrc__acc_add(&acc, e, d, s, job->termination)
-                       : vrc__acc_add_unshaded(&acc, e, job->termination))
-                break;
+            float a0 = acc.a;
+            int stop = shaded ? vrc__acc_add(&acc, e, d, s, job->termination)
+                              : vrc__acc_add_unshaded(&acc, e, job->termination);
+            if (!hit && e[3] != 0.0f) hit = vrc__depth_crossed(thr, a0, acc.a, t0f + (double)k * job->dt, job->dt, &t_hit);
+            if (stop) break;
         } else {
-            if (!done1 && e[3] != 0.0f)
+            float a0 = acc.a;
+            if (!done1 && e[3] != 0.0f) {
                 done1 = shaded ? vrc__acc_add(&acc, e, d, s, job->termination)
                                : vrc__acc_add_unshaded(&acc, e, job->termination);
+                if (!hit) hit = vrc__depth_crossed(thr, a0, acc.a, t0f + (double)k * job->dt, job->dt, &t_hit);
+            }
             if (!done2 && e2[3] != 0.0f)
                 done2 = shaded ? vrc__acc_add(&acc2, e2, d, s, job->termination)
                                : vrc__acc_add_unshaded(&acc2, e2, job->termination);
@@ -81,6 +93,10 @@ static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
     }
     if (!job->post) vrc__acc_finish(&acc, job->background, px);
     else vrc__acc_finish_post(&acc, &acc2, job->background, job->mix_weight, px);
+    if (job->depth_out->data)
+        *vrc__depth_at(job->depth_out, job->camera, x, y) =
+            (float)(hit ? vrc__depth_from_t(job->depth_out, job->camera, x, y, t_hit)
+                        : vrc__depth_no_hit(job->depth_out, job->camera));
 }
 
 static vrc_result direct_band(void *ctx, size_t task, int worker)
@@ -117,6 +133,8 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     rc = vrc__build_params_resolve(&bp, build_opts, volume);
     if (rc != VRC_OK) return rc;
     rc = vrc__composite_params_resolve(&cp, opts, camera->width, camera->height);
+    if (rc == VRC_OK) rc = vrc__depth_check(&bp.depth_in, camera, 1, "vrc_render_direct");
+    if (rc == VRC_OK) rc = vrc__depth_check(&cp.depth_out, camera, 0, "vrc_render_direct");
     if (rc != VRC_OK) return rc;
     /* as vrc_composite: the cube shades with the composite's light */
     vrc__light_setup(&cube_light, cp.has_shading ? &cp.shading : &bp.shading, camera->forward);
@@ -135,6 +153,8 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     vrc__light_setup(&job.store_params.light, &bp.shading, camera->forward);
     job.store_params.cube_resolution = bp.cube_resolution;
     job.tables = &tables;
+    job.depth_in = &bp.depth_in;
+    job.depth_out = &cp.depth_out;
     job.post = cp.mix == VRC_MIX_POST;
     job.mix_weight = cp.mix_weight;
     job.dt = bp.step * volume->min_spacing;

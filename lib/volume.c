@@ -355,6 +355,7 @@ vrc_result vrc_volume_set_geometry(vrc_volume *v, const vrc_volume_geometry *g)
 
     v->space = g->space;
     v->oriented = 1;
+    v->has_model = 0; /* host.h: a new geometry has no model matrix */
     v->diagonal = diagonal;
     memcpy(v->dir, m, sizeof v->dir);
     v->min_spacing = 1e300;

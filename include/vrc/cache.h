@@ -74,10 +74,24 @@ typedef struct vrc_build_options {
     const vrc_shading *shading;
     vrc_progress_cb progress; /**< may be NULL */
     void    *progress_payload;
+    /* ---- version 2 (vrc/host.h: depth in) ---- */
+    /** The host's depth per pixel, or NULL: each ray keeps only the samples
+     *  at or in front of it (t <= the depth's distance), so nothing behind
+     *  the host's opaque geometry is stored or composited. Values in
+     *  depth_convention (a vrc_depth_convention); row 0 is the image's top
+     *  unless depth_flags has VRC_DEPTH_BOTTOM_UP. A depth at or beyond
+     *  the far plane (or +inf) leaves the ray whole; NaN is refused. */
+    const float *depth;
+    uint32_t depth_convention; /**< VRC_DEPTH_BUFFER (needs a matrix camera) or VRC_DEPTH_DISTANCE */
+    uint32_t depth_flags;      /**< VRC_DEPTH_BOTTOM_UP */
+    int32_t  depth_stride;     /**< floats from one row to the next; 0 = width */
+    uint32_t reserved2;        /**< 0 */
 } vrc_build_options;
 
-#define VRC_BUILD_OPTIONS_VERSION 1
-#define VRC_BUILD_OPTIONS_INIT { VRC_BUILD_OPTIONS_VERSION, 0, 0, 0, 0.0, 0.0, 0, 0, 0, 0, 0, NULL, NULL, NULL }
+/** Version 1 is the same struct without the depth fields; the library
+ *  accepts both. */
+#define VRC_BUILD_OPTIONS_VERSION 2
+#define VRC_BUILD_OPTIONS_INIT { VRC_BUILD_OPTIONS_VERSION, 0, 0, 0, 0.0, 0.0, 0, 0, 0, 0, 0, NULL, NULL, NULL, NULL, 0, 0, 0, 0 }
 
 /** Fill *opts with defaults. VRC_EVERSION for a newer version.
  *  Threading: any thread. */

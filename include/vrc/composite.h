@@ -40,10 +40,25 @@ typedef struct vrc_composite_options {
      *  build's. Ignored by other storage kinds (their shading is fixed at
      *  build). */
     const vrc_shading *shading;
+    /* ---- version 2 (vrc/host.h: depth out) ---- */
+    /** If not NULL, per pixel of the rect the depth where the ray's
+     *  opacity (through tf, intermixed with tf2; VRC_MIX_POST: tf's alone)
+     *  first reaches depth_threshold, linearly interpolated in opacity
+     *  between that sample and one step before it; where it never does,
+     *  the no-hit value: depth_no_hit with VRC_DEPTH_NO_HIT_SET, else the
+     *  far plane's depth (VRC_DEPTH_BUFFER) or +inf (VRC_DEPTH_DISTANCE). */
+    float   *depth_out;
+    uint32_t depth_convention; /**< a vrc_depth_convention */
+    uint32_t depth_flags;      /**< VRC_DEPTH_BOTTOM_UP, VRC_DEPTH_NO_HIT_SET */
+    int32_t  depth_stride;     /**< floats from one row to the next; 0 = width */
+    float    depth_threshold;  /**< in (0, termination]; 0 = 0.5 */
+    double   depth_no_hit;     /**< with VRC_DEPTH_NO_HIT_SET */
 } vrc_composite_options;
 
-#define VRC_COMPOSITE_OPTIONS_VERSION 1
-#define VRC_COMPOSITE_OPTIONS_INIT { VRC_COMPOSITE_OPTIONS_VERSION, 0, 0.0, { 0.0f, 0.0f, 0.0f, 0.0f }, 0, { 0, 0, 0, 0 }, 0, NULL, 0.0f, 0, NULL }
+/** Version 1 is the same struct without the depth fields; the library
+ *  accepts both. */
+#define VRC_COMPOSITE_OPTIONS_VERSION 2
+#define VRC_COMPOSITE_OPTIONS_INIT { VRC_COMPOSITE_OPTIONS_VERSION, 0, 0.0, { 0.0f, 0.0f, 0.0f, 0.0f }, 0, { 0, 0, 0, 0 }, 0, NULL, 0.0f, 0, NULL, NULL, 0, 0, 0, 0.0f, 0.0 }
 
 /** Fill *opts with defaults. VRC_EVERSION for a newer version.
  *  Threading: any thread. */

@@ -11,5 +11,6 @@ public_headers = files('vrc.h', 'common.h', 'errors.h', 'volume.h', 'camera.h',
                        'tf.h', 'shading.h', 'image.h', 'cache.h', 'composite.h',
                        'phantom.h',
                        'cache_file.h', 'exr.h',
-                       'volume_file.h', 'tf_file.h')
+                       'volume_file.h', 'tf_file.h',
+                       'host.h')
 install_headers(public_headers, version_h, subdir : 'vrc')

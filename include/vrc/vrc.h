@@ -20,5 +20,6 @@
 #include "phantom.h"
 #include "volume_file.h"
 #include "tf_file.h"
+#include "host.h"
 
 #endif /* VRC_VRC_H */

@@ -1,0 +1,130 @@
+/* lib/host_buffer.c - composite straight into a host's pixel buffer.
+ *
+ * Each worker composites one row at a time into a row of float scratch of
+ * its own (the store's composite loop with a stride of 0 puts pixel x at
+ * scratch[4x], whatever the row) and converts that row into the host's
+ * format, flip and alpha. No image of the cache's size is ever made, and
+ * the float pixels are vrc_composite's bit for bit. */
+#include "internal.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#define VRC__BAND_ROWS 4
+
+vrc_result vrc_host_buffer_init(vrc_host_buffer *buffer, uint32_t version)
+{
+    static const vrc_host_buffer defaults = VRC_HOST_BUFFER_INIT;
+    vrc_result rc;
+    VRC__CHECK_ARG(buffer != NULL, "buffer");
+    rc = vrc__check_version(version, VRC_HOST_BUFFER_VERSION, "vrc_host_buffer");
+    if (rc != VRC_OK) return rc;
+    *buffer = defaults;
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+typedef struct buffer_task {
+    vrc__composite_job job;      /* pixels and stride set per row */
+    const vrc__store *store;
+    const vrc_host_buffer *buf;
+    size_t stride;               /* bytes per buffer row */
+    int32_t y0, y1;
+    float *scratch;              /* [workers][4 * width] */
+    size_t scratch_floats;       /* per worker */
+} buffer_task;
+
+/* One converted row: premultiplied floats to the host's format. */
+static void convert_row(const buffer_task *t, const float *row, int32_t y)
+{
+    const vrc_host_buffer *b = t->buf;
+    const int straight = (b->flags & VRC_BUFFER_STRAIGHT_ALPHA) != 0;
+    const int32_t dst_y = b->flags & VRC_BUFFER_FLIP_Y ? b->height - 1 - y : y;
+    uint8_t *dst = (uint8_t *)b->pixels + (size_t)dst_y * t->stride;
+    int32_t x;
+    for (x = t->job.x0; x < t->job.x1; x++) {
+        const float *p = row + 4 * (size_t)x;
+        float v[4];
+        int ch;
+        v[3] = p[3];
+        for (ch = 0; ch < 3; ch++) v[ch] = straight ? (p[3] > 0.0f ? p[ch] / p[3] : 0.0f) : p[ch];
+        if (b->format == VRC_BUFFER_RGBA32F) {
+            memcpy(dst + 16 * (size_t)x, v, sizeof v);
+        } else {
+            uint8_t *o = dst + 4 * (size_t)x;
+            for (ch = 0; ch < 4; ch++) {
+                float c = v[ch] < 0.0f ? 0.0f : v[ch] > 1.0f ? 1.0f : v[ch];
+                o[ch] = (uint8_t)(c * 255.0f + 0.5f);
+            }
+        }
+    }
+}
+
+static vrc_result buffer_band(void *ctx, size_t task, int worker)
+{
+    const buffer_task *t = (const buffer_task *)ctx;
+    int32_t y0 = t->y0 + (int32_t)task * VRC__BAND_ROWS, y;
+    int32_t y1 = y0 + VRC__BAND_ROWS < t->y1 ? y0 + VRC__BAND_ROWS : t->y1;
+    vrc__composite_job job = t->job;
+    job.pixels = t->scratch + (size_t)worker * t->scratch_floats;
+    job.stride = 0;
+    for (y = y0; y < y1; y++) {
+        t->store->composite_rows(&job, y, y + 1);
+        convert_row(t, job.pixels, y);
+    }
+    return VRC_OK;
+}
+
+vrc_result vrc_composite_to_buffer(const vrc_host_buffer *buffer, const vrc_cache *cache, const vrc_tf *tf,
+                                   const vrc_composite_options *opts)
+{
+    vrc__composite_params params;
+    vrc__tables tables;
+    buffer_task t;
+    size_t pixel_bytes, row_bytes, bands, workers;
+    vrc_result rc;
+
+    VRC__CHECK_ARG(buffer != NULL, "buffer");
+    VRC__CHECK_ARG(cache != NULL, "cache");
+    VRC__CHECK_ARG(tf != NULL, "tf");
+    rc = vrc__check_version(buffer->version, VRC_HOST_BUFFER_VERSION, "vrc_host_buffer");
+    if (rc != VRC_OK) return rc;
+    if (buffer->format != VRC_BUFFER_RGBA8 && buffer->format != VRC_BUFFER_RGBA32F)
+        return vrc__error(VRC_EINVAL, "vrc_composite_to_buffer: unknown format %u", (unsigned)buffer->format);
+    if ((buffer->flags & ~(VRC_BUFFER_FLIP_Y | VRC_BUFFER_STRAIGHT_ALPHA)) || buffer->reserved)
+        return vrc__error(VRC_EINVAL, "vrc_composite_to_buffer: unknown flags 0x%x", (unsigned)buffer->flags);
+    if (!buffer->pixels) return vrc__error(VRC_EINVAL, "vrc_composite_to_buffer: the buffer has no pixels");
+    if (buffer->width != cache->width || buffer->height != cache->height)
+        return vrc__error(VRC_EMISMATCH, "vrc_composite_to_buffer: buffer is %dx%d but the cache is %dx%d",
+                          (int)buffer->width, (int)buffer->height, (int)cache->width, (int)cache->height);
+    pixel_bytes = buffer->format == VRC_BUFFER_RGBA8 ? 4 : 16;
+    row_bytes = (size_t)cache->width * pixel_bytes; /* sides are at most 16384: no overflow */
+    t.stride = buffer->stride ? buffer->stride : row_bytes;
+    if (t.stride < row_bytes)
+        return vrc__error(VRC_EINVAL, "vrc_composite_to_buffer: stride %zu is below a row's %zu bytes", t.stride,
+                          row_bytes);
+    if (buffer->format == VRC_BUFFER_RGBA32F && (((uintptr_t)buffer->pixels | t.stride) & 3u))
+        return vrc__error(VRC_EINVAL, "vrc_composite_to_buffer: float pixels and stride must be 4-byte aligned");
+
+    rc = vrc__composite_setup(&t.job, &tables, &params, cache, tf, opts);
+    if (rc != VRC_OK) return rc;
+    t.store = vrc__store_for(cache->storage);
+    t.buf = buffer;
+    t.y0 = params.rect[1];
+    t.y1 = params.rect[1] + params.rect[3];
+    t.scratch_floats = 4 * (size_t)cache->width;
+    workers = (size_t)params.threads;
+    t.scratch = (float *)vrc__malloc_array(workers, t.scratch_floats * sizeof(float));
+    if (!t.scratch) {
+        vrc__tables_free(&tables);
+        return vrc__error(VRC_ENOMEM, "vrc_composite_to_buffer: out of memory for %zu rows of scratch", workers);
+    }
+    bands = ((size_t)params.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS;
+    rc = vrc__parallel_for(params.threads, bands, buffer_band, &t, NULL, NULL);
+    if (rc == VRC_OK) rc = vrc__composite_depth(&t.job, &params);
+    free(t.scratch);
+    vrc__tables_free(&tables);
+    if (rc != VRC_OK) return rc;
+    vrc__clear_error();
+    return VRC_OK;
+}
