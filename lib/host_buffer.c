@@ -44,10 +44,11 @@ static void convert_row(const buffer_task *t, const float *row, int32_t y)
     int32_t x;
     for (x = t->job.x0; x < t->job.x1; x++) {
         const float *p = row + 4 * (size_t)x;
-        float v[4];
+        float v[4], k = 1.0f;
         int ch;
+        if (straight) k = p[3] > 0.0f ? 1.0f / p[3] : 0.0f;
         v[3] = p[3];
-        for (ch = 0; ch < 3; ch++) v[ch] = straight ? (p[3] > 0.0f ? p[ch] / p[3] : 0.0f) : p[ch];
+        for (ch = 0; ch < 3; ch++) v[ch] = straight ? p[ch] * k : p[ch];
         if (b->format == VRC_BUFFER_RGBA32F) {
             memcpy(dst + 16 * (size_t)x, v, sizeof v);
         } else {

@@ -136,3 +136,7 @@ test('test_read_paths', executable('test_read_paths', 'test_read_paths.c',
 test('test_limits', executable('test_limits', 'test_limits.c',
        dependencies : [vrc_dep], include_directories : inc, c_args : files_test_args),
      suite : 'unit', timeout : 120)
+
+# host.h: embedding in a host renderer (depth in and out, picking, model matrix, host buffers)
+test('test_host', executable('test_host', 'test_host.c', dependencies : [vrc_dep, m_dep], include_directories : inc),
+     suite : 'unit', env : test_env, timeout : 120)

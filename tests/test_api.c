@@ -386,7 +386,7 @@ static void test_cache_and_composite_api(void)
     co.mix = VRC_MIX_POST; /* without tf2 */
     CHECK_RC(vrc_composite(img, c, tf, &co), VRC_EINVAL);
     co.mix = 0;
-    co.version = 2;
+    co.version = VRC_COMPOSITE_OPTIONS_VERSION + 1;
     CHECK_RC(vrc_composite(img, c, tf, &co), VRC_EVERSION);
     co.version = VRC_COMPOSITE_OPTIONS_VERSION;
 
