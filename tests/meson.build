@@ -140,3 +140,11 @@ test('test_limits', executable('test_limits', 'test_limits.c',
 # host.h: embedding in a host renderer (depth in and out, picking, model matrix, host buffers)
 test('test_host', executable('test_host', 'test_host.c', dependencies : [vrc_dep, m_dep], include_directories : inc),
      suite : 'unit', env : test_env, timeout : 120)
+# host.h through vrc/vrc.hpp against GLM, warnings as errors
+if is_variable('glm_dep') and glm_dep.found()
+  test('host-glm', executable('test_host_glm', 'cpp/test_host_glm.cpp',
+                              dependencies : [vrc_dep, glm_dep],
+                              cpp_args : ['-Wall', '-Wextra', '-Werror'],
+                              override_options : ['cpp_std=c++17']),
+       suite : 'cpp', env : test_env, timeout : 120)
+endif
