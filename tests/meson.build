@@ -148,3 +148,12 @@ if is_variable('glm_dep') and glm_dep.found()
                               override_options : ['cpp_std=c++17']),
        suite : 'cpp', env : test_env, timeout : 120)
 endif
+# examples/host: a host with its own rasterizer and depth buffer embeds vrc; writes a PNG
+if is_variable('glm_dep') and glm_dep.found()
+  host_example = executable('host_example', '../examples/host/host_example.cpp',
+                            dependencies : [vrc_dep, glm_dep],
+                            cpp_args : ['-Wall', '-Wextra', '-Werror'],
+                            override_options : ['cpp_std=c++17'])
+  test('host-example', host_example, args : [meson.current_build_dir() / 'host-example.png', data_dir],
+       suite : 'cpp', env : test_env, timeout : 120)
+endif
