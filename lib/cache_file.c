@@ -332,6 +332,10 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
 
     VRC__CHECK_ARG(cache != NULL, "cache");
     VRC__CHECK_ARG(path != NULL, "path");
+    /* host.h: the format keeps a look-at camera only; a matrix camera's rays would come back wrong */
+    if (cache->camera.from_matrices)
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_cache_save: the cache's camera is from vrc_camera_from_matrices, "
+                          "which the cache format does not record yet");
     if (!opts) opts = &defaults;
     rc = vrc__check_version(opts->version, VRC_CACHE_SAVE_OPTIONS_VERSION, "vrc_cache_save_options");
     if (rc != VRC_OK) return rc;

@@ -151,8 +151,13 @@ typedef struct vrc_build_options {
     const vrc_shading *shading;
     vrc_progress_cb progress;
     void    *progress_payload;
+    const float *depth;
+    uint32_t depth_convention;
+    uint32_t depth_flags;
+    int32_t  depth_stride;
+    uint32_t reserved2;
 } vrc_build_options;
-#define VRC_BUILD_OPTIONS_VERSION 1
+#define VRC_BUILD_OPTIONS_VERSION 2
 vrc_result vrc_build_options_init(vrc_build_options *opts, uint32_t version);
 vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume,
                            const vrc_camera *camera, const vrc_build_options *opts);
@@ -195,8 +200,14 @@ typedef struct vrc_composite_options {
     float    mix_weight;
     uint32_t reserved;
     const vrc_shading *shading;
+    float   *depth_out;
+    uint32_t depth_convention;
+    uint32_t depth_flags;
+    int32_t  depth_stride;
+    float    depth_threshold;
+    double   depth_no_hit;
 } vrc_composite_options;
-#define VRC_COMPOSITE_OPTIONS_VERSION 1
+#define VRC_COMPOSITE_OPTIONS_VERSION 2
 vrc_result vrc_composite_options_init(vrc_composite_options *opts, uint32_t version);
 vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf,
                          const vrc_composite_options *opts);
@@ -374,7 +385,59 @@ vrc_result vrc_export_deep_exr(const vrc_cache *cache, const vrc_tf *tf, const c
                                const vrc_composite_options *opts);
 """
 
-OPTIONAL = [CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR, ORIENTATION]
+# host.h: embedding in a host renderer
+HOST = r"""
+typedef enum vrc_depth_range {
+    VRC_DEPTH_RANGE_NEGATIVE_ONE_TO_ONE = 0, VRC_DEPTH_RANGE_ZERO_TO_ONE = 1
+} vrc_depth_range;
+#define VRC_CAMERA_NDC_Y_DOWN 1
+typedef struct vrc_camera_matrix_options {
+    uint32_t version;
+    uint32_t depth_range;
+    uint32_t flags;
+    uint32_t reserved;
+} vrc_camera_matrix_options;
+#define VRC_CAMERA_MATRIX_OPTIONS_VERSION 1
+vrc_result vrc_camera_matrix_options_init(vrc_camera_matrix_options *opts, uint32_t version);
+vrc_result vrc_camera_from_matrices(vrc_camera **out, const double view[16], const double projection[16],
+                                    int32_t width, int32_t height, const vrc_camera_matrix_options *opts);
+int vrc_camera_has_matrices(const vrc_camera *camera);
+typedef enum vrc_depth_convention { VRC_DEPTH_BUFFER = 0, VRC_DEPTH_DISTANCE = 1 } vrc_depth_convention;
+#define VRC_DEPTH_BOTTOM_UP 1
+#define VRC_DEPTH_NO_HIT_SET 2
+vrc_result vrc_volume_set_model_matrix(vrc_volume *volume, const double model[16]);
+typedef struct vrc_pick {
+    uint32_t version;
+    uint32_t hit;
+    uint32_t sample;
+    uint32_t density;
+    double   distance;
+    double   world[3];
+    double   voxel_value;
+} vrc_pick;
+#define VRC_PICK_VERSION 1
+vrc_result vrc_cache_pick(const vrc_cache *cache, const vrc_tf *tf, int32_t x, int32_t y,
+                          const vrc_composite_options *opts, vrc_pick *pick);
+typedef enum vrc_buffer_format { VRC_BUFFER_RGBA8 = 1, VRC_BUFFER_RGBA32F = 2 } vrc_buffer_format;
+#define VRC_BUFFER_FLIP_Y 1
+#define VRC_BUFFER_STRAIGHT_ALPHA 2
+typedef struct vrc_host_buffer {
+    uint32_t version;
+    uint32_t format;
+    uint32_t flags;
+    int32_t  width;
+    int32_t  height;
+    uint32_t reserved;
+    size_t   stride;
+    void    *pixels;
+} vrc_host_buffer;
+#define VRC_HOST_BUFFER_VERSION 1
+vrc_result vrc_host_buffer_init(vrc_host_buffer *buffer, uint32_t version);
+vrc_result vrc_composite_to_buffer(const vrc_host_buffer *buffer, const vrc_cache *cache, const vrc_tf *tf,
+                                   const vrc_composite_options *opts);
+"""
+
+OPTIONAL = [HOST, CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR, ORIENTATION]
 
 # Structs whose layout tests/test_abi.py checks against the real headers,
 # with the header that declares each.
@@ -391,4 +454,7 @@ STRUCTS = {
     "vrc_cache_save_options": "vrc/cache_file.h",
     "vrc_cache_load_options": "vrc/cache_file.h",
     "vrc_exr_options": "vrc/exr.h",
+    "vrc_camera_matrix_options": "vrc/host.h",
+    "vrc_pick": "vrc/host.h",
+    "vrc_host_buffer": "vrc/host.h",
 }
