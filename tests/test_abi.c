@@ -29,6 +29,26 @@ int main(void)
         CHECK(memcmp(&a, &b, sizeof a) == 0);
     }
     {
+        vrc_camera_matrix_options a = VRC_CAMERA_MATRIX_OPTIONS_INIT, b;
+        CHECK_OK(vrc_camera_matrix_options_init(&b, VRC_CAMERA_MATRIX_OPTIONS_VERSION));
+        CHECK(memcmp(&a, &b, sizeof a) == 0);
+    }
+    {
+        vrc_host_buffer a = VRC_HOST_BUFFER_INIT, b;
+        CHECK_OK(vrc_host_buffer_init(&b, VRC_HOST_BUFFER_VERSION));
+        CHECK(memcmp(&a, &b, sizeof a) == 0);
+    }
+    {
+        /* a version 1 caller's struct: init writes only its bytes */
+        unsigned char raw[sizeof(vrc_composite_options)];
+        memset(raw, 0xEE, sizeof raw);
+        CHECK_OK(vrc_composite_options_init((vrc_composite_options *)(void *)raw, 1));
+        CHECK(((vrc_composite_options *)(void *)raw)->version == 1 && raw[offsetof(vrc_composite_options, depth_out)] == 0xEE);
+        memset(raw, 0xEE, sizeof raw);
+        CHECK_OK(vrc_build_options_init((vrc_build_options *)(void *)raw, 1));
+        CHECK(raw[offsetof(vrc_build_options, depth)] == 0xEE);
+    }
+    {
         vrc_volume_desc a = VRC_VOLUME_DESC_INIT, b;
         CHECK_OK(vrc_volume_desc_init(&b, VRC_VOLUME_DESC_VERSION));
         CHECK(memcmp(&a, &b, sizeof a) == 0);
@@ -43,8 +63,11 @@ int main(void)
         CHECK(sizeof(vrc_volume_desc) == 64);
         CHECK(sizeof(vrc_camera_options) == 40); /* version 2; version 1 was 32 */
         CHECK(sizeof(vrc_shading) == 48);
-        CHECK(sizeof(vrc_build_options) == 80);
-        CHECK(sizeof(vrc_composite_options) == 80);
+        CHECK(sizeof(vrc_build_options) == 104); /* version 2; version 1 was 80 */
+        CHECK(offsetof(vrc_build_options, depth) == 80);
+        CHECK(sizeof(vrc_composite_options) == 112); /* version 2; version 1 was 80 */
+        CHECK(offsetof(vrc_composite_options, depth_out) == 80);
+        CHECK(sizeof(vrc_camera_matrix_options) == 16 && sizeof(vrc_pick) == 56 && sizeof(vrc_host_buffer) == 40);
         CHECK(sizeof(vrc_cache_stats) == 104); /* version 2; version 1 was 88 */
         CHECK(offsetof(vrc_cache_stats, window) == 88);
         CHECK(offsetof(vrc_build_options, shading) == 56);
