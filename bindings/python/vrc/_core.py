@@ -542,6 +542,18 @@ class Volume(_Handle):
         g.origin = _floats(origin, 3, "origin")
         check(lib.vrc_volume_set_geometry(self._handle(), g))
 
+    def set_model_matrix(self, model):
+        """Place the volume in the host's world (vrc_volume_set_model_matrix):
+        a 4x4 affine matrix in math layout (m[row][col]) applied after the
+        volume's own geometry; each call replaces the last; None removes it."""
+        if model is None:
+            check(lib.vrc_volume_set_model_matrix(self._handle(), ffi.NULL))
+            return
+        m = np.asarray(model, dtype=np.float64)
+        if m.shape != (4, 4):
+            raise ValueError("model must be 4x4, not of shape %s" % (m.shape,))
+        check(lib.vrc_volume_set_model_matrix(self._handle(), [float(x) for x in m.T.ravel()]))
+
     @property
     def center(self):
         """The world position of the centre of the volume's box."""
@@ -623,6 +635,28 @@ class Camera(_Handle):
         self = cls.__new__(cls)
         self._set(ptr, lib.vrc_camera_free)
         return self
+
+    @classmethod
+    def from_matrices(cls, view, projection, width, height, *, depth_range="opengl", ndc_y_down=False):
+        """A camera from the host's 4x4 view and projection matrices
+        (vrc_camera_from_matrices), given as arrays in the usual math layout
+        (m[row][col]: numpy's, or glm matrices transposed). Any perspective
+        or orthographic projection, off-axis too. depth_range "opengl"
+        ([-1, 1]) or "zero_to_one" (Vulkan, D3D, reversed-Z)."""
+        ranges = {"opengl": 0, "zero_to_one": 1}
+        v = np.asarray(view, dtype=np.float64)
+        p = np.asarray(projection, dtype=np.float64)
+        if v.shape != (4, 4) or p.shape != (4, 4):
+            raise ValueError("view and projection must be 4x4")
+        o = ffi.new("vrc_camera_matrix_options *")
+        check(lib.vrc_camera_matrix_options_init(o, lib.VRC_CAMERA_MATRIX_OPTIONS_VERSION))
+        o.depth_range = _enum(ranges, depth_range, "depth_range")
+        o.flags = lib.VRC_CAMERA_NDC_Y_DOWN if ndc_y_down else 0
+        out = ffi.new("vrc_camera **")
+        check(lib.vrc_camera_from_matrices(out, [float(x) for x in v.T.ravel()],
+                                           [float(x) for x in p.T.ravel()],
+                                           _int(width, "width"), _int(height, "height"), o))
+        return cls._adopt(out[0])
 
     @classmethod
     def orbit(cls, volume, azimuth=0.0, elevation=0.0, zoom=1.0, width=512, height=None,
@@ -1189,6 +1223,48 @@ def _build_options(step, air_threshold, storage, encoding, lazy_shading, shading
     return opts
 
 
+_DEPTH_CONVENTIONS = {"buffer": 0, "distance": 1}
+
+
+def _depth_array(depth, shape, writable, what):
+    """A C-contiguous float32 (height, width) array for a depth image."""
+    a = np.asarray(depth) if not writable else depth
+    if not isinstance(a, np.ndarray) or a.dtype != np.float32 or a.shape != shape \
+            or not a.flags["C_CONTIGUOUS"] or (writable and not a.flags["WRITEABLE"]):
+        if writable:
+            raise ValueError("%s must be a writable C-contiguous float32 array of shape %s" % (what, shape))
+        a = np.ascontiguousarray(a, dtype=np.float32)
+        if a.shape != shape:
+            raise ValueError("%s must have shape %s, not %s" % (what, shape, a.shape))
+    return a
+
+
+def _set_depth_in(opts, depth, convention, bottom_up, shape, keep):
+    """host.h depth in: rays stop at the host's depth."""
+    if depth is None:
+        return
+    a = _depth_array(depth, shape, False, "depth")
+    keep.append(a)
+    opts.depth = ffi.cast("const float *", ffi.from_buffer(a))
+    opts.depth_convention = _enum(_DEPTH_CONVENTIONS, convention, "depth_convention")
+    opts.depth_flags = lib.VRC_DEPTH_BOTTOM_UP if bottom_up else 0
+
+
+def _set_depth_out(opts, depth_out, convention, threshold, no_hit, shape, keep):
+    """host.h depth out: where the opacity reaches the threshold."""
+    if depth_out is None:
+        return
+    a = _depth_array(depth_out, shape, True, "depth_out")
+    keep.append(a)
+    opts.depth_out = ffi.cast("float *", ffi.from_buffer(a))
+    opts.depth_convention = _enum(_DEPTH_CONVENTIONS, convention, "depth_convention")
+    if threshold is not None:
+        opts.depth_threshold = _num(threshold, "depth_threshold")
+    if no_hit is not None:
+        opts.depth_flags |= lib.VRC_DEPTH_NO_HIT_SET
+        opts.depth_no_hit = _num(no_hit, "depth_no_hit")
+
+
 def _composite_options(termination, background, threads, rect, tf2, mix, mix_weight, shading,
                        keep):
     opts = ffi.new("vrc_composite_options *")
@@ -1275,8 +1351,15 @@ class Cache(_Handle):
     @classmethod
     def build(cls, volume, camera, *, step=None, air_threshold=None, storage=None,
               encoding=None, lazy_shading=False, shading=None, threads=None, max_bytes=None,
-              cube_resolution=None, density_bits=None, progress=None):
+              cube_resolution=None, density_bits=None, progress=None, depth=None,
+              depth_convention="buffer", depth_bottom_up=False):
         """Cast every ray of `camera` through `volume` once (vrc_cache_build).
+
+        depth: the host's (height, width) depth image (vrc/host.h): rays
+        keep only the samples at or in front of it. depth_convention
+        "buffer" (the depth buffer values of a Camera.from_matrices
+        projection) or "distance" (world distance along each ray);
+        depth_bottom_up: row 0 is the image's bottom (glReadPixels).
 
         step: sample distance in units of the smallest spacing (None = 1).
         air_threshold: densities at or below it are air (None = 0).
@@ -1296,6 +1379,9 @@ class Cache(_Handle):
         prog = _Progress(progress)
         opts = _build_options(step, air_threshold, storage, encoding, lazy_shading, shading,
                               threads, max_bytes, cube_resolution, density_bits, prog)
+        keep = []
+        _set_depth_in(opts, depth, depth_convention, depth_bottom_up,
+                      (int(lib.vrc_camera_height(c)), int(lib.vrc_camera_width(c))), keep)
         out = ffi.new("vrc_cache **")
         rc = lib.vrc_cache_build(out, v, c, opts)
         if rc >= 0 and prog.exc is not None:
@@ -1341,8 +1427,13 @@ class Cache(_Handle):
             build_ms=float(s.build_ms))
 
     def composite(self, tf, *, termination=None, background=None, threads=None, rect=None,
-                  tf2=None, mix=None, mix_weight=None, shading=None, out=None):
+                  tf2=None, mix=None, mix_weight=None, shading=None, out=None, depth_out=None,
+                  depth_convention="buffer", depth_threshold=None, depth_no_hit=None):
         """Colour the cache through `tf` and composite (vrc_composite).
+        depth_out: a writable float32 (height, width) array that gets, per
+        pixel, the depth where the opacity first reaches depth_threshold
+        (None = 0.5), in depth_convention ("buffer" or "distance"), or the
+        no-hit value (depth_no_hit; None = the far plane or inf).
         Returns the (height, width, 4) float32 premultiplied RGBA pixels as
         a NumPy array (the pixels of `out`, a vrc.Image of the cache's
         size, when given; else of a new image).
@@ -1359,8 +1450,58 @@ class Cache(_Handle):
         keep = []
         opts = _composite_options(termination, background, threads, rect, tf2, mix, mix_weight,
                                   shading, keep)
+        _set_depth_out(opts, depth_out, depth_convention, depth_threshold, depth_no_hit,
+                       self.shape[:2], keep)
         check(lib.vrc_composite(ip, p, t, opts))
         return img.array
+
+    def composite_to(self, buffer, tf, *, flip_y=False, straight_alpha=False, termination=None,
+                     background=None, threads=None, rect=None, tf2=None, mix=None,
+                     mix_weight=None, shading=None):
+        """Composite straight into the caller's (height, width, 4) uint8 or
+        float32 array (vrc_composite_to_buffer): its row stride is kept
+        (a view of a larger array works), flip_y puts image row 0 last,
+        straight_alpha divides colour by alpha. Returns `buffer`."""
+        t = _require(tf, TransferFunction, "tf")
+        if not isinstance(buffer, np.ndarray) or buffer.ndim != 3 or buffer.shape[2] != 4 \
+                or buffer.dtype not in (np.uint8, np.float32) or not buffer.flags["WRITEABLE"] \
+                or buffer.strides[2] != buffer.itemsize or buffer.strides[1] != 4 * buffer.itemsize \
+                or buffer.strides[0] <= 0:
+            raise ValueError("buffer must be a writable (height, width, 4) uint8 or float32 array "
+                             "with contiguous rows")
+        b = ffi.new("vrc_host_buffer *")
+        check(lib.vrc_host_buffer_init(b, lib.VRC_HOST_BUFFER_VERSION))
+        b.format = lib.VRC_BUFFER_RGBA8 if buffer.dtype == np.uint8 else lib.VRC_BUFFER_RGBA32F
+        b.flags = (lib.VRC_BUFFER_FLIP_Y if flip_y else 0) | \
+            (lib.VRC_BUFFER_STRAIGHT_ALPHA if straight_alpha else 0)
+        b.height, b.width = int(buffer.shape[0]), int(buffer.shape[1])
+        b.stride = int(buffer.strides[0])
+        base = buffer.__array_interface__["data"][0]
+        b.pixels = ffi.cast("void *", base)
+        keep = [buffer]
+        opts = _composite_options(termination, background, threads, rect, tf2, mix, mix_weight,
+                                  shading, keep)
+        check(lib.vrc_composite_to_buffer(b, self._handle(), t, opts))
+        return buffer
+
+    def pick(self, tf, x, y, *, threshold=None, tf2=None, mix=None):
+        """The first sample of pixel (x, y)'s ray where the opacity through
+        `tf` reaches `threshold` (None = 0.5), vrc_cache_pick: a dict with
+        world (x, y, z), voxel_value, density, sample and distance, or None
+        when it is never reached."""
+        t = _require(tf, TransferFunction, "tf")
+        keep = []
+        opts = _composite_options(None, None, None, None, tf2, mix, None, None, keep)
+        if threshold is not None:
+            opts.depth_threshold = _num(threshold, "threshold")
+        pk = ffi.new("vrc_pick *")
+        pk.version = lib.VRC_PICK_VERSION
+        check(lib.vrc_cache_pick(self._handle(), t, _int(x, "x"), _int(y, "y"), opts, pk))
+        if not pk.hit:
+            return None
+        return {"world": tuple(pk.world), "voxel_value": float(pk.voxel_value),
+                "density": int(pk.density), "sample": int(pk.sample),
+                "distance": float(pk.distance)}
 
     def _count(self, function, tf, termination, threads, rect, tf2, mix, mix_weight, shading):
         """Call vrc_composite_count_<what>(out, cache, tf, opts)."""
@@ -1517,7 +1658,9 @@ def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=
                   encoding=None, lazy_shading=False, shading=None, threads=None, max_bytes=None,
                   cube_resolution=None, density_bits=None, progress=None, termination=None,
                   background=None, rect=None, tf2=None, mix=None, mix_weight=None,
-                  composite_shading=None, out=None):
+                  composite_shading=None, out=None, depth=None, depth_out=None,
+                  depth_convention="buffer", depth_bottom_up=False, depth_threshold=None,
+                  depth_no_hit=None):
     """The baseline raycaster (vrc_render_direct): the image that
     Cache.build(volume, camera, **build options).composite(tf, **composite
     options) gives, with no cache. Build options as Cache.build; composite
@@ -1532,6 +1675,9 @@ def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=
     keep = []
     copts = _composite_options(termination, background, threads, rect, tf2, mix, mix_weight,
                                composite_shading, keep)
+    shape = (int(lib.vrc_camera_height(c)), int(lib.vrc_camera_width(c)))
+    _set_depth_in(bopts, depth, depth_convention, depth_bottom_up, shape, keep)
+    _set_depth_out(copts, depth_out, depth_convention, depth_threshold, depth_no_hit, shape, keep)
     img = _target_image(out, int(lib.vrc_camera_width(c)), int(lib.vrc_camera_height(c)))
     prog.finish(lib.vrc_render_direct(img._handle(), v, c, t, bopts, copts))
     return img.array
