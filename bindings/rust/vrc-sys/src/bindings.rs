@@ -213,9 +213,14 @@ pub struct vrc_build_options {
     pub shading: *const vrc_shading,
     pub progress: vrc_progress_cb,
     pub progress_payload: *mut c_void,
+    pub depth: *const f32,
+    pub depth_convention: u32,
+    pub depth_flags: u32,
+    pub depth_stride: i32,
+    pub reserved2: u32,
 }
 
-pub const VRC_BUILD_OPTIONS_VERSION: u32 = 1;
+pub const VRC_BUILD_OPTIONS_VERSION: u32 = 2;
 
 /// Figures about a cache.
 #[repr(C)]
@@ -266,9 +271,80 @@ pub struct vrc_composite_options {
     pub mix_weight: f32,
     pub reserved: u32,
     pub shading: *const vrc_shading,
+    pub depth_out: *mut f32,
+    pub depth_convention: u32,
+    pub depth_flags: u32,
+    pub depth_stride: i32,
+    pub depth_threshold: f32,
+    pub depth_no_hit: f64,
 }
 
-pub const VRC_COMPOSITE_OPTIONS_VERSION: u32 = 1;
+pub const VRC_COMPOSITE_OPTIONS_VERSION: u32 = 2;
+
+// ---- host.h -----------------------------------------------------------------
+
+/// `enum vrc_depth_range`.
+pub type vrc_depth_range = c_uint;
+pub const VRC_DEPTH_RANGE_NEGATIVE_ONE_TO_ONE: vrc_depth_range = 0;
+pub const VRC_DEPTH_RANGE_ZERO_TO_ONE: vrc_depth_range = 1;
+pub const VRC_CAMERA_NDC_Y_DOWN: u32 = 1;
+
+/// How to read the matrices of `vrc_camera_from_matrices`.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_camera_matrix_options {
+    pub version: u32,
+    pub depth_range: u32,
+    pub flags: u32,
+    pub reserved: u32,
+}
+
+pub const VRC_CAMERA_MATRIX_OPTIONS_VERSION: u32 = 1;
+
+/// `enum vrc_depth_convention`.
+pub type vrc_depth_convention = c_uint;
+pub const VRC_DEPTH_BUFFER: vrc_depth_convention = 0;
+pub const VRC_DEPTH_DISTANCE: vrc_depth_convention = 1;
+pub const VRC_DEPTH_BOTTOM_UP: u32 = 1;
+pub const VRC_DEPTH_NO_HIT_SET: u32 = 2;
+
+/// What `vrc_cache_pick` found.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_pick {
+    pub version: u32,
+    pub hit: u32,
+    pub sample: u32,
+    pub density: u32,
+    pub distance: f64,
+    pub world: [f64; 3],
+    pub voxel_value: f64,
+}
+
+pub const VRC_PICK_VERSION: u32 = 1;
+
+/// `enum vrc_buffer_format`.
+pub type vrc_buffer_format = c_uint;
+pub const VRC_BUFFER_RGBA8: vrc_buffer_format = 1;
+pub const VRC_BUFFER_RGBA32F: vrc_buffer_format = 2;
+pub const VRC_BUFFER_FLIP_Y: u32 = 1;
+pub const VRC_BUFFER_STRAIGHT_ALPHA: u32 = 2;
+
+/// A caller's pixel buffer.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_host_buffer {
+    pub version: u32,
+    pub format: u32,
+    pub flags: u32,
+    pub width: i32,
+    pub height: i32,
+    pub reserved: u32,
+    pub stride: usize,
+    pub pixels: *mut c_void,
+}
+
+pub const VRC_HOST_BUFFER_VERSION: u32 = 1;
 
 // ---- phantom.h --------------------------------------------------------------
 
@@ -661,4 +737,32 @@ extern "C" {
     pub fn vrc_tf_preset(out: *mut *mut vrc_tf, name: *const c_char) -> vrc_result;
     pub fn vrc_tf_preset_name(i: usize) -> *const c_char;
     pub fn vrc_tf_preset_text(i: usize) -> *const c_char;
+
+    // host.h
+    pub fn vrc_camera_matrix_options_init(opts: *mut vrc_camera_matrix_options, version: u32) -> vrc_result;
+    pub fn vrc_camera_from_matrices(
+        out: *mut *mut vrc_camera,
+        view: *const f64,
+        projection: *const f64,
+        width: i32,
+        height: i32,
+        opts: *const vrc_camera_matrix_options,
+    ) -> vrc_result;
+    pub fn vrc_camera_has_matrices(camera: *const vrc_camera) -> c_int;
+    pub fn vrc_volume_set_model_matrix(volume: *mut vrc_volume, model: *const f64) -> vrc_result;
+    pub fn vrc_cache_pick(
+        cache: *const vrc_cache,
+        tf: *const vrc_tf,
+        x: i32,
+        y: i32,
+        opts: *const vrc_composite_options,
+        pick: *mut vrc_pick,
+    ) -> vrc_result;
+    pub fn vrc_host_buffer_init(buffer: *mut vrc_host_buffer, version: u32) -> vrc_result;
+    pub fn vrc_composite_to_buffer(
+        buffer: *const vrc_host_buffer,
+        cache: *const vrc_cache,
+        tf: *const vrc_tf,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
 }

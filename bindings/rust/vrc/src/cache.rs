@@ -50,7 +50,7 @@ impl Default for Shading {
 }
 
 impl Shading {
-    fn to_raw(self) -> sys::vrc_shading {
+    pub(crate) fn to_raw(self) -> sys::vrc_shading {
         sys::vrc_shading {
             version: sys::VRC_SHADING_VERSION,
             flags: 0,
@@ -219,7 +219,7 @@ impl BuildOptions {
     }
 
     /// The C struct; `shading` must outlive its use.
-    fn c_options(&self, shading: &Option<sys::vrc_shading>) -> Result<sys::vrc_build_options> {
+    pub(crate) fn c_options(&self, shading: &Option<sys::vrc_shading>) -> Result<sys::vrc_build_options> {
         let mut o = MaybeUninit::<sys::vrc_build_options>::uninit();
         // SAFETY: init fills the whole struct.
         check(unsafe { sys::vrc_build_options_init(o.as_mut_ptr(), sys::VRC_BUILD_OPTIONS_VERSION) })?;
@@ -326,7 +326,7 @@ impl<'t> CompositeOptions<'t> {
         self
     }
 
-    fn c_options(&self, shading: &Option<sys::vrc_shading>) -> Result<sys::vrc_composite_options> {
+    pub(crate) fn c_options(&self, shading: &Option<sys::vrc_shading>) -> Result<sys::vrc_composite_options> {
         let mut o = MaybeUninit::<sys::vrc_composite_options>::uninit();
         // SAFETY: init fills the whole struct.
         check(unsafe { sys::vrc_composite_options_init(o.as_mut_ptr(), sys::VRC_COMPOSITE_OPTIONS_VERSION) })?;
@@ -509,7 +509,7 @@ fn panic_message(p: &(dyn Any + Send)) -> String {
 }
 
 impl<'a> Cache<'a> {
-    fn from_out(out: *mut sys::vrc_cache) -> Result<Cache<'a>> {
+    pub(crate) fn from_out(out: *mut sys::vrc_cache) -> Result<Cache<'a>> {
         NonNull::new(out)
             .map(|raw| Cache { raw, _voxels: PhantomData })
             .ok_or_else(|| Error::new(ErrorCode::Internal, "vrc returned success but no cache"))

@@ -149,7 +149,7 @@ impl fmt::Debug for Camera {
 }
 
 impl Camera {
-    fn from_out(out: *mut sys::vrc_camera) -> Result<Camera> {
+    pub(crate) fn from_out(out: *mut sys::vrc_camera) -> Result<Camera> {
         NonNull::new(out)
             .map(|raw| Camera { raw })
             .ok_or_else(|| Error::new(ErrorCode::Internal, "vrc returned success but no camera"))

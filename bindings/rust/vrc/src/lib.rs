@@ -44,6 +44,7 @@
 mod cache;
 mod camera;
 mod error;
+mod host;
 mod image;
 mod tf;
 mod volume;
@@ -54,6 +55,7 @@ pub use cache::{
 };
 pub use camera::{Camera, CameraOptions, Projection, View};
 pub use error::{Error, ErrorCode, Result};
+pub use host::{BufferFormat, DepthConvention, DepthRange, HostBuffer, Pick};
 pub use image::{ExrCompression, ExrOptions, ExrPixelType, Image};
 pub use tf::{TfDomain, TfFormat, TfLoadOptions, TransferFunction};
 pub use volume::{

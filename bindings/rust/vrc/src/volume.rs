@@ -328,6 +328,15 @@ impl<'a> Volume<'a> {
         check(unsafe { sys::vrc_volume_set_geometry(self.raw.as_ptr(), &g) })
     }
 
+    /// Places the volume in the host's world with a column-major 4x4
+    /// affine model matrix (as glm and OpenGL store it), applied after its
+    /// own geometry; `None` removes it (`vrc_volume_set_model_matrix`).
+    pub fn set_model_matrix(&mut self, model: Option<&[f64; 16]>) -> Result<()> {
+        let m = model.map_or(ptr::null(), |m| m.as_ptr());
+        // SAFETY: &mut self, as set_geometry; the matrix outlives the call.
+        check(unsafe { sys::vrc_volume_set_model_matrix(self.raw.as_ptr(), m) })
+    }
+
     /// The world position of the centre of the volume's box.
     pub fn center(&self) -> [f64; 3] {
         let mut c = [0.0; 3];
