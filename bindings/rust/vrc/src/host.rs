@@ -183,7 +183,13 @@ impl<'a> Cache<'a> {
         // SAFETY: handles, options and the output outlive the call.
         check(unsafe { sys::vrc_cache_pick(self.as_ptr(), tf.as_ptr(), xi, yi, &o, &mut p) })?;
         Ok(if p.hit != 0 {
-            Some(Pick { sample: p.sample, density: p.density, distance: p.distance, world: p.world, voxel_value: p.voxel_value })
+            Some(Pick {
+                sample: p.sample,
+                density: p.density,
+                distance: p.distance,
+                world: p.world,
+                voxel_value: p.voxel_value,
+            })
         } else {
             None
         })

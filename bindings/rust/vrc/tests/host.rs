@@ -2,7 +2,9 @@
 //! out, picking, the model matrix and compositing into the caller's pixels.
 mod common;
 
-use vrc::{BuildOptions, Cache, Camera, CompositeOptions, DepthConvention, DepthRange, HostBuffer, Image, TransferFunction};
+use vrc::{
+    BuildOptions, Cache, Camera, CompositeOptions, DepthConvention, DepthRange, HostBuffer, Image, TransferFunction,
+};
 
 /// A view along +z from (0, 0, ez), up +y, column-major.
 fn view_along_z(ez: f64) -> [f64; 16] {
@@ -36,8 +38,14 @@ fn tf() -> TransferFunction {
 #[test]
 fn depth_in_out_pick_and_buffers() {
     let mut vol = common::sphere_u8();
-    let cam = Camera::from_matrices(&view_along_z(-60.0), &frustum(-0.2, 0.25, -0.2, 0.2, 1.0, 200.0), 24, 20, DepthRange::NegativeOneToOne)
-        .unwrap();
+    let cam = Camera::from_matrices(
+        &view_along_z(-60.0),
+        &frustum(-0.2, 0.25, -0.2, 0.2, 1.0, 200.0),
+        24,
+        20,
+        DepthRange::NegativeOneToOne,
+    )
+    .unwrap();
     assert!(cam.has_matrices());
     let tf = tf();
     let full = Cache::build(&vol, &cam, &BuildOptions::default()).unwrap();
@@ -55,12 +63,19 @@ fn depth_in_out_pick_and_buffers() {
     assert!(full.pick(&tf, (j % 24) as u32, (j / 24) as u32, 0.5).unwrap().is_none());
     // depth in: rays stop one unit in front of that depth; fewer samples, same as the direct raycaster
     let cut: Vec<f32> = dist.iter().map(|d| d - 1.0).collect();
-    let limited = Cache::build_with_depth(&vol, &cam, &BuildOptions::default(), &cut, DepthConvention::Distance).unwrap();
+    let limited =
+        Cache::build_with_depth(&vol, &cam, &BuildOptions::default(), &cut, DepthConvention::Distance).unwrap();
     assert!(limited.stats().unwrap().samples < full.stats().unwrap().samples);
     // host buffers: floats equal the image, flipped rows
     let reference = full.composite_new(&tf, &CompositeOptions::default()).unwrap();
     let mut f = vec![0f32; 24 * 20 * 4];
-    full.composite_to_f32(&mut f, &HostBuffer { flip_y: true, ..HostBuffer::default() }, &tf, &CompositeOptions::default()).unwrap();
+    full.composite_to_f32(
+        &mut f,
+        &HostBuffer { flip_y: true, ..HostBuffer::default() },
+        &tf,
+        &CompositeOptions::default(),
+    )
+    .unwrap();
     for y in 0..20 {
         assert_eq!(&f[(19 - y) * 96..(20 - y) * 96], &reference.data()[y * 96..(y + 1) * 96]);
     }
