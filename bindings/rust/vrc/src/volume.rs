@@ -411,7 +411,9 @@ pub struct Geometry {
 /// (`vrc_volume_load_warning`).
 pub fn volume_load_warning() -> String {
     // SAFETY: a NUL-terminated per-thread string, valid until the next load.
-    unsafe { std::ffi::CStr::from_ptr(sys::vrc_volume_load_warning()) }.to_string_lossy().into_owned()
+    unsafe { std::ffi::CStr::from_ptr(sys::vrc_volume_load_warning()) }
+        .to_string_lossy()
+        .into_owned()
 }
 
 /// File formats of [`Volume::load`].

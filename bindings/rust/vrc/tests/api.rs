@@ -4,9 +4,8 @@ mod common;
 
 use common::*;
 use vrc::{
-    BuildOptions, Cache, CacheLoadOptions, Camera, CameraOptions, CompositeOptions, ErrorCode, Image, Phantom,
-    Projection, Shading, Storage, TfDomain, TfFormat, TfLoadOptions, TransferFunction, Volume, VolumeOptions,
-    VoxelType,
+    BuildOptions, Cache, CacheLoadOptions, Camera, CameraOptions, CompositeOptions, ErrorCode, Image, Phantom, Projection,
+    Shading, Storage, TfDomain, TfFormat, TfLoadOptions, TransferFunction, Volume, VolumeOptions, VoxelType,
 };
 
 #[test]
