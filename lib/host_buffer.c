@@ -1,10 +1,10 @@
 /* lib/host_buffer.c - composite straight into a host's pixel buffer.
  *
- * Each worker composites one row at a time into a row of float scratch of
- * its own (the store's composite loop with a stride of 0 puts pixel x at
- * scratch[4x], whatever the row) and converts that row into the host's
- * format, flip and alpha. No image of the cache's size is ever made, and
- * the float pixels are vrc_composite's bit for bit. */
+ * Each worker composites one row at a time (the store's composite loop
+ * with a stride of 0 puts pixel x at row[4x], whatever the row): float
+ * buffers straight into their own row, RGBA8 into a row of float scratch
+ * of the worker's that is then converted. No image of the cache's size is
+ * ever made, and the float pixels are vrc_composite's bit for bit. */
 #include "internal.h"
 
 #include <stdlib.h>
@@ -34,21 +34,39 @@ typedef struct buffer_task {
     size_t scratch_floats;       /* per worker */
 } buffer_task;
 
-/* One converted row: premultiplied floats to the host's format. */
+/* The buffer's row of image row y. */
+static uint8_t *buffer_row(const buffer_task *t, int32_t y)
+{
+    const vrc_host_buffer *b = t->buf;
+    const int32_t dst_y = b->flags & VRC_BUFFER_FLIP_Y ? b->height - 1 - y : y;
+    return (uint8_t *)b->pixels + (size_t)dst_y * t->stride;
+}
+
+/* One converted row: premultiplied floats to the host's format (floats in
+ * place when row is the buffer's own). */
 static void convert_row(const buffer_task *t, const float *row, int32_t y)
 {
     const vrc_host_buffer *b = t->buf;
     const int straight = (b->flags & VRC_BUFFER_STRAIGHT_ALPHA) != 0;
-    const int32_t dst_y = b->flags & VRC_BUFFER_FLIP_Y ? b->height - 1 - y : y;
-    uint8_t *dst = (uint8_t *)b->pixels + (size_t)dst_y * t->stride;
+    uint8_t *dst = buffer_row(t, y);
     int32_t x;
+    if (b->format == VRC_BUFFER_RGBA32F && !straight) return; /* composited in place */
+    if (!straight) { /* RGBA8 premultiplied: one simple loop over the channels */
+        const size_t i0 = 4 * (size_t)t->job.x0, i1 = 4 * (size_t)t->job.x1;
+        size_t i;
+        for (i = i0; i < i1; i++) {
+            float c = row[i] < 0.0f ? 0.0f : row[i] > 1.0f ? 1.0f : row[i];
+            dst[i] = (uint8_t)(c * 255.0f + 0.5f);
+        }
+        return;
+    }
     for (x = t->job.x0; x < t->job.x1; x++) {
         const float *p = row + 4 * (size_t)x;
-        float v[4], k = 1.0f;
+        const float k = p[3] > 0.0f ? 1.0f / p[3] : 0.0f;
+        float v[4];
         int ch;
-        if (straight) k = p[3] > 0.0f ? 1.0f / p[3] : 0.0f;
+        for (ch = 0; ch < 3; ch++) v[ch] = p[ch] * k;
         v[3] = p[3];
-        for (ch = 0; ch < 3; ch++) v[ch] = straight ? p[ch] * k : p[ch];
         if (b->format == VRC_BUFFER_RGBA32F) {
             memcpy(dst + 16 * (size_t)x, v, sizeof v);
         } else {
@@ -67,9 +85,11 @@ static vrc_result buffer_band(void *ctx, size_t task, int worker)
     int32_t y0 = t->y0 + (int32_t)task * VRC__BAND_ROWS, y;
     int32_t y1 = y0 + VRC__BAND_ROWS < t->y1 ? y0 + VRC__BAND_ROWS : t->y1;
     vrc__composite_job job = t->job;
-    job.pixels = t->scratch + (size_t)worker * t->scratch_floats;
+    const int in_place = t->buf->format == VRC_BUFFER_RGBA32F;
     job.stride = 0;
     for (y = y0; y < y1; y++) {
+        /* float rows are 4-byte aligned (checked): composite into them */
+        job.pixels = in_place ? (float *)(void *)buffer_row(t, y) : t->scratch + (size_t)worker * t->scratch_floats;
         t->store->composite_rows(&job, y, y + 1);
         convert_row(t, job.pixels, y);
     }

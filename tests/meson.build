@@ -157,3 +157,6 @@ if is_variable('glm_dep') and glm_dep.found()
   test('host-example', host_example, args : [meson.current_build_dir() / 'host-example.png', data_dir],
        suite : 'cpp', env : test_env, timeout : 120)
 endif
+# host.h: the cost of a host buffer against a vrc image (run by hand on a quiet machine:
+# build/tests/bench_host_buffer ../shared/data 512 15)
+executable('bench_host_buffer', 'host/bench_host_buffer.c', dependencies : vrc_dep, include_directories : inc)
