@@ -536,12 +536,18 @@ vrc_result vrc_camera_from_matrices(vrc_camera **out, const double view[16], con
         free(c);
         return vrc__error(VRC_EINVAL, "vrc_camera_from_matrices: the view or the projection is singular");
     }
-    /* the eye, and the basis of the inverse view's columns (as look_at's) */
-    for (a = 0; a < 3; a++) {
-        c->eye[a] = inv_view[12 + a];
-        c->right[a] = inv_view[a];
-        c->up[a] = inv_view[4 + a];
-        c->forward[a] = -inv_view[8 + a];
+    /* the eye, and the basis of the inverse view's columns (as look_at's).
+     * The view runs along eye-space -z (OpenGL, GLM's right-handed
+     * default) unless a perspective's w = +z puts the scene at +z (a
+     * left-handed projection); an orthographic one is taken as -z. */
+    {
+        const double toward = c->projection == VRC_PROJECTION_PERSPECTIVE && projection[11] > 0.0 ? 1.0 : -1.0;
+        for (a = 0; a < 3; a++) {
+            c->eye[a] = inv_view[12 + a];
+            c->right[a] = inv_view[a];
+            c->up[a] = inv_view[4 + a];
+            c->forward[a] = toward * inv_view[8 + a];
+        }
     }
     if (!normalize3(c->right) || !normalize3(c->up) || !normalize3(c->forward)) {
         free(c);

@@ -53,9 +53,9 @@ VRC_API vrc_result vrc_camera_matrix_options_init(vrc_camera_matrix_options *opt
  *
  *  The projection is perspective (its last row 0, 0, c, 0 with c != 0,
  *  e.g. glm::perspective, glm::frustum with any off-axis window, reversed
- *  or infinite far) or orthographic (last row 0, 0, 0, d with d != 0,
- *  e.g. glm::ortho, off-centre too). The view is any invertible affine
- *  matrix.
+ *  or infinite far, left-handed with c = +1) or orthographic (last row 0,
+ *  0, 0, d with d != 0, e.g. glm::ortho, off-centre too; taken to look
+ *  along eye-space -z). The view is any invertible affine matrix.
  *
  *  Rays: pixel (px, py), row 0 at the top of the image, gets the ray
  *  through the unprojection of its centre: NDC x = 2 (px + 0.5) / width

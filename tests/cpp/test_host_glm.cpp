@@ -94,6 +94,38 @@ void test_off_axis()
           "composite differs from the direct image");
 }
 
+/* A left-handed, [0, 1] depth camera (Direct3D's convention through GLM's
+ * LH_ZO functions): rays equal glm::unProjectZO, and the depth out of a hit
+ * lies in (0, 1) with the far plane (1) where nothing is hit. */
+void test_left_handed_zero_to_one()
+{
+    const int W = 32, H = 32;
+    vrc::volume vol = vrc::volume::phantom(VRC_PHANTOM_SHEPP_LOGAN, 48);
+    glm::dmat4 view = glm::lookAtLH(glm::dvec3(10.0, -80.0, 15.0), glm::dvec3(0.0), glm::dvec3(0.0, 0.0, 1.0));
+    glm::dmat4 proj = glm::perspectiveLH_ZO(glm::radians(40.0), 1.0, 1.0, 500.0);
+    vrc::camera cam(view, proj, W, H, VRC_DEPTH_RANGE_ZERO_TO_ONE);
+    glm::dvec4 viewport(0.0, 0.0, W, H);
+    double worst = 0;
+    for (int py = 0; py < H; ++py)
+        for (int px = 0; px < W; ++px) {
+            glm::dvec3 a = glm::unProjectZO(glm::dvec3(px + 0.5, H - (py + 0.5), 0.0), view, proj, viewport);
+            glm::dvec3 b = glm::unProjectZO(glm::dvec3(px + 0.5, H - (py + 0.5), 1.0), view, proj, viewport);
+            auto ray = cam.ray(px + 0.5, py + 0.5);
+            worst = std::max(worst, glm::length(v3(ray.second) - glm::normalize(b - a)));
+        }
+    CHECK(worst < 1e-12, "left-handed rays off by %g", worst);
+    std::vector<float> rgba(4 * 256, 1.0f);
+    for (int i = 0; i < 60; ++i) rgba[static_cast<std::size_t>(4 * i + 3)] = 0.0f;
+    vrc::tf tf(vrc::view<const float>(rgba.data(), rgba.size()));
+    vrc::cache cache(vol, cam);
+    vrc::image img(W, H);
+    std::vector<float> depth(static_cast<std::size_t>(W * H));
+    cache.composite(img, tf, vrc::view<float>(depth.data(), depth.size()), VRC_DEPTH_BUFFER);
+    float centre = depth[static_cast<std::size_t>((H / 2) * W + W / 2)], corner = depth[0];
+    CHECK(centre > 0.0f && centre < 1.0f, "centre depth %g", double(centre));
+    CHECK(corner == 1.0f, "corner depth %g (the far plane)", double(corner));
+}
+
 bool same_caches(const vrc::cache &x, const vrc::cache &y)
 {
     std::vector<uint32_t> ix(1 << 14), iy(1 << 14);
@@ -179,6 +211,7 @@ int main()
     test_off_axis();
     test_look_at_equals_glm(false);
     test_look_at_equals_glm(true);
+    test_left_handed_zero_to_one();
     test_cpp_layer();
     std::printf("test_host_glm: %d checks, %d failed\n", checks, failures);
     return failures ? 1 : 0;
