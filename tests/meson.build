@@ -160,3 +160,11 @@ endif
 # host.h: the cost of a host buffer against a vrc image (run by hand on a quiet machine:
 # build/tests/bench_host_buffer ../shared/data 512 15)
 executable('bench_host_buffer', 'host/bench_host_buffer.c', dependencies : vrc_dep, include_directories : inc)
+# vrc/vrc.hpp alone, without GLM
+if add_languages('cpp', required : false, native : false)
+  test('headers_hpp', executable('hpp_without_glm', 'host/hpp_without_glm.cpp',
+         cpp_args : ['-DVRC_HPP_GLM=0', '-pedantic', '-Werror', '-Wall', '-Wextra'],
+         override_options : ['cpp_std=c++17'],
+         include_directories : inc_root, dependencies : vrc_dep),
+       suite : 'headers')
+endif

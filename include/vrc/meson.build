@@ -13,4 +13,4 @@ public_headers = files('vrc.h', 'common.h', 'errors.h', 'volume.h', 'camera.h',
                        'cache_file.h', 'exr.h',
                        'volume_file.h', 'tf_file.h',
                        'host.h')
-install_headers(public_headers, version_h, subdir : 'vrc')
+install_headers(public_headers, version_h, 'vrc.hpp', subdir : 'vrc')
