@@ -337,6 +337,26 @@ static void depth_out_case(vrc_volume *sphere, int perspective)
     memcpy(dist_direct, dist, sizeof dist);
     REQUIRE_OK(vrc_composite(img, cache, tf, &co));
     CHECK(memcmp(dist, dist_direct, sizeof dist) == 0);
+    /* and so do PACKED, 16-bit and lazily shaded caches (the walk reads every form) */
+    {
+        vrc_build_options b2 = bo;
+        vrc_cache *c2;
+        int form;
+        for (form = 0; form < 3; form++) {
+            b2 = bo;
+            if (form == 0) b2.encoding = VRC_ENCODING_PACKED;
+            if (form == 1) b2.density_bits = 16;
+            if (form == 2) b2.flags = VRC_BUILD_LAZY_SHADING;
+            REQUIRE_OK(vrc_cache_build(&c2, sphere, cam, &b2));
+            memset(dist_direct, 0, sizeof dist_direct);
+            co.depth_out = dist_direct;
+            REQUIRE_OK(vrc_composite(img, c2, tf, &co));
+            co.depth_out = dist;
+            if (form != 1) CHECK(memcmp(dist, dist_direct, sizeof dist) == 0);
+            else CHECK(fabs(dist_direct[(W / 2) * W + W / 2] - dist[(W / 2) * W + W / 2]) < step);
+            vrc_cache_free(c2);
+        }
+    }
     /* depth buffer values: the same points through the projection; the far plane where nothing is hit */
     co.depth_out = buf;
     co.depth_convention = VRC_DEPTH_BUFFER;
