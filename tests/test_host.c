@@ -10,7 +10,8 @@
  *   raycaster's depth equal to the cache's, and the no-hit value;
  * - picking on the sphere; the model matrix; host buffers (floats equal to
  *   vrc_composite bit for bit, RGBA8 y-flipped and straight alpha against
- *   a conversion done here) and their cost against a vrc image. */
+ *   a conversion done here); their cost against a vrc image is printed
+ *   (tests/host/bench_host_buffer.c measures it). */
 #define _POSIX_C_SOURCE 200809L
 #include "check.h"
 
@@ -579,8 +580,8 @@ static void test_host_buffer(void)
     }
     printf("host buffer: RGBA8 flipped straight %.3f ms, vrc image %.3f ms: ratio %.3f\n", t_buf, t_img,
            t_buf / t_img);
-    /* loose here (a loaded machine); the 1.05 figure is measured by bench_host_buffer */
-    CHECK(t_buf / t_img < 1.5);
+    /* printed only: timings under sanitizers and load say nothing; the 1.05
+     * figure is bench_host_buffer's, on a quiet machine */
     vrc_image_free(img);
     vrc_cache_free(cache);
     vrc_camera_free(cam);
