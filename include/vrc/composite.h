@@ -103,7 +103,9 @@ VRC_API void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, 
 /** The baseline raycaster: the same rays, samples, quantization and
  *  shading as vrc_cache_build with `build_opts`, composited as
  *  vrc_composite with `opts`, but with no cache: every call interpolates
- *  and shades again. vrc_composite(build(volume)) equals this image.
+ *  and shades again. vrc_composite(build(volume)) equals this image. The
+ *  build options' depth (depth in) and the composite options' depth_out
+ *  (depth out) act as they do for the cache (vrc/host.h).
  *  Errors: as vrc_cache_build and vrc_composite.
  *  Threading: any thread. */
 VRC_API vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume,

@@ -65,6 +65,10 @@ VRC_API vrc_result vrc_camera_matrix_options_init(vrc_camera_matrix_options *opt
  *  the near plane; orthographic rays run from the near plane's point to
  *  the far plane's and start on the plane through the eye across the view
  *  direction. Directions have unit length; t is world distance.
+ *  vrc_camera_view_matrix and vrc_camera_projection_matrix give the host's
+ *  matrices back (near and far ignored); vrc_camera_eye the eye and view
+ *  direction (lighting's headlight). Caches of such a camera are not saved
+ *  to files (vrc_cache_save: VRC_EUNSUPPORTED).
  *
  *  Errors: VRC_EINVAL (NULL, non-finite values, a singular matrix, a
  *  projection neither perspective nor orthographic, the near and far
