@@ -155,7 +155,7 @@ if is_variable('glm_dep') and glm_dep.found()
                             cpp_args : ['-Wall', '-Wextra', '-Werror'],
                             override_options : ['cpp_std=c++17'])
   test('host-example', host_example, args : [meson.current_build_dir() / 'host-example.png', data_dir],
-       suite : 'cpp', env : test_env, timeout : 120)
+       suite : 'cpp', env : test_env, timeout : 600) # the CT head, under ASan too
 endif
 # host.h: the cost of a host buffer against a vrc image (run by hand on a quiet machine:
 # build/tests/bench_host_buffer ../shared/data 512 15)
