@@ -9,6 +9,9 @@
 
 #include <stdlib.h>
 #include <string.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #define VRC__BAND_ROWS 4
 
@@ -34,6 +37,21 @@ typedef struct buffer_task {
     size_t scratch_floats;       /* per worker */
 } buffer_task;
 
+#if defined(__SSE2__)
+/* One RGBA8 pixel from four floats with the scalar arithmetic: clamp to
+ * [0, 1], c * 255 + 0.5 in float, truncate (as the C cast), pack. */
+static VRC__ALWAYS_INLINE void pixel_rgba8_sse(__m128 c, uint8_t *o)
+{
+    __m128i v;
+    int packed;
+    c = _mm_min_ps(_mm_max_ps(c, _mm_setzero_ps()), _mm_set1_ps(1.0f));
+    v = _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(c, _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f)));
+    v = _mm_packs_epi32(v, v);
+    packed = _mm_cvtsi128_si32(_mm_packus_epi16(v, v));
+    memcpy(o, &packed, 4);
+}
+#endif
+
 /* The buffer's row of image row y. */
 static uint8_t *buffer_row(const buffer_task *t, int32_t y)
 {
@@ -51,10 +69,13 @@ static void convert_row(const buffer_task *t, const float *row, int32_t y)
     uint8_t *dst = buffer_row(t, y);
     int32_t x;
     if (b->format == VRC_BUFFER_RGBA32F && !straight) return; /* composited in place */
-    if (!straight) { /* RGBA8 premultiplied: one simple loop over the channels */
-        const size_t i0 = 4 * (size_t)t->job.x0, i1 = 4 * (size_t)t->job.x1;
-        size_t i;
-        for (i = i0; i < i1; i++) {
+    if (!straight) { /* RGBA8 premultiplied: the common case, a pixel at a time */
+        size_t i = 4 * (size_t)t->job.x0;
+        const size_t i1 = 4 * (size_t)t->job.x1;
+#if defined(__SSE2__)
+        for (; i < i1; i += 4) pixel_rgba8_sse(_mm_loadu_ps(row + i), dst + i);
+#endif
+        for (; i < i1; i++) {
             float c = row[i] < 0.0f ? 0.0f : row[i] > 1.0f ? 1.0f : row[i];
             dst[i] = (uint8_t)(c * 255.0f + 0.5f);
         }
@@ -70,6 +91,10 @@ static void convert_row(const buffer_task *t, const float *row, int32_t y)
         if (b->format == VRC_BUFFER_RGBA32F) {
             memcpy(dst + 16 * (size_t)x, v, sizeof v);
         } else {
+#if defined(__SSE2__)
+            pixel_rgba8_sse(_mm_loadu_ps(v), dst + 4 * (size_t)x);
+            continue;
+#endif
             uint8_t *o = dst + 4 * (size_t)x;
             for (ch = 0; ch < 4; ch++) {
                 float c = v[ch] < 0.0f ? 0.0f : v[ch] > 1.0f ? 1.0f : v[ch];

@@ -557,6 +557,17 @@ static void test_host_buffer(void)
         for (x = 4 * S; x < (int)stride8; x++) bad += row[x] != 0xAB;
     }
     CHECK(bad == 0);
+    /* RGBA8 premultiplied, not flipped: exactly the documented rounding */
+    hb.flags = 0;
+    CHECK_OK(vrc_composite_to_buffer(&hb, cache, tf, &co));
+    bad = 0;
+    for (y = 0; y < S; y++)
+        for (x = 0; x < 4 * S; x++) {
+            float c = px[(size_t)4 * S * y + x];
+            c = c < 0.0f ? 0.0f : c > 1.0f ? 1.0f : c;
+            bad += b8[(size_t)y * stride8 + x] != (uint8_t)(c * 255.0f + 0.5f);
+        }
+    CHECK(bad == 0);
     /* errors */
     hb.stride = 4 * S - 1;
     CHECK_RC(vrc_composite_to_buffer(&hb, cache, tf, &co), VRC_EINVAL);
