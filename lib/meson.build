@@ -30,6 +30,8 @@ lib_sources = files(
   'png_encode.c',
   'png_writer.c',
 )
+# host.h: embedding in a host renderer
+lib_sources += files('depth.c', 'composite_depth.c', 'host_buffer.c', 'volume_model.c')
 lib_sources += files('cache_file.c', 'cache_samples.c', 'exr_writer.c')
 lib_sources += files('composite_select.c', 'composite_state.c', 'composite_progressive.c')
 lib_sources += files('volume_file.c', 'volume_read.c', 'decompress.c', 'volume_nrrd.c', 'volume_metaimage.c', 'volume_raw.c',

@@ -161,3 +161,35 @@ endforeach
 test('test_progressive', executable('test_progressive', 'test_progressive.c',
        dependencies : [vrc_dep, m_dep, thread_dep], include_directories : inc),
      suite : 'unit', timeout : 300)
+
+# host.h: embedding in a host renderer (depth in and out, picking, model matrix, host buffers)
+test('test_host', executable('test_host', 'test_host.c', dependencies : [vrc_dep, m_dep], include_directories : inc),
+     suite : 'unit', env : test_env, timeout : 120)
+# host.h through vrc/vrc.hpp against GLM, warnings as errors
+if is_variable('glm_dep') and glm_dep.found()
+  test('host-glm', executable('test_host_glm', 'cpp/test_host_glm.cpp',
+                              dependencies : [vrc_dep, glm_dep],
+                              cpp_args : ['-Wall', '-Wextra', '-Werror'],
+                              override_options : ['cpp_std=c++17']),
+       suite : 'cpp', env : test_env, timeout : 120)
+endif
+# examples/host: a host with its own rasterizer and depth buffer embeds vrc; writes a PNG
+if is_variable('glm_dep') and glm_dep.found()
+  host_example = executable('host_example', '../examples/host/host_example.cpp',
+                            dependencies : [vrc_dep, glm_dep],
+                            cpp_args : ['-Wall', '-Wextra', '-Werror'],
+                            override_options : ['cpp_std=c++17'])
+  test('host-example', host_example, args : [meson.current_build_dir() / 'host-example.png', data_dir],
+       suite : 'cpp', env : test_env, timeout : 600) # the CT head, under ASan too
+endif
+# host.h: the cost of a host buffer against a vrc image (run by hand on a quiet machine:
+# build/tests/bench_host_buffer ../shared/data 512 15)
+executable('bench_host_buffer', 'host/bench_host_buffer.c', dependencies : vrc_dep, include_directories : inc)
+# vrc/vrc.hpp alone, without GLM
+if add_languages('cpp', required : false, native : false)
+  test('headers_hpp', executable('hpp_without_glm', 'host/hpp_without_glm.cpp',
+         cpp_args : ['-DVRC_HPP_GLM=0', '-pedantic', '-Werror', '-Wall', '-Wextra'],
+         override_options : ['cpp_std=c++17'],
+         include_directories : inc_root, dependencies : vrc_dep),
+       suite : 'headers')
+endif

@@ -44,6 +44,7 @@
 mod cache;
 mod camera;
 mod error;
+mod host;
 mod image;
 mod progressive;
 mod tf;
@@ -55,6 +56,7 @@ pub use cache::{
 };
 pub use camera::{Camera, CameraOptions, Projection, View};
 pub use error::{Error, ErrorCode, Result};
+pub use host::{BufferFormat, DepthConvention, DepthRange, HostBuffer, Pick};
 pub use progressive::CompositeState;
 pub use image::{ExrCompression, ExrOptions, ExrPixelType, Image, PngPreset};
 pub use tf::{TfDomain, TfFormat, TfLoadOptions, TransferFunction};
