@@ -50,6 +50,29 @@ def test_render_full_coarse_and_transparent(session):
     assert decode(session.render(clear, view)[0])[..., 3].max() == 0
 
 
+def test_edits_recomposite_only_what_they_touch():
+    """Full frames go through the composite state: a narrow edit composites
+    few rays, and every frame equals a full composite of the same TF."""
+    s = Session(vrc.Volume.phantom("shepp_logan", 48), size=64, coarse_factor=4)
+    view = {"azimuth": 20, "elevation": 10, "zoom": 1}
+    tf = s.preset_state("skin")
+    png, meta = s.render(tf, view)
+    assert meta["rays_composited"] == 64 * 64  # the first frame: every ray
+    cache = s._caches["full"][1]
+    pts = [list(p) for p in tf["points"]]
+    # move the most opaque inner point a little, between its neighbours
+    k = max(range(1, len(pts) - 1), key=lambda i: pts[i][1])
+    pts[k][0] = pts[k][0] + 0.25 * (pts[k + 1][0] - pts[k][0])
+    edited = {"range": tf["range"], "points": pts}
+    png2, meta2 = s.render(edited, view)
+    assert 0 < meta2["rays_composited"] < 64 * 64
+    full = vrc.Image(64, 64)
+    cache.composite(s.tf_from_state(edited), out=full)
+    assert png2 == full.encode_png(preset="fast")
+    _, meta3 = s.render(edited, view)  # the same TF again: nothing to do
+    assert meta3["rays_composited"] == 0
+
+
 def test_latest_slot_drops_older_items():
     slot = LatestSlot()
     for i in range(5):

@@ -89,6 +89,7 @@ class Session:
         self._tf_key = None
         self._tf = None
         self._image = {}
+        self._state = None  # (full cache, its vrc.CompositeState)
         self._lock = threading.Lock()
         self.tf = tf if tf is not None else self.preset_state("grayscale")
 
@@ -200,6 +201,9 @@ class Session:
                                 progress=progress if quality == "full" else None)
         build_ms = (time.perf_counter() - t0) * 1e3
         if have is not None:
+            if self._state is not None and self._state[0] is have[1]:
+                self._state[1].close()  # before its cache goes
+                self._state = None
             have[1].close()
         self._caches[quality] = (key, cache)
         return cache, build_ms
@@ -223,14 +227,24 @@ class Session:
         if light is not None and self.storage == "reflection_cube":
             az, el = np.radians(float(light[0])), np.radians(float(light[1]))
             shading = vrc.Shading(light_direction=(np.cos(el) * np.sin(az), -np.cos(el) * np.cos(az), np.sin(el)))
-        img = self._image.get(cache.shape)
-        if img is None:
-            img = self._image[cache.shape] = vrc.Image(cache.width, cache.height)
         t0 = time.perf_counter()
-        cache.composite(self._tf, out=img, threads=self.threads, shading=shading)
+        rays = None
+        if quality == "full" and shading is None and vrc.has_function("vrc_composite_state_create"):
+            # a TF edit recomposites only the rays it touches (equal, bit for
+            # bit, to a full composite); a new cache starts a new state
+            if self._state is None or self._state[0] is not cache:
+                self._state = (cache, cache.composite_state(threads=self.threads))
+            _, rays = self._state[1].update(self._tf)
+            img = self._state[1].image
+        else:
+            img = self._image.get(cache.shape)
+            if img is None:
+                img = self._image[cache.shape] = vrc.Image(cache.width, cache.height)
+            cache.composite(self._tf, out=img, threads=self.threads, shading=shading)
         t1 = time.perf_counter()
         png = img.encode_png(preset=png_preset)
         t2 = time.perf_counter()
         self.tf, self.view = tf, dict(view)
         return png, {"quality": quality, "width": cache.width, "height": cache.height,
-                     "build_ms": build_ms, "composite_ms": (t1 - t0) * 1e3, "encode_ms": (t2 - t1) * 1e3}
+                     "build_ms": build_ms, "composite_ms": (t1 - t0) * 1e3, "encode_ms": (t2 - t1) * 1e3,
+                     "rays_composited": rays}
