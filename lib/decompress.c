@@ -164,8 +164,12 @@ vrc_result vrc__bunzip2_exact(const char *name, const unsigned char *src, size_t
     unsigned char scratch[4096];
     int ended = 0;
     size_t left = src_size, got = 0;
-    uint64_t out = 0, total = skip + dst_size;
+    uint64_t out = 0, total;
     vrc_result rc = VRC_OK;
+
+    if (!vrc__add_u64(skip, (uint64_t)dst_size, &total))
+        return vrc__error(VRC_ELIMIT, "%s: a skip of %llu bytes before %zu voxel bytes overflows", name,
+                          (unsigned long long)skip, dst_size);
 
     memset(&bs, 0, sizeof bs);
     if (BZ2_bzDecompressInit(&bs, 0, 0) != BZ_OK)
