@@ -444,10 +444,12 @@ static void test_wide_densities(const uint8_t *bytes, size_t size)
     free(b);
 }
 
-/* tests/data/cache-v1.vrcc was saved by vrc 0.1 (cache format 1, recipe in
- * tests/data/make_cache_v1.c): it still loads, mapped and read, and
- * composites to the image of the same cache built now. */
-static void test_format1_file(const fixture *f)
+/* A cache file saved by an older format still loads, mapped and read, and
+ * composites and reads back as the same cache built now (a 16x16 PACKED
+ * view of a 24^3 Shepp-Logan phantom, air 0.05) with `density_bits` of a
+ * `voxel_type` phantom; its stats give that depth and `window`. */
+static void check_older_format(const fixture *f, const char *path, uint32_t format, uint32_t voxel_type,
+                               uint32_t density_bits, const double window[2])
 {
     vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
     vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
@@ -457,31 +459,32 @@ static void test_format1_file(const fixture *f)
     vrc_camera *cam = NULL;
     vrc_cache *fresh = NULL, *old = NULL, *old_read = NULL;
     size_t size = 0;
-    uint8_t *bytes = read_file(format1_path, &size);
+    uint8_t *bytes = read_file(path, &size);
     CHECK(bytes != NULL);
     if (!bytes) {
-        fprintf(stderr, "cannot read the format 1 file '%s'\n", format1_path);
+        fprintf(stderr, "cannot read the format %u file '%s'\n", (unsigned)format, path);
         return;
     }
-    CHECK(get32(bytes + 8) == 1 && get32(bytes + 24) == 264); /* it is a format 1 file */
+    CHECK(get32(bytes + 8) == format);
+    if (format == 1) CHECK(get32(bytes + 24) == 264); /* format 1's header size */
     co.width = 16;
     co.height = 16;
     bo.encoding = VRC_ENCODING_PACKED;
     bo.air_threshold = 0.05;
-    REQUIRE_OK(vrc_volume_create_phantom(&v, VRC_PHANTOM_SHEPP_LOGAN, 24, VRC_VOXEL_U8));
+    bo.density_bits = density_bits;
+    REQUIRE_OK(vrc_volume_create_phantom(&v, VRC_PHANTOM_SHEPP_LOGAN, 24, voxel_type));
     REQUIRE_OK(vrc_camera_orbit(&cam, v, 30, 20, 1, &co));
     REQUIRE_OK(vrc_cache_build(&fresh, v, cam, &bo));
-    CHECK_OK(vrc_cache_load(&old, format1_path, NULL));
+    CHECK_OK(vrc_cache_load(&old, path, NULL));
     lo.flags = VRC_CACHE_LOAD_NO_MMAP;
-    CHECK_OK(vrc_cache_load(&old_read, format1_path, &lo));
+    CHECK_OK(vrc_cache_load(&old_read, path, &lo));
     if (old && old_read) {
         CHECK(has_content(f, old));
         CHECK(same_composites(f, fresh, old));
         CHECK(same_composites(f, fresh, old_read));
         CHECK(same_rays(fresh, old));
         CHECK_OK(vrc_cache_get_stats(&st, old));
-        /* format 1 kept no window: it loads as [0, 0], unknown */
-        CHECK(st.density_bits == 8 && st.window[0] == 0.0 && st.window[1] == 0.0);
+        CHECK(st.density_bits == density_bits && st.window[0] == window[0] && st.window[1] == window[1]);
         CHECK(st.encoding == VRC_ENCODING_PACKED && st.samples > 100);
     }
     vrc_cache_free(old);
@@ -492,53 +495,21 @@ static void test_format1_file(const fixture *f)
     free(bytes);
 }
 
+/* tests/data/cache-v1.vrcc was saved by vrc 0.1 (cache format 1, recipe in
+ * tests/data/make_cache_v1.c). Format 1 kept no window: it loads as
+ * [0, 0], unknown. */
+static void test_format1_file(const fixture *f)
+{
+    static const double unknown[2] = { 0.0, 0.0 };
+    check_older_format(f, format1_path, 1, VRC_VOXEL_U8, 8, unknown);
+}
+
 /* tests/data/cache-v2-12bit.vrcc was saved by the format 2 code (recipe
- * in tests/data/make_cache_v2.c: a 12-bit PACKED cache): it still loads,
- * mapped and read, and composites to the image of the same cache built now,
- * with its depth and window. */
+ * in tests/data/make_cache_v2.c: a 12-bit PACKED cache of a u16 phantom). */
 static void test_format2_file(const fixture *f)
 {
-    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
-    vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
-    vrc_cache_load_options lo = VRC_CACHE_LOAD_OPTIONS_INIT;
-    vrc_cache_stats st = VRC_CACHE_STATS_INIT;
-    vrc_volume *v = NULL;
-    vrc_camera *cam = NULL;
-    vrc_cache *fresh = NULL, *old = NULL, *old_read = NULL;
-    size_t size = 0;
-    uint8_t *bytes = read_file(format2_path, &size);
-    CHECK(bytes != NULL);
-    if (!bytes) {
-        fprintf(stderr, "cannot read the format 2 file '%s'\n", format2_path);
-        return;
-    }
-    CHECK(get32(bytes + 8) == 2); /* it is a format 2 file */
-    co.width = 16;
-    co.height = 16;
-    bo.encoding = VRC_ENCODING_PACKED;
-    bo.air_threshold = 0.05;
-    bo.density_bits = 12;
-    REQUIRE_OK(vrc_volume_create_phantom(&v, VRC_PHANTOM_SHEPP_LOGAN, 24, VRC_VOXEL_U16));
-    REQUIRE_OK(vrc_camera_orbit(&cam, v, 30, 20, 1, &co));
-    REQUIRE_OK(vrc_cache_build(&fresh, v, cam, &bo));
-    CHECK_OK(vrc_cache_load(&old, format2_path, NULL));
-    lo.flags = VRC_CACHE_LOAD_NO_MMAP;
-    CHECK_OK(vrc_cache_load(&old_read, format2_path, &lo));
-    if (old && old_read) {
-        CHECK(has_content(f, old));
-        CHECK(same_composites(f, fresh, old));
-        CHECK(same_composites(f, fresh, old_read));
-        CHECK(same_rays(fresh, old));
-        CHECK_OK(vrc_cache_get_stats(&st, old));
-        CHECK(st.density_bits == 12 && st.window[0] == 0.0 && st.window[1] == 65535.0);
-        CHECK(st.encoding == VRC_ENCODING_PACKED && st.samples > 100);
-    }
-    vrc_cache_free(old);
-    vrc_cache_free(old_read);
-    vrc_cache_free(fresh);
-    vrc_camera_free(cam);
-    vrc_volume_free(v);
-    free(bytes);
+    static const double u16_window[2] = { 0.0, 65535.0 };
+    check_older_format(f, format2_path, 2, VRC_VOXEL_U16, 12, u16_window);
 }
 
 /* vrc_cache_stats version 1 callers (the struct without the window) get
