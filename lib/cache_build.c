@@ -6,6 +6,7 @@
  * thread count. */
 #include "internal.h"
 #include "cache_estimate.h"
+#include "gradient_classify.h"
 #include "sampling.h"
 
 #include <math.h>
@@ -19,6 +20,7 @@ typedef struct row_chunk {
     float *ray_t0;         /* [width] */
     void *density;         /* uint8_t at 8 bits, uint16_t at 12 and 16 */
     uint8_t *shade;
+    uint8_t *gmag;         /* VRC_BUILD_GRADIENT_MAGNITUDE: a code per sample */
     vrc__run *runs;
     size_t n_samples, cap_samples;
     size_t n_runs, cap_runs;
@@ -37,6 +39,8 @@ typedef struct build_job {
     const vrc__store *store;
     vrc__store_params store_params;
     int shade_now;         /* records made during the build (not lazy) */
+    int gmag;              /* gradient magnitudes stored (always at build) */
+    float gmag_scale;      /* 255 / gmax (gradient_classify.h) */
     int wide;              /* 12 or 16 density bits: uint16_t densities */
     size_t density_bytes;  /* 1 or 2 */
     uint32_t max_q;        /* the highest level: 2^density_bits - 1 */
@@ -57,6 +61,7 @@ static void chunk_free(row_chunk *c)
     free(c->ray_t0);
     free(c->density);
     free(c->shade);
+    free(c->gmag);
     free(c->runs);
     memset(c, 0, sizeof *c);
 }
@@ -79,7 +84,7 @@ static vrc_result grow_samples(build_job *job, row_chunk *c, size_t need)
     void *d;
     vrc_result rc;
     while (cap < need) cap *= 2;
-    rc = charge(job, (cap - c->cap_samples) * (job->density_bytes + bps));
+    rc = charge(job, (cap - c->cap_samples) * (job->density_bytes + bps + (job->gmag ? 1 : 0)));
     if (rc != VRC_OK) return rc;
     d = vrc__realloc_array(c->density, cap, job->density_bytes);
     if (!d) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
@@ -88,6 +93,11 @@ static vrc_result grow_samples(build_job *job, row_chunk *c, size_t need)
         s = (uint8_t *)vrc__realloc_array(c->shade, cap, bps);
         if (!s) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
         c->shade = s;
+    }
+    if (job->gmag) {
+        uint8_t *g = (uint8_t *)vrc__realloc_array(c->gmag, cap, 1);
+        if (!g) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
+        c->gmag = g;
     }
     c->cap_samples = cap;
     return VRC_OK;
@@ -137,7 +147,8 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
         rc = grow_samples(job, c, c->n_samples + ray.n);
         if (rc != VRC_OK) return rc;
     }
-    if (job->shade_now && sc->cap < ray.n) {
+    const int grads = job->shade_now || job->gmag; /* the gradients of the stored samples are needed */
+    if (grads && sc->cap < ray.n) {
         float *g = (float *)vrc__realloc_array(sc->grads, ray.n, 3 * sizeof(float));
         vrc__cell *cells;
         if (g) sc->grads = g;
@@ -179,12 +190,16 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
         c->runs[c->n_runs - 1].count++;
         if (job->wide) ((uint16_t *)c->density)[first + stored] = (uint16_t)q;
         else ((uint8_t *)c->density)[first + stored] = (uint8_t)q;
-        if (job->shade_now) sc->cells[stored] = cl;
+        if (grads) sc->cells[stored] = cl;
         stored++;
     }
     /* the gradients of the stored samples, in a pass of their own that
      * fetches the differences a few samples ahead */
-    if (job->shade_now) shade_cells(job, sc, stored, &memo);
+    if (grads) shade_cells(job, sc, stored, &memo);
+    if (job->gmag) {
+        uint32_t m;
+        for (m = 0; m < stored; m++) c->gmag[first + m] = vrc__gmag_code(sc->grads + 3 * m, job->gmag_scale);
+    }
     if (job->shade_now && stored) /* a row's first rays may have no arrays yet: no NULL + 0 */
         job->store->encode(&job->store_params, sc->grads, stored, c->shade + first * job->store->bytes_per_sample);
     c->n_samples += stored;
@@ -258,9 +273,10 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
     cache->shade = bps ? (uint8_t *)(job->shade_now ? vrc__malloc_array((size_t)ns, bps)
                                                     : vrc__calloc((size_t)ns, bps))
                        : NULL;
+    cache->gmag = job->gmag ? (uint8_t *)vrc__malloc((size_t)ns ? (size_t)ns : 1) : NULL;
     if (!cache->ray_sample || !cache->ray_run || !cache->ray_t0 || !cache->runs ||
         !(job->wide ? (void *)cache->density16 : (void *)cache->density) ||
-        (bps && !cache->shade))
+        (bps && !cache->shade) || (job->gmag && !cache->gmag))
         return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory for %llu samples",
                           (unsigned long long)ns);
     ns = 0;
@@ -271,6 +287,7 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
         if (c->n_samples && job->wide) memcpy(cache->density16 + ns, c->density, c->n_samples * db);
         else if (c->n_samples) memcpy(cache->density + ns, c->density, c->n_samples * db);
         if (chunk_bps && c->n_samples) memcpy(cache->shade + ns * bps, c->shade, c->n_samples * bps);
+        if (job->gmag && c->n_samples) memcpy(cache->gmag + ns, c->gmag, c->n_samples);
         if (c->n_runs) memcpy(cache->runs + nr, c->runs, c->n_runs * sizeof(vrc__run));
         memcpy(cache->ray_t0 + r, c->ray_t0, (size_t)cache->width * sizeof(float));
         for (x = 0; x < cache->width; x++, r++) {
@@ -335,6 +352,7 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     vrc__light_setup(&job.store_params.light, &params.shading, camera->forward);
     job.store_params.cube_resolution = params.cube_resolution;
     job.shade_now = job.store->bytes_per_sample && !(params.flags & VRC_BUILD_LAZY_SHADING);
+    job.gmag = (params.flags & VRC_BUILD_GRADIENT_MAGNITUDE) != 0;
     job.wide = vrc__wide_density(params.density_bits);
     job.density_bytes = job.wide ? 2 : 1;
     job.max_q = (1u << params.density_bits) - 1;
@@ -342,7 +360,11 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     job.block_max = vrc__volume_block_max(volume);
     job.air_bound = vrc__air_density_bound(params.air_q, job.max_q);
     /* a lazily shaded cache shades from them at its first composites */
-    job.diffs = job.store->bytes_per_sample ? vrc__volume_differences(volume, params.threads) : NULL;
+    job.diffs = job.store->bytes_per_sample || job.gmag ? vrc__volume_differences(volume, params.threads) : NULL;
+    if (job.gmag) {
+        cache->gmag_max = vrc__volume_gradient_max(volume, params.threads);
+        job.gmag_scale = vrc__gmag_scale(cache->gmag_max);
+    }
     job.rows = (row_chunk *)vrc__calloc((size_t)camera->height, sizeof(row_chunk));
     job.scratch = (scratch *)vrc__calloc((size_t)params.threads, sizeof(scratch));
     if (!job.rows || !job.scratch) {
@@ -426,6 +448,7 @@ void vrc_cache_free(vrc_cache *cache)
     free(cache->segment_range);
     free(cache->segment_range16);
     free(cache->segment_state);
+    free(cache->gmag); /* owned, also when the rest is mapped */
     vrc_volume_free(cache->volume);
     if (cache->mapping) { /* cache_file.c: the arrays point into a mapped file */
         munmap(cache->mapping, cache->mapping_size);
@@ -482,6 +505,7 @@ static uint64_t cache_bytes(const vrc_cache *c)
     if (c->segment_range) bytes += range_values;
     if (c->segment_range16) bytes += range_values * sizeof(uint16_t);
     if (c->segment_state) bytes += c->n_segments;
+    if (c->gmag) bytes += c->n_samples;
     if (c->packed) bytes += c->packed_bytes + (rays + 1) * sizeof(uint64_t);
     return bytes;
 }

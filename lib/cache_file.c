@@ -56,6 +56,14 @@ enum {
     SEC_KNOWN      = 11
 };
 
+/* gradient.h: optional sections (not required: a loader that does not know
+ * them loads the cache without gradient magnitudes), outside the known ids
+ * above and read apart from them (load_gmag). */
+enum {
+    SEC_GMAG_MAX = 0x100, /* f64: the magnitude of code 255 */
+    SEC_GMAG     = 0x101  /* u8 [n_samples]: a magnitude code per sample */
+};
+
 static const char *const section_names[SEC_KNOWN + 1] = { "?", "ray_sample", "ray_run", "runs", "ray_t0",
                                                           "density", "shade", "segments", "ray_byte",
                                                           "stream", "density16", "segments16" };
@@ -207,7 +215,7 @@ static void put_fields(uint8_t *h, const vrc_cache *c, uint64_t file_bytes)
     wr_i32(h + 44, c->height);
     wr_u32(h + 48, c->storage);
     wr_u32(h + 52, c->encoding);
-    wr_u32(h + 56, c->flags);
+    wr_u32(h + 56, c->flags & ~(uint32_t)VRC_BUILD_GRADIENT_MAGNITUDE); /* said by the gmag sections */
     wr_u32(h + 60, c->density_bits);
     wr_u32(h + 64, c->cube_resolution);
     wr_u32(h + 68, c->air_q);
@@ -322,7 +330,8 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
 {
     static const vrc_cache_save_options defaults = VRC_CACHE_SAVE_OPTIONS_INIT;
     const vrc__store *store;
-    plan_section sec[SEC_KNOWN];
+    plan_section sec[SEC_KNOWN + 2];
+    double gmag_max;
     uint8_t *header;
     uint32_t n_sec = 0, i, header_bytes;
     uint64_t rays, pos;
@@ -374,6 +383,11 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
         PLAN(SEC_STREAM, cache->packed, cache->packed_bytes, 1);
     }
     if (cache->shade) PLAN(SEC_SHADE, cache->shade, cache->n_samples * store->bytes_per_sample, 1);
+    gmag_max = (double)cache->gmag_max;
+    if (cache->gmag) {
+        PLAN(SEC_GMAG_MAX, &gmag_max, 8, 8);
+        PLAN(SEC_GMAG, cache->gmag, cache->n_samples, 1);
+    }
 #undef PLAN
 
     header_bytes = PREAMBLE_BYTES + FIELDS_V2_BYTES + n_sec * SECTION_ENTRY_BYTES;
@@ -411,7 +425,7 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
         for (i = 0; i < n_sec; i++) {
             uint8_t *e = header + PREAMBLE_BYTES + FIELDS_V2_BYTES + i * SECTION_ENTRY_BYTES;
             wr_u32(e, sec[i].id);
-            wr_u32(e + 4, SECTION_REQUIRED);
+            wr_u32(e + 4, sec[i].id >= SEC_GMAG_MAX ? 0 : SECTION_REQUIRED);
             wr_u64(e + 8, sec[i].offset);
             wr_u64(e + 16, sec[i].size);
             wr_u32(e + 24, sec[i].crc);
@@ -752,6 +766,40 @@ static vrc_result resolve_load_options(load_params *p, const vrc_cache_load_opti
     return VRC_OK;
 }
 
+/* gradient.h: the optional gradient-magnitude sections, into owned memory
+ * (also when the rest is mapped): both or neither, of the right sizes. */
+static vrc_result load_gmag(vrc_cache *c, const uint8_t *table, uint32_t n_sec, const source *src)
+{
+    uint64_t off[2] = { 0, 0 }, size[2] = { 0, 0 };
+    int seen[2] = { 0, 0 };
+    uint8_t raw[8];
+    double gmax;
+    uint32_t i;
+    vrc_result rc;
+    for (i = 0; i < n_sec; i++) {
+        const uint8_t *e = table + i * SECTION_ENTRY_BYTES;
+        uint32_t id = rd_u32(e);
+        if (id != SEC_GMAG_MAX && id != SEC_GMAG) continue;
+        if (seen[id - SEC_GMAG_MAX]) FAIL("vrc_cache_load: '%s': a gradient magnitude section appears twice", src->name);
+        seen[id - SEC_GMAG_MAX] = 1;
+        off[id - SEC_GMAG_MAX] = rd_u64(e + 8);
+        size[id - SEC_GMAG_MAX] = rd_u64(e + 16);
+    }
+    if (!seen[0] && !seen[1]) return VRC_OK;
+    if (!seen[0] || !seen[1] || size[0] != 8 || size[1] != c->n_samples)
+        FAIL("vrc_cache_load: '%s': the gradient magnitude sections are incomplete or of the wrong size", src->name);
+    if ((rc = read_at(src, off[0], raw, 8)) != VRC_OK) return rc;
+    gmax = rd_f64(raw);
+    if (!(gmax >= 0.0 && gmax < 1e30))
+        FAIL("vrc_cache_load: '%s': gradient magnitude scale %g", src->name, gmax);
+    c->gmag = (uint8_t *)vrc__malloc((size_t)c->n_samples ? (size_t)c->n_samples : 1);
+    if (!c->gmag) return vrc__error(VRC_ENOMEM, "vrc_cache_load: out of memory for the gradient magnitudes");
+    if ((rc = read_at(src, off[1], c->gmag, (size_t)c->n_samples)) != VRC_OK) return rc;
+    c->gmag_max = (float)gmax;
+    c->flags |= VRC_BUILD_GRADIENT_MAGNITUDE;
+    return VRC_OK;
+}
+
 /* Load from `src`. With `mapping` (memory source on a little-endian host),
  * the cache takes the mapping over, unmapping it on failure, and its arrays
  * point into it; otherwise they are read into memory of their own. */
@@ -827,6 +875,7 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     CHECK(parse_fields(c, header, version, fields_bytes, src));
     CHECK(parse_sections(info, header + PREAMBLE_BYTES + fields_bytes, n_sec, header_bytes, src));
     CHECK(check_gaps(header + PREAMBLE_BYTES + fields_bytes, n_sec, header_bytes, src, verify));
+    CHECK(load_gmag(c, header + PREAMBLE_BYTES + fields_bytes, n_sec, src));
     free(header);
     header = NULL;
 

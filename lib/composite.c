@@ -1,6 +1,7 @@
 /* lib/composite.c - colour a cache through a TF and composite its rays. */
 #include "internal.h"
 #include "composite_step.h"
+#include "gradient_classify.h"
 #include "segments.h"
 
 #include <pthread.h>
@@ -114,6 +115,10 @@ vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vr
     vrc__levels lv;
     vrc_result rc = vrc__composite_params_resolve(params, opts, cache->width, cache->height);
     if (rc != VRC_OK) return rc;
+    /* gradient opacity: only vrc_composite's own loop (composite_gm.c) applies it */
+    if (tf->n_gop || (params->tf2 && params->tf2->n_gop))
+        return vrc__error(VRC_EUNSUPPORTED, "this composite path does not apply gradient opacity (vrc_composite "
+                          "and vrc_render_direct do, with one TF and no depth out)");
     /* the cube shades with the composite's light; the rest with the build's */
     vrc__light_setup(&light, params->has_shading ? &params->shading : &cache->shading, cache->camera.forward);
     if (cache->window[0] == cache->window[1] &&
@@ -154,6 +159,7 @@ vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf 
     VRC__CHECK_ARG(image != NULL, "image");
     VRC__CHECK_ARG(cache != NULL, "cache");
     VRC__CHECK_ARG(tf != NULL, "tf");
+    if (tf->n_gop) return vrc__composite_gm(image, cache, tf, NULL, opts); /* gradient.h */
     if (image->width != cache->width || image->height != cache->height)
         return vrc__error(VRC_EMISMATCH, "vrc_composite: image is %dx%d but the cache is %dx%d",
                           (int)image->width, (int)image->height, (int)cache->width, (int)cache->height);

@@ -115,6 +115,10 @@ struct vrc_volume {
         int oriented, diagonal;
         double spacing[3], min_spacing, axis_scale[3], dir[9], inv[9], center[3];
     } base;
+    /* gradient_magnitude.c: the largest gradient magnitude at the voxels,
+     * made on first need under derived_lock (gradient_max_done: atomic) */
+    float gradient_max;
+    int gradient_max_done;
 };
 
 vrc_volume *vrc__volume_retain(const vrc_volume *volume);
@@ -224,6 +228,8 @@ struct vrc_tf {
     float *rgba; /* straight colour, opacity per unit length */
     uint32_t domain;  /* VRC_TF_DOMAIN_RELATIVE or VRC_TF_DOMAIN_VOXEL */
     double range[2];  /* VOXEL: the voxel values of entries 0 and entries - 1 */
+    float *gop;       /* gradient opacity points (x, a), or NULL (gradient_opacity.c) */
+    size_t n_gop;
 };
 
 /* How a composite's (or direct render's) density levels map to voxel
@@ -373,6 +379,10 @@ struct vrc_cache {
      * this read-only mapping, which vrc_cache_free unmaps (NULL: owned arrays) */
     void *mapping;
     size_t mapping_size;
+    /* VRC_BUILD_GRADIENT_MAGNITUDE (gradient_magnitude.c): a code per
+     * sample, in sample order whatever the encoding, and its scale */
+    uint8_t *gmag;          /* [n_samples], or NULL */
+    float gmag_max;         /* the magnitude of code 255 */
 };
 
 /* What the stores need to encode records: the build's light, the cube. */
@@ -405,6 +415,9 @@ typedef struct vrc__composite_job {
      * visits, and the bins of [lo, hi] of the segments it skips. */
     uint64_t *ray_mask;
     uint32_t mask_shift;
+    /* gradient_classify.h: gradient opacity or a 2D TF (the stores then
+     * run composite_loop_gm.h), else NULL */
+    const struct vrc__gm_tables *gm;
 } vrc__composite_job;
 
 /* A shading store: how records are encoded at build and read at composite. */

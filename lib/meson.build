@@ -37,6 +37,8 @@ lib_sources += files('composite_select.c', 'composite_state.c', 'composite_progr
 lib_sources += files('volume_file.c', 'volume_read.c', 'decompress.c', 'volume_nrrd.c', 'volume_metaimage.c', 'volume_raw.c',
                       'volume_data_file.c', 'tf_file.c', 'tf_points.c', 'tf_text.c', 'tf_json.c', 'tf_json_limits.c',
                       'tf_xml.c', 'tf_slicer.c', 'tf_presets.c')
+# gradient.h: gradient magnitude, gradient opacity, 2D TFs (issue 11)
+lib_sources += files('gradient_magnitude.c', 'gradient_opacity.c', 'tf2d.c', 'tf2d_json.c', 'composite_gm.c')
 
 lib_c_args = ['-DVRC_BUILDING_LIBRARY', '-D_POSIX_C_SOURCE=200809L']
 lib_deps = [m_dep, thread_dep]

@@ -107,7 +107,7 @@ vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_opt
     if (rc != VRC_OK) return rc;
     memset(out, 0, sizeof *out);
 
-    if (opts->flags & ~(uint32_t)VRC_BUILD_LAZY_SHADING)
+    if (opts->flags & ~(uint32_t)(VRC_BUILD_LAZY_SHADING | VRC_BUILD_GRADIENT_MAGNITUDE))
         return vrc__error(VRC_EINVAL, "vrc_build_options: unknown flags 0x%x", (unsigned)opts->flags);
     out->flags = opts->flags;
 

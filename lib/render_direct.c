@@ -3,6 +3,7 @@
  * classified before they are shaded, as a good raycaster does. */
 #include "internal.h"
 #include "composite_step.h"
+#include "gradient_classify.h"
 #include "sampling.h"
 
 #include <string.h>
@@ -15,6 +16,8 @@ typedef struct direct_job {
     const vrc__store *store;
     vrc__store_params store_params;
     const vrc__tables *tables;
+    const vrc__gm_tables *gm;  /* gradient.h: classified by density and gradient magnitude, or NULL */
+    float gmag_scale;          /* 255 / gmax */
     const vrc__depth_image *depth_in;  /* host.h: rays cut at the host's depth */
     const vrc__depth_image *depth_out; /* host.h: where opacity reaches the threshold */
     int post;                 /* VRC_MIX_POST: two accumulators */
@@ -72,7 +75,7 @@ static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
         double p[3];
         vrc__cell cl;
         const float *e, *e2;
-        float d = 1.0f, s = 0.0f;
+        float d = 1.0f, s = 0.0f, gm_e[4];
         uint32_t q;
         vrc__ray_point(&ray, k, p);
         vrc__cell_at(v, p, &cl);
@@ -85,6 +88,13 @@ static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
         if (q <= job->air_q) continue;
         e = lut + 4 * (size_t)q;
         e2 = job->post ? lut2 + 4 * (size_t)q : e;
+        if (job->gm) { /* as composite_loop_gm.h: by level and magnitude code (one TF) */
+            float g[3];
+            if (job->tables->visible_below[q + 1] == job->tables->visible_below[q]) continue;
+            vrc__cell_gradient(v, job->diffs, &cl, &memo, g);
+            e = e2 = vrc__gm_entry(job->gm, lut, q, vrc__gmag_code(g, job->gmag_scale), gm_e, job->gm->twod);
+            if (!e) continue;
+        }
         /* classified transparent: no need to shade */
         if (e[3] == 0.0f && (!job->post || e2[3] == 0.0f)) continue;
         if (shaded) direct_terms(job, &cl, &memo, &d, &s);
@@ -131,6 +141,17 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
                              const vrc_tf *tf, const vrc_build_options *build_opts,
                              const vrc_composite_options *opts)
 {
+    VRC__CHECK_ARG(tf != NULL, "tf");
+    return vrc__render_direct_any(image, volume, camera, tf, NULL, build_opts, opts);
+}
+
+vrc_result vrc__render_direct_any(vrc_image *image, const vrc_volume *volume, const vrc_camera *camera,
+                                  const vrc_tf *tf, const vrc_tf2d *tf2d, const vrc_build_options *build_opts,
+                                  const vrc_composite_options *opts)
+{
+    vrc__gm_tables gt;
+    vrc_tf plain;
+    float gmax = 0.0f;
     vrc__build_params bp;
     vrc__composite_params cp;
     vrc__tables tables;
@@ -142,7 +163,6 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     VRC__CHECK_ARG(image != NULL, "image");
     VRC__CHECK_ARG(volume != NULL, "volume");
     VRC__CHECK_ARG(camera != NULL, "camera");
-    VRC__CHECK_ARG(tf != NULL, "tf");
     if (image->width != camera->width || image->height != camera->height)
         return vrc__error(VRC_EMISMATCH, "vrc_render_direct: image is %dx%d but the camera is %dx%d",
                           (int)image->width, (int)image->height, (int)camera->width, (int)camera->height);
@@ -151,6 +171,13 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     rc = vrc__composite_params_resolve(&cp, opts, camera->width, camera->height);
     if (rc == VRC_OK) rc = vrc__depth_check(&bp.depth_in, camera, 1, "vrc_render_direct");
     if (rc == VRC_OK) rc = vrc__depth_check(&cp.depth_out, camera, 0, "vrc_render_direct");
+    if (rc == VRC_OK && (tf2d || tf->n_gop)) { /* gradient.h */
+        rc = vrc__gm_check_options(&cp, "vrc_render_direct");
+        if (rc == VRC_OK && !(bp.flags & VRC_BUILD_GRADIENT_MAGNITUDE))
+            rc = vrc__error(VRC_EMISMATCH, "vrc_render_direct: gradient opacity and 2D TFs need "
+                            "VRC_BUILD_GRADIENT_MAGNITUDE in the build options, as the cache would");
+        if (rc == VRC_OK) gmax = vrc__volume_gradient_max(volume, cp.threads);
+    }
     if (rc != VRC_OK) return rc;
     /* as vrc_composite: the cube shades with the composite's light */
     vrc__light_setup(&cube_light, cp.has_shading ? &cp.shading : &bp.shading, camera->forward);
@@ -159,8 +186,22 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     lv.air_q = bp.air_q;
     lv.window[0] = volume->window[0];
     lv.window[1] = volume->window[1];
-    rc = vrc__tables_make(&tables, &cp, tf, bp.step, &lv, bp.storage, bp.cube_resolution, &cube_light);
+    /* the scalar TF without its gradient function (a 2D TF: none) */
+    plain = tf ? *tf : *vrc__tf_transparent();
+    plain.gop = NULL;
+    plain.n_gop = 0;
+    rc = vrc__tables_make(&tables, &cp, &plain, bp.step, &lv, bp.storage, bp.cube_resolution, &cube_light);
     if (rc != VRC_OK) return rc;
+    memset(&gt, 0, sizeof gt);
+    if (tf2d) rc = vrc__gm_tables_2d(&gt, tf2d, bp.step, &lv, gmax);
+    else if (tf->n_gop) rc = vrc__gm_tables_gop(&gt, tf, &lv, gmax);
+    if (rc == VRC_OK && tf2d) { /* the levels visible at some magnitude */
+        memcpy(tables.visible_below, gt.visible_below, ((size_t)lv.levels + 1) * sizeof(uint32_t));
+    }
+    if (rc != VRC_OK) {
+        vrc__tables_free(&tables);
+        return rc;
+    }
 
     memset(&job, 0, sizeof job);
     job.volume = volume;
@@ -169,6 +210,8 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     vrc__light_setup(&job.store_params.light, &bp.shading, camera->forward);
     job.store_params.cube_resolution = bp.cube_resolution;
     job.tables = &tables;
+    job.gm = tf2d || tf->n_gop ? &gt : NULL;
+    job.gmag_scale = vrc__gmag_scale(gmax);
     job.depth_in = &bp.depth_in;
     job.depth_out = &cp.depth_out;
     job.post = cp.mix == VRC_MIX_POST;
@@ -181,7 +224,7 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     /* the same kept data as the build, so the same samples at its speed */
     job.block_max = vrc__volume_block_max(volume);
     job.air_bound = vrc__air_density_bound(job.air_q, job.max_q);
-    job.diffs = job.store->bytes_per_sample ? vrc__volume_differences(volume, cp.threads) : NULL;
+    job.diffs = job.store->bytes_per_sample || job.gm ? vrc__volume_differences(volume, cp.threads) : NULL;
     job.x0 = cp.rect[0];
     job.x1 = cp.rect[0] + cp.rect[2];
     job.y0 = cp.rect[1];
@@ -191,6 +234,7 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     rc = vrc__parallel_for(cp.threads, ((size_t)cp.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS, direct_band,
                            &job, bp.progress, bp.progress_payload);
     vrc__tables_free(&tables);
+    vrc__gm_tables_free(&gt);
     if (rc != VRC_OK) return rc;
     vrc__clear_error();
     return VRC_OK;

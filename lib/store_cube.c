@@ -74,7 +74,15 @@ void vrc__cube_fill(float *cube, uint32_t res, const vrc__light *light)
         (s) = t_[1];                                                       \
     } while (0)
 #include "composite_loop.h"
+#include "composite_loop_gm.h"
+
+/* gradient opacity or a 2D TF take their own loop (composite_loop_gm.h) */
+static void store_rows(const vrc__composite_job *job, int32_t y0, int32_t y1)
+{
+    if (job->gm) composite_rows_gm(job, y0, y1);
+    else composite_rows_dispatch(job, y0, y1);
+}
 
 const vrc__store vrc__store_cube = {
-    VRC_STORAGE_REFLECTION_CUBE, 2, 1, { 16, 0 }, cube_encode, composite_rows_dispatch
+    VRC_STORAGE_REFLECTION_CUBE, 2, 1, { 16, 0 }, cube_encode, store_rows
 };

@@ -3,8 +3,16 @@
 
 #define VRC__STORE_RECORD_BYTES 0
 #include "composite_loop.h"
+#include "composite_loop_gm.h"
 
-const vrc__store vrc__store_none = { VRC_STORAGE_NONE, 0, 0, { 0, 0 }, NULL, composite_rows_dispatch };
+/* gradient opacity or a 2D TF take their own loop (composite_loop_gm.h) */
+static void store_rows(const vrc__composite_job *job, int32_t y0, int32_t y1)
+{
+    if (job->gm) composite_rows_gm(job, y0, y1);
+    else composite_rows_dispatch(job, y0, y1);
+}
+
+const vrc__store vrc__store_none = { VRC_STORAGE_NONE, 0, 0, { 0, 0 }, NULL, store_rows };
 
 const vrc__store *vrc__store_for(uint32_t kind)
 {

@@ -22,7 +22,15 @@ static void preshade_encode(const vrc__store_params *params, const float *grads,
         (s) = vrc__unit_from_byte[(sg).field[1][(j) * (sg).field_stride[1]]];  \
     } while (0)
 #include "composite_loop.h"
+#include "composite_loop_gm.h"
+
+/* gradient opacity or a 2D TF take their own loop (composite_loop_gm.h) */
+static void store_rows(const vrc__composite_job *job, int32_t y0, int32_t y1)
+{
+    if (job->gm) composite_rows_gm(job, y0, y1);
+    else composite_rows_dispatch(job, y0, y1);
+}
 
 const vrc__store vrc__store_preshade = {
-    VRC_STORAGE_PRESHADE, 2, 2, { 8, 8 }, preshade_encode, composite_rows_dispatch
+    VRC_STORAGE_PRESHADE, 2, 2, { 8, 8 }, preshade_encode, store_rows
 };

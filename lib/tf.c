@@ -1,5 +1,6 @@
 /* lib/tf.c - transfer-function tables, control points, opacity correction. */
 #include "internal.h"
+#include "gradient_classify.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -110,6 +111,7 @@ vrc_result vrc_tf_from_points(vrc_tf **out, const float *color_xrgb, size_t n_co
 void vrc_tf_free(vrc_tf *tf)
 {
     if (!tf) return;
+    free(tf->gop);
     free(tf->rgba);
     free(tf);
 }
@@ -124,7 +126,9 @@ const float *vrc_tf_table(const vrc_tf *tf)
     return tf ? tf->rgba : NULL;
 }
 
-static float corrected_alpha(float a, double step)
+#define corrected_alpha vrc__corrected_alpha
+
+float vrc__corrected_alpha(float a, double step)
 {
     if (a >= 1.0f) return 1.0f;
     return (float)(1.0 - pow(1.0 - (double)a, step));
@@ -175,20 +179,30 @@ vrc_result vrc_tf_with_domain(vrc_tf **out, const vrc_tf *tf, uint32_t domain, c
         (*out)->range[0] = range[0];
         (*out)->range[1] = range[1];
     }
-    return VRC_OK;
+    rc = vrc__tf_copy_gop(*out, tf); /* gradient opacity travels with the TF */
+    if (rc != VRC_OK) {
+        vrc_tf_free(*out);
+        *out = NULL;
+    }
+    return rc;
 }
 
 /* The entry a level looks up. Relative: the level's density picks the
  * entry directly. Voxel: the level's voxel value is placed in the TF's
  * range (clamped: end entries hold outside it). Both round half up. */
+size_t vrc__level_entry(size_t entries, uint32_t domain, const double range[2], const vrc__levels *lv, uint32_t q)
+{
+    double last = (double)(entries - 1), d = (double)q / (double)(lv->levels - 1), t;
+    if (domain != VRC_TF_DOMAIN_VOXEL) return (size_t)floor((double)q * last / (double)(lv->levels - 1) + 0.5);
+    t = (lv->window[0] + d * (lv->window[1] - lv->window[0]) - range[0]) / (range[1] - range[0]);
+    if (!(t > 0.0)) return 0; /* also NaN, from an unknown (empty) window */
+    if (t >= 1.0) return entries - 1;
+    return (size_t)floor(t * last + 0.5);
+}
+
 static size_t entry_of_level(const vrc_tf *tf, const vrc__levels *lv, uint32_t q)
 {
-    double last = (double)(tf->entries - 1), d = (double)q / (double)(lv->levels - 1), t;
-    if (tf->domain != VRC_TF_DOMAIN_VOXEL) return (size_t)floor((double)q * last / (double)(lv->levels - 1) + 0.5);
-    t = (lv->window[0] + d * (lv->window[1] - lv->window[0]) - tf->range[0]) / (tf->range[1] - tf->range[0]);
-    if (!(t > 0.0)) return 0; /* also NaN, from an unknown (empty) window */
-    if (t >= 1.0) return tf->entries - 1;
-    return (size_t)floor(t * last + 0.5);
+    return vrc__level_entry(tf->entries, tf->domain, tf->range, lv, q);
 }
 
 void vrc__tf_classify(const vrc_tf *tf, double step, const vrc__levels *lv, float *lut)

@@ -10,7 +10,7 @@ vrc_result vrc__tf_parse_text(vrc__tfpts *p, const char *text, size_t len);
 /* tf_slicer.c: a Slicer .vp file. */
 vrc_result vrc__tf_parse_slicer(vrc__tfpts *p, const char *text, size_t len);
 /* tf_slicer.c: one function "count v1 v2 ..." (a presets.xml attribute):
- * `which` 0 = scalar opacity (x, a), 1 = gradient opacity (ignored),
+ * `which` 0 = scalar opacity (x, a), 1 = gradient opacity (x, a),
  * 2 = colour (x, r, g, b); `what` names it in messages. */
 vrc_result vrc__tf_slicer_function(vrc__tfpts *p, const char *text, int which, const char *what);
 /* tf_json.c: vrc JSON, ParaView presets, Slicer .vp.json; `format` 0 lets

@@ -1,6 +1,7 @@
 /* lib/tf_points.c - control points as the transfer-function readers
  * collect them, and their sampling into a table (see tf_points.h). */
 #include "tf_points.h"
+#include "gradient_classify.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -17,7 +18,8 @@ void vrc__tfpts_free(vrc__tfpts *p)
 {
     free(p->color);
     free(p->alpha);
-    p->color = p->alpha = NULL;
+    free(p->gop);
+    p->color = p->alpha = p->gop = NULL;
 }
 
 static vrc_result check_unit(const vrc__tfpts *p, double *v, const char *what, const char *where)
@@ -70,6 +72,25 @@ vrc_result vrc__tfpts_alpha(vrc__tfpts *p, double x, double a, const char *where
     if ((rc = check_unit(p, &a, "opacity", where)) != VRC_OK) return rc;
     if ((rc = grow(p, &p->alpha, &p->cap_alpha, p->n_alpha, 2)) != VRC_OK) return rc;
     e = p->alpha + 2 * p->n_alpha++;
+    e[0] = x;
+    e[1] = a;
+    return VRC_OK;
+}
+
+vrc_result vrc__tfpts_gradient(vrc__tfpts *p, double x, double a, const char *where)
+{
+    vrc_result rc;
+    double *e;
+    if (!(x >= 0.0 && x < 1e30))
+        return vrc__error(VRC_EFORMAT, "%s: %s: the gradient magnitude %g must be >= 0 and finite", p->name, where, x);
+    if (p->n_gop && x < p->gop[2 * p->n_gop - 2])
+        return vrc__error(VRC_EFORMAT, "%s: %s: gradient magnitude %g is before the previous point's", p->name, where, x);
+    if (p->n_gop == VRC_GRADIENT_OPACITY_MAX_POINTS)
+        return vrc__error(VRC_ELIMIT, "%s: more than %d gradient opacity points", p->name,
+                          VRC_GRADIENT_OPACITY_MAX_POINTS);
+    if ((rc = check_unit(p, &a, "gradient opacity", where)) != VRC_OK) return rc;
+    if ((rc = grow(p, &p->gop, &p->cap_gop, p->n_gop, 2)) != VRC_OK) return rc;
+    e = p->gop + 2 * p->n_gop++;
     e[0] = x;
     e[1] = a;
     return VRC_OK;
@@ -244,6 +265,21 @@ vrc_result vrc__tfpts_build(vrc_tf **out, const vrc__tfpts *p, uint32_t entries,
     }
     rc = vrc_tf_create(out, rgba, n);
     free(rgba);
+    if (rc == VRC_OK && p->n_gop) { /* the gradient opacity travels with the TF */
+        float *g = (float *)vrc__malloc_array(p->n_gop, 2 * sizeof(float));
+        if (!g) {
+            vrc_tf_free(*out);
+            *out = NULL;
+            return vrc__error(VRC_ENOMEM, "%s: out of memory", p->name);
+        }
+        for (i = 0; i < 2 * p->n_gop; i++) g[i] = (float)p->gop[i];
+        if (vrc__gop_is_flat(g, p->n_gop)) { /* Slicer's usual "4 0 1 255 1": no gradient opacity */
+            free(g);
+        } else {
+            (*out)->gop = g;
+            (*out)->n_gop = p->n_gop;
+        }
+    }
     if (rc == VRC_OK && p->domain == VRC_TF_DOMAIN_VOXEL) {
         /* the table's x are voxel values: it spans lo..hi of them */
         (*out)->domain = VRC_TF_DOMAIN_VOXEL;

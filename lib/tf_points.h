@@ -20,6 +20,10 @@ typedef struct vrc__tfpts {
     /* VRC_TF_DOMAIN_RELATIVE: the table spans the volume's window;
      * VRC_TF_DOMAIN_VOXEL: x are voxel values, the table spans them */
     uint32_t domain;
+    /* gradient opacity (x = magnitude in x's units per world unit, a), a
+     * Slicer .vp's second function; the TF carries it (vrc/gradient.h) */
+    double *gop;
+    size_t n_gop, cap_gop;
 } vrc__tfpts;
 
 void vrc__tfpts_init(vrc__tfpts *p, const char *name);
@@ -31,6 +35,8 @@ void vrc__tfpts_free(vrc__tfpts *p);
 vrc_result vrc__tfpts_color(vrc__tfpts *p, double x, double r, double g, double b,
                             const char *where);
 vrc_result vrc__tfpts_alpha(vrc__tfpts *p, double x, double a, const char *where);
+/* A gradient opacity point: x >= 0 and not before the previous one. */
+vrc_result vrc__tfpts_gradient(vrc__tfpts *p, double x, double a, const char *where);
 
 /* Sort both curves by x, keeping the order of equal x (XML formats). */
 void vrc__tfpts_sort(vrc__tfpts *p);

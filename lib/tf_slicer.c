@@ -1,7 +1,8 @@
 /* lib/tf_slicer.c - 3D Slicer volume property (.vp) files: six shading
  * numbers, then scalar opacity, gradient opacity and colour functions,
- * each "count v1 v2 ..." with x in voxel values; and one such function
- * from an attribute of presets.xml. */
+ * each "count v1 v2 ..." with x in voxel values (the gradient opacity's x
+ * in voxel values per world unit, as VTK's; the TF carries it,
+ * vrc/gradient.h); and one such function from an attribute of presets.xml. */
 #include "tf_file_internal.h"
 
 #include <math.h>
@@ -79,6 +80,7 @@ static vrc_result read_function(tokens *t, vrc__tfpts *p, int which, const char 
             if ((rc = next_number(t, &v[k], what, &eof)) != VRC_OK) return rc;
         if (which == 0) rc = vrc__tfpts_alpha(p, v[0], v[1], at);
         else if (which == 2) rc = vrc__tfpts_color(p, v[0], v[1], v[2], v[3], at);
+        else rc = vrc__tfpts_gradient(p, v[0], v[1], at);
         if (rc != VRC_OK) return rc;
     }
     return VRC_OK;

@@ -208,8 +208,8 @@ static void inviwo_end(xml_state *s, const char *el)
 
 /* A VolumeProperty of presets.xml: the one wanted gives the points of its
  * scalarOpacity and colorTransfer attributes (Slicer .vp functions, x in
- * voxel values); gradientOpacity and the shading attributes have no place
- * in a vrc TF. */
+ * voxel values) and its gradientOpacity, which the TF carries; the shading
+ * attributes have no place in a vrc TF. */
 static void slicer_start(xml_state *s, const char *el, const XML_Char **attrs)
 {
     const char *name, *fn;
@@ -225,6 +225,10 @@ static void slicer_start(xml_state *s, const char *el, const XML_Char **attrs)
     if ((fn = attr(attrs, "scalarOpacity")) != NULL) {
         snprintf(what, sizeof what, "XML line %d, VolumeProperty scalarOpacity", line(s));
         rc = vrc__tf_slicer_function(s->p, fn, 0, what);
+    }
+    if (rc == VRC_OK && (fn = attr(attrs, "gradientOpacity")) != NULL) { /* vrc/gradient.h */
+        snprintf(what, sizeof what, "XML line %d, VolumeProperty gradientOpacity", line(s));
+        rc = vrc__tf_slicer_function(s->p, fn, 1, what);
     }
     if (rc == VRC_OK && (fn = attr(attrs, "colorTransfer")) != NULL) {
         snprintf(what, sizeof what, "XML line %d, VolumeProperty colorTransfer", line(s));

@@ -193,3 +193,8 @@ if add_languages('cpp', required : false, native : false)
          include_directories : inc_root, dependencies : vrc_dep),
        suite : 'headers')
 endif
+# gradient.h (issue 11 items 1-3): gradient magnitude, gradient opacity, 2D TFs; the contract at every
+# storage x encoding x lazy x depth x threads, cache files, the Slicer .vp must-show
+test('test_gradient', executable('test_gradient', 'test_gradient.c', dependencies : [vrc_dep, m_dep],
+                                 include_directories : inc),
+     suite : 'unit', env : test_env, timeout : 300)
