@@ -146,6 +146,11 @@ typedef struct cli_outputs {
     int n_tf, n_out;
     cli_tf_opts tf_opts;
     int default_tf;               /* no --tf, one -o: tfs[0] is left to the command */
+    /* gradient_args.c: --gradient-opacity on every --tf, --tf2d instead of --tf */
+    const char *gop_spec, *tf2d_spec;
+    const float *gop_points;
+    size_t gop_n;
+    vrc_tf2d *tf2d;
 } cli_outputs;
 void cli_outputs_init(cli_outputs *o);
 int cli_outputs_arg(const char *cmd, int argc, char **argv, int *i, cli_outputs *o);
@@ -161,6 +166,16 @@ void cli_outputs_free(cli_outputs *o);
  * of each. Returns an exit code. */
 int cli_composite_outputs(const char *cmd, const vrc_cache *cache, const cli_outputs *o,
                           const vrc_composite_options *co);
+
+/* gradient_args.c: --gradient-opacity FILE|POINTS and --tf2d FILE (parsed
+ * by cli_outputs_arg), attached or loaded by cli_outputs_load, the 2D TF
+ * composited by cli_composite_outputs. cli_gradient_wanted: the outputs
+ * need a cache with gradient magnitudes. */
+int cli_gradient_arg(const char *cmd, int argc, char **argv, int *i, cli_outputs *o);
+int cli_gradient_load(const char *cmd, cli_outputs *o);
+int cli_gradient_wanted(const cli_outputs *o);
+int cli_gradient_composite(const char *cmd, const vrc_cache *cache, const cli_outputs *o,
+                           const vrc_composite_options *co);
 
 /* Write `img` as PNG or EXR, by the extension of `path`. Returns an exit
  * code after printing any error. */

@@ -14,6 +14,8 @@ static void usage(FILE *f)
                "         --zoom Z (1) --roll DEG (0) --ortho --size WxH (512x512)\n"
                "build:   --step S (1 voxel) --air A (density of air, 0) --storage preshade|cube|none\n"
                "         --encoding plain|packed --lazy --cube-res N (32) --threads N (0 = all cores)\n"
+               "         --gradient-magnitude (store each sample's gradient magnitude, 1 byte, for\n"
+               "         gradient opacity and 2D TFs)\n"
                "         --max-bytes N (8G; refused before building when the estimate exceeds it)\n"
                "         --density-bits 8|12|16 (default: 8 for 8-bit voxels, 12 for wider integer\n"
                "         voxels whose window spans <= 4095 values, else 16)\n"

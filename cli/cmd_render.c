@@ -25,12 +25,19 @@ static void usage(FILE *f)
                "         --zoom Z (1) --roll DEG (0) --ortho --size WxH (512x512)\n"
                "build:   --step S (1 voxel) --air A (density of air, 0) --storage preshade|cube|none\n"
                "         --encoding plain|packed --lazy --cube-res N (32) --threads N (0 = all cores)\n"
+               "         --gradient-magnitude (store each sample's gradient magnitude, 1 byte, for\n"
+               "         gradient opacity and 2D TFs)\n"
                "         --max-bytes N (8G; refused before building when the estimate exceeds it)\n"
                "         --density-bits 8|12|16 (default: 8 for 8-bit voxels, 12 for wider integer\n"
                "         voxels whose window spans <= 4095 values, else 16)\n"
                "shading: --light X,Y,Z (toward the light; default: from the eye) --ambient A (0.25)\n"
                "         --diffuse D (0.75) --specular S (0.35) --shininess N (24)\n"
                "mixing:  --tf2 TF --mix post|sum|max [--mix-weight W (0.5)]\n"
+               "gradient: --gradient-opacity FILE|POINTS: opacity times a function of the gradient\n"
+               "         magnitude ('X:A; X:A', X in the TF's units per world unit; a file of such\n"
+               "         points, or a Slicer .vp whose gradient function is used); --tf2d FILE: a 2D TF\n"
+               "         (vrc JSON, density x gradient magnitude) instead of --tf; both build with\n"
+               "         --gradient-magnitude (1 byte a sample more), as does a .vp's gradient function\n"
                "output:  --background R,G,B (default: transparent) --termination T (0.99)\n");
 }
 
@@ -82,6 +89,7 @@ int cli_render(int argc, char **argv)
         cli_volume_value_range(vol, range);
         rc = cli_default_tf("render", range, &outs.tfs[0]);
     }
+    if (cli_gradient_wanted(&outs)) build.opts.flags |= VRC_BUILD_GRADIENT_MAGNITUDE; /* gradient.h */
     if (rc == CLI_OK) rc = cli_build_cache("render", &build, vol, &view, &cache);
     if (rc == CLI_OK) {
         vrc_cache_stats st = VRC_CACHE_STATS_INIT;

@@ -519,6 +519,8 @@ int cli_build_arg(const char *cmd, int argc, char **argv, int *i, cli_build *b)
         return used;
     if (cli_is_flag(argv[*i], "--lazy")) {
         o->flags |= VRC_BUILD_LAZY_SHADING;
+    } else if (cli_is_flag(argv[*i], "--gradient-magnitude")) {
+        o->flags |= VRC_BUILD_GRADIENT_MAGNITUDE;
     } else if (cli_is_flag(argv[*i], "--unshaded")) {
         o->storage = VRC_STORAGE_NONE;
     } else if ((val = cli_arg_value(argc, argv, i, "--step", &missing)) != NULL) {
@@ -650,6 +652,7 @@ int cli_outputs_arg(const char *cmd, int argc, char **argv, int *i, cli_outputs 
     const char *val;
     int missing, is_tf = 1, used;
     if ((used = cli_tf_opts_arg(cmd, argc, argv, i, &o->tf_opts)) != 0) return used;
+    if ((used = cli_gradient_arg(cmd, argc, argv, i, o)) != 0) return used;
     if ((val = cli_arg_value(argc, argv, i, "--tf", &missing)) == NULL && !missing) {
         is_tf = 0;
         if ((val = cli_arg_value(argc, argv, i, "-o", &missing)) == NULL && !missing)
@@ -685,6 +688,7 @@ int cli_outputs_load(const char *cmd, cli_outputs *o)
     if (o->default_tf && (o->tf_opts.name || o->tf_opts.has_range))
         return cli_usage_error(cmd, "--tf-name and --tf-range need a --tf");
     for (k = o->default_tf; k < o->n_tf && rc == CLI_OK; k++) rc = cli_load_tf(cmd, o->tf[k], &o->tf_opts, &o->tfs[k]);
+    if (rc == CLI_OK) rc = cli_gradient_load(cmd, o);
     return rc;
 }
 
@@ -702,6 +706,8 @@ void cli_outputs_free(cli_outputs *o)
         vrc_tf_free(o->tfs[k]);
         o->tfs[k] = NULL;
     }
+    vrc_tf2d_free(o->tf2d);
+    o->tf2d = NULL;
 }
 
 int cli_composite_outputs(const char *cmd, const vrc_cache *cache, const cli_outputs *o,
@@ -712,6 +718,7 @@ int cli_composite_outputs(const char *cmd, const vrc_cache *cache, const cli_out
     vrc_image *img = NULL;
     vrc_result r;
     int k, rc = CLI_OK;
+    if (o->tf2d) return cli_gradient_composite(cmd, cache, o, co);
     if ((r = vrc_image_create(&img, vrc_cache_width(cache), vrc_cache_height(cache))) != VRC_OK)
         return cli_fail(cmd, "image", r);
     for (k = 0; k < o->n_tf && rc == CLI_OK; k++) {
