@@ -45,7 +45,7 @@ from ._lib import library_path, library_version, has as _has
 from .errors import (VrcError, InvalidArgument, OutOfMemory, LimitExceeded, VrcIOError,
                      FormatError, Unsupported, VersionError, Cancelled, BufferTooSmall,
                      Mismatch, InternalError, check)
-from ._core import (Volume, Geometry, VolumeFileWarning, Camera, Shading, TransferFunction, Image, Cache, CacheStats, RaySamples,
+from ._core import (Volume, Geometry, VolumeFileWarning, Camera, Shading, TransferFunction, TF2D, Image, Cache, CacheStats, RaySamples,
                     CompositeState, render_direct, write_png, write_exr, to_rgba8, encode_png)
 
 __version__ = "0.1.0"
@@ -64,7 +64,7 @@ def has_function(name):
 
 __all__ = [
     "Volume", "Geometry", "VolumeFileWarning", "Camera", "Shading", "TransferFunction", "Image", "Cache", "CacheStats", "RaySamples",
-    "CompositeState",
+    "CompositeState", "TF2D",
     "render_direct", "write_png", "write_exr", "to_rgba8", "encode_png",
     "VrcError", "InvalidArgument", "OutOfMemory", "LimitExceeded", "VrcIOError", "FormatError",
     "Unsupported", "VersionError", "Cancelled", "BufferTooSmall", "Mismatch", "InternalError",

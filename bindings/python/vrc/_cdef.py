@@ -479,8 +479,43 @@ vrc_result vrc_composite_to_buffer(const vrc_host_buffer *buffer, const vrc_cach
                                    const vrc_composite_options *opts);
 """
 
+# vrc/gradient.h (issue 11): gradient magnitude, gradient opacity, 2D TFs
+GRADIENT = r"""
+#define VRC_BUILD_GRADIENT_MAGNITUDE 16
+#define VRC_GRADIENT_OPACITY_MAX_POINTS 4096
+#define VRC_TF2D_MAX_WIDGETS 64
+typedef enum vrc_tf2d_widget_kind { VRC_TF2D_RECTANGLE = 1, VRC_TF2D_TRIANGLE = 2 } vrc_tf2d_widget_kind;
+typedef struct vrc_tf2d vrc_tf2d;
+typedef struct vrc_tf2d_widget {
+    uint32_t kind; uint32_t reserved; double density[2]; double magnitude[2];
+    float rgba[4]; float falloff; float reserved2;
+} vrc_tf2d_widget;
+typedef struct vrc_tf2d_axes {
+    uint32_t domain; uint32_t density_bins; uint32_t magnitude_bins; uint32_t reserved;
+    double density_range[2]; double magnitude_max;
+} vrc_tf2d_axes;
+vrc_result vrc_volume_gradient_max(const vrc_volume *volume, double *gmax);
+vrc_result vrc_cache_gradient_max(const vrc_cache *cache, double *gmax);
+vrc_result vrc_cache_read_ray_gm(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index,
+                                 uint16_t *density, uint8_t *record, uint8_t *gmag, size_t capacity,
+                                 size_t *count);
+vrc_result vrc_tf_with_gradient_opacity(vrc_tf **out, const vrc_tf *tf, const float *points_xa, size_t n);
+size_t vrc_tf_gradient_opacity(const vrc_tf *tf, const float **points_xa);
+vrc_result vrc_tf2d_from_widgets(vrc_tf2d **out, const vrc_tf2d_axes *axes, const vrc_tf2d_widget *widgets,
+                                 size_t n);
+vrc_result vrc_tf2d_parse(vrc_tf2d **out, const char *text, size_t len);
+vrc_result vrc_tf2d_load(vrc_tf2d **out, const char *path);
+void vrc_tf2d_free(vrc_tf2d *tf);
+const float *vrc_tf2d_table(const vrc_tf2d *tf, vrc_tf2d_axes *axes);
+vrc_result vrc_composite_tf2d(vrc_image *image, const vrc_cache *cache, const vrc_tf2d *tf,
+                              const vrc_composite_options *opts);
+vrc_result vrc_render_direct_tf2d(vrc_image *image, const vrc_volume *volume, const vrc_camera *camera,
+                                  const vrc_tf2d *tf, const vrc_build_options *build_opts,
+                                  const vrc_composite_options *opts);
+"""
+
 OPTIONAL = [HOST, PROGRESSIVE, CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR,
-            ORIENTATION, PNG_ENCODE]
+            ORIENTATION, PNG_ENCODE, GRADIENT]
 
 # Structs whose layout tests/test_abi.py checks against the real headers,
 # with the header that declares each.
@@ -501,4 +536,6 @@ STRUCTS = {
     "vrc_camera_matrix_options": "vrc/host.h",
     "vrc_pick": "vrc/host.h",
     "vrc_host_buffer": "vrc/host.h",
+    "vrc_tf2d_widget": "vrc/gradient.h",
+    "vrc_tf2d_axes": "vrc/gradient.h",
 }

@@ -1023,6 +1023,30 @@ class TransferFunction(_Handle):
             check(lib.vrc_tf_with_domain(out, self._handle(), lib.VRC_TF_DOMAIN_VOXEL, _floats(pair, 2, "range")))
         return type(self)._adopt(out[0])
 
+    @property
+    def gradient_opacity(self):
+        """The gradient opacity points [(magnitude, opacity), ...] the TF
+        carries (vrc_tf_gradient_opacity; a Slicer .vp's second function),
+        or [] for none."""
+        if not has("vrc_tf_gradient_opacity"):
+            return []
+        pp = ffi.new("float **")
+        n = int(lib.vrc_tf_gradient_opacity(self._handle(), ffi.cast("const float **", pp)))
+        return [(float(pp[0][2 * i]), float(pp[0][2 * i + 1])) for i in range(n)]
+
+    def with_gradient_opacity(self, points):
+        """A new TF whose opacity is multiplied by a function of the gradient
+        magnitude (vrc_tf_with_gradient_opacity, VTK's SetGradientOpacity):
+        points [(magnitude, opacity), ...], magnitude in the TF's units per
+        world unit (voxel values per unit for a voxel-domain TF). None or []
+        removes it. Caches need gradient_magnitude=True."""
+        if not has("vrc_tf_with_gradient_opacity"):
+            raise _missing("vrc_tf_with_gradient_opacity")
+        ptr, n, _keep = _points(points, 2, "gradient opacity")
+        out = ffi.new("vrc_tf **")
+        check(lib.vrc_tf_with_gradient_opacity(out, self._handle(), ptr, n))
+        return type(self)._adopt(out[0])
+
     def lookup(self, index, step=1.0):
         """Entry `index` as straight RGBA with its opacity corrected for a
         step of `step` units (vrc_tf_lookup)."""
@@ -1041,6 +1065,98 @@ class TransferFunction(_Handle):
 
 _TF_FORMATS = {"auto": 0, "vrc_json": 1, "json": 1, "text": 2, "paraview": 3, "slicer": 4,
                "voreen": 5, "inviwo": 6, "slicer_presets": 7, "slicer_json": 8}
+
+
+_TF2D_KINDS = {"rectangle": 1, "triangle": 2}
+
+
+class TF2D(_Handle):
+    """A 2D transfer function over (density, gradient magnitude)
+    (vrc/gradient.h): an RGBA table built from Kniss-style widgets.
+    Composite it with Cache.composite(tf2d) on a cache built with
+    gradient_magnitude=True. See :meth:`from_widgets`, :meth:`load`,
+    :meth:`parse` (vrc's 2D TF JSON, doc/tf-formats.md)."""
+
+    def __init__(self):
+        raise TypeError("use vrc.TF2D.from_widgets, load or parse")
+
+    @classmethod
+    def _adopt(cls, ptr):
+        self = cls.__new__(cls)
+        self._set(ptr, lib.vrc_tf2d_free)
+        return self
+
+    @classmethod
+    def from_widgets(cls, widgets, magnitude_max, *, domain="relative", density_range=None, bins=(256, 64)):
+        """Widgets are dicts with the keys of the JSON form: "type"
+        ("rectangle" or "triangle"), "density" (a, b), "magnitude" (lo, hi),
+        "color" (r, g, b; default white), "opacity" (default 1), "falloff"
+        (default 0.5). domain "relative" (densities 0..1 of the window) or
+        "voxel" (voxel values over density_range); magnitude_max: the
+        magnitude of the last magnitude bin, in the domain's units per world
+        unit; bins: (density, magnitude) bins."""
+        if not has("vrc_tf2d_from_widgets"):
+            raise _missing("vrc_tf2d_from_widgets")
+        widgets = list(widgets)
+        ws = ffi.new("vrc_tf2d_widget[]", max(1, len(widgets)))
+        for i, w in enumerate(widgets):
+            unknown = set(w) - {"type", "density", "magnitude", "color", "opacity", "falloff"}
+            if unknown:
+                raise ValueError("widget %d: unknown keys %s" % (i, sorted(unknown)))
+            ws[i].kind = _enum(_TF2D_KINDS, w.get("type"), "widget type")
+            ws[i].density = _floats(w["density"], 2, "density")
+            ws[i].magnitude = _floats(w["magnitude"], 2, "magnitude")
+            rgb = tuple(w.get("color", (1.0, 1.0, 1.0)))
+            ws[i].rgba = _floats(rgb + (w.get("opacity", 1.0),), 4, "color and opacity")
+            ws[i].falloff = _num(w.get("falloff", 0.5), "falloff")
+        ax = ffi.new("vrc_tf2d_axes *")
+        ax.domain = lib.VRC_TF_DOMAIN_VOXEL if domain == "voxel" else lib.VRC_TF_DOMAIN_RELATIVE
+        if domain not in ("voxel", "relative"):
+            raise ValueError("domain must be 'relative' or 'voxel', not %r" % (domain,))
+        ax.density_bins, ax.magnitude_bins = _ints(bins, 2, "bins")
+        if density_range is not None:
+            ax.density_range = _floats(density_range, 2, "density_range")
+        ax.magnitude_max = _num(magnitude_max, "magnitude_max")
+        out = ffi.new("vrc_tf2d **")
+        check(lib.vrc_tf2d_from_widgets(out, ax, ws, len(widgets)))
+        return cls._adopt(out[0])
+
+    @classmethod
+    def load(cls, path):
+        """Read vrc's 2D TF JSON from a file (vrc_tf2d_load)."""
+        if not has("vrc_tf2d_load"):
+            raise _missing("vrc_tf2d_load")
+        out = ffi.new("vrc_tf2d **")
+        check(lib.vrc_tf2d_load(out, _fspath(path)))
+        return cls._adopt(out[0])
+
+    @classmethod
+    def parse(cls, text):
+        """Parse vrc's 2D TF JSON text (vrc_tf2d_parse)."""
+        if not has("vrc_tf2d_parse"):
+            raise _missing("vrc_tf2d_parse")
+        data = text.encode("utf-8") if isinstance(text, str) else bytes(text)
+        out = ffi.new("vrc_tf2d **")
+        check(lib.vrc_tf2d_parse(out, data, len(data)))
+        return cls._adopt(out[0])
+
+    @property
+    def table(self):
+        """The straight RGBA table, shape (density_bins, magnitude_bins, 4)
+        float32 (a copy)."""
+        ax = ffi.new("vrc_tf2d_axes *")
+        ptr = lib.vrc_tf2d_table(self._handle(), ax)
+        w, h = int(ax.density_bins), int(ax.magnitude_bins)
+        return np.frombuffer(ffi.buffer(ptr, w * h * 16), np.float32).reshape(w, h, 4).copy()
+
+    @property
+    def axes(self):
+        """(domain, (lo, hi) of the density axis, magnitude_max, (density_bins, magnitude_bins))."""
+        ax = ffi.new("vrc_tf2d_axes *")
+        lib.vrc_tf2d_table(self._handle(), ax)
+        return ("voxel" if ax.domain == lib.VRC_TF_DOMAIN_VOXEL else "relative",
+                (float(ax.density_range[0]), float(ax.density_range[1])), float(ax.magnitude_max),
+                (int(ax.density_bins), int(ax.magnitude_bins)))
 
 
 def _tf_name(name, preset):
@@ -1256,6 +1372,14 @@ def _build_options(step, air_threshold, storage, encoding, lazy_shading, shading
     return opts
 
 
+def _set_gradient_magnitude(opts, on):
+    """vrc/gradient.h: store (or compute) each sample's gradient magnitude."""
+    if on:
+        if not has("vrc_tf2d_free"):
+            raise _missing("gradient magnitude (vrc/gradient.h)")
+        opts.flags |= lib.VRC_BUILD_GRADIENT_MAGNITUDE
+
+
 _DEPTH_CONVENTIONS = {"buffer": 0, "distance": 1}
 
 
@@ -1385,8 +1509,11 @@ class Cache(_Handle):
     def build(cls, volume, camera, *, step=None, air_threshold=None, storage=None,
               encoding=None, lazy_shading=False, shading=None, threads=None, max_bytes=None,
               cube_resolution=None, density_bits=None, progress=None, depth=None,
-              depth_convention="buffer", depth_bottom_up=False):
+              depth_convention="buffer", depth_bottom_up=False, gradient_magnitude=False):
         """Cast every ray of `camera` through `volume` once (vrc_cache_build).
+
+        gradient_magnitude: store each sample's gradient magnitude (one byte
+        more a sample; vrc/gradient.h), for gradient opacity and 2D TFs.
 
         depth: the host's (height, width) depth image (vrc/host.h): rays
         keep only the samples at or in front of it. depth_convention
@@ -1412,6 +1539,7 @@ class Cache(_Handle):
         prog = _Progress(progress)
         opts = _build_options(step, air_threshold, storage, encoding, lazy_shading, shading,
                               threads, max_bytes, cube_resolution, density_bits, prog)
+        _set_gradient_magnitude(opts, gradient_magnitude)
         keep = []
         _set_depth_in(opts, depth, depth_convention, depth_bottom_up,
                       (int(lib.vrc_camera_height(c)), int(lib.vrc_camera_width(c))), keep)
@@ -1475,7 +1603,11 @@ class Cache(_Handle):
         background: premultiplied RGBA behind the rays (None = none).
         threads: 0/None = one per core. rect: (x, y, w, h), only that part
         is written. tf2 + mix ("post", "intermix_sum", "intermix_max") +
-        mix_weight: a second TF. shading: for "reflection_cube" caches."""
+        mix_weight: a second TF. shading: for "reflection_cube" caches.
+        tf may be a vrc.TF2D (vrc_composite_tf2d; the cache needs
+        gradient_magnitude, and there is no mix or depth out)."""
+        if isinstance(tf, TF2D):
+            return self._composite_tf2d(tf, termination, background, threads, rect, shading, out)
         t = _require(tf, TransferFunction, "tf")
         p = self._handle()
         img = _target_image(out, int(lib.vrc_cache_width(p)), int(lib.vrc_cache_height(p)))
@@ -1487,6 +1619,48 @@ class Cache(_Handle):
                        self.shape[:2], keep)
         check(lib.vrc_composite(ip, p, t, opts))
         return img.array
+
+    def _composite_tf2d(self, tf, termination, background, threads, rect, shading, out):
+        if not has("vrc_composite_tf2d"):
+            raise _missing("vrc_composite_tf2d")
+        p = self._handle()
+        img = _target_image(out, int(lib.vrc_cache_width(p)), int(lib.vrc_cache_height(p)))
+        keep = []
+        opts = _composite_options(termination, background, threads, rect, None, None, None, shading, keep)
+        check(lib.vrc_composite_tf2d(img._handle(), p, tf._handle(), opts))
+        return img.array
+
+    @property
+    def gradient_max(self):
+        """The gradient magnitude of code 255 (density per world unit;
+        vrc_cache_gradient_max), or None for a cache without magnitudes."""
+        if not has("vrc_cache_gradient_max"):
+            raise _missing("vrc_cache_gradient_max")
+        g = ffi.new("double *")
+        rc = lib.vrc_cache_gradient_max(self._handle(), g)
+        if rc == lib.VRC_EMISMATCH:
+            return None
+        check(rc)
+        return float(g[0])
+
+    def read_gradient(self, x, y):
+        """The gradient magnitude codes (uint8, code c = c * gradient_max /
+        255) of the ray of pixel (x, y), in the order of read_ray
+        (vrc_cache_read_ray_gm)."""
+        if not has("vrc_cache_read_ray_gm"):
+            raise _missing("vrc_cache_read_ray_gm")
+        p = self._handle()
+        xi, yi = _int(x, "x"), _int(y, "y")
+        count = ffi.new("size_t *")
+        while True:
+            n = int(count[0])
+            codes = np.empty(n, np.uint8)
+            rc = lib.vrc_cache_read_ray_gm(p, xi, yi, ffi.NULL, ffi.NULL, ffi.NULL,
+                                           ffi.from_buffer("uint8_t[]", codes, require_writable=True), n, count)
+            if rc == lib.VRC_EBUFS and int(count[0]) > n:
+                continue
+            check(rc)
+            return codes
 
     def composite_state(self, *, termination=None, background=None, threads=None, rect=None,
                         tf2=None, mix=None, mix_weight=None, shading=None):
@@ -1815,18 +1989,21 @@ def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=
                   background=None, rect=None, tf2=None, mix=None, mix_weight=None,
                   composite_shading=None, out=None, depth=None, depth_out=None,
                   depth_convention="buffer", depth_bottom_up=False, depth_threshold=None,
-                  depth_no_hit=None):
+                  depth_no_hit=None, gradient_magnitude=False):
     """The baseline raycaster (vrc_render_direct): the image that
     Cache.build(volume, camera, **build options).composite(tf, **composite
     options) gives, with no cache. Build options as Cache.build; composite
     options as Cache.composite (its `shading` is `composite_shading` here).
-    Returns (height, width, 4) float32."""
+    Returns (height, width, 4) float32. tf may be a vrc.TF2D
+    (vrc_render_direct_tf2d); it and gradient opacity need
+    gradient_magnitude=True, as the cache would."""
     v = _require(volume, Volume, "volume")
     c = _require(camera, Camera, "camera")
-    t = _require(tf, TransferFunction, "tf")
+    t = tf._handle() if isinstance(tf, TF2D) else _require(tf, TransferFunction, "tf")
     prog = _Progress(progress)
     bopts = _build_options(step, air_threshold, storage, encoding, lazy_shading, shading,
                            threads, max_bytes, cube_resolution, density_bits, prog)
+    _set_gradient_magnitude(bopts, gradient_magnitude)
     keep = []
     copts = _composite_options(termination, background, threads, rect, tf2, mix, mix_weight,
                                composite_shading, keep)
@@ -1834,9 +2011,14 @@ def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=
     _set_depth_in(bopts, depth, depth_convention, depth_bottom_up, shape, keep)
     _set_depth_out(copts, depth_out, depth_convention, depth_threshold, depth_no_hit, shape, keep)
     img = _target_image(out, int(lib.vrc_camera_width(c)), int(lib.vrc_camera_height(c)))
-    prog.finish(lib.vrc_render_direct(img._handle(), v, c, t, bopts, copts))
+    if isinstance(tf, TF2D):
+        if not has("vrc_render_direct_tf2d"):
+            raise _missing("vrc_render_direct_tf2d")
+        prog.finish(lib.vrc_render_direct_tf2d(img._handle(), v, c, t, bopts, copts))
+    else:
+        prog.finish(lib.vrc_render_direct(img._handle(), v, c, t, bopts, copts))
     return img.array
 
 
-__all__ = ["Volume", "Camera", "Shading", "TransferFunction", "Image", "Cache", "CacheStats",
+__all__ = ["Volume", "Camera", "Shading", "TransferFunction", "TF2D", "Image", "Cache", "CacheStats",
            "RaySamples", "render_direct", "write_png", "write_exr", "to_rgba8"]

@@ -66,10 +66,22 @@ def to_paraview(points, name="vrc view"):
                         "RGBPoints": rgb_points, "Points": opacity}], indent=1) + "\n"
 
 
-def to_slicer_vp(points, *, shade=True, diffuse=0.9, ambient=0.1, specular=0.2, specular_power=10):
+def _check_gradient(points):
+    pts = sorted((float(x), float(a)) for x, a in points)
+    for x, a in pts:
+        if x < 0 or not 0.0 <= a <= 1.0:
+            raise ValueError("gradient opacity points need magnitude >= 0 and opacity in [0, 1]: %r" % ((x, a),))
+    return pts
+
+
+def to_slicer_vp(points, *, shade=True, diffuse=0.9, ambient=0.1, specular=0.2, specular_power=10,
+                 gradient_opacity=None):
     """A Slicer .vp volume property: linear interpolation, the lighting
-    given, a constant gradient opacity of 1."""
+    given, and the gradient opacity points [(magnitude, opacity), ...]
+    (magnitude in voxel values per world unit, as VTK's; a TF's
+    ``gradient_opacity``), or a constant gradient opacity of 1 without."""
     pts = _check(points)
+    gop = _check_gradient(gradient_opacity) if gradient_opacity else [(0.0, 1.0), (255.0, 1.0)]
 
     def line(values):
         return " ".join([str(len(values))] + ["%.9g" % v for v in values])
@@ -77,18 +89,22 @@ def to_slicer_vp(points, *, shade=True, diffuse=0.9, ambient=0.1, specular=0.2, 
     lines = ["1", "1" if shade else "0", "%g" % diffuse, "%g" % ambient, "%g" % specular,
              "%g" % specular_power,
              line([v for x, a, _ in pts for v in (x, a)]),
-             line([0.0, 1.0, 255.0, 1.0]),
+             line([v for x, a in gop for v in (x, a)]),
              line([v for x, _, rgb in pts for v in (x,) + rgb])]
     return "\n".join(lines) + "\n"
 
 
-WRITERS = {"vrc": to_vrc_json, "paraview": to_paraview, "slicer": lambda pts, name=None: to_slicer_vp(pts)}
+WRITERS = {"vrc": to_vrc_json, "paraview": to_paraview,
+           "slicer": lambda pts, name=None, gradient_opacity=None: to_slicer_vp(pts, gradient_opacity=gradient_opacity)}
 
 
-def write(points, fmt, name="vrc view"):
+def write(points, fmt, name="vrc view", gradient_opacity=None):
     """(text, file name suffix, MIME type) of the points in format `fmt`
-    ("vrc", "paraview" or "slicer")."""
+    ("vrc", "paraview" or "slicer"). gradient_opacity: points written into
+    the Slicer .vp's gradient function (the other formats have none)."""
     if fmt not in WRITERS:
         raise ValueError("unknown TF format %r (one of %s)" % (fmt, ", ".join(sorted(WRITERS))))
     suffix, mime = FORMATS[fmt]
+    if fmt == "slicer":
+        return WRITERS[fmt](points, name=name, gradient_opacity=gradient_opacity), suffix, mime
     return WRITERS[fmt](points, name=name), suffix, mime
