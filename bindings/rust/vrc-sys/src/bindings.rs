@@ -852,3 +852,94 @@ extern "C" {
         opts: *const vrc_composite_options,
     ) -> vrc_result;
 }
+
+// ---- gradient.h -------------------------------------------------------------
+
+pub const VRC_BUILD_GRADIENT_MAGNITUDE: u32 = 16;
+pub const VRC_GRADIENT_OPACITY_MAX_POINTS: u32 = 4096;
+pub const VRC_TF2D_MAX_WIDGETS: u32 = 64;
+
+/// `enum vrc_tf2d_widget_kind`.
+pub type vrc_tf2d_widget_kind = c_uint;
+pub const VRC_TF2D_RECTANGLE: vrc_tf2d_widget_kind = 1;
+pub const VRC_TF2D_TRIANGLE: vrc_tf2d_widget_kind = 2;
+
+/// A 2D transfer function (opaque).
+#[repr(C)]
+#[derive(Debug)]
+pub struct vrc_tf2d {
+    _unused: [u8; 0],
+    _marker: ::std::marker::PhantomData<(*mut u8, ::std::marker::PhantomPinned)>,
+}
+
+/// One widget of a 2D TF.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_tf2d_widget {
+    pub kind: u32,
+    pub reserved: u32,
+    pub density: [f64; 2],
+    pub magnitude: [f64; 2],
+    pub rgba: [f32; 4],
+    pub falloff: f32,
+    pub reserved2: f32,
+}
+
+/// The axes of a 2D TF's table.
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_tf2d_axes {
+    pub domain: u32,
+    pub density_bins: u32,
+    pub magnitude_bins: u32,
+    pub reserved: u32,
+    pub density_range: [f64; 2],
+    pub magnitude_max: f64,
+}
+
+extern "C" {
+    pub fn vrc_volume_gradient_max(volume: *const vrc_volume, gmax: *mut f64) -> vrc_result;
+    pub fn vrc_cache_gradient_max(cache: *const vrc_cache, gmax: *mut f64) -> vrc_result;
+    pub fn vrc_cache_read_ray_gm(
+        cache: *const vrc_cache,
+        x: i32,
+        y: i32,
+        index: *mut u32,
+        density: *mut u16,
+        record: *mut u8,
+        gmag: *mut u8,
+        capacity: usize,
+        count: *mut usize,
+    ) -> vrc_result;
+    pub fn vrc_tf_with_gradient_opacity(
+        out: *mut *mut vrc_tf,
+        tf: *const vrc_tf,
+        points_xa: *const f32,
+        n: usize,
+    ) -> vrc_result;
+    pub fn vrc_tf_gradient_opacity(tf: *const vrc_tf, points_xa: *mut *const f32) -> usize;
+    pub fn vrc_tf2d_from_widgets(
+        out: *mut *mut vrc_tf2d,
+        axes: *const vrc_tf2d_axes,
+        widgets: *const vrc_tf2d_widget,
+        n: usize,
+    ) -> vrc_result;
+    pub fn vrc_tf2d_parse(out: *mut *mut vrc_tf2d, text: *const c_char, len: usize) -> vrc_result;
+    pub fn vrc_tf2d_load(out: *mut *mut vrc_tf2d, path: *const c_char) -> vrc_result;
+    pub fn vrc_tf2d_free(tf: *mut vrc_tf2d);
+    pub fn vrc_tf2d_table(tf: *const vrc_tf2d, axes: *mut vrc_tf2d_axes) -> *const f32;
+    pub fn vrc_composite_tf2d(
+        image: *mut vrc_image,
+        cache: *const vrc_cache,
+        tf: *const vrc_tf2d,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
+    pub fn vrc_render_direct_tf2d(
+        image: *mut vrc_image,
+        volume: *const vrc_volume,
+        camera: *const vrc_camera,
+        tf: *const vrc_tf2d,
+        build_opts: *const vrc_build_options,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
+}

@@ -152,6 +152,9 @@ pub struct BuildOptions {
     pub max_bytes: u64,
     /// Light and material fixed at build (Preshade); `None` = defaults.
     pub shading: Option<Shading>,
+    /// Store each sample's gradient magnitude (1 byte more a sample), for
+    /// gradient opacity and 2D TFs (vrc/gradient.h). Default false.
+    pub gradient_magnitude: bool,
 }
 
 impl Default for BuildOptions {
@@ -167,6 +170,7 @@ impl Default for BuildOptions {
             threads: 0,
             max_bytes: 0,
             shading: None,
+            gradient_magnitude: false,
         }
     }
 }
@@ -217,6 +221,11 @@ impl BuildOptions {
         self.shading = Some(s);
         self
     }
+    /// Turns stored gradient magnitudes on or off.
+    pub fn gradient_magnitude(mut self, on: bool) -> Self {
+        self.gradient_magnitude = on;
+        self
+    }
 
     /// The C struct; `shading` must outlive its use.
     pub(crate) fn c_options(&self, shading: &Option<sys::vrc_shading>) -> Result<sys::vrc_build_options> {
@@ -229,6 +238,9 @@ impl BuildOptions {
             return Err(Error::invalid(format!("step {}: must be positive (at least 1/64)", self.step)));
         }
         o.flags = if self.lazy_shading { sys::VRC_BUILD_LAZY_SHADING } else { 0 };
+        if self.gradient_magnitude {
+            o.flags |= sys::VRC_BUILD_GRADIENT_MAGNITUDE;
+        }
         o.storage = self.storage.raw();
         o.encoding = self.encoding.raw();
         o.step = self.step;

@@ -44,6 +44,7 @@
 mod cache;
 mod camera;
 mod error;
+mod gradient;
 mod host;
 mod image;
 mod progressive;
@@ -56,6 +57,7 @@ pub use cache::{
 };
 pub use camera::{Camera, CameraOptions, Projection, View};
 pub use error::{Error, ErrorCode, Result};
+pub use gradient::{render_direct_tf2d, Tf2d, Tf2dAxes, Tf2dKind, Tf2dWidget};
 pub use host::{BufferFormat, DepthConvention, DepthRange, HostBuffer, Pick};
 pub use progressive::CompositeState;
 pub use image::{ExrCompression, ExrOptions, ExrPixelType, Image, PngPreset};

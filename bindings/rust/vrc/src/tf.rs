@@ -93,7 +93,7 @@ pub struct TfLoadOptions {
 }
 
 impl TransferFunction {
-    fn from_out(out: *mut sys::vrc_tf) -> Result<TransferFunction> {
+    pub(crate) fn from_out(out: *mut sys::vrc_tf) -> Result<TransferFunction> {
         NonNull::new(out)
             .map(|raw| TransferFunction { raw })
             .ok_or_else(|| Error::new(ErrorCode::Internal, "vrc returned success but no transfer function"))
