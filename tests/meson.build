@@ -198,3 +198,6 @@ endif
 test('test_gradient', executable('test_gradient', 'test_gradient.c', dependencies : [vrc_dep, m_dep],
                                  include_directories : inc),
      suite : 'unit', env : test_env, timeout : 300)
+# gradient.h: composite time of gradient opacity and 2D TFs against plain 1D, one run (by hand, on a quiet
+# machine: build/tests/bench_gradient ../shared/data 512 15 1)
+executable('bench_gradient', 'bench/bench_gradient.c', dependencies : vrc_dep, include_directories : inc)
