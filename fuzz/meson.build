@@ -6,6 +6,7 @@
 fuzz_targets = ['composite']
 fuzz_targets += ['volume_nrrd', 'volume_metaimage', 'volume_raw', 'tf_file']
 fuzz_targets += ['cache_load']
+fuzz_targets += ['tf2d'] # gradient.h: the 2D TF JSON
 
 fuzz_c_args = ['-D_POSIX_C_SOURCE=200809L']
 foreach t : fuzz_targets
