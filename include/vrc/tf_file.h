@@ -21,8 +21,9 @@
  * as Slicer and ParaView treat scalar opacity at unit distance. Colours
  * and opacities must lie in [0, 1] (Voreen's 0..255 are scaled).
  * Interpolation is linear in RGB whatever colour space a file names;
- * gradient opacity, shading and interpolation settings are not part of a
- * vrc TF and are ignored.
+ * shading and interpolation settings are not part of a vrc TF and are
+ * ignored. A Slicer gradient opacity function (.vp, presets.xml) is
+ * carried by the TF (vrc/gradient.h), unless it is 1 everywhere.
  *
  * Formats:
  *
@@ -59,12 +60,13 @@
  * - VRC_TF_FORMAT_SLICER, 3D Slicer volume property `.vp`: six numbers
  *   (interpolation, shading, diffuse, ambient, specular, power; ignored),
  *   then three functions, each a count of numbers followed by them: scalar
- *   opacity (x, a pairs), gradient opacity (ignored: vrc has no gradient
- *   opacity), colour (x, r, g, b quads). x are voxel values (e.g.
- *   Hounsfield units): voxel domain over the points' min..max.
+ *   opacity (x, a pairs), gradient opacity (x = gradient magnitude in
+ *   voxel values per world unit, a; vrc/gradient.h), colour (x, r, g, b
+ *   quads). x are voxel values (e.g. Hounsfield units): voxel domain over
+ *   the points' min..max.
  * - VRC_TF_FORMAT_SLICER_PRESETS, Slicer's `presets.xml` (needs expat): an
- *   MRML root of VolumeProperty elements whose scalarOpacity and
- *   colorTransfer attributes hold .vp functions; the one whose name is
+ *   MRML root of VolumeProperty elements whose scalarOpacity,
+ *   gradientOpacity and colorTransfer attributes hold .vp functions; the one whose name is
  *   opts->preset, else the first. Voxel domain.
  * - VRC_TF_FORMAT_SLICER_JSON, Slicer's `.vp.json` (needs cJSON):
  *   {"volumeProperties": [{"components": [{"scalarOpacity": {"points":
