@@ -171,6 +171,8 @@ vrc_result vrc__render_direct_any(vrc_image *image, const vrc_volume *volume, co
     rc = vrc__composite_params_resolve(&cp, opts, camera->width, camera->height);
     if (rc == VRC_OK) rc = vrc__depth_check(&bp.depth_in, camera, 1, "vrc_render_direct");
     if (rc == VRC_OK) rc = vrc__depth_check(&cp.depth_out, camera, 0, "vrc_render_direct");
+    if (rc == VRC_OK && cp.tf2 && cp.tf2->n_gop) /* as vrc_composite */
+        rc = vrc__error(VRC_EUNSUPPORTED, "vrc_render_direct: gradient opacity takes one TF (no VRC_MIX_*)");
     if (rc == VRC_OK && (tf2d || tf->n_gop)) { /* gradient.h */
         rc = vrc__gm_check_options(&cp, "vrc_render_direct");
         if (rc == VRC_OK && !(bp.flags & VRC_BUILD_GRADIENT_MAGNITUDE))

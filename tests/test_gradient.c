@@ -590,6 +590,12 @@ static void test_errors(void)
     opts.tf2 = g;
     CHECK_RC(vrc_composite(img, c, g, &opts), VRC_EUNSUPPORTED);
     CHECK_RC(vrc_render_direct(img, v, cam, g, &bo, &opts), VRC_EUNSUPPORTED);
+    {
+        vrc_tf *plain = make_tf(255, 0); /* the gradient function on the second TF only */
+        CHECK_RC(vrc_composite(img, c, plain, &opts), VRC_EUNSUPPORTED);
+        CHECK_RC(vrc_render_direct(img, v, cam, plain, &bo, &opts), VRC_EUNSUPPORTED);
+        vrc_tf_free(plain);
+    }
     /* paths that would ignore the gradient function refuse it */
     CHECK_RC(vrc_composite_state_create(&st, c, NULL), VRC_OK);
     if (st) {
