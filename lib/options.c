@@ -33,7 +33,6 @@ vrc_result vrc__check_version(uint32_t version, uint32_t current, const char *wh
     }
 
 VRC__DEFINE_INIT(vrc_volume_desc_init, vrc_volume_desc, VRC_VOLUME_DESC_VERSION, VRC_VOLUME_DESC_INIT)
-VRC__DEFINE_INIT(vrc_camera_options_init, vrc_camera_options, VRC_CAMERA_OPTIONS_VERSION, VRC_CAMERA_OPTIONS_INIT)
 VRC__DEFINE_INIT(vrc_shading_init, vrc_shading, VRC_SHADING_VERSION, VRC_SHADING_INIT)
 
 /* Structs that grew: version 1 callers own only the bytes before the first
@@ -56,6 +55,8 @@ VRC__DEFINE_INIT(vrc_shading_init, vrc_shading, VRC_SHADING_VERSION, VRC_SHADING
         return VRC_OK;                                                                \
     }
 
+VRC__DEFINE_INIT_V2(vrc_camera_options_init, vrc_camera_options, VRC_CAMERA_OPTIONS_VERSION, VRC_CAMERA_OPTIONS_INIT,
+                    roll_degrees)
 VRC__DEFINE_INIT_V2(vrc_build_options_init, vrc_build_options, VRC_BUILD_OPTIONS_VERSION, VRC_BUILD_OPTIONS_INIT, depth)
 VRC__DEFINE_INIT_V2(vrc_composite_options_init, vrc_composite_options, VRC_COMPOSITE_OPTIONS_VERSION,
                     VRC_COMPOSITE_OPTIONS_INIT, depth_out)

@@ -47,6 +47,9 @@ int main(void)
         memset(raw, 0xEE, sizeof raw);
         CHECK_OK(vrc_build_options_init((vrc_build_options *)(void *)raw, 1));
         CHECK(raw[offsetof(vrc_build_options, depth)] == 0xEE);
+        memset(raw, 0xEE, sizeof raw);
+        CHECK_OK(vrc_camera_options_init((vrc_camera_options *)(void *)raw, 1));
+        CHECK(((vrc_camera_options *)(void *)raw)->version == 1 && raw[offsetof(vrc_camera_options, roll_degrees)] == 0xEE);
     }
     {
         vrc_volume_desc a = VRC_VOLUME_DESC_INIT, b;
