@@ -239,7 +239,8 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
 {
     size_t rays = (size_t)cache->width * (size_t)cache->height, r = 0, bps = job->store->bytes_per_sample;
     size_t chunk_bps = job->shade_now ? bps : 0, db = job->density_bytes;
-    uint64_t ns = 0, nr = 0;
+    uint64_t ns = 0, nr = 0, *ray_sample, *ray_run;
+    vrc_result rc;
     int32_t y, x;
 
     for (y = 0; y < cache->height; y++) {
@@ -248,8 +249,9 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
     }
     cache->n_samples = ns;
     cache->n_runs = nr;
-    cache->ray_sample = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
-    cache->ray_run = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
+    /* the full offsets for a moment, then their narrow form */
+    ray_sample = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
+    ray_run = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
     cache->ray_t0 = (float *)vrc__malloc_array(rays, sizeof(float));
     cache->runs = (vrc__run *)vrc__malloc_array((size_t)nr, sizeof(vrc__run));
     if (job->wide) cache->density16 = (uint16_t *)vrc__malloc_array((size_t)ns, sizeof(uint16_t));
@@ -258,11 +260,14 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
     cache->shade = bps ? (uint8_t *)(job->shade_now ? vrc__malloc_array((size_t)ns, bps)
                                                     : vrc__calloc((size_t)ns, bps))
                        : NULL;
-    if (!cache->ray_sample || !cache->ray_run || !cache->ray_t0 || !cache->runs ||
+    if (!ray_sample || !ray_run || !cache->ray_t0 || !cache->runs ||
         !(job->wide ? (void *)cache->density16 : (void *)cache->density) ||
-        (bps && !cache->shade))
+        (bps && !cache->shade)) {
+        free(ray_sample);
+        free(ray_run);
         return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory for %llu samples",
                           (unsigned long long)ns);
+    }
     ns = 0;
     nr = 0;
     for (y = 0; y < cache->height; y++) {
@@ -274,16 +279,20 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
         if (c->n_runs) memcpy(cache->runs + nr, c->runs, c->n_runs * sizeof(vrc__run));
         memcpy(cache->ray_t0 + r, c->ray_t0, (size_t)cache->width * sizeof(float));
         for (x = 0; x < cache->width; x++, r++) {
-            cache->ray_sample[r] = ns;
-            cache->ray_run[r] = nr;
+            ray_sample[r] = ns;
+            ray_run[r] = nr;
             ns += c->ray_samples[x];
             nr += c->ray_runs[x];
         }
         chunk_free(c);
     }
-    cache->ray_sample[rays] = ns;
-    cache->ray_run[rays] = nr;
-    return VRC_OK;
+    ray_sample[rays] = ns;
+    ray_run[rays] = nr;
+    rc = vrc__offsets_make(&cache->ray_sample, ray_sample, rays, "ray_sample");
+    if (rc == VRC_OK) rc = vrc__offsets_make(&cache->ray_run, ray_run, rays, "ray_run");
+    free(ray_sample);
+    free(ray_run);
+    return rc;
 }
 
 vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_camera *camera,
@@ -382,23 +391,28 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
 vrc_result vrc__cache_index_segments(vrc_cache *cache)
 {
     size_t rays = (size_t)cache->width * (size_t)cache->height, r;
-    uint64_t g = 0, i;
-    cache->ray_segment = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
-    if (!cache->ray_segment) return vrc__error(VRC_ENOMEM, "out of memory for the segment index");
+    uint64_t g = 0, i, *ray_segment;
+    vrc_result rc;
+    ray_segment = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
+    if (!ray_segment) return vrc__error(VRC_ENOMEM, "out of memory for the segment index");
     for (r = 0; r < rays; r++) {
-        cache->ray_segment[r] = g;
-        g += (cache->ray_sample[r + 1] - cache->ray_sample[r] + VRC__SEGMENT - 1) / VRC__SEGMENT;
+        ray_segment[r] = g;
+        g += (vrc__offset(&cache->ray_sample, r + 1) - vrc__offset(&cache->ray_sample, r) + VRC__SEGMENT - 1) /
+             VRC__SEGMENT;
     }
-    cache->ray_segment[rays] = g;
+    ray_segment[rays] = g;
     cache->n_segments = g;
+    rc = vrc__offsets_make(&cache->ray_segment, ray_segment, rays, "ray_segment");
+    free(ray_segment);
+    if (rc != VRC_OK) return rc;
     if (!cache->density && !cache->density16) return VRC_OK; /* a loaded PACKED cache: its ranges come with it */
     if (cache->density16) cache->segment_range16 = (uint16_t *)vrc__malloc_array((size_t)g, 2 * sizeof(uint16_t));
     else cache->segment_range = (uint8_t *)vrc__malloc_array((size_t)g, 2);
     if (!cache->segment_range && !cache->segment_range16)
         return vrc__error(VRC_ENOMEM, "out of memory for the segment index");
-    for (r = 0; r < rays; r++) {
-        uint64_t end = cache->ray_sample[r + 1];
-        for (i = cache->ray_sample[r], g = cache->ray_segment[r]; i < end; g++) {
+    for (r = 0, g = 0; r < rays; r++) {
+        uint64_t end = vrc__offset(&cache->ray_sample, r + 1);
+        for (i = vrc__offset(&cache->ray_sample, r); i < end; g++) {
             uint64_t stop = end - i < VRC__SEGMENT ? end : i + VRC__SEGMENT;
             uint32_t lo = 0xFFFFu, hi = 0;
             for (; i < stop; i++) {
@@ -422,7 +436,11 @@ void vrc_cache_free(vrc_cache *cache)
 {
     if (!cache) return;
     /* derived and lazy data are owned even when the rest is mapped */
-    free(cache->ray_segment);
+    vrc__offsets_free(&cache->ray_segment);
+    /* the offsets free what they own (converted from an older file) */
+    vrc__offsets_free(&cache->ray_sample);
+    vrc__offsets_free(&cache->ray_run);
+    vrc__offsets_free(&cache->ray_byte);
     free(cache->segment_range);
     free(cache->segment_range16);
     free(cache->segment_state);
@@ -432,14 +450,11 @@ void vrc_cache_free(vrc_cache *cache)
         free(cache);
         return;
     }
-    free(cache->ray_sample);
-    free(cache->ray_run);
     free(cache->ray_t0);
     free(cache->runs);
     free(cache->density);
     free(cache->density16);
     free(cache->shade);
-    free(cache->ray_byte);
     free(cache->packed);
     free(cache);
 }
@@ -473,8 +488,8 @@ static uint64_t cache_bytes(const vrc_cache *c)
 {
     const vrc__store *store = vrc__store_for(c->storage);
     uint64_t rays = (uint64_t)c->width * (uint64_t)c->height;
-    uint64_t bytes = sizeof *c + (rays + 1) * 3 * sizeof(uint64_t) + rays * sizeof(float) +
-                     c->n_runs * sizeof(vrc__run);
+    uint64_t bytes = sizeof *c + c->ray_sample.bytes + c->ray_run.bytes + c->ray_segment.bytes +
+                     c->ray_byte.bytes + rays * sizeof(float) + c->n_runs * sizeof(vrc__run);
     uint64_t range_values = c->n_segments * (c->encoding == VRC_ENCODING_PACKED ? 3 : 2);
     if (c->density) bytes += c->n_samples;
     if (c->density16) bytes += c->n_samples * sizeof(uint16_t);
@@ -482,7 +497,7 @@ static uint64_t cache_bytes(const vrc_cache *c)
     if (c->segment_range) bytes += range_values;
     if (c->segment_range16) bytes += range_values * sizeof(uint16_t);
     if (c->segment_state) bytes += c->n_segments;
-    if (c->packed) bytes += c->packed_bytes + (rays + 1) * sizeof(uint64_t);
+    if (c->packed) bytes += c->packed_bytes + VRC__PACKED_PAD;
     return bytes;
 }
 

@@ -1,7 +1,8 @@
 /* lib/cache_estimate.c - refuse a build that cannot fit before allocating.
  *
- * A cache holds, per ray, 3 offsets (8 bytes each, plus one more ray) and
- * an entry distance (4 bytes), and per stored sample its density (1 byte,
+ * A cache holds, per ray, 3 offsets (2 bytes each when 32 rays span fewer
+ * than 65536 entries, else 4, and 8 bytes per 32 rays; lib/ray_offsets.c)
+ * and an entry distance (4 bytes), and per stored sample its density (1 byte,
  * 2 above 8 bits) and shading record, plus 8 bytes a run and 2 a segment.
  * The stored samples are unknown until every ray is cast, so:
  *  1. an upper bound: every ray crosses the whole box diagonal and every
@@ -21,9 +22,11 @@
 #define PROBE_SIDE 64
 #define PROBE_BUDGET ((uint64_t)1 << 21)
 
-static double per_ray_bytes(void)
+/* rays of box_samples samples at most */
+static double per_ray_bytes(double box_samples)
 {
-    return 3.0 * sizeof(uint64_t) + sizeof(float);
+    double width = box_samples * (1u << VRC__OFFSET_SHIFT) <= 65535.0 ? 2.0 : 4.0;
+    return 3.0 * (width + (double)sizeof(uint64_t) / (1u << VRC__OFFSET_SHIFT)) + sizeof(float);
 }
 
 static double per_sample_bytes(const vrc__build_params *p)
@@ -32,9 +35,9 @@ static double per_sample_bytes(const vrc__build_params *p)
     return (p->density_bits > 8 ? 2.0 : 1.0) + (store ? (double)store->bytes_per_sample : 0.0);
 }
 
-static double fixed_bytes(uint64_t rays)
+static double fixed_bytes(uint64_t rays, double box_samples)
 {
-    return (double)sizeof(vrc_cache) + ((double)rays + 1.0) * per_ray_bytes();
+    return (double)sizeof(vrc_cache) + ((double)rays + 1.0) * per_ray_bytes(box_samples);
 }
 
 void vrc__cache_estimate_size(vrc__cache_estimate *est, const vrc_volume *volume, const vrc_camera *camera,
@@ -57,7 +60,7 @@ void vrc__cache_estimate_size(vrc__cache_estimate *est, const vrc_volume *volume
     /* lazy shading also keeps a state byte a segment */
     lazy = (params->flags & VRC_BUILD_LAZY_SHADING) ? 1.0 : 0.0;
     est->samples = (double)est->rays * box_samples;
-    est->bytes = fixed_bytes(est->rays) +
+    est->bytes = fixed_bytes(est->rays, box_samples) +
                  est->samples * (per_sample_bytes(params) + 8.0 + (2.0 + lazy) / VRC__SEGMENT);
     est->probes = 0;
     if (est->bytes <= (double)params->max_bytes) return;
@@ -96,7 +99,7 @@ void vrc__cache_estimate_size(vrc__cache_estimate *est, const vrc_volume *volume
     est->probes = (uint32_t)(gx * gy);
     scale = (double)est->rays / (double)est->probes;
     est->samples = stored * scale;
-    est->bytes = fixed_bytes(est->rays) + est->samples * per_sample_bytes(params) + runs * scale * 8.0 +
+    est->bytes = fixed_bytes(est->rays, box_samples) + est->samples * per_sample_bytes(params) + runs * scale * 8.0 +
                  segments * scale * (2.0 + lazy);
 }
 

@@ -41,16 +41,19 @@ static const uint8_t cache_magic[8] = { 0x89, 'V', 'R', 'C', '\r', '\n', 0x1A, '
 #define SECTION_ALIGN 64u
 #define SECTION_REQUIRED 0x1u
 
+/* Format 3 keeps the ids and changes the layout of ray_sample, ray_run,
+ * ray_byte (narrow offsets, lib/ray_offsets.c), segments and stream (the
+ * PACKED codec of encoding_packed.c, the stream padded). */
 enum {
-    SEC_RAY_SAMPLE = 1, /* u64 [rays + 1] */
-    SEC_RAY_RUN    = 2, /* u64 [rays + 1] */
+    SEC_RAY_SAMPLE = 1, /* u64 [rays + 1]; format 3: narrow offsets */
+    SEC_RAY_RUN    = 2, /* u64 [rays + 1]; format 3: narrow offsets */
     SEC_RUNS       = 3, /* (u32 first, u32 count) [n_runs] */
     SEC_RAY_T0     = 4, /* f32 [rays] */
     SEC_DENSITY    = 5, /* u8 [n_samples] (PLAIN) */
     SEC_SHADE      = 6, /* u8 [n_samples * record bytes] (PLAIN, or PACKED with lazy shading) */
     SEC_SEGMENTS   = 7, /* u8 [3 * n_segments]: min, max density, forms (PACKED) */
-    SEC_RAY_BYTE   = 8, /* u64 [rays + 1] (PACKED) */
-    SEC_STREAM     = 9, /* u8 [stream bytes] (PACKED) */
+    SEC_RAY_BYTE   = 8, /* u64 [rays + 1] (PACKED); format 3: narrow offsets */
+    SEC_STREAM     = 9, /* u8 [stream bytes] (PACKED); format 3: then VRC__PACKED_PAD zero bytes */
     SEC_DENSITY16  = 10, /* u16 [n_samples] (PLAIN, 12 or 16 density bits; format 2) */
     SEC_SEGMENTS16 = 11, /* u16 [3 * n_segments] (PACKED, 12 or 16 density bits; format 2) */
     SEC_KNOWN      = 11
@@ -289,16 +292,14 @@ static int write_zeros(FILE *fp, uint64_t n)
     return 1;
 }
 
-/* Write one section's bytes in little-endian order, updating its CRC. */
-static int write_section(FILE *fp, plan_section *s)
+/* Write `left` bytes of elements of `elem` bytes in little-endian order,
+ * updating *crc. */
+static int write_elements(FILE *fp, const uint8_t *p, uint64_t left, size_t elem, uint32_t *crc)
 {
-    const uint8_t *p = (const uint8_t *)s->data;
-    uint64_t left = s->size;
-    s->crc = 0;
-    if (host_is_little_endian() || s->elem <= 1) {
+    if (host_is_little_endian() || elem <= 1) {
         while (left > 0) {
             size_t k = left > ((uint64_t)1 << 26) ? ((size_t)1 << 26) : (size_t)left;
-            s->crc = crc32_update(s->crc, p, k);
+            *crc = crc32_update(*crc, p, k);
             if (fwrite(p, 1, k, fp) != k) return 0;
             p += k;
             left -= k;
@@ -308,14 +309,30 @@ static int write_section(FILE *fp, plan_section *s)
         while (left > 0) {
             size_t k = left > sizeof buf ? sizeof buf : (size_t)left;
             memcpy(buf, p, k);
-            swap_elements(buf, k, s->elem);
-            s->crc = crc32_update(s->crc, buf, k);
+            swap_elements(buf, k, elem);
+            *crc = crc32_update(*crc, buf, k);
             if (fwrite(buf, 1, k, fp) != k) return 0;
             p += k;
             left -= k;
         }
     }
     return 1;
+}
+
+/* Write one section's bytes, updating its CRC; elem 0: data is a
+ * vrc__offsets, its u64 bases then its rel entries (contiguous). */
+static int write_section(FILE *fp, plan_section *s)
+{
+    s->crc = 0;
+    if (s->elem == 0) {
+        const vrc__offsets *o = (const vrc__offsets *)s->data;
+        const uint8_t *base = (const uint8_t *)o->base;
+        const uint8_t *rel = o->rel16 ? (const uint8_t *)o->rel16 : (const uint8_t *)o->rel32;
+        uint64_t head = (uint64_t)(rel - base);
+        return write_elements(fp, base, head, 8, &s->crc) &&
+               write_elements(fp, rel, s->size - head, vrc__offset_width(o), &s->crc);
+    }
+    return write_elements(fp, (const uint8_t *)s->data, s->size, s->elem, &s->crc);
 }
 
 vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_cache_save_options *opts)
@@ -359,8 +376,9 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
         sec[n_sec].elem = (ELEM);           \
         n_sec++;                            \
     } while (0)
-    PLAN(SEC_RAY_SAMPLE, cache->ray_sample, (rays + 1) * 8, 8);
-    PLAN(SEC_RAY_RUN, cache->ray_run, (rays + 1) * 8, 8);
+    /* offsets: elem 0, see write_section */
+    PLAN(SEC_RAY_SAMPLE, &cache->ray_sample, cache->ray_sample.bytes, 0);
+    PLAN(SEC_RAY_RUN, &cache->ray_run, cache->ray_run.bytes, 0);
     PLAN(SEC_RUNS, cache->runs, cache->n_runs * 8, 4);
     PLAN(SEC_RAY_T0, cache->ray_t0, rays * 4, 4);
     if (cache->encoding == VRC_ENCODING_PLAIN && wide) {
@@ -370,8 +388,8 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
     } else {
         if (wide) PLAN(SEC_SEGMENTS16, cache->segment_range16, cache->n_segments * 6, 2);
         else PLAN(SEC_SEGMENTS, cache->segment_range, cache->n_segments * 3, 1);
-        PLAN(SEC_RAY_BYTE, cache->ray_byte, (rays + 1) * 8, 8);
-        PLAN(SEC_STREAM, cache->packed, cache->packed_bytes, 1);
+        PLAN(SEC_RAY_BYTE, &cache->ray_byte, cache->ray_byte.bytes, 0);
+        PLAN(SEC_STREAM, cache->packed, cache->packed_bytes + VRC__PACKED_PAD, 1);
     }
     if (cache->shade) PLAN(SEC_SHADE, cache->shade, cache->n_samples * store->bytes_per_sample, 1);
 #undef PLAN
@@ -401,9 +419,9 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
         uint32_t crc;
         memcpy(header, cache_magic, 8);
         wr_u32(header + 8, VRC_CACHE_FILE_VERSION);
-        /* oldest reader version that can read it: format 1 readers read
-         * 8-bit caches (they ignore the window); wider ones need format 2 */
-        wr_u32(header + 12, wide ? 2 : 1);
+        /* oldest reader version that can read it: format 3's offsets and
+         * PACKED codec are new */
+        wr_u32(header + 12, 3);
         wr_u32(header + 16, header_bytes);
         wr_u32(header + 24, FIELDS_V2_BYTES);
         wr_u32(header + 28, n_sec);
@@ -684,15 +702,15 @@ static vrc_result check_contents(const vrc_cache *c, const char *name)
 {
     size_t rays = (size_t)c->width * (size_t)c->height, r;
     uint64_t i;
-    if (c->ray_sample[0] != 0 || c->ray_run[0] != 0)
+    if (vrc__offset(&c->ray_sample, 0) != 0 || vrc__offset(&c->ray_run, 0) != 0)
         FAIL("vrc_cache_load: '%s': the first ray's offsets are not 0", name);
-    if (c->ray_sample[rays] != c->n_samples || c->ray_run[rays] != c->n_runs)
+    if (vrc__offset(&c->ray_sample, rays) != c->n_samples || vrc__offset(&c->ray_run, rays) != c->n_runs)
         FAIL("vrc_cache_load: '%s': the ray offsets end at %llu samples and %llu runs, not %llu and %llu", name,
-             (unsigned long long)c->ray_sample[rays], (unsigned long long)c->ray_run[rays],
+             (unsigned long long)vrc__offset(&c->ray_sample, rays), (unsigned long long)vrc__offset(&c->ray_run, rays),
              (unsigned long long)c->n_samples, (unsigned long long)c->n_runs);
     for (r = 0; r < rays; r++) {
-        uint64_t s0 = c->ray_sample[r], s1 = c->ray_sample[r + 1];
-        uint64_t q0 = c->ray_run[r], q1 = c->ray_run[r + 1], q, total = 0, end = 0;
+        uint64_t s0 = vrc__offset(&c->ray_sample, r), s1 = vrc__offset(&c->ray_sample, r + 1);
+        uint64_t q0 = vrc__offset(&c->ray_run, r), q1 = vrc__offset(&c->ray_run, r + 1), q, total = 0, end = 0;
         if (s1 < s0 || s1 - s0 > VRC__MAX_RAY_SAMPLES || q1 < q0 || q1 > c->n_runs || q1 - q0 > s1 - s0)
             FAIL("vrc_cache_load: '%s': ray %zu: offsets %llu..%llu samples, %llu..%llu runs are inconsistent",
                  name, r, (unsigned long long)s0, (unsigned long long)s1, (unsigned long long)q0,
@@ -752,6 +770,60 @@ static vrc_result resolve_load_options(load_params *p, const vrc_cache_load_opti
     return VRC_OK;
 }
 
+/* The offsets sections into c: format 3's viewed in place (and owned by
+ * the offsets unless mapped), formats 1 and 2's u64 arrays narrowed. */
+static vrc_result take_offsets(vrc_cache *c, uint8_t **data_of, const section_info *info, int legacy, int mapped,
+                               const char *name)
+{
+    static const int ids[3] = { SEC_RAY_SAMPLE, SEC_RAY_RUN, SEC_RAY_BYTE };
+    vrc__offsets *to[3];
+    size_t rays = (size_t)c->width * (size_t)c->height;
+    int k;
+    to[0] = &c->ray_sample;
+    to[1] = &c->ray_run;
+    to[2] = &c->ray_byte;
+    for (k = 0; k < 3; k++) {
+        int id = ids[k];
+        vrc_result rc;
+        if (!data_of[id] || (legacy && id == SEC_RAY_BYTE)) continue; /* the old stream's: its decoder reads it */
+        if (legacy) {
+            const uint64_t *v = (const uint64_t *)(const void *)data_of[id];
+            size_t r;
+            for (r = 0; r < rays; r++) /* the narrow form needs them monotonic */
+                if (v[r + 1] < v[r])
+                    return vrc__error(VRC_EFORMAT, "vrc_cache_load: '%s': the %s offsets decrease at ray %zu", name,
+                                      section_names[id], r);
+            rc = vrc__offsets_make(to[k], v, rays, section_names[id]);
+            if (rc == VRC_ELIMIT) rc = vrc__error(VRC_EFORMAT, "vrc_cache_load: '%s': %s", name, vrc_error_message());
+        } else {
+            rc = vrc__offsets_view(to[k], data_of[id], info[id].size, rays, section_names[id]);
+            if (rc != VRC_OK) rc = vrc__error(rc, "vrc_cache_load: '%s': %s", name, vrc_error_message());
+            else if (!mapped) {
+                to[k]->owned = data_of[id];
+                data_of[id] = NULL;
+            }
+        }
+        if (rc != VRC_OK) return rc;
+    }
+    return VRC_OK;
+}
+
+/* Free the owned sections the cache did not take (the old offsets, the
+ * segments as read, a converted stream). */
+static void free_loose(uint8_t **data_of, const vrc_cache *c, int mapped)
+{
+    int id;
+    if (mapped) return;
+    for (id = 1; id <= SEC_KNOWN; id++) {
+        const uint8_t *d = data_of[id];
+        if (!d || d == (const uint8_t *)c->runs || d == (const uint8_t *)c->ray_t0 || d == c->density ||
+            d == c->shade || d == (const uint8_t *)c->density16 || d == c->packed)
+            continue;
+        free(data_of[id]);
+        data_of[id] = NULL;
+    }
+}
+
 /* Load from `src`. With `mapping` (memory source on a little-endian host),
  * the cache takes the mapping over, unmapping it on failure, and its arrays
  * point into it; otherwise they are read into memory of their own. */
@@ -763,11 +835,14 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     uint32_t header_bytes, fields_bytes, n_sec, version, min_reader;
     section_info info[SEC_KNOWN + 1];
     const vrc__store *store;
-    uint8_t *segments = NULL; /* PACKED: the segment index as read (8 or 16-bit values) */
+    uint8_t *data_of[SEC_KNOWN + 1]; /* each section's bytes (in the mapping, or owned until taken) */
+    void *unmap_after = NULL; /* formats 1 and 2: read from the mapping, kept in memory of their own */
     vrc_cache *c;
     uint64_t rays, total;
     vrc_result rc;
-    int id, wide, verify = !(p->flags & VRC_CACHE_LOAD_SKIP_CHECKSUMS);
+    int id, wide, legacy = 0, verify = !(p->flags & VRC_CACHE_LOAD_SKIP_CHECKSUMS);
+
+    memset(data_of, 0, sizeof data_of);
 
     c = (vrc_cache *)vrc__calloc(1, sizeof *c);
     if (!c) {
@@ -823,6 +898,14 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     }
     if (version == 0 || min_reader == 0 || min_reader > version)
         BAD("vrc_cache_load: '%s': bad format version %u (reader %u)", n, (unsigned)version, (unsigned)min_reader);
+    /* formats 1 and 2: wide offsets and the old PACKED codec, converted */
+    legacy = version < 3;
+    if (legacy && mapping) {
+        unmap_after = mapping;
+        mapping = NULL;
+        c->mapping = NULL;
+        c->mapping_size = 0;
+    }
 
     CHECK(parse_fields(c, header, version, fields_bytes, src));
     CHECK(parse_sections(info, header + PREAMBLE_BYTES + fields_bytes, n_sec, header_bytes, src));
@@ -832,8 +915,13 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
 
     store = vrc__store_for(c->storage);
     rays = (uint64_t)c->width * (uint64_t)c->height;
-    CHECK(check_section_size(info, SEC_RAY_SAMPLE, (rays + 1) * 8, n));
-    CHECK(check_section_size(info, SEC_RAY_RUN, (rays + 1) * 8, n));
+    if (legacy) {
+        CHECK(check_section_size(info, SEC_RAY_SAMPLE, (rays + 1) * 8, n));
+        CHECK(check_section_size(info, SEC_RAY_RUN, (rays + 1) * 8, n));
+    } else if (!info[SEC_RAY_SAMPLE].present || !info[SEC_RAY_RUN].present) {
+        BAD("vrc_cache_load: '%s': the %s section is missing", n,
+            section_names[info[SEC_RAY_SAMPLE].present ? SEC_RAY_RUN : SEC_RAY_SAMPLE]);
+    } /* format 3: their sizes are checked by vrc__offsets_view */
     CHECK(check_section_size(info, SEC_RUNS, c->n_runs * 8, n));
     CHECK(check_section_size(info, SEC_RAY_T0, rays * 4, n));
     wide = vrc__wide_density(c->density_bits);
@@ -852,10 +940,15 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     } else {
         if (info[SEC_DENSITY].present || info[SEC_DENSITY16].present)
             BAD("vrc_cache_load: '%s': a density section in a PACKED cache", n);
-        CHECK(check_section_size(info, SEC_RAY_BYTE, (rays + 1) * 8, n));
+        if (legacy) CHECK(check_section_size(info, SEC_RAY_BYTE, (rays + 1) * 8, n));
+        else if (!info[SEC_RAY_BYTE].present) BAD("vrc_cache_load: '%s': the ray_byte section is missing", n);
         if (!info[wide ? SEC_SEGMENTS16 : SEC_SEGMENTS].present || !info[SEC_STREAM].present)
             BAD("vrc_cache_load: '%s': a PACKED cache without its segments or stream", n);
-        c->packed_bytes = info[SEC_STREAM].size; /* segments: checked against the rays below */
+        if (!legacy && info[SEC_STREAM].size < VRC__PACKED_PAD)
+            BAD("vrc_cache_load: '%s': the stream section has %llu bytes, less than its %u bytes of padding", n,
+                (unsigned long long)info[SEC_STREAM].size, (unsigned)VRC__PACKED_PAD);
+        /* segments: checked against the rays below */
+        c->packed_bytes = info[SEC_STREAM].size - (legacy ? 0 : VRC__PACKED_PAD);
     }
     /* records: PLAIN keeps them in the shade section, PACKED in the stream
      * unless it was shaded lazily */
@@ -877,7 +970,9 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     }
 
     for (id = 1; id <= SEC_KNOWN; id++) {
+        /* format 3's offsets are swapped by vrc__offsets_view */
         static const size_t elem[SEC_KNOWN + 1] = { 0, 8, 8, 4, 4, 1, 1, 1, 8, 1, 2, 2 };
+        size_t el = !legacy && (id == SEC_RAY_SAMPLE || id == SEC_RAY_RUN || id == SEC_RAY_BYTE) ? 1 : elem[id];
         uint8_t *data;
         if (!info[id].present) continue;
         if (mapping) {
@@ -890,27 +985,37 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
                 goto fail;
             }
         }
+        data_of[id] = data;
         switch (id) {
-        case SEC_RAY_SAMPLE: c->ray_sample = (uint64_t *)(void *)data; break;
-        case SEC_RAY_RUN: c->ray_run = (uint64_t *)(void *)data; break;
         case SEC_RUNS: c->runs = (vrc__run *)(void *)data; break;
         case SEC_RAY_T0: c->ray_t0 = (float *)(void *)data; break;
         case SEC_DENSITY: c->density = data; break;
         case SEC_SHADE: c->shade = data; break;
         case SEC_DENSITY16: c->density16 = (uint16_t *)(void *)data; break;
-        case SEC_SEGMENTS:
-        case SEC_SEGMENTS16: segments = data; break;
-        case SEC_RAY_BYTE: c->ray_byte = (uint64_t *)(void *)data; break;
-        default: c->packed = data; break;
+        case SEC_STREAM: if (!legacy) c->packed = data; break;
+        default: break; /* the offsets and segments: taken below */
         }
         if (!mapping) CHECK(read_at(src, info[id].offset, data, (size_t)info[id].size));
         if (verify && crc32_update(0, data, (size_t)info[id].size) != info[id].crc)
             BAD("vrc_cache_load: '%s': the %s section's checksum does not match", n, section_names[id]);
-        if (!host_is_little_endian()) swap_elements(data, (size_t)info[id].size, elem[id]);
+        if (!host_is_little_endian()) swap_elements(data, (size_t)info[id].size, el);
+    }
+    CHECK(take_offsets(c, data_of, info, legacy, mapping != NULL, n));
+    if (legacy && c->encoding == VRC_ENCODING_PACKED) {
+        /* decoded into PLAIN arrays, checked, then packed anew below */
+        uint64_t n_seg = info[wide ? SEC_SEGMENTS16 : SEC_SEGMENTS].size / (wide ? 6 : 3);
+        if (n_seg * (wide ? 6 : 3) != info[wide ? SEC_SEGMENTS16 : SEC_SEGMENTS].size)
+            BAD("vrc_cache_load: '%s': the segments section is not whole segments", n);
+        rc = vrc__packed_legacy_decode(c, (const uint64_t *)(const void *)data_of[SEC_RAY_BYTE],
+                                       data_of[wide ? SEC_SEGMENTS16 : SEC_SEGMENTS], n_seg, data_of[SEC_STREAM],
+                                       c->packed_bytes);
+        if (rc != VRC_OK) BAD("vrc_cache_load: '%s': %s", n, vrc_error_message());
     }
     CHECK(check_contents(c, n));
     CHECK(vrc__cache_index_segments(c)); /* ray_segment; PLAIN: the empty-space index */
-    if (c->encoding == VRC_ENCODING_PACKED) {
+    if (legacy && c->encoding == VRC_ENCODING_PACKED) {
+        CHECK(vrc__packed_encode(c));
+    } else if (c->encoding == VRC_ENCODING_PACKED) {
         /* the segment index is owned, also when the rest is mapped */
         int sid = wide ? SEC_SEGMENTS16 : SEC_SEGMENTS;
         uint64_t want = c->n_segments * 3 * (wide ? 2 : 1);
@@ -923,17 +1028,15 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
             rc = vrc__error(VRC_ENOMEM, "vrc_cache_load: out of memory");
             goto fail;
         }
-        memcpy(range, segments, (size_t)want);
+        memcpy(range, data_of[sid], (size_t)want);
         if (wide) c->segment_range16 = (uint16_t *)range;
         else c->segment_range = (uint8_t *)range;
-        if (!mapping) {
-            free(segments);
-            segments = NULL;
-        }
         vrc__packed_init_sizes(c);
         rc = vrc__packed_validate(c);
         if (rc != VRC_OK) BAD("vrc_cache_load: '%s': %s", n, vrc_error_message());
     }
+    free_loose(data_of, c, mapping != NULL);
+    if (unmap_after) munmap(unmap_after, mapping_size);
 #undef CHECK
 #undef BAD
     *out = c;
@@ -941,8 +1044,9 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
 
 fail:
     free(header);
-    if (!mapping) free(segments);
+    free_loose(data_of, c, mapping != NULL);
     vrc_cache_free(c);
+    if (unmap_after) munmap(unmap_after, mapping_size);
     return rc;
 }
 

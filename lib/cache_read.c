@@ -32,7 +32,7 @@ static vrc_result read_ray(const vrc_cache *cache, int32_t x, int32_t y, uint32_
         return vrc__error(VRC_EUNSUPPORTED, "%s: the cache has %u density bits, more than a byte holds; "
                           "read its densities with vrc_cache_read_ray16", fn, (unsigned)cache->density_bits);
     r = (size_t)y * (size_t)cache->width + (size_t)x;
-    n = (size_t)(cache->ray_sample[r + 1] - cache->ray_sample[r]);
+    n = (size_t)(vrc__offset(&cache->ray_sample, r + 1) - vrc__offset(&cache->ray_sample, r));
     *count = n;
     if (capacity < n)
         return vrc__error(VRC_EBUFS, "%s: the ray has %zu samples, capacity %zu", fn, n, capacity);
@@ -41,8 +41,8 @@ static vrc_result read_ray(const vrc_cache *cache, int32_t x, int32_t y, uint32_
     job.cache = cache;
     vrc__light_setup(&job.store_params.light, &cache->shading, cache->camera.forward);
     job.store_params.cube_resolution = cache->cube_resolution;
-    run = cache->ray_run[r];
-    run_first = cache->ray_sample[r];
+    run = vrc__offset(&cache->ray_run, r);
+    run_first = vrc__offset(&cache->ray_sample, r);
     vrc__seg_start(&sg, cache, r, cache->encoding == VRC_ENCODING_PACKED);
     vrc__lazy_ray_start(&lr, r);
     /* every density visible: the walk visits every segment */

@@ -9,8 +9,8 @@ void vrc__sample_walk_start(vrc__sample_walk *w, const vrc__composite_job *job, 
     vrc__lazy_ray_start(&w->lr, ray);
     w->in_segment = 0;
     w->j = 0;
-    w->run = c->ray_run[ray];
-    w->run_first = c->ray_sample[ray];
+    w->run = vrc__offset(&c->ray_run, ray);
+    w->run_first = vrc__offset(&c->ray_sample, ray);
     w->done = 0;
     w->acc.r = w->acc.g = w->acc.b = w->acc.a = 0.0f;
 }

@@ -197,7 +197,7 @@ static vrc_result count_band(void *ctx, size_t task, int worker)
     const int wide = vrc__wide_density(c->density_bits);
     const vrc__store *store = vrc__store_for(c->storage);
     const uint64_t record = store ? store->bytes_per_sample : 0, lazy = c->segment_state != NULL;
-    const uint64_t per_ray = (packed ? 3 : 2) * sizeof(uint64_t), per_segment = (packed ? 3 : 2) * (wide ? 2 : 1);
+    const uint64_t per_ray = (packed ? 3 : 2) * (uint64_t)vrc__offset_width(&c->ray_sample), per_segment = (packed ? 3 : 2) * (wide ? 2 : 1);
     const uint64_t density_bytes = wide ? 2 : 1;
     int32_t y0 = t->y0 + (int32_t)task * VRC__BAND_ROWS, x, y;
     int32_t y1 = y0 + VRC__BAND_ROWS < t->y1 ? y0 + VRC__BAND_ROWS : t->y1;
@@ -214,7 +214,7 @@ static vrc_result count_band(void *ctx, size_t task, int worker)
             bytes += per_ray;
             while (vrc__seg_next_any(&sg, job->visible_below)) {
                 uint32_t j;
-                if (packed) bytes += vrc__packed_segment_size(c->segment_range[3 * sg.index + 2], sg.n, c);
+                if (packed) bytes += vrc__packed_segment_size(c, sg.index, sg.n);
                 if (lazy && record) bytes += 1;
                 for (j = 0; j < sg.n; j++) {
                     const size_t q = vrc__seg_density(&sg, j, wide);
@@ -236,8 +236,8 @@ static vrc_result count_band(void *ctx, size_t task, int worker)
             }
             sg.index = sg.seg_end - 1; /* not terminated: every segment was examined */
         done:
-            if (c->ray_segment[r] < sg.seg_end) {
-                examined = sg.index + 1 - c->ray_segment[r];
+            if (vrc__offset(&c->ray_segment, r) < sg.seg_end) {
+                examined = sg.index + 1 - vrc__offset(&c->ray_segment, r);
                 bytes += per_segment * examined;
             }
         }
@@ -319,5 +319,6 @@ void vrc_cache_stream_bytes(const vrc_cache *cache, double *per_sample, double *
         *per_sample = db + bps + 2.0 * db / VRC__SEGMENT;
     }
     /* two adjacent offsets of ray_sample and ray_segment (and ray_byte) */
-    if (per_ray) *per_ray = (cache->encoding == VRC_ENCODING_PACKED ? 3.0 : 2.0) * sizeof(uint64_t);
+    if (per_ray)
+        *per_ray = (cache->encoding == VRC_ENCODING_PACKED ? 3.0 : 2.0) * vrc__offset_width(&cache->ray_sample);
 }

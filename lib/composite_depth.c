@@ -18,7 +18,7 @@ static int ray_hit(const vrc__composite_job *job, size_t r, float thr, double *t
     const vrc_cache *c = job->cache;
     const int wide = vrc__wide_density(c->density_bits);
     const double t0 = (double)c->ray_t0[r];
-    uint64_t run = c->ray_run[r], run_first = c->ray_sample[r];
+    uint64_t run = vrc__offset(&c->ray_run, r), run_first = vrc__offset(&c->ray_sample, r);
     float acc = 0.0f;
     vrc__seg sg;
     vrc__seg_start(&sg, c, r, c->encoding == VRC_ENCODING_PACKED);

@@ -1,31 +1,34 @@
 /* lib/encoding_packed.c - PACKED: each segment of up to 16 samples keeps
- * every field in the smallest of three forms, chosen per segment and per
- * field: constant (the segment's min alone), 4-bit offsets from the min,
- * or raw. Lossless. Densities and shading terms along a ray vary slowly,
- * so many fields take the small forms; the rest cost what PLAIN does and
- * are read in place.
+ * every field as offsets from the segment's min in as few bits as its
+ * range needs (frame of reference bit packing), chosen per segment and
+ * per field. Lossless. Densities and shading terms along a ray vary
+ * slowly, so most fields take a few bits; a field that needs every bit is
+ * kept raw and read in place.
  *
  * Beside the stream, per segment, segment_range holds 3 bytes (PLAIN: 2;
- * at 12 and 16 density bits segment_range16 holds 3 uint16_t values):
- * the min and max density, on which a composite skips a segment, and the
- * forms: bits 0-1 the density's, then 2 bits per record field (PRESHADE:
- * diffuse, specular; REFLECTION_CUBE: the texel index); form 0 constant,
- * 1 small, 2 raw. Skipping reads only this compact array (and
- * cache->segment_bytes[forms], a full segment's size), never the stream:
- * headers inside the stream would pull its every cache line through.
+ * at 12 and 16 density bits segment_range16 holds 3 uint16_t values): the
+ * min and max density (lo, hi), on which a composite skips a segment, and
+ * the record forms: PRESHADE bits 0-3 the diffuse field's bits k, bits 4-7
+ * the specular's; REFLECTION_CUBE the texel index's k (0..16); 0 without
+ * records in the stream. The densities' k is bit_width(hi - lo), so it
+ * costs nothing. Skipping reads only this compact array (and
+ * cache->segment_bytes[forms], a full segment's record bytes), never the
+ * stream: headers inside the stream would pull its every cache line
+ * through.
  *
- * The stream, per segment in ray order (ray r's from ray_byte[r]):
- *   density   form 0: nothing (all equal the range's min)
- *   (8 bits)  form 1: ceil(n/2) bytes of 4-bit offsets from the min, low
- *                     nibble first
- *             form 2: n raw bytes
- *   density   form 0: nothing; form 1: n bytes of 8-bit offsets from the
- *   (12, 16)  min; form 2: n raw little-endian uint16_t values
- *   records   only when the stream holds them (eager shading), per field:
- *     8-bit   form 0: 1 byte; form 1: 1 byte min + ceil(n/2) bytes of
- *             4-bit offsets; form 2: n raw bytes
- *     16-bit  form 0: 2 bytes; form 1: 2 bytes min + n bytes of 8-bit
- *             offsets; form 2: n raw little-endian values */
+ * The stream (format 3), per segment in ray order (ray r's from
+ * ray_byte(r)); a field of n values of k bits packs value j at bits
+ * j*k .. j*k+k-1 (bit 0 the low bit of byte 0), ceil(n*k/8) bytes:
+ *   densities  k = bit_width(hi - lo); k 0: nothing (all are lo); k at the
+ *              full width (8, or 16): the n values raw (16: little-endian
+ *              in k-bit packing, which is the same bytes); else the n
+ *              offsets from lo
+ *   records    only when the stream holds them (eager shading), per field
+ *              of w bits (8 or 16) with k from the forms: k = w: n raw
+ *              values (little-endian); k 0: the value (w/8 bytes); else
+ *              the min (w/8 bytes) and n k-bit offsets from it
+ * After the last segment come VRC__PACKED_PAD zero bytes: the decoder
+ * loads 8 bytes at a time. */
 #include "internal.h"
 #include "segments.h"
 
@@ -39,39 +42,91 @@ uint32_t vrc__packed_record_bytes(const vrc_cache *cache)
     return store->bytes_per_sample;
 }
 
-/* Stream bytes of a record field (8 or 16 bits) of n samples in `form`. */
-static size_t field_size(uint32_t form, uint32_t bits, uint32_t n)
+/* Stream bytes of a record field of w bits (8 or 16), n values of k bits. */
+static size_t field_size(uint32_t k, uint32_t w, uint32_t n)
 {
-    if (bits == 8) return form == 0 ? 1 : form == 1 ? 1 + (n + 1) / 2 : n;
-    return form == 0 ? 2 : form == 1 ? 2 + (size_t)n : 2 * (size_t)n;
+    if (k >= w) return (size_t)n * (w / 8);
+    return w / 8 + (k ? vrc__packed_bits_bytes(n, k) : 0);
 }
 
-/* Stream bytes of the densities of n samples in form df. */
-static size_t density_size(uint32_t df, uint32_t n, int wide)
+/* The record fields' k from the forms (at most 2 fields). */
+static void forms_split(uint32_t forms, uint32_t storage, uint32_t k[2])
 {
-    if (wide) return df == 0 ? 0 : df == 1 ? n : 2 * (size_t)n;
-    return df == 0 ? 0 : df == 1 ? (n + 1) / 2 : n;
+    k[0] = storage == VRC_STORAGE_PRESHADE ? forms & 15 : forms;
+    k[1] = forms >> 4;
 }
 
-size_t vrc__packed_segment_size(uint32_t forms, uint32_t n, const vrc_cache *c)
+static size_t records_size(const vrc_cache *c, uint32_t forms, uint32_t n)
 {
-    size_t size = density_size(forms & 3, n, vrc__wide_density(c->density_bits));
-    if (vrc__packed_record_bytes(c)) {
-        const vrc__store *store = vrc__store_for(c->storage);
-        uint32_t f;
-        for (f = 0; f < store->n_fields; f++)
-            size += field_size((forms >> (2 + 2 * f)) & 3, store->field_bits[f], n);
-    }
+    const vrc__store *store = vrc__store_for(c->storage);
+    size_t size = 0;
+    uint32_t f, k[2];
+    if (!vrc__packed_record_bytes(c)) return 0;
+    forms_split(forms, c->storage, k);
+    for (f = 0; f < store->n_fields; f++) size += field_size(k[f], store->field_bits[f], n);
     return size;
+}
+
+size_t vrc__packed_segment_size(const vrc_cache *c, uint64_t g, uint32_t n)
+{
+    uint32_t lo, hi, forms;
+    if (vrc__wide_density(c->density_bits)) {
+        lo = c->segment_range16[3 * g];
+        hi = c->segment_range16[3 * g + 1];
+        forms = c->segment_range16[3 * g + 2];
+    } else {
+        lo = c->segment_range[3 * g];
+        hi = c->segment_range[3 * g + 1];
+        forms = c->segment_range[3 * g + 2];
+    }
+    return vrc__packed_bits_bytes(n, vrc__bit_width(hi - lo)) + records_size(c, forms, n);
 }
 
 void vrc__packed_init_sizes(vrc_cache *c)
 {
     uint32_t forms;
     for (forms = 0; forms < 256; forms++) {
-        size_t size = vrc__packed_segment_size(forms, VRC__SEGMENT, c);
+        size_t size = records_size(c, forms, VRC__SEGMENT);
         c->segment_bytes[forms] = (uint8_t)(size < 255 ? size : 255);
     }
+}
+
+/* Append n values of k bits (offsets already taken) at q; returns the end. */
+static uint8_t *put_bits(uint8_t *q, const uint32_t *v, uint32_t n, uint32_t k)
+{
+    uint64_t acc = 0;
+    uint32_t have = 0, j;
+    for (j = 0; j < n; j++) {
+        acc |= (uint64_t)v[j] << have;
+        have += k;
+        while (have >= 8) {
+            *q++ = (uint8_t)acc;
+            acc >>= 8;
+            have -= 8;
+        }
+    }
+    if (have) *q++ = (uint8_t)acc;
+    return q;
+}
+
+/* Write field values v[0..n) of w bits (8 or 16) in their form; *k gets
+ * its bits. */
+static uint8_t *put_field(uint8_t *q, uint32_t *v, uint32_t n, uint32_t w, uint32_t *k)
+{
+    uint32_t lo = 0xFFFFFFFFu, hi = 0, j;
+    for (j = 0; j < n; j++) {
+        if (v[j] < lo) lo = v[j];
+        if (v[j] > hi) hi = v[j];
+    }
+    *k = vrc__bit_width(hi - lo);
+    if (*k >= w) {
+        *k = w;
+        return put_bits(q, v, n, w);
+    }
+    *q++ = (uint8_t)lo;
+    if (w == 16) *q++ = (uint8_t)(lo >> 8);
+    for (j = 0; j < n; j++) v[j] -= lo;
+    return *k ? put_bits(q, v, n, *k) : q;
 }
 
 static uint32_t get_field(const uint8_t *rec, uint32_t offset, uint32_t bits)
@@ -79,68 +134,21 @@ static uint32_t get_field(const uint8_t *rec, uint32_t offset, uint32_t bits)
     return bits == 16 ? (uint32_t)rec[offset] | (uint32_t)rec[offset + 1] << 8 : rec[offset];
 }
 
-/* Write field values v[0..n) (8 or 16 bits) in their smallest form. */
-static uint8_t *put_field(uint8_t *q, const uint32_t *v, uint32_t n, uint32_t bits, uint32_t *form)
-{
-    uint32_t lo = 0xFFFFFFFFu, hi = 0, j;
-    for (j = 0; j < n; j++) {
-        if (v[j] < lo) lo = v[j];
-        if (v[j] > hi) hi = v[j];
-    }
-    *form = lo == hi ? 0 : hi - lo < (bits == 8 ? 16u : 256u) ? 1 : 2;
-    if (*form < 2) {
-        *q++ = (uint8_t)lo;
-        if (bits == 16) *q++ = (uint8_t)(lo >> 8);
-    }
-    if (*form == 1 && bits == 8) {
-        memset(q, 0, (n + 1) / 2);
-        for (j = 0; j < n; j++) q[j >> 1] |= (uint8_t)((v[j] - lo) << ((j & 1) * 4));
-        q += (n + 1) / 2;
-    } else if (*form == 1) {
-        for (j = 0; j < n; j++) *q++ = (uint8_t)(v[j] - lo);
-    } else if (*form == 2) {
-        for (j = 0; j < n; j++) {
-            *q++ = (uint8_t)v[j];
-            if (bits == 16) *q++ = (uint8_t)(v[j] >> 8);
-        }
-    }
-    return q;
-}
-
-/* Write the densities dens[0..n), with min lo and max hi, in their
- * smallest form; *df gets the form. */
-static uint8_t *put_densities(uint8_t *q, const uint32_t *dens, uint32_t n, uint32_t lo, uint32_t hi, int wide,
-                              uint32_t *df)
-{
-    uint32_t j;
-    *df = lo == hi ? 0 : hi - lo < (wide ? 256u : 16u) ? 1 : 2;
-    if (*df == 1 && !wide) {
-        memset(q, 0, (n + 1) / 2);
-        for (j = 0; j < n; j++) q[j >> 1] |= (uint8_t)((dens[j] - lo) << ((j & 1) * 4));
-        q += (n + 1) / 2;
-    } else if (*df == 1) {
-        for (j = 0; j < n; j++) *q++ = (uint8_t)(dens[j] - lo);
-    } else if (*df == 2) {
-        for (j = 0; j < n; j++) {
-            *q++ = (uint8_t)dens[j];
-            if (wide) *q++ = (uint8_t)(dens[j] >> 8);
-        }
-    }
-    return q;
-}
-
-static size_t encode_segment(uint8_t *out, uint32_t *forms, const uint32_t *dens, uint32_t lo, uint32_t hi,
-                             int wide, const uint8_t *recs, uint32_t n, const vrc__store *store, uint32_t bps)
+/* One segment: densities dens[0..n) spanning lo..hi, then the records;
+ * returns its bytes, *forms the record forms. */
+static size_t encode_segment(uint8_t *out, uint32_t *forms, uint32_t *dens, uint32_t lo, uint32_t hi, int wide,
+                             const uint8_t *recs, uint32_t n, const vrc__store *store, uint32_t bps)
 {
     uint8_t *q = out;
-    uint32_t df, f, j, offset = 0, v[VRC__SEGMENT], all;
-    q = put_densities(q, dens, n, lo, hi, wide, &df);
-    all = df;
+    uint32_t kd = vrc__bit_width(hi - lo), full = wide ? 16 : 8, f, j, offset = 0, v[VRC__SEGMENT], all = 0;
+    if (kd && kd < full)
+        for (j = 0; j < n; j++) dens[j] -= lo;
+    if (kd) q = put_bits(q, dens, n, kd);
     for (f = 0; bps && f < store->n_fields; f++) {
-        uint32_t form;
+        uint32_t k;
         for (j = 0; j < n; j++) v[j] = get_field(recs + (size_t)j * bps, offset, store->field_bits[f]);
-        q = put_field(q, v, n, store->field_bits[f], &form);
-        all |= form << (2 + 2 * f);
+        q = put_field(q, v, n, store->field_bits[f], &k);
+        all |= k << (4 * f);
         offset += store->field_bits[f] / 8;
     }
     *forms = all;
@@ -158,21 +166,24 @@ vrc_result vrc__packed_encode(vrc_cache *c)
     size_t worst_segment = (size_t)VRC__SEGMENT * (db + bps) + bps;
     uint8_t *out, *shrunk, *info = NULL;
     uint16_t *info16 = NULL;
+    uint64_t *ray_byte, g = 0;
+    vrc_result rc;
 
     out = (uint8_t *)vrc__malloc_array((size_t)c->n_segments + 1, worst_segment);
-    c->ray_byte = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
+    ray_byte = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
     if (wide) info16 = (uint16_t *)vrc__malloc_array((size_t)c->n_segments + 1, 3 * sizeof(uint16_t));
     else info = (uint8_t *)vrc__malloc_array((size_t)c->n_segments + 1, 3);
-    if (!out || !c->ray_byte || (!info && !info16)) {
+    if (!out || !ray_byte || (!info && !info16)) {
         free(info);
         free(info16);
         free(out);
+        free(ray_byte);
         return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory packing %llu samples",
                           (unsigned long long)c->n_samples);
     }
     for (r = 0; r < rays; r++) {
-        uint64_t i = c->ray_sample[r], end = c->ray_sample[r + 1], g = c->ray_segment[r];
-        c->ray_byte[r] = used;
+        uint64_t i = vrc__offset(&c->ray_sample, r), end = vrc__offset(&c->ray_sample, r + 1);
+        ray_byte[r] = used;
         for (; i < end; g++) {
             uint32_t n = end - i < VRC__SEGMENT ? (uint32_t)(end - i) : VRC__SEGMENT, j, lo, hi, forms;
             uint32_t dens[VRC__SEGMENT];
@@ -193,9 +204,17 @@ vrc_result vrc__packed_encode(vrc_cache *c)
             i += n;
         }
     }
-    c->ray_byte[rays] = used;
-    vrc__packed_init_sizes(c);
-    shrunk = (uint8_t *)realloc(out, used ? used : 1);
+    ray_byte[rays] = used;
+    rc = vrc__offsets_make(&c->ray_byte, ray_byte, rays, "ray_byte");
+    free(ray_byte);
+    if (rc != VRC_OK) {
+        free(info);
+        free(info16);
+        free(out);
+        return rc;
+    }
+    memset(out + used, 0, VRC__PACKED_PAD); /* worst_segment left room for it */
+    shrunk = (uint8_t *)realloc(out, used + VRC__PACKED_PAD);
     c->packed = shrunk ? shrunk : out;
     c->packed_bytes = used;
     /* the stream now holds the densities (and the records, when eager) */
@@ -207,6 +226,7 @@ vrc_result vrc__packed_encode(vrc_cache *c)
     free(c->segment_range16);
     c->segment_range = info;
     c->segment_range16 = info16;
+    vrc__packed_init_sizes(c);
     if (bps) {
         free(c->shade);
         c->shade = NULL;
@@ -220,29 +240,33 @@ vrc_result vrc__packed_validate(const vrc_cache *c)
     uint32_t texels = c->storage == VRC_STORAGE_REFLECTION_CUBE ? (uint32_t)vrc__cube_texels(c->cube_resolution) : 0;
     const uint32_t bps = vrc__packed_record_bytes(c);
     const int wide = vrc__wide_density(c->density_bits);
-    const uint32_t max_q = (1u << c->density_bits) - 1, small = wide ? 255 : 15;
-    /* the forms a field may take: 0..2 for the fields the stream has */
-    uint32_t field_forms = bps ? (c->storage == VRC_STORAGE_PRESHADE ? 0x3Fu : 0x0Fu) : 0x03u;
+    const uint32_t max_q = (1u << c->density_bits) - 1;
+    /* the forms the records may take: k up to each field's width */
+    const uint32_t max_forms = !bps ? 0 : c->storage == VRC_STORAGE_PRESHADE ? 0x88u : 16u;
     vrc__seg sg;
+    if (vrc__offset(&c->ray_byte, 0) != 0 || vrc__offset(&c->ray_byte, rays) != c->packed_bytes)
+        return vrc__error(VRC_EFORMAT, "packed stream: the ray offsets do not span the stream's %llu bytes",
+                          (unsigned long long)c->packed_bytes);
     for (r = 0; r < rays; r++) {
-        uint64_t g, at = c->ray_byte[r], end_byte = c->ray_byte[r + 1];
+        uint64_t g, at = vrc__offset(&c->ray_byte, r), end_byte = vrc__offset(&c->ray_byte, r + 1);
+        uint64_t g_end = vrc__offset(&c->ray_segment, r + 1);
         if (end_byte < at || end_byte > c->packed_bytes)
             return vrc__error(VRC_EFORMAT, "packed stream: ray %zu has bad byte offsets", r);
         vrc__seg_start(&sg, c, r, 1);
-        for (g = c->ray_segment[r]; g < c->ray_segment[r + 1]; g++) {
+        for (g = vrc__offset(&c->ray_segment, r); g < g_end; g++) {
             uint64_t first = sg.next_first;
             uint32_t n = sg.ray_end - first < VRC__SEGMENT ? (uint32_t)(sg.ray_end - first) : VRC__SEGMENT, j;
             uint32_t lo = wide ? c->segment_range16[3 * g] : c->segment_range[3 * g];
             uint32_t hi = wide ? c->segment_range16[3 * g + 1] : c->segment_range[3 * g + 1];
-            uint32_t forms = wide ? c->segment_range16[3 * g + 2] : c->segment_range[3 * g + 2], df = forms & 3;
+            uint32_t forms = wide ? c->segment_range16[3 * g + 2] : c->segment_range[3 * g + 2];
             size_t size;
-            if ((forms & ~field_forms) || df == 3 || ((forms >> 2) & 3) == 3 || ((forms >> 4) & 3) == 3)
+            if (forms > max_forms || (c->storage == VRC_STORAGE_PRESHADE && ((forms & 15) > 8 || (forms >> 4) > 8)))
                 return vrc__error(VRC_EFORMAT, "packed stream: ray %zu segment %llu has bad forms 0x%x", r,
                                   (unsigned long long)g, (unsigned)forms);
-            if (lo > hi || lo <= c->air_q || hi > max_q || (df == 0 && lo != hi) || (df == 1 && hi - lo > small))
+            if (lo > hi || lo <= c->air_q || hi > max_q)
                 return vrc__error(VRC_EFORMAT, "packed stream: ray %zu segment %llu has a bad density range", r,
                                   (unsigned long long)g);
-            size = vrc__packed_segment_size(forms, n, c);
+            size = vrc__packed_segment_size(c, g, n);
             if (size > end_byte - at)
                 return vrc__error(VRC_EFORMAT, "packed stream: ray %zu segment %llu passes the ray's bytes", r,
                                   (unsigned long long)g);
@@ -251,8 +275,8 @@ vrc_result vrc__packed_validate(const vrc_cache *c)
             sg.index = g;
             sg.first = first;
             sg.n = n;
-            if (wide) vrc__seg_decode(&sg, forms, lo, n, 1);
-            else vrc__seg_decode(&sg, forms, lo, n, 0);
+            if (wide) vrc__seg_decode(&sg, forms, lo, hi, n, 1);
+            else vrc__seg_decode(&sg, forms, lo, hi, n, 0);
             for (j = 0; j < n; j++) {
                 uint32_t q = wide ? vrc__seg_density(&sg, j, 1) : vrc__seg_density(&sg, j, 0);
                 if (q < lo || q > hi)

@@ -331,6 +331,42 @@ typedef struct vrc__run {
 /* Lazy shading state of a segment. */
 enum { VRC__LAZY_UNSHADED = 0, VRC__LAZY_BUSY = 1, VRC__LAZY_SHADED = 2 };
 
+/* Per-ray offsets (ray_offsets.c): entry r of rays + 1 entries, monotonic,
+ * is base[r >> VRC__OFFSET_SHIFT] + rel[r], a 64-bit base per block of 32
+ * rays and a 16-bit offset from it when every block's span fits 16 bits,
+ * else 32 bits. A rel entry spans at most 31 rays, so 32 bits always fit:
+ * 31 * VRC__MAX_RAY_SAMPLES samples, runs or segments, or stream bytes (at
+ * most 6 a sample), stay below 2^32 (still checked). In memory and in a
+ * format 3 file the same bytes: base[blocks] then rel[rays + 1]. */
+#define VRC__OFFSET_SHIFT 5
+typedef struct vrc__offsets {
+    const uint64_t *base;  /* [(rays >> VRC__OFFSET_SHIFT) + 1] */
+    const uint16_t *rel16; /* [rays + 1], or NULL: rel32 */
+    const uint32_t *rel32; /* [rays + 1] */
+    void *owned;           /* the allocation holding both, or NULL (in a mapped file) */
+    uint64_t bytes;        /* of base and rel together */
+} vrc__offsets;
+
+/* Entry r: the one place the layout is read. */
+static VRC__ALWAYS_INLINE uint64_t vrc__offset(const vrc__offsets *o, size_t r)
+{
+    return o->base[r >> VRC__OFFSET_SHIFT] + (o->rel16 ? (uint64_t)o->rel16[r] : (uint64_t)o->rel32[r]);
+}
+/* Bytes of one rel entry: 2 or 4. */
+static inline uint32_t vrc__offset_width(const vrc__offsets *o)
+{
+    return o->rel16 ? 2u : 4u;
+}
+/* The narrow form of values[0..rays] (monotonic): VRC_ENOMEM, or
+ * VRC_ELIMIT should a block's span not fit 32 bits (what = its name). */
+vrc_result vrc__offsets_make(vrc__offsets *o, const uint64_t *values, size_t rays, const char *what);
+/* Point o at the narrow form in `data` (size bytes, 8-byte aligned, e.g. a
+ * format 3 section), its width from its size; byte-swapped in place on a
+ * big-endian host (data must then be writable). VRC_EFORMAT if the size
+ * fits neither width or a block does not start at 0. */
+vrc_result vrc__offsets_view(vrc__offsets *o, void *data, uint64_t size, size_t rays, const char *what);
+void vrc__offsets_free(vrc__offsets *o);
+
 struct vrc_cache {
     int32_t width, height;
     uint32_t storage, encoding, flags, density_bits, cube_resolution;
@@ -342,9 +378,10 @@ struct vrc_cache {
     vrc_shading shading;    /* the build's light and material */
     vrc_camera camera;      /* a copy: ray geometry for depths and lazy shading */
     uint64_t n_samples, n_runs, n_segments;
-    uint64_t *ray_sample;   /* [rays + 1]: samples of ray r are [ray_sample[r], ray_sample[r+1]) */
-    uint64_t *ray_run;      /* [rays + 1]: runs of ray r, likewise */
-    uint64_t *ray_segment;  /* [rays + 1]: segments of ray r, likewise */
+    /* through vrc__offset only: samples of ray r are [ray_sample(r), ray_sample(r + 1)) */
+    vrc__offsets ray_sample;
+    vrc__offsets ray_run;     /* runs of ray r, likewise */
+    vrc__offsets ray_segment; /* segments of ray r, likewise (always owned) */
     vrc__run *runs;         /* [n_runs] */
     float *ray_t0;          /* [rays]: world distance where the ray enters the box */
     /* PLAIN: densities and store records per sample; PACKED: densities
@@ -355,15 +392,16 @@ struct vrc_cache {
     uint16_t *density16;    /* [n_samples] quantized densities, 12 or 16 bits */
     uint8_t *shade;         /* [n_samples * store bytes] the store's records */
     /* per segment: the min and max density; PACKED: and the segment's forms
-     * (3 values a segment, see encoding_packed.c). Always owned. 8 bits:
+     * (3 values a segment: lo, hi, forms, see encoding_packed.c). Always owned. 8 bits:
      * segment_range; 12 and 16 bits: segment_range16 (the other is NULL). */
     uint8_t *segment_range;    /* [2 or 3 * n_segments] */
     uint16_t *segment_range16; /* [2 or 3 * n_segments] */
-    /* PACKED: the segments of ray r are the bytes [ray_byte[r], ray_byte[r+1])
-     * of the stream */
-    uint8_t segment_bytes[256]; /* stream bytes of a full segment, by its forms */
-    uint64_t *ray_byte;     /* [rays + 1] */
-    uint8_t *packed;        /* [packed_bytes] */
+    /* PACKED: the segments of ray r are the bytes [ray_byte(r), ray_byte(r+1))
+     * of the stream, which is followed by VRC__PACKED_PAD bytes (the
+     * decoder loads 8 bytes at a time) */
+    uint8_t segment_bytes[256]; /* stream bytes of a full segment's records, by its forms */
+    vrc__offsets ray_byte;
+    uint8_t *packed;        /* [packed_bytes + VRC__PACKED_PAD] */
     uint64_t packed_bytes;
     /* Lazy shading: the volume is kept; a segment's records are written the
      * first time a composite reaches it (segment_state goes 0 -> 1 -> 2). */
@@ -449,7 +487,19 @@ static inline int vrc__wide_density(uint32_t density_bits)
 /* encoding_packed.c: the PACKED codec (the decoder is vrc__seg_decode in
  * segments.h). Bytes of one record in a cache's stream: the store's, or 0
  * when shading is lazy (the records then live in cache->shade). */
+#define VRC__PACKED_PAD 8u
 uint32_t vrc__packed_record_bytes(const vrc_cache *cache);
+/* Bits of x: 0 for 0, else 1 + floor(log2 x). */
+static VRC__ALWAYS_INLINE uint32_t vrc__bit_width(uint32_t x)
+{
+#if defined(__GNUC__)
+    return x ? 32u - (uint32_t)__builtin_clz(x) : 0u;
+#else
+    uint32_t b = 0;
+    while (x) { b++; x >>= 1; }
+    return b;
+#endif
+}
 /* Encode the cache's PLAIN arrays into its stream (during the build). */
 vrc_result vrc__packed_encode(vrc_cache *cache);
 /* Fill cache->segment_bytes (after packing or loading). */
@@ -458,8 +508,14 @@ void vrc__packed_init_sizes(vrc_cache *cache);
  * formed, inside its ray's bytes, densities inside their range and above
  * air, cube indices inside the cube. */
 vrc_result vrc__packed_validate(const vrc_cache *cache);
-/* Stream bytes of a segment of n samples with these forms. */
-size_t vrc__packed_segment_size(uint32_t forms, uint32_t n, const vrc_cache *cache);
+/* Stream bytes of segment g, of n samples. */
+size_t vrc__packed_segment_size(const vrc_cache *cache, uint64_t g, uint32_t n);
+/* packed_legacy.c: a format 1 or 2 PACKED stream (ray_byte64: its u64 ray
+ * offsets, segments: its 3 values a segment) decoded, checked, into the
+ * PLAIN arrays of `cache` (density or density16, and shade unless lazy),
+ * which vrc__packed_encode then packs anew. */
+vrc_result vrc__packed_legacy_decode(vrc_cache *cache, const uint64_t *ray_byte64, const void *segments,
+                                     uint64_t n_segments, const uint8_t *stream, uint64_t stream_bytes);
 
 /* composite.c: the tables of one composite (or direct render): the
  * classification (two TFs intermixed into one, or the second kept apart

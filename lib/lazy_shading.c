@@ -17,8 +17,8 @@ const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *l
     if (!lr->have_geometry) {
         vrc__ray_setup(&lr->geometry, &c->camera, c->volume, c->dt, (int32_t)(lr->ray % (size_t)c->width),
                        (int32_t)(lr->ray / (size_t)c->width));
-        lr->run = c->ray_run[lr->ray];
-        lr->run_first = c->ray_sample[lr->ray];
+        lr->run = vrc__offset(&c->ray_run, lr->ray);
+        lr->run_first = vrc__offset(&c->ray_sample, lr->ray);
         lr->have_geometry = 1;
     }
     for (j = 0; j < sg->n; j++) {
@@ -62,7 +62,7 @@ vrc_result vrc__lazy_shade_all(const vrc_cache *c)
     }
     /* A segment another thread is still shading (BUSY) is not in c->shade
      * yet: wait for it, so a save reads every record (found by TSan). */
-    for (r = 0; r < c->ray_segment[rays]; r++)
+    for (r = 0; r < c->n_segments; r++)
         while (__atomic_load_n(&c->segment_state[r], __ATOMIC_ACQUIRE) != VRC__LAZY_SHADED) sched_yield();
     return VRC_OK;
 }

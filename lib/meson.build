@@ -18,6 +18,8 @@ lib_sources = files(
   'store_none.c',
   'store_cube.c',
   'encoding_packed.c',
+  'packed_legacy.c',
+  'ray_offsets.c',
   'lazy_shading.c',
   'cache_read.c',
   'cache_build.c',

@@ -10,7 +10,7 @@
  *
  * A field is read through a pointer and a stride: 0 for a constant, the
  * record size for interleaved records, 1 for a plane, so the PACKED forms
- * that need no decoding are read in place.
+ * that need no decoding (raw, constant) are read in place.
  *
  * Skipping a segment whose densities the TF makes fully transparent changes
  * no pixel, so a composite over the visible segments equals one over all
@@ -52,10 +52,10 @@ typedef struct vrc__seg {
 static VRC__ALWAYS_INLINE void vrc__seg_start(vrc__seg *s, const vrc_cache *c, size_t ray, const int packed)
 {
     s->cache = c;
-    s->next = c->ray_segment[ray];
-    s->seg_end = c->ray_segment[ray + 1];
-    s->next_first = c->ray_sample[ray];
-    s->ray_end = c->ray_sample[ray + 1];
+    s->next = vrc__offset(&c->ray_segment, ray);
+    s->seg_end = vrc__offset(&c->ray_segment, ray + 1);
+    s->next_first = vrc__offset(&c->ray_sample, ray);
+    s->ray_end = vrc__offset(&c->ray_sample, ray + 1);
     /* Records in cache->shade (PLAIN, or PACKED with lazy shading), unless
      * still being shaded lazily: those come through lazy_shading.c. Both
      * shaded stores have 2-byte records. */
@@ -63,37 +63,78 @@ static VRC__ALWAYS_INLINE void vrc__seg_start(vrc__seg *s, const vrc_cache *c, s
     s->field[0] = s->field[1] = NULL;
     s->field_stride[0] = s->field_stride[1] = 0;
     if (packed) {
-        s->p = c->packed + c->ray_byte[ray];
+        s->p = c->packed + vrc__offset(&c->ray_byte, ray);
         /* as vrc__packed_record_bytes: records are in the stream unless lazy */
         s->record_bytes = c->storage != VRC_STORAGE_NONE && !(c->flags & VRC_BUILD_LAZY_SHADING) ? 2 : 0;
         s->storage = c->storage;
     }
 }
 
-/* Point field f at an 8-bit field of n samples in `form` at q (decoding
- * only the 4-bit form); returns the end of the field. */
-static VRC__ALWAYS_INLINE const uint8_t *vrc__seg_field8(vrc__seg *s, int f, const uint8_t *q, uint32_t form,
+/* 8 little-endian bytes at q (the stream is padded: see VRC__PACKED_PAD). */
+static VRC__ALWAYS_INLINE uint64_t vrc__load_le64(const uint8_t *q)
+{
+    uint64_t w;
+    memcpy(&w, q, 8);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+    w = __builtin_bswap64(w);
+#endif
+    return w;
+}
+
+/* Bytes of n values of k bits, packed. */
+static VRC__ALWAYS_INLINE uint32_t vrc__packed_bits_bytes(uint32_t n, uint32_t k)
+{
+    return (n * k + 7) >> 3;
+}
+
+/* n (<= 16) values of k (1..7) bits at q, plus base, into out[0..16)
+ * (values past n are unspecified). Values 0..7 lie in the first 8 bytes,
+ * 8..15 in the 8 from byte k. */
+static VRC__ALWAYS_INLINE void vrc__unpack8(uint8_t *out, const uint8_t *q, uint32_t k, uint32_t base, uint32_t n)
+{
+    const uint64_t mask = ((uint64_t)1 << k) - 1;
+    uint64_t w = vrc__load_le64(q);
+    uint32_t j;
+    for (j = 0; j < 8; j++) out[j] = (uint8_t)(base + (uint32_t)((w >> (j * k)) & mask));
+    if (n > 8) {
+        w = vrc__load_le64(q + k);
+        for (j = 0; j < 8; j++) out[8 + j] = (uint8_t)(base + (uint32_t)((w >> (j * k)) & mask));
+    }
+}
+
+/* n (<= 16) values of k (1..16) bits at q, plus base, into out[0..16):
+ * four at a time from the 8 bytes holding them (4k + 4 <= 64 bits). */
+static VRC__ALWAYS_INLINE void vrc__unpack16(uint16_t *out, const uint8_t *q, uint32_t k, uint32_t base, uint32_t n)
+{
+    const uint64_t mask = ((uint64_t)1 << k) - 1;
+    uint32_t g, j;
+    for (g = 0; 4 * g < n; g++) {
+        uint32_t bit = 4 * k * g;
+        uint64_t w = vrc__load_le64(q + (bit >> 3)) >> (bit & 7);
+        for (j = 0; j < 4; j++) out[4 * g + j] = (uint16_t)(base + (uint32_t)((w >> (j * k)) & mask));
+    }
+}
+
+/* Point field f at an 8-bit field of n samples of k bits at q (8: raw, read
+ * in place; 0: the base alone; else the base and k-bit offsets); returns
+ * the end of the field. */
+static VRC__ALWAYS_INLINE const uint8_t *vrc__seg_field8(vrc__seg *s, int f, const uint8_t *q, uint32_t k,
                                                           uint32_t n)
 {
-    uint32_t j;
-    if (form == 0) {
+    if (k >= 8) {
+        s->field[f] = q;
+        s->field_stride[f] = 1;
+        return q + n;
+    }
+    if (k == 0) {
         s->field[f] = q;
         s->field_stride[f] = 0;
         return q + 1;
     }
-    if (form == 1) {
-        uint8_t *o = s->fbuf[f];
-        for (j = 0; j < (n + 1) / 2; j++) {
-            o[2 * j] = (uint8_t)(q[0] + (q[1 + j] & 15));
-            o[2 * j + 1] = (uint8_t)(q[0] + (q[1 + j] >> 4));
-        }
-        s->field[f] = o;
-        s->field_stride[f] = 1;
-        return q + 1 + (n + 1) / 2;
-    }
-    s->field[f] = q;
+    vrc__unpack8(s->fbuf[f], q + 1, k, q[0], n);
+    s->field[f] = s->fbuf[f];
     s->field_stride[f] = 1;
-    return q + n;
+    return q + 1 + vrc__packed_bits_bytes(n, k);
 }
 
 /* The density of sample j of the current segment. */
@@ -102,73 +143,57 @@ static VRC__ALWAYS_INLINE uint32_t vrc__seg_density(const vrc__seg *s, uint32_t 
     return wide ? (uint32_t)s->dens16[j] : (uint32_t)s->dens[j];
 }
 
-/* Decode the densities of a PACKED segment of 12 or 16 bits at q (forms:
- * the range's min alone, 8-bit offsets from it, or raw little-endian
- * values, always copied: the stream is not 2-byte aligned); returns their
- * end. */
-static VRC__ALWAYS_INLINE const uint8_t *vrc__seg_decode_dens16(vrc__seg *s, const uint8_t *q, uint32_t df,
-                                                                 uint32_t lo, uint32_t n)
-{
-    uint32_t j;
-    if (df == 0) {
-        for (j = 0; j < n; j++) s->dbuf16[j] = (uint16_t)lo;
-    } else if (df == 1) {
-        for (j = 0; j < n; j++) s->dbuf16[j] = (uint16_t)(lo + q[j]);
-        q += n;
-    } else {
-        for (j = 0; j < n; j++) s->dbuf16[j] = (uint16_t)(q[2 * j] | q[2 * j + 1] << 8);
-        q += 2 * (size_t)n;
-    }
-    s->dens16 = s->dbuf16;
-    return q;
-}
-
 /* Decode the PACKED segment at s->p (see encoding_packed.c), whose
- * densities' min is lo, and advance s->p past it. */
-static VRC__ALWAYS_INLINE void vrc__seg_decode(vrc__seg *s, uint32_t forms, uint32_t lo, uint32_t n, const int wide)
+ * densities span lo..hi, and advance s->p past it. */
+static VRC__ALWAYS_INLINE void vrc__seg_decode(vrc__seg *s, uint32_t forms, uint32_t lo, uint32_t hi, uint32_t n,
+                                               const int wide)
 {
     const uint8_t *q = s->p;
-    uint32_t df = forms & 3, j;
+    uint32_t kd = vrc__bit_width(hi - lo), j;
     if (wide) {
-        q = vrc__seg_decode_dens16(s, q, df, lo, n);
-    } else if (df == 0) {
-        memset(s->dbuf, (int)lo, n);
-        s->dens = s->dbuf;
-    } else if (df == 1) {
-        for (j = 0; j < (n + 1) / 2; j++) {
-            s->dbuf[2 * j] = (uint8_t)(lo + (q[j] & 15));
-            s->dbuf[2 * j + 1] = (uint8_t)(lo + (q[j] >> 4));
+        /* always copied: the stream is not 2-byte aligned */
+        if (kd == 0) {
+            for (j = 0; j < n; j++) s->dbuf16[j] = (uint16_t)lo;
+        } else {
+            vrc__unpack16(s->dbuf16, q, kd, kd == 16 ? 0 : lo, n);
+            q += vrc__packed_bits_bytes(n, kd);
         }
-        s->dens = s->dbuf;
-        q += (n + 1) / 2;
-    } else {
+        s->dens16 = s->dbuf16;
+    } else if (kd >= 8) {
         s->dens = q;
         q += n;
+    } else if (kd == 0) {
+        memset(s->dbuf, (int)lo, n);
+        s->dens = s->dbuf;
+    } else {
+        vrc__unpack8(s->dbuf, q, kd, lo, n);
+        s->dens = s->dbuf;
+        q += vrc__packed_bits_bytes(n, kd);
     }
     if (s->record_bytes) {
         if (s->storage == VRC_STORAGE_PRESHADE) {
-            q = vrc__seg_field8(s, 0, q, (forms >> 2) & 3, n);
-            q = vrc__seg_field8(s, 1, q, (forms >> 4) & 3, n);
-        } else { /* REFLECTION_CUBE: one 16-bit field */
-            uint32_t form = (forms >> 2) & 3;
-            if (form == 0) {
-                s->field[0] = q;
-                s->field_stride[0] = 0;
-                q += 2;
-            } else if (form == 1) {
-                uint32_t base = (uint32_t)q[0] | (uint32_t)q[1] << 8;
-                for (j = 0; j < n; j++) {
-                    uint32_t v = base + q[2 + j];
-                    s->fbuf[0][2 * j] = (uint8_t)v;
-                    s->fbuf[0][2 * j + 1] = (uint8_t)(v >> 8);
-                }
-                s->field[0] = s->fbuf[0];
-                s->field_stride[0] = 2;
-                q += 2 + n;
-            } else {
+            q = vrc__seg_field8(s, 0, q, forms & 15, n);
+            q = vrc__seg_field8(s, 1, q, forms >> 4, n);
+        } else { /* REFLECTION_CUBE: one 16-bit field, little-endian */
+            uint32_t k = forms;
+            if (k >= 16) {
                 s->field[0] = q;
                 s->field_stride[0] = 2;
                 q += 2 * (size_t)n;
+            } else if (k == 0) {
+                s->field[0] = q;
+                s->field_stride[0] = 0;
+                q += 2;
+            } else {
+                uint16_t v[VRC__SEGMENT];
+                vrc__unpack16(v, q + 2, k, (uint32_t)q[0] | (uint32_t)q[1] << 8, n);
+                for (j = 0; j < n; j++) {
+                    s->fbuf[0][2 * j] = (uint8_t)v[j];
+                    s->fbuf[0][2 * j + 1] = (uint8_t)(v[j] >> 8);
+                }
+                s->field[0] = s->fbuf[0];
+                s->field_stride[0] = 2;
+                q += 2 + vrc__packed_bits_bytes(n, k);
             }
         }
     }
@@ -219,11 +244,13 @@ static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, con
             return 1;
         } else {
             if (!vrc__seg_visible(vb, lo, hi)) {
-                /* a full segment's size from the table; a ray's last, shorter one computed */
-                s->p += n == VRC__SEGMENT ? c->segment_bytes[forms] : vrc__packed_segment_size(forms, n, c);
+                /* a full segment: 2 bytes a density bit, its records' size from the table; a
+                 * ray's last, shorter one computed */
+                s->p += n == VRC__SEGMENT ? 2 * vrc__bit_width(hi - lo) + c->segment_bytes[forms & 255]
+                                          : vrc__packed_segment_size(c, s->index, n);
                 continue;
             }
-            vrc__seg_decode(s, forms, lo, n, wide);
+            vrc__seg_decode(s, forms, lo, hi, n, wide);
             if (!s->record_bytes && s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
             return 1;
         }

@@ -393,8 +393,8 @@ static uint8_t *test_round_trip_kinds(const fixture *f, uint32_t keep_bits, size
                     CHECK(st.storage == storages[s] && st.encoding == (uint32_t)e && st.density_bits == depths[d]);
                     CHECK(st.window[0] == 0.0 && st.window[1] == 255.0);
                 }
-                /* 8-bit files stay readable by format 1 readers; wider ones need format 2 */
-                if (bytes) CHECK(get32(bytes + 8) == 2 && get32(bytes + 12) == (depths[d] == 8 ? 1u : 2u));
+                /* format 3, for format 3 readers (its offsets and PACKED codec are new) */
+                if (bytes) CHECK(get32(bytes + 8) == 3 && get32(bytes + 12) == 3);
                 if (s == 1 && e == VRC_ENCODING_PACKED && !lazy && depths[d] == keep_bits) {
                     keep = bytes;
                     *packed_size = size;

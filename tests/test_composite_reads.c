@@ -2,7 +2,8 @@
  * made here from the public API: a PLAIN cache's rays read back with
  * vrc_cache_read_ray, cut into the segments of 16 samples the format
  * documents (doc/cache-format.md, section 7), a segment skipped when the
- * TF makes all its densities transparent, and per ray 16 bytes of offsets,
+ * TF makes all its densities transparent, and per ray 4 bytes of offsets
+ * (two 16-bit ones: this view's blocks of 32 rays span fewer than 65536),
  * 2 per segment examined, 1 per density visited and the record of each
  * sample composited (a lazy cache: a state byte per segment visited). The
  * TF's opacity stays below 0.05 so, with termination 1, no ray stops
@@ -38,7 +39,7 @@ static uint64_t expected_bytes(const vrc_cache *c, const float *table, uint32_t 
         for (x = 0; x < W; x++) {
             size_t n = 0, s, j;
             CHECK_OK(vrc_cache_read_ray(c, x, y, NULL, dens, NULL, sizeof dens, &n));
-            total += 16; /* two offsets */
+            total += 4; /* two offsets */
             for (s = 0; s < n; s += SEG) {
                 size_t m = n - s < SEG ? n - s : SEG;
                 int visible = 0;
@@ -105,7 +106,7 @@ int main(void)
             REQUIRE_OK(vrc_cache_build(&c, vol, cam, &bo));
             CHECK_OK(vrc_composite_count_bytes(&got_packed, c, tf, &opts));
             printf("packed: %llu bytes read\n", (unsigned long long)got_packed);
-            CHECK(got_packed > (uint64_t)W * H * 24 && got_packed != got);
+            CHECK(got_packed > (uint64_t)W * H * 6 && got_packed != got);
             vrc_cache_free(c);
         }
     }

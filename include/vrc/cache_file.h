@@ -19,8 +19,9 @@
 VRC_BEGIN_DECLS
 
 /** The cache file format version this library writes (and the newest it
- *  reads; format 1 files of vrc 0.1 still load, with window [0, 1]). */
-#define VRC_CACHE_FILE_VERSION 2
+ *  reads; format 1 files of vrc 0.1 still load, with window [0, 1], and
+ *  format 2 files too; their PACKED streams are packed anew on load). */
+#define VRC_CACHE_FILE_VERSION 3
 
 /** Options of vrc_cache_save. NULL options mean all defaults. */
 typedef struct vrc_cache_save_options {

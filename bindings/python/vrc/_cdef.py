@@ -341,7 +341,7 @@ const char *vrc_tf_preset_text(size_t i);
 
 # vrc/cache_file.h
 CACHE_FILE = r"""
-#define VRC_CACHE_FILE_VERSION 2
+#define VRC_CACHE_FILE_VERSION 3
 typedef struct vrc_cache_save_options {
     uint32_t version;
     uint32_t flags;

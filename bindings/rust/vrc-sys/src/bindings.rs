@@ -411,7 +411,7 @@ pub const VRC_VOLUME_LOAD_AUTO_WINDOW: u32 = 1;
 
 // ---- cache_file.h -----------------------------------------------------------
 
-pub const VRC_CACHE_FILE_VERSION: u32 = 2;
+pub const VRC_CACHE_FILE_VERSION: u32 = 3;
 
 /// Options of `vrc_cache_save`.
 #[repr(C)]
