@@ -79,16 +79,27 @@ size_t vrc__packed_segment_size(const vrc_cache *c, uint64_t g, uint32_t n)
         hi = c->segment_range[3 * g + 1];
         forms = c->segment_range[3 * g + 2];
     }
-    return vrc__packed_bits_bytes(n, vrc__bit_width(hi - lo)) + records_size(c, forms, n);
+    return vrc__packed_bits_bytes(n, vrc__packed_density_bits(lo, hi, vrc__wide_density(c->density_bits))) +
+           records_size(c, forms, n);
 }
 
 void vrc__packed_init_sizes(vrc_cache *c)
 {
     uint32_t forms;
+    c->stream_record_bytes = vrc__packed_record_bytes(c);
     for (forms = 0; forms < 256; forms++) {
         size_t size = records_size(c, forms, VRC__SEGMENT);
         c->segment_bytes[forms] = (uint8_t)(size < 255 ? size : 255);
     }
+}
+
+/* The bits a field of w bits spanning `range` is packed in: as the
+ * densities' rule (the records' k is stored, so this is only the
+ * encoder's choice for them). */
+static uint32_t pack_bits(uint32_t range, uint32_t w)
+{
+    uint32_t k = vrc__bit_width(range);
+    return k >= w || (w == 8 && k >= VRC__PACKED_RAW_FROM) ? w : k;
 }
 
 /* Append n values of k bits (offsets already taken) at q; returns the end. */
@@ -118,11 +129,8 @@ static uint8_t *put_field(uint8_t *q, uint32_t *v, uint32_t n, uint32_t w, uint3
         if (v[j] < lo) lo = v[j];
         if (v[j] > hi) hi = v[j];
     }
-    *k = vrc__bit_width(hi - lo);
-    if (*k >= w) {
-        *k = w;
-        return put_bits(q, v, n, w);
-    }
+    *k = pack_bits(hi - lo, w);
+    if (*k == w) return put_bits(q, v, n, w);
     *q++ = (uint8_t)lo;
     if (w == 16) *q++ = (uint8_t)(lo >> 8);
     for (j = 0; j < n; j++) v[j] -= lo;
@@ -140,7 +148,8 @@ static size_t encode_segment(uint8_t *out, uint32_t *forms, uint32_t *dens, uint
                              const uint8_t *recs, uint32_t n, const vrc__store *store, uint32_t bps)
 {
     uint8_t *q = out;
-    uint32_t kd = vrc__bit_width(hi - lo), full = wide ? 16 : 8, f, j, offset = 0, v[VRC__SEGMENT], all = 0;
+    uint32_t kd = vrc__packed_density_bits(lo, hi, wide), full = wide ? 16 : 8, f, j, offset = 0, v[VRC__SEGMENT];
+    uint32_t all = 0;
     if (kd && kd < full)
         for (j = 0; j < n; j++) dens[j] -= lo;
     if (kd) q = put_bits(q, dens, n, kd);

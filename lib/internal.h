@@ -398,8 +398,9 @@ struct vrc_cache {
     uint16_t *segment_range16; /* [2 or 3 * n_segments] */
     /* PACKED: the segments of ray r are the bytes [ray_byte(r), ray_byte(r+1))
      * of the stream, which is followed by VRC__PACKED_PAD bytes (the
-     * decoder loads 8 bytes at a time) */
+     * decoder loads 8 bytes at a time, up to 16 bytes from a field) */
     uint8_t segment_bytes[256]; /* stream bytes of a full segment's records, by its forms */
+    uint32_t stream_record_bytes; /* vrc__packed_record_bytes, kept for the walk */
     vrc__offsets ray_byte;
     uint8_t *packed;        /* [packed_bytes + VRC__PACKED_PAD] */
     uint64_t packed_bytes;
@@ -487,7 +488,7 @@ static inline int vrc__wide_density(uint32_t density_bits)
 /* encoding_packed.c: the PACKED codec (the decoder is vrc__seg_decode in
  * segments.h). Bytes of one record in a cache's stream: the store's, or 0
  * when shading is lazy (the records then live in cache->shade). */
-#define VRC__PACKED_PAD 8u
+#define VRC__PACKED_PAD 16u
 uint32_t vrc__packed_record_bytes(const vrc_cache *cache);
 /* Bits of x: 0 for 0, else 1 + floor(log2 x). */
 static VRC__ALWAYS_INLINE uint32_t vrc__bit_width(uint32_t x)
@@ -499,6 +500,17 @@ static VRC__ALWAYS_INLINE uint32_t vrc__bit_width(uint32_t x)
     while (x) { b++; x >>= 1; }
     return b;
 #endif
+}
+/* PACKED keeps 8-bit values whose offsets from their min would need this
+ * many bits or more raw, read in place rather than decoded: a few bits
+ * more for much less decoding. Densities follow it (their k is derived,
+ * part of the format); records' k is stored, the encoder follows it. */
+#define VRC__PACKED_RAW_FROM 6u
+/* The bits a PACKED segment's densities lo..hi take (8 or 16: raw). */
+static VRC__ALWAYS_INLINE uint32_t vrc__packed_density_bits(uint32_t lo, uint32_t hi, int wide)
+{
+    uint32_t k = vrc__bit_width(hi - lo);
+    return wide ? k : k >= VRC__PACKED_RAW_FROM ? 8u : k;
 }
 /* Encode the cache's PLAIN arrays into its stream (during the build). */
 vrc_result vrc__packed_encode(vrc_cache *cache);

@@ -64,8 +64,7 @@ static VRC__ALWAYS_INLINE void vrc__seg_start(vrc__seg *s, const vrc_cache *c, s
     s->field_stride[0] = s->field_stride[1] = 0;
     if (packed) {
         s->p = c->packed + vrc__offset(&c->ray_byte, ray);
-        /* as vrc__packed_record_bytes: records are in the stream unless lazy */
-        s->record_bytes = c->storage != VRC_STORAGE_NONE && !(c->flags & VRC_BUILD_LAZY_SHADING) ? 2 : 0;
+        s->record_bytes = c->stream_record_bytes; /* vrc__packed_record_bytes */
         s->storage = c->storage;
     }
 }
@@ -87,18 +86,18 @@ static VRC__ALWAYS_INLINE uint32_t vrc__packed_bits_bytes(uint32_t n, uint32_t k
     return (n * k + 7) >> 3;
 }
 
-/* n (<= 16) values of k (1..7) bits at q, plus base, into out[0..16)
- * (values past n are unspecified). Values 0..7 lie in the first 8 bytes,
- * 8..15 in the 8 from byte k. */
-static VRC__ALWAYS_INLINE void vrc__unpack8(uint8_t *out, const uint8_t *q, uint32_t k, uint32_t base, uint32_t n)
+/* 16 values of k (0..8) bits at q, plus base, into out[0..16) (those
+ * past the field's n are unspecified): values 0..7 lie in the first 8
+ * bytes, 8..15 in the 8 from byte k. No branch on k: k 0 gives the base,
+ * 8 the raw bytes. Reads at most 16 bytes from q (VRC__PACKED_PAD). */
+static VRC__ALWAYS_INLINE void vrc__unpack8(uint8_t *out, const uint8_t *q, uint32_t k, uint32_t base)
 {
     const uint64_t mask = ((uint64_t)1 << k) - 1;
-    uint64_t w = vrc__load_le64(q);
+    const uint64_t w0 = vrc__load_le64(q), w1 = vrc__load_le64(q + k);
     uint32_t j;
-    for (j = 0; j < 8; j++) out[j] = (uint8_t)(base + (uint32_t)((w >> (j * k)) & mask));
-    if (n > 8) {
-        w = vrc__load_le64(q + k);
-        for (j = 0; j < 8; j++) out[8 + j] = (uint8_t)(base + (uint32_t)((w >> (j * k)) & mask));
+    for (j = 0; j < 8; j++) {
+        out[j] = (uint8_t)(base + (uint32_t)((w0 >> (j * k)) & mask));
+        out[8 + j] = (uint8_t)(base + (uint32_t)((w1 >> (j * k)) & mask));
     }
 }
 
@@ -115,25 +114,19 @@ static VRC__ALWAYS_INLINE void vrc__unpack16(uint16_t *out, const uint8_t *q, ui
     }
 }
 
-/* Point field f at an 8-bit field of n samples of k bits at q (8: raw, read
- * in place; 0: the base alone; else the base and k-bit offsets); returns
+/* Point field f at an 8-bit field of n samples in k bits at q: k 8 raw,
+ * read in place; else a base byte and k-bit offsets, decoded; returns
  * the end of the field. */
 static VRC__ALWAYS_INLINE const uint8_t *vrc__seg_field8(vrc__seg *s, int f, const uint8_t *q, uint32_t k,
                                                           uint32_t n)
 {
+    s->field_stride[f] = 1;
     if (k >= 8) {
         s->field[f] = q;
-        s->field_stride[f] = 1;
         return q + n;
     }
-    if (k == 0) {
-        s->field[f] = q;
-        s->field_stride[f] = 0;
-        return q + 1;
-    }
-    vrc__unpack8(s->fbuf[f], q + 1, k, q[0], n);
+    vrc__unpack8(s->fbuf[f], q + 1, k, q[0]);
     s->field[f] = s->fbuf[f];
-    s->field_stride[f] = 1;
     return q + 1 + vrc__packed_bits_bytes(n, k);
 }
 
@@ -149,7 +142,7 @@ static VRC__ALWAYS_INLINE void vrc__seg_decode(vrc__seg *s, uint32_t forms, uint
                                                const int wide)
 {
     const uint8_t *q = s->p;
-    uint32_t kd = vrc__bit_width(hi - lo), j;
+    uint32_t kd = vrc__packed_density_bits(lo, hi, wide), j;
     if (wide) {
         /* always copied: the stream is not 2-byte aligned */
         if (kd == 0) {
@@ -162,11 +155,8 @@ static VRC__ALWAYS_INLINE void vrc__seg_decode(vrc__seg *s, uint32_t forms, uint
     } else if (kd >= 8) {
         s->dens = q;
         q += n;
-    } else if (kd == 0) {
-        memset(s->dbuf, (int)lo, n);
-        s->dens = s->dbuf;
     } else {
-        vrc__unpack8(s->dbuf, q, kd, lo, n);
+        vrc__unpack8(s->dbuf, q, kd, lo);
         s->dens = s->dbuf;
         q += vrc__packed_bits_bytes(n, kd);
     }
@@ -246,7 +236,7 @@ static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, con
             if (!vrc__seg_visible(vb, lo, hi)) {
                 /* a full segment: 2 bytes a density bit, its records' size from the table; a
                  * ray's last, shorter one computed */
-                s->p += n == VRC__SEGMENT ? 2 * vrc__bit_width(hi - lo) + c->segment_bytes[forms & 255]
+                s->p += n == VRC__SEGMENT ? 2 * vrc__packed_density_bits(lo, hi, wide) + c->segment_bytes[forms & 255]
                                           : vrc__packed_segment_size(c, s->index, n);
                 continue;
             }
