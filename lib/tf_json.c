@@ -213,7 +213,8 @@ static vrc_result parse_paraview(vrc__tfpts *p, const cJSON *root, const char *w
 /* ---- Slicer .vp.json: {"volumeProperties": [{"components": [{...}]}]} ---- */
 
 /* A Slicer function object {"points": [{"x": .., "y": ..} or {"x": ..,
- * "color": [r, g, b]}, ...]}. */
+ * "color": [r, g, b]}, ...]}; `color` 1: the colour function, 2: the
+ * gradient opacity (x, y), 0: the scalar opacity. */
 static vrc_result slicer_json_function(vrc__tfpts *p, const cJSON *fn, const char *key, int color)
 {
     const cJSON *pts = cJSON_IsObject(fn) ? cJSON_GetObjectItemCaseSensitive(fn, "points") : NULL, *pt;
@@ -222,28 +223,30 @@ static vrc_result slicer_json_function(vrc__tfpts *p, const cJSON *fn, const cha
     if (!cJSON_IsArray(pts)) return bad(p, key, "must be an object with a \"points\" array");
     cJSON_ArrayForEach(pt, pts) {
         const cJSON *x = cJSON_GetObjectItemCaseSensitive(pt, "x");
-        const cJSON *y = cJSON_GetObjectItemCaseSensitive(pt, color ? "color" : "y");
+        const cJSON *y = cJSON_GetObjectItemCaseSensitive(pt, color == 1 ? "color" : "y");
         char where[96];
         snprintf(where, sizeof where, "key \"%s\" point %d", key, i++);
         if (!cJSON_IsNumber(x))
             return vrc__error(VRC_EFORMAT, "%s: %s: needs a number \"x\"", p->name, where);
-        if (color) {
+        if (color == 1) {
             const cJSON *r = cJSON_IsArray(y) ? y->child : NULL, *g = r ? r->next : NULL, *b = g ? g->next : NULL;
             if (!b || b->next || !cJSON_IsNumber(r) || !cJSON_IsNumber(g) || !cJSON_IsNumber(b))
                 return vrc__error(VRC_EFORMAT, "%s: %s: needs \"color\": [r, g, b]", p->name, where);
             rc = vrc__tfpts_color(p, x->valuedouble, r->valuedouble, g->valuedouble, b->valuedouble, where);
         } else {
             if (!cJSON_IsNumber(y)) return vrc__error(VRC_EFORMAT, "%s: %s: needs a number \"y\"", p->name, where);
-            rc = vrc__tfpts_alpha(p, x->valuedouble, y->valuedouble, where);
+            rc = color == 2 ? vrc__tfpts_gradient(p, x->valuedouble, y->valuedouble, where)
+                            : vrc__tfpts_alpha(p, x->valuedouble, y->valuedouble, where);
         }
         if (rc != VRC_OK) return rc;
     }
     return VRC_OK;
 }
 
-/* Volume property `index`: the first component's scalar opacity and
- * colour (x in voxel values, as Slicer reads them); gradient opacity,
- * lighting and further components have no place in a vrc TF. */
+/* Volume property `index`: the first component's scalar opacity, colour
+ * (x in voxel values, as Slicer reads them) and gradient opacity (the TF
+ * carries it, vrc/gradient.h); lighting and further components have no
+ * place in a vrc TF. */
 static vrc_result parse_slicer_property(vrc__tfpts *p, const cJSON *vp, int index)
 {
     const cJSON *comps = cJSON_GetObjectItemCaseSensitive(vp, "components"), *c, *fn;
@@ -257,6 +260,9 @@ static vrc_result parse_slicer_property(vrc__tfpts *p, const cJSON *vp, int inde
         return rc;
     if ((fn = cJSON_GetObjectItemCaseSensitive(c, "rgbTransferFunction")) != NULL &&
         (rc = slicer_json_function(p, fn, "rgbTransferFunction", 1)) != VRC_OK)
+        return rc;
+    if ((fn = cJSON_GetObjectItemCaseSensitive(c, "gradientOpacity")) != NULL &&
+        (rc = slicer_json_function(p, fn, "gradientOpacity", 2)) != VRC_OK)
         return rc;
     if (p->n_alpha == 0 && p->n_color == 0)
         return vrc__error(VRC_EFORMAT, "%s: volume property %d has no scalarOpacity or rgbTransferFunction points",

@@ -562,6 +562,28 @@ static void test_tf2d_json(void)
     CHECK_RC(vrc_tf2d_load(&t, "/nonexistent/x.json"), VRC_EIO);
 }
 
+/* The other Slicer forms carry the gradient function too (builds without
+ * cJSON or expat report VRC_EUNSUPPORTED, which is then all we check). */
+static void test_slicer_other_forms(void)
+{
+    static const char json[] =
+        "{\"volumeProperties\": [{\"components\": [{\"scalarOpacity\": {\"points\": [{\"x\": 0, \"y\": 0}, "
+        "{\"x\": 255, \"y\": 0.5}]}, \"gradientOpacity\": {\"points\": [{\"x\": 0, \"y\": 0}, {\"x\": 50, \"y\": 1}]}}]}]}";
+    static const char xml[] = "<MRML><VolumeProperty name=\"a\" scalarOpacity=\"4 0 0 255 0.5\" "
+                              "gradientOpacity=\"6 0 0 50 1 80 0.5\" colorTransfer=\"8 0 1 1 1 255 1 1 1\"/></MRML>";
+    vrc_tf *tf = NULL;
+    const float *p = NULL;
+    vrc_result rc = vrc_tf_parse(&tf, json, sizeof json - 1, VRC_TF_FORMAT_SLICER_JSON, NULL);
+    CHECK(rc == VRC_OK || rc == VRC_EUNSUPPORTED);
+    if (rc == VRC_OK) CHECK(vrc_tf_gradient_opacity(tf, &p) == 2 && p[2] == 50.0f && p[3] == 1.0f);
+    vrc_tf_free(tf);
+    tf = NULL;
+    rc = vrc_tf_parse(&tf, xml, sizeof xml - 1, VRC_TF_FORMAT_SLICER_PRESETS, NULL);
+    CHECK(rc == VRC_OK || rc == VRC_EUNSUPPORTED);
+    if (rc == VRC_OK) CHECK(vrc_tf_gradient_opacity(tf, &p) == 3 && p[4] == 80.0f && p[5] == 0.5f);
+    vrc_tf_free(tf);
+}
+
 static void test_errors(void)
 {
     vrc_volume *v = make_ball(VRC_VOXEL_U8, 1);
@@ -617,6 +639,7 @@ int main(void)
     test_file();
     test_slicer_must_show();
     test_tf2d_json();
+    test_slicer_other_forms();
     test_errors();
     return check_report("test_gradient");
 }
