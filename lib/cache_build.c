@@ -131,7 +131,8 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
     vrc__block_walk walk;
     vrc_result rc;
 
-    vrc__ray_setup_depth(&ray, job->camera, job->volume, job->dt, x, y, &job->params->depth_in);
+    vrc__ray_setup_sampled(&ray, job->camera, job->volume, job->dt, x, y, &job->params->depth_in,
+                           job->params->flags, job->params->jitter_seed);
     c->ray_t0[x] = (float)ray.t0;
     if (c->cap_samples < c->n_samples + ray.n) {
         rc = grow_samples(job, c, c->n_samples + ray.n);
@@ -317,6 +318,7 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     cache->density_bits = params.density_bits;
     cache->cube_resolution = params.cube_resolution;
     cache->air_q = params.air_q;
+    cache->jitter_seed = params.jitter_seed;
     cache->window[0] = volume->window[0];
     cache->window[1] = volume->window[1];
     cache->step = params.step;

@@ -2,6 +2,7 @@
 #include "internal.h"
 #include "composite_step.h"
 #include "segments.h"
+#include "tf_preint.h"
 
 #include <pthread.h>
 #include <stdlib.h>
@@ -45,6 +46,13 @@ vrc_result vrc__tables_make(vrc__tables *t, const vrc__composite_params *p, cons
         return vrc__error(VRC_ENOMEM, "out of memory for the classification tables (%u levels)", (unsigned)levels);
     }
     vrc__tf_classify(tf, step, lv, t->lut);
+    if (p->pre_integrated) { /* tf_preint.h; options.c refuses it with a second TF */
+        vrc_result rc = vrc__preint_make(&t->preint, tf, step, lv, t->lut);
+        if (rc != VRC_OK) {
+            vrc__tables_free(t);
+            return rc;
+        }
+    }
     if (p->mix != VRC_MIX_NONE) {
         vrc__tf_classify(p->tf2, step, lv, t->lut2);
         if (p->mix != VRC_MIX_POST) intermix(t->lut, t->lut2, levels, p->mix);
@@ -71,6 +79,7 @@ void vrc__tables_free(vrc__tables *t)
     free(t->lut2);
     free(t->visible_below);
     free(t->cube);
+    vrc__preint_free(t->preint);
     memset(t, 0, sizeof *t);
 }
 
@@ -131,6 +140,7 @@ vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vr
     job->mix_weight = params->mix_weight;
     job->visible_below = tables->visible_below;
     job->cube = tables->cube;
+    job->preint = tables->preint;
     vrc__light_setup(&job->store_params.light, &cache->shading, cache->camera.forward);
     job->store_params.cube_resolution = cache->cube_resolution;
     job->termination = (float)params->termination;

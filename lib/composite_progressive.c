@@ -32,6 +32,11 @@ static vrc_result composite_part(vrc_image *image, const vrc_cache *cache, const
                           (int)image->height, (int)cache->width, (int)cache->height);
     rc = vrc__composite_setup(&job, &tables, &params, cache, tf, opts);
     if (rc != VRC_OK) return rc;
+    if (job.preint) {
+        vrc__tables_free(&tables);
+        return vrc__error(VRC_EUNSUPPORTED, "%s: VRC_COMPOSITE_PRE_INTEGRATED is not supported by the progressive "
+                          "passes (use vrc_composite)", fn);
+    }
     job.pixels = image->pixels;
     job.stride = image->width;
     memset(&sel, 0, sizeof sel);

@@ -36,6 +36,9 @@ vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache
     VRC__CHECK_ARG(cache != NULL, "cache");
     rc = vrc__composite_params_resolve(&params, opts, cache->width, cache->height);
     if (rc != VRC_OK) return rc;
+    if (params.pre_integrated)
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_composite_state_create: VRC_COMPOSITE_PRE_INTEGRATED is not supported "
+                          "by a composite state (its level bins follow single samples; use vrc_composite)");
     st = (vrc_composite_state *)vrc__calloc(1, sizeof *st);
     if (!st) return vrc__error(VRC_ENOMEM, "vrc_composite_state_create: out of memory");
     st->ray_mask = (uint64_t *)vrc__malloc_array((size_t)cache->width * (size_t)cache->height, sizeof(uint64_t));

@@ -38,8 +38,14 @@ vrc_result vrc__depth_check(const vrc__depth_image *d, const vrc_camera *camera,
 void vrc__ray_setup_depth(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *volume, double dt,
                           int32_t px, int32_t py, const vrc__depth_image *depth_in)
 {
-    double depth, t, n;
     vrc__ray_setup(ray, camera, volume, dt, px, py);
+    vrc__ray_cut_depth(ray, camera, px, py, depth_in);
+}
+
+void vrc__ray_cut_depth(vrc__ray *ray, const vrc_camera *camera, int32_t px, int32_t py,
+                        const vrc__depth_image *depth_in)
+{
+    double depth, t, n;
     if (!depth_in->data || ray->n == 0) return;
     depth = (double)depth_in->data[depth_index(depth_in, camera, px, py)];
     if (depth_in->convention == VRC_DEPTH_DISTANCE) {

@@ -416,6 +416,9 @@ vrc_result vrc_export_deep_exr(const vrc_cache *cache, const vrc_tf *tf, const c
     if (opts && opts->mix == VRC_MIX_POST)
         return vrc__error(VRC_EINVAL, "vrc_export_deep_exr: VRC_MIX_POST makes two images; a deep image has one "
                           "classification (use an intermix mode)");
+    if (opts && (opts->flags & VRC_COMPOSITE_PRE_INTEGRATED))
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_export_deep_exr: a deep image holds single samples, not "
+                          "pre-integrated pairs (VRC_COMPOSITE_PRE_INTEGRATED)");
     rc = vrc__composite_setup(&job, &tables, &params, cache, tf, opts);
     if (rc != VRC_OK) return rc;
 

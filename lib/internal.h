@@ -168,7 +168,8 @@ double vrc__camera_t_of_depth(const vrc_camera *c, double x, double y, double de
 typedef struct vrc__ray {
     double origin[3];
     double dir[3];
-    double t0;          /* where the ray enters the box */
+    double t0;          /* where the ray's first sample lies (the box entry, or after it with jitter) */
+    double t_exit;      /* where it leaves the box */
     double dt;          /* world distance between samples */
     uint32_t n;         /* samples inside the box (0: the ray misses) */
 } vrc__ray;
@@ -179,6 +180,14 @@ typedef struct vrc__ray {
 void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *volume,
                     double dt, int32_t px, int32_t py);
 void vrc__ray_point(const vrc__ray *ray, uint32_t k, double p[3]);
+
+/* ---- jitter.c: VRC_BUILD_JITTER ------------------------------------------ */
+
+/* The fraction u in [0, 1) of a step that pixel (px, py) moves its first
+ * sample by (doc/sampling-contract.md section 3). */
+double vrc__jitter_fraction(uint32_t seed, int32_t px, int32_t py);
+/* Move the ray's first sample to t0 + u * dt and recount its samples. */
+void vrc__ray_jitter(vrc__ray *ray, uint32_t seed, int32_t px, int32_t py);
 
 /* ---- depth.c: the host's depth images ------------------------------------ */
 
@@ -201,6 +210,14 @@ vrc_result vrc__depth_check(const vrc__depth_image *d, const vrc_camera *camera,
  * the build and the direct raycaster alike. */
 void vrc__ray_setup_depth(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *volume, double dt,
                           int32_t px, int32_t py, const vrc__depth_image *depth_in);
+/* The cut of depth in alone, on a ray already set up. */
+void vrc__ray_cut_depth(vrc__ray *ray, const vrc_camera *camera, int32_t px, int32_t py,
+                        const vrc__depth_image *depth_in);
+/* The ray of a build or direct render: vrc__ray_setup, the jitter of
+ * VRC_BUILD_JITTER in flags, then the cut of depth in. */
+void vrc__ray_setup_sampled(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *volume, double dt,
+                            int32_t px, int32_t py, const vrc__depth_image *depth_in, uint32_t flags,
+                            uint32_t jitter_seed);
 /* Where depth out puts pixel (x, y): its float in d->data. */
 float *vrc__depth_at(const vrc__depth_image *d, const vrc_camera *camera, int32_t x, int32_t y);
 /* A distance along the pixel's ray as a depth of d's convention, and the
@@ -239,6 +256,9 @@ typedef struct vrc__levels {
 /* The classification table of a composite: for each level, premultiplied
  * RGBA with opacity corrected for `step`. */
 void vrc__tf_classify(const vrc_tf *tf, double step, const vrc__levels *lv, float *lut);
+/* The TF's straight RGBA entry that level q classifies with (as
+ * vrc__tf_classify picks it; tf_preint.c integrates these). */
+const float *vrc__tf_level_entry(const vrc_tf *tf, const vrc__levels *lv, uint32_t q);
 
 /* ---- shading.c ----------------------------------------------------------- */
 
@@ -285,6 +305,7 @@ typedef struct vrc__build_params {
     vrc_progress_cb progress;
     void *progress_payload;
     vrc__depth_image depth_in; /* version 2 */
+    uint32_t jitter_seed;      /* version 3, with VRC_BUILD_JITTER in flags (else 0) */
 } vrc__build_params;
 
 typedef struct vrc__composite_params {
@@ -298,6 +319,7 @@ typedef struct vrc__composite_params {
     int has_shading;
     vrc_shading shading;
     vrc__depth_image depth_out; /* version 2 */
+    int pre_integrated;         /* VRC_COMPOSITE_PRE_INTEGRATED (tf_preint.h) */
 } vrc__composite_params;
 
 /* The volume sets the default density_bits (vrc__default_density_bits). */
@@ -335,6 +357,7 @@ struct vrc_cache {
     int32_t width, height;
     uint32_t storage, encoding, flags, density_bits, cube_resolution;
     uint32_t air_q;         /* levels at or below it are air */
+    uint32_t jitter_seed;   /* VRC_BUILD_JITTER in flags: the rays' seed */
     double window[2];       /* voxel values of densities 0 and 1 (the build volume's) */
     double step;            /* units of the smallest spacing */
     double dt;              /* world distance between samples */
@@ -405,6 +428,9 @@ typedef struct vrc__composite_job {
      * visits, and the bins of [lo, hi] of the segments it skips. */
     uint64_t *ray_mask;
     uint32_t mask_shift;
+    /* VRC_COMPOSITE_PRE_INTEGRATED: the pair tables (tf_preint.h), else
+     * NULL; composite_loop_preint.h walks the rays then */
+    const struct vrc__preint *preint;
 } vrc__composite_job;
 
 /* A shading store: how records are encoded at build and read at composite. */
@@ -470,6 +496,7 @@ typedef struct vrc__tables {
     float *lut2;             /* [4 * levels] with a second TF, else NULL */
     uint32_t *visible_below; /* [levels + 1] */
     float *cube;             /* REFLECTION_CUBE only */
+    struct vrc__preint *preint; /* VRC_COMPOSITE_PRE_INTEGRATED only */
 } vrc__tables;
 
 vrc_result vrc__tables_make(vrc__tables *t, const vrc__composite_params *p, const vrc_tf *tf, double step,

@@ -17,6 +17,9 @@ const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *l
     if (!lr->have_geometry) {
         vrc__ray_setup(&lr->geometry, &c->camera, c->volume, c->dt, (int32_t)(lr->ray % (size_t)c->width),
                        (int32_t)(lr->ray / (size_t)c->width));
+        if (c->flags & VRC_BUILD_JITTER)
+            vrc__ray_jitter(&lr->geometry, c->jitter_seed, (int32_t)(lr->ray % (size_t)c->width),
+                            (int32_t)(lr->ray / (size_t)c->width));
         lr->run = c->ray_run[lr->ray];
         lr->run_first = c->ray_sample[lr->ray];
         lr->have_geometry = 1;

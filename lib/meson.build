@@ -10,6 +10,8 @@ lib_sources = files(
   'volume_derived.c',
   'camera.c',
   'tf.c',
+  'tf_preint.c',
+  'jitter.c',
   'shading.c',
   'image.c',
   'threads.c',

@@ -56,7 +56,24 @@ VRC__DEFINE_INIT(vrc_shading_init, vrc_shading, VRC_SHADING_VERSION, VRC_SHADING
         return VRC_OK;                                                                \
     }
 
-VRC__DEFINE_INIT_V2(vrc_build_options_init, vrc_build_options, VRC_BUILD_OPTIONS_VERSION, VRC_BUILD_OPTIONS_INIT, depth)
+vrc_result vrc_build_options_init(vrc_build_options *opts, uint32_t version)
+{
+    static const vrc_build_options defaults = VRC_BUILD_OPTIONS_INIT;
+    vrc_result rc;
+    VRC__CHECK_ARG(opts != NULL, "opts");
+    rc = vrc__check_version(version, VRC_BUILD_OPTIONS_VERSION, "vrc_build_options");
+    if (rc != VRC_OK) return rc;
+    /* an older caller owns only the bytes of its version's fields */
+    if (version < VRC_BUILD_OPTIONS_VERSION) {
+        memcpy(opts, &defaults, version == 1 ? offsetof(vrc_build_options, depth)
+                                             : offsetof(vrc_build_options, jitter_seed));
+        opts->version = version;
+    } else {
+        *opts = defaults;
+    }
+    vrc__clear_error();
+    return VRC_OK;
+}
 VRC__DEFINE_INIT_V2(vrc_composite_options_init, vrc_composite_options, VRC_COMPOSITE_OPTIONS_VERSION,
                     VRC_COMPOSITE_OPTIONS_INIT, depth_out)
 
@@ -107,7 +124,7 @@ vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_opt
     if (rc != VRC_OK) return rc;
     memset(out, 0, sizeof *out);
 
-    if (opts->flags & ~(uint32_t)VRC_BUILD_LAZY_SHADING)
+    if (opts->flags & ~(uint32_t)(VRC_BUILD_LAZY_SHADING | VRC_BUILD_JITTER))
         return vrc__error(VRC_EINVAL, "vrc_build_options: unknown flags 0x%x", (unsigned)opts->flags);
     out->flags = opts->flags;
 
@@ -160,6 +177,10 @@ vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_opt
         out->depth_in.flags = opts->depth_flags;
         out->depth_in.stride = opts->depth_stride;
     }
+    if (opts->version >= 3) { /* jittered sampling: a seed without the flag is harmless */
+        if (opts->reserved3 != 0) return vrc__error(VRC_EINVAL, "vrc_build_options: reserved3 must be 0");
+        if (opts->flags & VRC_BUILD_JITTER) out->jitter_seed = opts->jitter_seed;
+    }
     return VRC_OK;
 }
 
@@ -174,8 +195,9 @@ vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
     rc = vrc__check_version(opts->version, VRC_COMPOSITE_OPTIONS_VERSION, "vrc_composite_options");
     if (rc != VRC_OK) return rc;
     memset(out, 0, sizeof *out);
-    if (opts->flags != 0)
+    if (opts->flags & ~(uint32_t)VRC_COMPOSITE_PRE_INTEGRATED)
         return vrc__error(VRC_EINVAL, "vrc_composite_options: unknown flags 0x%x", (unsigned)opts->flags);
+    out->pre_integrated = (opts->flags & VRC_COMPOSITE_PRE_INTEGRATED) != 0;
 
     out->termination = opts->termination == 0.0 ? 0.99 : opts->termination;
     if (!(out->termination > 0 && out->termination <= 1))
@@ -238,5 +260,8 @@ vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
         d->stride = opts->depth_stride;
         d->no_hit = opts->depth_no_hit;
     }
+    if (out->pre_integrated && (out->mix != VRC_MIX_NONE || out->depth_out.data))
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_composite_options: VRC_COMPOSITE_PRE_INTEGRATED classifies with one "
+                          "TF: not with a mix mode or tf2, nor with depth out");
     return VRC_OK;
 }

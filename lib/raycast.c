@@ -34,6 +34,7 @@ void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *v
     ray->dt = dt;
     ray->n = 0;
     ray->t0 = 0;
+    ray->t_exit = 0;
     for (a = 0; a < 3; a++) o[a] -= volume->center[a]; /* exact for the default centre 0 */
     if (volume->diagonal) {
         for (a = 0; a < 3; a++) {
@@ -59,6 +60,7 @@ void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *v
     {
         double n = floor((tmax - tmin) / dt) + 1.0;
         ray->t0 = tmin;
+        ray->t_exit = tmax;
         ray->n = n > (double)VRC__MAX_RAY_SAMPLES ? VRC__MAX_RAY_SAMPLES : (uint32_t)n;
     }
 }

@@ -4,6 +4,7 @@
 #include "internal.h"
 #include "composite_step.h"
 #include "sampling.h"
+#include "tf_preint.h"
 
 #include <string.h>
 
@@ -15,6 +16,8 @@ typedef struct direct_job {
     const vrc__store *store;
     vrc__store_params store_params;
     const vrc__tables *tables;
+    const vrc__preint *preint;    /* VRC_COMPOSITE_PRE_INTEGRATED: pairs, else NULL */
+    uint32_t flags, jitter_seed;  /* the build's VRC_BUILD_JITTER and seed */
     const vrc__depth_image *depth_in;  /* host.h: rays cut at the host's depth */
     const vrc__depth_image *depth_out; /* host.h: where opacity reaches the threshold */
     int post;                 /* VRC_MIX_POST: two accumulators */
@@ -64,7 +67,11 @@ static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
     const float thr = job->depth_out->data ? job->depth_out->threshold : 2.0f;
     int hit = 0;
     double t_hit = 0.0, t0f;
-    vrc__ray_setup_depth(&ray, job->camera, v, job->dt, x, y, job->depth_in);
+    /* pre-integration: the front level of the next stored sample's pair
+     * (UINT32_MAX at the ray's first sample: its own; air_q after air) */
+    uint32_t front = UINT32_MAX;
+    float pe[4];
+    vrc__ray_setup_sampled(&ray, job->camera, v, job->dt, x, y, job->depth_in, job->flags, job->jitter_seed);
     t0f = (double)(float)ray.t0;
     vrc__cell_memo_reset(&memo);
     vrc__block_walk_init(&walk, &ray);
@@ -79,11 +86,20 @@ static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
         /* as the build: air blocks are skipped whole */
         if (job->block_max && vrc__cell_is_air(v, job->block_max, job->air_bound, &cl)) {
             k = vrc__ray_block_last(&ray, &walk, v, k, &cl);
+            front = job->air_q;
             continue;
         }
         q = vrc__quantize_level(vrc__cell_density(v, &cl, &memo), job->max_q);
-        if (q <= job->air_q) continue;
-        e = lut + 4 * (size_t)q;
+        if (q <= job->air_q) {
+            front = job->air_q;
+            continue;
+        }
+        if (job->preint) { /* doc/sampling-contract.md section 9 */
+            e = vrc__preint_entry(job->preint, front == UINT32_MAX ? q : front, q, pe, job->max_q > 255);
+            front = q;
+        } else {
+            e = lut + 4 * (size_t)q;
+        }
         e2 = job->post ? lut2 + 4 * (size_t)q : e;
         /* classified transparent: no need to shade */
         if (e[3] == 0.0f && (!job->post || e2[3] == 0.0f)) continue;
@@ -169,6 +185,9 @@ vrc_result vrc_render_direct(vrc_image *image, const vrc_volume *volume, const v
     vrc__light_setup(&job.store_params.light, &bp.shading, camera->forward);
     job.store_params.cube_resolution = bp.cube_resolution;
     job.tables = &tables;
+    job.preint = tables.preint;
+    job.flags = bp.flags;
+    job.jitter_seed = bp.jitter_seed;
     job.depth_in = &bp.depth_in;
     job.depth_out = &cp.depth_out;
     job.post = cp.mix == VRC_MIX_POST;

@@ -74,7 +74,8 @@ void vrc__cube_fill(float *cube, uint32_t res, const vrc__light *light)
         (s) = t_[1];                                                       \
     } while (0)
 #include "composite_loop.h"
+#include "composite_loop_preint.h"
 
 const vrc__store vrc__store_cube = {
-    VRC_STORAGE_REFLECTION_CUBE, 2, 1, { 16, 0 }, cube_encode, composite_rows_dispatch
+    VRC_STORAGE_REFLECTION_CUBE, 2, 1, { 16, 0 }, cube_encode, composite_rows_any
 };

@@ -3,8 +3,9 @@
 
 #define VRC__STORE_RECORD_BYTES 0
 #include "composite_loop.h"
+#include "composite_loop_preint.h"
 
-const vrc__store vrc__store_none = { VRC_STORAGE_NONE, 0, 0, { 0, 0 }, NULL, composite_rows_dispatch };
+const vrc__store vrc__store_none = { VRC_STORAGE_NONE, 0, 0, { 0, 0 }, NULL, composite_rows_any };
 
 const vrc__store *vrc__store_for(uint32_t kind)
 {

@@ -22,7 +22,8 @@ static void preshade_encode(const vrc__store_params *params, const float *grads,
         (s) = vrc__unit_from_byte[(sg).field[1][(j) * (sg).field_stride[1]]];  \
     } while (0)
 #include "composite_loop.h"
+#include "composite_loop_preint.h"
 
 const vrc__store vrc__store_preshade = {
-    VRC_STORAGE_PRESHADE, 2, 2, { 8, 8 }, preshade_encode, composite_rows_dispatch
+    VRC_STORAGE_PRESHADE, 2, 2, { 8, 8 }, preshade_encode, composite_rows_any
 };

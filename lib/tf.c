@@ -191,6 +191,11 @@ static size_t entry_of_level(const vrc_tf *tf, const vrc__levels *lv, uint32_t q
     return (size_t)floor(t * last + 0.5);
 }
 
+const float *vrc__tf_level_entry(const vrc_tf *tf, const vrc__levels *lv, uint32_t q)
+{
+    return tf->rgba + 4 * entry_of_level(tf, lv, q);
+}
+
 void vrc__tf_classify(const vrc_tf *tf, double step, const vrc__levels *lv, float *lut)
 {
     uint32_t q;

@@ -62,4 +62,33 @@ static inline double check_rand(void)
     return (double)(check_rng_state >> 11) / 9007199254740992.0;
 }
 
+/* A random TF of `entries` entries: 4 colour and 6 opacity points at even
+ * x, from check_rand. */
+static inline vrc_tf *check_random_tf(size_t entries)
+{
+    float col[4 * 4], op[2 * 6];
+    vrc_tf *tf = NULL;
+    int k;
+    for (k = 0; k < 4; k++) {
+        col[4 * k] = (float)k / 3.0f;
+        col[4 * k + 1] = (float)check_rand();
+        col[4 * k + 2] = (float)check_rand();
+        col[4 * k + 3] = (float)check_rand();
+    }
+    for (k = 0; k < 6; k++) {
+        op[2 * k] = (float)k / 5.0f;
+        op[2 * k + 1] = (float)(check_rand() * check_rand());
+    }
+    REQUIRE_OK(vrc_tf_from_points(&tf, col, 4, op, 6, entries));
+    return tf;
+}
+
+/* Two images of the same size with the same floats. */
+static inline int check_images_equal(const vrc_image *a, const vrc_image *b)
+{
+    size_t n = (size_t)vrc_image_width(a) * (size_t)vrc_image_height(a) * 4;
+    return vrc_image_width(a) == vrc_image_width(b) && vrc_image_height(a) == vrc_image_height(b) &&
+           memcmp(vrc_image_data_const(a), vrc_image_data_const(b), n * sizeof(float)) == 0;
+}
+
 #endif

@@ -193,3 +193,6 @@ if add_languages('cpp', required : false, native : false)
          include_directories : inc_root, dependencies : vrc_dep),
        suite : 'headers')
 endif
+# issue 11 (preint): pre-integrated classification and jittered sampling
+test('test_preint', executable('test_preint', 'test_preint.c', dependencies : [vrc_dep, m_dep], include_directories : inc),
+     suite : 'unit', env : test_env, timeout : 300)

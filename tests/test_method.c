@@ -16,21 +16,7 @@ static const char *storage_names[] = { "preshade", "cube", "none" };
 
 static vrc_tf *random_tf(void)
 {
-    float col[4 * 4], op[2 * 6];
-    vrc_tf *tf = NULL;
-    int k;
-    for (k = 0; k < 4; k++) {
-        col[4 * k] = (float)k / 3.0f;
-        col[4 * k + 1] = (float)check_rand();
-        col[4 * k + 2] = (float)check_rand();
-        col[4 * k + 3] = (float)check_rand();
-    }
-    for (k = 0; k < 6; k++) {
-        op[2 * k] = (float)k / 5.0f;
-        op[2 * k + 1] = (float)(check_rand() * check_rand());
-    }
-    REQUIRE_OK(vrc_tf_from_points(&tf, col, 4, op, 6, 256));
-    return tf;
+    return check_random_tf(256);
 }
 
 static int same(const vrc_image *a, const vrc_image *b)

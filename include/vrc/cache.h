@@ -32,6 +32,12 @@ typedef enum vrc_encoding {
 
 /** Flags of vrc_build_options. */
 #define VRC_BUILD_LAZY_SHADING 0x1u /**< shade samples on first composite */
+/** Jittered sampling (since 0.2): each ray's first sample moves from the
+ *  box entry t0 to t0 + u * dt, u in [0, 1) a fixed hash of the pixel and
+ *  jitter_seed (doc/sampling-contract.md section 3), the same for any
+ *  thread count, tile or rectangle of the same camera. The cache keeps
+ *  only the seed. vrc_render_direct takes the same flag and seed. */
+#define VRC_BUILD_JITTER 0x2u
 
 /** Progress of a long call: fraction in [0, 1]. Return non-zero to cancel;
  *  the call then fails with VRC_ECANCELLED. Called on the thread that made
@@ -86,12 +92,15 @@ typedef struct vrc_build_options {
     uint32_t depth_flags;      /**< VRC_DEPTH_BOTTOM_UP */
     int32_t  depth_stride;     /**< floats from one row to the next; 0 = width */
     uint32_t reserved2;        /**< 0 */
+    /* ---- version 3 (jittered sampling) ---- */
+    uint32_t jitter_seed;      /**< with VRC_BUILD_JITTER: the hash's seed */
+    uint32_t reserved3;        /**< 0 */
 } vrc_build_options;
 
-/** Version 1 is the same struct without the depth fields; the library
- *  accepts both. */
-#define VRC_BUILD_OPTIONS_VERSION 2
-#define VRC_BUILD_OPTIONS_INIT { VRC_BUILD_OPTIONS_VERSION, 0, 0, 0, 0.0, 0.0, 0, 0, 0, 0, 0, NULL, NULL, NULL, NULL, 0, 0, 0, 0 }
+/** Version 1 is the same struct without the depth fields, version 2
+ *  without the jitter seed; the library accepts all three. */
+#define VRC_BUILD_OPTIONS_VERSION 3
+#define VRC_BUILD_OPTIONS_INIT { VRC_BUILD_OPTIONS_VERSION, 0, 0, 0, 0.0, 0.0, 0, 0, 0, 0, 0, NULL, NULL, NULL, NULL, 0, 0, 0, 0, 0, 0 }
 
 /** Fill *opts with defaults. VRC_EVERSION for a newer version.
  *  Threading: any thread. */

@@ -17,11 +17,22 @@ typedef enum vrc_mix {
     VRC_MIX_INTERMIX_MAX = 3  /**< per sample: the classification with the larger opacity */
 } vrc_mix;
 
+/** vrc_composite_options.flags: pre-integrated classification (since
+ *  0.2). Each stored sample is composited as the segment from the sample
+ *  one step in front of it, classified by the TF integrated along the
+ *  density's straight line between the two (doc/sampling-contract.md
+ *  section 9: the pairs of a ray, the air side of a run's first sample,
+ *  the shading used). Removes the wood-grain rings of hard edges at one
+ *  sample per voxel. One TF only (no mix, no tf2), no depth out, not in a
+ *  composite state or the progressive paths: VRC_EUNSUPPORTED there.
+ *  vrc_render_direct takes the same flag and gives the same pixels. */
+#define VRC_COMPOSITE_PRE_INTEGRATED 0x1u
+
 /** Options of vrc_composite and vrc_render_direct. Zero fields take the
  *  defaults given; NULL options mean all defaults. */
 typedef struct vrc_composite_options {
     uint32_t version;       /**< VRC_COMPOSITE_OPTIONS_VERSION */
-    uint32_t flags;         /**< reserved, 0 */
+    uint32_t flags;         /**< VRC_COMPOSITE_* flags (VRC_COMPOSITE_PRE_INTEGRATED) */
     /** Early ray termination: stop a ray once its opacity reaches this,
      *  in (0, 1]. 0 = 0.99. */
     double   termination;

@@ -1,0 +1,202 @@
+/* lib/composite_loop_preint.h - the pre-integrated composite loop
+ * (VRC_COMPOSITE_PRE_INTEGRATED), instantiated by each store beside the
+ * plain loop of composite_loop.h, with the same VRC__STORE_RECORD_BYTES
+ * and VRC__STORE_TERMS; include it after composite_loop.h. The store's
+ * composite_rows is composite_rows_any, which picks this loop when the job
+ * has pair tables.
+ *
+ * Sample i of a ray is composited as the pair (front, q_i): front is the
+ * level of the sample one step before it when that one is stored (the
+ * previous sample of the same run), air_q when a run starts after air,
+ * and q_i itself at the ray's first sample (k = 0). The run list gives
+ * where runs start. A segment is skipped only when every level between
+ * its range and the fronts of its samples is transparent (tf_preint.h's
+ * visible_below): then each of its pairs has alpha exactly 0. Shading:
+ * the stored terms of the pair's back sample, the one the pair ends at
+ * (the front may be air, which has none). */
+#include "tf_preint.h"
+
+/* The next segment's range and forms, without decoding it; 0 at the end. */
+static VRC__ALWAYS_INLINE int preint_seg_peek(vrc__seg *s, uint32_t *lo, uint32_t *hi, uint32_t *forms,
+                                              const int packed, const int wide)
+{
+    const vrc_cache *c = s->cache;
+    uint64_t left;
+    size_t at;
+    if (s->next >= s->seg_end) return 0;
+    left = s->ray_end - s->next_first;
+    at = (packed ? 3 : 2) * (size_t)s->next;
+    s->n = left < VRC__SEGMENT ? (uint32_t)left : VRC__SEGMENT;
+    s->index = s->next++;
+    s->first = s->next_first;
+    s->next_first += s->n;
+    if (wide) {
+        *lo = c->segment_range16[at];
+        *hi = c->segment_range16[at + 1];
+        *forms = packed ? c->segment_range16[at + 2] : 0;
+    } else {
+        *lo = c->segment_range[at];
+        *hi = c->segment_range[at + 1];
+        *forms = packed ? c->segment_range[at + 2] : 0;
+    }
+    return 1;
+}
+
+/* Point the walk at the peeked segment's densities and records (PACKED:
+ * decode it). */
+static VRC__ALWAYS_INLINE void preint_seg_load(vrc__seg *s, uint32_t lo, uint32_t forms, const int packed,
+                                               const int wide)
+{
+    const vrc_cache *c = s->cache;
+    if (!packed) {
+        if (wide) s->dens16 = c->density16 + s->first;
+        else s->dens = c->density + s->first;
+        if (s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
+    } else {
+        vrc__seg_decode(s, forms, lo, s->n, wide);
+        if (!s->record_bytes && s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
+    }
+}
+
+/* The ray's run cursor: the global index where the next run starts, and
+ * whether it starts at the ray's first sample position (k = 0). */
+typedef struct preint_runs {
+    uint64_t run, run_end; /* the next run to start; the ray's end run */
+    uint64_t next_at;      /* global sample index where it starts (UINT64_MAX: none) */
+} preint_runs;
+
+static VRC__ALWAYS_INLINE void preint_runs_advance(preint_runs *rs, const vrc_cache *c)
+{
+    uint64_t at = rs->next_at + c->runs[rs->run].count;
+    rs->run++;
+    rs->next_at = rs->run < rs->run_end ? at : UINT64_MAX;
+}
+
+static VRC__ALWAYS_INLINE void preint_rows_impl(const vrc__composite_job *job, int32_t y0, int32_t y1,
+                                                const int packed, const int lazy, const int wide)
+{
+    const vrc_cache *c = job->cache;
+    const vrc__preint *pi = job->preint;
+    const uint32_t *vb = pi->visible_below;
+    const uint32_t air_q = c->air_q;
+    const float term = job->termination;
+    int32_t x, y;
+    (void)lazy;
+    for (y = y0; y < y1; y++) {
+        for (x = job->x0; x < job->x1; x += job->x_step) {
+            size_t r = (size_t)y * (size_t)c->width + (size_t)x;
+            float *px = job->pixels + 4 * ((size_t)y * (size_t)job->stride + (size_t)x);
+            vrc__acc acc = { 0.0f, 0.0f, 0.0f, 0.0f };
+            vrc__seg sg;
+            preint_runs rs;
+            uint32_t lo, hi, forms;
+            /* the level of the sample before the segment's first: exact
+             * (prev_known), or within [prev_lo, prev_hi] of a PACKED
+             * segment passed undecoded at prev_p */
+            uint32_t prev_q = 0, prev_lo = 0, prev_hi = 0, prev_forms = 0;
+            int prev_known = 1;
+            const uint8_t *prev_p = NULL;
+            float buf[4];
+#if VRC__STORE_RECORD_BYTES
+            vrc__lazy_ray lr;
+            if (lazy) vrc__lazy_ray_start(&lr, r);
+#endif
+            vrc__seg_start(&sg, c, r, packed);
+            rs.run = c->ray_run[r];
+            rs.run_end = c->ray_run[r + 1];
+            rs.next_at = rs.run < rs.run_end ? c->ray_sample[r] : UINT64_MAX;
+            while (preint_seg_peek(&sg, &lo, &hi, &forms, packed, wide)) {
+                const uint64_t end = sg.first + sg.n;
+                const int run_at_first = rs.next_at == sg.first;
+                uint32_t elo = lo, ehi = hi, j;
+                /* the fronts: air inside the segment, or the sample before it */
+                if ((run_at_first && c->runs[rs.run].first != 0) ||
+                    (rs.next_at > sg.first && rs.next_at < end) ||
+                    (run_at_first && rs.run + 1 < rs.run_end && rs.next_at + c->runs[rs.run].count < end))
+                    elo = air_q;
+                if (!run_at_first) {
+                    uint32_t flo = prev_known ? prev_q : prev_lo, fhi = prev_known ? prev_q : prev_hi;
+                    if (flo < elo) elo = flo;
+                    if (fhi > ehi) ehi = fhi;
+                }
+                if (vb[ehi + 1] == vb[elo]) { /* every pair transparent: pass it */
+                    while (rs.next_at < end) preint_runs_advance(&rs, c);
+                    if (!packed) {
+                        prev_q = wide ? c->density16[end - 1] : c->density[end - 1];
+                        prev_known = 1;
+                    } else {
+                        prev_p = sg.p;
+                        prev_forms = forms;
+                        prev_lo = lo;
+                        prev_hi = hi;
+                        prev_known = 0;
+                        sg.p += sg.n == VRC__SEGMENT ? c->segment_bytes[forms] : vrc__packed_segment_size(forms, sg.n, c);
+                    }
+                    continue;
+                }
+                if (!prev_known && !run_at_first) { /* PACKED: decode the passed segment for its last level */
+                    const uint8_t *at = sg.p;
+                    sg.p = prev_p;
+                    vrc__seg_decode(&sg, prev_forms, prev_lo, VRC__SEGMENT, wide);
+                    prev_q = vrc__seg_density(&sg, VRC__SEGMENT - 1, wide);
+                    sg.p = at;
+                }
+                preint_seg_load(&sg, lo, forms, packed, wide);
+#if VRC__STORE_RECORD_BYTES
+                if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
+#endif
+                for (j = 0; j < sg.n; j++) {
+                    const uint32_t q = vrc__seg_density(&sg, j, wide);
+                    uint32_t front = prev_q;
+                    const float *e;
+                    if (sg.first + j == rs.next_at) {
+                        front = c->runs[rs.run].first == 0 ? q : air_q;
+                        preint_runs_advance(&rs, c);
+                    }
+                    prev_q = q;
+                    e = vrc__preint_entry(pi, front, q, buf, wide);
+                    if (e[3] == 0.0f) continue;
+#if VRC__STORE_RECORD_BYTES
+                    {
+                        float d, s;
+                        VRC__STORE_TERMS(job, sg, j, d, s);
+                        if (vrc__acc_add(&acc, e, d, s, term)) goto done;
+                    }
+#else
+                    if (vrc__acc_add_unshaded(&acc, e, term)) goto done;
+#endif
+                }
+                prev_known = 1;
+            }
+        done:
+            vrc__acc_finish(&acc, job->background, px);
+        }
+    }
+}
+
+static VRC__ALWAYS_INLINE void preint_rows_depth(const vrc__composite_job *job, int32_t y0, int32_t y1,
+                                                 const int wide)
+{
+    const int packed = job->cache->encoding == VRC_ENCODING_PACKED;
+    const int lazy = job->cache->segment_state != NULL;
+    if (!packed && !lazy) preint_rows_impl(job, y0, y1, 0, 0, wide);
+    else if (packed && !lazy) preint_rows_impl(job, y0, y1, 1, 0, wide);
+#if VRC__STORE_RECORD_BYTES
+    else if (!packed) preint_rows_impl(job, y0, y1, 0, 1, wide);
+    else preint_rows_impl(job, y0, y1, 1, 1, wide);
+#else
+    else preint_rows_impl(job, y0, y1, packed, 0, wide);
+#endif
+}
+
+/* A store's composite_rows: the pre-integrated loop for a job with pair
+ * tables, else the plain one (composite_loop.h). */
+static void composite_rows_any(const vrc__composite_job *job, int32_t y0, int32_t y1)
+{
+    if (job->preint) {
+        if (vrc__wide_density(job->cache->density_bits)) preint_rows_depth(job, y0, y1, 1);
+        else preint_rows_depth(job, y0, y1, 0);
+    } else {
+        composite_rows_dispatch(job, y0, y1);
+    }
+}
