@@ -19,6 +19,8 @@ static void usage(FILE *f)
                "  --mix-weight W                post: weight of the --tf2 image (0.5)\n"
                "  --background R,G,B            composited behind each ray (default: transparent)\n"
                "  --termination T               early ray termination opacity (0.99)\n"
+               "  --pre-integrated              classify each pair of samples by the TF integrated\n"
+               "                                between them (no rings at one sample per voxel; one TF)\n"
                "  --light X,Y,Z --ambient A --diffuse D --specular S --shininess N\n"
                "                                new light and material: cube caches only (others\n"
                "                                keep the shading of their build)\n"

@@ -7,6 +7,7 @@
 typedef struct demo_tf {
     const char *name;
     const char *points; /* the text form of tf_file.h: x:r,g,b,a;... */
+    uint32_t flags;     /* vrc_composite_options.flags: VRC_COMPOSITE_PRE_INTEGRATED */
 } demo_tf;
 
 /* Two of the volume's TFs at once (vrc_composite_options.tf2 and mix). */
@@ -29,20 +30,27 @@ typedef struct demo_volume {
 
 static const demo_volume volumes[] = {
     { "shepp-logan", VRC_PHANTOM_SHEPP_LOGAN, 128, VRC_VOXEL_U8, 35, 15, 1.15, 0.5,
-      { { "skin", "0:0,0,0,0; 0.2:0.9,0.65,0.5,0; 0.3:0.95,0.72,0.6,0.35; 0.4:0.95,0.72,0.6,0; 1:1,1,1,0" },
-        { "skull", "0:0,0,0,0; 0.6:0.9,0.9,0.8,0; 0.9:1,0.98,0.9,0.3; 1:1,1,0.95,0.6" },
-        { "brain", "0:0,0,0,0; 0.38:0.2,0.3,0.9,0; 0.5:0.3,0.8,0.6,0.05; 0.65:1,0.3,0.2,0.6; 0.75:1,0.3,0.2,0; 1:0,0,0,0" },
-        { "layers", "0:0,0,0,0; 0.25:0.9,0.6,0.5,0.02; 0.45:0.5,0.6,0.9,0.02; 0.9:1,1,0.9,0.3; 1:1,1,1,0.9" } },
+      { { "skin", "0:0,0,0,0; 0.2:0.9,0.65,0.5,0; 0.3:0.95,0.72,0.6,0.35; 0.4:0.95,0.72,0.6,0; 1:1,1,1,0", 0 },
+        { "skull", "0:0,0,0,0; 0.6:0.9,0.9,0.8,0; 0.9:1,0.98,0.9,0.3; 1:1,1,0.95,0.6", 0 },
+        { "brain", "0:0,0,0,0; 0.38:0.2,0.3,0.9,0; 0.5:0.3,0.8,0.6,0.05; 0.65:1,0.3,0.2,0.6; 0.75:1,0.3,0.2,0; 1:0,0,0,0", 0 },
+        { "layers", "0:0,0,0,0; 0.25:0.9,0.6,0.5,0.02; 0.45:0.5,0.6,0.9,0.02; 0.9:1,1,0.9,0.3; 1:1,1,1,0.9", 0 } },
       { { "skin+skull-post", 0, 1, VRC_MIX_POST }, { "skin+skull-intermix", 0, 1, VRC_MIX_INTERMIX_SUM } } },
     { "marschner-lobb", VRC_PHANTOM_MARSCHNER_LOBB, 64, VRC_VOXEL_F32, 20, 35, 1.1, 1.0,
-      { { "iso-0.5", "0:0,0,0,0; 0.47:0.9,0.6,0.2,0; 0.5:0.95,0.7,0.3,0.9; 0.53:0.95,0.7,0.3,0; 1:0,0,0,0" },
-        { "bands", "0:0.1,0.2,0.8,0; 0.3:0.1,0.4,0.9,0.05; 0.6:0.9,0.9,0.3,0.08; 1:1,0.3,0.1,0.3" },
-        { NULL, NULL }, { NULL, NULL } },
+      { { "iso-0.5", "0:0,0,0,0; 0.47:0.9,0.6,0.2,0; 0.5:0.95,0.7,0.3,0.9; 0.53:0.95,0.7,0.3,0; 1:0,0,0,0", 0 },
+        { "bands", "0:0.1,0.2,0.8,0; 0.3:0.1,0.4,0.9,0.05; 0.6:0.9,0.9,0.3,0.08; 1:1,0.3,0.1,0.3", 0 },
+        { NULL, NULL, 0 }, { NULL, NULL, 0 } },
       { { NULL, 0, 0, 0 }, { NULL, 0, 0, 0 } } },
     { "tissue", VRC_PHANTOM_TISSUE, 128, VRC_VOXEL_U16, 50, 25, 1.2, 1.0,
-      { { "soft+hard", "0:0,0,0,0; 0.2:0.8,0.3,0.3,0; 0.3:0.85,0.4,0.35,0.04; 0.5:0.85,0.4,0.35,0; 0.75:1,1,0.9,0; 0.85:1,1,0.95,0.9; 1:1,1,1,1" },
-        { "hard", "0:0,0,0,0; 0.7:0.9,0.9,0.8,0; 0.85:1,1,0.95,0.95; 1:1,1,1,1" },
-        { NULL, NULL }, { NULL, NULL } },
+      { { "soft+hard", "0:0,0,0,0; 0.2:0.8,0.3,0.3,0; 0.3:0.85,0.4,0.35,0.04; 0.5:0.85,0.4,0.35,0; 0.75:1,1,0.9,0; 0.85:1,1,0.95,0.9; 1:1,1,1,1", 0 },
+        { "hard", "0:0,0,0,0; 0.7:0.9,0.9,0.8,0; 0.85:1,1,0.95,0.95; 1:1,1,1,1", 0 },
+        { NULL, NULL, 0 }, { NULL, NULL, 0 } },
+      { { NULL, 0, 0, 0 }, { NULL, 0, 0, 0 } } },
+    /* the head's skin at one sample per voxel: rings, and the same TF pre-integrated without them */
+    { "step-1", VRC_PHANTOM_SHEPP_LOGAN, 128, VRC_VOXEL_U8, 35, 15, 1.15, 1.0,
+      { { "skin-plain", "0:0,0,0,0; 0.2:0.9,0.65,0.5,0; 0.3:0.95,0.72,0.6,0.35; 0.4:0.95,0.72,0.6,0; 1:1,1,1,0", 0 },
+        { "skin-pre-integrated", "0:0,0,0,0; 0.2:0.9,0.65,0.5,0; 0.3:0.95,0.72,0.6,0.35; 0.4:0.95,0.72,0.6,0; 1:1,1,1,0",
+          VRC_COMPOSITE_PRE_INTEGRATED },
+        { NULL, NULL, 0 }, { NULL, NULL, 0 } },
       { { NULL, 0, 0, 0 }, { NULL, 0, 0, 0 } } },
 };
 
@@ -55,7 +63,8 @@ static void usage(FILE *f)
                "Makes procedural volumes (a Shepp-Logan head phantom, Marschner-Lobb, a tissue body),\n"
                "builds one ray-sample cache per volume, composites several transfer functions from it\n"
                "(and, for the head, skin and skull at once: blended after compositing, 'post', and\n"
-               "intermixed per sample) and writes DIR/<volume>-<tf>.png and DIR/montage.png\n"
+               "intermixed per sample; and its skin at one sample per voxel, plain and pre-integrated)\n"
+               "and writes DIR/<volume>-<tf>.png and DIR/montage.png\n"
                "(default DIR: demo-out).\n"
                "Prints the build time, each composite's time and a direct render's time.\n");
 }
@@ -169,6 +178,7 @@ int cli_demo(int argc, char **argv)
             double comp_ms, direct_ms = 0;
             if (!name) continue;
             co.mix = m ? m->mix : VRC_MIX_NONE;
+            co.flags = m ? 0 : dv->tfs[k].flags;
             co.tf2 = m ? tfs[m->tf2] : NULL;
             t0 = cli_now_ms();
             r = vrc_composite(img, cache, tf, &co);

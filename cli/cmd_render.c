@@ -28,10 +28,14 @@ static void usage(FILE *f)
                "         --max-bytes N (8G; refused before building when the estimate exceeds it)\n"
                "         --density-bits 8|12|16 (default: 8 for 8-bit voxels, 12 for wider integer\n"
                "         voxels whose window spans <= 4095 values, else 16)\n"
+               "         --jitter [SEED] (move each ray's first sample by a per-pixel fraction of a\n"
+               "         step, from a hash of the pixel and SEED (1); breaks up rings)\n"
                "shading: --light X,Y,Z (toward the light; default: from the eye) --ambient A (0.25)\n"
                "         --diffuse D (0.75) --specular S (0.35) --shininess N (24)\n"
                "mixing:  --tf2 TF --mix post|sum|max [--mix-weight W (0.5)]\n"
-               "output:  --background R,G,B (default: transparent) --termination T (0.99)\n");
+               "output:  --background R,G,B (default: transparent) --termination T (0.99)\n"
+               "         --pre-integrated (classify each pair of samples by the TF integrated between\n"
+               "         them: no rings at one sample per voxel; one TF, no --tf2)\n");
 }
 
 int cli_render(int argc, char **argv)

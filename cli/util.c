@@ -508,6 +508,20 @@ void cli_build_defaults(cli_build *b)
     b->shading_set = 0;
 }
 
+/* A jitter seed: decimal digits only, at most 2^32 - 1. */
+static int jitter_seed_arg(const char *s, uint32_t *out)
+{
+    const char *p;
+    unsigned long long u;
+    for (p = s; *p; p++)
+        if (*p < '0' || *p > '9') return 0;
+    if (p == s || p - s > 10) return 0;
+    u = strtoull(s, NULL, 10);
+    if (u > 0xFFFFFFFFull) return 0;
+    *out = (uint32_t)u;
+    return 1;
+}
+
 int cli_build_arg(const char *cmd, int argc, char **argv, int *i, cli_build *b)
 {
     vrc_build_options *o = &b->opts;
@@ -519,6 +533,15 @@ int cli_build_arg(const char *cmd, int argc, char **argv, int *i, cli_build *b)
         return used;
     if (cli_is_flag(argv[*i], "--lazy")) {
         o->flags |= VRC_BUILD_LAZY_SHADING;
+    } else if (cli_is_flag(argv[*i], "--jitter") || strncmp(argv[*i], "--jitter=", 9) == 0) {
+        /* --jitter [SEED] or --jitter=SEED; the seed is optional (1) */
+        int inline_value = argv[*i][8] == '=';
+        const char *seed = inline_value ? argv[*i] + 9 : (*i + 1 < argc ? argv[*i + 1] : NULL);
+        o->flags |= VRC_BUILD_JITTER;
+        o->jitter_seed = 1;
+        if (inline_value && !jitter_seed_arg(seed, &o->jitter_seed))
+            return -cli_usage_error(cmd, "bad --jitter seed '%s' (0 .. 4294967295)", seed);
+        if (!inline_value && seed && jitter_seed_arg(seed, &o->jitter_seed)) (*i)++;
     } else if (cli_is_flag(argv[*i], "--unshaded")) {
         o->storage = VRC_STORAGE_NONE;
     } else if ((val = cli_arg_value(argc, argv, i, "--step", &missing)) != NULL) {
@@ -612,6 +635,8 @@ int cli_comp_arg(const char *cmd, int argc, char **argv, int *i, cli_comp *c)
             return -cli_usage_error(cmd, "bad --mix-weight '%s' (a number in (0, 1])", val);
         o->mix_weight = (float)w;
         c->weight_given = 1;
+    } else if (cli_is_flag(argv[*i], "--pre-integrated")) {
+        o->flags |= VRC_COMPOSITE_PRE_INTEGRATED;
     } else if ((val = cli_arg_value(argc, argv, i, "--termination", &missing)) != NULL) {
         if (!cli_parse_double(val, &o->termination) || o->termination <= 0 || o->termination > 1)
             return -cli_usage_error(cmd, "bad --termination '%s' (an opacity in (0, 1])", val);

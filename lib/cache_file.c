@@ -53,12 +53,13 @@ enum {
     SEC_STREAM     = 9, /* u8 [stream bytes] (PACKED) */
     SEC_DENSITY16  = 10, /* u16 [n_samples] (PLAIN, 12 or 16 density bits; format 2) */
     SEC_SEGMENTS16 = 11, /* u16 [3 * n_segments] (PACKED, 12 or 16 density bits; format 2) */
-    SEC_KNOWN      = 11
+    SEC_JITTER     = 12, /* u32 seed, u32 0 (VRC_BUILD_JITTER only) */
+    SEC_KNOWN      = 12
 };
 
 static const char *const section_names[SEC_KNOWN + 1] = { "?", "ray_sample", "ray_run", "runs", "ray_t0",
                                                           "density", "shade", "segments", "ray_byte",
-                                                          "stream", "density16", "segments16" };
+                                                          "stream", "density16", "segments16", "jitter" };
 
 typedef char vrc__run_is_8_bytes[sizeof(vrc__run) == 8 ? 1 : -1];
 
@@ -324,7 +325,7 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
     const vrc__store *store;
     plan_section sec[SEC_KNOWN];
     uint8_t *header;
-    uint32_t n_sec = 0, i, header_bytes;
+    uint32_t n_sec = 0, i, header_bytes, jitter[2];
     uint64_t rays, pos;
     vrc__atomic_file f;
     vrc_result rc;
@@ -374,6 +375,11 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
         PLAN(SEC_STREAM, cache->packed, cache->packed_bytes, 1);
     }
     if (cache->shade) PLAN(SEC_SHADE, cache->shade, cache->n_samples * store->bytes_per_sample, 1);
+    if (cache->flags & VRC_BUILD_JITTER) {
+        jitter[0] = cache->jitter_seed;
+        jitter[1] = 0;
+        PLAN(SEC_JITTER, jitter, 8, 4);
+    }
 #undef PLAN
 
     header_bytes = PREAMBLE_BYTES + FIELDS_V2_BYTES + n_sec * SECTION_ENTRY_BYTES;
@@ -508,7 +514,7 @@ static vrc_result parse_fields(vrc_cache *c, const uint8_t *h, uint32_t version,
         FAIL("vrc_cache_load: '%s': unknown storage %u", n, (unsigned)c->storage);
     if (c->encoding < VRC_ENCODING_PLAIN || c->encoding > VRC_ENCODING_PACKED)
         FAIL("vrc_cache_load: '%s': unknown encoding %u", n, (unsigned)c->encoding);
-    if (c->flags & ~(uint32_t)VRC_BUILD_LAZY_SHADING)
+    if (c->flags & ~(uint32_t)(VRC_BUILD_LAZY_SHADING | VRC_BUILD_JITTER))
         FAIL("vrc_cache_load: '%s': unknown build flags 0x%x", n, (unsigned)c->flags);
     if (c->density_bits != 8 && c->density_bits != 12 && c->density_bits != 16)
         FAIL("vrc_cache_load: '%s': density_bits %u", n, (unsigned)c->density_bits);
@@ -877,9 +883,9 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
     }
 
     for (id = 1; id <= SEC_KNOWN; id++) {
-        static const size_t elem[SEC_KNOWN + 1] = { 0, 8, 8, 4, 4, 1, 1, 1, 8, 1, 2, 2 };
+        static const size_t elem[SEC_KNOWN + 1] = { 0, 8, 8, 4, 4, 1, 1, 1, 8, 1, 2, 2, 4 };
         uint8_t *data;
-        if (!info[id].present) continue;
+        if (!info[id].present || id == SEC_JITTER) continue; /* the seed: read below */
         if (mapping) {
             data = (uint8_t *)mapping + info[id].offset;
         } else {
@@ -907,6 +913,18 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
         if (verify && crc32_update(0, data, (size_t)info[id].size) != info[id].crc)
             BAD("vrc_cache_load: '%s': the %s section's checksum does not match", n, section_names[id]);
         if (!host_is_little_endian()) swap_elements(data, (size_t)info[id].size, elem[id]);
+    }
+    /* jittered sampling: the seed, with the flag and only with it */
+    if ((c->flags & VRC_BUILD_JITTER) != 0 || info[SEC_JITTER].present) {
+        uint8_t seed[8];
+        if (!(c->flags & VRC_BUILD_JITTER) || info[SEC_JITTER].size != 8)
+            BAD("vrc_cache_load: '%s': the jitter section (%llu bytes) and the VRC_BUILD_JITTER flag do not match",
+                n, (unsigned long long)info[SEC_JITTER].size);
+        CHECK(read_at(src, info[SEC_JITTER].offset, seed, 8));
+        if (verify && crc32_update(0, seed, 8) != info[SEC_JITTER].crc)
+            BAD("vrc_cache_load: '%s': the jitter section's checksum does not match", n);
+        if (rd_u32(seed + 4) != 0) BAD("vrc_cache_load: '%s': the jitter section's reserved word is not 0", n);
+        c->jitter_seed = rd_u32(seed);
     }
     CHECK(check_contents(c, n));
     CHECK(vrc__cache_index_segments(c)); /* ray_segment; PLAIN: the empty-space index */

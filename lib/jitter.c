@@ -38,3 +38,13 @@ void vrc__ray_setup_sampled(vrc__ray *ray, const vrc_camera *camera, const vrc_v
     if (flags & VRC_BUILD_JITTER) vrc__ray_jitter(ray, jitter_seed, px, py);
     vrc__ray_cut_depth(ray, camera, px, py, depth_in);
 }
+
+double vrc_jitter_fraction(uint32_t seed, int32_t px, int32_t py)
+{
+    return vrc__jitter_fraction(seed, px, py);
+}
+
+uint32_t vrc_cache_jitter_seed(const vrc_cache *cache)
+{
+    return cache && (cache->flags & VRC_BUILD_JITTER) ? cache->jitter_seed : 0;
+}

@@ -196,6 +196,21 @@ VRC_API vrc_result vrc_cache_read_ray(const vrc_cache *cache, int32_t x, int32_t
 VRC_API vrc_result vrc_cache_read_ray16(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index,
                                         uint16_t *density, uint8_t *record, size_t capacity, size_t *count);
 
+/* ---- jittered sampling (VRC_BUILD_JITTER; since 0.2) ---- */
+
+/** The fraction u in [0, 1) of a step by which VRC_BUILD_JITTER moves the
+ *  first sample of pixel (px, py)'s ray (pixel coordinates of the whole
+ *  camera image, whatever tile or rectangle is built), for `seed`:
+ *  splitmix64's finalizer of (px | py << 32) ^ (seed * 0x9E3779B97F4A7C15),
+ *  top 53 bits / 2^53 (doc/sampling-contract.md, section 3). A host can
+ *  place its own samples the same way. Threading: any thread. */
+VRC_API double vrc_jitter_fraction(uint32_t seed, int32_t px, int32_t py);
+
+/** The jitter seed a cache was built (or saved) with; 0 without
+ *  VRC_BUILD_JITTER (vrc_cache_stats.flags tells which). NULL: 0.
+ *  Threading: any thread. */
+VRC_API uint32_t vrc_cache_jitter_seed(const vrc_cache *cache);
+
 VRC_END_DECLS
 
 #endif /* VRC_CACHE_H */
