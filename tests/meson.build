@@ -196,3 +196,7 @@ endif
 # issue 11 (preint): pre-integrated classification and jittered sampling
 test('test_preint', executable('test_preint', 'test_preint.c', dependencies : [vrc_dep, m_dep], include_directories : inc),
      suite : 'unit', env : test_env, timeout : 300)
+# the rings of a hard sphere at one sample per voxel: plain, jitter, pre-integrated, both
+# (build/tests/bench_rings --png doc/rings.png prints the four figures); the test asserts >= 4x
+bench_rings = executable('bench_rings', 'bench/rings.c', dependencies : [vrc_dep, m_dep], include_directories : inc)
+test('rings', bench_rings, args : ['--check'], suite : 'unit', env : test_env, timeout : 300)
