@@ -200,3 +200,8 @@ test('test_preint', executable('test_preint', 'test_preint.c', dependencies : [v
 # (build/tests/bench_rings --png doc/rings.png prints the four figures); the test asserts >= 4x
 bench_rings = executable('bench_rings', 'bench/rings.c', dependencies : [vrc_dep, m_dep], include_directories : inc)
 test('rings', bench_rings, args : ['--check'], suite : 'unit', env : test_env, timeout : 300)
+# Marschner-Lobb at step 1, plain against pre-integrated (by hand: build/tests/bench_marschner_lobb)
+executable('bench_marschner_lobb', 'bench/marschner_lobb.c', dependencies : [vrc_dep, m_dep], include_directories : inc)
+# pre-integration's cost on the CT head, against plain (by hand, quiet machine:
+# build/tests/bench_preint_cost ../shared/data 7)
+executable('bench_preint_cost', 'bench/preint_cost.c', dependencies : vrc_dep, include_directories : inc)
