@@ -161,8 +161,175 @@ static void test_contract(void)
     vrc_volume_free(vf);
 }
 
+/* A ramp along z, 0.25 .. 0.75, seen orthographically along +z: the first
+ * sample's density tells where it lies, so each pixel's jitter offset is
+ * read back through vrc_cache_read_ray16 and compared with
+ * vrc_jitter_fraction. Builds on 1 and 2 threads agree; seeds differ. */
+static void test_jitter_offsets(void)
+{
+    enum { M = 32, W = 24 };
+    static float f[M * M * M];
+    vrc_volume_desc desc = VRC_VOLUME_DESC_INIT;
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_volume *v = NULL;
+    vrc_camera *cam = NULL;
+    vrc_cache *c1 = NULL, *c2 = NULL, *c3 = NULL;
+    vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+    const double eye[3] = { 0.0, 0.0, -100.0 }, target[3] = { 0.0, 0.0, 0.0 }, up[3] = { 0.0, 1.0, 0.0 };
+    int i, x, y, bad = 0;
+    double mean = 0.0;
+    for (i = 0; i < M * M * M; i++) f[i] = (float)(0.25 + 0.5 * (double)(i / (M * M)) / (M - 1));
+    desc.voxel_type = VRC_VOXEL_F32;
+    desc.dims[0] = desc.dims[1] = desc.dims[2] = M;
+    desc.window[1] = 1.0;
+    REQUIRE_OK(vrc_volume_create(&v, f, sizeof f, &desc));
+    co.projection = VRC_PROJECTION_ORTHOGRAPHIC;
+    co.width = co.height = W;
+    co.ortho_height = 20.0;
+    REQUIRE_OK(vrc_camera_look_at(&cam, eye, target, up, &co));
+    bo.density_bits = 16;
+    bo.flags = VRC_BUILD_JITTER;
+    bo.jitter_seed = 12345u;
+    bo.threads = 1;
+    REQUIRE_OK(vrc_cache_build(&c1, v, cam, &bo));
+    bo.threads = 2;
+    REQUIRE_OK(vrc_cache_build(&c2, v, cam, &bo));
+    bo.jitter_seed = 12346u;
+    REQUIRE_OK(vrc_cache_build(&c3, v, cam, &bo));
+    CHECK(vrc_cache_jitter_seed(c1) == 12345u && vrc_cache_jitter_seed(c3) == 12346u);
+    for (y = 0; y < W; y++)
+        for (x = 0; x < W; x++) {
+            uint32_t idx[64], idx2[64];
+            uint16_t d[64], d2[64], d3[64];
+            size_t n = 0, n2 = 0, n3 = 0;
+            double u = vrc_jitter_fraction(12345u, x, y), expect;
+            CHECK(u >= 0.0 && u < 1.0);
+            mean += u;
+            CHECK_OK(vrc_cache_read_ray16(c1, x, y, idx, d, NULL, 64, &n));
+            CHECK_OK(vrc_cache_read_ray16(c2, x, y, idx2, d2, NULL, 64, &n2));
+            CHECK_OK(vrc_cache_read_ray16(c3, x, y, NULL, d3, NULL, 64, &n3));
+            /* the box spans M - 1 steps: M samples, one fewer once the first moves off the entry */
+            CHECK(n == (u > 0.0 ? (size_t)M - 1 : (size_t)M));
+            CHECK(n == n2 && memcmp(d, d2, n * sizeof d[0]) == 0 && memcmp(idx, idx2, n * sizeof idx[0]) == 0);
+            if (n == 0 || idx[0] != 0) {
+                bad++;
+                continue;
+            }
+            expect = (0.25 + 0.5 * u / (M - 1)) * 65535.0;
+            if (fabs((double)d[0] - expect) > 2.0) bad++;
+            if (n3 > 0 && d3[0] == d[0] && fabs(vrc_jitter_fraction(12346u, x, y) - u) > 1e-3) bad++;
+        }
+    CHECK(bad == 0);
+    mean /= (double)(W * W);
+    CHECK(mean > 0.4 && mean < 0.6); /* spread over [0, 1) */
+    vrc_cache_free(c1);
+    vrc_cache_free(c2);
+    vrc_cache_free(c3);
+    vrc_camera_free(cam);
+    vrc_volume_free(v);
+}
+
+/* The jitter seed survives a save and a load (PLAIN and PACKED, lazy too),
+ * the loaded cache composites the same image; a cache without jitter
+ * loads with seed 0. Build options of version 2 leave the seed alone. */
+static void test_jitter_file(void)
+{
+    vrc_volume *v = make_shells(VRC_VOXEL_U8);
+    vrc_camera *cam = NULL;
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_tf *tf = make_tf(1);
+    vrc_build_options v2;
+    const char *path = "test_preint_jitter.vrcc";
+    int k;
+    co.width = co.height = 24;
+    REQUIRE_OK(vrc_camera_orbit(&cam, v, 40.0, 10.0, 1.0, &co));
+    for (k = 0; k < 4; k++) {
+        vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+        vrc_composite_options opt = VRC_COMPOSITE_OPTIONS_INIT;
+        vrc_cache *c = NULL, *back = NULL;
+        vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+        vrc_image *a = NULL, *b = NULL;
+        bo.encoding = k & 1 ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
+        bo.flags = (k & 2 ? VRC_BUILD_LAZY_SHADING : 0) | (k < 3 ? VRC_BUILD_JITTER : 0);
+        bo.jitter_seed = 99u;
+        REQUIRE_OK(vrc_cache_build(&c, v, cam, &bo));
+        CHECK_OK(vrc_cache_save(c, path, NULL));
+        CHECK_OK(vrc_cache_load(&back, path, NULL));
+        if (!back) continue;
+        CHECK_OK(vrc_cache_get_stats(&st, back));
+        CHECK(((st.flags & VRC_BUILD_JITTER) != 0) == (k < 3));
+        CHECK(vrc_cache_jitter_seed(back) == (k < 3 ? 99u : 0u));
+        REQUIRE_OK(vrc_image_create(&a, 24, 24));
+        REQUIRE_OK(vrc_image_create(&b, 24, 24));
+        opt.flags = VRC_COMPOSITE_PRE_INTEGRATED;
+        CHECK_OK(vrc_composite(a, c, tf, &opt));
+        CHECK_OK(vrc_composite(b, back, tf, &opt));
+        CHECK(check_images_equal(a, b));
+        CHECK_OK(vrc_render_direct(b, v, cam, tf, &bo, &opt));
+        CHECK(check_images_equal(a, b));
+        vrc_image_free(a);
+        vrc_image_free(b);
+        vrc_cache_free(c);
+        vrc_cache_free(back);
+    }
+    remove(path);
+    memset(&v2, 0xAB, sizeof v2);
+    CHECK_OK(vrc_build_options_init(&v2, 2));
+    CHECK(v2.version == 2 && v2.jitter_seed == 0xABABABABu && v2.reserved3 == 0xABABABABu);
+    vrc_tf_free(tf);
+    vrc_camera_free(cam);
+    vrc_volume_free(v);
+}
+
+/* What pre-integration refuses, with VRC_EUNSUPPORTED and a message. */
+static void test_refusals(void)
+{
+    vrc_volume *v = make_shells(VRC_VOXEL_U8);
+    vrc_camera *cam = NULL;
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_tf *tf = make_tf(1), *tf2 = make_tf(0);
+    vrc_cache *c = NULL;
+    vrc_image *img = NULL;
+    vrc_composite_state *state = NULL;
+    vrc_composite_options opt = VRC_COMPOSITE_OPTIONS_INIT;
+    float depth[16 * 16];
+    co.width = co.height = 16;
+    REQUIRE_OK(vrc_camera_orbit(&cam, v, 40.0, 10.0, 1.0, &co));
+    REQUIRE_OK(vrc_cache_build(&c, v, cam, NULL));
+    REQUIRE_OK(vrc_image_create(&img, 16, 16));
+    opt.flags = VRC_COMPOSITE_PRE_INTEGRATED;
+    opt.tf2 = tf2;
+    opt.mix = VRC_MIX_INTERMIX_SUM;
+    CHECK_RC(vrc_composite(img, c, tf, &opt), VRC_EUNSUPPORTED);
+    CHECK(strstr(vrc_error_message(), "PRE_INTEGRATED") != NULL);
+    CHECK_RC(vrc_render_direct(img, v, cam, tf, NULL, &opt), VRC_EUNSUPPORTED);
+    opt.tf2 = NULL;
+    opt.mix = VRC_MIX_NONE;
+    opt.depth_out = depth;
+    opt.depth_convention = VRC_DEPTH_DISTANCE;
+    CHECK_RC(vrc_composite(img, c, tf, &opt), VRC_EUNSUPPORTED);
+    opt.depth_out = NULL;
+    CHECK_RC(vrc_composite_state_create(&state, c, &opt), VRC_EUNSUPPORTED);
+    CHECK(state == NULL);
+    CHECK_RC(vrc_composite_coarse(img, c, tf, 4, &opt), VRC_EUNSUPPORTED);
+    CHECK_RC(vrc_composite_refine(img, c, tf, 4, &opt), VRC_EUNSUPPORTED);
+    opt.flags = 0x80u;
+    CHECK_RC(vrc_composite(img, c, tf, &opt), VRC_EINVAL);
+    opt.flags = VRC_COMPOSITE_PRE_INTEGRATED;
+    CHECK_OK(vrc_composite(img, c, tf, &opt));
+    vrc_image_free(img);
+    vrc_cache_free(c);
+    vrc_tf_free(tf);
+    vrc_tf_free(tf2);
+    vrc_camera_free(cam);
+    vrc_volume_free(v);
+}
+
 int main(void)
 {
     test_contract();
+    test_jitter_offsets();
+    test_jitter_file();
+    test_refusals();
     return check_report("test_preint");
 }
