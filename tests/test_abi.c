@@ -47,6 +47,9 @@ int main(void)
         memset(raw, 0xEE, sizeof raw);
         CHECK_OK(vrc_build_options_init((vrc_build_options *)(void *)raw, 1));
         CHECK(raw[offsetof(vrc_build_options, depth)] == 0xEE);
+        memset(raw, 0xEE, sizeof raw);
+        CHECK_OK(vrc_build_options_init((vrc_build_options *)(void *)raw, 2));
+        CHECK(raw[offsetof(vrc_build_options, jitter_seed)] == 0xEE);
     }
     {
         vrc_volume_desc a = VRC_VOLUME_DESC_INIT, b;
@@ -68,8 +71,9 @@ int main(void)
         CHECK(sizeof(vrc_volume_desc) == 64);
         CHECK(sizeof(vrc_camera_options) == 40); /* version 2; version 1 was 32 */
         CHECK(sizeof(vrc_shading) == 48);
-        CHECK(sizeof(vrc_build_options) == 104); /* version 2; version 1 was 80 */
+        CHECK(sizeof(vrc_build_options) == 112); /* version 3; version 2 was 104, version 1 80 */
         CHECK(offsetof(vrc_build_options, depth) == 80);
+        CHECK(offsetof(vrc_build_options, jitter_seed) == 104);
         CHECK(sizeof(vrc_composite_options) == 112); /* version 2; version 1 was 80 */
         CHECK(offsetof(vrc_composite_options, depth_out) == 80);
         CHECK(sizeof(vrc_camera_matrix_options) == 16 && sizeof(vrc_pick) == 56 && sizeof(vrc_host_buffer) == 40);

@@ -754,10 +754,34 @@ def test_density_bits(tmp):
           "bench --json has the narrow edits, the coarse pass and the coarse view: " + out[-300:])
 
 
+def test_pre_integrated_and_jitter(tmp):
+    """--jitter [SEED] at build (kept in the cache file) and --pre-integrated
+    at composite: build + composite == render with both; each changes the
+    image; a bad seed is a usage error."""
+    dims = (24, 20, 16)
+    vol = write(os.path.join(tmp, "pj.raw"), raw_volume(dims), "wb")
+    rawf = ["--dims", "%d,%d,%d" % dims, "--type", "u8"]
+    view = ["--size", "40x32"]
+    cache = os.path.join(tmp, "pj.vrcc")
+    vrc("build", vol, *rawf, *view, "--jitter", "7", "-o", cache)
+    a, b, c, d = (os.path.join(tmp, n) for n in ("pj-c.png", "pj-r.png", "pj-p.png", "pj-j.png"))
+    vrc("composite", cache, "--tf", "hot", "--pre-integrated", "-o", a)
+    vrc("render", vol, *rawf, *view, "--jitter", "7", "--tf", "hot", "--pre-integrated", "-o", b)
+    check(is_png(a) and read(a) == read(b), "build --jitter 7 + composite --pre-integrated == render with both")
+    vrc("render", vol, *rawf, *view, "--tf", "hot", "--jitter", "--pre-integrated", "-o", c)
+    check(is_png(c) and read(c) != read(b), "--jitter without a seed (1) differs from seed 7")
+    vrc("render", vol, *rawf, *view, "--tf", "hot", "-o", d)
+    check(is_png(d) and read(d) != read(c), "plain differs from jittered and pre-integrated")
+    vrc("build", vol, *rawf, "--jitter=x1", "-o", os.path.join(tmp, "x.vrcc"), code=2)
+    _, err = vrc("composite", cache, "--tf", "hot", "--pre-integrated", "--tf2", "bone", "-o", a, code=1)
+    check("PRE_INTEGRATED" in err, "--pre-integrated with --tf2 is refused with a clear message: " + err)
+
+
 def main():
     # --data: only the part on ../shared/data (its own meson test, 77 = skipped)
     tests = (test_ct_head,) if "--data" in sys.argv else (
         test_top_level, test_raw_workflow, test_phantom_files, test_tf_units, test_density_bits,
+        test_pre_integrated_and_jitter,
         test_orientation_and_files, test_limits_and_special_files)
     with tempfile.TemporaryDirectory(prefix="vrc-cli-") as tmp:
         for t in tests:

@@ -135,6 +135,7 @@ typedef enum vrc_encoding {
     VRC_ENCODING_DEFAULT = 0, VRC_ENCODING_PLAIN = 1, VRC_ENCODING_PACKED = 2
 } vrc_encoding;
 #define VRC_BUILD_LAZY_SHADING 1
+#define VRC_BUILD_JITTER 2
 typedef int (*vrc_progress_cb)(double fraction, void *payload);
 typedef struct vrc_build_options {
     uint32_t version;
@@ -156,8 +157,10 @@ typedef struct vrc_build_options {
     uint32_t depth_flags;
     int32_t  depth_stride;
     uint32_t reserved2;
+    uint32_t jitter_seed;
+    uint32_t reserved3;
 } vrc_build_options;
-#define VRC_BUILD_OPTIONS_VERSION 2
+#define VRC_BUILD_OPTIONS_VERSION 3
 vrc_result vrc_build_options_init(vrc_build_options *opts, uint32_t version);
 vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume,
                            const vrc_camera *camera, const vrc_build_options *opts);
@@ -183,8 +186,11 @@ typedef struct vrc_cache_stats {
 } vrc_cache_stats;
 #define VRC_CACHE_STATS_VERSION 2
 vrc_result vrc_cache_get_stats(vrc_cache_stats *stats, const vrc_cache *cache);
+double vrc_jitter_fraction(uint32_t seed, int32_t px, int32_t py);
+uint32_t vrc_cache_jitter_seed(const vrc_cache *cache);
 
 /* composite.h */
+#define VRC_COMPOSITE_PRE_INTEGRATED 1
 typedef enum vrc_mix {
     VRC_MIX_NONE = 0, VRC_MIX_POST = 1, VRC_MIX_INTERMIX_SUM = 2, VRC_MIX_INTERMIX_MAX = 3
 } vrc_mix;

@@ -1230,7 +1230,7 @@ def to_rgba8(image, background=None):
 
 
 def _build_options(step, air_threshold, storage, encoding, lazy_shading, shading, threads,
-                   max_bytes, cube_resolution, density_bits, progress):
+                   max_bytes, cube_resolution, density_bits, progress, jitter=None):
     opts = ffi.new("vrc_build_options *")
     check(lib.vrc_build_options_init(opts, lib.VRC_BUILD_OPTIONS_VERSION))
     if step is not None:
@@ -1253,6 +1253,9 @@ def _build_options(step, air_threshold, storage, encoding, lazy_shading, shading
     if density_bits is not None:
         opts.density_bits = _int(density_bits, "density_bits", 0, 2**32 - 1)
     opts.progress = progress.cb
+    if jitter is not None and jitter is not False:  # True: seed 1; an int: that seed
+        opts.flags |= lib.VRC_BUILD_JITTER
+        opts.jitter_seed = 1 if jitter is True else _int(jitter, "jitter", 0, 2**32 - 1)
     return opts
 
 
@@ -1299,7 +1302,7 @@ def _set_depth_out(opts, depth_out, convention, threshold, no_hit, shape, keep):
 
 
 def _composite_options(termination=None, background=None, threads=None, rect=None, tf2=None,
-                       mix=None, mix_weight=None, shading=None, keep=None):
+                       mix=None, mix_weight=None, shading=None, keep=None, pre_integrated=False):
     opts = ffi.new("vrc_composite_options *")
     check(lib.vrc_composite_options_init(opts, lib.VRC_COMPOSITE_OPTIONS_VERSION))
     if termination is not None:
@@ -1321,6 +1324,8 @@ def _composite_options(termination=None, background=None, threads=None, rect=Non
         opts.mix_weight = _num(mix_weight, "mix_weight")
     opts.shading = _shading_ptr(shading)
     keep.append(shading)
+    if pre_integrated:
+        opts.flags |= lib.VRC_COMPOSITE_PRE_INTEGRATED
     return opts
 
 
@@ -1385,8 +1390,12 @@ class Cache(_Handle):
     def build(cls, volume, camera, *, step=None, air_threshold=None, storage=None,
               encoding=None, lazy_shading=False, shading=None, threads=None, max_bytes=None,
               cube_resolution=None, density_bits=None, progress=None, depth=None,
-              depth_convention="buffer", depth_bottom_up=False):
+              depth_convention="buffer", depth_bottom_up=False, jitter=None):
         """Cast every ray of `camera` through `volume` once (vrc_cache_build).
+
+        jitter: None/False (off), True (seed 1) or a seed in 0 .. 2^32 - 1:
+        each ray's first sample moves by a per-pixel fraction of a step
+        (VRC_BUILD_JITTER; see vrc.jitter_fraction). The cache keeps the seed.
 
         depth: the host's (height, width) depth image (vrc/host.h): rays
         keep only the samples at or in front of it. depth_convention
@@ -1411,7 +1420,7 @@ class Cache(_Handle):
         c = _require(camera, Camera, "camera")
         prog = _Progress(progress)
         opts = _build_options(step, air_threshold, storage, encoding, lazy_shading, shading,
-                              threads, max_bytes, cube_resolution, density_bits, prog)
+                              threads, max_bytes, cube_resolution, density_bits, prog, jitter)
         keep = []
         _set_depth_in(opts, depth, depth_convention, depth_bottom_up,
                       (int(lib.vrc_camera_height(c)), int(lib.vrc_camera_width(c))), keep)
@@ -1425,6 +1434,13 @@ class Cache(_Handle):
         # borrowed NumPy memory alive as long as the cache.
         self._keep = volume._array if lazy_shading else None
         return self
+
+    @property
+    def jitter_seed(self):
+        """The seed of a jittered build (vrc_cache_jitter_seed), else None."""
+        if not self.stats.flags & lib.VRC_BUILD_JITTER:
+            return None
+        return int(lib.vrc_cache_jitter_seed(self._handle()))
 
     @property
     def width(self):
@@ -1461,8 +1477,12 @@ class Cache(_Handle):
 
     def composite(self, tf, *, termination=None, background=None, threads=None, rect=None,
                   tf2=None, mix=None, mix_weight=None, shading=None, out=None, depth_out=None,
-                  depth_convention="buffer", depth_threshold=None, depth_no_hit=None):
+                  depth_convention="buffer", depth_threshold=None, depth_no_hit=None,
+                  pre_integrated=False):
         """Colour the cache through `tf` and composite (vrc_composite).
+        pre_integrated: classify each pair of samples by the TF integrated
+        between them (VRC_COMPOSITE_PRE_INTEGRATED: no rings at one sample
+        per voxel; one TF, no depth_out).
         depth_out: a writable float32 (height, width) array that gets, per
         pixel, the depth where the opacity first reaches depth_threshold
         (None = 0.5), in depth_convention ("buffer" or "distance"), or the
@@ -1482,7 +1502,7 @@ class Cache(_Handle):
         ip = img._handle()
         keep = []
         opts = _composite_options(termination, background, threads, rect, tf2, mix, mix_weight,
-                                  shading, keep)
+                                  shading, keep, pre_integrated)
         _set_depth_out(opts, depth_out, depth_convention, depth_threshold, depth_no_hit,
                        self.shape[:2], keep)
         check(lib.vrc_composite(ip, p, t, opts))
@@ -1815,7 +1835,7 @@ def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=
                   background=None, rect=None, tf2=None, mix=None, mix_weight=None,
                   composite_shading=None, out=None, depth=None, depth_out=None,
                   depth_convention="buffer", depth_bottom_up=False, depth_threshold=None,
-                  depth_no_hit=None):
+                  depth_no_hit=None, jitter=None, pre_integrated=False):
     """The baseline raycaster (vrc_render_direct): the image that
     Cache.build(volume, camera, **build options).composite(tf, **composite
     options) gives, with no cache. Build options as Cache.build; composite
@@ -1826,10 +1846,10 @@ def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=
     t = _require(tf, TransferFunction, "tf")
     prog = _Progress(progress)
     bopts = _build_options(step, air_threshold, storage, encoding, lazy_shading, shading,
-                           threads, max_bytes, cube_resolution, density_bits, prog)
+                           threads, max_bytes, cube_resolution, density_bits, prog, jitter)
     keep = []
     copts = _composite_options(termination, background, threads, rect, tf2, mix, mix_weight,
-                               composite_shading, keep)
+                               composite_shading, keep, pre_integrated)
     shape = (int(lib.vrc_camera_height(c)), int(lib.vrc_camera_width(c)))
     _set_depth_in(bopts, depth, depth_convention, depth_bottom_up, shape, keep)
     _set_depth_out(copts, depth_out, depth_convention, depth_threshold, depth_no_hit, shape, keep)
@@ -1838,5 +1858,11 @@ def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=
     return img.array
 
 
+def jitter_fraction(seed, x, y):
+    """The fraction of a step by which a jittered build (jitter=seed) moves
+    the first sample of pixel (x, y) (vrc_jitter_fraction), in [0, 1)."""
+    return float(lib.vrc_jitter_fraction(_int(seed, "seed", 0, 2**32 - 1), _int(x, "x"), _int(y, "y")))
+
+
 __all__ = ["Volume", "Camera", "Shading", "TransferFunction", "Image", "Cache", "CacheStats",
-           "RaySamples", "render_direct", "write_png", "write_exr", "to_rgba8"]
+           "RaySamples", "render_direct", "write_png", "write_exr", "to_rgba8", "jitter_fraction"]

@@ -197,6 +197,8 @@ pub const VRC_ENCODING_PLAIN: vrc_encoding = 1;
 pub const VRC_ENCODING_PACKED: vrc_encoding = 2;
 
 pub const VRC_BUILD_LAZY_SHADING: u32 = 1;
+/// Jittered sampling: each ray's first sample moves by a per-pixel fraction of a step.
+pub const VRC_BUILD_JITTER: u32 = 2;
 
 /// Progress of a long call: fraction in [0, 1]; non-zero cancels.
 pub type vrc_progress_cb = ::std::option::Option<unsafe extern "C" fn(fraction: f64, payload: *mut c_void) -> c_int>;
@@ -224,9 +226,11 @@ pub struct vrc_build_options {
     pub depth_flags: u32,
     pub depth_stride: i32,
     pub reserved2: u32,
+    pub jitter_seed: u32,
+    pub reserved3: u32,
 }
 
-pub const VRC_BUILD_OPTIONS_VERSION: u32 = 2;
+pub const VRC_BUILD_OPTIONS_VERSION: u32 = 3;
 
 /// Figures about a cache.
 #[repr(C)]
@@ -258,6 +262,8 @@ pub const VRC_CACHE_STATS_VERSION: u32 = 2;
 /// `enum vrc_mix`.
 pub type vrc_mix = c_uint;
 pub const VRC_MIX_NONE: vrc_mix = 0;
+/// `vrc_composite_options.flags`: pre-integrated classification.
+pub const VRC_COMPOSITE_PRE_INTEGRATED: u32 = 1;
 pub const VRC_MIX_POST: vrc_mix = 1;
 pub const VRC_MIX_INTERMIX_SUM: vrc_mix = 2;
 pub const VRC_MIX_INTERMIX_MAX: vrc_mix = 3;
@@ -661,6 +667,8 @@ extern "C" {
     pub fn vrc_cache_height(cache: *const vrc_cache) -> i32;
     pub fn vrc_cache_get_stats(stats: *mut vrc_cache_stats, cache: *const vrc_cache) -> vrc_result;
     pub fn vrc_cache_record_bytes(cache: *const vrc_cache) -> u32;
+    pub fn vrc_jitter_fraction(seed: u32, px: i32, py: i32) -> f64;
+    pub fn vrc_cache_jitter_seed(cache: *const vrc_cache) -> u32;
     pub fn vrc_cache_read_ray(
         cache: *const vrc_cache,
         x: i32,

@@ -152,6 +152,9 @@ pub struct BuildOptions {
     pub max_bytes: u64,
     /// Light and material fixed at build (Preshade); `None` = defaults.
     pub shading: Option<Shading>,
+    /// Jittered sampling with this seed (`VRC_BUILD_JITTER`): each ray's
+    /// first sample moves by [`jitter_fraction`] of a step. `None` = off.
+    pub jitter: Option<u32>,
 }
 
 impl Default for BuildOptions {
@@ -167,6 +170,7 @@ impl Default for BuildOptions {
             threads: 0,
             max_bytes: 0,
             shading: None,
+            jitter: None,
         }
     }
 }
@@ -217,6 +221,11 @@ impl BuildOptions {
         self.shading = Some(s);
         self
     }
+    /// Turns jittered sampling on with this seed.
+    pub fn jitter(mut self, seed: u32) -> Self {
+        self.jitter = Some(seed);
+        self
+    }
 
     /// The C struct; `shading` must outlive its use.
     pub(crate) fn c_options(&self, shading: &Option<sys::vrc_shading>) -> Result<sys::vrc_build_options> {
@@ -238,8 +247,19 @@ impl BuildOptions {
         o.threads = to_i32(self.threads as usize, "threads")?;
         o.max_bytes = self.max_bytes;
         o.shading = shading.as_ref().map_or(ptr::null(), |s| s as *const _);
+        if let Some(seed) = self.jitter {
+            o.flags |= sys::VRC_BUILD_JITTER;
+            o.jitter_seed = seed;
+        }
         Ok(o)
     }
+}
+
+/// The fraction of a step, in [0, 1), by which a jittered build with
+/// `seed` moves the first sample of pixel (x, y) (`vrc_jitter_fraction`).
+pub fn jitter_fraction(seed: u32, x: i32, y: i32) -> f64 {
+    // SAFETY: a pure function of its arguments.
+    unsafe { sys::vrc_jitter_fraction(seed, x, y) }
 }
 
 /// A rectangle of pixels.
@@ -286,11 +306,23 @@ pub struct CompositeOptions<'t> {
     pub mix: Option<Mix<'t>>,
     /// ReflectionCube storage: the light and material; `None` = the build's.
     pub shading: Option<Shading>,
+    /// Pre-integrated classification (`VRC_COMPOSITE_PRE_INTEGRATED`): each
+    /// pair of samples classified by the TF integrated between them. One
+    /// TF only (no mix).
+    pub pre_integrated: bool,
 }
 
 impl Default for CompositeOptions<'_> {
     fn default() -> Self {
-        CompositeOptions { termination: 0.99, background: [0.0; 4], threads: 0, rect: None, mix: None, shading: None }
+        CompositeOptions {
+            termination: 0.99,
+            background: [0.0; 4],
+            threads: 0,
+            rect: None,
+            mix: None,
+            shading: None,
+            pre_integrated: false,
+        }
     }
 }
 
@@ -325,6 +357,11 @@ impl<'t> CompositeOptions<'t> {
         self.shading = Some(s);
         self
     }
+    /// Turns pre-integrated classification on or off.
+    pub fn pre_integrated(mut self, on: bool) -> Self {
+        self.pre_integrated = on;
+        self
+    }
 
     pub(crate) fn c_options(&self, shading: &Option<sys::vrc_shading>) -> Result<sys::vrc_composite_options> {
         let mut o = MaybeUninit::<sys::vrc_composite_options>::uninit();
@@ -337,6 +374,7 @@ impl<'t> CompositeOptions<'t> {
         }
         o.termination = self.termination;
         o.background = self.background;
+        o.flags = if self.pre_integrated { sys::VRC_COMPOSITE_PRE_INTEGRATED } else { 0 };
         o.threads = to_i32(self.threads as usize, "threads")?;
         if let Some(r) = self.rect {
             if r.width == 0 || r.height == 0 {
@@ -654,6 +692,19 @@ impl<'a> Cache<'a> {
     pub fn record_bytes(&self) -> usize {
         // SAFETY: valid handle.
         unsafe { sys::vrc_cache_record_bytes(self.raw.as_ptr()) as usize }
+    }
+
+    /// The seed of a jittered build (`vrc_cache_jitter_seed`), `None`
+    /// without jitter.
+    pub fn jitter_seed(&self) -> Result<Option<u32>> {
+        let s = MaybeUninit::<sys::vrc_cache_stats>::zeroed();
+        // SAFETY: all-zero is a valid vrc_cache_stats; the caller sets version.
+        let mut s = unsafe { s.assume_init() };
+        s.version = sys::VRC_CACHE_STATS_VERSION;
+        check(unsafe { sys::vrc_cache_get_stats(&mut s, self.raw.as_ptr()) })?;
+        let jittered = s.flags & sys::VRC_BUILD_JITTER != 0;
+        // SAFETY: valid handle.
+        Ok(if jittered { Some(unsafe { sys::vrc_cache_jitter_seed(self.raw.as_ptr()) }) } else { None })
     }
 
     /// The stored samples of the ray of pixel (x, y), front to back,

@@ -51,7 +51,7 @@ mod tf;
 mod volume;
 
 pub use cache::{
-    render_direct, BuildOptions, Cache, CacheLoadOptions, CacheStats, CompositeOptions, Encoding, Mix, RaySamples,
+    jitter_fraction, render_direct, BuildOptions, Cache, CacheLoadOptions, CacheStats, CompositeOptions, Encoding, Mix, RaySamples,
     Rect, Shading, Storage,
 };
 pub use camera::{Camera, CameraOptions, Projection, View};
