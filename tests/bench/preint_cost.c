@@ -1,7 +1,7 @@
 /* tests/bench/preint_cost.c - what pre-integration costs on the CT head.
  *
  * Builds the CT head (cthead_256x256x99_uint8.raw, spacing 1, 1, 2) at
- * 512 x 512 (PRESHADE, one sample per voxel) at 8 and at 12 density bits,
+ * 512 x 512 (PRESHADE, one sample per voxel, air 0.15) at 8 and at 12 density bits,
  * then times vrc_composite plain and with VRC_COMPOSITE_PRE_INTEGRATED,
  * the best of `repeats` each, and their ratio. The table build per TF
  * change is the time of a composite of a 1 x 1 rectangle with the option
@@ -88,12 +88,13 @@ int main(int argc, char **argv)
     if ((r = vrc_camera_orbit(&cam, v, 30.0, 20.0, 1.0, &cop)) != VRC_OK) return fail("camera", r);
     if ((r = vrc_tf_from_points(&tf, col, 3, op, 7, 256)) != VRC_OK) return fail("tf", r);
     if ((r = vrc_image_create(&img, 512, 512)) != VRC_OK) return fail("image", r);
-    printf("CT head 256x256x99 at 512x512, step 1, PRESHADE, best of %d\n", repeats);
+    printf("CT head 256x256x99 at 512x512, step 1, PRESHADE, air 0.15, best of %d\n", repeats);
     for (b = 0; b < 2; b++) {
         vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
         vrc_cache *cache = NULL;
         double plain, pre, t_plain, t_pre;
         bo.density_bits = b ? 12 : 8;
+        bo.air_threshold = 0.15; /* as the README's vrc bench figures */
         if ((r = vrc_cache_build(&cache, v, cam, &bo)) != VRC_OK) return fail("build", r);
         plain = best_ms(img, cache, tf, 0, 0, repeats);
         pre = best_ms(img, cache, tf, VRC_COMPOSITE_PRE_INTEGRATED, 0, repeats);
