@@ -137,7 +137,9 @@ static int info_cache(const char *path)
     if (st.storage == VRC_STORAGE_REFLECTION_CUBE) printf(" (%u texels per cube edge)", (unsigned)st.cube_resolution);
     printf("%s\n", st.flags & VRC_BUILD_LAZY_SHADING ? ", lazy shading" : "");
     printf("  encoding  %s\n", cli_encoding_name(st.encoding));
-    printf("  step      %g voxel\n", st.step);
+    printf("  step      %g voxel", st.step);
+    if (st.flags & VRC_BUILD_JITTER) printf(", jittered (seed %u)", (unsigned)vrc_cache_jitter_seed(cache));
+    printf("\n");
     printf("  density   %u bits (%lu levels), window %g .. %g (the voxel values of densities 0 and 1)\n",
            (unsigned)st.density_bits, 1ul << st.density_bits, st.window[0], st.window[1]);
     printf("  samples   %llu in %llu runs (%.1f per ray)\n", (unsigned long long)st.samples,

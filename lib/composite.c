@@ -270,6 +270,10 @@ static vrc_result count_reads(uint64_t *samples, uint64_t *bytes, const vrc_cach
     VRC__CHECK_ARG(tf != NULL, "tf");
     rc = vrc__composite_setup(&job, &tables, &params, cache, tf, opts);
     if (rc != VRC_OK) return rc;
+    if (job.preint) { /* its walk is the plain one */
+        vrc__tables_free(&tables);
+        return vrc__error(VRC_EUNSUPPORTED, "counting a composite's reads: not with VRC_COMPOSITE_PRE_INTEGRATED");
+    }
     t.job = &job;
     t.y0 = params.rect[1];
     t.y1 = params.rect[1] + params.rect[3];

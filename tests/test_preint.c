@@ -313,6 +313,10 @@ static void test_refusals(void)
     CHECK(state == NULL);
     CHECK_RC(vrc_composite_coarse(img, c, tf, 4, &opt), VRC_EUNSUPPORTED);
     CHECK_RC(vrc_composite_refine(img, c, tf, 4, &opt), VRC_EUNSUPPORTED);
+    {
+        uint64_t n = 0;
+        CHECK_RC(vrc_composite_count_samples(&n, c, tf, &opt), VRC_EUNSUPPORTED);
+    }
     opt.flags = 0x80u;
     CHECK_RC(vrc_composite(img, c, tf, &opt), VRC_EINVAL);
     opt.flags = VRC_COMPOSITE_PRE_INTEGRATED;

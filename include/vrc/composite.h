@@ -24,7 +24,8 @@ typedef enum vrc_mix {
  *  section 9: the pairs of a ray, the air side of a run's first sample,
  *  the shading used). Removes the wood-grain rings of hard edges at one
  *  sample per voxel. One TF only (no mix, no tf2), no depth out, not in a
- *  composite state or the progressive paths: VRC_EUNSUPPORTED there.
+ *  composite state, the progressive paths, the read counts or the deep EXR
+ *  export: VRC_EUNSUPPORTED there.
  *  vrc_render_direct takes the same flag and gives the same pixels. */
 #define VRC_COMPOSITE_PRE_INTEGRATED 0x1u
 

@@ -764,6 +764,8 @@ def test_pre_integrated_and_jitter(tmp):
     view = ["--size", "40x32"]
     cache = os.path.join(tmp, "pj.vrcc")
     vrc("build", vol, *rawf, *view, "--jitter", "7", "-o", cache)
+    out, _ = vrc("info", cache)
+    check("jittered (seed 7)" in out, "info prints the jitter seed: " + out)
     a, b, c, d = (os.path.join(tmp, n) for n in ("pj-c.png", "pj-r.png", "pj-p.png", "pj-j.png"))
     vrc("composite", cache, "--tf", "hot", "--pre-integrated", "-o", a)
     vrc("render", vol, *rawf, *view, "--jitter", "7", "--tf", "hot", "--pre-integrated", "-o", b)
