@@ -44,8 +44,8 @@ static VRC__ALWAYS_INLINE int preint_seg_peek(vrc__seg *s, uint32_t *lo, uint32_
 
 /* Point the walk at the peeked segment's densities and records (PACKED:
  * decode it). */
-static VRC__ALWAYS_INLINE void preint_seg_load(vrc__seg *s, uint32_t lo, uint32_t forms, const int packed,
-                                               const int wide)
+static VRC__ALWAYS_INLINE void preint_seg_load(vrc__seg *s, uint32_t lo, uint32_t hi, uint32_t forms,
+                                               const int packed, const int wide)
 {
     const vrc_cache *c = s->cache;
     if (!packed) {
@@ -53,7 +53,7 @@ static VRC__ALWAYS_INLINE void preint_seg_load(vrc__seg *s, uint32_t lo, uint32_
         else s->dens = c->density + s->first;
         if (s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
     } else {
-        vrc__seg_decode(s, forms, lo, s->n, wide);
+        vrc__seg_decode(s, forms, lo, hi, s->n, wide);
         if (!s->record_bytes && s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
     }
 }
@@ -102,9 +102,9 @@ static VRC__ALWAYS_INLINE void preint_rows_impl(const vrc__composite_job *job, i
             if (lazy) vrc__lazy_ray_start(&lr, r);
 #endif
             vrc__seg_start(&sg, c, r, packed);
-            rs.run = c->ray_run[r];
-            rs.run_end = c->ray_run[r + 1];
-            rs.next_at = rs.run < rs.run_end ? c->ray_sample[r] : UINT64_MAX;
+            rs.run = vrc__offset(&c->ray_run, r);
+            rs.run_end = vrc__offset(&c->ray_run, r + 1);
+            rs.next_at = rs.run < rs.run_end ? vrc__offset(&c->ray_sample, r) : UINT64_MAX;
             while (preint_seg_peek(&sg, &lo, &hi, &forms, packed, wide)) {
                 const uint64_t end = sg.first + sg.n;
                 const int run_at_first = rs.next_at == sg.first;
@@ -130,18 +130,21 @@ static VRC__ALWAYS_INLINE void preint_rows_impl(const vrc__composite_job *job, i
                         prev_lo = lo;
                         prev_hi = hi;
                         prev_known = 0;
-                        sg.p += sg.n == VRC__SEGMENT ? c->segment_bytes[forms] : vrc__packed_segment_size(forms, sg.n, c);
+                        /* as vrc__seg_next passes a segment */
+                        sg.p += sg.n == VRC__SEGMENT
+                                    ? 2 * vrc__packed_density_bits(lo, hi, wide) + c->segment_bytes[forms & 255]
+                                    : vrc__packed_segment_size(c, sg.index, sg.n);
                     }
                     continue;
                 }
                 if (!prev_known && !run_at_first) { /* PACKED: decode the passed segment for its last level */
                     const uint8_t *at = sg.p;
                     sg.p = prev_p;
-                    vrc__seg_decode(&sg, prev_forms, prev_lo, VRC__SEGMENT, wide);
+                    vrc__seg_decode(&sg, prev_forms, prev_lo, prev_hi, VRC__SEGMENT, wide);
                     prev_q = vrc__seg_density(&sg, VRC__SEGMENT - 1, wide);
                     sg.p = at;
                 }
-                preint_seg_load(&sg, lo, forms, packed, wide);
+                preint_seg_load(&sg, lo, hi, forms, packed, wide);
 #if VRC__STORE_RECORD_BYTES
                 if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
 #endif
