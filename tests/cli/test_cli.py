@@ -433,7 +433,10 @@ def test_phantom_files(tmp):
     for name in ("skin+skull-post", "skin+skull-intermix"):
         check(is_png(os.path.join(demo, "shepp-logan-%s.png" % name)), "demo writes %s" % name)
         check(re.search(r"^\s+%s\s+[\d.]+\s*$" % re.escape(name), out, re.M), "demo prints the time of %s" % name)
-    check(is_png(os.path.join(demo, "montage.png")) and "wrote 10 images" in out, "demo montage: " + out[-200:])
+    check(is_png(os.path.join(demo, "montage.png")) and "wrote 12 images" in out, "demo montage: " + out[-200:])
+    pair = [os.path.join(demo, "step-1-skin-%s.png" % k) for k in ("plain", "pre-integrated")]
+    check(all(is_png(p) for p in pair) and read(pair[0]) != read(pair[1]),
+          "demo writes the head's skin at one sample per voxel, plain and pre-integrated, and they differ")
     post, inter = (read(os.path.join(demo, "shepp-logan-skin+skull-%s.png" % k)) for k in ("post", "intermix"))
     check(post != inter, "post and intermix differ")
 
