@@ -31,6 +31,9 @@ vrc_result vrc__gm_check_options(const vrc__composite_params *p, const char *fn)
         return vrc__error(VRC_EUNSUPPORTED, "%s: gradient opacity and 2D TFs take one TF (no VRC_MIX_*)", fn);
     if (p->depth_out.data)
         return vrc__error(VRC_EUNSUPPORTED, "%s: no depth out with gradient opacity or a 2D TF", fn);
+    if (p->pre_integrated)
+        return vrc__error(VRC_EUNSUPPORTED, "%s: gradient opacity and 2D TFs are not pre-integrated "
+                          "(VRC_COMPOSITE_PRE_INTEGRATED)", fn);
     return VRC_OK;
 }
 

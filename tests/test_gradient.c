@@ -624,6 +624,31 @@ static void test_errors(void)
         CHECK(vrc_composite_state_update(st, img, g, NULL) == VRC_EUNSUPPORTED);
         vrc_composite_state_free(st);
     }
+    /* pre-integration does not take gradient classification (both paths) */
+    opts.mix = VRC_MIX_NONE;
+    opts.tf2 = NULL;
+    opts.flags = VRC_COMPOSITE_PRE_INTEGRATED;
+    CHECK_RC(vrc_composite(img, c, g, &opts), VRC_EUNSUPPORTED);
+    CHECK_RC(vrc_render_direct(img, v, cam, g, &bo, &opts), VRC_EUNSUPPORTED);
+    vrc_cache_free(c);
+    /* jittered sampling does: the contract holds with it */
+    {
+        vrc_image *d = NULL;
+        vrc_tf2d *t = make_tf2d(255);
+        c = NULL;
+        bo.flags = VRC_BUILD_GRADIENT_MAGNITUDE | VRC_BUILD_JITTER;
+        bo.jitter_seed = 7;
+        REQUIRE_OK(vrc_cache_build(&c, v, cam, &bo));
+        REQUIRE_OK(vrc_image_create(&d, 16, 16));
+        CHECK_OK(vrc_composite(img, c, g, NULL));
+        CHECK_OK(vrc_render_direct(d, v, cam, g, &bo, NULL));
+        CHECK(images_equal(img, d) && image_sum(img) > 0);
+        CHECK_OK(vrc_composite_tf2d(img, c, t, NULL));
+        CHECK_OK(vrc_render_direct_tf2d(d, v, cam, t, &bo, NULL));
+        CHECK(images_equal(img, d) && image_sum(img) > 0);
+        vrc_image_free(d);
+        vrc_tf2d_free(t);
+    }
     vrc_cache_free(c);
     vrc_image_free(img);
     vrc_camera_free(cam);
