@@ -148,7 +148,7 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
     }
     vrc__cell_memo_reset(&memo);
     vrc__block_walk_init(&walk, &ray);
-    for (k = 0; k < ray.n; k++) {
+    for (k = ray.k0; k < ray.n; k++) {
         double p[3];
         vrc__cell cl;
         uint32_t q;

@@ -68,7 +68,7 @@ void vrc__cache_estimate_size(vrc__cache_estimate *est, const vrc_volume *volume
             vrc__ray ray;
             vrc__ray_setup(&ray, camera, volume, dt, (int32_t)(((int64_t)2 * i + 1) * w / (2 * gx)),
                            (int32_t)(((int64_t)2 * j + 1) * h / (2 * gy)));
-            total += ray.n;
+            total += ray.n - ray.k0;
         }
     stride = total / PROBE_BUDGET + 1;
     for (j = 0; j < gy; j++)
@@ -78,7 +78,7 @@ void vrc__cache_estimate_size(vrc__cache_estimate *est, const vrc_volume *volume
             int in_run = 0;
             vrc__ray_setup(&ray, camera, volume, dt, (int32_t)(((int64_t)2 * i + 1) * w / (2 * gx)),
                            (int32_t)(((int64_t)2 * j + 1) * h / (2 * gy)));
-            for (k = 0; k < ray.n; k += stride) {
+            for (k = ray.k0; k < ray.n; k += stride) {
                 double p[3];
                 uint64_t span = ray.n - k < stride ? ray.n - k : stride;
                 vrc__ray_point(&ray, (uint32_t)k, p);

@@ -336,6 +336,9 @@ vrc_result vrc_cache_save(const vrc_cache *cache, const char *path, const vrc_ca
     if (cache->camera.from_matrices)
         return vrc__error(VRC_EUNSUPPORTED, "vrc_cache_save: the cache's camera is from vrc_camera_from_matrices, "
                           "which the cache format does not record yet");
+    if (cache->camera.full_width) /* distributed.h: nor a crop */
+        return vrc__error(VRC_EUNSUPPORTED, "vrc_cache_save: the cache's camera is a crop (vrc_camera_crop), "
+                          "which the cache format does not record yet");
     if (!opts) opts = &defaults;
     rc = vrc__check_version(opts->version, VRC_CACHE_SAVE_OPTIONS_VERSION, "vrc_cache_save_options");
     if (rc != VRC_OK) return rc;

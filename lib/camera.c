@@ -140,7 +140,7 @@ static double fit_distance(const vrc_volume *volume, vrc_camera_options *o, doub
             for (i = 0; i < 3; i++) {
                 double c = 0;
                 for (a = 0; a < 3; a++) {
-                    double ext = (double)(volume->dims[a] - 1) * volume->dir[3 * a + i];
+                    double ext = (double)(volume->geo_dims[a] - 1) * volume->dir[3 * a + i];
                     c += a == 0 ? ext * s1 : a == 1 ? ext * s2 : ext;
                 }
                 r2 += c * c;
@@ -252,6 +252,18 @@ vrc_result vrc_camera_view(vrc_camera **out, const vrc_volume *volume, uint32_t 
     return look_from(out, volume, dir, dist, up, &o);
 }
 
+/* The size of the view whose pixels the camera's rays are: a crop's
+ * whole view (distributed.h), else the camera's own. */
+static int32_t camera_full_width(const vrc_camera *c)
+{
+    return c->full_width ? c->full_width : c->width;
+}
+
+static int32_t camera_full_height(const vrc_camera *c)
+{
+    return c->full_width ? c->full_height : c->height;
+}
+
 void vrc_camera_free(vrc_camera *camera)
 {
     free(camera);
@@ -306,7 +318,7 @@ void vrc_camera_projection_matrix(const vrc_camera *c, double n, double f, doubl
         memcpy(m, c->proj, sizeof c->proj);
         return;
     }
-    aspect = (double)c->width / (double)c->height;
+    aspect = (double)camera_full_width(c) / (double)camera_full_height(c);
     if (c->projection == VRC_PROJECTION_PERSPECTIVE) {
         m[0] = 1.0 / (aspect * c->tan_half_fovy);
         m[5] = 1.0 / c->tan_half_fovy;
@@ -336,9 +348,13 @@ void vrc_camera_ray(const vrc_camera *c, double x, double y, double origin[3], d
         vrc__camera_matrix_ray(c, x, y, origin, direction);
         return;
     }
-    aspect = (double)c->width / (double)c->height;
-    nx = 2.0 * x / (double)c->width - 1.0;
-    ny = 1.0 - 2.0 * y / (double)c->height;
+    if (c->full_width) { /* a crop (distributed.h): the full view's pixel */
+        x += (double)c->crop_x;
+        y += (double)c->crop_y;
+    }
+    aspect = (double)camera_full_width(c) / (double)camera_full_height(c);
+    nx = 2.0 * x / (double)camera_full_width(c) - 1.0;
+    ny = 1.0 - 2.0 * y / (double)camera_full_height(c);
     if (c->projection == VRC_PROJECTION_PERSPECTIVE) {
         double sx = nx * c->tan_half_fovy * aspect, sy = ny * c->tan_half_fovy;
         for (a = 0; a < 3; a++) {
@@ -440,8 +456,12 @@ static int unproject(const vrc_camera *c, double x, double y, double z, double o
 
 static void ndc_xy(const vrc_camera *c, double x, double y, double *nx, double *ny)
 {
-    *nx = 2.0 * x / (double)c->width - 1.0;
-    *ny = 1.0 - 2.0 * y / (double)c->height;
+    if (c->full_width) { /* a crop (distributed.h): the full view's pixel */
+        x += (double)c->crop_x;
+        y += (double)c->crop_y;
+    }
+    *nx = 2.0 * x / (double)camera_full_width(c) - 1.0;
+    *ny = 1.0 - 2.0 * y / (double)camera_full_height(c);
     if (c->matrix_flags & VRC_CAMERA_NDC_Y_DOWN) *ny = -*ny;
 }
 

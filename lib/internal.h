@@ -115,6 +115,14 @@ struct vrc_volume {
         int oriented, diagonal;
         double spacing[3], min_spacing, axis_scale[3], dir[9], inv[9], center[3];
     } base;
+    /* distributed.h: a region of a larger volume (vrc_volume_set_region,
+     * brick.c). geo_dims are the dims of the box the geometry and the rays
+     * use: the whole's with a region, else dims. Voxel (0, 0, 0) is the
+     * whole's voxel offset; rays keep only samples in [box_lo, box_hi). */
+    int has_region;
+    int32_t geo_dims[3];
+    int32_t offset[3];
+    int32_t box_lo[3], box_hi[3];
 };
 
 vrc_volume *vrc__volume_retain(const vrc_volume *volume);
@@ -151,6 +159,9 @@ struct vrc_camera {
     double view_proj[16];    /* column-major projection * view */
     double inv_view_proj[16];
     double ndc_near, ndc_far; /* NDC z of the near and far planes */
+    /* distributed.h (vrc_camera_crop): pixel (x, y) is pixel (x + crop_x,
+     * y + crop_y) of a full_width x full_height view; full_width 0: none */
+    int32_t crop_x, crop_y, full_width, full_height;
 };
 
 /* The ray of pixel centre (x, y) of a matrix camera (camera.c). */
@@ -171,6 +182,11 @@ typedef struct vrc__ray {
     double t0;          /* where the ray enters the box */
     double dt;          /* world distance between samples */
     uint32_t n;         /* samples inside the box (0: the ray misses) */
+    /* distributed.h: a region volume's rays are set up in the whole's index
+     * space; its samples are k0 .. n-1 (those in its box, brick.c), and
+     * shift (the region's offset) takes a point to the region's voxels */
+    uint32_t k0;
+    double shift[3];
 } vrc__ray;
 
 /* Most samples one ray may have: keeps per-ray sizes in 32 bits. */
@@ -179,6 +195,10 @@ typedef struct vrc__ray {
 void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *volume,
                     double dt, int32_t px, int32_t py);
 void vrc__ray_point(const vrc__ray *ray, uint32_t k, double p[3]);
+/* The same point in the whole's index space (before the shift). */
+void vrc__ray_point_whole(const vrc__ray *ray, uint32_t k, double p[3]);
+/* brick.c: cut a region volume's ray to the samples in its box (k0, n). */
+void vrc__ray_clip_region(vrc__ray *ray, const vrc_volume *volume);
 
 /* ---- depth.c: the host's depth images ------------------------------------ */
 

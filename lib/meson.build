@@ -34,6 +34,8 @@ lib_sources = files(
 lib_sources += files('depth.c', 'composite_depth.c', 'host_buffer.c', 'volume_model.c')
 lib_sources += files('cache_file.c', 'cache_samples.c', 'exr_writer.c')
 lib_sources += files('composite_select.c', 'composite_state.c', 'composite_progressive.c')
+# distributed.h: tiles, bricks, partial images (issue 13)
+lib_sources += files('camera_crop.c', 'brick.c', 'partial_image.c')
 lib_sources += files('volume_file.c', 'volume_read.c', 'decompress.c', 'volume_nrrd.c', 'volume_metaimage.c', 'volume_raw.c',
                       'volume_data_file.c', 'tf_file.c', 'tf_points.c', 'tf_text.c', 'tf_json.c', 'tf_json_limits.c',
                       'tf_xml.c', 'tf_slicer.c', 'tf_presets.c')

@@ -178,8 +178,9 @@ vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
         return vrc__error(VRC_EINVAL, "vrc_composite_options: unknown flags 0x%x", (unsigned)opts->flags);
 
     out->termination = opts->termination == 0.0 ? 0.99 : opts->termination;
-    if (!(out->termination > 0 && out->termination <= 1))
-        return vrc__error(VRC_EINVAL, "vrc_composite_options: termination %g outside (0, 1]",
+    /* above 1: never (a brick's partial image, vrc/distributed.h) */
+    if (!(out->termination > 0))
+        return vrc__error(VRC_EINVAL, "vrc_composite_options: termination %g is not above 0",
                           opts->termination);
     for (i = 0; i < 4; i++) {
         if (!(opts->background[i] >= 0 && opts->background[i] <= 1))

@@ -31,14 +31,17 @@ void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *v
     double o[3], d[3], tmin = 0.0, tmax = 1e300;
     int a;
     vrc_camera_ray(camera, (double)px + 0.5, (double)py + 0.5, o, d);
+    const int32_t *dims = volume->geo_dims; /* the whole's box for a region */
     ray->dt = dt;
     ray->n = 0;
     ray->t0 = 0;
+    ray->k0 = 0;
+    for (a = 0; a < 3; a++) ray->shift[a] = (double)volume->offset[a];
     for (a = 0; a < 3; a++) o[a] -= volume->center[a]; /* exact for the default centre 0 */
     if (volume->diagonal) {
         for (a = 0; a < 3; a++) {
             /* voxel-index coordinates; t stays world distance */
-            double half = 0.5 * (double)(volume->dims[a] - 1), s = volume->axis_scale[a];
+            double half = 0.5 * (double)(dims[a] - 1), s = volume->axis_scale[a];
             double ext = half * fabs(s);
             ray->origin[a] = o[a] / s + half;
             ray->dir[a] = d[a] / s;
@@ -47,12 +50,12 @@ void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *v
     } else {
         for (a = 0; a < 3; a++) {
             const double *r = volume->inv + 3 * a;
-            double half = 0.5 * (double)(volume->dims[a] - 1);
+            double half = 0.5 * (double)(dims[a] - 1);
             ray->origin[a] = r[0] * o[0] + r[1] * o[1] + r[2] * o[2] + half;
             ray->dir[a] = r[0] * d[0] + r[1] * d[1] + r[2] * d[2];
         }
         for (a = 0; a < 3; a++)
-            if (!clip_slab(ray->origin[a], ray->dir[a], 0.0, (double)(volume->dims[a] - 1), &tmin, &tmax))
+            if (!clip_slab(ray->origin[a], ray->dir[a], 0.0, (double)(dims[a] - 1), &tmin, &tmax))
                 return;
     }
     if (!(tmax >= tmin)) return;
@@ -61,14 +64,24 @@ void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *v
         ray->t0 = tmin;
         ray->n = n > (double)VRC__MAX_RAY_SAMPLES ? VRC__MAX_RAY_SAMPLES : (uint32_t)n;
     }
+    if (volume->has_region) vrc__ray_clip_region(ray, volume);
 }
 
-void vrc__ray_point(const vrc__ray *ray, uint32_t k, double p[3])
+void vrc__ray_point_whole(const vrc__ray *ray, uint32_t k, double p[3])
 {
     double t = ray->t0 + (double)k * ray->dt;
     p[0] = ray->origin[0] + t * ray->dir[0];
     p[1] = ray->origin[1] + t * ray->dir[1];
     p[2] = ray->origin[2] + t * ray->dir[2];
+}
+
+void vrc__ray_point(const vrc__ray *ray, uint32_t k, double p[3])
+{
+    /* a region's points: minus its integer offset, exact inside its box */
+    vrc__ray_point_whole(ray, k, p);
+    p[0] -= ray->shift[0];
+    p[1] -= ray->shift[1];
+    p[2] -= ray->shift[2];
 }
 
 /* The ray's samples in a block: each coordinate of vrc__ray_point is a
@@ -110,7 +123,7 @@ uint32_t vrc__ray_block_last(const vrc__ray *ray, const vrc__block_walk *w, cons
         if (d > 0 && b < last) face = (double)((b + 1) << VRC__BLOCK_SHIFT);
         else if (d < 0 && b > 0) face = (double)(b << VRC__BLOCK_SHIFT);
         else continue; /* clamping keeps the ray in this block along a */
-        t = (face - ray->origin[a]) * w->inv_dir[a]; /* an estimate: checked below */
+        t = (face + ray->shift[a] - ray->origin[a]) * w->inv_dir[a]; /* an estimate: checked below */
         if (t < t_exit) t_exit = t;
     }
     steps = (t_exit - ray->t0) * w->inv_dt; /* truncated below: floor for what passes */

@@ -68,7 +68,7 @@ static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
     t0f = (double)(float)ray.t0;
     vrc__cell_memo_reset(&memo);
     vrc__block_walk_init(&walk, &ray);
-    for (k = 0; k < ray.n; k++) {
+    for (k = ray.k0; k < ray.n; k++) {
         double p[3];
         vrc__cell cl;
         const float *e, *e2;

@@ -84,6 +84,7 @@ vrc_result vrc_volume_create(vrc_volume **out, const void *voxels, size_t size_b
     v->refcount = 1;
     v->type = desc->voxel_type;
     memcpy(v->dims, desc->dims, sizeof v->dims);
+    memcpy(v->geo_dims, desc->dims, sizeof v->geo_dims);
     v->min_spacing = 1e300;
     for (a = 0; a < 3; a++) {
         v->spacing[a] = desc->spacing[a] == 0.0 ? 1.0 : desc->spacing[a];
@@ -372,7 +373,7 @@ vrc_result vrc_volume_set_geometry(vrc_volume *v, const vrc_volume_geometry *g)
     memcpy(v->inv, inv, sizeof v->inv);
     for (i = 0; i < 3; i++) {
         double c = g->origin[i];
-        for (a = 0; a < 3; a++) c += m[3 * a + i] * 0.5 * (double)(v->dims[a] - 1);
+        for (a = 0; a < 3; a++) c += m[3 * a + i] * 0.5 * (double)(v->geo_dims[a] - 1);
         v->center[i] = c;
     }
     vrc__clear_error();
@@ -391,7 +392,7 @@ vrc_result vrc_volume_get_geometry(const vrc_volume *v, vrc_volume_geometry *g)
     memcpy(g->directions, v->dir, sizeof v->dir);
     for (i = 0; i < 3; i++) {
         double o = v->center[i];
-        for (a = 0; a < 3; a++) o -= v->dir[3 * a + i] * 0.5 * (double)(v->dims[a] - 1);
+        for (a = 0; a < 3; a++) o -= v->dir[3 * a + i] * 0.5 * (double)(v->geo_dims[a] - 1);
         g->origin[i] = o;
     }
     vrc__clear_error();
@@ -410,13 +411,13 @@ void vrc__volume_to_index(const vrc_volume *v, const double x[3], double p[3])
     if (v->diagonal) {
         /* the default convention's arithmetic, exactly (center is 0 there) */
         for (a = 0; a < 3; a++)
-            p[a] = (x[a] - v->center[a]) / v->axis_scale[a] + 0.5 * (double)(v->dims[a] - 1);
+            p[a] = (x[a] - v->center[a]) / v->axis_scale[a] + 0.5 * (double)(v->geo_dims[a] - 1);
         return;
     }
     for (a = 0; a < 3; a++) {
         const double *r = v->inv + 3 * a;
         p[a] = r[0] * (x[0] - v->center[0]) + r[1] * (x[1] - v->center[1]) + r[2] * (x[2] - v->center[2]) +
-               0.5 * (double)(v->dims[a] - 1);
+               0.5 * (double)(v->geo_dims[a] - 1);
     }
 }
 

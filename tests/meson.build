@@ -193,3 +193,11 @@ if add_languages('cpp', required : false, native : false)
          include_directories : inc_root, dependencies : vrc_dep),
        suite : 'headers')
 endif
+# distributed.h (issue 13): tiles, bricks, partial images; again with the
+# gradients computed on the fly (no kept differences)
+test('test_distributed', executable('test_distributed', 'test_distributed.c',
+       dependencies : [vrc_dep, m_dep], include_directories : inc),
+     suite : 'unit', timeout : 300)
+test('test_distributed_no_kept', executable('test_distributed_no_kept', 'test_distributed.c',
+       dependencies : [vrc_dep, m_dep], include_directories : inc),
+     env : ['VRC_GRADIENT_CACHE_MB=0'], suite : 'unit', timeout : 300)

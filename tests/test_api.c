@@ -380,7 +380,7 @@ static void test_cache_and_composite_api(void)
     co.rect[3] = 5;
     CHECK_RC(vrc_composite(img, c, tf, &co), VRC_EINVAL);
     memset(co.rect, 0, sizeof co.rect);
-    co.termination = 1.5;
+    co.termination = -0.5; /* above 1 is fine: no early termination (distributed.h) */
     CHECK_RC(vrc_composite(img, c, tf, &co), VRC_EINVAL);
     co.termination = 0;
     co.mix = VRC_MIX_POST; /* without tf2 */

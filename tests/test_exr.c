@@ -230,7 +230,7 @@ static void test_deep(void)
         CHECK_RC(vrc_export_deep_exr(cache, NULL, path, NULL), VRC_EINVAL);
         CHECK_RC(vrc_export_deep_exr(cache, tf, NULL, NULL), VRC_EINVAL);
 #if VRC_TEST_HAVE_EXR
-        opts.termination = 2.0;
+        opts.termination = -1.0; /* above 1 is fine: every sample (no early termination) */
         CHECK_RC(vrc_export_deep_exr(cache, tf, path, &opts), VRC_EINVAL);
         opts.termination = 0.0;
         CHECK_OK(vrc_export_deep_exr(cache, tf, path, NULL));

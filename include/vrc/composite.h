@@ -23,7 +23,8 @@ typedef struct vrc_composite_options {
     uint32_t version;       /**< VRC_COMPOSITE_OPTIONS_VERSION */
     uint32_t flags;         /**< reserved, 0 */
     /** Early ray termination: stop a ray once its opacity reaches this,
-     *  in (0, 1]. 0 = 0.99. */
+     *  in (0, 1]. 0 = 0.99. Above 1: never; a brick's partial
+     *  image is composited so (vrc/distributed.h). */
     double   termination;
     /** Premultiplied RGBA composited behind each ray; zero = none. */
     float    background[4];

@@ -22,5 +22,6 @@
 #include "volume_file.h"
 #include "tf_file.h"
 #include "host.h"
+#include "distributed.h"
 
 #endif /* VRC_VRC_H */

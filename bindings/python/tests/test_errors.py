@@ -173,7 +173,7 @@ def test_bad_build_options(volume, camera):
 def test_bad_composite_options(volume, camera, tf):
     cache = vrc.Cache.build(volume, camera)
     with pytest.raises(vrc.InvalidArgument):
-        cache.composite(tf, termination=1.5)
+        cache.composite(tf, termination=float("nan"))  # above 1: no termination
     with pytest.raises(vrc.InvalidArgument):
         cache.composite(tf, termination=-0.1)
     with pytest.raises(ValueError):
