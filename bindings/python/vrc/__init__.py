@@ -46,7 +46,8 @@ from .errors import (VrcError, InvalidArgument, OutOfMemory, LimitExceeded, VrcI
                      FormatError, Unsupported, VersionError, Cancelled, BufferTooSmall,
                      Mismatch, InternalError, check)
 from ._core import (Volume, Geometry, VolumeFileWarning, Camera, Shading, TransferFunction, Image, Cache, CacheStats, RaySamples,
-                    CompositeState, render_direct, write_png, write_exr, to_rgba8, encode_png)
+                    CompositeState, render_direct, write_png, write_exr, to_rgba8, encode_png,
+                    brick_entry, merge_partials)
 
 __version__ = "0.1.0"
 
@@ -65,7 +66,7 @@ def has_function(name):
 __all__ = [
     "Volume", "Geometry", "VolumeFileWarning", "Camera", "Shading", "TransferFunction", "Image", "Cache", "CacheStats", "RaySamples",
     "CompositeState",
-    "render_direct", "write_png", "write_exr", "to_rgba8", "encode_png",
+    "render_direct", "write_png", "write_exr", "to_rgba8", "encode_png", "brick_entry", "merge_partials",
     "VrcError", "InvalidArgument", "OutOfMemory", "LimitExceeded", "VrcIOError", "FormatError",
     "Unsupported", "VersionError", "Cancelled", "BufferTooSmall", "Mismatch", "InternalError",
     "check", "library_path", "library_version", "library_version_string", "has_function",

@@ -479,7 +479,28 @@ vrc_result vrc_composite_to_buffer(const vrc_host_buffer *buffer, const vrc_cach
                                    const vrc_composite_options *opts);
 """
 
-OPTIONAL = [HOST, PROGRESSIVE, CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR,
+# vrc/distributed.h (since 0.2): tiles, bricks, partial images
+DISTRIBUTED = """
+vrc_result vrc_camera_crop(vrc_camera **out, const vrc_camera *camera, const int32_t rect[4]);
+int vrc_camera_crop_rect(const vrc_camera *camera, int32_t rect[4], int32_t full[2]);
+typedef struct vrc_volume_region {
+    uint32_t version;
+    uint32_t flags;
+    int32_t  whole_dims[3];
+    int32_t  offset[3];
+    int32_t  box_lo[3];
+    int32_t  box_hi[3];
+} vrc_volume_region;
+#define VRC_VOLUME_REGION_VERSION 1
+vrc_result vrc_volume_region_init(vrc_volume_region *region, uint32_t version);
+vrc_result vrc_volume_set_region(vrc_volume *volume, const vrc_volume_region *region);
+vrc_result vrc_brick_entry(double *entry, int32_t stride, const vrc_volume *brick,
+                           const vrc_camera *camera, const vrc_build_options *opts);
+vrc_result vrc_partials_merge(vrc_image *out, const vrc_image *const *partials,
+                              const double *const *entries, size_t n, const float background[4]);
+"""
+
+OPTIONAL = [DISTRIBUTED, HOST, PROGRESSIVE, CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR,
             ORIENTATION, PNG_ENCODE]
 
 # Structs whose layout tests/test_abi.py checks against the real headers,
@@ -501,4 +522,5 @@ STRUCTS = {
     "vrc_camera_matrix_options": "vrc/host.h",
     "vrc_pick": "vrc/host.h",
     "vrc_host_buffer": "vrc/host.h",
+    "vrc_volume_region": "vrc/distributed.h",
 }

@@ -1840,3 +1840,85 @@ def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=
 
 __all__ = ["Volume", "Camera", "Shading", "TransferFunction", "Image", "Cache", "CacheStats",
            "RaySamples", "render_direct", "write_png", "write_exr", "to_rgba8"]
+
+
+# ---------------------------------------------------------------------------
+# vrc/distributed.h: tiles, bricks, partial images (vrc.distributed uses them)
+
+
+def _camera_crop(self, rect):
+    """A camera of rect's size (x, y, width, height in this camera's
+    pixels) whose pixel (x, y) has exactly this camera's ray of pixel
+    (rect x + x, rect y + y) (vrc_camera_crop): a Cache built with it holds
+    one tile of the view."""
+    if not has("vrc_camera_crop"):
+        raise _missing("vrc_camera_crop")
+    out = ffi.new("vrc_camera **")
+    check(lib.vrc_camera_crop(out, self._handle(), _ints(rect, 4, "rect")))
+    return Camera._adopt(out[0])
+
+
+def _camera_crop_rect(self):
+    """(x, y, width, height) of a crop in its whole view, or None."""
+    r = ffi.new("int32_t[4]")
+    if not has("vrc_camera_crop_rect") or not lib.vrc_camera_crop_rect(self._handle(), r, ffi.NULL):
+        return None
+    return tuple(int(v) for v in r)
+
+
+Camera.crop = _camera_crop
+Camera.crop_rect = property(_camera_crop_rect)
+
+
+def _volume_set_region(self, whole_dims, offset, box_lo, box_hi):
+    """Make this volume the brick [box_lo, box_hi) of a whole of whole_dims
+    voxels, its voxel (0, 0, 0) at the whole's `offset`
+    (vrc_volume_set_region). All four in x, y, z order (the reverse of the
+    array's axes); the voxels must cover the box plus one voxel each side
+    (clipped to the whole). Its builds then store exactly the whole's
+    samples that lie in the box."""
+    if not has("vrc_volume_set_region"):
+        raise _missing("vrc_volume_set_region")
+    r = ffi.new("vrc_volume_region *")
+    check(lib.vrc_volume_region_init(r, lib.VRC_VOLUME_REGION_VERSION))
+    r.whole_dims = _ints(whole_dims, 3, "whole_dims")
+    r.offset = _ints(offset, 3, "offset")
+    r.box_lo = _ints(box_lo, 3, "box_lo")
+    r.box_hi = _ints(box_hi, 3, "box_hi")
+    check(lib.vrc_volume_set_region(self._handle(), r))
+
+
+Volume.set_region = _volume_set_region
+
+
+def brick_entry(volume, camera, *, step=None, air_threshold=None, density_bits=None):
+    """Per pixel of `camera`, the world distance of the ray's first sample
+    in the brick `volume` (vrc_brick_entry), inf where the ray has none:
+    an (H, W) float64 array. Sampling options as Cache.build."""
+    v = _require(volume, Volume, "volume")
+    c = _require(camera, Camera, "camera")
+    opts = _build_options(step, air_threshold, None, None, False, None, None, None, None,
+                          density_bits, _Progress(None))
+    out = np.empty((int(lib.vrc_camera_height(c)), int(lib.vrc_camera_width(c))), dtype=np.float64)
+    check(lib.vrc_brick_entry(ffi.cast("double *", ffi.from_buffer(out)), 0, v, c, opts))
+    return out
+
+
+def merge_partials(partials, entries, background=None):
+    """Composite bricks' partial images ((H, W, 4) float32, premultiplied,
+    made with termination above 1) front to back per pixel in increasing
+    order of their entries ((H, W) float64 each; inf = the ray misses the
+    brick) (vrc_partials_merge). Returns a new (H, W, 4) float32 array."""
+    if len(partials) != len(entries) or not partials:
+        raise ValueError("merge_partials needs as many entries as partial images, at least one")
+    images = [Image.from_array(np.ascontiguousarray(p, dtype=np.float32)) for p in partials]
+    ents = [np.ascontiguousarray(e, dtype=np.float64) for e in entries]
+    for e, img in zip(ents, images):
+        if e.shape != img.shape[:2]:
+            raise ValueError("entries of shape %s for a partial of shape %s" % (e.shape, img.shape))
+    out = Image(images[0].width, images[0].height)
+    parts = ffi.new("vrc_image *[]", [i._handle() for i in images])
+    eps = ffi.new("double *[]", [ffi.cast("double *", ffi.from_buffer(e)) for e in ents])
+    bg = ffi.NULL if background is None else _floats(background, 4, "background")
+    check(lib.vrc_partials_merge(out._handle(), parts, eps, len(images), bg))
+    return out.array
