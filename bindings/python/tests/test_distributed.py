@@ -162,3 +162,26 @@ def test_split_tiles_cover_the_image():
         for x, y, w, h in rects:
             cover[y:y + h, x:x + w] += 1
         assert (cover == 1).all()
+
+
+def test_bricked_from_nrrd_chunks(client, tmp_path):
+    nrrd = pytest.importorskip("nrrd", reason="pynrrd is not installed")
+    voxels = scene()
+    path = str(tmp_path / "scene.nrrd")
+    nrrd.write(path, voxels.transpose(2, 1, 0), {"encoding": "raw"})  # pynrrd takes (X, Y, Z)
+    arr = vd.nrrd_chunks(path, chunks=(20, 40, 20))
+    import pickle
+    # the graph names the file, it does not carry the voxels
+    assert len(pickle.dumps(dict(arr.__dask_graph__()))) < 16 * 1024
+    assert np.array_equal(arr.compute(), voxels)
+    view = vd.BrickedView(client, arr, ORBIT)
+    img = view.composite(tf_base())
+    assert float(np.abs(img - single(voxels, termination=2.0)).max()) <= MERGE_BOUND
+
+
+def test_tiled_rgba8(client):
+    voxels = scene()
+    view = vd.TiledView(client, voxels, ORBIT, tiles=(2, 1), pixels="rgba8")
+    img = view.composite(tf_base())
+    assert img.dtype == np.uint8
+    assert np.array_equal(img, vrc.to_rgba8(single(voxels)))

@@ -1905,13 +1905,14 @@ def brick_entry(volume, camera, *, step=None, air_threshold=None, density_bits=N
 
 
 def merge_partials(partials, entries, background=None):
-    """Composite bricks' partial images ((H, W, 4) float32, premultiplied,
-    made with termination above 1) front to back per pixel in increasing
+    """Composite bricks' partial images (vrc.Image or (H, W, 4) float32,
+    premultiplied, made with termination above 1) front to back per pixel in increasing
     order of their entries ((H, W) float64 each; inf = the ray misses the
     brick) (vrc_partials_merge). Returns a new (H, W, 4) float32 array."""
     if len(partials) != len(entries) or not partials:
         raise ValueError("merge_partials needs as many entries as partial images, at least one")
-    images = [Image.from_array(np.ascontiguousarray(p, dtype=np.float32)) for p in partials]
+    images = [p if isinstance(p, Image) else Image.from_array(np.ascontiguousarray(p, dtype=np.float32))
+              for p in partials]
     ents = [np.ascontiguousarray(e, dtype=np.float64) for e in entries]
     for e, img in zip(ents, images):
         if e.shape != img.shape[:2]:

@@ -58,7 +58,7 @@ except ImportError as exc:  # pragma: no cover - the tests skip without dask
 
 from . import _core as core
 
-__all__ = ["Orbit", "TiledView", "BrickedView", "nrrd_chunks", "split_tiles"]
+__all__ = ["Orbit", "TiledView", "BrickedView", "nrrd_chunks", "raw_chunks", "split_tiles"]
 
 NO_TERMINATION = 2.0  # termination above 1: a brick's partial image never stops (vrc/composite.h)
 
@@ -115,13 +115,19 @@ def _tf_from_message(msg):
 
 
 def _rss():
-    """(current, peak) resident set of this process in bytes."""
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    """(current, peak) resident set of this process in bytes: VmRSS and
+    VmHWM of /proc/self/status (getrusage's peak would carry the parent's
+    across exec, which is how Dask starts its workers)."""
+    cur = peak = 0
     try:
-        with open("/proc/self/statm") as f:
-            cur = int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    cur = int(line.split()[1]) * 1024
+                elif line.startswith("VmHWM:"):
+                    peak = int(line.split()[1]) * 1024
     except OSError:
-        cur = 0
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     return cur, peak
 
 
@@ -148,11 +154,17 @@ class _Piece:
         if full:
             self.state.reset()
         img, changed = self.state.update(tf)
-        out = {"changed": changed, "composite_s": time.perf_counter() - t,
-               "pixels": img.copy() if (full or changed) else None}
+        pixels = None
+        if full or changed:
+            pixels = core.to_rgba8(img) if getattr(self, "rgba8", False) else img.copy()
+        out = {"changed": changed, "composite_s": time.perf_counter() - t, "pixels": pixels}
         if timing and out["pixels"] is not None:
             out["serialise_s"] = _serialise_seconds(out["pixels"])
         return out
+
+    def ping(self, payload=None):
+        """A round trip (the benchmark's per-call overhead and transfer rate)."""
+        return payload
 
     def stats(self):
         cur, peak = _rss()
@@ -163,7 +175,8 @@ class _Piece:
 
 
 class _TileActor(_Piece):
-    def __init__(self, voxels, spacing, window, recipe, rect, build, composite):
+    def __init__(self, voxels, spacing, window, recipe, rect, build, composite, rgba8=False):
+        self.rgba8 = rgba8
         self.volume = core.Volume(voxels, spacing, window)
         self.voxel_bytes = voxels.nbytes
         self.camera = _make_camera(recipe, self.volume).crop(rect)
@@ -310,11 +323,17 @@ class TiledView(_View):
     callable(volume) -> Camera); ``tiles``: an int or (columns, rows).
     ``build``: Cache.build options (step, storage, ...); ``threads``: each
     tile's composite threads (1: the workers' processes are the
-    parallelism)."""
+    parallelism). ``pixels="rgba8"`` returns 8-bit straight RGBA
+    (Image.to_rgba8, a quarter of the bytes) instead of the exact float
+    premultiplied RGBA."""
 
     _actor_class = _TileActor
 
-    def __init__(self, client, volume, camera, tiles=4, *, spacing=None, window=None, build=None, threads=1):
+    def __init__(self, client, volume, camera, tiles=4, *, spacing=None, window=None, build=None, threads=1,
+                 pixels="float32"):
+        if pixels not in ("float32", "rgba8"):
+            raise ValueError("pixels must be 'float32' or 'rgba8', not %r" % (pixels,))
+        self.rgba8 = pixels == "rgba8"
         self.client = client
         if isinstance(volume, core.Volume):
             spacing = volume.spacing if spacing is None else spacing
@@ -327,17 +346,17 @@ class TiledView(_View):
         self.pieces = split_tiles(w, h, tiles)
         self.build = dict(build or {})
         self.composite_opts = {"threads": threads}
-        self._data = client.scatter(self._voxels, broadcast=True)
+        self._data = client.scatter(self._voxels, broadcast=True, hash=False)
         self._start_all()
-        self.image = np.zeros((h, w, 4), dtype=np.float32)
+        self.image = np.zeros((h, w, 4), dtype=np.uint8 if self.rgba8 else np.float32)
 
     def _refresh_inputs(self, i):
         if self._data.status != "finished":
-            self._data = self.client.scatter(self._voxels, broadcast=True)
+            self._data = self.client.scatter(self._voxels, broadcast=True, hash=False)
 
     def _actor_args(self, i):
         return (self._data, self.spacing, self.window, self.recipe, self.pieces[i], self.build,
-                self.composite_opts)
+                self.composite_opts, self.rgba8)
 
     def _gather(self, tf, full, timing):
         msg = _tf_message(tf)
@@ -442,9 +461,9 @@ class BrickedView(_View):
             ox0, oy0, ox1, oy1 = max(x, fx), max(y, fy), min(x + w, fx + fw), min(y + h, fy + fh)
             if ox0 >= ox1 or oy0 >= oy1:
                 continue
-            p = np.zeros((h, w, 4), dtype=np.float32)
+            p = core.Image(w, h)  # cleared: transparent outside the brick's footprint
             e = np.full((h, w), np.inf)
-            p[oy0 - y:oy1 - y, ox0 - x:ox1 - x] = part[oy0 - fy:oy1 - fy, ox0 - fx:ox1 - fx]
+            p.array[oy0 - y:oy1 - y, ox0 - x:ox1 - x] = part[oy0 - fy:oy1 - fy, ox0 - fx:ox1 - fx]
             e[oy0 - y:oy1 - y, ox0 - x:ox1 - x] = fentry[oy0 - fy:oy1 - fy, ox0 - fx:ox1 - fx]
             parts.append(p)
             ents.append(e)
@@ -552,4 +571,10 @@ def nrrd_chunks(path, chunks=64):
         with open(path, "rb") as f:  # the data follow the blank line after the header
             head = f.read(1 << 20)
         offset = head.index(b"\n\n") + 2
-    return da.from_array(_RawFile(data_path, offset, sizes[::-1], dtype), chunks=chunks)
+    return raw_chunks(data_path, sizes[::-1], dtype, offset, chunks)
+
+
+def raw_chunks(path, shape, dtype, offset=0, chunks=64):
+    """A Dask array of raw voxels in a file (shape (Z, Y, X), x fastest, as
+    ../shared/data's files), read chunk by chunk on the workers."""
+    return da.from_array(_RawFile(os.path.abspath(path), int(offset), shape, dtype), chunks=chunks)
