@@ -352,6 +352,20 @@ pub struct vrc_host_buffer {
 
 pub const VRC_HOST_BUFFER_VERSION: u32 = 1;
 
+/// Where a volume sits in a larger one, and its brick (vrc/distributed.h).
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct vrc_volume_region {
+    pub version: u32,
+    pub flags: u32,
+    pub whole_dims: [i32; 3],
+    pub offset: [i32; 3],
+    pub box_lo: [i32; 3],
+    pub box_hi: [i32; 3],
+}
+
+pub const VRC_VOLUME_REGION_VERSION: u32 = 1;
+
 // ---- phantom.h --------------------------------------------------------------
 
 /// `enum vrc_phantom`.
@@ -850,5 +864,25 @@ extern "C" {
         cache: *const vrc_cache,
         tf: *const vrc_tf,
         opts: *const vrc_composite_options,
+    ) -> vrc_result;
+
+    // distributed.h
+    pub fn vrc_camera_crop(out: *mut *mut vrc_camera, camera: *const vrc_camera, rect: *const i32) -> vrc_result;
+    pub fn vrc_camera_crop_rect(camera: *const vrc_camera, rect: *mut i32, full: *mut i32) -> c_int;
+    pub fn vrc_volume_region_init(region: *mut vrc_volume_region, version: u32) -> vrc_result;
+    pub fn vrc_volume_set_region(volume: *mut vrc_volume, region: *const vrc_volume_region) -> vrc_result;
+    pub fn vrc_brick_entry(
+        entry: *mut f64,
+        stride: i32,
+        brick: *const vrc_volume,
+        camera: *const vrc_camera,
+        opts: *const vrc_build_options,
+    ) -> vrc_result;
+    pub fn vrc_partials_merge(
+        out: *mut vrc_image,
+        partials: *const *const vrc_image,
+        entries: *const *const f64,
+        n: usize,
+        background: *const f32,
     ) -> vrc_result;
 }
