@@ -473,7 +473,9 @@ void vrc__volume_gradient(const vrc_volume *v, const double p[3], float grad[3])
 float vrc_volume_sample(const vrc_volume *volume, const double point[3])
 {
     double p[3];
+    int a;
     if (!volume) return 0.0f;
     vrc__volume_to_index(volume, point, p);
+    for (a = 0; a < 3; a++) p[a] -= (double)volume->offset[a]; /* a brick's voxels (distributed.h) */
     return vrc__volume_density(volume, p);
 }

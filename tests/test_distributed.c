@@ -106,14 +106,24 @@ static vrc_tf *make_tf(float scale)
     return tf;
 }
 
+/* ortho 2: the same view from its matrices (vrc_camera_from_matrices) */
 static vrc_camera *make_camera(const vrc_volume *v, int ortho)
 {
     vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
     vrc_camera *cam;
     co.width = W;
     co.height = H;
-    co.projection = ortho ? VRC_PROJECTION_ORTHOGRAPHIC : VRC_PROJECTION_PERSPECTIVE;
+    co.projection = ortho == 1 ? VRC_PROJECTION_ORTHOGRAPHIC : VRC_PROJECTION_PERSPECTIVE;
     REQUIRE_OK(vrc_camera_orbit(&cam, v, 33.0, 21.0, 1.3, &co));
+    if (ortho == 2) {
+        double view[16], proj[16];
+        vrc_camera *m;
+        vrc_camera_view_matrix(cam, view);
+        vrc_camera_projection_matrix(cam, 1.0, 500.0, proj);
+        REQUIRE_OK(vrc_camera_from_matrices(&m, view, proj, W, H, NULL));
+        vrc_camera_free(cam);
+        cam = m;
+    }
     return cam;
 }
 
@@ -222,6 +232,20 @@ static void test_bricks(int oblique, int ortho, uint32_t storage)
             vrc_camera_ray(cam, 7.5, 9.5, o2, d2);
             CHECK(memcmp(o1, o2, sizeof o1) == 0 && memcmp(d1, d2, sizeof d1) == 0);
             vrc_camera_free(bcam);
+        }
+        {   /* the whole's density at a point of the brick's box */
+            double c[3], q[3], idx[3];
+            int k;
+            for (k = 0; k < 3; k++) idx[k] = 0.5 * (lo[k] + hi[k]) + 0.37;
+            if (oblique) { /* world = M index + origin */
+                const double m[9] = { 1.0, 0.1, 0.0, -0.2, 1.1, 0.05, 0.0, 0.15, 1.6 }, o[3] = { 3.0, -7.5, 1.25 };
+                for (k = 0; k < 3; k++) c[k] = o[k] + m[k] * idx[0] + m[3 + k] * idx[1] + m[6 + k] * idx[2];
+            } else {
+                const double sp[3] = { 1.0, 1.1, 1.6 };
+                for (k = 0; k < 3; k++) c[k] = (idx[k] - 0.5 * (whole[k] - 1)) * sp[k];
+            }
+            memcpy(q, c, sizeof q);
+            CHECK(vrc_volume_sample(b[i], q) == vrc_volume_sample(v, c));
         }
         REQUIRE_OK(vrc_cache_build(&bc[i], b[i], cam, &bo));
         entry[i] = (double *)malloc(sizeof(double) * W * H);
@@ -407,6 +431,7 @@ int main(void)
     make_voxels();
     test_tiles(0, 0);
     test_tiles(1, 1);
+    test_tiles(0, 2);
     test_bricks(0, 0, VRC_STORAGE_PRESHADE);
     test_bricks(0, 1, VRC_STORAGE_REFLECTION_CUBE);
     test_bricks(1, 0, VRC_STORAGE_PRESHADE);

@@ -77,7 +77,8 @@ VRC_API vrc_result vrc_volume_region_init(vrc_volume_region *region, uint32_t ve
  *  whole's, and so is its box for cameras (vrc_camera_orbit of the brick
  *  equals the whole's). Builds and direct renders of it cast the whole's
  *  rays and keep the samples in the box: the same sample indices (see
- *  vrc_cache_read_ray), densities, gradients and shading as the whole's.
+ *  vrc_cache_read_ray), densities, gradients and shading as the whole's;
+ *  vrc_volume_sample gives the whole's density at points in the box.
  *  Give the brick the whole's window (a float volume's default window is
  *  its own data's range). Call it right after vrc_volume_create, before
  *  any camera, cache or thread uses the volume.

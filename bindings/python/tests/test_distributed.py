@@ -185,3 +185,24 @@ def test_tiled_rgba8(client):
     img = view.composite(tf_base())
     assert img.dtype == np.uint8
     assert np.array_equal(img, vrc.to_rgba8(single(voxels)))
+
+
+def test_bricked_int16_takes_the_whole_window(client):
+    # int16 becomes float32 in vrc.Volume, whose default window is the data's
+    # own range: the bricks must get the whole's, not each their own
+    voxels = (scene().astype(np.int16) * 7 - 600).astype(np.int16)
+    arr = da.from_array(voxels, chunks=(20, 40, 20))
+    view = vd.BrickedView(client, arr, ORBIT)
+    img = view.composite(tf_base())
+    assert float(np.abs(img - single(voxels, termination=2.0)).max()) <= MERGE_BOUND
+
+
+def test_errors_are_raised_not_rebuilt(client):
+    view = vd.TiledView(client, scene(), ORBIT, tiles=2)
+    with pytest.raises(TypeError):
+        view.composite("not a tf")
+    with pytest.raises(ValueError):
+        vd.TiledView(client, scene(), ORBIT, tiles=2, pixels="rgb16")
+    with pytest.raises(TypeError):
+        vd.BrickedView(client, scene(), ORBIT)  # a numpy array, not a Dask one
+    assert view.rebuilds == 0

@@ -57,6 +57,7 @@ except ImportError as exc:  # pragma: no cover - the tests skip without dask
                       % exc) from None
 
 from . import _core as core
+from .errors import VrcError
 
 __all__ = ["Orbit", "TiledView", "BrickedView", "nrrd_chunks", "raw_chunks", "split_tiles"]
 
@@ -177,6 +178,7 @@ class _Piece:
 class _TileActor(_Piece):
     def __init__(self, voxels, spacing, window, recipe, rect, build, composite, rgba8=False):
         self.rgba8 = rgba8
+        voxels = np.require(voxels, requirements=("C", "A"))  # as it arrived: maybe unaligned
         self.volume = core.Volume(voxels, spacing, window)
         self.voxel_bytes = voxels.nbytes
         self.camera = _make_camera(recipe, self.volume).crop(rect)
@@ -185,7 +187,8 @@ class _TileActor(_Piece):
 
 class _BrickActor(_Piece):
     def __init__(self, voxels, spacing, window, region, recipe, build, composite):
-        voxels = np.ascontiguousarray(voxels)
+        # what arrives over the network may be unaligned inside its frame
+        voxels = np.require(voxels, requirements=("C", "A"))
         self.volume = core.Volume(voxels, spacing, window)
         self.voxel_bytes = voxels.nbytes
         self.volume.set_region(*region)
@@ -223,6 +226,12 @@ class _BrickActor(_Piece):
 
 # ---------------------------------------------------------------------------
 # the client side
+
+
+def _lost(exc):
+    """Whether a failed call means its worker is gone (rebuild the piece
+    elsewhere) rather than an error of the call itself (raise it)."""
+    return not isinstance(exc, (VrcError, TypeError, ValueError, AttributeError, KeyError, MemoryError))
 
 
 def split_tiles(width, height, tiles):
@@ -264,7 +273,9 @@ class _View:
         for i, f in enumerate(futs):
             try:
                 self.actors.append(f.result(timeout=self.timeout))
-            except Exception:  # its worker went away while building: again elsewhere
+            except Exception as exc:  # its worker went away while building: again elsewhere
+                if not _lost(exc):
+                    raise
                 self.actors.append(self._respawn(i))
         self.rebuilt = []
 
@@ -294,7 +305,9 @@ class _View:
         for a in self.actors:
             try:
                 calls.append(getattr(a, method)(*args))
-            except Exception:
+            except Exception as exc:
+                if not _lost(exc):
+                    raise
                 calls.append(None)
         out = []
         for i, c in enumerate(calls):
@@ -302,7 +315,9 @@ class _View:
                 if c is None:
                     raise RuntimeError("call failed")
                 out.append(c.result(timeout=self.timeout))
-            except Exception:
+            except Exception as exc:
+                if not _lost(exc):
+                    raise
                 self.actors[i] = self._respawn(i)
                 out.append(getattr(self.actors[i], method)(*args).result(timeout=self.timeout))
         return out
@@ -399,7 +414,8 @@ class BrickedView(_View):
     array (or ``bricks`` = (bz, by, bx) even splits), each held with its
     one-voxel border by one worker. ``camera`` as TiledView; ``window``:
     the whole's (needed for float data; integer data default to the type's
-    range as vrc.Volume does). composite() equals the single-process
+    range as vrc.Volume does; other types default to the whole's min..max,
+    found by a pass over the chunks). composite() equals the single-process
     ``composite(tf, termination=2)`` within the stated bound."""
 
     _actor_class = _BrickActor
@@ -416,7 +432,9 @@ class BrickedView(_View):
         if bricks is not None:
             arr = arr.rechunk(tuple(-(-n // b) for n, b in zip(arr.shape, bricks)))
         self.array = arr
-        if window is None and arr.dtype == np.float32:
+        if window is None and arr.dtype not in (np.uint8, np.uint16):
+            # vrc.Volume's default window of such data is its own range: the
+            # bricks need the whole's (a reduction over the chunks)
             lo, hi = da.compute(arr.min(), arr.max())
             window = (float(lo), float(hi))
         self.spacing, self.window = spacing, window
