@@ -194,7 +194,7 @@ static void test_tiles(int oblique, int ortho)
  * whole's samples of every ray (indices, densities, shading records), each
  * sample in one brick; the entry distances order them; partial images
  * merged give the whole composite without early termination. */
-static void test_bricks(int oblique, int ortho, uint32_t storage)
+static void test_bricks(int oblique, int ortho, uint32_t storage, uint32_t flags)
 {
     const int32_t cut[3] = { 13, 20, 11 }, whole[3] = { NX, NY, NZ };
     vrc_volume *v = whole_volume(oblique), *b[NB];
@@ -212,6 +212,7 @@ static void test_bricks(int oblique, int ortho, uint32_t storage)
     size_t px;
     float worst = 0.0f, early_diff = 0.0f;
     bo.storage = storage;
+    bo.flags = flags;
     co.termination = 2.0; /* never */
     REQUIRE_OK(vrc_cache_build(&wc, v, cam, &bo));
     for (i = 0; i < NB; i++) {
@@ -303,8 +304,8 @@ static void test_bricks(int oblique, int ortho, uint32_t storage)
         if (d > worst) worst = d;
         if (e > early_diff) early_diff = e;
     }
-    printf("bricks (oblique %d, ortho %d, storage %u): merged vs whole max |diff| %.3g (bound %.3g); "
-           "early termination changes %.3g\n", oblique, ortho, (unsigned)storage, (double)worst, (double)MERGE_BOUND,
+    printf("bricks (oblique %d, ortho %d, storage %u, flags %u): merged vs whole max |diff| %.3g (bound %.3g); "
+           "early termination changes %.3g\n", oblique, ortho, (unsigned)storage, (unsigned)flags, (double)worst, (double)MERGE_BOUND,
            (double)early_diff);
     CHECK(worst <= MERGE_BOUND);
     CHECK(early_diff > 10 * MERGE_BOUND); /* the bound is tighter than early termination's effect */
@@ -432,9 +433,10 @@ int main(void)
     test_tiles(0, 0);
     test_tiles(1, 1);
     test_tiles(0, 2);
-    test_bricks(0, 0, VRC_STORAGE_PRESHADE);
-    test_bricks(0, 1, VRC_STORAGE_REFLECTION_CUBE);
-    test_bricks(1, 0, VRC_STORAGE_PRESHADE);
+    test_bricks(0, 0, VRC_STORAGE_PRESHADE, 0);
+    test_bricks(0, 1, VRC_STORAGE_REFLECTION_CUBE, 0);
+    test_bricks(1, 0, VRC_STORAGE_PRESHADE, 0);
+    test_bricks(1, 1, VRC_STORAGE_PRESHADE, VRC_BUILD_LAZY_SHADING); /* shaded on first read, from the brick */
     test_errors();
     return check_report("test_distributed");
 }
