@@ -44,6 +44,7 @@ py.install_sources(
   'vrc/_core.py',
   'vrc/errors.py',
   'vrc/tf_io.py',
+  'vrc/distributed.py',
   subdir : 'vrc',
   pure : true)
 

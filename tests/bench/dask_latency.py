@@ -281,6 +281,7 @@ def model(res, args):
     for nodes in [int(x) for x in args.nodes.split(",")]:
         pieces = nodes * args.cores_per_node
         out["4k"][nodes] = {
+            "cache_bytes_per_node": s["cache_bytes"] * scale / nodes,
             "float32_s": predict(s["s_per_sample"], s["samples"] * scale, 3840 * 2160, pieces, pieces, 1,
                                  per_call, link, 16),
             "rgba8_s": predict(s["s_per_sample"], s["samples"] * scale, 3840 * 2160, pieces, pieces, 1,
@@ -332,8 +333,8 @@ def report(res, args):
     print("4K prediction (%d cores a node, %.0f Gb/s to the client), per TF change:" % (args.cores_per_node,
                                                                                      args.network_gbps))
     for nodes, p in res["model"]["4k"].items():
-        print("  %3s nodes: %8s ms with float RGBA back, %8s ms with 8-bit RGBA" % (nodes, ms(p["float32_s"]),
-                                                                                ms(p["rgba8_s"])))
+        print("  %3s nodes: %8s ms with float RGBA back, %8s ms with 8-bit RGBA; %7.0f MB of cache a node"
+              % (nodes, ms(p["float32_s"]), ms(p["rgba8_s"]), p["cache_bytes_per_node"] / 1e6))
 
 
 if __name__ == "__main__":

@@ -295,7 +295,8 @@ impl Default for CompositeOptions<'_> {
 }
 
 impl<'t> CompositeOptions<'t> {
-    /// Sets the termination opacity.
+    /// Sets the termination opacity (above 1: none, as for a brick's
+    /// partial image).
     pub fn termination(mut self, t: f64) -> Self {
         self.termination = t;
         self

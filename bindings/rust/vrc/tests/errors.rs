@@ -81,7 +81,8 @@ fn bad_composite_options() {
     let cache = Cache::build(&volume, &camera, &BuildOptions::default()).unwrap();
     let tf = TransferFunction::from_points(&[], &[], 0).unwrap();
     expect_err(
-        cache.composite_new(&tf, &CompositeOptions::default().termination(1.5)),
+        // above 1 is fine: no early termination (vrc/distributed.h's partial images)
+        cache.composite_new(&tf, &CompositeOptions::default().termination(-0.5)),
         ErrorCode::InvalidArgument,
         "termination",
     );
@@ -100,7 +101,7 @@ fn bad_composite_options() {
             &camera,
             &tf,
             &BuildOptions::default(),
-            &CompositeOptions::default().termination(2.0),
+            &CompositeOptions::default().termination(f64::NAN),
         ),
         ErrorCode::InvalidArgument,
         "termination",
