@@ -118,9 +118,9 @@ void vrc__ray_clip_region(vrc__ray *ray, const vrc_volume *v)
             if (!((lo_open || p[a] >= lo) && (hi_open || p[a] < hi))) k1 = 0;
         }
     }
-    if (k0 >= k1) {
-        ray->k0 = 0;
-        ray->n = 0;
+    if (k0 >= k1) { /* none: an empty run (n 0 only when the first sample is past the box already) */
+        ray->k0 = k1;
+        ray->n = k1;
     } else {
         ray->k0 = k0;
         ray->n = k1;
@@ -131,6 +131,7 @@ vrc_result vrc_brick_entry(double *entry, int32_t stride, const vrc_volume *bric
                            const vrc_build_options *opts)
 {
     vrc__build_params params;
+    vrc__depth_image no_depth;
     double dt;
     int32_t x, y, w, h;
     vrc_result rc;
@@ -145,10 +146,11 @@ vrc_result vrc_brick_entry(double *entry, int32_t stride, const vrc_volume *bric
     rc = vrc__build_params_resolve(&params, opts, brick);
     if (rc != VRC_OK) return rc;
     dt = params.step * brick->min_spacing;
+    memset(&no_depth, 0, sizeof no_depth);
     for (y = 0; y < h; y++)
         for (x = 0; x < w; x++) {
             vrc__ray ray;
-            vrc__ray_setup(&ray, camera, brick, dt, x, y);
+            vrc__ray_setup_sampled(&ray, camera, brick, dt, x, y, &no_depth, params.flags, params.jitter_seed);
             entry[(size_t)y * (size_t)stride + (size_t)x] =
                 ray.n > ray.k0 ? ray.t0 + (double)ray.k0 * ray.dt : HUGE_VAL;
         }

@@ -129,8 +129,20 @@ static vrc_camera *make_camera(const vrc_volume *v, int ortho)
 
 /* Tiles: each tile's cache (a cropped camera) composites to the whole
  * view's pixels of its rectangle, bit for bit; so does the direct render. */
+/* VRC_BUILD_JITTER's seed for the jittered variants (0: none) */
+static uint32_t jitter_seed = 0;
+
+static void set_jitter(vrc_build_options *bo)
+{
+    if (jitter_seed) {
+        bo->flags |= VRC_BUILD_JITTER;
+        bo->jitter_seed = jitter_seed;
+    }
+}
+
 static void test_tiles(int oblique, int ortho)
 {
+    vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
     vrc_volume *v = whole_volume(oblique);
     vrc_camera *cam = make_camera(v, ortho);
     vrc_tf *tf = make_tf(1.0f);
@@ -138,7 +150,8 @@ static void test_tiles(int oblique, int ortho)
     vrc_image *img;
     const int32_t xs[] = { 0, 17, W }, ys[] = { 0, 23, H };
     int i, j, lit = 0;
-    REQUIRE_OK(vrc_cache_build(&whole, v, cam, NULL));
+    set_jitter(&bo);
+    REQUIRE_OK(vrc_cache_build(&whole, v, cam, &bo));
     REQUIRE_OK(vrc_image_create(&img, W, H));
     REQUIRE_OK(vrc_composite(img, whole, tf, NULL));
     for (j = 0; j < 2; j++)
@@ -158,11 +171,11 @@ static void test_tiles(int oblique, int ortho)
                 vrc_camera_ray(cam, rect[0] + 3.5, rect[1] + 2.5, o2, d2);
                 CHECK(memcmp(o1, o2, sizeof o1) == 0 && memcmp(d1, d2, sizeof d1) == 0);
             }
-            REQUIRE_OK(vrc_cache_build(&c, v, tile, NULL));
+            REQUIRE_OK(vrc_cache_build(&c, v, tile, &bo));
             REQUIRE_OK(vrc_image_create(&ti, rect[2], rect[3]));
             REQUIRE_OK(vrc_image_create(&di, rect[2], rect[3]));
             CHECK_OK(vrc_composite(ti, c, tf, NULL));
-            CHECK_OK(vrc_render_direct(di, v, tile, tf, NULL, NULL));
+            CHECK_OK(vrc_render_direct(di, v, tile, tf, &bo, NULL));
             a = vrc_image_data_const(img);
             b = vrc_image_data_const(ti);
             dd = vrc_image_data_const(di);
@@ -213,6 +226,7 @@ static void test_bricks(int oblique, int ortho, uint32_t storage, uint32_t flags
     float worst = 0.0f, early_diff = 0.0f;
     bo.storage = storage;
     bo.flags = flags;
+    set_jitter(&bo);
     co.termination = 2.0; /* never */
     REQUIRE_OK(vrc_cache_build(&wc, v, cam, &bo));
     for (i = 0; i < NB; i++) {
@@ -437,6 +451,11 @@ int main(void)
     test_bricks(0, 1, VRC_STORAGE_REFLECTION_CUBE, 0);
     test_bricks(1, 0, VRC_STORAGE_PRESHADE, 0);
     test_bricks(1, 1, VRC_STORAGE_PRESHADE, VRC_BUILD_LAZY_SHADING); /* shaded on first read, from the brick */
+    jitter_seed = 12345; /* jittered sampling: each ray's start moves by its whole-view pixel's fraction */
+    test_tiles(0, 0);
+    test_bricks(0, 0, VRC_STORAGE_PRESHADE, 0);
+    test_bricks(1, 1, VRC_STORAGE_PRESHADE, VRC_BUILD_LAZY_SHADING);
+    jitter_seed = 0;
     test_errors();
     return check_report("test_distributed");
 }

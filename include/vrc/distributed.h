@@ -91,7 +91,7 @@ VRC_API vrc_result vrc_volume_set_region(vrc_volume *volume, const vrc_volume_re
 /** Per pixel of `camera` (rows of `stride` doubles; 0 = width), the world
  *  distance from the ray's origin of its first sample in the brick
  *  (t0 + k0 * dt, with the sampling of `opts` as vrc_cache_build uses
- *  them; depth in is ignored), or +inf where no sample of the ray is in
+ *  them, jitter included; depth in is ignored), or +inf where no sample of the ray is in
  *  it. A volume without a region is one brick: its first sample. Along a
  *  ray the bricks' samples are disjoint runs, so sorting by this distance
  *  orders them exactly. Errors: VRC_EINVAL, VRC_EVERSION. Threading: any
