@@ -110,6 +110,9 @@ VRC_API vrc_result vrc_brick_entry(double *entry, int32_t stride, const vrc_volu
  *  volume's composite without early termination up to float
  *  re-association: bricks' sums are formed apart and then joined
  *  (README, "Scaling past one machine", states the bound measured).
+ *  Pre-integrated classification pairs each sample with the one before,
+ *  which at a brick's entry lies in the brick before: bricks' partials do
+ *  not give the pre-integrated whole there (tiles do, bit for bit).
  *  Errors: VRC_EINVAL (NULL, n 0 or above 65536), VRC_EMISMATCH (a size
  *  differs), VRC_ENOMEM. Threading: any thread. */
 VRC_API vrc_result vrc_partials_merge(vrc_image *out, const vrc_image *const *partials,
