@@ -54,18 +54,25 @@ static VRC__ALWAYS_INLINE void vrc__seg_start(vrc__seg *s, const vrc_cache *c, s
     s->cache = c;
     s->next = vrc__offset(&c->ray_segment, ray);
     s->seg_end = vrc__offset(&c->ray_segment, ray + 1);
+    s->next_first = s->ray_end = 0;
+    s->field[0] = s->field[1] = NULL;
+    s->field_stride[0] = s->field_stride[1] = 0;
+    s->plain_record_bytes = 0;
+    s->p = NULL;
+    s->record_bytes = 0;
+    s->storage = c->storage;
+    /* most rays of a sparse view are empty: vrc__seg_next ends them at
+     * once, reading nothing more */
+    if (s->next == s->seg_end) return;
     s->next_first = vrc__offset(&c->ray_sample, ray);
     s->ray_end = vrc__offset(&c->ray_sample, ray + 1);
     /* Records in cache->shade (PLAIN, or PACKED with lazy shading), unless
      * still being shaded lazily: those come through lazy_shading.c. Both
      * shaded stores have 2-byte records. */
     s->plain_record_bytes = c->shade && !c->segment_state ? 2 : 0;
-    s->field[0] = s->field[1] = NULL;
-    s->field_stride[0] = s->field_stride[1] = 0;
     if (packed) {
         s->p = c->packed + vrc__offset(&c->ray_byte, ray);
         s->record_bytes = c->stream_record_bytes; /* vrc__packed_record_bytes */
-        s->storage = c->storage;
     }
 }
 
@@ -86,19 +93,38 @@ static VRC__ALWAYS_INLINE uint32_t vrc__packed_bits_bytes(uint32_t n, uint32_t k
     return (n * k + 7) >> 3;
 }
 
+/* The 8 fields of k (0..8) bits at bits j*k of w, one a byte (byte j), in
+ * three halving steps rather than a shift a field. */
+static VRC__ALWAYS_INLINE uint64_t vrc__spread8(uint64_t w, uint32_t k)
+{
+    const uint64_t m4 = ((uint64_t)1 << (4 * k)) - 1;
+    const uint64_t m2 = (((uint64_t)1 << (2 * k)) - 1) * 0x0000000100000001ull;
+    const uint64_t m1 = (((uint64_t)1 << k) - 1) * 0x0001000100010001ull;
+    w = (w & m4) | ((w >> (4 * k)) & m4) << 32;
+    w = (w & m2) | ((w >> (2 * k)) & m2) << 16;
+    return (w & m1) | ((w >> k) & m1) << 8;
+}
+
+static VRC__ALWAYS_INLINE void vrc__store_le64(uint8_t *out, uint64_t w)
+{
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+    w = __builtin_bswap64(w);
+#endif
+    memcpy(out, &w, 8);
+}
+
 /* 16 values of k (0..8) bits at q, plus base, into out[0..16) (those
  * past the field's n are unspecified): values 0..7 lie in the first 8
  * bytes, 8..15 in the 8 from byte k. No branch on k: k 0 gives the base,
- * 8 the raw bytes. Reads at most 16 bytes from q (VRC__PACKED_PAD). */
+ * 8 the raw bytes. The base is added to all 8 bytes at once: a valid
+ * stream's values never pass 255 (a damaged one's may carry into the
+ * next byte, which the loader's checks then see). Reads at most 16 bytes
+ * from q (VRC__PACKED_PAD). */
 static VRC__ALWAYS_INLINE void vrc__unpack8(uint8_t *out, const uint8_t *q, uint32_t k, uint32_t base)
 {
-    const uint64_t mask = ((uint64_t)1 << k) - 1;
-    const uint64_t w0 = vrc__load_le64(q), w1 = vrc__load_le64(q + k);
-    uint32_t j;
-    for (j = 0; j < 8; j++) {
-        out[j] = (uint8_t)(base + (uint32_t)((w0 >> (j * k)) & mask));
-        out[8 + j] = (uint8_t)(base + (uint32_t)((w1 >> (j * k)) & mask));
-    }
+    const uint64_t b = (uint64_t)base * 0x0101010101010101ull;
+    vrc__store_le64(out, vrc__spread8(vrc__load_le64(q), k) + b);
+    vrc__store_le64(out + 8, vrc__spread8(vrc__load_le64(q + k), k) + b);
 }
 
 /* n (<= 16) values of k (1..16) bits at q, plus base, into out[0..16):
