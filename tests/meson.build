@@ -92,7 +92,8 @@ volume_dump = executable('volume_dump', 'tools/volume_dump.c', dependencies : [v
 # cache files and EXR output (cache_file.h, exr.h; "files")
 test('test_cache_file', executable('test_cache_file', 'test_cache_file.c',
        dependencies : [vrc_dep, m_dep], include_directories : inc),
-     args : [meson.current_source_dir() / 'data' / 'cache-v1.vrcc', meson.current_source_dir() / 'data' / 'cache-v2-12bit.vrcc'],
+     args : [meson.current_source_dir() / 'data' / 'cache-v1.vrcc', meson.current_source_dir() / 'data' / 'cache-v2-12bit.vrcc',
+            meson.current_source_dir() / 'data' / 'cache-v3-16bit.vrcc'],
      suite : 'unit', env : test_env, timeout : 180)
 test_exr_exe = executable('test_exr', 'test_exr.c', dependencies : [vrc_dep, m_dep],
   include_directories : inc, c_args : exr_dep.found() ? ['-DVRC_TEST_HAVE_EXR=1'] : [])
@@ -193,3 +194,7 @@ if add_languages('cpp', required : false, native : false)
          include_directories : inc_root, dependencies : vrc_dep),
        suite : 'headers')
 endif
+# format: the PACKED forms at their edges and the narrow per-ray offsets (cache format 3)
+test('test_packed_forms', executable('test_packed_forms', 'test_packed_forms.c', dependencies : [vrc_dep, m_dep],
+                                     include_directories : inc),
+     suite : 'unit', env : test_env, timeout : 300)

@@ -242,6 +242,7 @@ static int same_rays(const vrc_cache *a, const vrc_cache *b)
 
 static const char *format1_path; /* tests/data/cache-v1.vrcc (argv[1]) */
 static const char *format2_path; /* tests/data/cache-v2-12bit.vrcc (argv[2]) */
+static const char *format3_path; /* tests/data/cache-v3-16bit.vrcc (argv[3]) */
 
 static void test_options(void)
 {
@@ -510,6 +511,16 @@ static void test_format2_file(const fixture *f)
 {
     static const double u16_window[2] = { 0.0, 65535.0 };
     check_older_format(f, format2_path, 2, VRC_VOXEL_U16, 12, u16_window);
+}
+
+/* tests/data/cache-v3-16bit.vrcc was saved by the first format 3 code
+ * (recipe in tests/data/make_cache_v3.c: a 16-bit PACKED cache of a u16
+ * phantom, its offsets narrow and its stream bit-packed), so a later
+ * change of the codec or the offsets that old files cannot follow fails. */
+static void test_format3_file(const fixture *f)
+{
+    static const double u16_window[2] = { 0.0, 65535.0 };
+    check_older_format(f, format3_path, 3, VRC_VOXEL_U16, 16, u16_window);
 }
 
 /* vrc_cache_stats version 1 callers (the struct without the window) get
@@ -890,12 +901,14 @@ int main(int argc, char **argv)
         fprintf(stderr, "cannot create a temporary folder: %s\n", strerror(errno));
         return 1;
     }
-    if (argc < 3) {
-        fprintf(stderr, "usage: test_cache_file tests/data/cache-v1.vrcc tests/data/cache-v2-12bit.vrcc\n");
+    if (argc < 4) {
+        fprintf(stderr, "usage: test_cache_file tests/data/cache-v1.vrcc tests/data/cache-v2-12bit.vrcc "
+                "tests/data/cache-v3-16bit.vrcc\n");
         return 1;
     }
     format1_path = argv[1];
     format2_path = argv[2];
+    format3_path = argv[3];
     fixture_init(&f);
     test_options();
     test_round_trip(&f);
@@ -939,6 +952,7 @@ int main(int argc, char **argv)
     }
     test_format1_file(&f);
     test_format2_file(&f);
+    test_format3_file(&f);
     test_stats_versions(cache);
     unlink(path);
     vrc_cache_free(cache);
