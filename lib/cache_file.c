@@ -1001,17 +1001,26 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
         if (!host_is_little_endian()) swap_elements(data, (size_t)info[id].size, el);
     }
     CHECK(take_offsets(c, data_of, info, legacy, mapping != NULL, n));
+    CHECK(check_contents(c, n));
     if (legacy && c->encoding == VRC_ENCODING_PACKED) {
         /* decoded into PLAIN arrays, checked, then packed anew below */
         uint64_t n_seg = info[wide ? SEC_SEGMENTS16 : SEC_SEGMENTS].size / (wide ? 6 : 3);
-        if (n_seg * (wide ? 6 : 3) != info[wide ? SEC_SEGMENTS16 : SEC_SEGMENTS].size)
-            BAD("vrc_cache_load: '%s': the segments section is not whole segments", n);
+        uint64_t plain = c->n_samples * ((wide ? 2 : 1) + vrc__packed_record_bytes(c));
+        if (n_seg * (wide ? 6 : 3) != info[wide ? SEC_SEGMENTS16 : SEC_SEGMENTS].size ||
+            c->n_samples > n_seg * VRC__SEGMENT)
+            BAD("vrc_cache_load: '%s': the segments section does not hold the %llu samples' segments", n,
+                (unsigned long long)c->n_samples);
+        /* the samples are at most 16 a segment of a section inside the file: a bounded allocation */
+        if (total + plain > p->max_bytes) {
+            rc = vrc__error(VRC_ELIMIT, "vrc_cache_load: '%s' needs %llu bytes to convert, more than max_bytes %llu",
+                            n, (unsigned long long)(total + plain), (unsigned long long)p->max_bytes);
+            goto fail;
+        }
         rc = vrc__packed_legacy_decode(c, (const uint64_t *)(const void *)data_of[SEC_RAY_BYTE],
                                        data_of[wide ? SEC_SEGMENTS16 : SEC_SEGMENTS], n_seg, data_of[SEC_STREAM],
                                        c->packed_bytes);
         if (rc != VRC_OK) BAD("vrc_cache_load: '%s': %s", n, vrc_error_message());
     }
-    CHECK(check_contents(c, n));
     CHECK(vrc__cache_index_segments(c)); /* ray_segment; PLAIN: the empty-space index */
     if (legacy && c->encoding == VRC_ENCODING_PACKED) {
         CHECK(vrc__packed_encode(c));

@@ -49,6 +49,8 @@ vrc_result vrc__packed_legacy_decode(vrc_cache *c, const uint64_t *ray_byte64, c
     const int wide = vrc__wide_density(c->density_bits);
     const uint32_t bps = vrc__packed_record_bytes(c), max_q = (1u << c->density_bits) - 1;
     const uint32_t dw = wide ? 16 : 8;
+    const uint32_t texels = c->storage == VRC_STORAGE_REFLECTION_CUBE ? (uint32_t)vrc__cube_texels(c->cube_resolution)
+                                                                      : 0;
     const uint8_t *seg8 = (const uint8_t *)segments;
     const uint16_t *seg16 = (const uint16_t *)segments;
     size_t rays = (size_t)c->width * (size_t)c->height, r;
@@ -98,6 +100,8 @@ vrc_result vrc__packed_legacy_decode(vrc_cache *c, const uint64_t *ray_byte64, c
                 q += old_field(q, (forms >> (2 + 2 * f)) & 3, w, n, 1, 0, v);
                 for (j = 0; j < n; j++) {
                     uint8_t *rec = c->shade + (size_t)(i + j) * bps + offset;
+                    if (texels && v[j] >= texels)
+                        BAD("packed stream: ray %zu: cube index %u of %u texels", r, (unsigned)v[j], (unsigned)texels);
                     rec[0] = (uint8_t)v[j];
                     if (w == 16) rec[1] = (uint8_t)(v[j] >> 8);
                 }
