@@ -668,7 +668,7 @@ static void test_inconsistent(const uint8_t *bytes, size_t size)
     uint8_t *b = (uint8_t *)malloc(size);
     vrc_cache *c = NULL;
     int k;
-    for (k = 0; k < 15; k++) {
+    for (k = 0; k < 17; k++) {
         uint8_t *e;
         uint32_t sec = 0;
         double dv;
@@ -683,11 +683,27 @@ static void test_inconsistent(const uint8_t *bytes, size_t size)
         case 4: put32(b + 68, 255); break;                            /* air level */
         case 5: put64(b + 80, 0x7ff8000000000000ull); break;       /* dt NaN */
         case 6: put64(b + 96, get64(b + 96) + 1); break;              /* n_samples */
-        case 7: /* ray_sample[1] jumps past the end */
-            e = section_entry(b, 1);
-            put64(b + get64(e + 8) + 8, 1u << 30);
-            sec = 1;
+        case 7:  /* ray_sample(1) jumps past the end */
+        case 15: /* block 1 of ray_sample does not start at its base */
+        case 16: /* ray_run's section one rel entry short (its bytes zero padding now) */
+        {
+            /* format 3: a u64 base per 32 rays, then a 16 or 32-bit rel entry a ray */
+            uint64_t rays = (uint64_t)get32(b + 40) * get32(b + 44), head = 8 * ((rays >> 5) + 1), at, width;
+            e = section_entry(b, k == 16 ? 2 : 1);
+            at = get64(e + 8);
+            width = (get64(e + 16) - head) / (rays + 1);
+            CHECK(rays > 32 && (width == 2 || width == 4) && get64(e + 16) == head + width * (rays + 1));
+            if (k == 16) {
+                memset(b + at + get64(e + 16) - width, 0, (size_t)width);
+                put64(e + 16, get64(e + 16) - width);
+            } else if (width == 2) {
+                b[at + head + 2 * (k == 7 ? 1 : 32)] = 0xFF;
+            } else {
+                b[at + head + 4 * (k == 7 ? 1 : 32) + 3] = 0x7F;
+            }
+            sec = k == 16 ? 2 : 1;
             break;
+        }
         case 8: /* first run one sample longer */
             e = section_entry(b, 3);
             put32(b + get64(e + 8) + 4, get32(b + get64(e + 8) + 4) + 1);
@@ -730,6 +746,7 @@ static void test_inconsistent(const uint8_t *bytes, size_t size)
         fix_header_crc(b);
         c = NULL;
         CHECK_RC(vrc_cache_load_memory(&c, b, k == 11 ? size - 1 : size, NULL), want);
+        if (k >= 15) CHECK(strstr(vrc_error_message(), k == 15 ? "do not start at its base" : "fitting neither") != NULL);
         CHECK(c == NULL);
     }
     free(b);
