@@ -194,6 +194,18 @@ if add_languages('cpp', required : false, native : false)
          include_directories : inc_root, dependencies : vrc_dep),
        suite : 'headers')
 endif
+# issue 11 (preint): pre-integrated classification and jittered sampling
+test('test_preint', executable('test_preint', 'test_preint.c', dependencies : [vrc_dep, m_dep], include_directories : inc),
+     suite : 'unit', env : test_env, timeout : 300)
+# the rings of a hard sphere at one sample per voxel: plain, jitter, pre-integrated, both
+# (build/tests/bench_rings --png doc/rings.png prints the four figures); the test asserts >= 4x
+bench_rings = executable('bench_rings', 'bench/rings.c', dependencies : [vrc_dep, m_dep], include_directories : inc)
+test('rings', bench_rings, args : ['--check'], suite : 'unit', env : test_env, timeout : 300)
+# Marschner-Lobb at step 1, plain against pre-integrated (by hand: build/tests/bench_marschner_lobb)
+executable('bench_marschner_lobb', 'bench/marschner_lobb.c', dependencies : [vrc_dep, m_dep], include_directories : inc)
+# pre-integration's cost on the CT head, against plain (by hand, quiet machine:
+# build/tests/bench_preint_cost ../shared/data 7)
+executable('bench_preint_cost', 'bench/preint_cost.c', dependencies : vrc_dep, include_directories : inc)
 # format: the PACKED forms at their edges and the narrow per-ray offsets (cache format 3)
 test('test_packed_forms', executable('test_packed_forms', 'test_packed_forms.c', dependencies : [vrc_dep, m_dep],
                                      include_directories : inc),

@@ -32,6 +32,12 @@ typedef enum vrc_encoding {
 
 /** Flags of vrc_build_options. */
 #define VRC_BUILD_LAZY_SHADING 0x1u /**< shade samples on first composite */
+/** Jittered sampling (since 0.2): each ray's first sample moves from the
+ *  box entry t0 to t0 + u * dt, u in [0, 1) a fixed hash of the pixel and
+ *  jitter_seed (doc/sampling-contract.md section 3), the same for any
+ *  thread count, tile or rectangle of the same camera. The cache keeps
+ *  only the seed. vrc_render_direct takes the same flag and seed. */
+#define VRC_BUILD_JITTER 0x2u
 
 /** Progress of a long call: fraction in [0, 1]. Return non-zero to cancel;
  *  the call then fails with VRC_ECANCELLED. Called on the thread that made
@@ -86,12 +92,15 @@ typedef struct vrc_build_options {
     uint32_t depth_flags;      /**< VRC_DEPTH_BOTTOM_UP */
     int32_t  depth_stride;     /**< floats from one row to the next; 0 = width */
     uint32_t reserved2;        /**< 0 */
+    /* ---- version 3 (jittered sampling) ---- */
+    uint32_t jitter_seed;      /**< with VRC_BUILD_JITTER: the hash's seed */
+    uint32_t reserved3;        /**< 0 */
 } vrc_build_options;
 
-/** Version 1 is the same struct without the depth fields; the library
- *  accepts both. */
-#define VRC_BUILD_OPTIONS_VERSION 2
-#define VRC_BUILD_OPTIONS_INIT { VRC_BUILD_OPTIONS_VERSION, 0, 0, 0, 0.0, 0.0, 0, 0, 0, 0, 0, NULL, NULL, NULL, NULL, 0, 0, 0, 0 }
+/** Version 1 is the same struct without the depth fields, version 2
+ *  without the jitter seed; the library accepts all three. */
+#define VRC_BUILD_OPTIONS_VERSION 3
+#define VRC_BUILD_OPTIONS_INIT { VRC_BUILD_OPTIONS_VERSION, 0, 0, 0, 0.0, 0.0, 0, 0, 0, 0, 0, NULL, NULL, NULL, NULL, 0, 0, 0, 0, 0, 0 }
 
 /** Fill *opts with defaults. VRC_EVERSION for a newer version.
  *  Threading: any thread. */
@@ -186,6 +195,21 @@ VRC_API vrc_result vrc_cache_read_ray(const vrc_cache *cache, int32_t x, int32_t
  *  Errors: VRC_EINVAL, VRC_EBUFS. Threading: as vrc_composite. */
 VRC_API vrc_result vrc_cache_read_ray16(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index,
                                         uint16_t *density, uint8_t *record, size_t capacity, size_t *count);
+
+/* ---- jittered sampling (VRC_BUILD_JITTER; since 0.2) ---- */
+
+/** The fraction u in [0, 1) of a step by which VRC_BUILD_JITTER moves the
+ *  first sample of pixel (px, py)'s ray (pixel coordinates of the whole
+ *  camera image, whatever tile or rectangle is built), for `seed`:
+ *  splitmix64's finalizer of (px | py << 32) ^ (seed * 0x9E3779B97F4A7C15),
+ *  top 53 bits / 2^53 (doc/sampling-contract.md, section 3). A host can
+ *  place its own samples the same way. Threading: any thread. */
+VRC_API double vrc_jitter_fraction(uint32_t seed, int32_t px, int32_t py);
+
+/** The jitter seed a cache was built (or saved) with; 0 without
+ *  VRC_BUILD_JITTER (vrc_cache_stats.flags tells which). NULL: 0.
+ *  Threading: any thread. */
+VRC_API uint32_t vrc_cache_jitter_seed(const vrc_cache *cache);
 
 VRC_END_DECLS
 
