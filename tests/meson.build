@@ -92,7 +92,8 @@ volume_dump = executable('volume_dump', 'tools/volume_dump.c', dependencies : [v
 # cache files and EXR output (cache_file.h, exr.h; "files")
 test('test_cache_file', executable('test_cache_file', 'test_cache_file.c',
        dependencies : [vrc_dep, m_dep], include_directories : inc),
-     args : [meson.current_source_dir() / 'data' / 'cache-v1.vrcc', meson.current_source_dir() / 'data' / 'cache-v2-12bit.vrcc'],
+     args : [meson.current_source_dir() / 'data' / 'cache-v1.vrcc', meson.current_source_dir() / 'data' / 'cache-v2-12bit.vrcc',
+            meson.current_source_dir() / 'data' / 'cache-v3-16bit.vrcc'],
      suite : 'unit', env : test_env, timeout : 180)
 test_exr_exe = executable('test_exr', 'test_exr.c', dependencies : [vrc_dep, m_dep],
   include_directories : inc, c_args : exr_dep.found() ? ['-DVRC_TEST_HAVE_EXR=1'] : [])
@@ -213,3 +214,15 @@ executable('bench_marschner_lobb', 'bench/marschner_lobb.c', dependencies : [vrc
 # pre-integration's cost on the CT head, against plain (by hand, quiet machine:
 # build/tests/bench_preint_cost ../shared/data 7)
 executable('bench_preint_cost', 'bench/preint_cost.c', dependencies : vrc_dep, include_directories : inc)
+# format: the PACKED forms at their edges and the narrow per-ray offsets (cache format 3)
+test('test_packed_forms', executable('test_packed_forms', 'test_packed_forms.c', dependencies : [vrc_dep, m_dep],
+                                     include_directories : inc),
+     suite : 'unit', env : test_env, timeout : 300)
+# distributed.h (issue 13): tiles, bricks, partial images; again with the
+# gradients computed on the fly (no kept differences)
+test('test_distributed', executable('test_distributed', 'test_distributed.c',
+       dependencies : [vrc_dep, m_dep], include_directories : inc),
+     suite : 'unit', timeout : 300)
+test('test_distributed_no_kept', executable('test_distributed_no_kept', 'test_distributed.c',
+       dependencies : [vrc_dep, m_dep], include_directories : inc),
+     env : ['VRC_GRADIENT_CACHE_MB=0'], suite : 'unit', timeout : 300)

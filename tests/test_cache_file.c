@@ -242,6 +242,7 @@ static int same_rays(const vrc_cache *a, const vrc_cache *b)
 
 static const char *format1_path; /* tests/data/cache-v1.vrcc (argv[1]) */
 static const char *format2_path; /* tests/data/cache-v2-12bit.vrcc (argv[2]) */
+static const char *format3_path; /* tests/data/cache-v3-16bit.vrcc (argv[3]) */
 
 static void test_options(void)
 {
@@ -512,6 +513,16 @@ static void test_format2_file(const fixture *f)
     check_older_format(f, format2_path, 2, VRC_VOXEL_U16, 12, u16_window);
 }
 
+/* tests/data/cache-v3-16bit.vrcc was saved by the first format 3 code
+ * (recipe in tests/data/make_cache_v3.c: a 16-bit PACKED cache of a u16
+ * phantom, its offsets narrow and its stream bit-packed), so a later
+ * change of the codec or the offsets that old files cannot follow fails. */
+static void test_format3_file(const fixture *f)
+{
+    static const double u16_window[2] = { 0.0, 65535.0 };
+    check_older_format(f, format3_path, 3, VRC_VOXEL_U16, 16, u16_window);
+}
+
 /* vrc_cache_stats version 1 callers (the struct without the window) get
  * their fields and nothing written past them; version 2 gets the window. */
 static void test_stats_versions(const vrc_cache *cache)
@@ -657,7 +668,7 @@ static void test_inconsistent(const uint8_t *bytes, size_t size)
     uint8_t *b = (uint8_t *)malloc(size);
     vrc_cache *c = NULL;
     int k;
-    for (k = 0; k < 15; k++) {
+    for (k = 0; k < 17; k++) {
         uint8_t *e;
         uint32_t sec = 0;
         double dv;
@@ -672,11 +683,27 @@ static void test_inconsistent(const uint8_t *bytes, size_t size)
         case 4: put32(b + 68, 255); break;                            /* air level */
         case 5: put64(b + 80, 0x7ff8000000000000ull); break;       /* dt NaN */
         case 6: put64(b + 96, get64(b + 96) + 1); break;              /* n_samples */
-        case 7: /* ray_sample[1] jumps past the end */
-            e = section_entry(b, 1);
-            put64(b + get64(e + 8) + 8, 1u << 30);
-            sec = 1;
+        case 7:  /* ray_sample(1) jumps past the end */
+        case 15: /* block 1 of ray_sample does not start at its base */
+        case 16: /* ray_run's section one rel entry short (its bytes zero padding now) */
+        {
+            /* format 3: a u64 base per 32 rays, then a 16 or 32-bit rel entry a ray */
+            uint64_t rays = (uint64_t)get32(b + 40) * get32(b + 44), head = 8 * ((rays >> 5) + 1), at, width;
+            e = section_entry(b, k == 16 ? 2 : 1);
+            at = get64(e + 8);
+            width = (get64(e + 16) - head) / (rays + 1);
+            CHECK(rays > 32 && (width == 2 || width == 4) && get64(e + 16) == head + width * (rays + 1));
+            if (k == 16) {
+                memset(b + at + get64(e + 16) - width, 0, (size_t)width);
+                put64(e + 16, get64(e + 16) - width);
+            } else if (width == 2) {
+                b[at + head + 2 * (k == 7 ? 1 : 32)] = 0xFF;
+            } else {
+                b[at + head + 4 * (k == 7 ? 1 : 32) + 3] = 0x7F;
+            }
+            sec = k == 16 ? 2 : 1;
             break;
+        }
         case 8: /* first run one sample longer */
             e = section_entry(b, 3);
             put32(b + get64(e + 8) + 4, get32(b + get64(e + 8) + 4) + 1);
@@ -719,6 +746,7 @@ static void test_inconsistent(const uint8_t *bytes, size_t size)
         fix_header_crc(b);
         c = NULL;
         CHECK_RC(vrc_cache_load_memory(&c, b, k == 11 ? size - 1 : size, NULL), want);
+        if (k >= 15) CHECK(strstr(vrc_error_message(), k == 15 ? "do not start at its base" : "fitting neither") != NULL);
         CHECK(c == NULL);
     }
     free(b);
@@ -890,12 +918,14 @@ int main(int argc, char **argv)
         fprintf(stderr, "cannot create a temporary folder: %s\n", strerror(errno));
         return 1;
     }
-    if (argc < 3) {
-        fprintf(stderr, "usage: test_cache_file tests/data/cache-v1.vrcc tests/data/cache-v2-12bit.vrcc\n");
+    if (argc < 4) {
+        fprintf(stderr, "usage: test_cache_file tests/data/cache-v1.vrcc tests/data/cache-v2-12bit.vrcc "
+                "tests/data/cache-v3-16bit.vrcc\n");
         return 1;
     }
     format1_path = argv[1];
     format2_path = argv[2];
+    format3_path = argv[3];
     fixture_init(&f);
     test_options();
     test_round_trip(&f);
@@ -939,6 +969,7 @@ int main(int argc, char **argv)
     }
     test_format1_file(&f);
     test_format2_file(&f);
+    test_format3_file(&f);
     test_stats_versions(cache);
     unlink(path);
     vrc_cache_free(cache);

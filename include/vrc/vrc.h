@@ -22,6 +22,7 @@
 #include "volume_file.h"
 #include "tf_file.h"
 #include "host.h"
+#include "distributed.h"
 #include "gradient.h"
 
 #endif /* VRC_VRC_H */

@@ -485,6 +485,27 @@ vrc_result vrc_composite_to_buffer(const vrc_host_buffer *buffer, const vrc_cach
                                    const vrc_composite_options *opts);
 """
 
+# vrc/distributed.h (since 0.2): tiles, bricks, partial images
+DISTRIBUTED = """
+vrc_result vrc_camera_crop(vrc_camera **out, const vrc_camera *camera, const int32_t rect[4]);
+int vrc_camera_crop_rect(const vrc_camera *camera, int32_t rect[4], int32_t full[2]);
+typedef struct vrc_volume_region {
+    uint32_t version;
+    uint32_t flags;
+    int32_t  whole_dims[3];
+    int32_t  offset[3];
+    int32_t  box_lo[3];
+    int32_t  box_hi[3];
+} vrc_volume_region;
+#define VRC_VOLUME_REGION_VERSION 1
+vrc_result vrc_volume_region_init(vrc_volume_region *region, uint32_t version);
+vrc_result vrc_volume_set_region(vrc_volume *volume, const vrc_volume_region *region);
+vrc_result vrc_brick_entry(double *entry, int32_t stride, const vrc_volume *brick,
+                           const vrc_camera *camera, const vrc_build_options *opts);
+vrc_result vrc_partials_merge(vrc_image *out, const vrc_image *const *partials,
+                              const double *const *entries, size_t n, const float background[4]);
+"""
+
 # vrc/gradient.h (issue 11): gradient magnitude, gradient opacity, 2D TFs
 GRADIENT = r"""
 #define VRC_BUILD_GRADIENT_MAGNITUDE 16
@@ -520,7 +541,7 @@ vrc_result vrc_render_direct_tf2d(vrc_image *image, const vrc_volume *volume, co
                                   const vrc_composite_options *opts);
 """
 
-OPTIONAL = [HOST, PROGRESSIVE, CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR,
+OPTIONAL = [DISTRIBUTED, HOST, PROGRESSIVE, CACHE_EXTRA, COMPOSITE_EXTRA, PHANTOM, VOLUME_FILE, TF_FILE, CACHE_FILE, EXR,
             ORIENTATION, PNG_ENCODE, GRADIENT]
 
 # Structs whose layout tests/test_abi.py checks against the real headers,
@@ -542,6 +563,7 @@ STRUCTS = {
     "vrc_camera_matrix_options": "vrc/host.h",
     "vrc_pick": "vrc/host.h",
     "vrc_host_buffer": "vrc/host.h",
+    "vrc_volume_region": "vrc/distributed.h",
     "vrc_tf2d_widget": "vrc/gradient.h",
     "vrc_tf2d_axes": "vrc/gradient.h",
 }
