@@ -5,6 +5,7 @@
 #include "sampling.h"
 #include "segments.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -102,6 +103,20 @@ vrc_result vrc_volume_gradient_max(const vrc_volume *volume, double *gmax)
     VRC__CHECK_ARG(volume != NULL, "volume");
     VRC__CHECK_ARG(gmax != NULL, "gmax");
     *gmax = (double)vrc__volume_gradient_max(volume, vrc__resolve_threads(0));
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+vrc_result vrc_volume_set_gradient_max(vrc_volume *volume, double gmax)
+{
+    VRC__CHECK_ARG(volume != NULL, "volume");
+    if (!(gmax >= 0.0) || !isfinite(gmax) || gmax > (double)FLT_MAX)
+        return vrc__error(VRC_EINVAL, "vrc_volume_set_gradient_max: gmax must be finite and >= 0, not %g", gmax);
+    pthread_mutex_lock(&volume->derived_lock);
+    volume->gradient_max = (float)gmax;
+    volume->gradient_max_set = 1;
+    __atomic_store_n(&volume->gradient_max_done, 1, __ATOMIC_RELEASE);
+    pthread_mutex_unlock(&volume->derived_lock);
     vrc__clear_error();
     return VRC_OK;
 }

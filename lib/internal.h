@@ -119,6 +119,7 @@ struct vrc_volume {
      * made on first need under derived_lock (gradient_max_done: atomic) */
     float gradient_max;
     int gradient_max_done;
+    int gradient_max_set;  /* set by the host (vrc_volume_set_gradient_max), not derived */
     /* distributed.h: a region of a larger volume (vrc_volume_set_region,
      * brick.c). geo_dims are the dims of the box the geometry and the rays
      * use: the whole's with a region, else dims. Voxel (0, 0, 0) is the

@@ -441,6 +441,60 @@ static void test_errors(void)
     vrc_volume_free(v);
 }
 
+/* Gradient magnitudes of a brick: refused until the host sets the whole
+ * volume's scale, then the brick's codes are the whole's, sample by sample. */
+static void test_brick_gradient_magnitude(void)
+{
+    const int32_t lo[3] = { 9, 0, 5 }, hi[3] = { NX - 1, 17, NZ - 1 };
+    vrc_volume *v = whole_volume(1), *b;
+    vrc_camera *cam = make_camera(v, 0);
+    vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+    vrc_cache *wc, *bc;
+    uint32_t *wi = (uint32_t *)malloc(MAXS * 4), *bi = (uint32_t *)malloc(MAXS * 4);
+    uint8_t *wg = (uint8_t *)malloc(MAXS), *bg = (uint8_t *)malloc(MAXS);
+    double whole_max = 0.0, cache_max = 0.0;
+    size_t compared = 0, differing = 0;
+    int x, y;
+    vrc_result rc;
+    bo.flags = VRC_BUILD_GRADIENT_MAGNITUDE;
+    REQUIRE_OK(vrc_cache_build(&wc, v, cam, &bo));
+    CHECK_OK(vrc_volume_gradient_max(v, &whole_max));
+    b = brick_volume(lo, hi, 1, &rc);
+    CHECK_OK(rc);
+    CHECK_RC(vrc_cache_build(&bc, b, cam, &bo), VRC_EUNSUPPORTED);
+    CHECK(strstr(vrc_error_message(), "vrc_volume_set_gradient_max") != NULL);
+    CHECK_RC(vrc_volume_set_gradient_max(b, -1.0), VRC_EINVAL);
+    CHECK_RC(vrc_volume_set_gradient_max(b, HUGE_VAL), VRC_EINVAL);
+    CHECK_RC(vrc_volume_set_gradient_max(NULL, 1.0), VRC_EINVAL);
+    CHECK_OK(vrc_volume_set_gradient_max(b, whole_max));
+    REQUIRE_OK(vrc_cache_build(&bc, b, cam, &bo));
+    CHECK_OK(vrc_cache_gradient_max(bc, &cache_max));
+    CHECK(cache_max == (double)(float)whole_max);
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++) {
+            size_t nw = 0, nb = 0, i = 0, j;
+            CHECK_OK(vrc_cache_read_ray_gm(wc, x, y, wi, NULL, NULL, wg, MAXS, &nw));
+            CHECK_OK(vrc_cache_read_ray_gm(bc, x, y, bi, NULL, NULL, bg, MAXS, &nb));
+            for (j = 0; j < nb; j++) { /* the brick's samples are some of the whole's, in order */
+                while (i < nw && wi[i] != bi[j]) i++;
+                if (i == nw) { differing++; break; }
+                compared++;
+                if (wg[i] != bg[j]) differing++;
+            }
+        }
+    CHECK(compared > 1000);
+    CHECK(differing == 0);
+    vrc_cache_free(bc);
+    vrc_cache_free(wc);
+    vrc_volume_free(b);
+    vrc_camera_free(cam);
+    vrc_volume_free(v);
+    free(wi);
+    free(bi);
+    free(wg);
+    free(bg);
+}
+
 int main(void)
 {
     make_voxels();
@@ -456,6 +510,7 @@ int main(void)
     test_bricks(0, 0, VRC_STORAGE_PRESHADE, 0);
     test_bricks(1, 1, VRC_STORAGE_PRESHADE, VRC_BUILD_LAZY_SHADING);
     jitter_seed = 0;
+    test_brick_gradient_magnitude();
     test_errors();
     return check_report("test_distributed");
 }

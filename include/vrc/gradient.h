@@ -46,6 +46,16 @@ VRC_BEGIN_DECLS
  *  Errors: VRC_EINVAL (NULL). Threading: any thread. Since 0.2. */
 VRC_API vrc_result vrc_volume_gradient_max(const vrc_volume *volume, double *gmax);
 
+/** Set the gmax builds of `volume` quantize with, in place of its own.
+ *  A brick (vrc_volume_set_region) needs it: its own maximum, taken over
+ *  its voxels alone, differs from the whole volume's, so a brick built
+ *  with VRC_BUILD_GRADIENT_MAGNITUDE is refused (VRC_EUNSUPPORTED) until
+ *  the host sets the whole's vrc_volume_gradient_max here; its codes then
+ *  equal the whole's. gmax must be finite and >= 0.
+ *  Errors: VRC_EINVAL (NULL, gmax < 0 or not finite).
+ *  Threading: not while a build or render of the volume runs. Since 0.2. */
+VRC_API vrc_result vrc_volume_set_gradient_max(vrc_volume *volume, double gmax);
+
 /** The gmax of a cache built (or loaded) with gradient magnitudes.
  *  Errors: VRC_EINVAL (NULL), VRC_EMISMATCH (the cache has none).
  *  Threading: any thread. Since 0.2. */
