@@ -3,7 +3,9 @@
  * control point of the TF table, 10 levels wide in the middle of the
  * visible ramp, whose opacity moves each frame (the TF changes over those
  * levels only), as when a user drags it between close neighbours; it is
- * measured at a few places along the ramp. */
+ * measured at a few places along the ramp. Each is timed frame by frame
+ * beside the full operation it saves (paired), so the ratios hold on a
+ * shared machine. */
 #include "bench_progressive.h"
 
 #include <stdlib.h>
@@ -37,20 +39,44 @@ static int same_image(const vrc_image *a, const vrc_image *b)
                   (size_t)vrc_image_width(a) * (size_t)vrc_image_height(a) * 4 * sizeof(float)) == 0;
 }
 
-/* The edit frames through a state: median update ms and rays changed;
- * *identical: the last image equals a full composite. */
+/* What an operation costs against the full one, timed in pairs: each
+ * frame does the operation and then the full one, so a load that comes
+ * and goes on a shared machine weighs on both alike. */
+typedef struct paired {
+    double ms, full_ms; /* medians */
+    double ratio;       /* median of the frames' full / operation */
+} paired;
+
+static vrc_result paired_make(paired *p, double *op, double *full, int frames)
+{
+    double *r = (double *)calloc((size_t)frames, sizeof(double));
+    int f;
+    if (!r) return VRC_ENOMEM;
+    for (f = 0; f < frames; f++) r[f] = op[f] > 0 ? full[f] / op[f] : 0;
+    p->ratio = bench_median(r, frames);
+    p->ms = bench_median(op, frames);
+    p->full_ms = bench_median(full, frames);
+    free(r);
+    return VRC_OK;
+}
+
+/* The edit frames through a state, each followed by a full composite of
+ * the same TF: times, rays changed; *identical: every frame's image equals
+ * the full composite's. */
 static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at, int frames, int32_t threads,
-                             double *ms, double *rays, int *identical)
+                             paired *out, double *rays, int *identical)
 {
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_composite_state *st = NULL;
     vrc_image *img = NULL, *full = NULL;
     vrc_tf *e = NULL;
     double *t = (double *)calloc((size_t)frames, sizeof(double)), *n = (double *)calloc((size_t)frames, sizeof(double));
+    double *tf_full = (double *)calloc((size_t)frames, sizeof(double));
     const size_t entries = vrc_tf_entries(tf);
-    vrc_result r = t && n ? VRC_OK : VRC_ENOMEM;
+    vrc_result r = t && n && tf_full ? VRC_OK : VRC_ENOMEM;
     int f;
     co.threads = threads;
+    *identical = 1;
     if (r == VRC_OK) r = vrc_image_create(&img, vrc_cache_width(cache), vrc_cache_height(cache));
     if (r == VRC_OK) r = vrc_image_create(&full, vrc_cache_width(cache), vrc_cache_height(cache));
     if (r == VRC_OK) r = vrc_composite_state_create(&st, cache, &co);
@@ -65,35 +91,39 @@ static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at
         r = vrc_composite_state_update(st, img, e, &changed);
         t[f] = cli_now_ms() - t0;
         n[f] = (double)changed;
+        t0 = cli_now_ms();
+        if (r == VRC_OK) r = vrc_composite(full, cache, e, &co);
+        tf_full[f] = cli_now_ms() - t0;
+        if (r == VRC_OK && !same_image(img, full)) *identical = 0;
     }
-    if (r == VRC_OK) r = vrc_composite(full, cache, e, &co);
-    if (r == VRC_OK) {
-        *ms = bench_median(t, frames);
-        *rays = bench_median(n, frames);
-        *identical = same_image(img, full);
-    }
+    if (r == VRC_OK) r = paired_make(out, t, tf_full, frames);
+    if (r == VRC_OK) *rays = bench_median(n, frames);
     vrc_tf_free(e);
     vrc_composite_state_free(st);
     vrc_image_free(img);
     vrc_image_free(full);
     free(t);
     free(n);
+    free(tf_full);
     return r;
 }
 
-/* Median ms of the coarse pass and of its refinement; *identical: refined == full. */
-static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, int frames, int32_t threads, double *coarse_ms,
-                              double *refine_ms, int *identical)
+/* The coarse pass, its refinement and a full composite, frame by frame;
+ * *identical: every refined image equals the full composite. */
+static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, int frames, int32_t threads, paired *coarse,
+                              paired *refine, int *identical)
 {
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_image *img = NULL, *full = NULL;
     double *a = (double *)calloc((size_t)frames, sizeof(double)), *b = (double *)calloc((size_t)frames, sizeof(double));
-    vrc_result r = a && b ? VRC_OK : VRC_ENOMEM;
+    double *c = (double *)calloc((size_t)frames, sizeof(double));
+    vrc_result r = a && b && c ? VRC_OK : VRC_ENOMEM;
     int f;
     co.threads = threads;
+    *identical = 1;
     if (r == VRC_OK) r = vrc_image_create(&img, vrc_cache_width(cache), vrc_cache_height(cache));
     if (r == VRC_OK) r = vrc_image_create(&full, vrc_cache_width(cache), vrc_cache_height(cache));
-    if (r == VRC_OK) r = vrc_composite(full, cache, tf, &co);
+    if (r == VRC_OK) r = vrc_composite(full, cache, tf, &co); /* warm up */
     for (f = 0; f < frames && r == VRC_OK; f++) {
         double t0 = cli_now_ms();
         r = vrc_composite_coarse(img, cache, tf, COARSE_K, &co);
@@ -101,41 +131,55 @@ static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, int fram
         t0 = cli_now_ms();
         if (r == VRC_OK) r = vrc_composite_refine(img, cache, tf, COARSE_K, &co);
         b[f] = cli_now_ms() - t0;
+        t0 = cli_now_ms();
+        if (r == VRC_OK) r = vrc_composite(full, cache, tf, &co);
+        c[f] = cli_now_ms() - t0;
+        if (r == VRC_OK && !same_image(img, full)) *identical = 0;
     }
-    if (r == VRC_OK) {
-        *coarse_ms = bench_median(a, frames);
-        *refine_ms = bench_median(b, frames);
-        *identical = same_image(img, full);
-    }
+    if (r == VRC_OK) r = paired_make(refine, b, c, frames);
+    if (r == VRC_OK) r = paired_make(coarse, a, c, frames); /* sorts c last */
     vrc_image_free(img);
     vrc_image_free(full);
     free(a);
     free(b);
+    free(c);
     return r;
 }
 
-/* Median ms of a coarse view change: a lazily shaded coarse cache and its
- * composite into the full image. */
+#define VIEW_FRAMES 3
+
+/* A coarse view change (a lazily shaded coarse cache, built, then
+ * composited into the full image) and the eager build of the full cache,
+ * in pairs; *build_share: the coarse build's part of the change. */
 static vrc_result time_coarse_view(const vrc_volume *vol, const vrc_camera *cam, const vrc_build_options *bo,
-                                   const vrc_tf *tf, int32_t threads, double *ms)
+                                   const vrc_tf *tf, int32_t threads, paired *out, double *build_share)
 {
     vrc_build_options lazy = *bo;
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_image *img = NULL;
-    double t[5];
+    double t[VIEW_FRAMES], full[VIEW_FRAMES], share[VIEW_FRAMES];
     int f;
     vrc_result r = vrc_image_create(&img, vrc_camera_width(cam), vrc_camera_height(cam));
     lazy.flags |= VRC_BUILD_LAZY_SHADING;
     co.threads = threads;
-    for (f = 0; f < 5 && r == VRC_OK; f++) {
-        vrc_cache *coarse = NULL;
-        double t0 = cli_now_ms();
+    for (f = 0; f < VIEW_FRAMES && r == VRC_OK; f++) {
+        vrc_cache *coarse = NULL, *eager = NULL;
+        double t0 = cli_now_ms(), t1;
         r = vrc_cache_build_coarse(&coarse, vol, cam, COARSE_K, &lazy);
+        t1 = cli_now_ms();
         if (r == VRC_OK) r = vrc_composite_coarse_view(img, coarse, tf, COARSE_K, &co);
         t[f] = cli_now_ms() - t0;
+        share[f] = t[f] > 0 ? (t1 - t0) / t[f] : 0;
         vrc_cache_free(coarse);
+        t0 = cli_now_ms();
+        if (r == VRC_OK) r = vrc_cache_build(&eager, vol, cam, bo);
+        full[f] = cli_now_ms() - t0;
+        vrc_cache_free(eager);
     }
-    if (r == VRC_OK) *ms = bench_median(t, 5);
+    if (r == VRC_OK) {
+        *build_share = bench_median(share, VIEW_FRAMES);
+        r = paired_make(out, t, full, VIEW_FRAMES);
+    }
     vrc_image_free(img);
     return r;
 }
@@ -148,21 +192,23 @@ static const double edit_at[] = { 0.42, 0.55, 0.8 };
 #define N_EDITS (sizeof edit_at / sizeof edit_at[0])
 
 int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_build_options *bo, const vrc_cache *cache,
-                      const vrc_tf *tf, int frames, int32_t threads, double full_ms, double build_ms, int json)
+                      const vrc_tf *tf, int frames, int32_t threads, int json)
 {
-    double edit_ms[N_EDITS], edit_rays[N_EDITS], coarse_ms = 0, refine_ms = 0, view_ms = 0;
+    paired edit[N_EDITS], coarse, refine, view;
+    double edit_rays[N_EDITS], view_build_share = 0;
+    size_t edit_lo[N_EDITS];
     int edit_same = 1, refine_same = 0, same = 0;
     const double rays = (double)vrc_cache_width(cache) * (double)vrc_cache_height(cache);
     const size_t entries = vrc_tf_entries(tf);
     vrc_result r = VRC_OK;
     size_t i;
     for (i = 0; i < N_EDITS && r == VRC_OK; i++) {
-        r = time_edits(cache, tf, (size_t)(edit_at[i] * (double)(entries - 1)), frames, threads, &edit_ms[i],
-                       &edit_rays[i], &same);
+        edit_lo[i] = (size_t)(edit_at[i] * (double)(entries - 1));
+        r = time_edits(cache, tf, edit_lo[i], frames, threads, &edit[i], &edit_rays[i], &same);
         edit_same &= same;
     }
-    if (r == VRC_OK) r = time_coarse(cache, tf, frames, threads, &coarse_ms, &refine_ms, &refine_same);
-    if (r == VRC_OK) r = time_coarse_view(vol, cam, bo, tf, threads, &view_ms);
+    if (r == VRC_OK) r = time_coarse(cache, tf, frames, threads, &coarse, &refine, &refine_same);
+    if (r == VRC_OK) r = time_coarse_view(vol, cam, bo, tf, threads, &view, &view_build_share);
     if (r != VRC_OK) return cli_fail("bench", "progressive", r);
     if (!edit_same || !refine_same) {
         fprintf(stderr, "vrc bench: a %s differs from a full composite (a bug)\n", edit_same ? "refined image" : "narrow edit");
@@ -171,21 +217,24 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
     if (json) {
         printf(", \"narrow_edit\": [");
         for (i = 0; i < N_EDITS; i++)
-            printf("%s{\"levels\": %d, \"at\": %.2f, \"ms\": %.3f, \"rays_fraction\": %.4f, \"speedup\": %.2f, "
-                   "\"identical\": true}", i ? ", " : "", EDIT_WIDTH, edit_at[i], edit_ms[i], edit_rays[i] / rays,
-                   full_ms / edit_ms[i]);
-        printf("], \"coarse\": {\"k\": %d, \"coarse_ms\": %.3f, \"coarse_fraction\": %.4f, \"refine_ms\": %.3f, "
-               "\"refined_identical\": true, \"view_ms\": %.3f, \"view_fraction_of_build\": %.4f}",
-               COARSE_K, coarse_ms, coarse_ms / full_ms, refine_ms, view_ms, view_ms / build_ms);
+            printf("%s{\"levels\": %d, \"at\": %.2f, \"tf_entries\": [%zu, %zu], \"ms\": %.3f, \"full_ms\": %.3f, "
+                   "\"rays_fraction\": %.4f, \"speedup\": %.2f, \"identical\": true}",
+                   i ? ", " : "", EDIT_WIDTH, edit_at[i], edit_lo[i], edit_lo[i] + EDIT_WIDTH - 1, edit[i].ms,
+                   edit[i].full_ms, edit_rays[i] / rays, edit[i].ratio);
+        printf("], \"coarse\": {\"k\": %d, \"coarse_ms\": %.3f, \"full_ms\": %.3f, \"coarse_fraction\": %.4f, "
+               "\"refine_ms\": %.3f, \"refine_fraction\": %.4f, \"refined_identical\": true, \"view_ms\": %.3f, "
+               "\"view_build_ms\": %.3f, \"view_fraction_of_build\": %.4f, \"view_coarse_build_share\": %.3f}",
+               COARSE_K, coarse.ms, coarse.full_ms, 1.0 / coarse.ratio, refine.ms, 1.0 / refine.ratio, view.ms,
+               view.full_ms, 1.0 / view.ratio, view_build_share);
     } else {
         for (i = 0; i < N_EDITS; i++)
-            printf("  narrow edit at %.2f      %8.2f ms  (%d levels: %.1fx faster than a full composite, %.1f%% of the "
-                   "rays; identical)\n", edit_at[i], edit_ms[i], EDIT_WIDTH, full_ms / edit_ms[i],
-                   100.0 * edit_rays[i] / rays);
-        printf("  coarse pass k=%d        %8.2f ms  (%.3f of a full composite); refine %.2f ms (identical)\n", COARSE_K,
-               coarse_ms, coarse_ms / full_ms, refine_ms);
-        printf("  coarse view k=%d        %8.1f ms  (build + composite, %.3f of the eager build)\n", COARSE_K, view_ms,
-               view_ms / build_ms);
+            printf("  narrow edit at %.2f      %8.2f ms  (TF entries %zu-%zu: %.1fx faster than a full composite timed "
+                   "beside it, %.1f%% of the rays; identical)\n", edit_at[i], edit[i].ms, edit_lo[i],
+                   edit_lo[i] + EDIT_WIDTH - 1, edit[i].ratio, 100.0 * edit_rays[i] / rays);
+        printf("  coarse pass k=%d        %8.2f ms  (%.3f of a full composite timed beside it); refine %.2f ms "
+               "(%.3f; identical)\n", COARSE_K, coarse.ms, 1.0 / coarse.ratio, refine.ms, 1.0 / refine.ratio);
+        printf("  coarse view k=%d        %8.1f ms  (build + composite, %.3f of the eager build timed beside it; the "
+               "build %.0f%% of it)\n", COARSE_K, view.ms, 1.0 / view.ratio, 100.0 * view_build_share);
     }
     return CLI_OK;
 }

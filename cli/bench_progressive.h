@@ -9,9 +9,9 @@ double bench_median(double *v, int n);
 
 /* Narrow TF edits through a composite state, the k = 4 coarse pass and its
  * refinement, and a coarse view change, each against the full operation
- * (full_ms: the composite; build_ms: the eager build), in one run; prints
- * text or JSON members. Returns a CLI_* code. */
+ * (the composite; the eager build) timed beside it frame by frame, in one
+ * run; prints text or JSON members. Returns a CLI_* code. */
 int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_build_options *bo, const vrc_cache *cache,
-                      const vrc_tf *tf, int frames, int32_t threads, double full_ms, double build_ms, int json);
+                      const vrc_tf *tf, int frames, int32_t threads, int json);
 
 #endif

@@ -284,31 +284,34 @@ static int bench_method(const vrc_volume *vol, const vrc_camera *cam, vrc_build_
     side.light_direction[2] = 0.7;
 
     if (json) printf(", \"storage_table\": [");
-    else printf("\n  %-9s %-7s %10s %13s %12s %9s\n", "storage", "runs", "build ms", "composite ms", "bytes/sample",
-                "vs plain");
+    else printf("\n  %-9s %-7s %10s %13s %12s %9s %12s %10s\n", "storage", "runs", "build ms", "composite ms",
+                "bytes/sample", "vs plain", "frame bytes", "bandwidth");
     for (s = 0; s < 3 && r == VRC_OK; s++)
         for (e = VRC_ENCODING_PLAIN; e <= VRC_ENCODING_PACKED && r == VRC_OK; e++) {
             vrc_cache *c = NULL;
             vrc_cache_stats st = VRC_CACHE_STATS_INIT;
-            double t0 = cli_now_ms(), build_ms, ms = 0, gbps;
+            double t0 = cli_now_ms(), build_ms, ms = 0, gbps = 0, frame_bytes = 0, mem = 0;
             bo.storage = storages[s];
             bo.encoding = (uint32_t)e;
             bo.flags = 0;
             r = vrc_cache_build(&c, vol, cam, &bo);
             build_ms = cli_now_ms() - t0;
-            if (r == VRC_OK) r = time_composites(c, tfs, frames, threads, &ms, &gbps, NULL);
+            if (r == VRC_OK) r = time_composites(c, tfs, frames, threads, &ms, &gbps, &frame_bytes);
             if (r == VRC_OK) r = vrc_cache_get_stats(&st, c);
+            if (r == VRC_OK) mem = read_gbps((uint64_t)frame_bytes, threads); /* the yardstick, beside it */
             if (r == VRC_OK) {
                 if (e == VRC_ENCODING_PLAIN) plain_ms[s] = ms;
                 if (json)
                     printf("%s{\"storage\": \"%s\", \"encoding\": \"%s\", \"build_ms\": %.3f, \"composite_ms\": %.3f, "
-                           "\"bytes_per_sample\": %.3f, \"composite_vs_plain\": %.3f}",
+                           "\"bytes_per_sample\": %.3f, \"composite_vs_plain\": %.3f, \"frame_bytes\": %.0f, "
+                           "\"stream_gbps\": %.3f, \"read_gbps\": %.3f, \"bandwidth_fraction\": %.3f}",
                            first ? "" : ", ", storage_name(storages[s]), e == VRC_ENCODING_PLAIN ? "plain" : "packed",
-                           build_ms, ms, st.bytes_per_sample, ms / plain_ms[s]);
+                           build_ms, ms, st.bytes_per_sample, ms / plain_ms[s], frame_bytes, gbps, mem,
+                           mem > 0 ? gbps / mem : 0.0);
                 else
-                    printf("  %-9s %-7s %10.1f %13.2f %12.2f %8.2fx\n", storage_name(storages[s]),
+                    printf("  %-9s %-7s %10.1f %13.2f %12.2f %8.2fx %12.0f %10.3f\n", storage_name(storages[s]),
                            e == VRC_ENCODING_PLAIN ? "plain" : "packed", build_ms, ms, st.bytes_per_sample,
-                           ms / plain_ms[s]);
+                           ms / plain_ms[s], frame_bytes, mem > 0 ? gbps / mem : 0.0);
                 first = 0;
             }
             vrc_cache_free(c);
@@ -560,8 +563,7 @@ int cli_bench(int argc, char **argv)
         printf("  bandwidth fraction    %10.3f\n", mem > 0 ? gbps / mem : 0.0);
     }
     if (rc == CLI_OK)
-        rc = bench_progressive(vol, cam, &bo, cache, tfs[frames / 2], (int)frames, (int32_t)threads, comp_ms, build_ms,
-                               json);
+        rc = bench_progressive(vol, cam, &bo, cache, tfs[frames / 2], (int)frames, (int32_t)threads, json);
     if (rc == CLI_OK) rc = bench_depths(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
     if (rc == CLI_OK && !quick) rc = bench_method(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
     if (json && rc == CLI_OK) printf("}\n");

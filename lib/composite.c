@@ -214,7 +214,10 @@ static vrc_result count_band(void *ctx, size_t task, int worker)
             bytes += per_ray;
             while (vrc__seg_next_any(&sg, job->visible_below)) {
                 uint32_t j;
-                if (packed) bytes += vrc__packed_segment_size(c->segment_range[3 * sg.index + 2], sg.n, c);
+                if (packed) { /* 12 and 16 bits keep the forms in segment_range16 */
+                    const uint32_t forms = wide ? c->segment_range16[3 * sg.index + 2] : c->segment_range[3 * sg.index + 2];
+                    bytes += vrc__packed_segment_size(forms, sg.n, c);
+                }
                 if (lazy && record) bytes += 1;
                 for (j = 0; j < sg.n; j++) {
                     const size_t q = vrc__seg_density(&sg, j, wide);

@@ -7,7 +7,8 @@
  * sample composited (a lazy cache: a state byte per segment visited). The
  * TF's opacity stays below 0.05 so, with termination 1, no ray stops
  * early, and the count is exact. Also: early termination and skipping
- * reduce the count, and a count ignoring skipped records would fail. */
+ * reduce the count, a count ignoring skipped records would fail, and
+ * PACKED caches of 12 and 16 bits are counted. */
 #define _POSIX_C_SOURCE 200809L
 #include "check.h"
 
@@ -107,6 +108,16 @@ int main(void)
             printf("packed: %llu bytes read\n", (unsigned long long)got_packed);
             CHECK(got_packed > (uint64_t)W * H * 24 && got_packed != got);
             vrc_cache_free(c);
+            /* PACKED at 12 and 16 bits: the segments' forms are in the
+             * 16-bit ranges (this once read the 8-bit ones, NULL there) */
+            for (bo.density_bits = 12; bo.density_bits <= 16; bo.density_bits += 4) {
+                uint64_t wide = 0;
+                REQUIRE_OK(vrc_cache_build(&c, vol, cam, &bo));
+                CHECK_OK(vrc_composite_count_bytes(&wide, c, tf, &opts));
+                printf("packed, %u bits: %llu bytes read\n", (unsigned)bo.density_bits, (unsigned long long)wide);
+                CHECK(wide > (uint64_t)W * H * 24);
+                vrc_cache_free(c);
+            }
         }
     }
     CHECK_RC(vrc_composite_count_bytes(NULL, NULL, tf, NULL), VRC_EINVAL);

@@ -752,6 +752,15 @@ def test_density_bits(tmp):
     check(len(j["narrow_edit"]) == 3 and all(e["identical"] for e in j["narrow_edit"]) and
           j["coarse"]["refined_identical"] and j["coarse"]["coarse_ms"] > 0 and j["coarse"]["view_ms"] > 0,
           "bench --json has the narrow edits, the coarse pass and the coarse view: " + out[-300:])
+    check(all(e["full_ms"] > 0 and e["speedup"] > 0 for e in j["narrow_edit"]) and j["coarse"]["full_ms"] > 0 and
+          0 < j["coarse"]["refine_fraction"] and j["coarse"]["view_build_ms"] > 0,
+          "bench --json times each against the full operation beside it: " + out[-400:])
+    out, _ = vrc("bench", "--volume", vol, *rawf, "--size", "16x16", "--frames", "2", "--json")
+    rows = json.loads(out)["storage_table"]
+    check(len(rows) == 6 and all(r["frame_bytes"] > 0 and r["read_gbps"] > 0 and r["bandwidth_fraction"] > 0
+                                 and r["bytes_per_sample"] > 0 for r in rows),
+          "bench --json: bytes per sample and the bytes read per frame against a streaming read, per storage and "
+          "encoding: " + json.dumps(rows)[:400])
 
 
 def main():
