@@ -35,7 +35,11 @@ void vrc__ray_setup_sampled(vrc__ray *ray, const vrc_camera *camera, const vrc_v
                             uint32_t jitter_seed)
 {
     vrc__ray_setup(ray, camera, volume, dt, px, py);
-    if (flags & VRC_BUILD_JITTER) vrc__ray_jitter(ray, jitter_seed, px, py);
+    if (flags & VRC_BUILD_JITTER) {
+        /* distributed.h: a crop's pixel is the whole view's; a brick keeps its jittered samples */
+        vrc__ray_jitter(ray, jitter_seed, px + camera->crop_x, py + camera->crop_y);
+        if (volume->has_region) vrc__ray_clip_region(ray, volume);
+    }
     vrc__ray_cut_depth(ray, camera, px, py, depth_in);
 }
 
