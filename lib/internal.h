@@ -115,6 +115,10 @@ struct vrc_volume {
         int oriented, diagonal;
         double spacing[3], min_spacing, axis_scale[3], dir[9], inv[9], center[3];
     } base;
+    /* gradient_magnitude.c: the largest gradient magnitude at the voxels,
+     * made on first need under derived_lock (gradient_max_done: atomic) */
+    float gradient_max;
+    int gradient_max_done;
     /* distributed.h: a region of a larger volume (vrc_volume_set_region,
      * brick.c). geo_dims are the dims of the box the geometry and the rays
      * use: the whole's with a region, else dims. Voxel (0, 0, 0) is the
@@ -261,6 +265,8 @@ struct vrc_tf {
     float *rgba; /* straight colour, opacity per unit length */
     uint32_t domain;  /* VRC_TF_DOMAIN_RELATIVE or VRC_TF_DOMAIN_VOXEL */
     double range[2];  /* VOXEL: the voxel values of entries 0 and entries - 1 */
+    float *gop;       /* gradient opacity points (x, a), or NULL (gradient_opacity.c) */
+    size_t n_gop;
 };
 
 /* How a composite's (or direct render's) density levels map to voxel
@@ -455,6 +461,10 @@ struct vrc_cache {
      * this read-only mapping, which vrc_cache_free unmaps (NULL: owned arrays) */
     void *mapping;
     size_t mapping_size;
+    /* VRC_BUILD_GRADIENT_MAGNITUDE (gradient_magnitude.c): a code per
+     * sample, in sample order whatever the encoding, and its scale */
+    uint8_t *gmag;          /* [n_samples], or NULL */
+    float gmag_max;         /* the magnitude of code 255 */
 };
 
 /* What the stores need to encode records: the build's light, the cube. */
@@ -487,6 +497,9 @@ typedef struct vrc__composite_job {
      * visits, and the bins of [lo, hi] of the segments it skips. */
     uint64_t *ray_mask;
     uint32_t mask_shift;
+    /* gradient_classify.h: gradient opacity or a 2D TF (the stores then
+     * run composite_loop_gm.h), else NULL */
+    const struct vrc__gm_tables *gm;
     /* VRC_COMPOSITE_PRE_INTEGRATED: the pair tables (tf_preint.h), else
      * NULL; composite_loop_preint.h walks the rays then */
     const struct vrc__preint *preint;

@@ -194,6 +194,14 @@ if add_languages('cpp', required : false, native : false)
          include_directories : inc_root, dependencies : vrc_dep),
        suite : 'headers')
 endif
+# gradient.h (issue 11 items 1-3): gradient magnitude, gradient opacity, 2D TFs; the contract at every
+# storage x encoding x lazy x depth x threads, cache files, the Slicer .vp must-show
+test('test_gradient', executable('test_gradient', 'test_gradient.c', dependencies : [vrc_dep, m_dep],
+                                 include_directories : inc),
+     suite : 'unit', env : test_env, timeout : 300)
+# gradient.h: composite time of gradient opacity and 2D TFs against plain 1D, one run (by hand, on a quiet
+# machine: build/tests/bench_gradient ../shared/data 512 15 1)
+executable('bench_gradient', 'bench/bench_gradient.c', dependencies : vrc_dep, include_directories : inc)
 # issue 11 (preint): pre-integrated classification and jittered sampling
 test('test_preint', executable('test_preint', 'test_preint.c', dependencies : [vrc_dep, m_dep], include_directories : inc),
      suite : 'unit', env : test_env, timeout : 300)

@@ -23,5 +23,6 @@
 #include "tf_file.h"
 #include "host.h"
 #include "distributed.h"
+#include "gradient.h"
 
 #endif /* VRC_VRC_H */
