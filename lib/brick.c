@@ -74,6 +74,7 @@ vrc_result vrc_volume_set_region(vrc_volume *v, const vrc_volume_region *r)
     memcpy(v->box_lo, r->box_lo, sizeof v->box_lo);
     memcpy(v->box_hi, r->box_hi, sizeof v->box_hi);
     v->has_region = 1;
+    vrc__volume_placement_changed(v); /* its voxels to count are now its box's */
     if (v->oriented) return vrc_volume_set_geometry(v, &g);
     vrc__clear_error();
     return VRC_OK;

@@ -32,17 +32,34 @@ static float voxel_magnitude(const vrc_volume *v, const float d[3])
     return sqrtf(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
 }
 
-/* The largest magnitude at the voxels of slice z. */
+/* The voxels whose magnitudes count along axis a: all of them, or a
+ * brick's box [box_lo, box_hi] (its border voxels only lend neighbours:
+ * their own differences, clamped at the brick's edge, are not the whole's). */
+static void voxel_range(const vrc_volume *v, int a, int32_t *lo, int32_t *hi)
+{
+    *lo = 0;
+    *hi = v->dims[a] - 1;
+    if (v->has_region) {
+        if (v->box_lo[a] - v->offset[a] > *lo) *lo = v->box_lo[a] - v->offset[a];
+        if (v->box_hi[a] - v->offset[a] < *hi) *hi = v->box_hi[a] - v->offset[a];
+    }
+}
+
+/* The largest magnitude at the voxels of slice z (0 outside the range). */
 static float slice_max(const vrc_volume *v, const float *diffs, int32_t z)
 {
-    int32_t nx = v->dims[0], ny = v->dims[1], nz = v->dims[2], x, y;
+    int32_t nx = v->dims[0], ny = v->dims[1], nz = v->dims[2], x, y, x_lo, x_hi, y_lo, y_hi, z_lo, z_hi;
     size_t sy = v->stride_y, sz = v->stride_z, slice = (size_t)z * sz;
     size_t z0 = (size_t)vrc__clampi(z - 1, nz - 1) * sz, z1 = (size_t)vrc__clampi(z + 1, nz - 1) * sz;
     float mx = 0.0f;
-    for (y = 0; y < ny; y++) {
+    voxel_range(v, 0, &x_lo, &x_hi);
+    voxel_range(v, 1, &y_lo, &y_hi);
+    voxel_range(v, 2, &z_lo, &z_hi);
+    if (z < z_lo || z > z_hi) return 0.0f;
+    for (y = y_lo; y <= y_hi; y++) {
         size_t row = (size_t)y * sy;
         size_t y0 = (size_t)vrc__clampi(y - 1, ny - 1) * sy, y1 = (size_t)vrc__clampi(y + 1, ny - 1) * sy;
-        for (x = 0; x < nx; x++) {
+        for (x = x_lo; x <= x_hi; x++) {
             float d[3], m;
             size_t i = slice + row + (size_t)x;
             if (diffs) {
@@ -105,6 +122,11 @@ vrc_result vrc_volume_gradient_max(const vrc_volume *volume, double *gmax)
     *gmax = (double)vrc__volume_gradient_max(volume, vrc__resolve_threads(0));
     vrc__clear_error();
     return VRC_OK;
+}
+
+void vrc__volume_placement_changed(vrc_volume *v)
+{
+    if (!v->gradient_max_set) __atomic_store_n(&v->gradient_max_done, 0, __ATOMIC_RELEASE);
 }
 
 vrc_result vrc_volume_set_gradient_max(vrc_volume *volume, double gmax)

@@ -130,6 +130,10 @@ struct vrc_volume {
     int32_t box_lo[3], box_hi[3];
 };
 
+/* gradient_magnitude.c: forget the derived gmax after the volume's placement
+ * changed (it is in world units); a host-set one stays. */
+void vrc__volume_placement_changed(vrc_volume *v);
+
 vrc_volume *vrc__volume_retain(const vrc_volume *volume);
 /* vrc_volume_percentiles on bare voxels of a vrc_voxel_type (count > 0,
  * fractions checked). */

@@ -376,6 +376,7 @@ vrc_result vrc_volume_set_geometry(vrc_volume *v, const vrc_volume_geometry *g)
         for (a = 0; a < 3; a++) c += m[3 * a + i] * 0.5 * (double)(v->geo_dims[a] - 1);
         v->center[i] = c;
     }
+    vrc__volume_placement_changed(v);
     vrc__clear_error();
     return VRC_OK;
 }

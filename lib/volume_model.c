@@ -31,6 +31,7 @@ static void restore_placement(vrc_volume *v, const struct vrc__placement *p)
     memcpy(v->dir, p->dir, sizeof p->dir);
     memcpy(v->inv, p->inv, sizeof p->inv);
     memcpy(v->center, p->center, sizeof p->center);
+    vrc__volume_placement_changed(v);
 }
 
 static int is_identity(const double m[16])

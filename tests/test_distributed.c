@@ -466,6 +466,46 @@ static void test_brick_gradient_magnitude(void)
     CHECK_RC(vrc_volume_set_gradient_max(b, -1.0), VRC_EINVAL);
     CHECK_RC(vrc_volume_set_gradient_max(b, HUGE_VAL), VRC_EINVAL);
     CHECK_RC(vrc_volume_set_gradient_max(NULL, 1.0), VRC_EINVAL);
+    {   /* The whole's gmax is the largest of its bricks' (two halves in x).
+         * Voxels alternating in x (0, A, 0, A, ...) with A rising and falling
+         * slowly: central differences are small, but at a brick's border
+         * voxel the one-sided difference is about A, so a brick counting its
+         * border voxels would report far more than the whole. */
+        static uint8_t saved[NX * NY * NZ];
+        const int32_t lo0[3] = { 0, 0, 0 }, hi0[3] = { 20, NY - 1, NZ - 1 };
+        const int32_t lo1[3] = { 20, 0, 0 }, hi1[3] = { NX - 1, NY - 1, NZ - 1 };
+        vrc_volume *wz, *h0, *h1;
+        double m0 = -1.0, m1 = -1.0, mw = -1.0;
+        int i;
+        memcpy(saved, voxels, sizeof saved);
+        for (i = 0; i < NX * NY * NZ; i++) {
+            int xi = i % NX;
+            double amp = 255.0 * (1.0 - fabs(xi - 20.0) / 16.0);
+            voxels[i] = (uint8_t)(xi % 2 && amp > 0.0 ? amp : 0.0);
+        }
+        wz = whole_volume(0);
+        h0 = brick_volume(lo0, hi0, 0, &rc);
+        CHECK_OK(rc);
+        h1 = brick_volume(lo1, hi1, 0, &rc);
+        CHECK_OK(rc);
+        CHECK_OK(vrc_volume_gradient_max(wz, &mw));
+        CHECK_OK(vrc_volume_gradient_max(h0, &m0));
+        CHECK_OK(vrc_volume_gradient_max(h1, &m1));
+        CHECK(mw > 0.0 && m0 <= mw && m1 <= mw && (m0 > m1 ? m0 : m1) == mw);
+        {   /* gmax is in world units: twice the spacing, half the gmax */
+            vrc_volume_geometry g = VRC_VOLUME_GEOMETRY_INIT;
+            double m2 = -1.0;
+            CHECK_OK(vrc_volume_get_geometry(wz, &g));
+            for (i = 0; i < 9; i++) g.directions[i] *= 2.0;
+            CHECK_OK(vrc_volume_set_geometry(wz, &g));
+            CHECK_OK(vrc_volume_gradient_max(wz, &m2));
+            CHECK(fabs(m2 - 0.5 * mw) <= 1e-6 * mw);
+        }
+        vrc_volume_free(wz);
+        vrc_volume_free(h0);
+        vrc_volume_free(h1);
+        memcpy(voxels, saved, sizeof saved);
+    }
     CHECK_OK(vrc_volume_set_gradient_max(b, whole_max));
     REQUIRE_OK(vrc_cache_build(&bc, b, cam, &bo));
     CHECK_OK(vrc_cache_gradient_max(bc, &cache_max));

@@ -18,10 +18,11 @@ Series (the CT head of ../shared/data, else a procedural phantom):
    cannot hold under half, bricks' borders add to the whole), per worker
    the voxel bytes it holds against the whole, its RSS before the view and
    its peak RSS after building and compositing.
-5. The cost model (README "Scaling past one machine"): from the measured
-   time per composited sample, per-call overhead (an empty actor call) and
-   bytes-per-second of returning pixels, the predicted latency of each tile
-   count here, against the measured; and the prediction for N nodes at 4K.
+5. The cost model (README "Scaling past one machine"): from a worker's
+   measured time per composited sample and fixed cost per frame (the 1-tile
+   run), the per-call overhead (an empty actor call) and the bytes per
+   second of returning pixels, the predicted latency of each tile count
+   here, against the measured; and the prediction for N nodes at 4K.
 
     VRC_LIBRARY=build/lib/libvrc.so PYTHONPATH=bindings/python \\
         .venv/bin/python tests/bench/dask_latency.py [--size 1024] [--frames 10] [--json]
@@ -251,41 +252,47 @@ def main():
     report(res, args)
 
 
-def predict(s_per_sample, samples, pixels, pieces, workers, cores, per_call, bytes_per_s, bytes_per_pixel=16):
-    """The cost model: the busiest node's composite (its share of the
-    samples on its cores), one call's overhead per piece it runs one after
-    another, and returning the image to the client at bytes_per_s."""
-    per_node = -(-pieces // workers)
-    composite = s_per_sample * samples * per_node / pieces / cores
-    return composite + per_node * per_call + pixels * bytes_per_pixel / bytes_per_s
+def predict(t_worker, samples, pixels, pieces, workers, per_call, per_frame, bytes_per_s, bytes_per_pixel=16):
+    """The cost model: the busiest worker's composite (its share of the
+    samples at a worker's time per sample), one call's overhead per piece it
+    runs one after another, a fixed cost per frame, and returning the image
+    to the client at bytes_per_s."""
+    per_worker = -(-pieces // workers)
+    composite = t_worker * samples * per_worker / pieces
+    return composite + per_worker * per_call + per_frame + pixels * bytes_per_pixel / bytes_per_s
 
 
 def model(res, args):
     s = res["single"]
     px = args.size * args.size
     out = {"check": {}, "4k": {}}
-    # the per-call overhead: an empty call's, or what one tile's latency
-    # leaves after its worker's composite and its pixels' return, if larger
+    # From the 1-tile run (one call a frame): the worker's time per sample
+    # (its composite goes through the composite state, builds the TF table
+    # and copies the image out: more than the single process's loop), and
+    # the fixed cost per frame, what its latency leaves after that composite,
+    # one empty call and the return of its pixels.
     first = min(res["tiled"])
     m1 = res["tiled"][first]
-    per_call = max(res["per_call_s"], m1["latency_s"] - m1["composite_s"] - px * 16 / res["return_bytes_per_s"])
-    out["per_call_s"] = per_call
+    t_worker = m1["composite_s"] / max(s["samples"], 1)
+    per_call = res["per_call_s"]
+    per_frame = max(m1["latency_s"] - m1["composite_s"] - per_call - px * 16 / res["return_bytes_per_s"], 0.0)
+    out.update(t_worker_s=t_worker, per_call_s=per_call, per_frame_s=per_frame)
     for n, m in res["tiled"].items():
-        out["check"][n] = {"predicted_s": predict(s["s_per_sample"], s["samples"], px, n, args.workers, 1,
-                                                  per_call, res["return_bytes_per_s"]),
+        out["check"][n] = {"predicted_s": predict(t_worker, s["samples"], px, n, args.workers, per_call, per_frame,
+                                                  res["return_bytes_per_s"]),
                            "measured_s": m["latency_s"]}
     # 4K: the same view at 3840 x 2160 casts 3840*2160/size^2 times the rays,
-    # each with the same samples; one tile per core of each node
+    # each with the same samples; one tile per core, one worker per core
     scale = 3840 * 2160 / px
     link = args.network_gbps * 1e9 / 8
     for nodes in [int(x) for x in args.nodes.split(",")]:
         pieces = nodes * args.cores_per_node
         out["4k"][nodes] = {
             "cache_bytes_per_node": s["cache_bytes"] * scale / nodes,
-            "float32_s": predict(s["s_per_sample"], s["samples"] * scale, 3840 * 2160, pieces, pieces, 1,
-                                 per_call, link, 16),
-            "rgba8_s": predict(s["s_per_sample"], s["samples"] * scale, 3840 * 2160, pieces, pieces, 1,
-                               per_call, link, 4)}
+            "float32_s": predict(t_worker, s["samples"] * scale, 3840 * 2160, pieces, pieces, per_call, per_frame,
+                                 link, 16),
+            "rgba8_s": predict(t_worker, s["samples"] * scale, 3840 * 2160, pieces, pieces, per_call, per_frame,
+                               link, 4)}
     return out
 
 
@@ -326,8 +333,9 @@ def report(res, args):
     b, p = res["memory_single"]
     print("  one process building and compositing the whole view: RSS %.0f MB before, peak %.0f MB" % (b / 1e6,
                                                                                                     p / 1e6))
-    print("\ncost model check (tiles here; per-call overhead %.2f ms): predicted vs measured"
-          % (1e3 * res["model"]["per_call_s"]))
+    print("\ncost model check (tiles here; a worker's %.2f ns a sample, %.2f ms a call, %.2f ms a frame): "
+          "predicted vs measured" % (1e9 * res["model"]["t_worker_s"], 1e3 * res["model"]["per_call_s"],
+                                     1e3 * res["model"]["per_frame_s"]))
     for n, c in res["model"]["check"].items():
         print("  tiles %-3s %8s ms predicted %8s ms measured" % (n, ms(c["predicted_s"]), ms(c["measured_s"])))
     print("4K prediction (%d cores a node, %.0f Gb/s to the client), per TF change:" % (args.cores_per_node,

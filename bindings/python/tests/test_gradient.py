@@ -87,3 +87,26 @@ def test_slicer_vp_round_trip(scene, tmp_path):
     cache = vrc.Cache.build(vol, cam, gradient_magnitude=True)
     a, b = cache.composite(tg), cache.composite(tflat)
     assert a[..., 3].sum() < b[..., 3].sum()  # homogeneous parts fade
+
+
+@pytest.mark.skipif(not vrc.has_function("vrc_volume_set_gradient_max"), reason="libvrc without bricks' gmax")
+def test_bricks_quantize_with_the_whole_gmax():
+    arr = blob(32)  # (z, y, x)
+    whole = vrc.Volume(arr, spacing=(1.0, 1.0, 1.0))
+    cam = vrc.Camera.orbit(whole, azimuth=30, elevation=20, width=40, height=36)
+    nz, ny, nx = arr.shape
+    bricks = []
+    for lo, hi in ((0, 15), (15, nx - 1)):  # two halves in x, each with a one-voxel border
+        off, end = max(lo - 1, 0), min(hi + 1, nx - 1)
+        b = vrc.Volume(np.ascontiguousarray(arr[:, :, off:end + 1]), spacing=(1.0, 1.0, 1.0))
+        b.set_region((nx, ny, nz), (off, 0, 0), (lo, 0, 0), (hi, ny - 1, nz - 1))
+        bricks.append(b)
+    assert max(b.gradient_max for b in bricks) == whole.gradient_max
+    with pytest.raises(vrc.VrcError, match="vrc_volume_set_gradient_max"):
+        vrc.Cache.build(bricks[0], cam, gradient_magnitude=True)
+    with pytest.raises(vrc.VrcError):
+        bricks[0].set_gradient_max(-1.0)
+    for b in bricks:
+        b.set_gradient_max(whole.gradient_max)
+        assert b.gradient_max == whole.gradient_max
+        assert vrc.Cache.build(b, cam, gradient_magnitude=True).gradient_max == whole.gradient_max

@@ -2100,6 +2100,28 @@ def _volume_set_region(self, whole_dims, offset, box_lo, box_hi):
 Volume.set_region = _volume_set_region
 
 
+def _volume_gradient_max(self):
+    """The gmax gradient magnitudes are quantized with (density per world
+    unit; vrc_volume_gradient_max): the largest at the voxels, or at a
+    brick's box, or the one set with set_gradient_max."""
+    g = ffi.new("double *")
+    check(lib.vrc_volume_gradient_max(self._handle(), g))
+    return float(g[0])
+
+
+def _volume_set_gradient_max(self, gmax):
+    """Quantize this volume's gradient magnitudes with gmax
+    (vrc_volume_set_gradient_max): a brick needs the whole's, the largest
+    of its bricks' gradient_max, before a build with gradient_magnitude."""
+    if not has("vrc_volume_set_gradient_max"):
+        raise _missing("vrc_volume_set_gradient_max")
+    check(lib.vrc_volume_set_gradient_max(self._handle(), float(gmax)))
+
+
+Volume.gradient_max = property(_volume_gradient_max)
+Volume.set_gradient_max = _volume_set_gradient_max
+
+
 def brick_entry(volume, camera, *, step=None, air_threshold=None, density_bits=None):
     """Per pixel of `camera`, the world distance of the ray's first sample
     in the brick `volume` (vrc_brick_entry), inf where the ray has none:
