@@ -96,6 +96,24 @@ int main(int argc, char **argv)
         vrc_camera_free(cam);
     }
     {
+        /* gradient magnitudes and a jitter seed: the optional sections */
+        vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+        vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+        vrc_camera *cam = NULL;
+        vrc_cache *cache = NULL;
+        co.width = 6;
+        co.height = 5;
+        bo.flags = VRC_BUILD_GRADIENT_MAGNITUDE | VRC_BUILD_JITTER;
+        bo.jitter_seed = 77;
+        bo.encoding = VRC_ENCODING_PACKED;
+        if (vrc_camera_orbit(&cam, vol, 50.0, 20.0, 1.0, &co) != VRC_OK) die("camera");
+        if (vrc_cache_build(&cache, vol, cam, &bo) != VRC_OK) die("build");
+        snprintf(path, sizeof path, "%s/valid_gradient_jitter_packed.vrcc", argv[1]);
+        if (vrc_cache_save(cache, path, NULL) != VRC_OK) die("save");
+        vrc_cache_free(cache);
+        vrc_camera_free(cam);
+    }
+    {
         /* a view that misses the volume: empty sections */
         vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
         const double eye[3] = { 50, 0, 0 }, target[3] = { 60, 0, 0 }, up[3] = { 0, 0, 1 };
