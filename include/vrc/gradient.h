@@ -42,7 +42,8 @@ VRC_BEGIN_DECLS
 
 /** The gmax a build of `volume` quantizes with (see the top): the largest
  *  world-space gradient magnitude at its voxels, in density per world
- *  unit (0 for a constant volume). Computed once and kept by the volume
+ *  unit (0 for a constant volume), or the one set with
+ *  vrc_volume_set_gradient_max. Computed once and kept by the volume
  *  (again after its geometry changes). For a brick (vrc_volume_set_region)
  *  it is the largest over the voxels of its box, with their whole-volume
  *  neighbours: the whole's gmax is the largest of its bricks'.
@@ -54,7 +55,8 @@ VRC_API vrc_result vrc_volume_gradient_max(const vrc_volume *volume, double *gma
  *  box, is in general below the whole volume's, so a brick built
  *  with VRC_BUILD_GRADIENT_MAGNITUDE is refused (VRC_EUNSUPPORTED) until
  *  the host sets the whole's gmax here (the largest of the bricks'
- *  vrc_volume_gradient_max); its codes then equal the whole's. gmax must be finite and >= 0.
+ *  vrc_volume_gradient_max); its codes then equal the whole's. gmax must
+ *  be finite and >= 0; it stays when the geometry changes.
  *  Errors: VRC_EINVAL (NULL, gmax < 0 or not finite).
  *  Threading: not while a build or render of the volume runs. Since 0.2. */
 VRC_API vrc_result vrc_volume_set_gradient_max(vrc_volume *volume, double gmax);
