@@ -18,53 +18,12 @@
  * makes. Measure on a quiet machine. */
 #define _POSIX_C_SOURCE 200809L
 #include "vrc.h"
+#include "bench_util.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static vrc_volume *head(const char *dir)
-{
-    char path[4096];
-    vrc_volume *v = NULL;
-    FILE *f;
-    snprintf(path, sizeof path, "%s/cthead_256x256x99_uint8.raw", dir ? dir : ".");
-    f = fopen(path, "rb");
-    if (f) {
-        size_t n = 256u * 256u * 99u;
-        unsigned char *voxels = (unsigned char *)malloc(n);
-        if (voxels && fread(voxels, 1, n, f) == n) {
-            vrc_volume_desc d = VRC_VOLUME_DESC_INIT;
-            d.voxel_type = VRC_VOXEL_U8;
-            d.dims[0] = d.dims[1] = 256;
-            d.dims[2] = 99;
-            d.spacing[0] = d.spacing[1] = 1.0;
-            d.spacing[2] = 2.0;
-            if (vrc_volume_create(&v, voxels, n, &d) != VRC_OK) v = NULL;
-        }
-        free(voxels);
-        fclose(f);
-    }
-    if (!v) {
-        printf("no %s: a 128^3 Shepp-Logan phantom instead\n", path);
-        if (vrc_volume_create_phantom(&v, VRC_PHANTOM_SHEPP_LOGAN, 128, VRC_VOXEL_U8) != VRC_OK) return NULL;
-    }
-    return v;
-}
 
 /* The 1D TF's opacity steps as 2D rectangles over all magnitudes. */
 static vrc_tf2d *same_as_1d(double gmax)
@@ -120,7 +79,7 @@ int main(int argc, char **argv)
     const char *dir = argc > 1 ? argv[1] : getenv("VRC_DATA_DIR");
     int size = argc > 2 ? atoi(argv[2]) : 512, rounds = argc > 3 ? atoi(argv[3]) : 15;
     int threads = argc > 4 ? atoi(argv[4]) : 1, r, k;
-    vrc_volume *v = head(dir);
+    vrc_volume *v = bench_ct_head_or_phantom(dir);
     vrc_camera_options cop = VRC_CAMERA_OPTIONS_INIT;
     vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT, one = VRC_COMPOSITE_OPTIONS_INIT;
@@ -191,7 +150,7 @@ int main(int argc, char **argv)
     printf("%dx%d, %d composite thread%s, gmax %.4g density/mm, median of %d rounds:\n", size, size, threads,
            threads == 1 ? "" : "s", gmax, rounds);
     for (k = 0; k < N_CASES; k++) {
-        qsort(t[k], (size_t)rounds, sizeof(double), cmp);
+        qsort(t[k], (size_t)rounds, sizeof(double), cmp_double);
         med[k] = t[k][rounds / 2];
         printf("  %-30s %8.2f ms  ratio %.3f   (tables, a 1x1 composite: %.3f ms)\n", names[k], med[k], med[k] / med[0],
                tables[k]);

@@ -11,7 +11,9 @@
  *
  *   build/tests/bench_marschner_lobb [--size N]
  */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime, in bench_util.h */
 #include "vrc.h"
+#include "bench_util.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -39,15 +41,6 @@ static vrc_result render(vrc_image *img, const vrc_volume *v, const vrc_camera *
     if (rc == VRC_OK) rc = vrc_composite(img, cache, tf, &co);
     vrc_cache_free(cache);
     return rc;
-}
-
-static double rms_error(const vrc_image *a, const vrc_image *ref)
-{
-    size_t i, n = (size_t)vrc_image_width(a) * (size_t)vrc_image_height(a) * 4;
-    const float *p = vrc_image_data_const(a), *q = vrc_image_data_const(ref);
-    double s = 0;
-    for (i = 0; i < n; i++) s += ((double)p[i] - q[i]) * ((double)p[i] - q[i]);
-    return sqrt(s / (double)n);
 }
 
 int main(int argc, char **argv)

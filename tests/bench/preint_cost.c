@@ -12,17 +12,11 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "vrc.h"
+#include "bench_util.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
 
 static int fail(const char *what, vrc_result rc)
 {
@@ -57,34 +51,21 @@ int main(int argc, char **argv)
     vrc_volume *v = NULL;
     vrc_camera *cam = NULL;
     vrc_camera_options cop = VRC_CAMERA_OPTIONS_INIT;
-    vrc_volume_desc desc = VRC_VOLUME_DESC_INIT;
     vrc_tf *tf = NULL;
     vrc_image *img = NULL;
     vrc_result r;
-    size_t bytes = (size_t)256 * 256 * 99;
-    unsigned char *vox;
-    FILE *f;
+    int loaded;
     if (repeats < 1) repeats = 1;
-    snprintf(path, sizeof path, "%s/cthead_256x256x99_uint8.raw", dir);
-    f = fopen(path, "rb");
-    if (!f) {
+    loaded = bench_ct_head(dir, &v, path);
+    if (loaded == 0) {
         printf("bench_preint_cost: skipped: %s is absent\n", path);
         return 0;
     }
-    vox = (unsigned char *)malloc(bytes);
-    if (!vox || fread(vox, 1, bytes, f) != bytes) {
-        fprintf(stderr, "bench_preint_cost: cannot read %s\n", path);
+    if (loaded < 0) {
+        fprintf(stderr, "bench_preint_cost: cannot read %s (%s)\n", path, vrc_error_message());
         return 1;
     }
-    fclose(f);
-    desc.voxel_type = VRC_VOXEL_U8;
-    desc.dims[0] = desc.dims[1] = 256;
-    desc.dims[2] = 99;
-    desc.spacing[0] = desc.spacing[1] = 1.0;
-    desc.spacing[2] = 2.0;
     cop.width = cop.height = 512;
-    if ((r = vrc_volume_create(&v, vox, bytes, &desc)) != VRC_OK) return fail("volume", r);
-    free(vox);
     if ((r = vrc_camera_orbit(&cam, v, 30.0, 20.0, 1.0, &cop)) != VRC_OK) return fail("camera", r);
     if ((r = vrc_tf_from_points(&tf, col, 3, op, 7, 256)) != VRC_OK) return fail("tf", r);
     if ((r = vrc_image_create(&img, 512, 512)) != VRC_OK) return fail("image", r);

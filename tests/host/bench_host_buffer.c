@@ -11,59 +11,18 @@
  * when a ratio exceeds 1.05 (measure on a quiet machine). */
 #define _POSIX_C_SOURCE 200809L
 #include "vrc.h"
+#include "../bench/bench_util.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static vrc_volume *head(const char *dir)
-{
-    char path[4096];
-    vrc_volume *v = NULL;
-    FILE *f;
-    snprintf(path, sizeof path, "%s/cthead_256x256x99_uint8.raw", dir ? dir : ".");
-    f = fopen(path, "rb");
-    if (f) {
-        size_t n = 256u * 256u * 99u;
-        unsigned char *voxels = (unsigned char *)malloc(n);
-        if (voxels && fread(voxels, 1, n, f) == n) {
-            vrc_volume_desc d = VRC_VOLUME_DESC_INIT;
-            d.voxel_type = VRC_VOXEL_U8;
-            d.dims[0] = d.dims[1] = 256;
-            d.dims[2] = 99;
-            d.spacing[0] = d.spacing[1] = 1.0;
-            d.spacing[2] = 2.0;
-            if (vrc_volume_create(&v, voxels, n, &d) != VRC_OK) v = NULL;
-        }
-        free(voxels);
-        fclose(f);
-    }
-    if (!v) {
-        printf("no %s: a 128^3 Shepp-Logan phantom instead\n", path);
-        if (vrc_volume_create_phantom(&v, VRC_PHANTOM_SHEPP_LOGAN, 128, VRC_VOXEL_U8) != VRC_OK) return NULL;
-    }
-    return v;
-}
-
 int main(int argc, char **argv)
 {
     const char *dir = argc > 1 ? argv[1] : getenv("VRC_DATA_DIR");
     int size = argc > 2 ? atoi(argv[2]) : 512, rounds = argc > 3 ? atoi(argv[3]) : 15, r, k, worst_fail = 0;
-    vrc_volume *v = head(dir);
+    vrc_volume *v = bench_ct_head_or_phantom(dir);
     vrc_camera_options cop = VRC_CAMERA_OPTIONS_INIT;
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_camera *cam;
@@ -114,11 +73,11 @@ int main(int argc, char **argv)
             t_buf[k][r] = now_ms() - t;
         }
     }
-    qsort(t_img, (size_t)rounds, sizeof(double), cmp);
+    qsort(t_img, (size_t)rounds, sizeof(double), cmp_double);
     printf("%dx%d, one thread, median of %d: vrc image %.2f ms\n", size, size, rounds, t_img[rounds / 2]);
     for (k = 0; k < 3; k++) {
         double ratio;
-        qsort(t_buf[k], (size_t)rounds, sizeof(double), cmp);
+        qsort(t_buf[k], (size_t)rounds, sizeof(double), cmp_double);
         ratio = t_buf[k][rounds / 2] / t_img[rounds / 2];
         printf("  %-30s %.2f ms  ratio %.3f\n", names[k], t_buf[k][rounds / 2], ratio);
         if (ratio > 1.05) worst_fail = 1;
