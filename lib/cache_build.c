@@ -329,6 +329,8 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     VRC__CHECK_ARG(volume != NULL, "volume");
     VRC__CHECK_ARG(camera != NULL, "camera");
     rc = vrc__build_params_resolve(&params, opts, volume);
+    if (rc == VRC_OK && (params.flags & VRC_BUILD_GRADIENT_MAGNITUDE))
+        rc = vrc__gradient_scale_check(volume, "vrc_cache_build");
     if (rc == VRC_OK) rc = vrc__depth_check(&params.depth_in, camera, 1, "vrc_cache_build");
     /* refuse what cannot fit before allocating anything (cache_estimate.c) */
     if (rc == VRC_OK) rc = vrc__cache_refuse_early(volume, camera, &params, params.step * volume->min_spacing);

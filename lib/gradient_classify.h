@@ -64,6 +64,9 @@ static VRC__ALWAYS_INLINE const float *vrc__gm_entry(const vrc__gm_tables *t, co
 /* gradient_magnitude.c: the gmax of a volume (kept by it), and of a build
  * of it with these threads. */
 float vrc__volume_gradient_max(const vrc_volume *v, int threads);
+/* VRC_EUNSUPPORTED (from fn) when v is a brick without the whole's gmax:
+ * its own would quantize differently from the whole's. */
+vrc_result vrc__gradient_scale_check(const vrc_volume *v, const char *fn);
 
 /* gradient_opacity.c: the tables of gradient opacity for `tf` over a cache
  * of these levels and gmax; tf2d.c: those of a 2D TF (corrected for step).

@@ -124,6 +124,14 @@ vrc_result vrc_volume_gradient_max(const vrc_volume *volume, double *gmax)
     return VRC_OK;
 }
 
+vrc_result vrc__gradient_scale_check(const vrc_volume *v, const char *fn)
+{
+    if (v->has_region && !v->gradient_max_set)
+        return vrc__error(VRC_EUNSUPPORTED, "%s: a brick's gradient magnitudes need the whole volume's scale: "
+                          "set it with vrc_volume_set_gradient_max", fn);
+    return VRC_OK;
+}
+
 void vrc__volume_placement_changed(vrc_volume *v)
 {
     if (!v->gradient_max_set) __atomic_store_n(&v->gradient_max_done, 0, __ATOMIC_RELEASE);

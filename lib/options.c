@@ -128,9 +128,6 @@ vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_opt
     if (opts->flags & ~(uint32_t)(VRC_BUILD_LAZY_SHADING | VRC_BUILD_JITTER | VRC_BUILD_GRADIENT_MAGNITUDE))
         return vrc__error(VRC_EINVAL, "vrc_build_options: unknown flags 0x%x", (unsigned)opts->flags);
     out->flags = opts->flags;
-    if ((opts->flags & VRC_BUILD_GRADIENT_MAGNITUDE) && volume->has_region && !volume->gradient_max_set)
-        return vrc__error(VRC_EUNSUPPORTED, "vrc_build_options: a brick's gradient magnitudes need the whole "
-                          "volume's scale: set it with vrc_volume_set_gradient_max");
 
     out->storage = opts->storage ? opts->storage : VRC_STORAGE_PRESHADE;
     if (!vrc__store_for(out->storage))

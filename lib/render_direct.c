@@ -194,6 +194,7 @@ vrc_result vrc__render_direct_any(vrc_image *image, const vrc_volume *volume, co
         if (rc == VRC_OK && !(bp.flags & VRC_BUILD_GRADIENT_MAGNITUDE))
             rc = vrc__error(VRC_EMISMATCH, "vrc_render_direct: gradient opacity and 2D TFs need "
                             "VRC_BUILD_GRADIENT_MAGNITUDE in the build options, as the cache would");
+        if (rc == VRC_OK) rc = vrc__gradient_scale_check(volume, "vrc_render_direct");
         if (rc == VRC_OK) gmax = vrc__volume_gradient_max(volume, cp.threads);
     }
     if (rc != VRC_OK) return rc;

@@ -463,6 +463,11 @@ static void test_brick_gradient_magnitude(void)
     CHECK_OK(rc);
     CHECK_RC(vrc_cache_build(&bc, b, cam, &bo), VRC_EUNSUPPORTED);
     CHECK(strstr(vrc_error_message(), "vrc_volume_set_gradient_max") != NULL);
+    {   /* entry distances need no gradient scale: the same options pass there */
+        double *e = (double *)malloc(sizeof(double) * W * H);
+        CHECK_OK(vrc_brick_entry(e, 0, b, cam, &bo));
+        free(e);
+    }
     CHECK_RC(vrc_volume_set_gradient_max(b, -1.0), VRC_EINVAL);
     CHECK_RC(vrc_volume_set_gradient_max(b, HUGE_VAL), VRC_EINVAL);
     CHECK_RC(vrc_volume_set_gradient_max(NULL, 1.0), VRC_EINVAL);
