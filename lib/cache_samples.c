@@ -13,6 +13,7 @@ void vrc__sample_walk_start(vrc__sample_walk *w, const vrc__composite_job *job, 
     w->run_first = vrc__offset(&c->ray_sample, ray);
     w->done = 0;
     w->acc.r = w->acc.g = w->acc.b = w->acc.a = 0.0f;
+    w->acc.t = 1.0f;
 }
 
 /* The shading terms of sample j of the current segment, as the store's
@@ -69,7 +70,7 @@ int vrc__sample_walk_next(vrc__sample_walk *w, float rgba[4], uint32_t *k)
         *k = c->runs[w->run].first + (uint32_t)(i - w->run_first);
         terms(w, j, &d, &s);
         /* the sample's contribution before the composite weights it by
-         * (1 - A): exactly the bracket of vrc__acc_add */
+         * the transmittance: exactly the bracket of vrc__acc_add */
         sa = s * e[3];
         rgba[0] = e[0] * d + sa;
         rgba[1] = e[1] * d + sa;

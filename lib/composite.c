@@ -149,11 +149,17 @@ vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vr
     vrc__light_setup(&job->store_params.light, &cache->shading, cache->camera.forward);
     job->store_params.cube_resolution = cache->cube_resolution;
     job->termination = (float)params->termination;
+    job->scalar = vrc__scalar_forced();
     memcpy(job->background, params->background, sizeof job->background);
     job->x0 = params->rect[0];
     job->x1 = params->rect[0] + params->rect[2];
     job->x_step = 1;
     return VRC_OK;
+}
+
+const char *vrc_composite_path(void)
+{
+    return VRC__SIMD && !vrc__scalar_forced() ? "sse2" : "scalar";
 }
 
 vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf,
@@ -222,7 +228,7 @@ static vrc_result count_band(void *ctx, size_t task, int worker)
     for (y = y0; y < y1; y++)
         for (x = job->x0; x < job->x1; x++) {
             vrc__seg sg;
-            float acc = 0.0f, acc2 = 0.0f;
+            float t1 = 1.0f, t2 = 1.0f; /* the transmittances, as composite_step.h */
             int done1 = 0, done2 = !dual;
             const size_t r = (size_t)y * (size_t)c->width + (size_t)x;
             uint64_t examined; /* segments whose range was read: up to the last one visited */
@@ -240,12 +246,12 @@ static vrc_result count_band(void *ctx, size_t task, int worker)
                     if (a == 0.0f && a2 == 0.0f) continue;
                     if (!packed || lazy) bytes += record;
                     if (!done1 && a != 0.0f) {
-                        acc += (1.0f - acc) * a;
-                        done1 = acc >= job->termination;
+                        t1 *= 1.0f - a;
+                        done1 = t1 <= 1.0f - job->termination;
                     }
                     if (!done2 && a2 != 0.0f) {
-                        acc2 += (1.0f - acc2) * a2;
-                        done2 = acc2 >= job->termination;
+                        t2 *= 1.0f - a2;
+                        done2 = t2 <= 1.0f - job->termination;
                     }
                     if (done1 && done2) goto done;
                 }

@@ -10,7 +10,7 @@
 
 /* Walk ray r to the first sample whose accumulated opacity reaches thr:
  * 1 with its distance interpolated (*t_hit), its index along the ray and
- * level; 0 if none. The opacity is the composite's: 1 - (1 - a) per
+ * level; 0 if none. The opacity is the composite's, a += t a_i, t *= 1 - a_i per
  * visible sample of the first classification table. */
 static int ray_hit(const vrc__composite_job *job, size_t r, float thr, double *t_hit, uint32_t *index,
                    uint32_t *level)
@@ -19,7 +19,7 @@ static int ray_hit(const vrc__composite_job *job, size_t r, float thr, double *t
     const int wide = vrc__wide_density(c->density_bits);
     const double t0 = (double)c->ray_t0[r];
     uint64_t run = vrc__offset(&c->ray_run, r), run_first = vrc__offset(&c->ray_sample, r);
-    float acc = 0.0f;
+    float acc = 0.0f, t = 1.0f; /* opacity and transmittance, as composite_step.h */
     vrc__seg sg;
     vrc__seg_start(&sg, c, r, c->encoding == VRC_ENCODING_PACKED);
     while (vrc__seg_next_any(&sg, job->visible_below)) {
@@ -29,7 +29,8 @@ static int ray_hit(const vrc__composite_job *job, size_t r, float thr, double *t
             const float a = job->lut[4 * (size_t)q + 3], a0 = acc;
             uint64_t i = sg.first + j;
             if (a == 0.0f) continue;
-            acc += (1.0f - acc) * a;
+            acc += t * a;
+            t *= 1.0f - a;
             if (!(acc >= thr)) continue;
             while (i >= run_first + c->runs[run].count) {
                 run_first += c->runs[run].count;

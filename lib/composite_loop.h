@@ -14,19 +14,25 @@
 
 static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job, int32_t y0, int32_t y1,
                                                     const int packed, const int lazy, const int dual,
-                                                    const int wide, const int track)
+                                                    const int wide, const int track, const int simd)
 {
     const vrc_cache *c = job->cache;
-    const float term = job->termination;
+    const float term = job->termination, t_stop = 1.0f - term;
     const uint32_t shift = job->mask_shift;
     int32_t x, y;
     (void)lazy;
     (void)shift;
+    (void)simd;
+    (void)t_stop;
     for (y = y0; y < y1; y++) {
         for (x = job->x0; x < job->x1; x += job->x_step) {
             size_t r = (size_t)y * (size_t)c->width + (size_t)x;
             float *px = job->pixels + 4 * ((size_t)y * (size_t)job->stride + (size_t)x);
-            vrc__acc acc = { 0.0f, 0.0f, 0.0f, 0.0f }, acc2 = { 0.0f, 0.0f, 0.0f, 0.0f };
+            vrc__acc acc = VRC__ACC_INIT, acc2 = VRC__ACC_INIT;
+#if VRC__SIMD
+            vrc__acc4 acc4;
+            vrc__acc4_start(&acc4);
+#endif
             int done1 = 0, done2 = !dual;
             vrc__seg sg;
 #if VRC__STORE_RECORD_BYTES
@@ -44,6 +50,28 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                 }
 #if VRC__STORE_RECORD_BYTES
                 if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
+#endif
+#if VRC__SIMD
+                if (simd && !dual) {
+                    /* No test for transparency: a transparent entry is all zero (vrc__tf_classify)
+                     * and adds exactly nothing, where a branch the TF makes unpredictable costs
+                     * more than the step. */
+                    for (j = 0; j < sg.n; j++) {
+                        const uint32_t q = vrc__seg_density(&sg, j, wide);
+                        const float *e = job->lut + 4 * (size_t)q;
+                        if (track) mask |= (uint64_t)1 << (q >> shift);
+#if VRC__STORE_RECORD_BYTES
+                        {
+                            __m128 D, S;
+                            VRC__STORE_TERMS4(job, sg, j, D, S);
+                            if (vrc__acc4_add(&acc4, e, D, S, t_stop)) goto done;
+                        }
+#else
+                        if (vrc__acc4_add_unshaded(&acc4, e, t_stop)) goto done;
+#endif
+                    }
+                    continue;
+                }
 #endif
                 for (j = 0; j < sg.n; j++) {
                     const uint32_t q = vrc__seg_density(&sg, j, wide);
@@ -81,6 +109,12 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
             if (track) mask |= vrc__mask_skipped(c, seen, sg.seg_end, shift, packed, wide);
         done:
             if (track) job->ray_mask[r] = mask;
+#if VRC__SIMD
+            if (simd && !dual) {
+                vrc__acc4_finish(&acc4, job->background, px);
+                continue;
+            }
+#endif
             if (!dual) vrc__acc_finish(&acc, job->background, px);
             else vrc__acc_finish_post(&acc, &acc2, job->background, job->mix_weight, px);
         }
@@ -94,17 +128,17 @@ static VRC__ALWAYS_INLINE void composite_rows_depth(const vrc__composite_job *jo
     const int packed = job->cache->encoding == VRC_ENCODING_PACKED;
     const int lazy = job->cache->segment_state != NULL;
     const int dual = job->lut2 != NULL;
-    if (!packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 0, 0, 0, wide, track);
-    else if (!packed && !lazy && dual) composite_rows_impl(job, y0, y1, 0, 0, 1, wide, track);
-    else if (packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 1, 0, 0, wide, track);
-    else if (packed && !lazy && dual) composite_rows_impl(job, y0, y1, 1, 0, 1, wide, track);
+    if (!packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 0, 0, 0, wide, track, VRC__SIMD);
+    else if (!packed && !lazy && dual) composite_rows_impl(job, y0, y1, 0, 0, 1, wide, track, VRC__SIMD);
+    else if (packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 1, 0, 0, wide, track, VRC__SIMD);
+    else if (packed && !lazy && dual) composite_rows_impl(job, y0, y1, 1, 0, 1, wide, track, VRC__SIMD);
 #if VRC__STORE_RECORD_BYTES
-    else if (!packed && lazy && !dual) composite_rows_impl(job, y0, y1, 0, 1, 0, wide, track);
-    else if (!packed && lazy && dual) composite_rows_impl(job, y0, y1, 0, 1, 1, wide, track);
-    else if (packed && lazy && !dual) composite_rows_impl(job, y0, y1, 1, 1, 0, wide, track);
-    else composite_rows_impl(job, y0, y1, 1, 1, 1, wide, track);
+    else if (!packed && lazy && !dual) composite_rows_impl(job, y0, y1, 0, 1, 0, wide, track, VRC__SIMD);
+    else if (!packed && lazy && dual) composite_rows_impl(job, y0, y1, 0, 1, 1, wide, track, VRC__SIMD);
+    else if (packed && lazy && !dual) composite_rows_impl(job, y0, y1, 1, 1, 0, wide, track, VRC__SIMD);
+    else composite_rows_impl(job, y0, y1, 1, 1, 1, wide, track, VRC__SIMD);
 #else
-    else composite_rows_impl(job, y0, y1, packed, 0, dual, wide, track);
+    else composite_rows_impl(job, y0, y1, packed, 0, dual, wide, track, VRC__SIMD);
 #endif
 }
 
@@ -114,6 +148,11 @@ static VRC__ALWAYS_INLINE void composite_rows_depth(const vrc__composite_job *jo
 static void composite_rows_dispatch(const vrc__composite_job *job, int32_t y0, int32_t y1)
 {
     const int wide = vrc__wide_density(job->cache->density_bits);
+    if (job->scalar || !VRC__SIMD) { /* VRC_SCALAR: one loop, its choices made at run time */
+        composite_rows_impl(job, y0, y1, job->cache->encoding == VRC_ENCODING_PACKED, job->cache->segment_state != NULL,
+                            job->lut2 != NULL, wide, job->ray_mask != NULL, 0);
+        return;
+    }
     if (job->ray_mask) {
         if (wide) composite_rows_depth(job, y0, y1, 1, 1);
         else composite_rows_depth(job, y0, y1, 0, 1);

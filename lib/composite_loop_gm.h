@@ -31,7 +31,7 @@ static VRC__ALWAYS_INLINE void composite_rows_gm_impl(const vrc__composite_job *
         for (x = job->x0; x < job->x1; x += job->x_step) {
             size_t r = (size_t)y * (size_t)c->width + (size_t)x;
             float *px = job->pixels + 4 * ((size_t)y * (size_t)job->stride + (size_t)x);
-            vrc__acc acc = { 0.0f, 0.0f, 0.0f, 0.0f };
+            vrc__acc acc = VRC__ACC_INIT;
             vrc__seg sg;
 #if VRC__STORE_RECORD_BYTES
             vrc__lazy_ray lr;

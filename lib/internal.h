@@ -11,9 +11,11 @@
 #  define VRC__PRINTF(f, a) __attribute__((format(printf, f, a)))
 /* for the few helpers of the hot loops that must fold into them */
 #  define VRC__ALWAYS_INLINE inline __attribute__((always_inline))
+#  define VRC__ALIGN16 __attribute__((aligned(16)))
 #else
 #  define VRC__PRINTF(f, a)
 #  define VRC__ALWAYS_INLINE inline
+#  define VRC__ALIGN16
 #endif
 
 /* ---- errors.c ------------------------------------------------------------ */
@@ -312,6 +314,8 @@ static inline uint8_t vrc__quantize_unit(float x)
     return (uint8_t)(x * 255.0f + 0.5f);
 }
 extern const float vrc__unit_from_byte[256];
+extern const float vrc__diffuse_lanes[256][4];  /* (u, u, u, 1) of each byte */
+extern const float vrc__specular_lanes[256][4]; /* (u, u, u, 0) */
 
 /* ---- image.c ------------------------------------------------------------- */
 
@@ -508,6 +512,7 @@ typedef struct vrc__composite_job {
     /* VRC_COMPOSITE_PRE_INTEGRATED: the pair tables (tf_preint.h), else
      * NULL; composite_loop_preint.h walks the rays then */
     const struct vrc__preint *preint;
+    int scalar;             /* VRC_SCALAR: the scalar step, not SSE2 (composite_step.h) */
 } vrc__composite_job;
 
 /* A shading store: how records are encoded at build and read at composite. */

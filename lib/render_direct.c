@@ -58,7 +58,7 @@ static void direct_terms(const direct_job *job, const vrc__cell *cl, vrc__cell_m
 static void direct_ray(const direct_job *job, int32_t x, int32_t y, float *px)
 {
     vrc__ray ray;
-    vrc__acc acc = { 0.0f, 0.0f, 0.0f, 0.0f }, acc2 = { 0.0f, 0.0f, 0.0f, 0.0f };
+    vrc__acc acc = VRC__ACC_INIT, acc2 = VRC__ACC_INIT;
     int done1 = 0, done2 = !job->post;
     uint32_t k;
     const int shaded = job->store->bytes_per_sample != 0;

@@ -9,6 +9,17 @@
 #define U64(i) U16(i), U16(i + 16), U16(i + 32), U16(i + 48)
 const float vrc__unit_from_byte[256] = { U64(0), U64(64), U64(128), U64(192) };
 
+/* The same as the SSE2 composite's lanes (composite_step.h, vrc__terms4):
+ * a diffuse byte as (u, u, u, 1), a specular byte as (u, u, u, 0). */
+#define LANES(i, w) { U(i), U(i), U(i), w }
+#define LANES4(i, w) LANES(i, w), LANES(i + 1, w), LANES(i + 2, w), LANES(i + 3, w)
+#define LANES16(i, w) LANES4(i, w), LANES4(i + 4, w), LANES4(i + 8, w), LANES4(i + 12, w)
+#define LANES64(i, w) LANES16(i, w), LANES16(i + 16, w), LANES16(i + 32, w), LANES16(i + 48, w)
+VRC__ALIGN16 const float vrc__diffuse_lanes[256][4] = { LANES64(0, 1.0f), LANES64(64, 1.0f), LANES64(128, 1.0f),
+                                                       LANES64(192, 1.0f) };
+VRC__ALIGN16 const float vrc__specular_lanes[256][4] = { LANES64(0, 0.0f), LANES64(64, 0.0f), LANES64(128, 0.0f),
+                                                        LANES64(192, 0.0f) };
+
 static void normalize3f(float v[3])
 {
     float len = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);

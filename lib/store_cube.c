@@ -73,6 +73,12 @@ void vrc__cube_fill(float *cube, uint32_t res, const vrc__light *light)
         (d) = t_[0];                                                       \
         (s) = t_[1];                                                       \
     } while (0)
+#define VRC__STORE_TERMS4(job, sg, j, D, S)      \
+    do {                                         \
+        float d4_, s4_;                          \
+        VRC__STORE_TERMS(job, sg, j, d4_, s4_);  \
+        vrc__terms4(d4_, s4_, &(D), &(S));       \
+    } while (0)
 #include "composite_loop.h"
 #include "composite_loop_preint.h"
 #include "composite_loop_gm.h"

@@ -21,6 +21,13 @@ static void preshade_encode(const vrc__store_params *params, const float *grads,
         (d) = vrc__unit_from_byte[(sg).field[0][(j) * (sg).field_stride[0]]];  \
         (s) = vrc__unit_from_byte[(sg).field[1][(j) * (sg).field_stride[1]]];  \
     } while (0)
+/* the same as SSE2 lanes (composite_step.h) */
+#define VRC__STORE_TERMS4(job, sg, j, D, S)                                            \
+    do {                                                                               \
+        (void)(job);                                                                   \
+        (D) = _mm_loadu_ps(vrc__diffuse_lanes[(sg).field[0][(j) * (sg).field_stride[0]]]);  \
+        (S) = _mm_loadu_ps(vrc__specular_lanes[(sg).field[1][(j) * (sg).field_stride[1]]]); \
+    } while (0)
 #include "composite_loop.h"
 #include "composite_loop_preint.h"
 #include "composite_loop_gm.h"

@@ -225,9 +225,11 @@ void vrc__tf_classify(const vrc_tf *tf, double step, const vrc__levels *lv, floa
             last = idx;
         }
         a = q <= lv->air_q ? 0.0f : a_last;
-        lut[4 * q + 0] = e[0] * a;
-        lut[4 * q + 1] = e[1] * a;
-        lut[4 * q + 2] = e[2] * a;
+        /* a transparent entry is all zero: the SIMD composite adds it
+         * without testing (composite_loop.h), which must add nothing */
+        lut[4 * q + 0] = a != 0.0f ? e[0] * a : 0.0f;
+        lut[4 * q + 1] = a != 0.0f ? e[1] * a : 0.0f;
+        lut[4 * q + 2] = a != 0.0f ? e[2] * a : 0.0f;
         lut[4 * q + 3] = a;
     }
 }

@@ -3,10 +3,13 @@
  * many TFs, views, projections, voxel types, spacings, image sizes, steps,
  * storage kinds; at every density depth (8, 12, 16 bits) for every storage
  * x encoding x lazy shading; and the same images for any thread count and
- * tiling. */
+ * tiling, and from the SSE2 and the scalar composite loops (VRC_SCALAR). */
+#define _POSIX_C_SOURCE 200112L /* setenv */
 #include "check.h"
 
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 enum { N_TF = 12 };
 
@@ -115,6 +118,22 @@ typedef struct scenario {
 } scenario;
 
 static int contract_failures_reported = 0;
+static int scalar_cases = 0, scalar_equal = 0;
+
+/* Composite again with the scalar loop forced (VRC_SCALAR) into scratch:
+ * it must give the bits the default loop gave in `got`. */
+static void check_scalar_same(vrc_image *scratch, const vrc_image *got, const vrc_cache *cache, const vrc_tf *tf,
+                              const vrc_composite_options *opts)
+{
+    setenv("VRC_SCALAR", "1", 1);
+    CHECK(strcmp(vrc_composite_path(), "scalar") == 0);
+    CHECK_OK(vrc_composite(scratch, cache, tf, opts));
+    unsetenv("VRC_SCALAR");
+    scalar_cases++;
+    if (images_equal(scratch, got)) scalar_equal++;
+    else if (contract_failures_reported++ < 5)
+        fprintf(stderr, "SIMD and scalar loops differ (%s)\n", vrc_composite_path());
+}
 
 static void run_scenario(const scenario *s, vrc_tf **tfs)
 {
@@ -153,6 +172,7 @@ static void run_scenario(const scenario *s, vrc_tf **tfs)
         if (images_equal(a, b)) equal++;
         else if (contract_failures_reported++ < 5)
             fprintf(stderr, "contract broken: %s, tf %d\n", s->name, t);
+        check_scalar_same(b, a, cache, tfs[t], &opts);
         if (t > 0) visible += image_sum(a);
     }
     CHECK(equal == N_TF);
@@ -209,6 +229,7 @@ static void run_depth_matrix(vrc_volume *vol, const char *name, uint32_t bits, v
                         CHECK_OK(vrc_composite(a, cache, tfs[4 + t], &opts));
                         ok = ok && images_equal(a, b);
                     }
+                    check_scalar_same(b, a, cache, tfs[4 + t], &opts);
                     if (enc == VRC_ENCODING_PLAIN) memcpy(vrc_image_data(plain), vrc_image_data_const(a), sizeof(float) * 4 * W * H);
                     else ok = ok && images_equal(a, plain);
                     CHECK(image_sum(a) > 0); /* something shows: the comparison can fail */
@@ -321,6 +342,13 @@ int main(void)
     }
     check_determinism(sl, tfs[4]);
     check_determinism(a32, tfs[9]);
+    /* the comparisons above were of two different loops */
+#if defined(__SSE2__)
+    CHECK(strcmp(vrc_composite_path(), "sse2") == 0);
+#endif
+    CHECK(scalar_cases > 100 && scalar_equal == scalar_cases);
+    printf("SSE2 and scalar composite loops: %d/%d cases equal (default loop: %s)\n", scalar_equal, scalar_cases,
+           vrc_composite_path());
     for (i = 0; i < N_TF; i++) vrc_tf_free(tfs[i]);
     vrc_volume_free(sl);
     vrc_volume_free(ml);

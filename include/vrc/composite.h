@@ -89,6 +89,16 @@ VRC_API vrc_result vrc_composite_options_init(vrc_composite_options *opts, uint3
 VRC_API vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf,
                                  const vrc_composite_options *opts);
 
+/** The inner loop vrc_composite takes in this process (since 0.2): "sse2"
+ *  (x86-64: each sample's colour in one SSE2 register), or "scalar" when
+ *  the library was built without SSE2, or the environment variable
+ *  VRC_SCALAR is set to anything but "" or "0" (read at every composite
+ *  call). Both give the same bits, lane for lane the same arithmetic; the
+ *  scalar loop is there to check that, and to measure what SIMD buys. The
+ *  loops of gradient opacity, 2D TFs, pre-integration and VRC_MIX_POST are
+ *  scalar either way. Returns a static string. Threading: any thread. */
+VRC_API const char *vrc_composite_path(void);
+
 /** Count the stored samples a composite with these arguments reads: each
  *  ray's prefix up to early termination (for benchmarks: the bytes a frame
  *  streams). Writes nothing else. Errors: as vrc_composite.

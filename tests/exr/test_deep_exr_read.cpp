@@ -200,7 +200,7 @@ static void test_deep_file(const std::string &path, const vrc_image *ref, double
     int bad = 0, bad_depth = 0, bad_geometry = 0, exact = 0;
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {
-            float acc[4] = { 0, 0, 0, 0 };
+            float acc[4] = { 0, 0, 0, 0 }, t = 1.0f; // colour, opacity and transmittance, as the composite
             unsigned n = counts[y][x];
             double te = 0, tx = 0;
             bool hit = ray_box(cam, x + dw.min.x, y + dw.min.y, half, te, tx);
@@ -215,8 +215,8 @@ static void test_deep_file(const std::string &path, const vrc_image *ref, double
                                      x + dw.min.x, y + dw.min.y, i, (double)chan[4][y][x][i], te, tx, dt);
             }
             for (unsigned i = 0; i < n; i++) {
-                float wgt = 1.0f - acc[3];
-                for (int k = 0; k < 4; k++) acc[k] += wgt * chan[k][y][x][i];
+                for (int k = 0; k < 4; k++) acc[k] += t * chan[k][y][x][i];
+                t *= 1.0f - chan[3][y][x][i];
                 float z = chan[4][y][x][i], zb = chan[5][y][x][i];
                 if (!(z >= 0.0f) || std::fabs((zb - z) - dt) > 1e-4 * (1.0 + z) ||
                     (i > 0 && z < chan[5][y][x][i - 1] - 1e-4f * (1.0f + z)) || !(chan[3][y][x][i] > 0.0f))
@@ -236,7 +236,8 @@ static void test_deep_file(const std::string &path, const vrc_image *ref, double
     CHECK(bad_depth == 0);
     CHECK(bad_geometry == 0);
     // the samples carry the composite's own arithmetic, so flattening in
-    // float in the same order is exact
+    // float in the same order, weighting each by the transmittance in front
+    // of it as the composite does (lib/composite_step.h), is exact
     CHECK(exact == w * h);
 
     // OpenEXR's own deep compositing (sorts by depth, handles volumes)

@@ -57,6 +57,13 @@ def library_version_string():
     return _lib.ffi.string(_lib.lib.vrc_version_string()).decode("ascii")
 
 
+def composite_path():
+    """The composite's inner loop in this process: "sse2", or "scalar" when
+    the library lacks SSE2 or the environment variable VRC_SCALAR is set
+    (to anything but "" or "0"). Both give the same bits."""
+    return _lib.ffi.string(_lib.lib.vrc_composite_path()).decode("ascii")
+
+
 def has_function(name):
     """True when the loaded libvrc exports the C function `name`
     (e.g. "vrc_volume_load")."""
@@ -66,7 +73,7 @@ def has_function(name):
 __all__ = [
     "Volume", "Geometry", "VolumeFileWarning", "Camera", "Shading", "TransferFunction", "Image", "Cache", "CacheStats", "RaySamples",
     "CompositeState", "TF2D",
-    "render_direct", "write_png", "write_exr", "to_rgba8", "encode_png", "jitter_fraction", "brick_entry",
+    "render_direct", "composite_path", "write_png", "write_exr", "to_rgba8", "encode_png", "jitter_fraction", "brick_entry",
     "merge_partials",
     "VrcError", "InvalidArgument", "OutOfMemory", "LimitExceeded", "VrcIOError", "FormatError",
     "Unsupported", "VersionError", "Cancelled", "BufferTooSmall", "Mismatch", "InternalError",

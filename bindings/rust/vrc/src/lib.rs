@@ -92,6 +92,14 @@ pub fn version_string() -> &'static str {
     unsafe { std::ffi::CStr::from_ptr(sys::vrc_version_string()) }.to_str().unwrap_or("")
 }
 
+/// The composite's inner loop in this process: `"sse2"`, or `"scalar"` when
+/// the library lacks SSE2 or the environment variable `VRC_SCALAR` is set (to
+/// anything but `""` or `"0"`). Both give the same bits.
+pub fn composite_path() -> &'static str {
+    // SAFETY: a static NUL-terminated string.
+    unsafe { std::ffi::CStr::from_ptr(sys::vrc_composite_path()) }.to_str().unwrap_or("")
+}
+
 pub(crate) fn to_i32(v: usize, what: &str) -> Result<i32> {
     i32::try_from(v)
         .map_err(|_| Error::new(ErrorCode::Limit, format!("{} = {} does not fit the library's int32", what, v)))
