@@ -167,6 +167,54 @@ static vrc_result time_composites(vrc_cache *cache, vrc_tf **tfs, int n, int32_t
     return r;
 }
 
+/* The composite's own loop against the scalar one (VRC_SCALAR), frame by
+ * frame on the same TFs: the medians, the median of the frames' ratios,
+ * and whether every frame's two images are the same bits. The scalar run
+ * is timed right after the default one, so a passing load weighs on both. */
+static vrc_result time_scalar(vrc_cache *cache, vrc_tf **tfs, int n, int32_t threads, double *ms, double *scalar_ms,
+                              double *ratio, int *identical)
+{
+    vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_image *a = NULL, *b = NULL;
+    double *t = (double *)calloc((size_t)n, sizeof(double)), *ts = (double *)calloc((size_t)n, sizeof(double));
+    double *q = (double *)calloc((size_t)n, sizeof(double));
+    vrc_result r = t && ts && q ? VRC_OK : VRC_ENOMEM;
+    const size_t floats = (size_t)vrc_cache_width(cache) * (size_t)vrc_cache_height(cache) * 4;
+    const char *given = getenv("VRC_SCALAR"); /* a user's setting stays for the default loop */
+    char *kept = given ? strdup(given) : NULL;
+    int f;
+    co.threads = threads;
+    *identical = 1;
+    if (given && !kept) r = VRC_ENOMEM;
+    if (r == VRC_OK) r = vrc_image_create(&a, vrc_cache_width(cache), vrc_cache_height(cache));
+    if (r == VRC_OK) r = vrc_image_create(&b, vrc_cache_width(cache), vrc_cache_height(cache));
+    for (f = 0; f < n && r == VRC_OK; f++) {
+        double t0 = cli_now_ms();
+        r = vrc_composite(a, cache, tfs[f], &co);
+        t[f] = cli_now_ms() - t0;
+        setenv("VRC_SCALAR", "1", 1);
+        t0 = cli_now_ms();
+        if (r == VRC_OK) r = vrc_composite(b, cache, tfs[f], &co);
+        ts[f] = cli_now_ms() - t0;
+        if (kept) setenv("VRC_SCALAR", kept, 1);
+        else unsetenv("VRC_SCALAR");
+        q[f] = t[f] > 0 ? ts[f] / t[f] : 0;
+        if (memcmp(vrc_image_data_const(a), vrc_image_data_const(b), floats * sizeof(float)) != 0) *identical = 0;
+    }
+    if (r == VRC_OK) {
+        *ms = bench_median(t, n);
+        *scalar_ms = bench_median(ts, n);
+        *ratio = bench_median(q, n);
+    }
+    free(kept);
+    free(t);
+    free(ts);
+    free(q);
+    vrc_image_free(a);
+    vrc_image_free(b);
+    return r;
+}
+
 static const char *storage_name(uint32_t s)
 {
     return s == VRC_STORAGE_PRESHADE ? "preshade" : s == VRC_STORAGE_REFLECTION_CUBE ? "cube" : "none";
@@ -434,6 +482,8 @@ int cli_bench(int argc, char **argv)
     long frames = 16, threads = 0;
     int i, rc = CLI_OK, json = 0, quick = 0, f, n_direct = 3;
     double build_ms = 0, direct[3], direct_ms = 0, comp_ms = 0, comp1_ms = 0, gbps = 0, gbps1 = 0, mem = 0;
+    double paired_ms = 0, scalar_ms = 0, scalar_ratio = 0;
+    int scalar_same = 1;
     double frame_bytes = 0, build_warm_ms = 0;
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     vrc_result r;
@@ -532,6 +582,13 @@ int cli_bench(int argc, char **argv)
         rc = cli_fail("bench", "composite", r);
     if (rc == CLI_OK && (r = time_composites(cache, tfs, (int)frames, 1, &comp1_ms, &gbps1, NULL)) != VRC_OK)
         rc = cli_fail("bench", "composite", r);
+    if (rc == CLI_OK && (r = time_scalar(cache, tfs, (int)frames, (int32_t)threads, &paired_ms, &scalar_ms, &scalar_ratio,
+                                         &scalar_same)) != VRC_OK)
+        rc = cli_fail("bench", "composite, scalar loop", r);
+    if (rc == CLI_OK && !scalar_same) {
+        fprintf(stderr, "vrc bench: the SIMD and scalar composite loops differ (a bug)\n");
+        rc = CLI_FAILED;
+    }
     /* the yardstick: a streaming read of what a frame reads, on as many threads */
     if (rc == CLI_OK) mem = read_gbps((uint64_t)frame_bytes, threads);
 
@@ -546,6 +603,8 @@ int cli_bench(int argc, char **argv)
                (unsigned long long)st.bytes, st.bytes_per_sample, frame_bytes, gbps, mem, mem > 0 ? gbps / mem : 0.0, threads,
                comp1_ms / comp_ms);
         printf(", \"build_cold_ms\": %.3f, \"build_warm_ms\": %.3f", build_ms, build_warm_ms);
+        printf(", \"composite_path\": \"%s\", \"scalar_ms\": %.3f, \"scalar_paired_ms\": %.3f, \"simd_speedup\": %.3f, "
+               "\"scalar_identical\": true", vrc_composite_path(), scalar_ms, paired_ms, scalar_ratio);
     } else if (rc == CLI_OK) {
         printf("vrc bench: %s, %dx%d, step %g, air %g, %ld TFs, %ld threads\n", what, (int)view.width,
                (int)view.height, st.step, bo.air_threshold, frames, threads);
@@ -558,6 +617,8 @@ int cli_bench(int argc, char **argv)
         printf("  speedup vs direct     %10.1f x\n", direct_ms / comp_ms);
         printf("  composite, 1 thread   %10.2f ms\n", comp1_ms);
         printf("  thread scaling        %10.2f x  (%ld threads vs 1)\n", comp1_ms / comp_ms, threads);
+        printf("  composite, scalar     %10.2f ms  (VRC_SCALAR; the %s loop beside it %.2f ms: %.2fx faster; identical)\n",
+               scalar_ms, vrc_composite_path(), paired_ms, scalar_ratio);
         printf("  bytes read per frame  %10.0f  (median; vrc_composite_count_bytes)\n", frame_bytes);
         printf("  composite streams     %10.2f GB/s\n", gbps);
         printf("  read bandwidth        %10.2f GB/s  (the same bytes, streamed on %ld threads)\n", mem, threads);

@@ -123,22 +123,22 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
 
 /* The specialized loops of one density depth (and tracking or not). */
 static VRC__ALWAYS_INLINE void composite_rows_depth(const vrc__composite_job *job, int32_t y0, int32_t y1,
-                                                     const int wide, const int track)
+                                                     const int wide, const int track, const int simd)
 {
     const int packed = job->cache->encoding == VRC_ENCODING_PACKED;
     const int lazy = job->cache->segment_state != NULL;
     const int dual = job->lut2 != NULL;
-    if (!packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 0, 0, 0, wide, track, VRC__SIMD);
-    else if (!packed && !lazy && dual) composite_rows_impl(job, y0, y1, 0, 0, 1, wide, track, VRC__SIMD);
-    else if (packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 1, 0, 0, wide, track, VRC__SIMD);
-    else if (packed && !lazy && dual) composite_rows_impl(job, y0, y1, 1, 0, 1, wide, track, VRC__SIMD);
+    if (!packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 0, 0, 0, wide, track, simd);
+    else if (!packed && !lazy && dual) composite_rows_impl(job, y0, y1, 0, 0, 1, wide, track, simd);
+    else if (packed && !lazy && !dual) composite_rows_impl(job, y0, y1, 1, 0, 0, wide, track, simd);
+    else if (packed && !lazy && dual) composite_rows_impl(job, y0, y1, 1, 0, 1, wide, track, simd);
 #if VRC__STORE_RECORD_BYTES
-    else if (!packed && lazy && !dual) composite_rows_impl(job, y0, y1, 0, 1, 0, wide, track, VRC__SIMD);
-    else if (!packed && lazy && dual) composite_rows_impl(job, y0, y1, 0, 1, 1, wide, track, VRC__SIMD);
-    else if (packed && lazy && !dual) composite_rows_impl(job, y0, y1, 1, 1, 0, wide, track, VRC__SIMD);
-    else composite_rows_impl(job, y0, y1, 1, 1, 1, wide, track, VRC__SIMD);
+    else if (!packed && lazy && !dual) composite_rows_impl(job, y0, y1, 0, 1, 0, wide, track, simd);
+    else if (!packed && lazy && dual) composite_rows_impl(job, y0, y1, 0, 1, 1, wide, track, simd);
+    else if (packed && lazy && !dual) composite_rows_impl(job, y0, y1, 1, 1, 0, wide, track, simd);
+    else composite_rows_impl(job, y0, y1, 1, 1, 1, wide, track, simd);
 #else
-    else composite_rows_impl(job, y0, y1, packed, 0, dual, wide, track, VRC__SIMD);
+    else composite_rows_impl(job, y0, y1, packed, 0, dual, wide, track, simd);
 #endif
 }
 
@@ -147,18 +147,24 @@ static VRC__ALWAYS_INLINE void composite_rows_depth(const vrc__composite_job *jo
  * level bins for a composite state, or not). */
 static void composite_rows_dispatch(const vrc__composite_job *job, int32_t y0, int32_t y1)
 {
-    const int wide = vrc__wide_density(job->cache->density_bits);
-    if (job->scalar || !VRC__SIMD) { /* VRC_SCALAR: one loop, its choices made at run time */
-        composite_rows_impl(job, y0, y1, job->cache->encoding == VRC_ENCODING_PACKED, job->cache->segment_state != NULL,
-                            job->lut2 != NULL, wide, job->ray_mask != NULL, 0);
-        return;
-    }
-    if (job->ray_mask) {
-        if (wide) composite_rows_depth(job, y0, y1, 1, 1);
-        else composite_rows_depth(job, y0, y1, 0, 1);
+    const int wide = vrc__wide_density(job->cache->density_bits), track = job->ray_mask != NULL;
+    /* VRC_SCALAR: the same loops with the scalar step */
+    const int simd = VRC__SIMD && !job->scalar;
+    if (simd) {
+        if (track) {
+            if (wide) composite_rows_depth(job, y0, y1, 1, 1, VRC__SIMD);
+            else composite_rows_depth(job, y0, y1, 0, 1, VRC__SIMD);
+        } else if (wide) {
+            composite_rows_depth(job, y0, y1, 1, 0, VRC__SIMD);
+        } else {
+            composite_rows_depth(job, y0, y1, 0, 0, VRC__SIMD);
+        }
+    } else if (track) {
+        if (wide) composite_rows_depth(job, y0, y1, 1, 1, 0);
+        else composite_rows_depth(job, y0, y1, 0, 1, 0);
     } else if (wide) {
-        composite_rows_depth(job, y0, y1, 1, 0);
+        composite_rows_depth(job, y0, y1, 1, 0, 0);
     } else {
-        composite_rows_depth(job, y0, y1, 0, 0);
+        composite_rows_depth(job, y0, y1, 0, 0, 0);
     }
 }
