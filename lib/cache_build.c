@@ -394,6 +394,7 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
             else cache->volume = vrc__volume_retain(volume);
         }
         if (rc == VRC_OK && params.encoding == VRC_ENCODING_PACKED) rc = vrc__packed_encode(cache);
+        if (rc == VRC_OK) rc = vrc__cache_index_rays(cache);
     }
     if (job.rows)
         for (y = 0; y < camera->height; y++) chunk_free(&job.rows[y]);
@@ -458,6 +459,40 @@ vrc_result vrc__cache_index_segments(vrc_cache *cache)
     return VRC_OK;
 }
 
+vrc_result vrc__cache_index_rays(vrc_cache *cache)
+{
+    const size_t rays = (size_t)cache->width * (size_t)cache->height;
+    const size_t stride = cache->encoding == VRC_ENCODING_PACKED ? 3 : 2;
+    const int wide = cache->segment_range16 != NULL;
+    size_t r;
+    free(cache->ray_range);
+    free(cache->ray_range16);
+    cache->ray_range = NULL;
+    cache->ray_range16 = NULL;
+    if (wide) cache->ray_range16 = (uint16_t *)vrc__malloc_array(rays ? rays : 1, 2 * sizeof(uint16_t));
+    else cache->ray_range = (uint8_t *)vrc__malloc_array(rays ? rays : 1, 2);
+    if (!cache->ray_range && !cache->ray_range16) return vrc__error(VRC_ENOMEM, "out of memory for the ray index");
+    for (r = 0; r < rays; r++) {
+        uint64_t g = vrc__offset(&cache->ray_segment, r), end = vrc__offset(&cache->ray_segment, r + 1);
+        uint32_t lo = wide ? 0xFFFFu : 0xFFu, hi = 0;
+        if (g == end) lo = 1; /* empty: lo > hi */
+        for (; g < end; g++) {
+            uint32_t a = wide ? cache->segment_range16[stride * g] : cache->segment_range[stride * g];
+            uint32_t b = wide ? cache->segment_range16[stride * g + 1] : cache->segment_range[stride * g + 1];
+            if (a < lo) lo = a;
+            if (b > hi) hi = b;
+        }
+        if (wide) {
+            cache->ray_range16[2 * r] = (uint16_t)lo;
+            cache->ray_range16[2 * r + 1] = (uint16_t)hi;
+        } else {
+            cache->ray_range[2 * r] = (uint8_t)lo;
+            cache->ray_range[2 * r + 1] = (uint8_t)hi;
+        }
+    }
+    return VRC_OK;
+}
+
 void vrc_cache_free(vrc_cache *cache)
 {
     if (!cache) return;
@@ -469,6 +504,8 @@ void vrc_cache_free(vrc_cache *cache)
     vrc__offsets_free(&cache->ray_byte);
     free(cache->segment_range);
     free(cache->segment_range16);
+    free(cache->ray_range);
+    free(cache->ray_range16);
     free(cache->segment_state);
     free(cache->gmag); /* owned, also when the rest is mapped */
     vrc_volume_free(cache->volume);
@@ -523,6 +560,8 @@ static uint64_t cache_bytes(const vrc_cache *c)
     if (c->shade && store) bytes += c->n_samples * store->bytes_per_sample;
     if (c->segment_range) bytes += range_values;
     if (c->segment_range16) bytes += range_values * sizeof(uint16_t);
+    if (c->ray_range) bytes += 2 * rays;
+    if (c->ray_range16) bytes += 2 * rays * sizeof(uint16_t);
     if (c->segment_state) bytes += c->n_segments;
     if (c->gmag) bytes += c->n_samples;
     if (c->packed) bytes += c->packed_bytes + VRC__PACKED_PAD;

@@ -2,7 +2,7 @@
  *
  * A cache holds, per ray, 3 offsets (2 bytes each when 32 rays span fewer
  * than 65536 entries, else 4, and 8 bytes per 32 rays; lib/ray_offsets.c)
- * and an entry distance (4 bytes), and per stored sample its density (1 byte,
+ * an entry distance (4 bytes) and a density range (4 bytes at most), and per stored sample its density (1 byte,
  * 2 above 8 bits) and shading record, plus 8 bytes a run and 2 a segment.
  * The stored samples are unknown until every ray is cast, so:
  *  1. an upper bound: every ray crosses the whole box diagonal and every
@@ -26,7 +26,7 @@
 static double per_ray_bytes(double box_samples)
 {
     double width = box_samples * (1u << VRC__OFFSET_SHIFT) <= 65535.0 ? 2.0 : 4.0;
-    return 3.0 * (width + (double)sizeof(uint64_t) / (1u << VRC__OFFSET_SHIFT)) + sizeof(float);
+    return 3.0 * (width + (double)sizeof(uint64_t) / (1u << VRC__OFFSET_SHIFT)) + sizeof(float) + 4.0;
 }
 
 static double per_sample_bytes(const vrc__build_params *p)

@@ -1114,6 +1114,7 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
         rc = vrc__packed_validate(c);
         if (rc != VRC_OK) BAD("vrc_cache_load: '%s': %s", n, vrc_error_message());
     }
+    CHECK(vrc__cache_index_rays(c));
     free_loose(data_of, c, mapping != NULL);
     if (unmap_after) munmap(unmap_after, mapping_size);
 #undef CHECK

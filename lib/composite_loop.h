@@ -40,6 +40,10 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
             if (lazy) vrc__lazy_ray_start(&lr, r);
 #endif
             uint64_t mask = 0, seen = 0; /* track: the levels' bins; segments accounted for */
+            /* a ray whose whole range the TF makes transparent (or an empty
+             * one) is background, its segments unread; a composite state
+             * walks them for their bins */
+            if (!track && vrc__ray_hidden(c, r, job->visible_below, wide)) goto done;
             vrc__seg_start(&sg, c, r, packed);
             if (track) seen = sg.next;
             while (vrc__seg_next(&sg, job->visible_below, packed, wide)) {

@@ -37,6 +37,7 @@ static VRC__ALWAYS_INLINE void composite_rows_gm_impl(const vrc__composite_job *
             vrc__lazy_ray lr;
             if (lazy) vrc__lazy_ray_start(&lr, r);
 #endif
+            if (vrc__ray_hidden(c, r, job->visible_below, wide)) goto done; /* background */
             vrc__seg_start(&sg, c, r, packed);
             while (vrc__seg_next(&sg, job->visible_below, packed, wide)) {
                 const uint8_t *codes = gmag + sg.first;

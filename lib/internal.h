@@ -454,6 +454,12 @@ struct vrc_cache {
      * segment_range; 12 and 16 bits: segment_range16 (the other is NULL). */
     uint8_t *segment_range;    /* [2 or 3 * n_segments] */
     uint16_t *segment_range16; /* [2 or 3 * n_segments] */
+    /* per ray: the min and max density of its samples (an empty ray: 1, 0),
+     * so that a composite skips a ray the TF makes transparent without
+     * reading its segments' ranges; derived (vrc__cache_index_rays), owned,
+     * at the depth of segment_range. NULL: not made, no ray is skipped. */
+    uint8_t *ray_range;    /* [2 * rays] */
+    uint16_t *ray_range16; /* [2 * rays] */
     /* PACKED: the segments of ray r are the bytes [ray_byte(r), ray_byte(r+1))
      * of the stream, which is followed by VRC__PACKED_PAD bytes (the
      * decoder loads 8 bytes at a time, up to 16 bytes from a field) */
@@ -541,6 +547,8 @@ void vrc__cube_fill(float *cube, uint32_t res, const vrc__light *light);
 
 /* cache_build.c: segments, and the index of segment ranges (PLAIN). */
 vrc_result vrc__cache_index_segments(vrc_cache *cache);
+/* cache->ray_range(16) from the segments' ranges (after packing or loading). */
+vrc_result vrc__cache_index_rays(vrc_cache *cache);
 /* A density in [0, 1] quantized to a level 0..max_q (max_q = 2^bits - 1),
  * rounding half up: (uint32_t)(x * max_q + 0.5f) in float, clamped to
  * [0, max_q]. At 8 bits it is vrc__quantize_unit. The build and the

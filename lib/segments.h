@@ -229,6 +229,14 @@ static VRC__ALWAYS_INLINE int vrc__seg_visible(const uint32_t *vb, uint32_t lo, 
     return vb[hi + 1] != vb[lo];
 }
 
+/* 1 when ray r holds no visible density (or no sample): a composite leaves
+ * it background without reading its segments. 0 without the ray index. */
+static VRC__ALWAYS_INLINE int vrc__ray_hidden(const vrc_cache *c, size_t r, const uint32_t *vb, const int wide)
+{
+    if (wide) return c->ray_range16 && !vrc__seg_visible(vb, c->ray_range16[2 * r], c->ray_range16[2 * r + 1]);
+    return c->ray_range && !vrc__seg_visible(vb, c->ray_range[2 * r], c->ray_range[2 * r + 1]);
+}
+
 /* Advance to the next segment holding a visible density; 0 at the end. */
 static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, const int packed, const int wide)
 {

@@ -159,7 +159,8 @@ static uint64_t transparent_bytes(const vrc_cache *c, int32_t w, int32_t h, uint
         for (x = 0; x < w; x++) {
             size_t n = 0;
             vrc_cache_read_ray(c, x, y, NULL, NULL, NULL, 0, &n);
-            total += 2 * offset_bytes + 2 * ((n + 15) / 16);
+            (void)n;
+            total += 2 * offset_bytes + 2; /* its offsets and density range: every ray is hidden */
         }
     return total;
 }
