@@ -102,6 +102,25 @@ def test_threads_and_rect_do_not_change_pixels(volume, camera, tf):
     assert not part[mask].any()
 
 
+@pytest.mark.parametrize("encoding", ["plain", "packed"])
+def test_scalar_path_same_pixels(volume, camera, tf, encoding, monkeypatch):
+    """VRC_SCALAR forces the scalar step (read at each composite): the same bits."""
+    import platform
+    cache = vrc.Cache.build(volume, camera, encoding=encoding)
+    monkeypatch.delenv("VRC_SCALAR", raising=False)
+    path = vrc.composite_path()
+    assert path in ("sse2", "scalar")
+    if platform.machine() in ("x86_64", "AMD64"):
+        assert path == "sse2"  # SSE2 is part of x86-64
+    ref = cache.composite(tf)
+    monkeypatch.setenv("VRC_SCALAR", "1")
+    assert vrc.composite_path() == "scalar"
+    assert np.array_equal(cache.composite(tf), ref)
+    assert np.array_equal(cache.composite(tf, threads=1), ref)
+    monkeypatch.setenv("VRC_SCALAR", "0")
+    assert vrc.composite_path() == path
+
+
 def test_out_image_reused(volume, camera, tf):
     cache = vrc.Cache.build(volume, camera)
     img = vrc.Image(camera.width, camera.height)

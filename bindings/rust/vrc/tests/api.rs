@@ -4,7 +4,7 @@ mod common;
 
 use common::*;
 use vrc::{
-    BuildOptions, Cache, CacheLoadOptions, Camera, CameraOptions, CompositeOptions, ErrorCode, Image, Phantom, Projection,
+    BuildOptions, Cache, CacheLoadOptions, Encoding, Camera, CameraOptions, CompositeOptions, ErrorCode, Image, Phantom, Projection,
     Shading, Storage, TfDomain, TfFormat, TfLoadOptions, TransferFunction, Volume, VolumeOptions, VoxelType,
 };
 
@@ -160,6 +160,32 @@ fn image_calls() {
     assert_eq!(&rgba[4..8], &[128, 64, 0, 255]);
     img.clear(None);
     assert_eq!(img.pixel(0, 0), [0.0; 4]);
+}
+
+/// VRC_SCALAR (read at each composite) forces the scalar step: the same
+/// bits as the SIMD one, and composite_path says which runs.
+#[test]
+fn scalar_path_same_pixels() {
+    let volume = sphere_u8();
+    let (_, camera) = views(&volume).swap_remove(1);
+    std::env::remove_var("VRC_SCALAR");
+    let path = vrc::composite_path();
+    assert!(path == "sse2" || path == "scalar", "{}", path);
+    if cfg!(target_arch = "x86_64") {
+        assert_eq!(path, "sse2");
+    }
+    for encoding in [Encoding::Plain, Encoding::Packed] {
+        let cache = Cache::build(&volume, &camera, &BuildOptions::default().encoding(encoding)).unwrap();
+        for (name, tf) in tfs() {
+            std::env::remove_var("VRC_SCALAR");
+            let simd = cache.composite_new(&tf, &CompositeOptions::default()).unwrap();
+            std::env::set_var("VRC_SCALAR", "1");
+            assert_eq!(vrc::composite_path(), "scalar");
+            let scalar = cache.composite_new(&tf, &CompositeOptions::default()).unwrap();
+            assert_bit_equal(simd.data(), scalar.data(), simd.width(), name);
+        }
+    }
+    std::env::remove_var("VRC_SCALAR");
 }
 
 #[test]
