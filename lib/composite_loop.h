@@ -12,6 +12,10 @@
 #include "lazy_shading.h"
 #include "segments.h"
 
+/* Rays of a row taken at a time: the hidden ones are filled, the others
+ * listed for the sample loop. */
+#define COMPOSITE_CHUNK 256
+
 static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job, int32_t y0, int32_t y1,
                                                     const int packed, const int lazy, const int dual,
                                                     const int wide, const int track, const int simd)
@@ -19,108 +23,143 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
     const vrc_cache *c = job->cache;
     const float term = job->termination, t_stop = 1.0f - term;
     const uint32_t shift = job->mask_shift;
-    int32_t x, y;
+    const int32_t step = job->x_step;
+    /* the job's fields the loops read, as locals: the pixel stores cannot
+     * make the compiler read them again */
+    const uint32_t *const vb = job->visible_below;
+    const float *const lut = job->lut;
+    float hidden_px[4]; /* the pixel of a ray with nothing visible, from the same finish as any ray */
+    int32_t x, y, xc, visible[COMPOSITE_CHUNK], n_visible, i;
     (void)lazy;
     (void)shift;
     (void)simd;
     (void)t_stop;
+    {
+        vrc__acc a0 = VRC__ACC_INIT, a1 = VRC__ACC_INIT;
+        if (!dual) vrc__acc_finish(&a0, job->background, hidden_px);
+        else vrc__acc_finish_post(&a0, &a1, job->background, job->mix_weight, hidden_px);
+#if VRC__SIMD
+        if (simd && !dual) {
+            vrc__acc4 a4;
+            vrc__acc4_start(&a4);
+            vrc__acc4_finish(&a4, job->background, hidden_px);
+        }
+#endif
+    }
     for (y = y0; y < y1; y++) {
-        for (x = job->x0; x < job->x1; x += job->x_step) {
-            size_t r = (size_t)y * (size_t)c->width + (size_t)x;
-            float *px = job->pixels + 4 * ((size_t)y * (size_t)job->stride + (size_t)x);
-            vrc__acc acc = VRC__ACC_INIT, acc2 = VRC__ACC_INIT;
-#if VRC__SIMD
-            vrc__acc4 acc4;
-            vrc__acc4_start(&acc4);
-#endif
-            int done1 = 0, done2 = !dual;
-            vrc__seg sg;
-#if VRC__STORE_RECORD_BYTES
-            vrc__lazy_ray lr;
-            if (lazy) vrc__lazy_ray_start(&lr, r);
-#endif
-            uint64_t mask = 0, seen = 0; /* track: the levels' bins; segments accounted for */
-            /* a ray whose whole range the TF makes transparent (or an empty
-             * one) is background, its segments unread; a composite state
-             * walks them for their bins */
-            if (!track && vrc__ray_hidden(c, r, job->visible_below, wide)) goto done;
-            vrc__seg_start(&sg, c, r, packed);
-            if (track) seen = sg.next;
-            while (vrc__seg_next(&sg, job->visible_below, packed, wide)) {
-                uint32_t j;
-                if (track) {
-                    mask |= vrc__mask_skipped(c, seen, sg.index, shift, packed, wide);
-                    seen = sg.index + 1;
+        const size_t row = (size_t)y * (size_t)c->width;
+        float *const pixel_row = job->pixels + 4 * ((size_t)y * (size_t)job->stride);
+        for (xc = job->x0; xc < job->x1; xc += COMPOSITE_CHUNK * step) {
+            const int32_t xe = job->x1 - xc > COMPOSITE_CHUNK * step ? xc + COMPOSITE_CHUNK * step : job->x1;
+            /* First the rays the TF makes wholly transparent (or that hold no
+             * sample: most rays of a sparse view), in a loop of their own that
+             * keeps its few values in registers; a composite state walks every
+             * ray for its bins. Then the rest. */
+            n_visible = 0;
+            for (x = xc; x < xe; x += step) {
+                if (!track && vrc__ray_hidden(c, row + (size_t)x, vb, wide)) {
+                    float *q = pixel_row + 4 * (size_t)x; /* float stores: the job's fields stay in registers */
+                    q[0] = hidden_px[0];
+                    q[1] = hidden_px[1];
+                    q[2] = hidden_px[2];
+                    q[3] = hidden_px[3];
+                } else {
+                    visible[n_visible++] = x;
                 }
+            }
+            for (i = 0; i < n_visible; i++) {
+                const size_t r = row + (size_t)visible[i];
+                float *px = pixel_row + 4 * (size_t)visible[i];
+                vrc__acc acc = VRC__ACC_INIT, acc2 = VRC__ACC_INIT;
+#if VRC__SIMD
+                vrc__acc4 acc4;
+                vrc__acc4_start(&acc4);
+#endif
+                int done1 = 0, done2 = !dual;
+                vrc__seg sg;
 #if VRC__STORE_RECORD_BYTES
-                if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
+                vrc__lazy_ray lr;
+                if (lazy) vrc__lazy_ray_start(&lr, r);
+#endif
+                uint64_t mask = 0, seen = 0; /* track: the levels' bins; segments accounted for */
+                vrc__seg_start(&sg, c, r, packed);
+                if (track) seen = sg.next;
+                while (vrc__seg_next(&sg, vb, packed, wide)) {
+                    uint32_t j;
+                    if (track) {
+                        mask |= vrc__mask_skipped(c, seen, sg.index, shift, packed, wide);
+                        seen = sg.index + 1;
+                    }
+#if VRC__STORE_RECORD_BYTES
+                    if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
 #endif
 #if VRC__SIMD
-                if (simd && !dual) {
-                    /* No test for transparency: a transparent entry is all zero (vrc__tf_classify)
-                     * and adds exactly nothing, where a branch the TF makes unpredictable costs
-                     * more than the step. */
+                    if (simd && !dual) {
+                        /* No test for transparency: a transparent entry is all zero (vrc__tf_classify)
+                         * and adds exactly nothing, where a branch the TF makes unpredictable costs
+                         * more than the step. */
+                        for (j = 0; j < sg.n; j++) {
+                            const uint32_t q = vrc__seg_density(&sg, j, wide);
+                            const float *e = lut + 4 * (size_t)q;
+                            if (track) mask |= (uint64_t)1 << (q >> shift);
+#if VRC__STORE_RECORD_BYTES
+                            {
+                                __m128 D, S;
+                                VRC__STORE_TERMS4(job, sg, j, D, S);
+                                if (vrc__acc4_add(&acc4, e, D, S, t_stop)) goto done;
+                            }
+#else
+                            if (vrc__acc4_add_unshaded(&acc4, e, t_stop)) goto done;
+#endif
+                        }
+                        continue;
+                    }
+#endif
                     for (j = 0; j < sg.n; j++) {
                         const uint32_t q = vrc__seg_density(&sg, j, wide);
-                        const float *e = job->lut + 4 * (size_t)q;
+                        const float *e = lut + 4 * (size_t)q;
                         if (track) mask |= (uint64_t)1 << (q >> shift);
+                        if (!dual) {
+                            if (e[3] == 0.0f) continue;
 #if VRC__STORE_RECORD_BYTES
-                        {
-                            __m128 D, S;
-                            VRC__STORE_TERMS4(job, sg, j, D, S);
-                            if (vrc__acc4_add(&acc4, e, D, S, t_stop)) goto done;
-                        }
+                            {
+                                float d, s;
+                                VRC__STORE_TERMS(job, sg, j, d, s);
+                                if (vrc__acc_add(&acc, e, d, s, term)) goto done;
+                            }
 #else
-                        if (vrc__acc4_add_unshaded(&acc4, e, t_stop)) goto done;
+                            if (vrc__acc_add_unshaded(&acc, e, term)) goto done;
 #endif
+                        } else {
+                            const float *e2 = job->lut2 + 4 * (size_t)q;
+                            if (e[3] == 0.0f && e2[3] == 0.0f) continue;
+#if VRC__STORE_RECORD_BYTES
+                            {
+                                float d, s;
+                                VRC__STORE_TERMS(job, sg, j, d, s);
+                                if (!done1 && e[3] != 0.0f) done1 = vrc__acc_add(&acc, e, d, s, term);
+                                if (!done2 && e2[3] != 0.0f) done2 = vrc__acc_add(&acc2, e2, d, s, term);
+                            }
+#else
+                            if (!done1 && e[3] != 0.0f) done1 = vrc__acc_add_unshaded(&acc, e, term);
+                            if (!done2 && e2[3] != 0.0f) done2 = vrc__acc_add_unshaded(&acc2, e2, term);
+#endif
+                            if (done1 && done2) goto done;
+                        }
                     }
+                }
+                if (track) mask |= vrc__mask_skipped(c, seen, sg.seg_end, shift, packed, wide);
+            done:
+                if (track) job->ray_mask[r] = mask;
+#if VRC__SIMD
+                if (simd && !dual) {
+                    vrc__acc4_finish(&acc4, job->background, px);
                     continue;
                 }
 #endif
-                for (j = 0; j < sg.n; j++) {
-                    const uint32_t q = vrc__seg_density(&sg, j, wide);
-                    const float *e = job->lut + 4 * (size_t)q;
-                    if (track) mask |= (uint64_t)1 << (q >> shift);
-                    if (!dual) {
-                        if (e[3] == 0.0f) continue;
-#if VRC__STORE_RECORD_BYTES
-                        {
-                            float d, s;
-                            VRC__STORE_TERMS(job, sg, j, d, s);
-                            if (vrc__acc_add(&acc, e, d, s, term)) goto done;
-                        }
-#else
-                        if (vrc__acc_add_unshaded(&acc, e, term)) goto done;
-#endif
-                    } else {
-                        const float *e2 = job->lut2 + 4 * (size_t)q;
-                        if (e[3] == 0.0f && e2[3] == 0.0f) continue;
-#if VRC__STORE_RECORD_BYTES
-                        {
-                            float d, s;
-                            VRC__STORE_TERMS(job, sg, j, d, s);
-                            if (!done1 && e[3] != 0.0f) done1 = vrc__acc_add(&acc, e, d, s, term);
-                            if (!done2 && e2[3] != 0.0f) done2 = vrc__acc_add(&acc2, e2, d, s, term);
-                        }
-#else
-                        if (!done1 && e[3] != 0.0f) done1 = vrc__acc_add_unshaded(&acc, e, term);
-                        if (!done2 && e2[3] != 0.0f) done2 = vrc__acc_add_unshaded(&acc2, e2, term);
-#endif
-                        if (done1 && done2) goto done;
-                    }
-                }
+                if (!dual) vrc__acc_finish(&acc, job->background, px);
+                else vrc__acc_finish_post(&acc, &acc2, job->background, job->mix_weight, px);
             }
-            if (track) mask |= vrc__mask_skipped(c, seen, sg.seg_end, shift, packed, wide);
-        done:
-            if (track) job->ray_mask[r] = mask;
-#if VRC__SIMD
-            if (simd && !dual) {
-                vrc__acc4_finish(&acc4, job->background, px);
-                continue;
-            }
-#endif
-            if (!dual) vrc__acc_finish(&acc, job->background, px);
-            else vrc__acc_finish_post(&acc, &acc2, job->background, job->mix_weight, px);
         }
     }
 }
