@@ -268,10 +268,11 @@ static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, con
             return 1;
         } else {
             if (!vrc__seg_visible(vb, lo, hi)) {
-                /* a full segment: 2 bytes a density bit, its records' size from the table; a
-                 * ray's last, shorter one computed */
-                s->p += n == VRC__SEGMENT ? 2 * vrc__packed_density_bits(lo, hi, wide) + c->segment_bytes[forms & 255]
-                                          : vrc__packed_segment_size(c, s->index, n);
+                /* a full segment: 2 bytes a density bit, its records' size from the table. A
+                 * shorter one is the ray's last: the walk ends with it and reads s->p no
+                 * more. (No call here: across one, the composite's accumulator would be
+                 * kept in memory.) */
+                if (n == VRC__SEGMENT) s->p += 2 * vrc__packed_density_bits(lo, hi, wide) + c->segment_bytes[forms & 255];
                 continue;
             }
             vrc__seg_decode(s, forms, lo, hi, n, wide);
