@@ -47,15 +47,18 @@ typedef struct paired {
     double ratio;       /* median of the frames' full / operation */
 } paired;
 
-static vrc_result paired_make(paired *p, double *op, double *full, int frames)
+static vrc_result paired_make(paired *p, const double *op, const double *full, int frames)
 {
-    double *r = (double *)calloc((size_t)frames, sizeof(double));
+    /* medians of copies: the frames' pairs stay for the next operation timed beside the same full ones */
+    double *r = (double *)calloc(3 * (size_t)frames, sizeof(double)), *o = r + frames, *u = o + frames;
     int f;
     if (!r) return VRC_ENOMEM;
     for (f = 0; f < frames; f++) r[f] = op[f] > 0 ? full[f] / op[f] : 0;
+    memcpy(o, op, (size_t)frames * sizeof(double));
+    memcpy(u, full, (size_t)frames * sizeof(double));
     p->ratio = bench_median(r, frames);
-    p->ms = bench_median(op, frames);
-    p->full_ms = bench_median(full, frames);
+    p->ms = bench_median(o, frames);
+    p->full_ms = bench_median(u, frames);
     free(r);
     return VRC_OK;
 }
@@ -108,25 +111,33 @@ static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at
     return r;
 }
 
-/* The coarse pass, its refinement and a full composite, frame by frame;
- * *identical: every refined image equals the full composite. */
+/* The grid-only coarse pass, the coarse pass, its refinement and a full
+ * composite, frame by frame; *identical: every refined image equals the
+ * full composite, and every grid image its pixels at the grid rays. */
 static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, int frames, int32_t threads, paired *coarse,
-                              paired *refine, int *identical)
+                              paired *refine, paired *grid, int *identical)
 {
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
-    vrc_image *img = NULL, *full = NULL;
+    vrc_image *img = NULL, *full = NULL, *small = NULL;
+    const int32_t w = vrc_cache_width(cache), h = vrc_cache_height(cache);
+    const int32_t gw = (w + COARSE_K - 1) / COARSE_K, gh = (h + COARSE_K - 1) / COARSE_K;
     double *a = (double *)calloc((size_t)frames, sizeof(double)), *b = (double *)calloc((size_t)frames, sizeof(double));
-    double *c = (double *)calloc((size_t)frames, sizeof(double));
-    vrc_result r = a && b && c ? VRC_OK : VRC_ENOMEM;
+    double *c = (double *)calloc((size_t)frames, sizeof(double)), *g = (double *)calloc((size_t)frames, sizeof(double));
+    vrc_result r = a && b && c && g ? VRC_OK : VRC_ENOMEM;
     int f;
     co.threads = threads;
     *identical = 1;
-    if (r == VRC_OK) r = vrc_image_create(&img, vrc_cache_width(cache), vrc_cache_height(cache));
-    if (r == VRC_OK) r = vrc_image_create(&full, vrc_cache_width(cache), vrc_cache_height(cache));
+    if (r == VRC_OK) r = vrc_image_create(&img, w, h);
+    if (r == VRC_OK) r = vrc_image_create(&full, w, h);
+    if (r == VRC_OK) r = vrc_image_create(&small, gw, gh);
     if (r == VRC_OK) r = vrc_composite(full, cache, tf, &co); /* warm up */
     for (f = 0; f < frames && r == VRC_OK; f++) {
         double t0 = cli_now_ms();
-        r = vrc_composite_coarse(img, cache, tf, COARSE_K, &co);
+        int32_t i, j;
+        r = vrc_composite_coarse_grid(small, cache, tf, COARSE_K, &co);
+        g[f] = cli_now_ms() - t0;
+        t0 = cli_now_ms();
+        if (r == VRC_OK) r = vrc_composite_coarse(img, cache, tf, COARSE_K, &co);
         a[f] = cli_now_ms() - t0;
         t0 = cli_now_ms();
         if (r == VRC_OK) r = vrc_composite_refine(img, cache, tf, COARSE_K, &co);
@@ -135,14 +146,23 @@ static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, int fram
         if (r == VRC_OK) r = vrc_composite(full, cache, tf, &co);
         c[f] = cli_now_ms() - t0;
         if (r == VRC_OK && !same_image(img, full)) *identical = 0;
+        for (j = 0; j < gh && r == VRC_OK; j++)
+            for (i = 0; i < gw; i++)
+                if (memcmp(vrc_image_data_const(small) + 4 * ((size_t)j * (size_t)gw + (size_t)i),
+                           vrc_image_data_const(full) + 4 * ((size_t)j * COARSE_K * (size_t)w + (size_t)i * COARSE_K),
+                           4 * sizeof(float)) != 0)
+                    *identical = 0;
     }
     if (r == VRC_OK) r = paired_make(refine, b, c, frames);
-    if (r == VRC_OK) r = paired_make(coarse, a, c, frames); /* sorts c last */
+    if (r == VRC_OK) r = paired_make(coarse, a, c, frames);
+    if (r == VRC_OK) r = paired_make(grid, g, c, frames);
     vrc_image_free(img);
     vrc_image_free(full);
+    vrc_image_free(small);
     free(a);
     free(b);
     free(c);
+    free(g);
     return r;
 }
 
@@ -194,7 +214,7 @@ static const double edit_at[] = { 0.42, 0.55, 0.8 };
 int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_build_options *bo, const vrc_cache *cache,
                       const vrc_tf *tf, int frames, int32_t threads, int json)
 {
-    paired edit[N_EDITS], coarse, refine, view;
+    paired edit[N_EDITS], coarse, refine, grid, view;
     double edit_rays[N_EDITS], view_build_share = 0;
     size_t edit_lo[N_EDITS];
     int edit_same = 1, refine_same = 0, same = 0;
@@ -207,11 +227,12 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
         r = time_edits(cache, tf, edit_lo[i], frames, threads, &edit[i], &edit_rays[i], &same);
         edit_same &= same;
     }
-    if (r == VRC_OK) r = time_coarse(cache, tf, frames, threads, &coarse, &refine, &refine_same);
+    if (r == VRC_OK) r = time_coarse(cache, tf, frames, threads, &coarse, &refine, &grid, &refine_same);
     if (r == VRC_OK) r = time_coarse_view(vol, cam, bo, tf, threads, &view, &view_build_share);
     if (r != VRC_OK) return cli_fail("bench", "progressive", r);
     if (!edit_same || !refine_same) {
-        fprintf(stderr, "vrc bench: a %s differs from a full composite (a bug)\n", edit_same ? "refined image" : "narrow edit");
+        fprintf(stderr, "vrc bench: a %s differs from a full composite (a bug)\n",
+                edit_same ? "refined or grid image" : "narrow edit");
         return CLI_FAILED;
     }
     if (json) {
@@ -222,17 +243,19 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
                    i ? ", " : "", EDIT_WIDTH, edit_at[i], edit_lo[i], edit_lo[i] + EDIT_WIDTH - 1, edit[i].ms,
                    edit[i].full_ms, edit_rays[i] / rays, edit[i].ratio);
         printf("], \"coarse\": {\"k\": %d, \"coarse_ms\": %.3f, \"full_ms\": %.3f, \"coarse_fraction\": %.4f, "
-               "\"refine_ms\": %.3f, \"refine_fraction\": %.4f, \"refined_identical\": true, \"view_ms\": %.3f, "
+               "\"refine_ms\": %.3f, \"refine_fraction\": %.4f, \"refined_identical\": true, \"grid_ms\": %.3f, "
+               "\"grid_fraction\": %.4f, \"grid_identical\": true, \"view_ms\": %.3f, "
                "\"view_build_ms\": %.3f, \"view_fraction_of_build\": %.4f, \"view_coarse_build_share\": %.3f}",
-               COARSE_K, coarse.ms, coarse.full_ms, 1.0 / coarse.ratio, refine.ms, 1.0 / refine.ratio, view.ms,
-               view.full_ms, 1.0 / view.ratio, view_build_share);
+               COARSE_K, coarse.ms, coarse.full_ms, 1.0 / coarse.ratio, refine.ms, 1.0 / refine.ratio, grid.ms,
+               1.0 / grid.ratio, view.ms, view.full_ms, 1.0 / view.ratio, view_build_share);
     } else {
         for (i = 0; i < N_EDITS; i++)
             printf("  narrow edit at %.2f      %8.2f ms  (TF entries %zu-%zu: %.1fx faster than a full composite timed "
                    "beside it, %.1f%% of the rays; identical)\n", edit_at[i], edit[i].ms, edit_lo[i],
                    edit_lo[i] + EDIT_WIDTH - 1, edit[i].ratio, 100.0 * edit_rays[i] / rays);
         printf("  coarse pass k=%d        %8.2f ms  (%.3f of a full composite timed beside it); refine %.2f ms "
-               "(%.3f; identical)\n", COARSE_K, coarse.ms, 1.0 / coarse.ratio, refine.ms, 1.0 / refine.ratio);
+               "(%.3f; identical); grid only %.2f ms (%.3f; identical)\n", COARSE_K, coarse.ms, 1.0 / coarse.ratio,
+               refine.ms, 1.0 / refine.ratio, grid.ms, 1.0 / grid.ratio);
         printf("  coarse view k=%d        %8.1f ms  (build + composite, %.3f of the eager build timed beside it; the "
                "build %.0f%% of it)\n", COARSE_K, view.ms, 1.0 / view.ratio, 100.0 * view_build_share);
     }

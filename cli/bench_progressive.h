@@ -7,10 +7,11 @@
 /* The median of n values (sorts them; cmd_bench.c). */
 double bench_median(double *v, int n);
 
-/* Narrow TF edits through a composite state, the k = 4 coarse pass and its
- * refinement, and a coarse view change, each against the full operation
- * (the composite; the eager build) timed beside it frame by frame, in one
- * run; prints text or JSON members. Returns a CLI_* code. */
+/* Narrow TF edits through a composite state, the k = 4 coarse pass, its
+ * refinement and its grid-only form, and a coarse view change, each
+ * against the full operation (the composite; the eager build) timed beside
+ * it frame by frame, in one run; prints text or JSON members. Returns a
+ * CLI_* code. */
 int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_build_options *bo, const vrc_cache *cache,
                       const vrc_tf *tf, int frames, int32_t threads, int json);
 

@@ -13,7 +13,14 @@ static vrc_result check_k(int32_t k, const char *fn)
     return VRC_OK;
 }
 
-/* Composite the rays of `mode` (GRID or REST) of the options' rectangle. */
+static int32_t coarse_side(int32_t side, int32_t k)
+{
+    return (side + k - 1) / k;
+}
+
+/* Composite the rays of `mode` (GRID, REST or GRID_ONLY) of the options'
+ * rectangle: into `image` of the cache's size, or for GRID_ONLY into
+ * `image` of the rectangle's grid size. */
 static vrc_result composite_part(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
                                  const vrc_composite_options *opts, uint32_t mode, const char *fn)
 {
@@ -27,7 +34,7 @@ static vrc_result composite_part(vrc_image *image, const vrc_cache *cache, const
     VRC__CHECK_ARG(tf != NULL, "tf");
     rc = check_k(k, fn);
     if (rc != VRC_OK) return rc;
-    if (image->width != cache->width || image->height != cache->height)
+    if (mode != VRC__SELECT_GRID_ONLY && (image->width != cache->width || image->height != cache->height))
         return vrc__error(VRC_EMISMATCH, "%s: image is %dx%d but the cache is %dx%d", fn, (int)image->width,
                           (int)image->height, (int)cache->width, (int)cache->height);
     rc = vrc__composite_setup(&job, &tables, &params, cache, tf, opts);
@@ -37,11 +44,25 @@ static vrc_result composite_part(vrc_image *image, const vrc_cache *cache, const
         return vrc__error(VRC_EUNSUPPORTED, "%s: VRC_COMPOSITE_PRE_INTEGRATED is not supported by the progressive "
                           "passes (use vrc_composite)", fn);
     }
-    job.pixels = image->pixels;
-    job.stride = image->width;
+    if (mode == VRC__SELECT_GRID_ONLY &&
+        (image->width != coarse_side(params.rect[2], k) || image->height != coarse_side(params.rect[3], k))) {
+        vrc__tables_free(&tables);
+        return vrc__error(VRC_EMISMATCH, "%s: the grid of a %dx%d rectangle at k = %d is %dx%d, not %dx%d", fn,
+                          (int)params.rect[2], (int)params.rect[3], (int)k, (int)coarse_side(params.rect[2], k),
+                          (int)coarse_side(params.rect[3], k), (int)image->width, (int)image->height);
+    }
     memset(&sel, 0, sizeof sel);
     sel.mode = mode;
     sel.k = k;
+    if (mode == VRC__SELECT_GRID_ONLY) {
+        sel.grid = image->pixels;
+        sel.grid_stride = image->width;
+        job.pixels = NULL; /* the grid rays go through a scratch row */
+        job.stride = 0;
+    } else {
+        job.pixels = image->pixels;
+        job.stride = image->width;
+    }
     rc = vrc__composite_select(&job, params.rect, params.threads, &sel, NULL);
     vrc__tables_free(&tables);
     if (rc == VRC_OK) vrc__clear_error();
@@ -54,15 +75,16 @@ vrc_result vrc_composite_coarse(vrc_image *image, const vrc_cache *cache, const 
     return composite_part(image, cache, tf, k, opts, VRC__SELECT_GRID, "vrc_composite_coarse");
 }
 
+vrc_result vrc_composite_coarse_grid(vrc_image *grid, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
+                                     const vrc_composite_options *opts)
+{
+    return composite_part(grid, cache, tf, k, opts, VRC__SELECT_GRID_ONLY, "vrc_composite_coarse_grid");
+}
+
 vrc_result vrc_composite_refine(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
                                 const vrc_composite_options *opts)
 {
     return composite_part(image, cache, tf, k, opts, VRC__SELECT_REST, "vrc_composite_refine");
-}
-
-static int32_t coarse_side(int32_t side, int32_t k)
-{
-    return (side + k - 1) / k;
 }
 
 vrc_result vrc_cache_build_coarse(vrc_cache **out, const vrc_volume *volume, const vrc_camera *camera, int32_t k,

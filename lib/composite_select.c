@@ -2,8 +2,12 @@
  * composite_select.h): runs of one row through the store's loop. */
 #include "composite_select.h"
 
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #define SELECT_BAND_ROWS 4
 
@@ -13,6 +17,8 @@ typedef struct select_task {
     const vrc__select *sel;
     int32_t x0, y0, w, h;
     uint64_t *rays; /* per task */
+    float *scratch; /* GRID, GRID_ONLY: a row of x0 + w pixels per worker */
+    size_t scratch_floats;
 } select_task;
 
 /* Composite columns [x0, x1) of row y, every step-th. */
@@ -37,26 +43,79 @@ static void grid_block(int32_t g, int32_t k, int32_t len, int32_t *lo, int32_t *
     *hi = g == last ? len - 1 : (g + 1) * k - half - 1;
 }
 
-/* GRID: task g composites grid row g, then copies each of its rays to the
- * pixels nearest it (rows and columns of its block). */
-static uint64_t grid_row(const select_task *t, int32_t g)
+/* Store the n floats of src at dst (a row of the image), written once and
+ * not read again here: streaming stores where SSE2 has them (dst 16-byte
+ * aligned), so the lines are not first read from memory. A task that
+ * streams ends with grid_stores_done. */
+static void store_row(float *dst, const float *src, size_t n)
+{
+#if defined(__SSE2__)
+    if (((uintptr_t)dst & 15) == 0) {
+        size_t i;
+        for (i = 0; i < n; i += 4) _mm_stream_ps(dst + i, _mm_loadu_ps(src + i));
+        return;
+    }
+#endif
+    memcpy(dst, src, n * sizeof(float));
+}
+
+/* Order the streaming stores before the task ends, so the caller sees them
+ * once the workers are joined. */
+static void grid_stores_done(void)
+{
+#if defined(__SSE2__)
+    _mm_sfence();
+#endif
+}
+
+/* Composite the rays of grid row g into scratch: ray x at scratch[4x] (a
+ * stride of 0 puts every row's pixel x there). */
+static uint64_t grid_composite(const select_task *t, int32_t g, float *scratch)
+{
+    vrc__composite_job j = *t->job;
+    const int32_t k = t->sel->k, y = t->y0 + g * k;
+    j.pixels = scratch;
+    j.stride = 0;
+    j.x0 = t->x0;
+    j.x1 = t->x0 + t->w;
+    j.x_step = k;
+    t->store->composite_rows(&j, y, y + 1);
+    return (uint64_t)((t->w - 1) / k + 1);
+}
+
+/* GRID: task g composites grid row g into the worker's scratch row, widens
+ * each ray there to the columns nearest it and stores that row once into
+ * each image row nearest the grid row: every pixel of the rectangle is
+ * written once, and none is read. */
+static uint64_t grid_row(const select_task *t, int32_t g, float *scratch)
 {
     const vrc__composite_job *job = t->job;
-    const int32_t k = t->sel->k, y = t->y0 + g * k;
-    float *row = job->pixels + 4 * ((size_t)y * (size_t)job->stride);
+    const int32_t k = t->sel->k;
+    float *line = scratch + 4 * (size_t)t->x0;
     int32_t gx, lo, hi, x, yy, ylo, yhi;
-    uint64_t n = run(t, y, t->x0, t->x0 + t->w, k);
+    uint64_t n = grid_composite(t, g, scratch);
+    /* in place, left to right: block gx ends before ray gx + 1 */
     for (gx = 0; gx <= (t->w - 1) / k; gx++) {
-        const float *src = row + 4 * (size_t)(t->x0 + gx * k);
+        float v[4];
+        memcpy(v, line + 4 * (size_t)(gx * k), sizeof v);
         grid_block(gx, k, t->w, &lo, &hi);
-        for (x = lo; x <= hi; x++)
-            if (x != gx * k) memcpy(row + 4 * (size_t)(t->x0 + x), src, 4 * sizeof(float));
+        for (x = lo; x <= hi; x++) memcpy(line + 4 * (size_t)x, v, sizeof v);
     }
     grid_block(g, k, t->h, &ylo, &yhi);
     for (yy = ylo; yy <= yhi; yy++)
-        if (t->y0 + yy != y)
-            memcpy(job->pixels + 4 * ((size_t)(t->y0 + yy) * (size_t)job->stride + (size_t)t->x0), row + 4 * (size_t)t->x0,
-                   4 * sizeof(float) * (size_t)t->w);
+        store_row(job->pixels + 4 * ((size_t)(t->y0 + yy) * (size_t)job->stride + (size_t)t->x0), line, 4 * (size_t)t->w);
+    grid_stores_done();
+    return n;
+}
+
+/* GRID_ONLY: task g composites grid row g and stores its rays side by side
+ * in row g of the grid image. */
+static uint64_t grid_only_row(const select_task *t, int32_t g, float *scratch)
+{
+    const int32_t k = t->sel->k;
+    float *out = t->sel->grid + 4 * (size_t)g * (size_t)t->sel->grid_stride;
+    uint64_t n = grid_composite(t, g, scratch), i;
+    for (i = 0; i < n; i++) memcpy(out + 4 * i, scratch + 4 * ((size_t)t->x0 + i * (size_t)k), 4 * sizeof(float));
     return n;
 }
 
@@ -97,9 +156,10 @@ static vrc_result select_band(void *ctx, size_t task, int worker)
     select_task *t = (select_task *)ctx;
     int32_t y, y0, y1;
     uint64_t n = 0;
-    (void)worker;
-    if (t->sel->mode == VRC__SELECT_GRID) {
-        t->rays[task] = grid_row(t, (int32_t)task);
+    if (t->sel->mode == VRC__SELECT_GRID || t->sel->mode == VRC__SELECT_GRID_ONLY) {
+        float *scratch = t->scratch + (size_t)worker * t->scratch_floats;
+        t->rays[task] = t->sel->mode == VRC__SELECT_GRID ? grid_row(t, (int32_t)task, scratch)
+                                                         : grid_only_row(t, (int32_t)task, scratch);
         return VRC_OK;
     }
     y0 = t->y0 + (int32_t)task * SELECT_BAND_ROWS;
@@ -116,6 +176,8 @@ static vrc_result select_band(void *ctx, size_t task, int worker)
 vrc_result vrc__composite_select(const vrc__composite_job *job, const int32_t rect[4], int threads,
                                  const vrc__select *sel, uint64_t *rays)
 {
+    const int grid = sel->mode == VRC__SELECT_GRID || sel->mode == VRC__SELECT_GRID_ONLY;
+    const int workers = threads > 1 ? threads : 1;
     select_task t;
     size_t tasks, i;
     vrc_result rc;
@@ -126,15 +188,22 @@ vrc_result vrc__composite_select(const vrc__composite_job *job, const int32_t re
     t.y0 = rect[1];
     t.w = rect[2];
     t.h = rect[3];
-    if (sel->mode == VRC__SELECT_GRID) tasks = (size_t)((t.h - 1) / sel->k + 1);
+    if (grid) tasks = (size_t)((t.h - 1) / sel->k + 1);
     else tasks = ((size_t)t.h + SELECT_BAND_ROWS - 1) / SELECT_BAND_ROWS;
+    t.scratch_floats = 4 * (size_t)(t.x0 + t.w);
+    t.scratch = grid ? (float *)vrc__malloc_array((size_t)workers, t.scratch_floats * sizeof(float)) : NULL;
     t.rays = (uint64_t *)vrc__calloc(tasks, sizeof(uint64_t));
-    if (!t.rays) return vrc__error(VRC_ENOMEM, "composite: out of memory for %zu tasks", tasks);
-    rc = vrc__parallel_for(threads, tasks, select_band, &t, NULL, NULL);
+    if (!t.rays || (grid && !t.scratch)) {
+        free(t.rays);
+        free(t.scratch);
+        return vrc__error(VRC_ENOMEM, "composite: out of memory for %zu tasks", tasks);
+    }
+    rc = vrc__parallel_for(workers, tasks, select_band, &t, NULL, NULL);
     if (rays) {
         *rays = 0;
         for (i = 0; i < tasks; i++) *rays += t.rays[i];
     }
     free(t.rays);
+    free(t.scratch);
     return rc;
 }

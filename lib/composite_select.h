@@ -1,8 +1,9 @@
 /* lib/composite_select.h - composite a chosen subset of a job's rays: every
- * ray, every k-th ray each way (filling the rest from the nearest), the
- * rays off that grid, or the rays whose level bins meet a change. The rays
- * composited are exactly those of a full composite (same loop, same
- * arithmetic), so any mix of subsets that covers the image equals it. */
+ * ray, every k-th ray each way (filling the rest from the nearest, or into
+ * an image of the grid's size), the rays off that grid, or the rays whose
+ * level bins meet a change. The rays composited are exactly those of a full
+ * composite (same loop, same arithmetic), so any mix of subsets that covers
+ * the image equals it. */
 #ifndef VRC_COMPOSITE_SELECT_H
 #define VRC_COMPOSITE_SELECT_H
 
@@ -12,13 +13,16 @@ enum {
     VRC__SELECT_ALL = 0,  /* every ray of the rectangle */
     VRC__SELECT_GRID = 1, /* rays (x0 + i k, y0 + j k), each copied to the pixels nearest it */
     VRC__SELECT_REST = 2, /* the rays SELECT_GRID leaves out */
-    VRC__SELECT_MASK = 3  /* rays r with job->ray_mask[r] & change */
+    VRC__SELECT_MASK = 3, /* rays r with job->ray_mask[r] & change */
+    VRC__SELECT_GRID_ONLY = 4 /* the rays of SELECT_GRID, side by side into sel->grid */
 };
 
 typedef struct vrc__select {
     uint32_t mode;
-    int32_t k;       /* GRID, REST: 2 .. 16 */
+    int32_t k;       /* GRID, REST, GRID_ONLY: 2 .. 16 */
     uint64_t change; /* MASK: the bins of the levels whose classification changed */
+    float *grid;         /* GRID_ONLY: ray (x0 + i k, y0 + j k) goes to pixel (i, j) */
+    int32_t grid_stride; /* GRID_ONLY: its pixels per row */
 } vrc__select;
 
 /* Composite the selected rays of rect (x, y, w, h) on `threads` workers

@@ -3,8 +3,10 @@
  * random narrow TF edits (every storage, encoding, depth, lazy shading,
  * thread count, a rectangle) and recomposite fewer rays than a full
  * composite; a coarse pass plus its refinement equals a full composite, and
- * the coarse pass alone fills each pixel from its nearest composited ray; a
- * coarse view is its coarse cache's composite, each ray filling its block. */
+ * the coarse pass alone fills each pixel of its rectangle from its nearest
+ * composited ray and leaves the others; the grid-only coarse pass gives the
+ * full composite's pixels at the grid rays; a coarse view is its coarse
+ * cache's composite, each ray filling its block. */
 #define _POSIX_C_SOURCE 200809L
 #include "check.h"
 
@@ -123,49 +125,127 @@ static void check_state_rect(const vrc_cache *c)
     vrc_image_free(full);
 }
 
+/* Pixels of the coarse pass `p` of rect r (x, y, w, h) at k that are not
+ * the full composite `f`'s at their nearest grid ray (the lower one on a
+ * tie, clamped to the last), plus those outside r that are not `outside`. */
+static int32_t coarse_bad(const float *p, const float *f, const int32_t r[4], int32_t k, float outside)
+{
+    int32_t x, y, bad = 0;
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++) {
+            int32_t dx = x - r[0], dy = y - r[1], gx, gy, i;
+            if (dx < 0 || dy < 0 || dx >= r[2] || dy >= r[3]) {
+                for (i = 0; i < 4; i++) bad += p[4 * (y * W + x) + i] != outside;
+                continue;
+            }
+            gx = (dx + (k - 1) / 2) / k * k;
+            gy = (dy + (k - 1) / 2) / k * k;
+            if (gx > (r[2] - 1) / k * k) gx = (r[2] - 1) / k * k;
+            if (gy > (r[3] - 1) / k * k) gy = (r[3] - 1) / k * k;
+            if (memcmp(p + 4 * (y * W + x), f + 4 * ((r[1] + gy) * W + r[0] + gx), 4 * sizeof(float)) != 0) bad++;
+        }
+    return bad;
+}
+
+static void fill(vrc_image *img, float v)
+{
+    float *p = vrc_image_data(img);
+    size_t i, n = (size_t)vrc_image_width(img) * (size_t)vrc_image_height(img) * 4;
+    for (i = 0; i < n; i++) p[i] = v;
+}
+
 static void check_progressive(const vrc_cache *c, const vrc_tf *tf)
 {
     vrc_composite_options opts = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_image *img = NULL, *full = NULL;
-    int32_t k, threads;
+    static const int32_t whole[4] = { 0, 0, W, H }, rect_k[3] = { 2, 5, 16 };
+    int32_t k, threads, i;
     REQUIRE_OK(vrc_image_create(&img, W, H));
     REQUIRE_OK(vrc_image_create(&full, W, H));
     for (threads = 1; threads <= 3; threads++)
         for (k = 2; k <= 5; k++) {
-            const float *p, *f;
-            int32_t x, y, bad = 0;
             opts.threads = threads;
             CHECK_OK(vrc_composite(full, c, tf, &opts));
             CHECK_OK(vrc_composite_coarse(img, c, tf, k, &opts));
-            p = vrc_image_data(img);
-            f = vrc_image_data(full);
-            for (y = 0; y < H; y++)
-                for (x = 0; x < W; x++) {
-                    /* nearest grid ray, the lower one on a tie, clamped to the last */
-                    int32_t gx = (x + (k - 1) / 2) / k * k, gy = (y + (k - 1) / 2) / k * k;
-                    if (gx > (W - 1) / k * k) gx = (W - 1) / k * k;
-                    if (gy > (H - 1) / k * k) gy = (H - 1) / k * k;
-                    if (memcmp(p + 4 * (y * W + x), f + 4 * (gy * W + gx), 4 * sizeof(float)) != 0) bad++;
-                }
-            CHECK(bad == 0);
+            CHECK(coarse_bad(vrc_image_data(img), vrc_image_data(full), whole, k, 0.0f) == 0);
             CHECK_OK(vrc_composite_refine(img, c, tf, k, &opts));
             CHECK(same(img, full));
         }
-    /* a rectangle: refine after coarse equals a full composite of it */
+    /* a rectangle: the coarse pass fills it from its own grid and leaves
+     * the pixels outside it; refine after coarse equals a full composite */
     opts.rect[0] = 3;
     opts.rect[1] = 7;
     opts.rect[2] = 31;
     opts.rect[3] = 22;
-    memset(vrc_image_data(img), 0, (size_t)W * H * 4 * sizeof(float));
-    memset(vrc_image_data(full), 0, (size_t)W * H * 4 * sizeof(float));
-    CHECK_OK(vrc_composite(full, c, tf, &opts));
-    CHECK_OK(vrc_composite_coarse(img, c, tf, 4, &opts));
-    CHECK(!same(img, full)); /* the coarse pass alone is not the image */
-    CHECK_OK(vrc_composite_refine(img, c, tf, 4, &opts));
-    CHECK(same(img, full));
+    for (i = 0; i < 3; i++) {
+        k = rect_k[i];
+        fill(img, 0.25f);
+        fill(full, 0.25f);
+        CHECK_OK(vrc_composite(full, c, tf, &opts));
+        CHECK_OK(vrc_composite_coarse(img, c, tf, k, &opts));
+        CHECK(coarse_bad(vrc_image_data(img), vrc_image_data(full), opts.rect, k, 0.25f) == 0);
+        CHECK(!same(img, full)); /* the coarse pass alone is not the image */
+        CHECK_OK(vrc_composite_refine(img, c, tf, k, &opts));
+        CHECK(same(img, full));
+    }
     CHECK_RC(vrc_composite_coarse(img, c, tf, 1, &opts), VRC_EINVAL);
     CHECK_RC(vrc_composite_refine(img, c, tf, 17, &opts), VRC_EINVAL);
     vrc_image_free(img);
+    vrc_image_free(full);
+}
+
+/* The grid-only coarse pass: pixel (i, j) is the full composite's ray
+ * (x0 + i k, y0 + j k), bit for bit, for the whole image and a rectangle,
+ * on 1 and 2 threads; the grid image must be the rectangle's grid size. */
+static void check_coarse_grid(const vrc_cache *c, const vrc_tf *tf)
+{
+    static const int32_t ks[] = { 2, 3, 4, 16 };
+    static const int32_t rects[2][4] = { { 0, 0, 0, 0 }, { 3, 7, 31, 22 } };
+    vrc_composite_options opts = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_image *full = NULL, *grid = NULL, *wrong = NULL;
+    size_t ki, ri;
+    int32_t threads;
+    REQUIRE_OK(vrc_image_create(&full, W, H));
+    for (ri = 0; ri < 2; ri++)
+        for (ki = 0; ki < sizeof ks / sizeof ks[0]; ki++)
+            for (threads = 1; threads <= 2; threads++) {
+                const int32_t k = ks[ki], *r = rects[ri];
+                const int32_t x0 = r[0], y0 = r[1], w = r[2] ? r[2] : W, h = r[3] ? r[3] : H;
+                const int32_t gw = (w + k - 1) / k, gh = (h + k - 1) / k;
+                int32_t i, j, bad = 0;
+                memcpy(opts.rect, r, sizeof opts.rect);
+                opts.threads = threads;
+                REQUIRE_OK(vrc_image_create(&grid, gw, gh));
+                CHECK_OK(vrc_composite(full, c, tf, &opts));
+                CHECK_OK(vrc_composite_coarse_grid(grid, c, tf, k, &opts));
+                for (j = 0; j < gh; j++)
+                    for (i = 0; i < gw; i++)
+                        if (memcmp(vrc_image_data(grid) + 4 * (j * gw + i),
+                                   vrc_image_data(full) + 4 * ((y0 + j * k) * W + x0 + i * k), 4 * sizeof(float)) != 0)
+                            bad++;
+                if (bad) fprintf(stderr, "coarse grid k %d, rect %d, %d threads: %d pixels differ\n", (int)k, (int)ri,
+                                 (int)threads, (int)bad);
+                CHECK(bad == 0);
+                /* one pixel too wide, one too high */
+                REQUIRE_OK(vrc_image_create(&wrong, gw + 1, gh));
+                CHECK_RC(vrc_composite_coarse_grid(wrong, c, tf, k, &opts), VRC_EMISMATCH);
+                vrc_image_free(wrong);
+                REQUIRE_OK(vrc_image_create(&wrong, gw, gh + 1));
+                CHECK_RC(vrc_composite_coarse_grid(wrong, c, tf, k, &opts), VRC_EMISMATCH);
+                vrc_image_free(wrong);
+                vrc_image_free(grid);
+            }
+    /* the full-size image is not a grid; k outside 2 .. 16; NULLs */
+    CHECK_RC(vrc_composite_coarse_grid(full, c, tf, 4, NULL), VRC_EMISMATCH);
+    REQUIRE_OK(vrc_image_create(&grid, (W + 3) / 4, (H + 3) / 4));
+    CHECK_RC(vrc_composite_coarse_grid(grid, c, tf, 1, NULL), VRC_EINVAL);
+    CHECK_RC(vrc_composite_coarse_grid(grid, c, tf, 17, NULL), VRC_EINVAL);
+    CHECK_RC(vrc_composite_coarse_grid(grid, c, tf, 0, NULL), VRC_EINVAL);
+    CHECK_RC(vrc_composite_coarse_grid(NULL, c, tf, 4, NULL), VRC_EINVAL);
+    CHECK_RC(vrc_composite_coarse_grid(grid, NULL, tf, 4, NULL), VRC_EINVAL);
+    CHECK_RC(vrc_composite_coarse_grid(grid, c, NULL, 4, NULL), VRC_EINVAL);
+    CHECK_OK(vrc_composite_coarse_grid(grid, c, tf, 4, NULL));
+    vrc_image_free(grid);
     vrc_image_free(full);
 }
 
@@ -301,6 +381,7 @@ int main(void)
                     check_state(c, what);
                     if (s == 0 && b == 0) check_state_rect(c);
                     check_progressive(c, tf);
+                    check_coarse_grid(c, tf);
                     vrc_cache_free(c);
                 }
     check_coarse_view(vol, cam, tf);

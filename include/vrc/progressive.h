@@ -1,6 +1,7 @@
 /* vrc/progressive.h - composites that follow an edit: a composite state
  * that recomposites only the rays a TF change touches, a coarse pass and
- * its refinement, and a coarse cache of a new view.
+ * its refinement (or the coarse pass's rays alone, at the grid's size), and
+ * a coarse cache of a new view.
  *
  * All are driven by the host: each call does its work on up to `threads`
  * workers and joins them before it returns, so no thread of vrc runs
@@ -49,9 +50,18 @@ VRC_API void vrc_composite_state_free(vrc_composite_state *state);
 
 /** Coarse pass: composite every k-th ray each way of the rectangle
  *  (columns x0, x0 + k, ..., rows likewise; k = 2 .. 16) and fill every
- *  other pixel from the nearest composited ray (the upper or left one on a
- *  tie). The composited pixels equal vrc_composite's. Errors: as
- *  vrc_composite, VRC_EINVAL for k. Threading: as vrc_composite. */
+ *  other pixel of the rectangle from the nearest composited ray (the upper
+ *  or left one on a tie); pixels outside the rectangle are left as they
+ *  are. The composited pixels equal vrc_composite's. Each pixel is written
+ *  once and none is read; with SSE2 the rows go out with streaming stores
+ *  (no read of the image's lines first, and the image is not left in the
+ *  CPU's caches). The fill still writes the whole rectangle: on the CT head
+ *  at 512x512, k = 4, the pass costs about 0.19 of a full composite, the
+ *  grid rays alone about 0.15 (a grid ray costs over twice a ray of a full
+ *  composite: its neighbours' samples are not read with it). A host that
+ *  scales a small image up itself can take vrc_composite_coarse_grid.
+ *  Errors: as vrc_composite, VRC_EINVAL for k. Threading: as
+ *  vrc_composite. */
 VRC_API vrc_result vrc_composite_coarse(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
                                         const vrc_composite_options *opts);
 
@@ -60,6 +70,20 @@ VRC_API vrc_result vrc_composite_coarse(vrc_image *image, const vrc_cache *cache
  *  for bit. Errors and threading: as vrc_composite_coarse. */
 VRC_API vrc_result vrc_composite_refine(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
                                         const vrc_composite_options *opts);
+
+/** Coarse pass into an image of the grid's size, for a host that scales
+ *  the first image up itself (a texture with nearest or linear filtering):
+ *  pixel (i, j) of `grid` is the ray (x0 + i k, y0 + j k) of the options'
+ *  rectangle (x0, y0, w, h; the whole image when w or h is 0), equal to
+ *  vrc_composite's pixel there bit for bit, and `grid` must be
+ *  ceil(w / k) x ceil(h / k) (k = 2 .. 16). It composites the rays
+ *  vrc_composite_coarse does and writes 1/k^2 of its pixels. No full-size
+ *  image is made: the full one follows with vrc_composite
+ *  (vrc_composite_refine completes vrc_composite_coarse's image only).
+ *  Errors: as vrc_composite, VRC_EINVAL for k, VRC_EMISMATCH for the
+ *  grid's size. Threading: as vrc_composite. */
+VRC_API vrc_result vrc_composite_coarse_grid(vrc_image *grid, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
+                                             const vrc_composite_options *opts);
 
 /** A coarse cache of a new view, for a first image while the user moves
  *  the camera: the rays of `camera` at 1/k of its width and height

@@ -753,8 +753,9 @@ def test_density_bits(tmp):
     check('"build_cold_ms"' in out and '"build_warm_ms"' in out, "bench --json has the build keys: " + out[:300])
     j = json.loads(out)
     check(len(j["narrow_edit"]) == 3 and all(e["identical"] for e in j["narrow_edit"]) and
-          j["coarse"]["refined_identical"] and j["coarse"]["coarse_ms"] > 0 and j["coarse"]["view_ms"] > 0,
-          "bench --json has the narrow edits, the coarse pass and the coarse view: " + out[-300:])
+          j["coarse"]["refined_identical"] and j["coarse"]["coarse_ms"] > 0 and j["coarse"]["view_ms"] > 0 and
+          j["coarse"]["grid_identical"] and j["coarse"]["grid_ms"] > 0 and j["coarse"]["grid_fraction"] > 0,
+          "bench --json has the narrow edits, the coarse pass (filled and grid only) and the coarse view: " + out[-300:])
     check(all(e["full_ms"] > 0 and e["speedup"] > 0 for e in j["narrow_edit"]) and j["coarse"]["full_ms"] > 0 and
           0 < j["coarse"]["refine_fraction"] and j["coarse"]["view_build_ms"] > 0,
           "bench --json times each against the full operation beside it: " + out[-400:])

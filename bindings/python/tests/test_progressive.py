@@ -77,3 +77,29 @@ def test_coarse_view(scene):
     assert np.array_equal(img, np.repeat(np.repeat(small, 4, axis=0), 4, axis=1))
     with pytest.raises(vrc.Mismatch):
         coarse.composite_coarse_view(tf, 2, 40, 32)
+
+
+@pytest.mark.parametrize("encoding", ["plain", "packed"])
+@pytest.mark.parametrize("threads", [1, 2])
+def test_coarse_grid(scene, encoding, threads):
+    vol, cam = scene
+    cache = vrc.Cache.build(vol, cam, encoding=encoding)
+    tf = vrc.TransferFunction(table(np.random.default_rng(11)))
+    full = cache.composite(tf, threads=threads)
+    for k in (2, 3, 4, 16):
+        grid = cache.composite_coarse_grid(tf, k, threads=threads)
+        assert grid.dtype == np.float32 and grid.shape == (-(-32 // k), -(-40 // k), 4)
+        assert grid.tobytes() == np.ascontiguousarray(full[::k, ::k]).tobytes()
+        # a rectangle: its own grid, from its corner
+        x, y, w, h = 3, 5, 29, 22
+        sub = cache.composite_coarse_grid(tf, k, threads=threads, rect=(x, y, w, h))
+        assert sub.shape == (-(-h // k), -(-w // k), 4)
+        assert sub.tobytes() == np.ascontiguousarray(full[y:y + h:k, x:x + w:k]).tobytes()
+    out = vrc.Image(10, 8)
+    assert cache.composite_coarse_grid(tf, 4, out=out) is not None
+    assert out.array.tobytes() == np.ascontiguousarray(full[::4, ::4]).tobytes()
+    with pytest.raises(vrc.Mismatch):
+        cache.composite_coarse_grid(tf, 4, out=vrc.Image(40, 32))
+    for bad in (0, 1, 17):
+        with pytest.raises(vrc.InvalidArgument):
+            cache.composite_coarse_grid(tf, bad)

@@ -431,6 +431,8 @@ vrc_result vrc_cache_build_coarse(vrc_cache **out, const vrc_volume *volume, con
                                   int32_t k, const vrc_build_options *opts);
 vrc_result vrc_composite_coarse_view(vrc_image *image, const vrc_cache *coarse, const vrc_tf *tf,
                                      int32_t k, const vrc_composite_options *opts);
+vrc_result vrc_composite_coarse_grid(vrc_image *grid, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
+                                     const vrc_composite_options *opts);
 """
 
 # host.h: embedding in a host renderer

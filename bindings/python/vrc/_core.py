@@ -1714,6 +1714,36 @@ class Cache(_Handle):
             termination=termination, background=background, threads=threads, rect=rect, tf2=tf2,
             mix=mix, mix_weight=mix_weight, shading=shading))
 
+    def composite_coarse_grid(self, tf, k=4, *, out=None, termination=None, background=None,
+                              threads=None, rect=None, tf2=None, mix=None, mix_weight=None,
+                              shading=None):
+        """The coarse pass's rays only (vrc_composite_coarse_grid), for a host
+        that scales the small image up itself: returns a (ceil(h / k),
+        ceil(w / k), 4) float32 array (the pixels of `out`, a vrc.Image of
+        that size, when given) whose pixel (j, i) is the ray (x + i k,
+        y + j k) of `rect` (x, y, w, h; None = the whole image), equal to
+        :meth:`composite`'s pixel there bit for bit:
+        ``cache.composite_coarse_grid(tf, k)`` is ``cache.composite(tf)[::k,
+        ::k]`` at 1/k^2 of the pixels. k = 2 .. 16; options as
+        :meth:`composite`."""
+        if not has("vrc_composite_coarse_grid"):
+            raise _missing("vrc_composite_coarse_grid")
+        t = _require(tf, TransferFunction, "tf")
+        p = self._handle()
+        kk = _int(k, "k")
+        w, h = int(lib.vrc_cache_width(p)), int(lib.vrc_cache_height(p))
+        if rect is not None:
+            r = _ints(rect, 4, "rect")
+            if r[2] > 0 and r[3] > 0:  # else C checks the rect (whole image or refused)
+                w, h = r[2], r[3]
+        # a k outside 2 .. 16 is refused by the C call, whatever the image
+        img = _target_image(out, -(-w // kk), -(-h // kk)) if 2 <= kk <= 16 else _target_image(out, 1, 1)
+        keep = []
+        opts = _composite_options(termination, background, threads, rect, tf2, mix, mix_weight,
+                                  shading, keep)
+        check(lib.vrc_composite_coarse_grid(img._handle(), p, t, kk, opts))
+        return img.array
+
     def composite_refine(self, tf, k=4, *, out, termination=None, background=None, threads=None,
                          rect=None, tf2=None, mix=None, mix_weight=None, shading=None):
         """Complete a coarse pass made with the same arguments into `out`

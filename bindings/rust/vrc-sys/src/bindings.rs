@@ -768,6 +768,13 @@ extern "C" {
         k: i32,
         opts: *const vrc_composite_options,
     ) -> vrc_result;
+    pub fn vrc_composite_coarse_grid(
+        grid: *mut vrc_image,
+        cache: *const vrc_cache,
+        tf: *const vrc_tf,
+        k: i32,
+        opts: *const vrc_composite_options,
+    ) -> vrc_result;
     pub fn vrc_render_direct(
         image: *mut vrc_image,
         volume: *const vrc_volume,

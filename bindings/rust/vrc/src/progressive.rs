@@ -100,6 +100,16 @@ impl<'a> Cache<'a> {
         self.progressive(sys::vrc_composite_refine, image, tf, k, opts)
     }
 
+    /// The coarse pass's rays only, for a host that scales the small image
+    /// up itself: `grid` must be ceil(w / k) x ceil(h / k) for the options'
+    /// rect (w x h; the whole image without one), and its pixel (i, j) gets
+    /// the ray (x + i k, y + j k), equal to [`Cache::composite`]'s pixel
+    /// there bit for bit. k = 2 ..= 16; a grid of another size is
+    /// [`ErrorCode::Mismatch`](crate::ErrorCode::Mismatch).
+    pub fn composite_coarse_grid(&self, grid: &mut Image, tf: &TransferFunction, k: u32, opts: &CompositeOptions<'_>) -> Result<()> {
+        self.progressive(sys::vrc_composite_coarse_grid, grid, tf, k, opts)
+    }
+
     /// A coarse cache of a new view: the rays of `camera` at 1/k of its
     /// size (rounded up), for a first image while the camera moves.
     pub fn build_coarse(volume: &Volume<'a>, camera: &Camera, k: u32, opts: &BuildOptions) -> Result<Cache<'a>> {

@@ -1,12 +1,16 @@
 //! The composite state and the progressive composites: updates after
 //! narrow TF edits equal full composites bit for bit and recomposite fewer
-//! rays; coarse + refine equals a full composite; a coarse view fills each
-//! k x k block from one ray.
+//! rays; coarse + refine equals a full composite; the grid-only coarse pass
+//! is the full composite at the grid rays; a coarse view fills each k x k
+//! block from one ray.
 
 mod common;
 
 use common::*;
-use vrc::{BuildOptions, Cache, CameraOptions, CompositeOptions, CompositeState, Encoding, Image, TransferFunction};
+use vrc::{
+    BuildOptions, Cache, CameraOptions, CompositeOptions, CompositeState, Encoding, ErrorCode, Image, Rect,
+    TransferFunction,
+};
 
 fn table(rng: &mut Lcg) -> Vec<[f32; 4]> {
     (0..256)
@@ -73,6 +77,46 @@ fn coarse_refine_and_coarse_view() {
         for x in 0..40usize {
             let (a, b) = (4 * (y * 40 + x), 4 * ((y / 4) * 10 + x / 4));
             assert_eq!(img.data()[a..a + 4], small.data()[b..b + 4]);
+        }
+    }
+}
+
+#[test]
+fn coarse_grid_equals_full_composite_at_the_grid_rays() {
+    let vol = sphere_u8();
+    let cam = vrc::Camera::orbit(&vol, 35.0, 25.0, 1.2, &CameraOptions::default().size(40, 32)).unwrap();
+    let tf = TransferFunction::from_table(&table(&mut Lcg(9))).unwrap();
+    for enc in [Encoding::Plain, Encoding::Packed] {
+        let cache = Cache::build(&vol, &cam, &BuildOptions::default().encoding(enc)).unwrap();
+        for threads in [1u32, 2] {
+            let whole = CompositeOptions::default().threads(threads);
+            let full = cache.composite_new(&tf, &whole).unwrap();
+            let sub = Rect { x: 3, y: 5, width: 29, height: 22 };
+            for (opts, (x0, y0, w, h)) in [(whole, (0, 0, 40, 32)), (whole.rect(sub), (3, 5, 29, 22))] {
+                for k in [2u32, 3, 4, 16] {
+                    let (gw, gh) = ((w + k - 1) / k, (h + k - 1) / k);
+                    let mut grid = Image::new(gw, gh).unwrap();
+                    cache.composite_coarse_grid(&mut grid, &tf, k, &opts).unwrap();
+                    // the full composite's pixels at the grid rays
+                    let mut want = Vec::with_capacity(4 * (gw * gh) as usize);
+                    for j in 0..gh {
+                        for i in 0..gw {
+                            let b = 4 * ((y0 + j * k) * 40 + x0 + i * k) as usize;
+                            want.extend_from_slice(&full.data()[b..b + 4]);
+                        }
+                    }
+                    let what = format!("coarse grid k {} rect {:?} threads {}", k, (x0, y0, w, h), threads);
+                    assert_bit_equal(grid.data(), &want, gw, &what);
+                    let mut wrong = Image::new(gw + 1, gh).unwrap();
+                    let e = cache.composite_coarse_grid(&mut wrong, &tf, k, &opts).unwrap_err();
+                    assert_eq!(e.code(), ErrorCode::Mismatch);
+                }
+            }
+        }
+        let mut grid = Image::new(10, 8).unwrap();
+        for k in [0u32, 1, 17, u32::MAX] {
+            let e = cache.composite_coarse_grid(&mut grid, &tf, k, &CompositeOptions::default()).unwrap_err();
+            assert_eq!(e.code(), ErrorCode::InvalidArgument, "k = {}", k);
         }
     }
 }
