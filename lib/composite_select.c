@@ -130,22 +130,47 @@ static uint64_t rest_row(const select_task *t, int32_t y)
     return n;
 }
 
+/* The block summaries of row y over columns [x0, x1), from the masks the
+ * rays there now have. */
+static void mask_blocks_update(const select_task *t, int32_t y, int32_t x0, int32_t x1)
+{
+    const int32_t width = t->job->cache->width;
+    const uint64_t *mask = t->job->ray_mask + (size_t)y * (size_t)width;
+    uint64_t *blocks = t->sel->mask_blocks + (size_t)y * vrc__mask_blocks_per_row(width);
+    int32_t b;
+    if (!blocks) return;
+    for (b = x0 / VRC__MASK_BLOCK; b <= (x1 - 1) / VRC__MASK_BLOCK; b++) {
+        const int32_t e = (b + 1) * VRC__MASK_BLOCK < width ? (b + 1) * VRC__MASK_BLOCK : width;
+        uint64_t m = 0;
+        int32_t x;
+        for (x = b * VRC__MASK_BLOCK; x < e; x++) m |= mask[x];
+        blocks[b] = m;
+    }
+}
+
 /* MASK: the runs of row y whose rays' bins meet the change. */
 static uint64_t mask_row(const select_task *t, int32_t y)
 {
-    const uint64_t *mask = t->job->ray_mask, change = t->sel->change;
-    const size_t base = (size_t)y * (size_t)t->job->cache->width;
+    const int32_t width = t->job->cache->width;
+    const uint64_t *mask = t->job->ray_mask + (size_t)y * (size_t)width, change = t->sel->change;
+    const uint64_t *blocks = t->sel->mask_blocks ? t->sel->mask_blocks + (size_t)y * vrc__mask_blocks_per_row(width) : NULL;
     const int32_t x1 = t->x0 + t->w;
     int32_t x = t->x0, e;
     uint64_t n = 0;
     while (x < x1) {
-        if (!(mask[base + (size_t)x] & change)) {
+        /* most rays of a narrow edit are untouched: a block the change misses is passed whole */
+        if (blocks && !(blocks[x / VRC__MASK_BLOCK] & change)) {
+            x = (x / VRC__MASK_BLOCK + 1) * VRC__MASK_BLOCK;
+            continue;
+        }
+        if (!(mask[x] & change)) {
             x++;
             continue;
         }
-        for (e = x + 1; e < x1 && (mask[base + (size_t)e] & change); e++) {
+        for (e = x + 1; e < x1 && (mask[e] & change); e++) {
         }
         n += run(t, y, x, e, 1); /* rewrites the masks of [x, e) */
+        mask_blocks_update(t, y, x, e);
         x = e;
     }
     return n;
@@ -167,7 +192,10 @@ static vrc_result select_band(void *ctx, size_t task, int worker)
     for (y = y0; y < y1; y++) {
         if (t->sel->mode == VRC__SELECT_REST) n += rest_row(t, y);
         else if (t->sel->mode == VRC__SELECT_MASK) n += mask_row(t, y);
-        else n += run(t, y, t->x0, t->x0 + t->w, 1);
+        else {
+            n += run(t, y, t->x0, t->x0 + t->w, 1);
+            if (t->job->ray_mask) mask_blocks_update(t, y, t->x0, t->x0 + t->w);
+        }
     }
     t->rays[task] = n;
     return VRC_OK;

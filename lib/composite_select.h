@@ -23,7 +23,19 @@ typedef struct vrc__select {
     uint64_t change; /* MASK: the bins of the levels whose classification changed */
     float *grid;         /* GRID_ONLY: ray (x0 + i k, y0 + j k) goes to pixel (i, j) */
     int32_t grid_stride; /* GRID_ONLY: its pixels per row */
+    /* ALL and MASK with job->ray_mask: per row, the OR of the masks of each
+     * VRC__MASK_BLOCK rays (vrc__mask_blocks_per_row a row), kept up to date
+     * as rays are composited, so that MASK passes a block the change misses
+     * without reading its rays' masks. NULL: none. */
+    uint64_t *mask_blocks;
 } vrc__select;
+
+#define VRC__MASK_BLOCK 32
+
+static inline size_t vrc__mask_blocks_per_row(int32_t width)
+{
+    return ((size_t)width + VRC__MASK_BLOCK - 1) / VRC__MASK_BLOCK;
+}
 
 /* Composite the selected rays of rect (x, y, w, h) on `threads` workers
  * (all joined before it returns); *rays, when given, gets how many. */

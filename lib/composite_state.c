@@ -21,6 +21,7 @@ struct vrc_composite_state {
     vrc_shading shading;        /* opts.shading points here when given */
     vrc__tables last;           /* the last update's classification */
     uint64_t *ray_mask;         /* [rays] */
+    uint64_t *mask_blocks;      /* [height * vrc__mask_blocks_per_row(width)] (composite_select.h) */
     const vrc_image *image;     /* the image last written, NULL: none */
     const float *pixels;
 };
@@ -41,8 +42,13 @@ vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache
                           "by a composite state (its level bins follow single samples; use vrc_composite)");
     st = (vrc_composite_state *)vrc__calloc(1, sizeof *st);
     if (!st) return vrc__error(VRC_ENOMEM, "vrc_composite_state_create: out of memory");
-    st->ray_mask = (uint64_t *)vrc__malloc_array((size_t)cache->width * (size_t)cache->height, sizeof(uint64_t));
-    if (!st->ray_mask) {
+    /* zeroed: a block summary may span rays outside the options' rectangle */
+    st->ray_mask = (uint64_t *)vrc__calloc((size_t)cache->width * (size_t)cache->height, sizeof(uint64_t));
+    st->mask_blocks = (uint64_t *)vrc__calloc((size_t)cache->height * vrc__mask_blocks_per_row(cache->width),
+                                              sizeof(uint64_t));
+    if (!st->ray_mask || !st->mask_blocks) {
+        free(st->ray_mask);
+        free(st->mask_blocks);
         free(st);
         return vrc__error(VRC_ENOMEM, "vrc_composite_state_create: out of memory for %dx%d rays", (int)cache->width,
                           (int)cache->height);
@@ -102,6 +108,7 @@ vrc_result vrc_composite_state_update(vrc_composite_state *st, vrc_image *image,
     job.ray_mask = st->ray_mask;
     job.mask_shift = c->density_bits - STATE_BINS_LOG2;
     memset(&sel, 0, sizeof sel);
+    sel.mask_blocks = st->mask_blocks;
     if (st->image == image && st->pixels == image->pixels && st->last.lut) {
         sel.mode = VRC__SELECT_MASK;
         sel.change = changed_bins(&tables, &st->last, lv.levels, job.mask_shift);
@@ -137,5 +144,6 @@ void vrc_composite_state_free(vrc_composite_state *st)
     if (!st) return;
     vrc__tables_free(&st->last);
     free(st->ray_mask);
+    free(st->mask_blocks);
     free(st);
 }
