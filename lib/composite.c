@@ -206,8 +206,8 @@ typedef struct count_task {
 /* The opacity-only walk of the composite, with the same skipping and
  * termination (both TFs of VRC_MIX_POST), so it counts the samples a
  * composite decodes and the bytes it reads from the cache: per ray its
- * offsets and its density range, per segment visited its range, the densities of the samples it
- * visits (PACKED: the whole stream of each segment it decodes) and the
+ * density range and, unless that hides the ray, its offsets; per segment
+ * visited its range, the densities of the samples it visits (PACKED: the whole stream of each segment it decodes) and the
  * records of the samples it composites (a lazy cache also reads a state
  * byte per segment). */
 static vrc_result count_band(void *ctx, size_t task, int worker)
@@ -232,9 +232,9 @@ static vrc_result count_band(void *ctx, size_t task, int worker)
             int done1 = 0, done2 = !dual;
             const size_t r = (size_t)y * (size_t)c->width + (size_t)x;
             uint64_t examined; /* segments whose range was read: up to the last one visited */
-            bytes += per_ray;
             if (c->ray_range || c->ray_range16) bytes += 2 * density_bytes;
-            if (vrc__ray_hidden(c, r, job->visible_below, wide)) continue; /* its segments unread */
+            if (vrc__ray_hidden(c, r, job->visible_below, wide)) continue; /* its offsets and segments unread */
+            bytes += per_ray;
             vrc__seg_start(&sg, c, r, packed);
             while (vrc__seg_next_any(&sg, job->visible_below)) {
                 uint32_t j;

@@ -42,13 +42,14 @@ static uint64_t expected_bytes(const vrc_cache *c, const float *table, uint32_t 
             uint8_t ray_lo = 255, ray_hi = 0;
             int ray_visible = 0;
             CHECK_OK(vrc_cache_read_ray(c, x, y, NULL, dens, NULL, sizeof dens, &n));
-            total += 4 + 2; /* two offsets, the ray's density range */
+            total += 2; /* the ray's density range */
             for (j = 0; j < n; j++) {
                 if (dens[j] < ray_lo) ray_lo = dens[j];
                 if (dens[j] > ray_hi) ray_hi = dens[j];
             }
             for (j = ray_lo; n > 0 && j <= ray_hi; j++) ray_visible |= table[4 * j + 3] > 0.0f;
-            if (!ray_visible) continue; /* no segment of it is read */
+            if (!ray_visible) continue; /* nothing more of it is read */
+            total += 4;                 /* its two offsets */
             for (s = 0; s < n; s += SEG) {
                 size_t m = n - s < SEG ? n - s : SEG;
                 int visible = 0;

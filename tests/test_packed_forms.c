@@ -151,7 +151,11 @@ static void test_forms(void)
 
 /* The bytes a composite with a fully transparent TF reads from a PLAIN
  * 8-bit cache: two offsets a ray and 2 a segment (all skipped). */
-static uint64_t transparent_bytes(const vrc_cache *c, int32_t w, int32_t h, uint32_t offset_bytes)
+/* The bytes a PLAIN composite reads from a w x h cache when every sample
+ * is faintly visible (no ray terminates): per ray its density range, two
+ * offsets of offset_bytes, per segment its range, per sample its density
+ * and record. */
+static uint64_t faint_bytes(const vrc_cache *c, int32_t w, int32_t h, uint32_t offset_bytes)
 {
     uint64_t total = 0;
     int32_t x, y;
@@ -159,8 +163,7 @@ static uint64_t transparent_bytes(const vrc_cache *c, int32_t w, int32_t h, uint
         for (x = 0; x < w; x++) {
             size_t n = 0;
             vrc_cache_read_ray(c, x, y, NULL, NULL, NULL, 0, &n);
-            (void)n;
-            total += 2 * offset_bytes + 2; /* its offsets and density range: every ray is hidden */
+            total += 2 + 2 * offset_bytes + 2 * ((n + 15) / 16) + n * (1 + vrc_cache_record_bytes(c));
         }
     return total;
 }
@@ -169,12 +172,12 @@ static uint64_t transparent_bytes(const vrc_cache *c, int32_t w, int32_t h, uint
 
 static void test_wide_offsets(void)
 {
-    static const float clear[] = { 0, 0, 0, 0, 0, 0, 0, 0 };
+    static const float faint[] = { 0, 0, 0, 0.001f, 0, 0, 0, 0.001f }; /* every sample, no termination */
     vrc_volume_desc d = VRC_VOLUME_DESC_INIT;
     vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
     vrc_volume *vol8 = NULL;
     vrc_camera *cam = NULL;
-    vrc_tf *tf = NULL, *none = NULL;
+    vrc_tf *tf = NULL, *faint_tf = NULL;
     vrc_image *direct = NULL, *img = NULL;
     size_t i, e;
     uint8_t *v8 = (uint8_t *)malloc(M * M * M);
@@ -187,7 +190,7 @@ static void test_wide_offsets(void)
     co.height = 8;
     REQUIRE_OK(vrc_camera_orbit(&cam, vol8, 10, 5, 4.0, &co)); /* zoomed in: every ray crosses the middle */
     make_tf(&tf);
-    REQUIRE_OK(vrc_tf_create(&none, clear, 2));
+    REQUIRE_OK(vrc_tf_create(&faint_tf, faint, 2));
     REQUIRE_OK(vrc_image_create(&direct, 8, 8));
     REQUIRE_OK(vrc_image_create(&img, 8, 8));
     for (e = 0; e < 2; e++) {
@@ -202,10 +205,10 @@ static void test_wide_offsets(void)
             bo.encoding = e ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
             REQUIRE_OK(vrc_cache_build(&c, vol8, cam, &bo));
             if (!e) {
-                CHECK_OK(vrc_composite_count_bytes(&got, c, none, &opts));
-                CHECK(got == transparent_bytes(c, 8, 8, k ? 4 : 2) ||
+                CHECK_OK(vrc_composite_count_bytes(&got, c, faint_tf, &opts));
+                CHECK(got == faint_bytes(c, 8, 8, k ? 4 : 2) ||
                       (printf("step %g: %llu bytes read, %llu expected\n", steps[k], (unsigned long long)got,
-                              (unsigned long long)transparent_bytes(c, 8, 8, k ? 4 : 2)), 0));
+                              (unsigned long long)faint_bytes(c, 8, 8, k ? 4 : 2)), 0));
             }
             CHECK_OK(vrc_render_direct(direct, vol8, cam, tf, &bo, &opts));
             CHECK_OK(vrc_composite(img, c, tf, &opts));
@@ -216,7 +219,7 @@ static void test_wide_offsets(void)
     vrc_image_free(direct);
     vrc_image_free(img);
     vrc_tf_free(tf);
-    vrc_tf_free(none);
+    vrc_tf_free(faint_tf);
     vrc_camera_free(cam);
     vrc_volume_free(vol8);
     free(v8);
