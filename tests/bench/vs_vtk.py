@@ -4,14 +4,16 @@
 The same volume, camera (position, focal point, view angle, up), image size,
 sample distance, shading and sequence of TFs are given to VTK's
 vtkFixedPointVolumeRayCastMapper and to vrc. Only the TF changes between
-frames: VTK re-renders the volume, vrc composites its cache. The script
-prints both medians per TF change and their ratio, the cost of a new view
+frames: VTK re-renders the volume, vrc composites its cache; the sequence
+runs on VTK, then on vrc, in rounds (a load that comes and goes weighs on
+both). The script prints both medians per TF change and the median of the
+rounds' ratios, the cost of a new view
 (VTK's first render, gradients included, against vrc's eager build and its
 lazy build plus first composite), vrc's narrow edit, coarse pass and coarse
 view change (vrc/progressive.h), and writes the two images side by side.
 
 usage: vs_vtk.py [--volume RAW --dims X,Y,Z --spacing SX,SY,SZ] [--size N]
-                 [--frames N] [--air A] [--out DIR] [--json]
+                 [--frames N] [--rounds R] [--air A] [--out DIR] [--json]
 
 Without --volume it uses the CT head of ../shared/data when present, else a
 procedural phantom. Needs `vtk` (pip) and OSMesa (Debian libosmesa6):
@@ -155,6 +157,7 @@ def main():
     ap.add_argument("--spacing", default="1,1,1")
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--frames", type=int, default=16)
+    ap.add_argument("--rounds", type=int, default=3, help="times the TF sequence runs on each (VTK, then vrc)")
     ap.add_argument("--air", type=float, default=0.0,
                     help="vrc's air threshold (0: every non-zero sample is cached, whatever the TF)")
     ap.add_argument("--out", default="vs-vtk-out")
@@ -177,28 +180,14 @@ def main():
     shading = vrc.Shading(ambient=AMBIENT, diffuse=DIFFUSE, specular=SPECULAR, shininess=SHININESS)
     tfs = [vrc.TransferFunction.from_points(*ramp_points(f, n)) for f in range(n)]
 
-    # --- VTK: the first render of the view, then one re-render per TF change
+    # --- VTK's first render of the view (it computes its gradients then)
     win, ren, color_tf, opacity_tf = vtk_scene(vtk, voxels, spacing, camera, args.size)
     set_vtk_tf(color_tf, opacity_tf, n // 2, n, 255.0)
     t0 = time.perf_counter()
     win.Render()
     vtk_first_ms = (time.perf_counter() - t0) * 1e3
-    vtk_ms = []
-    for f in range(n):
-        set_vtk_tf(color_tf, opacity_tf, f, n, 255.0)
-        t0 = time.perf_counter()
-        win.Render()
-        vtk_ms.append((time.perf_counter() - t0) * 1e3)
-    set_vtk_tf(color_tf, opacity_tf, n // 2, n, 255.0)
-    win.Render()
-    vtk_image = vtk_pixels(vtk, win)
-    # a new view once VTK has its gradients (they are kept per volume)
-    set_vtk_camera(ren, camera2)
-    t0 = time.perf_counter()
-    win.Render()
-    vtk_view_ms = (time.perf_counter() - t0) * 1e3
 
-    # --- vrc: a build per view, then one composite per TF change
+    # --- vrc: a build per view
     t0 = time.perf_counter()
     cache = vrc.Cache.build(head, camera, shading=shading, air_threshold=args.air)
     vrc_build_ms = (time.perf_counter() - t0) * 1e3
@@ -207,17 +196,42 @@ def main():
     lazy.composite(tfs[n // 2], background=(0, 0, 0, 1))
     vrc_lazy_ms = (time.perf_counter() - t0) * 1e3
     del lazy
+    out = vrc.Image(args.size, args.size)
+    cache.composite(tfs[0], out=out)  # warm
+
+    # --- the TF changes: the whole sequence by VTK, then by vrc, in rounds,
+    # so that a load which comes and goes on a shared machine weighs on both
+    # while each runs as it would alone (frame by frame in turn, each would
+    # find its data evicted by the other). The ratio is the median over the
+    # rounds of the two medians' ratio.
+    vtk_ms, vrc_ms, round_ratios = [], [], []
+    for _ in range(args.rounds):
+        vtk_round, vrc_round = [], []
+        for f in range(n):
+            set_vtk_tf(color_tf, opacity_tf, f, n, 255.0)
+            t0 = time.perf_counter()
+            win.Render()
+            vtk_round.append((time.perf_counter() - t0) * 1e3)
+        for f in range(n):
+            t0 = time.perf_counter()
+            cache.composite(tfs[f], background=(0, 0, 0, 1), out=out)
+            vrc_round.append((time.perf_counter() - t0) * 1e3)
+        round_ratios.append(statistics.median(vtk_round) / statistics.median(vrc_round))
+        vtk_ms += vtk_round
+        vrc_ms += vrc_round
+    set_vtk_tf(color_tf, opacity_tf, n // 2, n, 255.0)
+    win.Render()
+    vtk_image = vtk_pixels(vtk, win)
+    vrc_image = vrc.to_rgba8(cache.composite(tfs[n // 2], background=(0, 0, 0, 1)))[..., :3]
+
+    # --- a later view: VTK has its gradients (kept per volume), vrc builds
+    set_vtk_camera(ren, camera2)
+    t0 = time.perf_counter()
+    win.Render()
+    vtk_view_ms = (time.perf_counter() - t0) * 1e3
     t0 = time.perf_counter()
     vrc.Cache.build(head, camera2, shading=shading, air_threshold=args.air).composite(tfs[n // 2], background=(0, 0, 0, 1))
     vrc_view_ms = (time.perf_counter() - t0) * 1e3
-    out = vrc.Image(args.size, args.size)
-    cache.composite(tfs[0], out=out)  # warm
-    vrc_ms = []
-    for f in range(n):
-        t0 = time.perf_counter()
-        cache.composite(tfs[f], background=(0, 0, 0, 1), out=out)
-        vrc_ms.append((time.perf_counter() - t0) * 1e3)
-    vrc_image = vrc.to_rgba8(cache.composite(tfs[n // 2], background=(0, 0, 0, 1)))[..., :3]
 
     # edits and previews (vrc/progressive.h): a control point of 10 levels
     # at dense bone whose opacity moves, through a composite state; the k = 4
@@ -244,11 +258,12 @@ def main():
     vrc_coarse_view_ms = (time.perf_counter() - t0) * 1e3
 
     vtk_med, vrc_med = statistics.median(vtk_ms), statistics.median(vrc_ms)
+    tf_ratio = statistics.median(round_ratios)
     edit_med, coarse_med = statistics.median(edit_ms), statistics.median(coarse_ms)
     result = {
-        "volume": what, "size": args.size, "frames": n, "vrc_air_threshold": args.air,
+        "volume": what, "size": args.size, "frames": n, "rounds": args.rounds, "vrc_air_threshold": args.air,
         "vtk_version": vtk.vtkVersion.GetVTKVersion(),
-        "vtk_tf_change_ms": vtk_med, "vrc_tf_change_ms": vrc_med, "tf_change_ratio": vtk_med / vrc_med,
+        "vtk_tf_change_ms": vtk_med, "vrc_tf_change_ms": vrc_med, "tf_change_ratio": tf_ratio,
         "vtk_first_render_ms": vtk_first_ms, "vrc_build_ms": vrc_build_ms,
         "vrc_lazy_build_and_first_composite_ms": vrc_lazy_ms,
         "vtk_new_view_ms": vtk_view_ms, "vrc_new_view_build_and_composite_ms": vrc_view_ms,
@@ -272,7 +287,8 @@ def main():
     print(f"{what}, {args.size}x{args.size}, shaded, {n} TF changes, VTK {result['vtk_version']}, vrc air {args.air:g}")
     print("| | VTK fixed-point raycaster | vrc | vrc / VTK time |")
     print("|---|---:|---:|---:|")
-    print(f"| TF change (median of {n}) | {vtk_med:.1f} ms | {vrc_med:.2f} ms | **1/{vtk_med / vrc_med:.0f}** |")
+    print(f"| TF change (median of {n} TFs x {args.rounds} rounds) | {vtk_med:.1f} ms | {vrc_med:.2f} ms "
+          f"| **1/{tf_ratio:.0f}** (median of the rounds' ratios) |")
     print(f"| new view: VTK first render vs vrc eager build | {vtk_first_ms:.0f} ms | {vrc_build_ms:.0f} ms "
           f"| {vrc_build_ms / vtk_first_ms:.2f}x |")
     print(f"| new view: vrc lazy build + first composite | | {vrc_lazy_ms:.0f} ms | {vrc_lazy_ms / vtk_first_ms:.2f}x |")
