@@ -299,12 +299,19 @@ const float *vrc__tf_level_entry(const vrc_tf *tf, const vrc__levels *lv, uint32
 typedef struct vrc__light {
     float l[3], h[3];
     float ambient, diffuse, specular, shininess;
+    /* |N.H| below it: the specular term is under a quarter of the step
+     * that quantizes to byte 1, so it is byte 0 without powf (0: none) */
+    float specular_floor;
 } vrc__light;
 
 vrc_result vrc__shading_resolve(vrc_shading *out, const vrc_shading *in);
 void vrc__light_setup(vrc__light *light, const vrc_shading *shading, const double forward[3]);
 /* The diffuse and specular terms of a gradient, unquantized in [0, 1]. */
 void vrc__light_terms(const vrc__light *light, const float grad[3], float *d, float *s);
+/* The same terms quantized to bytes (vrc__quantize_unit), as a store keeps
+ * them: the bytes of vrc__light_terms, with no powf where the specular
+ * byte is 0 anyway (most samples at a high shininess). */
+void vrc__light_bytes(const vrc__light *light, const float grad[3], uint8_t *d, uint8_t *s);
 /* Terms quantized to bytes as stored; byte b means b / 255. Inline: the
  * build quantizes two terms a sample. */
 static inline uint8_t vrc__quantize_unit(float x)

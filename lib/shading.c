@@ -47,22 +47,48 @@ void vrc__light_setup(vrc__light *light, const vrc_shading *s, const double forw
     light->diffuse = s->diffuse;
     light->specular = s->specular;
     light->shininess = s->shininess;
+    light->specular_floor = s->specular > 0.0 && s->shininess > 0.0
+                                ? powf(0.25f / 255.0f / light->specular, 1.0f / light->shininess)
+                                : 0.0f;
+}
+
+/* |N.L| and |N.H| of a gradient; 0 when it is too short to have a normal. */
+static int light_dots(const vrc__light *light, const float g[3], float *nl, float *nh)
+{
+    float len = sqrtf(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]), inv;
+    if (!(len >= 1e-6f)) return 0;
+    inv = 1.0f / len;
+    *nl = fabsf((g[0] * light->l[0] + g[1] * light->l[1] + g[2] * light->l[2]) * inv);
+    *nh = fabsf((g[0] * light->h[0] + g[1] * light->h[1] + g[2] * light->h[2]) * inv);
+    return 1;
 }
 
 void vrc__light_terms(const vrc__light *light, const float g[3], float *d, float *s)
 {
-    float len = sqrtf(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
     float nl, nh;
-    if (!(len >= 1e-6f)) {
+    if (!light_dots(light, g, &nl, &nh)) {
         *d = light->ambient + light->diffuse;
         *s = 0.0f;
     } else {
-        float inv = 1.0f / len;
-        nl = fabsf((g[0] * light->l[0] + g[1] * light->l[1] + g[2] * light->l[2]) * inv);
-        nh = fabsf((g[0] * light->h[0] + g[1] * light->h[1] + g[2] * light->h[2]) * inv);
         *d = light->ambient + light->diffuse * nl;
         *s = light->specular > 0.0f ? light->specular * powf(nh > 1.0f ? 1.0f : nh, light->shininess) : 0.0f;
     }
     if (*d > 1.0f) *d = 1.0f;
     if (*s > 1.0f) *s = 1.0f;
+}
+
+void vrc__light_bytes(const vrc__light *light, const float g[3], uint8_t *db, uint8_t *sb)
+{
+    float nl, nh, d, s;
+    if (light_dots(light, g, &nl, &nh) && nh < light->specular_floor) {
+        /* specular * nh^shininess < 0.25 / 255: byte 0 */
+        d = light->ambient + light->diffuse * nl;
+        if (d > 1.0f) d = 1.0f;
+        *db = vrc__quantize_unit(d);
+        *sb = 0;
+        return;
+    }
+    vrc__light_terms(light, g, &d, &s);
+    *db = vrc__quantize_unit(d);
+    *sb = vrc__quantize_unit(s);
 }

@@ -6,12 +6,7 @@
 static void preshade_encode(const vrc__store_params *params, const float *grads, size_t n, uint8_t *out)
 {
     size_t i;
-    for (i = 0; i < n; i++) {
-        float d, s;
-        vrc__light_terms(&params->light, grads + 3 * i, &d, &s);
-        out[2 * i] = vrc__quantize_unit(d);
-        out[2 * i + 1] = vrc__quantize_unit(s);
-    }
+    for (i = 0; i < n; i++) vrc__light_bytes(&params->light, grads + 3 * i, out + 2 * i, out + 2 * i + 1);
 }
 
 #define VRC__STORE_RECORD_BYTES 2
