@@ -53,7 +53,7 @@ void vrc__light_setup(vrc__light *light, const vrc_shading *s, const double forw
 }
 
 /* |N.L| and |N.H| of a gradient; 0 when it is too short to have a normal. */
-static int light_dots(const vrc__light *light, const float g[3], float *nl, float *nh)
+static VRC__ALWAYS_INLINE int light_dots(const vrc__light *light, const float g[3], float *nl, float *nh)
 {
     float len = sqrtf(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]), inv;
     if (!(len >= 1e-6f)) return 0;
@@ -63,7 +63,10 @@ static int light_dots(const vrc__light *light, const float g[3], float *nl, floa
     return 1;
 }
 
-void vrc__light_terms(const vrc__light *light, const float g[3], float *d, float *s)
+/* The terms; `quantized`: only their bytes matter, so below the specular
+ * floor the specular term is 0 without powf (it would quantize to 0). */
+static VRC__ALWAYS_INLINE void light_terms(const vrc__light *light, const float g[3], float *d, float *s,
+                                           const int quantized)
 {
     float nl, nh;
     if (!light_dots(light, g, &nl, &nh)) {
@@ -71,24 +74,23 @@ void vrc__light_terms(const vrc__light *light, const float g[3], float *d, float
         *s = 0.0f;
     } else {
         *d = light->ambient + light->diffuse * nl;
-        *s = light->specular > 0.0f ? light->specular * powf(nh > 1.0f ? 1.0f : nh, light->shininess) : 0.0f;
+        *s = light->specular > 0.0f && !(quantized && nh < light->specular_floor)
+                 ? light->specular * powf(nh > 1.0f ? 1.0f : nh, light->shininess)
+                 : 0.0f;
     }
     if (*d > 1.0f) *d = 1.0f;
     if (*s > 1.0f) *s = 1.0f;
 }
 
+void vrc__light_terms(const vrc__light *light, const float g[3], float *d, float *s)
+{
+    light_terms(light, g, d, s, 0);
+}
+
 void vrc__light_bytes(const vrc__light *light, const float g[3], uint8_t *db, uint8_t *sb)
 {
-    float nl, nh, d, s;
-    if (light_dots(light, g, &nl, &nh) && nh < light->specular_floor) {
-        /* specular * nh^shininess < 0.25 / 255: byte 0 */
-        d = light->ambient + light->diffuse * nl;
-        if (d > 1.0f) d = 1.0f;
-        *db = vrc__quantize_unit(d);
-        *sb = 0;
-        return;
-    }
-    vrc__light_terms(light, g, &d, &s);
+    float d, s;
+    light_terms(light, g, &d, &s, 1);
     *db = vrc__quantize_unit(d);
     *sb = vrc__quantize_unit(s);
 }
