@@ -206,9 +206,26 @@ typedef struct vrc__ray {
 
 void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *volume,
                     double dt, int32_t px, int32_t py);
-void vrc__ray_point(const vrc__ray *ray, uint32_t k, double p[3]);
-/* The same point in the whole's index space (before the shift). */
-void vrc__ray_point_whole(const vrc__ray *ray, uint32_t k, double p[3]);
+/* Sample k's point in the whole's index space (before the shift). */
+static inline void vrc__ray_point_whole(const vrc__ray *ray, uint32_t k, double p[3])
+{
+    double t = ray->t0 + (double)k * ray->dt;
+    p[0] = ray->origin[0] + t * ray->dir[0];
+    p[1] = ray->origin[1] + t * ray->dir[1];
+    p[2] = ray->origin[2] + t * ray->dir[2];
+}
+
+/* Sample k's point in the volume's index space. Inline: the build takes
+ * one a sample (the same arithmetic wherever it is compiled: no FP
+ * contraction, -ffp-contract=off). */
+static inline void vrc__ray_point(const vrc__ray *ray, uint32_t k, double p[3])
+{
+    /* a region's points: minus its integer offset, exact inside its box */
+    vrc__ray_point_whole(ray, k, p);
+    p[0] -= ray->shift[0];
+    p[1] -= ray->shift[1];
+    p[2] -= ray->shift[2];
+}
 /* brick.c: cut a region volume's ray to the samples in its box (k0, n). */
 void vrc__ray_clip_region(vrc__ray *ray, const vrc_volume *volume);
 

@@ -69,23 +69,6 @@ void vrc__ray_setup(vrc__ray *ray, const vrc_camera *camera, const vrc_volume *v
     if (volume->has_region) vrc__ray_clip_region(ray, volume);
 }
 
-void vrc__ray_point_whole(const vrc__ray *ray, uint32_t k, double p[3])
-{
-    double t = ray->t0 + (double)k * ray->dt;
-    p[0] = ray->origin[0] + t * ray->dir[0];
-    p[1] = ray->origin[1] + t * ray->dir[1];
-    p[2] = ray->origin[2] + t * ray->dir[2];
-}
-
-void vrc__ray_point(const vrc__ray *ray, uint32_t k, double p[3])
-{
-    /* a region's points: minus its integer offset, exact inside its box */
-    vrc__ray_point_whole(ray, k, p);
-    p[0] -= ray->shift[0];
-    p[1] -= ray->shift[1];
-    p[2] -= ray->shift[2];
-}
-
 /* The ray's samples in a block: each coordinate of vrc__ray_point is a
  * monotone function of k (every operation rounds monotonically), and so is
  * the cell and block it falls in, so when samples k and k2 share a block
