@@ -3,9 +3,10 @@
  * control point of the TF table, 10 levels wide in the middle of the
  * visible ramp, whose opacity moves each frame (the TF changes over those
  * levels only), as when a user drags it between close neighbours; it is
- * measured at a few places along the ramp. Each is timed frame by frame
- * beside the full operation it saves (paired), so the ratios hold on a
- * shared machine. */
+ * measured at a few places along the ramp, its frames back to back as in
+ * a drag, in rounds with the same TFs by full composites. The coarse pass
+ * and the coarse view are timed frame by frame beside the full operation
+ * they stand for (paired), so the ratios hold on a shared machine. */
 #include "bench_progressive.h"
 
 #include <stdlib.h>
@@ -63,51 +64,75 @@ static vrc_result paired_make(paired *p, const double *op, const double *full, i
     return VRC_OK;
 }
 
-/* The edit frames through a state, each followed by a full composite of
- * the same TF: times, rays changed; *identical: every frame's image equals
- * the full composite's. */
+#define EDIT_ROUNDS 3
+
+/* The edit frames through a state, as a drag makes them: in rounds, the
+ * frames' edits back to back, then the same TFs by full composites back to
+ * back (frame by frame in turn, each would find the other's data in the
+ * caches: the edit then runs cold, as no drag does). *out: the medians of
+ * all frames, and the median over the rounds of full / edit. Then, untimed,
+ * each edit of a fresh state beside the full composite of its TF:
+ * *identical, every image the same; *rays, the median rays changed. */
 static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at, int frames, int32_t threads,
                              paired *out, double *rays, int *identical)
 {
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_composite_state *st = NULL;
     vrc_image *img = NULL, *full = NULL;
-    vrc_tf *e = NULL;
-    double *t = (double *)calloc((size_t)frames, sizeof(double)), *n = (double *)calloc((size_t)frames, sizeof(double));
-    double *tf_full = (double *)calloc((size_t)frames, sizeof(double));
+    vrc_tf **e = (vrc_tf **)calloc((size_t)frames, sizeof(vrc_tf *));
+    double *t = (double *)calloc((size_t)frames * EDIT_ROUNDS, sizeof(double));
+    double *u = (double *)calloc((size_t)frames * EDIT_ROUNDS, sizeof(double));
+    double *n = (double *)calloc((size_t)frames, sizeof(double)), ratio[EDIT_ROUNDS];
     const size_t entries = vrc_tf_entries(tf);
-    vrc_result r = t && n && tf_full ? VRC_OK : VRC_ENOMEM;
-    int f;
+    vrc_result r = e && t && u && n ? VRC_OK : VRC_ENOMEM;
+    int f, k;
     co.threads = threads;
     *identical = 1;
+    for (f = 0; f < frames && r == VRC_OK; f++) r = edit_tf(vrc_tf_table(tf), entries, at, f, &e[f]);
     if (r == VRC_OK) r = vrc_image_create(&img, vrc_cache_width(cache), vrc_cache_height(cache));
     if (r == VRC_OK) r = vrc_image_create(&full, vrc_cache_width(cache), vrc_cache_height(cache));
     if (r == VRC_OK) r = vrc_composite_state_create(&st, cache, &co);
     if (r == VRC_OK) r = vrc_composite_state_update(st, img, tf, NULL); /* the full composite before the drag */
+    for (k = 0; k < EDIT_ROUNDS && r == VRC_OK; k++) {
+        double *tk = t + (size_t)k * (size_t)frames, *uk = u + (size_t)k * (size_t)frames;
+        paired one;
+        for (f = 0; f < frames && r == VRC_OK; f++) {
+            double t0 = cli_now_ms();
+            r = vrc_composite_state_update(st, img, e[f], NULL);
+            tk[f] = cli_now_ms() - t0;
+        }
+        for (f = 0; f < frames && r == VRC_OK; f++) {
+            double t0 = cli_now_ms();
+            r = vrc_composite(full, cache, e[f], &co);
+            uk[f] = cli_now_ms() - t0;
+        }
+        if (r == VRC_OK) r = paired_make(&one, tk, uk, frames);
+        ratio[k] = r == VRC_OK ? one.full_ms / one.ms : 0;
+    }
+    if (r == VRC_OK) r = paired_make(out, t, u, frames * EDIT_ROUNDS);
+    if (r == VRC_OK) out->ratio = bench_median(ratio, EDIT_ROUNDS);
+    /* the same sequence again, each image checked (deterministic: the timed
+     * run made the same images) */
+    vrc_composite_state_free(st);
+    st = NULL;
+    if (r == VRC_OK) r = vrc_composite_state_create(&st, cache, &co);
+    if (r == VRC_OK) r = vrc_composite_state_update(st, img, tf, NULL);
     for (f = 0; f < frames && r == VRC_OK; f++) {
         uint64_t changed = 0;
-        double t0;
-        vrc_tf_free(e);
-        e = NULL;
-        if ((r = edit_tf(vrc_tf_table(tf), entries, at, f, &e)) != VRC_OK) break;
-        t0 = cli_now_ms();
-        r = vrc_composite_state_update(st, img, e, &changed);
-        t[f] = cli_now_ms() - t0;
+        r = vrc_composite_state_update(st, img, e[f], &changed);
         n[f] = (double)changed;
-        t0 = cli_now_ms();
-        if (r == VRC_OK) r = vrc_composite(full, cache, e, &co);
-        tf_full[f] = cli_now_ms() - t0;
+        if (r == VRC_OK) r = vrc_composite(full, cache, e[f], &co);
         if (r == VRC_OK && !same_image(img, full)) *identical = 0;
     }
-    if (r == VRC_OK) r = paired_make(out, t, tf_full, frames);
     if (r == VRC_OK) *rays = bench_median(n, frames);
-    vrc_tf_free(e);
+    for (f = 0; e && f < frames; f++) vrc_tf_free(e[f]);
+    free(e);
     vrc_composite_state_free(st);
     vrc_image_free(img);
     vrc_image_free(full);
     free(t);
+    free(u);
     free(n);
-    free(tf_full);
     return r;
 }
 
@@ -250,8 +275,8 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
                1.0 / grid.ratio, view.ms, view.full_ms, 1.0 / view.ratio, view_build_share);
     } else {
         for (i = 0; i < N_EDITS; i++)
-            printf("  narrow edit at %.2f      %8.2f ms  (TF entries %zu-%zu: %.1fx faster than a full composite timed "
-                   "beside it, %.1f%% of the rays; identical)\n", edit_at[i], edit[i].ms, edit_lo[i],
+            printf("  narrow edit at %.2f      %8.2f ms  (TF entries %zu-%zu: %.1fx faster than full composites of its "
+                   "TFs, in rounds; %.1f%% of the rays; identical)\n", edit_at[i], edit[i].ms, edit_lo[i],
                    edit_lo[i] + EDIT_WIDTH - 1, edit[i].ratio, 100.0 * edit_rays[i] / rays);
         printf("  coarse pass k=%d        %8.2f ms  (%.3f of a full composite timed beside it); refine %.2f ms "
                "(%.3f; identical); grid only %.2f ms (%.3f; identical)\n", COARSE_K, coarse.ms, 1.0 / coarse.ratio,
