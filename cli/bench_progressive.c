@@ -3,10 +3,11 @@
  * control point of the TF table, 10 levels wide in the middle of the
  * visible ramp, whose opacity moves each frame (the TF changes over those
  * levels only), as when a user drags it between close neighbours; it is
- * measured at a few places along the ramp, its frames back to back as in
- * a drag, in rounds with the same TFs by full composites. The coarse pass
- * and the coarse view are timed frame by frame beside the full operation
- * they stand for (paired), so the ratios hold on a shared machine. */
+ * measured at a few places along the ramp. The edits and the coarse
+ * passes run as in a drag: their frames back to back, then the same TFs by
+ * full composites, in rounds, so that a load that comes and goes weighs on
+ * both. The refinement and the coarse view are timed frame by frame beside
+ * the full operation they stand for (paired). */
 #include "bench_progressive.h"
 
 #include <stdlib.h>
@@ -64,7 +65,26 @@ static vrc_result paired_make(paired *p, const double *op, const double *full, i
     return VRC_OK;
 }
 
-#define EDIT_ROUNDS 3
+#define ROUNDS 3
+
+/* `rounds` rounds of `frames` operations and as many full ones, each
+ * round's run back to back: the medians of all frames, and the median
+ * over the rounds of the two medians' ratio. */
+static vrc_result paired_rounds(paired *p, const double *op, const double *full, int frames, int rounds)
+{
+    double ratio[ROUNDS];
+    paired one;
+    int k;
+    vrc_result r = rounds > 0 && rounds <= ROUNDS ? VRC_OK : VRC_EINVAL;
+    for (k = 0; k < rounds && r == VRC_OK; k++) {
+        r = paired_make(&one, op + (size_t)k * (size_t)frames, full + (size_t)k * (size_t)frames, frames);
+        ratio[k] = one.ms > 0 ? one.full_ms / one.ms : 0;
+    }
+    if (r == VRC_OK) r = paired_make(p, op, full, frames * rounds);
+    if (r == VRC_OK) p->ratio = bench_median(ratio, rounds);
+    return r;
+}
+
 
 /* The edit frames through a state, as a drag makes them: in rounds, the
  * frames' edits back to back, then the same TFs by full composites back to
@@ -80,9 +100,9 @@ static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at
     vrc_composite_state *st = NULL;
     vrc_image *img = NULL, *full = NULL;
     vrc_tf **e = (vrc_tf **)calloc((size_t)frames, sizeof(vrc_tf *));
-    double *t = (double *)calloc((size_t)frames * EDIT_ROUNDS, sizeof(double));
-    double *u = (double *)calloc((size_t)frames * EDIT_ROUNDS, sizeof(double));
-    double *n = (double *)calloc((size_t)frames, sizeof(double)), ratio[EDIT_ROUNDS];
+    double *t = (double *)calloc((size_t)frames * ROUNDS, sizeof(double));
+    double *u = (double *)calloc((size_t)frames * ROUNDS, sizeof(double));
+    double *n = (double *)calloc((size_t)frames, sizeof(double));
     const size_t entries = vrc_tf_entries(tf);
     vrc_result r = e && t && u && n ? VRC_OK : VRC_ENOMEM;
     int f, k;
@@ -93,9 +113,8 @@ static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at
     if (r == VRC_OK) r = vrc_image_create(&full, vrc_cache_width(cache), vrc_cache_height(cache));
     if (r == VRC_OK) r = vrc_composite_state_create(&st, cache, &co);
     if (r == VRC_OK) r = vrc_composite_state_update(st, img, tf, NULL); /* the full composite before the drag */
-    for (k = 0; k < EDIT_ROUNDS && r == VRC_OK; k++) {
+    for (k = 0; k < ROUNDS && r == VRC_OK; k++) {
         double *tk = t + (size_t)k * (size_t)frames, *uk = u + (size_t)k * (size_t)frames;
-        paired one;
         for (f = 0; f < frames && r == VRC_OK; f++) {
             double t0 = cli_now_ms();
             r = vrc_composite_state_update(st, img, e[f], NULL);
@@ -106,11 +125,8 @@ static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at
             r = vrc_composite(full, cache, e[f], &co);
             uk[f] = cli_now_ms() - t0;
         }
-        if (r == VRC_OK) r = paired_make(&one, tk, uk, frames);
-        ratio[k] = r == VRC_OK ? one.full_ms / one.ms : 0;
     }
-    if (r == VRC_OK) r = paired_make(out, t, u, frames * EDIT_ROUNDS);
-    if (r == VRC_OK) out->ratio = bench_median(ratio, EDIT_ROUNDS);
+    if (r == VRC_OK) r = paired_rounds(out, t, u, frames, ROUNDS);
     /* the same sequence again, each image checked (deterministic: the timed
      * run made the same images) */
     vrc_composite_state_free(st);
@@ -136,40 +152,63 @@ static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at
     return r;
 }
 
-/* The grid-only coarse pass, the coarse pass, its refinement and a full
- * composite, frame by frame; *identical: every refined image equals the
- * full composite, and every grid image its pixels at the grid rays. */
-static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, int frames, int32_t threads, paired *coarse,
-                              paired *refine, paired *grid, int *identical)
+/* The coarse pass and the grid-only pass as a drag makes them: the TFs of
+ * a control point dragged (the edits' frames at `at`), in rounds, each
+ * pass's frames back to back, then the same TFs by full composites back to
+ * back. Then the refinement, frame by frame beside a full composite (it
+ * comes once, when the drag stops), each image checked: *identical, every
+ * refined image equals the full composite and every grid image its
+ * pixels at the grid rays. */
+static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, size_t at, int frames, int32_t threads,
+                              paired *coarse, paired *refine, paired *grid, int *identical)
 {
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_image *img = NULL, *full = NULL, *small = NULL;
     const int32_t w = vrc_cache_width(cache), h = vrc_cache_height(cache);
     const int32_t gw = (w + COARSE_K - 1) / COARSE_K, gh = (h + COARSE_K - 1) / COARSE_K;
-    double *a = (double *)calloc((size_t)frames, sizeof(double)), *b = (double *)calloc((size_t)frames, sizeof(double));
-    double *c = (double *)calloc((size_t)frames, sizeof(double)), *g = (double *)calloc((size_t)frames, sizeof(double));
-    vrc_result r = a && b && c && g ? VRC_OK : VRC_ENOMEM;
-    int f;
+    const size_t n = (size_t)frames * ROUNDS;
+    vrc_tf **e = (vrc_tf **)calloc((size_t)frames, sizeof(vrc_tf *));
+    double *a = (double *)calloc(n, sizeof(double)), *g = (double *)calloc(n, sizeof(double));
+    double *c = (double *)calloc(n, sizeof(double)), *b = (double *)calloc((size_t)frames, sizeof(double));
+    double *d = (double *)calloc((size_t)frames, sizeof(double));
+    vrc_result r = e && a && g && c && b && d ? VRC_OK : VRC_ENOMEM;
+    int f, k;
     co.threads = threads;
     *identical = 1;
+    for (f = 0; f < frames && r == VRC_OK; f++) r = edit_tf(vrc_tf_table(tf), vrc_tf_entries(tf), at, f, &e[f]);
     if (r == VRC_OK) r = vrc_image_create(&img, w, h);
     if (r == VRC_OK) r = vrc_image_create(&full, w, h);
     if (r == VRC_OK) r = vrc_image_create(&small, gw, gh);
     if (r == VRC_OK) r = vrc_composite(full, cache, tf, &co); /* warm up */
+    for (k = 0; k < ROUNDS && r == VRC_OK; k++) {
+        const size_t o = (size_t)k * (size_t)frames;
+        for (f = 0; f < frames && r == VRC_OK; f++) {
+            double t0 = cli_now_ms();
+            r = vrc_composite_coarse(img, cache, e[f], COARSE_K, &co);
+            a[o + (size_t)f] = cli_now_ms() - t0;
+        }
+        for (f = 0; f < frames && r == VRC_OK; f++) {
+            double t0 = cli_now_ms();
+            r = vrc_composite_coarse_grid(small, cache, e[f], COARSE_K, &co);
+            g[o + (size_t)f] = cli_now_ms() - t0;
+        }
+        for (f = 0; f < frames && r == VRC_OK; f++) {
+            double t0 = cli_now_ms();
+            r = vrc_composite(full, cache, e[f], &co);
+            c[o + (size_t)f] = cli_now_ms() - t0;
+        }
+    }
     for (f = 0; f < frames && r == VRC_OK; f++) {
-        double t0 = cli_now_ms();
+        double t0;
         int32_t i, j;
-        r = vrc_composite_coarse_grid(small, cache, tf, COARSE_K, &co);
-        g[f] = cli_now_ms() - t0;
+        r = vrc_composite_coarse(img, cache, e[f], COARSE_K, &co);
         t0 = cli_now_ms();
-        if (r == VRC_OK) r = vrc_composite_coarse(img, cache, tf, COARSE_K, &co);
-        a[f] = cli_now_ms() - t0;
-        t0 = cli_now_ms();
-        if (r == VRC_OK) r = vrc_composite_refine(img, cache, tf, COARSE_K, &co);
+        if (r == VRC_OK) r = vrc_composite_refine(img, cache, e[f], COARSE_K, &co);
         b[f] = cli_now_ms() - t0;
         t0 = cli_now_ms();
-        if (r == VRC_OK) r = vrc_composite(full, cache, tf, &co);
-        c[f] = cli_now_ms() - t0;
+        if (r == VRC_OK) r = vrc_composite(full, cache, e[f], &co);
+        d[f] = cli_now_ms() - t0;
+        if (r == VRC_OK) r = vrc_composite_coarse_grid(small, cache, e[f], COARSE_K, &co);
         if (r == VRC_OK && !same_image(img, full)) *identical = 0;
         for (j = 0; j < gh && r == VRC_OK; j++)
             for (i = 0; i < gw; i++)
@@ -178,15 +217,18 @@ static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, int fram
                            4 * sizeof(float)) != 0)
                     *identical = 0;
     }
-    if (r == VRC_OK) r = paired_make(refine, b, c, frames);
-    if (r == VRC_OK) r = paired_make(coarse, a, c, frames);
-    if (r == VRC_OK) r = paired_make(grid, g, c, frames);
+    if (r == VRC_OK) r = paired_make(refine, b, d, frames);
+    if (r == VRC_OK) r = paired_rounds(coarse, a, c, frames, ROUNDS);
+    if (r == VRC_OK) r = paired_rounds(grid, g, c, frames, ROUNDS);
+    for (f = 0; e && f < frames; f++) vrc_tf_free(e[f]);
+    free(e);
     vrc_image_free(img);
     vrc_image_free(full);
     vrc_image_free(small);
     free(a);
     free(b);
     free(c);
+    free(d);
     free(g);
     return r;
 }
@@ -252,7 +294,7 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
         r = time_edits(cache, tf, edit_lo[i], frames, threads, &edit[i], &edit_rays[i], &same);
         edit_same &= same;
     }
-    if (r == VRC_OK) r = time_coarse(cache, tf, frames, threads, &coarse, &refine, &grid, &refine_same);
+    if (r == VRC_OK) r = time_coarse(cache, tf, edit_lo[1], frames, threads, &coarse, &refine, &grid, &refine_same);
     if (r == VRC_OK) r = time_coarse_view(vol, cam, bo, tf, threads, &view, &view_build_share);
     if (r != VRC_OK) return cli_fail("bench", "progressive", r);
     if (!edit_same || !refine_same) {
@@ -278,8 +320,9 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
             printf("  narrow edit at %.2f      %8.2f ms  (TF entries %zu-%zu: %.1fx faster than full composites of its "
                    "TFs, in rounds; %.1f%% of the rays; identical)\n", edit_at[i], edit[i].ms, edit_lo[i],
                    edit_lo[i] + EDIT_WIDTH - 1, edit[i].ratio, 100.0 * edit_rays[i] / rays);
-        printf("  coarse pass k=%d        %8.2f ms  (%.3f of a full composite timed beside it); refine %.2f ms "
-               "(%.3f; identical); grid only %.2f ms (%.3f; identical)\n", COARSE_K, coarse.ms, 1.0 / coarse.ratio,
+        printf("  coarse pass k=%d        %8.2f ms  (%.3f of full composites of its TFs, in rounds); refine %.2f ms "
+               "(%.3f of one beside it; identical); grid only %.2f ms (%.3f; identical)\n", COARSE_K, coarse.ms,
+               1.0 / coarse.ratio,
                refine.ms, 1.0 / refine.ratio, grid.ms, 1.0 / grid.ratio);
         printf("  coarse view k=%d        %8.1f ms  (build + composite, %.3f of the eager build timed beside it; the "
                "build %.0f%% of it)\n", COARSE_K, view.ms, 1.0 / view.ratio, 100.0 * view_build_share);
