@@ -415,6 +415,19 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     return VRC_OK;
 }
 
+/* Store range i (lo, hi) in the array of the cache's depth: r8 at 8
+ * bits, else r16 (each of 2 values a range). */
+static void put_range(uint8_t *r8, uint16_t *r16, size_t i, uint32_t lo, uint32_t hi)
+{
+    if (r16) {
+        r16[2 * i] = (uint16_t)lo;
+        r16[2 * i + 1] = (uint16_t)hi;
+    } else {
+        r8[2 * i] = (uint8_t)lo;
+        r8[2 * i + 1] = (uint8_t)hi;
+    }
+}
+
 vrc_result vrc__cache_index_segments(vrc_cache *cache)
 {
     size_t rays = (size_t)cache->width * (size_t)cache->height, r;
@@ -447,13 +460,7 @@ vrc_result vrc__cache_index_segments(vrc_cache *cache)
                 if (q < lo) lo = q;
                 if (q > hi) hi = q;
             }
-            if (cache->density16) {
-                cache->segment_range16[2 * g] = (uint16_t)lo;
-                cache->segment_range16[2 * g + 1] = (uint16_t)hi;
-            } else {
-                cache->segment_range[2 * g] = (uint8_t)lo;
-                cache->segment_range[2 * g + 1] = (uint8_t)hi;
-            }
+            put_range(cache->segment_range, cache->segment_range16, (size_t)g, lo, hi);
         }
     }
     return VRC_OK;
@@ -482,13 +489,7 @@ vrc_result vrc__cache_index_rays(vrc_cache *cache)
             if (a < lo) lo = a;
             if (b > hi) hi = b;
         }
-        if (wide) {
-            cache->ray_range16[2 * r] = (uint16_t)lo;
-            cache->ray_range16[2 * r + 1] = (uint16_t)hi;
-        } else {
-            cache->ray_range[2 * r] = (uint8_t)lo;
-            cache->ray_range[2 * r + 1] = (uint8_t)hi;
-        }
+        put_range(cache->ray_range, cache->ray_range16, r, lo, hi);
     }
     return VRC_OK;
 }

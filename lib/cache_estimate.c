@@ -1,9 +1,10 @@
 /* lib/cache_estimate.c - refuse a build that cannot fit before allocating.
  *
  * A cache holds, per ray, 3 offsets (2 bytes each when 32 rays span fewer
- * than 65536 entries, else 4, and 8 bytes per 32 rays; lib/ray_offsets.c)
- * an entry distance (4 bytes) and a density range (4 bytes at most), and per stored sample its density (1 byte,
- * 2 above 8 bits) and shading record, plus 8 bytes a run and 2 a segment.
+ * than 65536 entries, else 4, and 8 bytes per 32 rays; lib/ray_offsets.c),
+ * an entry distance (4 bytes) and a density range (4 bytes at most), and
+ * per stored sample its density (1 byte, 2 above 8 bits) and shading
+ * record, plus 8 bytes a run and 2 a segment.
  * The stored samples are unknown until every ray is cast, so:
  *  1. an upper bound: every ray crosses the whole box diagonal and every
  *     sample is stored. Under the limit, the build goes ahead (and keeps

@@ -207,9 +207,9 @@ typedef struct count_task {
  * termination (both TFs of VRC_MIX_POST), so it counts the samples a
  * composite decodes and the bytes it reads from the cache: per ray its
  * density range and, unless that hides the ray, its offsets; per segment
- * visited its range, the densities of the samples it visits (PACKED: the whole stream of each segment it decodes) and the
- * records of the samples it composites (a lazy cache also reads a state
- * byte per segment). */
+ * visited its range, the densities of the samples it visits (PACKED: the
+ * whole stream of each segment it decodes) and the records of the samples
+ * it composites (a lazy cache also reads a state byte per segment). */
 static vrc_result count_band(void *ctx, size_t task, int worker)
 {
     const count_task *t = (const count_task *)ctx;

@@ -136,9 +136,10 @@ static void mask_blocks_update(const select_task *t, int32_t y, int32_t x0, int3
 {
     const int32_t width = t->job->cache->width;
     const uint64_t *mask = t->job->ray_mask + (size_t)y * (size_t)width;
-    uint64_t *blocks = t->sel->mask_blocks + (size_t)y * vrc__mask_blocks_per_row(width);
+    uint64_t *blocks;
     int32_t b;
-    if (!blocks) return;
+    if (!t->sel->mask_blocks) return;
+    blocks = t->sel->mask_blocks + (size_t)y * vrc__mask_blocks_per_row(width);
     for (b = x0 / VRC__MASK_BLOCK; b <= (x1 - 1) / VRC__MASK_BLOCK; b++) {
         const int32_t e = (b + 1) * VRC__MASK_BLOCK < width ? (b + 1) * VRC__MASK_BLOCK : width;
         uint64_t m = 0;
