@@ -16,6 +16,54 @@
  * listed for the sample loop. */
 #define COMPOSITE_CHUNK 256
 
+/* Every ray of [xc, xe) (by step) listed in `visible`; returns how many. */
+static int32_t list_all(int32_t xc, int32_t xe, int32_t step, int32_t *visible)
+{
+    int32_t x, n = 0;
+    for (x = xc; x < xe; x += step) visible[n++] = x;
+    return n;
+}
+
+/* The rays of [xc, xe) (by step) the TF hides wholly, or that hold no
+ * sample (most rays of a sparse view), get the background pixel; the
+ * others are listed in `visible`, and counted. `range` is the row's ray
+ * density ranges (lo, hi a ray; 16-bit when wide), NULL when the cache has
+ * none (then every ray is listed). A function of its own, its values in
+ * registers: inside the big loop they sat on the stack, and each ray
+ * waited for the last pixel store before reading them again (the clear TF
+ * took 2.8x as long). */
+static VRC__NOINLINE int32_t sort_hidden(const void *range, const int wide, const uint32_t *vb, int32_t xc,
+                                         int32_t xe, int32_t step, float *pixel_row, const float *hidden_px,
+                                         int32_t *visible)
+{
+    const uint8_t *const r8 = (const uint8_t *)range;
+    const uint16_t *const r16 = (const uint16_t *)range;
+    int32_t x, n = 0;
+#if VRC__SIMD
+    const __m128 h = _mm_loadu_ps(hidden_px);
+#else
+    const float h0 = hidden_px[0], h1 = hidden_px[1], h2 = hidden_px[2], h3 = hidden_px[3];
+#endif
+    if (!range) return list_all(xc, xe, step, visible);
+    for (x = xc; x < xe; x += step) {
+        const uint32_t lo = wide ? r16[2 * x] : r8[2 * x], hi = wide ? r16[2 * x + 1] : r8[2 * x + 1];
+        if (!vrc__seg_visible(vb, lo, hi)) {
+            float *q = pixel_row + 4 * (size_t)x;
+#if VRC__SIMD
+            _mm_storeu_ps(q, h);
+#else
+            q[0] = h0;
+            q[1] = h1;
+            q[2] = h2;
+            q[3] = h3;
+#endif
+        } else {
+            visible[n++] = x;
+        }
+    }
+    return n;
+}
+
 static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job, int32_t y0, int32_t y1,
                                                     const int packed, const int lazy, const int dual,
                                                     const int wide, const int track, const int simd)
@@ -29,7 +77,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
     const uint32_t *const vb = job->visible_below;
     const float *const lut = job->lut;
     float hidden_px[4]; /* the pixel of a ray with nothing visible, from the same finish as any ray */
-    int32_t x, y, xc, visible[COMPOSITE_CHUNK], n_visible, i;
+    int32_t y, xc, visible[COMPOSITE_CHUNK], n_visible, i;
     (void)lazy;
     (void)shift;
     (void)simd;
@@ -52,21 +100,13 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
         for (xc = job->x0; xc < job->x1; xc += COMPOSITE_CHUNK * step) {
             const int32_t xe = job->x1 - xc > COMPOSITE_CHUNK * step ? xc + COMPOSITE_CHUNK * step : job->x1;
             /* First the rays the TF makes wholly transparent (or that hold no
-             * sample: most rays of a sparse view), in a loop of their own that
-             * keeps its few values in registers; a composite state walks every
-             * ray for its bins. Then the rest. */
-            n_visible = 0;
-            for (x = xc; x < xe; x += step) {
-                if (!track && vrc__ray_hidden(c, row + (size_t)x, vb, wide)) {
-                    float *q = pixel_row + 4 * (size_t)x; /* float stores: the job's fields stay in registers */
-                    q[0] = hidden_px[0];
-                    q[1] = hidden_px[1];
-                    q[2] = hidden_px[2];
-                    q[3] = hidden_px[3];
-                } else {
-                    visible[n_visible++] = x;
-                }
-            }
+             * sample: most rays of a sparse view), in a function of their own;
+             * a composite state walks every ray for its bins. Then the rest. */
+            n_visible = track ? list_all(xc, xe, step, visible)
+                      : wide ? sort_hidden(c->ray_range16 ? c->ray_range16 + 2 * row : NULL, 1, vb, xc, xe, step,
+                                           pixel_row, hidden_px, visible)
+                             : sort_hidden(c->ray_range ? c->ray_range + 2 * row : NULL, 0, vb, xc, xe, step,
+                                           pixel_row, hidden_px, visible);
             for (i = 0; i < n_visible; i++) {
                 const size_t r = row + (size_t)visible[i];
                 float *px = pixel_row + 4 * (size_t)visible[i];

@@ -12,7 +12,10 @@
 /* for the few helpers of the hot loops that must fold into them */
 #  define VRC__ALWAYS_INLINE inline __attribute__((always_inline))
 #  define VRC__ALIGN16 __attribute__((aligned(16)))
+/* for a loop that must get registers of its own, out of a big function */
+#  define VRC__NOINLINE __attribute__((noinline))
 #else
+#  define VRC__NOINLINE
 #  define VRC__PRINTF(f, a)
 #  define VRC__ALWAYS_INLINE inline
 #  define VRC__ALIGN16
