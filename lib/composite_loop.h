@@ -64,6 +64,70 @@ static VRC__NOINLINE int32_t sort_hidden(const void *range, const int wide, cons
     return n;
 }
 
+/* A composite state's resume records (composite_state.c): ray's record rs
+ * at sample `sample` of its segment `segment` (from its first), from the
+ * accumulator there (the scalar form; the SSE2 one holds the same values). */
+static VRC__ALWAYS_INLINE void resume_save(vrc__resume *rs, const vrc__composite_job *job, uint64_t segment,
+                                           uint32_t sample, const vrc__acc *a)
+{
+    rs->c[0] = a->r;
+    rs->c[1] = a->g;
+    rs->c[2] = a->b;
+    rs->c[3] = a->a;
+    rs->t = a->t;
+    rs->segment = (uint32_t)segment;
+    rs->sample = sample;
+    rs->gen = job->resume_gen;
+}
+
+static VRC__ALWAYS_INLINE void resume_load(const vrc__resume *rs, vrc__acc *a)
+{
+    a->r = rs->c[0];
+    a->g = rs->c[1];
+    a->b = rs->c[2];
+    a->a = rs->c[3];
+    a->t = rs->t;
+}
+
+/* The bins of samples [from, to) of the segment. Apart from the compositing
+ * loop, which they would slow (a composite state's segments are walked
+ * again from the first level cache). */
+static VRC__ALWAYS_INLINE uint64_t seg_bins(const vrc__seg *sg, uint32_t from, uint32_t to, uint32_t shift,
+                                            const int wide)
+{
+    uint64_t m = 0;
+    uint32_t j;
+    for (j = from; j < to; j++) m |= (uint64_t)1 << (vrc__seg_density(sg, j, wide) >> shift);
+    return m;
+}
+
+/* The first of samples [from, n) of the segment with a level in `bins`, or n. */
+static VRC__ALWAYS_INLINE uint32_t seg_first_in(const vrc__seg *sg, uint32_t from, uint64_t bins, uint32_t shift,
+                                                const int wide)
+{
+    uint32_t j;
+    for (j = from; j < sg->n; j++)
+        if (((uint64_t)1 << (vrc__seg_density(sg, j, wide) >> shift)) & bins) break;
+    return j;
+}
+
+/* The record at the first of the skipped segments [from, to) whose density
+ * range meets the bins, if one does (the accumulator is the same before
+ * each: they add nothing); returns the record still to make, or NULL. */
+static VRC__ALWAYS_INLINE vrc__resume *resume_skipped(vrc__resume *rs, const vrc__composite_job *job,
+                                                      const vrc_cache *c, uint64_t first, uint64_t from, uint64_t to,
+                                                      uint32_t shift, const int packed, const int wide,
+                                                      const vrc__acc *a)
+{
+    uint64_t k;
+    for (k = from; k < to; k++)
+        if (vrc__mask_skipped(c, k, k + 1, shift, packed, wide) & job->resume_bins) {
+            resume_save(rs, job, k - first, 0, a);
+            return NULL;
+        }
+    return rs;
+}
+
 static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job, int32_t y0, int32_t y1,
                                                     const int packed, const int lazy, const int dual,
                                                     const int wide, const int track, const int simd)
@@ -122,73 +186,123 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                 if (lazy) vrc__lazy_ray_start(&lr, r);
 #endif
                 uint64_t mask = 0, seen = 0; /* track: the levels' bins; segments accounted for */
+                /* track: the resume record still to make (NULL: none), and where the walk
+                 * resumes (segment k0 from sample j0) */
+                vrc__resume *rs = NULL;
+                uint64_t first = 0, k0 = UINT64_MAX;
+                uint32_t j0 = 0, j = 0, j_first = 0; /* the sample, and where the segment's walk began */
                 vrc__seg_start(&sg, c, r, packed);
-                if (track) seen = sg.next;
+                if (track) seen = first = sg.next;
+                if (track && !dual && job->resume) {
+                    vrc__resume *q = job->resume + r;
+                    if (q->gen != job->resume_gen) {
+                        rs = q;
+                    } else if (job->resume_use) {
+                        /* the bins before the record are the old ones: none of them changed */
+                        k0 = first + q->segment;
+                        j0 = q->sample;
+                        vrc__seg_skip_to(&sg, k0, packed, wide);
+                        seen = k0;
+                        mask = job->ray_mask[r] & ~job->resume_bins;
+                        resume_load(q, &acc);
+#if VRC__SIMD
+                        if (simd) vrc__acc4_set(&acc4, &acc);
+#endif
+                    }
+                }
                 while (vrc__seg_next(&sg, vb, packed, wide)) {
-                    uint32_t j;
+                    /* samples [j, j_stop) in the loop; j_stop short of the segment's end
+                     * at the sample whose resume record is made there */
+                    uint32_t j_stop = sg.n;
+                    j_first = 0;
                     if (track) {
+                        if (rs) {
+#if VRC__SIMD
+                            if (simd && !dual) vrc__acc4_get(&acc4, &acc);
+#endif
+                            rs = resume_skipped(rs, job, c, first, seen, sg.index, shift, packed, wide, &acc);
+                        }
                         mask |= vrc__mask_skipped(c, seen, sg.index, shift, packed, wide);
                         seen = sg.index + 1;
+                        if (sg.index == k0) j_first = j0;
+                        if (rs) j_stop = seg_first_in(&sg, j_first, job->resume_bins, shift, wide);
                     }
+                    j = j_first;
 #if VRC__STORE_RECORD_BYTES
                     if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
 #endif
+                    for (;;) {
 #if VRC__SIMD
-                    if (simd && !dual) {
-                        /* No test for transparency: a transparent entry is all zero (vrc__tf_classify)
-                         * and adds exactly nothing, where a branch the TF makes unpredictable costs
-                         * more than the step. */
-                        for (j = 0; j < sg.n; j++) {
-                            const uint32_t q = vrc__seg_density(&sg, j, wide);
-                            const float *e = lut + 4 * (size_t)q;
-                            if (track) mask |= (uint64_t)1 << (q >> shift);
+                        if (simd && !dual) {
+                            /* No test for transparency: a transparent entry is all zero (vrc__tf_classify)
+                             * and adds exactly nothing, where a branch the TF makes unpredictable costs
+                             * more than the step. */
+                            for (; j < j_stop; j++) {
+                                const uint32_t q = vrc__seg_density(&sg, j, wide);
+                                const float *e = lut + 4 * (size_t)q;
 #if VRC__STORE_RECORD_BYTES
-                            {
                                 __m128 D, S;
                                 VRC__STORE_TERMS4(job, sg, j, D, S);
-                                if (vrc__acc4_add(&acc4, e, D, S, t_stop)) goto done;
-                            }
+                                if (vrc__acc4_add(&acc4, e, D, S, t_stop)) goto terminated;
 #else
-                            if (vrc__acc4_add_unshaded(&acc4, e, t_stop)) goto done;
+                                if (vrc__acc4_add_unshaded(&acc4, e, t_stop)) goto terminated;
 #endif
-                        }
-                        continue;
-                    }
+                            }
+                            if (j_stop == sg.n) break;
+                            vrc__acc4_get(&acc4, &acc);
+                        } else
 #endif
-                    for (j = 0; j < sg.n; j++) {
-                        const uint32_t q = vrc__seg_density(&sg, j, wide);
-                        const float *e = lut + 4 * (size_t)q;
-                        if (track) mask |= (uint64_t)1 << (q >> shift);
-                        if (!dual) {
-                            if (e[3] == 0.0f) continue;
+                        {
+                            for (; j < j_stop; j++) {
+                                const uint32_t q = vrc__seg_density(&sg, j, wide);
+                                const float *e = lut + 4 * (size_t)q;
+                                if (!dual) {
+                                    if (e[3] == 0.0f) continue;
 #if VRC__STORE_RECORD_BYTES
-                            {
-                                float d, s;
-                                VRC__STORE_TERMS(job, sg, j, d, s);
-                                if (vrc__acc_add(&acc, e, d, s, term)) goto done;
-                            }
+                                    {
+                                        float d, s;
+                                        VRC__STORE_TERMS(job, sg, j, d, s);
+                                        if (vrc__acc_add(&acc, e, d, s, term)) goto terminated;
+                                    }
 #else
-                            if (vrc__acc_add_unshaded(&acc, e, term)) goto done;
+                                    if (vrc__acc_add_unshaded(&acc, e, term)) goto terminated;
 #endif
-                        } else {
-                            const float *e2 = job->lut2 + 4 * (size_t)q;
-                            if (e[3] == 0.0f && e2[3] == 0.0f) continue;
+                                } else {
+                                    const float *e2 = job->lut2 + 4 * (size_t)q;
+                                    if (e[3] == 0.0f && e2[3] == 0.0f) continue;
 #if VRC__STORE_RECORD_BYTES
-                            {
-                                float d, s;
-                                VRC__STORE_TERMS(job, sg, j, d, s);
-                                if (!done1 && e[3] != 0.0f) done1 = vrc__acc_add(&acc, e, d, s, term);
-                                if (!done2 && e2[3] != 0.0f) done2 = vrc__acc_add(&acc2, e2, d, s, term);
-                            }
+                                    {
+                                        float d, s;
+                                        VRC__STORE_TERMS(job, sg, j, d, s);
+                                        if (!done1 && e[3] != 0.0f) done1 = vrc__acc_add(&acc, e, d, s, term);
+                                        if (!done2 && e2[3] != 0.0f) done2 = vrc__acc_add(&acc2, e2, d, s, term);
+                                    }
 #else
-                            if (!done1 && e[3] != 0.0f) done1 = vrc__acc_add_unshaded(&acc, e, term);
-                            if (!done2 && e2[3] != 0.0f) done2 = vrc__acc_add_unshaded(&acc2, e2, term);
+                                    if (!done1 && e[3] != 0.0f) done1 = vrc__acc_add_unshaded(&acc, e, term);
+                                    if (!done2 && e2[3] != 0.0f) done2 = vrc__acc_add_unshaded(&acc2, e2, term);
 #endif
-                            if (done1 && done2) goto done;
+                                    if (done1 && done2) goto terminated;
+                                }
+                            }
+                            if (j_stop == sg.n) break;
                         }
+                        /* the record before sample j_stop, then the rest of the segment */
+                        resume_save(rs, job, sg.index - first, j_stop, &acc);
+                        rs = NULL;
+                        j_stop = sg.n;
                     }
+                    if (track) mask |= seg_bins(&sg, j_first, sg.n, shift, wide);
                 }
-                if (track) mask |= vrc__mask_skipped(c, seen, sg.seg_end, shift, packed, wide);
+                if (track) {
+#if VRC__SIMD
+                    if (rs && simd && !dual) vrc__acc4_get(&acc4, &acc);
+#endif
+                    if (rs) resume_skipped(rs, job, c, first, seen, sg.seg_end, shift, packed, wide, &acc);
+                    mask |= vrc__mask_skipped(c, seen, sg.seg_end, shift, packed, wide);
+                }
+                goto done;
+            terminated: /* at sample j of the segment: its bins up to there */
+                if (track) mask |= seg_bins(&sg, j_first, j + 1, shift, wide);
             done:
                 if (track) job->ray_mask[r] = mask;
 #if VRC__SIMD

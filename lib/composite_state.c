@@ -7,7 +7,15 @@
  * composite records the bins (64 a depth) of the levels it passed; an
  * update diffs the new classification against the last, and recomposites
  * the rays whose bins meet the changed ones, through the same loop. The
- * bins kept for the other rays stay a superset of what they pass. */
+ * bins kept for the other rays stay a superset of what they pass.
+ *
+ * A drag changes the same few levels frame after frame. The first edit of
+ * them records, for each ray it recomposites, where that ray's composite
+ * stood before its first sample in the changed bins (a resume record).
+ * While the next edits change no level outside those bins, the samples
+ * before each record classify as they did when it was made, so a ray
+ * resumes from its record: the same bits, from fewer samples. An edit
+ * outside them records again. */
 #include "composite_select.h"
 
 #include <stdlib.h>
@@ -24,7 +32,37 @@ struct vrc_composite_state {
     uint64_t *mask_blocks;      /* [height * vrc__mask_blocks_per_row(width)] (composite_select.h) */
     const vrc_image *image;     /* the image last written, NULL: none */
     const float *pixels;
+    vrc__resume *resume;        /* [rays], made at the first narrow edit; NULL: none */
+    uint64_t resume_bins;       /* the bins the records stand before; 0: no record is valid */
+    uint32_t resume_gen;        /* the generation of the valid records */
 };
+
+/* Resume records take 28 bytes a ray: beyond this, a state goes without. */
+#define STATE_RESUME_MAX_BYTES ((size_t)1 << 30)
+
+/* Let the job resume rays from their records after a change of the bins
+ * `change`, or record anew (a change outside the recorded bins). Without
+ * the memory for the records, the job recomposites whole rays. */
+static void resume_setup(vrc_composite_state *st, vrc__composite_job *job, uint64_t change)
+{
+    const size_t rays = (size_t)st->cache->width * (size_t)st->cache->height;
+    if (job->lut2) return; /* two accumulators: whole rays */
+    if (!st->resume && rays <= STATE_RESUME_MAX_BYTES / sizeof(vrc__resume))
+        st->resume = (vrc__resume *)vrc__calloc(rays, sizeof(vrc__resume));
+    if (!st->resume) return;
+    if (!st->resume_bins || (change & ~st->resume_bins)) {
+        if (++st->resume_gen == 0) { /* wrapped: no record may pass for the new generation */
+            memset(st->resume, 0, rays * sizeof(vrc__resume));
+            st->resume_gen = 1;
+        }
+        st->resume_bins = change;
+    } else {
+        job->resume_use = 1;
+    }
+    job->resume = st->resume;
+    job->resume_bins = st->resume_bins;
+    job->resume_gen = st->resume_gen;
+}
 
 vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache *cache,
                                       const vrc_composite_options *opts)
@@ -112,8 +150,10 @@ vrc_result vrc_composite_state_update(vrc_composite_state *st, vrc_image *image,
     if (st->image == image && st->pixels == image->pixels && st->last.lut) {
         sel.mode = VRC__SELECT_MASK;
         sel.change = changed_bins(&tables, &st->last, lv.levels, job.mask_shift);
+        if (sel.change) resume_setup(st, &job, sel.change);
     } else {
         sel.mode = VRC__SELECT_ALL;
+        st->resume_bins = 0;
     }
     if (sel.mode == VRC__SELECT_ALL || sel.change)
         rc = vrc__composite_select(&job, params.rect, params.threads, &sel, &rays);
@@ -137,6 +177,7 @@ void vrc_composite_state_reset(vrc_composite_state *st)
     vrc__tables_free(&st->last);
     st->image = NULL;
     st->pixels = NULL;
+    st->resume_bins = 0;
 }
 
 void vrc_composite_state_free(vrc_composite_state *st)
@@ -145,5 +186,6 @@ void vrc_composite_state_free(vrc_composite_state *st)
     vrc__tables_free(&st->last);
     free(st->ray_mask);
     free(st->mask_blocks);
+    free(st->resume);
     free(st);
 }

@@ -128,6 +128,25 @@ static VRC__ALWAYS_INLINE int vrc__acc4_add_unshaded(vrc__acc4 *a, const float *
     return _mm_cvtss_f32(a->t) <= t_stop;
 }
 
+/* The same values as a scalar accumulator (a composite state's resume
+ * record), and back: the transmittance is the same in every lane. */
+static VRC__ALWAYS_INLINE void vrc__acc4_get(const vrc__acc4 *a, vrc__acc *out)
+{
+    float c[4];
+    _mm_storeu_ps(c, a->c);
+    out->r = c[0];
+    out->g = c[1];
+    out->b = c[2];
+    out->a = c[3];
+    out->t = _mm_cvtss_f32(a->t);
+}
+
+static VRC__ALWAYS_INLINE void vrc__acc4_set(vrc__acc4 *a, const vrc__acc *in)
+{
+    a->c = _mm_setr_ps(in->r, in->g, in->b, in->a);
+    a->t = _mm_set1_ps(in->t);
+}
+
 /* vrc__acc_finish. */
 static VRC__ALWAYS_INLINE void vrc__acc4_finish(const vrc__acc4 *a, const float *bg, float *px)
 {

@@ -515,6 +515,18 @@ typedef struct vrc__store_params {
     uint32_t cube_resolution;
 } vrc__store_params;
 
+/* Where a ray's composite stood before some sample: a change of the TF
+ * over levels none of the samples before it holds leaves them classified
+ * as they were, so a composite from there gives the same bits
+ * (composite_state.c). Both steps hold the same values. */
+typedef struct vrc__resume {
+    float c[4];       /* premultiplied colour and opacity so far */
+    float t;          /* the transmittance */
+    uint32_t segment; /* the segment, counted from the ray's first */
+    uint32_t sample;  /* the sample within it */
+    uint32_t gen;     /* the recording it belongs to; 0: none */
+} vrc__resume;
+
 /* What a store's composite loop needs for one call. */
 typedef struct vrc__composite_job {
     const vrc_cache *cache;
@@ -539,6 +551,15 @@ typedef struct vrc__composite_job {
      * visits, and the bins of [lo, hi] of the segments it skips. */
     uint64_t *ray_mask;
     uint32_t mask_shift;
+    /* composite_state.c, with ray_mask and one accumulator: each ray
+     * composited whose resume record is not of generation resume_gen makes
+     * one (of that generation) where it stands before its first sample in
+     * the bins resume_bins, if it gets there; with resume_use, a ray whose
+     * record is of that generation starts from it. NULL: neither. */
+    struct vrc__resume *resume;
+    uint64_t resume_bins;
+    uint32_t resume_gen;
+    int resume_use;
     /* gradient_classify.h: gradient opacity or a 2D TF (the stores then
      * run composite_loop_gm.h), else NULL */
     const struct vrc__gm_tables *gm;

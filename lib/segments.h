@@ -283,6 +283,33 @@ static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, con
     return 0;
 }
 
+/* Move to segment k of the ray (at most its end), visiting none before it:
+ * a composite that resumes there. The segments before k are full ones. */
+static VRC__ALWAYS_INLINE void vrc__seg_skip_to(vrc__seg *s, uint64_t k, const int packed, const int wide)
+{
+    const vrc_cache *c = s->cache;
+    if (k > s->seg_end) k = s->seg_end;
+    if (!packed) {
+        s->next_first += (k - s->next) * VRC__SEGMENT;
+        s->next = k;
+        return;
+    }
+    for (; s->next < k; s->next++, s->next_first += VRC__SEGMENT) {
+        const size_t at = 3 * (size_t)s->next;
+        uint32_t lo, hi, forms;
+        if (wide) {
+            lo = c->segment_range16[at];
+            hi = c->segment_range16[at + 1];
+            forms = c->segment_range16[at + 2];
+        } else {
+            lo = c->segment_range[at];
+            hi = c->segment_range[at + 1];
+            forms = c->segment_range[at + 2];
+        }
+        s->p += 2 * vrc__packed_density_bits(lo, hi, wide) + c->segment_bytes[forms & 255];
+    }
+}
+
 /* The bins (bit q >> shift) of the levels [lo, hi]. */
 static VRC__ALWAYS_INLINE uint64_t vrc__mask_range(uint32_t lo, uint32_t hi, uint32_t shift)
 {

@@ -44,6 +44,13 @@ static void narrow_edit(float *t)
     }
 }
 
+/* A new opacity for entry q: 0 at times (its segments then skipped), else
+ * up to 1 (rays then end sooner or later). */
+static void t_opacity(float *t, int q)
+{
+    t[4 * q + 3] = check_rand() < 0.25 ? 0.0f : (float)check_rand();
+}
+
 static void check_state(const vrc_cache *c, const char *what)
 {
     static float table[4 * TABLE];
@@ -89,6 +96,49 @@ static void check_state(const vrc_cache *c, const char *what)
         CHECK(changed == (uint64_t)W * H);
         vrc_tf_free(tf);
     }
+    vrc_composite_state_free(st);
+    vrc_image_free(img);
+    vrc_image_free(full);
+}
+
+/* A drag: frame after frame, edits of the same few levels (the state
+ * resumes rays from where they stood before those levels), now and then
+ * one elsewhere or wider (it records anew), on 1 to 3 threads, the SSE2 and
+ * the scalar step in turn (a record made by one, resumed by the other):
+ * every update equals a full composite. */
+static void check_drag(const vrc_cache *c, const char *what)
+{
+    static float table[4 * TABLE];
+    vrc_composite_options opts = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_composite_state *st = NULL;
+    vrc_image *img = NULL, *full = NULL;
+    int f, fails = 0, at = 60, width = 6;
+    REQUIRE_OK(vrc_image_create(&img, W, H));
+    REQUIRE_OK(vrc_image_create(&full, W, H));
+    REQUIRE_OK(vrc_composite_state_create(&st, c, &opts));
+    random_table(table);
+    for (f = 0; f < 30; f++) {
+        vrc_tf *tf = NULL;
+        int q;
+        if (f == 10 || f == 20) at = 40 + (int)(check_rand() * 150); /* another control point */
+        if (f == 15) width = 12;                                    /* wider: records anew */
+        if (f > 0)
+            for (q = at; q < at + width && q < TABLE; q++) {
+                if (f % 5 != 3) t_opacity(table, q);
+                table[4 * q] = (float)check_rand();
+            }
+        opts.threads = 1 + f % 3;
+        if (f % 4 == 2) setenv("VRC_SCALAR", "1", 1);
+        else unsetenv("VRC_SCALAR");
+        REQUIRE_OK(vrc_tf_create(&tf, table, TABLE));
+        CHECK_OK(vrc_composite_state_update(st, img, tf, NULL));
+        CHECK_OK(vrc_composite(full, c, tf, &opts));
+        if (!same(img, full)) fails++;
+        vrc_tf_free(tf);
+    }
+    unsetenv("VRC_SCALAR");
+    if (fails) fprintf(stderr, "%s: %d of 30 frames of a drag differ from a full composite\n", what, fails);
+    CHECK(fails == 0);
     vrc_composite_state_free(st);
     vrc_image_free(img);
     vrc_image_free(full);
@@ -379,6 +429,7 @@ int main(void)
                              e ? "packed" : "plain", (unsigned)bits[b], lazy ? ", lazy" : "");
                     REQUIRE_OK(vrc_cache_build(&c, vol, cam, &bo));
                     check_state(c, what);
+                    check_drag(c, what);
                     if (s == 0 && b == 0) check_state_rect(c);
                     check_progressive(c, tf);
                     check_coarse_grid(c, tf);
