@@ -166,14 +166,20 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
             /* First the rays the TF makes wholly transparent (or that hold no
              * sample: most rays of a sparse view), in a function of their own;
              * a composite state walks every ray for its bins. Then the rest. */
-            n_visible = track ? list_all(xc, xe, step, visible)
+            const int32_t *cols = visible; /* the rays of the sample loop */
+            if (track && job->columns) {
+                cols = job->columns;
+                n_visible = job->n_columns;
+            } else {
+                n_visible = track ? list_all(xc, xe, step, visible)
                       : wide ? sort_hidden(c->ray_range16 ? c->ray_range16 + 2 * row : NULL, 1, vb, xc, xe, step,
                                            pixel_row, hidden_px, visible)
                              : sort_hidden(c->ray_range ? c->ray_range + 2 * row : NULL, 0, vb, xc, xe, step,
                                            pixel_row, hidden_px, visible);
+            }
             for (i = 0; i < n_visible; i++) {
-                const size_t r = row + (size_t)visible[i];
-                float *px = pixel_row + 4 * (size_t)visible[i];
+                const size_t r = row + (size_t)cols[i];
+                float *px = pixel_row + 4 * (size_t)cols[i];
                 vrc__acc acc = VRC__ACC_INIT, acc2 = VRC__ACC_INIT;
 #if VRC__SIMD
                 vrc__acc4 acc4;
@@ -314,6 +320,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                 if (!dual) vrc__acc_finish(&acc, job->background, px);
                 else vrc__acc_finish_post(&acc, &acc2, job->background, job->mix_weight, px);
             }
+            if (track && job->columns) break; /* the row's listed columns: done */
         }
     }
 }

@@ -19,6 +19,7 @@ typedef struct select_task {
     uint64_t *rays; /* per task */
     float *scratch; /* GRID, GRID_ONLY: a row of x0 + w pixels per worker */
     size_t scratch_floats;
+    int32_t *columns; /* MASK: w columns per worker */
 } select_task;
 
 /* Composite columns [x0, x1) of row y, every step-th. */
@@ -149,38 +150,45 @@ static void mask_blocks_update(const select_task *t, int32_t y, int32_t x0, int3
     }
 }
 
-/* MASK: the runs of row y whose rays' bins meet the change. */
-static uint64_t mask_row(const select_task *t, int32_t y)
+/* MASK: the rays of row y whose bins meet the change, listed and
+ * composited in one call (a narrow edit's rays lie in short runs), then
+ * the summaries of their blocks. */
+static uint64_t mask_row(const select_task *t, int32_t y, int32_t *columns)
 {
     const int32_t width = t->job->cache->width;
     const uint64_t *mask = t->job->ray_mask + (size_t)y * (size_t)width, change = t->sel->change;
     const uint64_t *blocks = t->sel->mask_blocks ? t->sel->mask_blocks + (size_t)y * vrc__mask_blocks_per_row(width) : NULL;
     const int32_t x1 = t->x0 + t->w;
-    int32_t x = t->x0, e;
-    uint64_t n = 0;
+    int32_t x = t->x0, n = 0, i;
     while (x < x1) {
         /* most rays of a narrow edit are untouched: a block the change misses is passed whole */
         if (blocks && !(blocks[x / VRC__MASK_BLOCK] & change)) {
             x = (x / VRC__MASK_BLOCK + 1) * VRC__MASK_BLOCK;
             continue;
         }
-        if (!(mask[x] & change)) {
-            x++;
-            continue;
-        }
-        for (e = x + 1; e < x1 && (mask[e] & change); e++) {
-        }
-        n += run(t, y, x, e, 1); /* rewrites the masks of [x, e) */
-        mask_blocks_update(t, y, x, e);
-        x = e;
+        if (mask[x] & change) columns[n++] = x;
+        x++;
     }
-    return n;
+    if (n == 0) return 0;
+    {
+        vrc__composite_job j = *t->job;
+        j.x0 = columns[0];
+        j.x1 = columns[n - 1] + 1;
+        j.x_step = 1;
+        j.columns = columns;
+        j.n_columns = n;
+        t->store->composite_rows(&j, y, y + 1); /* rewrites the listed rays' masks */
+    }
+    for (i = 0; i < n; i++) /* each block once: the columns ascend */
+        if (i == 0 || columns[i] / VRC__MASK_BLOCK != columns[i - 1] / VRC__MASK_BLOCK)
+            mask_blocks_update(t, y, columns[i], columns[i] + 1);
+    return (uint64_t)n;
 }
 
 static vrc_result select_band(void *ctx, size_t task, int worker)
 {
     select_task *t = (select_task *)ctx;
-    int32_t y, y0, y1;
+    int32_t y, y0, y1, *columns;
     uint64_t n = 0;
     if (t->sel->mode == VRC__SELECT_GRID || t->sel->mode == VRC__SELECT_GRID_ONLY) {
         float *scratch = t->scratch + (size_t)worker * t->scratch_floats;
@@ -188,11 +196,12 @@ static vrc_result select_band(void *ctx, size_t task, int worker)
                                                          : grid_only_row(t, (int32_t)task, scratch);
         return VRC_OK;
     }
+    columns = t->columns ? t->columns + (size_t)worker * (size_t)t->w : NULL;
     y0 = t->y0 + (int32_t)task * SELECT_BAND_ROWS;
     y1 = y0 + SELECT_BAND_ROWS < t->y0 + t->h ? y0 + SELECT_BAND_ROWS : t->y0 + t->h;
     for (y = y0; y < y1; y++) {
         if (t->sel->mode == VRC__SELECT_REST) n += rest_row(t, y);
-        else if (t->sel->mode == VRC__SELECT_MASK) n += mask_row(t, y);
+        else if (t->sel->mode == VRC__SELECT_MASK) n += mask_row(t, y, columns);
         else {
             n += run(t, y, t->x0, t->x0 + t->w, 1);
             if (t->job->ray_mask) mask_blocks_update(t, y, t->x0, t->x0 + t->w);
@@ -221,10 +230,12 @@ vrc_result vrc__composite_select(const vrc__composite_job *job, const int32_t re
     else tasks = ((size_t)t.h + SELECT_BAND_ROWS - 1) / SELECT_BAND_ROWS;
     t.scratch_floats = 4 * (size_t)(t.x0 + t.w);
     t.scratch = grid ? (float *)vrc__malloc_array((size_t)workers, t.scratch_floats * sizeof(float)) : NULL;
+    t.columns = sel->mode == VRC__SELECT_MASK ? (int32_t *)vrc__malloc_array((size_t)workers * (size_t)t.w, sizeof(int32_t)) : NULL;
     t.rays = (uint64_t *)vrc__calloc(tasks, sizeof(uint64_t));
-    if (!t.rays || (grid && !t.scratch)) {
+    if (!t.rays || (grid && !t.scratch) || (sel->mode == VRC__SELECT_MASK && !t.columns)) {
         free(t.rays);
         free(t.scratch);
+        free(t.columns);
         return vrc__error(VRC_ENOMEM, "composite: out of memory for %zu tasks", tasks);
     }
     rc = vrc__parallel_for(workers, tasks, select_band, &t, NULL, NULL);
@@ -234,5 +245,6 @@ vrc_result vrc__composite_select(const vrc__composite_job *job, const int32_t re
     }
     free(t.rays);
     free(t.scratch);
+    free(t.columns);
     return rc;
 }

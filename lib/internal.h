@@ -543,6 +543,10 @@ typedef struct vrc__composite_job {
     float background[4];
     int32_t x0, x1;         /* columns [x0, x1) */
     int32_t x_step;         /* every x_step-th column from x0 (1: all) */
+    /* composite_select.c (MASK, with ray_mask): the columns to composite of
+     * the one row given, in [x0, x1), instead of every x_step-th; NULL: those */
+    const int32_t *columns;
+    int32_t n_columns;
     float *pixels;          /* the image, row-major */
     int32_t stride;         /* pixels per row */
     /* composite_state.c: when set, each ray composited writes here (at its
