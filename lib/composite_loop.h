@@ -26,15 +26,18 @@ static int32_t list_all(int32_t xc, int32_t xe, int32_t step, int32_t *visible)
 
 /* The rays of [xc, xe) (by step) the TF hides wholly, or that hold no
  * sample (most rays of a sparse view), get the background pixel; the
- * others are listed in `visible`, and counted. `range` is the row's ray
- * density ranges (lo, hi a ray; 16-bit when wide), NULL when the cache has
- * none (then every ray is listed). A function of its own, its values in
+ * others are listed in `visible`, and counted. With `masks` (a composite
+ * state's ray masks of the row), only the rays that hold no sample are
+ * passed, their bins none: the others' bins come from their walk. `range`
+ * is the row's ray density ranges (lo, hi a ray, lo > hi when empty; 16-bit
+ * when wide), NULL when the cache has none (then every ray is listed). A
+ * function of its own, its values in
  * registers: inside the big loop they sat on the stack, and each ray
  * waited for the last pixel store before reading them again (the clear TF
  * took 2.8x as long). */
 static VRC__NOINLINE int32_t sort_hidden(const void *range, const int wide, const uint32_t *vb, int32_t xc,
                                          int32_t xe, int32_t step, float *pixel_row, const float *hidden_px,
-                                         int32_t *visible)
+                                         int32_t *visible, uint64_t *masks)
 {
     const uint8_t *const r8 = (const uint8_t *)range;
     const uint16_t *const r16 = (const uint16_t *)range;
@@ -47,8 +50,9 @@ static VRC__NOINLINE int32_t sort_hidden(const void *range, const int wide, cons
     if (!range) return list_all(xc, xe, step, visible);
     for (x = xc; x < xe; x += step) {
         const uint32_t lo = wide ? r16[2 * x] : r8[2 * x], hi = wide ? r16[2 * x + 1] : r8[2 * x + 1];
-        if (!vrc__seg_visible(vb, lo, hi)) {
+        if (masks ? lo > hi : !vrc__seg_visible(vb, lo, hi)) {
             float *q = pixel_row + 4 * (size_t)x;
+            if (masks) masks[x] = 0;
 #if VRC__SIMD
             _mm_storeu_ps(q, h);
 #else
@@ -165,17 +169,18 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
             const int32_t xe = job->x1 - xc > COMPOSITE_CHUNK * step ? xc + COMPOSITE_CHUNK * step : job->x1;
             /* First the rays the TF makes wholly transparent (or that hold no
              * sample: most rays of a sparse view), in a function of their own;
-             * a composite state walks every ray for its bins. Then the rest. */
+             * a composite state walks every ray with a sample for its bins, or
+             * the rays it lists (a narrow edit's). Then the rest. */
             const int32_t *cols = visible; /* the rays of the sample loop */
             if (track && job->columns) {
                 cols = job->columns;
                 n_visible = job->n_columns;
             } else {
-                n_visible = track ? list_all(xc, xe, step, visible)
-                      : wide ? sort_hidden(c->ray_range16 ? c->ray_range16 + 2 * row : NULL, 1, vb, xc, xe, step,
-                                           pixel_row, hidden_px, visible)
-                             : sort_hidden(c->ray_range ? c->ray_range + 2 * row : NULL, 0, vb, xc, xe, step,
-                                           pixel_row, hidden_px, visible);
+                uint64_t *const masks = track ? job->ray_mask + row : NULL;
+                n_visible = wide ? sort_hidden(c->ray_range16 ? c->ray_range16 + 2 * row : NULL, 1, vb, xc, xe, step,
+                                               pixel_row, hidden_px, visible, masks)
+                                 : sort_hidden(c->ray_range ? c->ray_range + 2 * row : NULL, 0, vb, xc, xe, step,
+                                               pixel_row, hidden_px, visible, masks);
             }
             for (i = 0; i < n_visible; i++) {
                 const size_t r = row + (size_t)cols[i];
