@@ -30,11 +30,10 @@ static int32_t list_all(int32_t xc, int32_t xe, int32_t step, int32_t *visible)
  * state's ray masks of the row), only the rays that hold no sample are
  * passed, their bins none: the others' bins come from their walk. `range`
  * is the row's ray density ranges (lo, hi a ray, lo > hi when empty; 16-bit
- * when wide), NULL when the cache has none (then every ray is listed). A
- * function of its own, its values in
- * registers: inside the big loop they sat on the stack, and each ray
- * waited for the last pixel store before reading them again (the clear TF
- * took 2.8x as long). */
+ * when wide), NULL when the cache has none (then every ray is listed).
+ * A function of its own, its values in registers: inside the big loop they
+ * sat on the stack, and each ray waited for the last pixel store before
+ * reading them again (the clear TF took 2.8x as long). */
 static VRC__NOINLINE int32_t sort_hidden(const void *range, const int wide, const uint32_t *vb, int32_t xc,
                                          int32_t xe, int32_t step, float *pixel_row, const float *hidden_px,
                                          int32_t *visible, uint64_t *masks)
