@@ -103,9 +103,9 @@ static void check_state(const vrc_cache *c, const char *what)
 
 /* A drag: frame after frame, edits of the same few levels (the state
  * resumes rays from where they stood before those levels), now and then
- * one elsewhere or wider (it records anew), on 1 to 3 threads, the SSE2 and
- * the scalar step in turn (a record made by one, resumed by the other):
- * every update equals a full composite. */
+ * one elsewhere or wider (it records anew), the state on 3 threads, the
+ * SSE2 and the scalar step in turn (a record made by one, resumed by the
+ * other): every update equals a full composite (on 1 to 3 threads). */
 static void check_drag(const vrc_cache *c, const char *what)
 {
     static float table[4 * TABLE];
@@ -115,6 +115,7 @@ static void check_drag(const vrc_cache *c, const char *what)
     int f, fails = 0, at = 60, width = 6;
     REQUIRE_OK(vrc_image_create(&img, W, H));
     REQUIRE_OK(vrc_image_create(&full, W, H));
+    opts.threads = 3;
     REQUIRE_OK(vrc_composite_state_create(&st, c, &opts));
     random_table(table);
     for (f = 0; f < 30; f++) {

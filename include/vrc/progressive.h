@@ -37,7 +37,8 @@ VRC_API vrc_result vrc_composite_state_create(vrc_composite_state **out, const v
  *  keep the other pixels. In a drag (edits that keep changing the same
  *  levels), each ray resumes where it stood before its first sample in
  *  them, as recorded at the first of those edits (28 bytes a ray, kept
- *  until the state is freed; not with a second TF under VRC_MIX_POST).
+ *  until the state is freed; not with a second TF under VRC_MIX_POST, nor
+ *  beyond 1 GiB of records: those recomposite whole rays).
  *  The image then equals vrc_composite's with the same arguments, bit for
  *  bit. *changed (may be NULL) gets the number of rays composited. Errors: as vrc_composite; after an error the next call
  *  composites every ray. Threading: one thread at a time per state. */
