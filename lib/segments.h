@@ -237,6 +237,33 @@ static VRC__ALWAYS_INLINE int vrc__ray_hidden(const vrc_cache *c, size_t r, cons
     return c->ray_range && !vrc__seg_visible(vb, c->ray_range[2 * r], c->ray_range[2 * r + 1]);
 }
 
+/* Segment g's density range and (PACKED) its forms. */
+static VRC__ALWAYS_INLINE void vrc__seg_range(const vrc_cache *c, uint64_t g, uint32_t *lo, uint32_t *hi,
+                                              uint32_t *forms, const int packed, const int wide)
+{
+    const size_t at = (packed ? 3 : 2) * (size_t)g;
+    if (wide) {
+        const uint16_t *range = c->segment_range16 + at;
+        *lo = range[0];
+        *hi = range[1];
+        *forms = packed ? range[2] : 0;
+    } else {
+        const uint8_t *range = c->segment_range + at;
+        *lo = range[0];
+        *hi = range[1];
+        *forms = packed ? range[2] : 0;
+    }
+}
+
+/* The stream bytes of a full PACKED segment: 2 a density bit, its records'
+ * size from the table. (Inline, not vrc__packed_segment_size: across a call
+ * the composite's accumulator would be kept in memory.) */
+static VRC__ALWAYS_INLINE size_t vrc__packed_full_segment_bytes(const vrc_cache *c, uint32_t lo, uint32_t hi,
+                                                                uint32_t forms, const int wide)
+{
+    return 2 * (size_t)vrc__packed_density_bits(lo, hi, wide) + c->segment_bytes[forms & 255];
+}
+
 /* Advance to the next segment holding a visible density; 0 at the end. */
 static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, const int packed, const int wide)
 {
@@ -244,22 +271,11 @@ static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, con
     while (s->next < s->seg_end) {
         uint64_t left = s->ray_end - s->next_first;
         uint32_t n = left < VRC__SEGMENT ? (uint32_t)left : VRC__SEGMENT, lo, hi, forms;
-        size_t at = (packed ? 3 : 2) * (size_t)s->next;
+        vrc__seg_range(c, s->next, &lo, &hi, &forms, packed, wide);
         s->index = s->next++;
         s->first = s->next_first;
         s->next_first += n;
         s->n = n;
-        if (wide) {
-            const uint16_t *range = c->segment_range16 + at;
-            lo = range[0];
-            hi = range[1];
-            forms = packed ? range[2] : 0;
-        } else {
-            const uint8_t *range = c->segment_range + at;
-            lo = range[0];
-            hi = range[1];
-            forms = packed ? range[2] : 0;
-        }
         if (!packed) {
             if (!vrc__seg_visible(vb, lo, hi)) continue;
             if (wide) s->dens16 = c->density16 + s->first;
@@ -268,11 +284,9 @@ static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, con
             return 1;
         } else {
             if (!vrc__seg_visible(vb, lo, hi)) {
-                /* a full segment: 2 bytes a density bit, its records' size from the table. A
-                 * shorter one is the ray's last: the walk ends with it and reads s->p no
-                 * more. (No call here: across one, the composite's accumulator would be
-                 * kept in memory.) */
-                if (n == VRC__SEGMENT) s->p += 2 * vrc__packed_density_bits(lo, hi, wide) + c->segment_bytes[forms & 255];
+                /* a shorter segment is the ray's last: the walk ends with it and reads
+                 * s->p no more */
+                if (n == VRC__SEGMENT) s->p += vrc__packed_full_segment_bytes(c, lo, hi, forms, wide);
                 continue;
             }
             vrc__seg_decode(s, forms, lo, hi, n, wide);
@@ -287,27 +301,15 @@ static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, con
  * a composite that resumes there. The segments before k are full ones. */
 static VRC__ALWAYS_INLINE void vrc__seg_skip_to(vrc__seg *s, uint64_t k, const int packed, const int wide)
 {
-    const vrc_cache *c = s->cache;
     if (k > s->seg_end) k = s->seg_end;
-    if (!packed) {
-        s->next_first += (k - s->next) * VRC__SEGMENT;
-        s->next = k;
-        return;
-    }
-    for (; s->next < k; s->next++, s->next_first += VRC__SEGMENT) {
-        const size_t at = 3 * (size_t)s->next;
-        uint32_t lo, hi, forms;
-        if (wide) {
-            lo = c->segment_range16[at];
-            hi = c->segment_range16[at + 1];
-            forms = c->segment_range16[at + 2];
-        } else {
-            lo = c->segment_range[at];
-            hi = c->segment_range[at + 1];
-            forms = c->segment_range[at + 2];
+    s->next_first += (k - s->next) * VRC__SEGMENT;
+    if (packed)
+        for (; s->next < k; s->next++) {
+            uint32_t lo, hi, forms;
+            vrc__seg_range(s->cache, s->next, &lo, &hi, &forms, 1, wide);
+            s->p += vrc__packed_full_segment_bytes(s->cache, lo, hi, forms, wide);
         }
-        s->p += 2 * vrc__packed_density_bits(lo, hi, wide) + c->segment_bytes[forms & 255];
-    }
+    s->next = k;
 }
 
 /* The bins (bit q >> shift) of the levels [lo, hi]. */
@@ -323,9 +325,9 @@ static VRC__ALWAYS_INLINE uint64_t vrc__mask_skipped(const vrc_cache *c, uint64_
 {
     uint64_t m = 0, k;
     for (k = from; k < to; k++) {
-        size_t at = (packed ? 3 : 2) * (size_t)k;
-        if (wide) m |= vrc__mask_range(c->segment_range16[at], c->segment_range16[at + 1], shift);
-        else m |= vrc__mask_range(c->segment_range[at], c->segment_range[at + 1], shift);
+        uint32_t lo, hi, forms;
+        vrc__seg_range(c, k, &lo, &hi, &forms, packed, wide);
+        m |= vrc__mask_range(lo, hi, shift);
     }
     return m;
 }
