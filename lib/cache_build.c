@@ -28,7 +28,11 @@ typedef struct row_chunk {
 
 typedef struct scratch {
     float *grads;          /* 3 floats per stored sample of the current ray */
-    vrc__cell *cells;      /* the cell of each stored sample of the current ray */
+    /* the current ray's samples outside air blocks and cells (candidates):
+     * their cells (then compacted to the stored samples'), indices, levels */
+    vrc__cell *cells;
+    uint32_t *ks;
+    uint32_t *qs;
     size_t cap;
 } scratch;
 
@@ -47,6 +51,8 @@ typedef struct build_job {
     const float *diffs;    /* the volume's central differences, or NULL: on the fly */
     const float *block_max;/* the volume's block maxima, or NULL */
     float air_bound;       /* blocks at or below it are air (vrc__air_density_bound) */
+    const uint8_t *cell_code; /* the volume's cell codes, or NULL */
+    uint32_t air_code;     /* cells coded at or below it are air (vrc__air_code) */
     double dt;
     int32_t width, height;
     row_chunk *rows;
@@ -130,15 +136,78 @@ static void shade_cells(const build_job *job, scratch *sc, uint32_t n, vrc__cell
     }
 }
 
+/* The levels of n candidate samples. A loop of its own, without the
+ * branches on air of the walk, so the samples' loads and trilinear mixes
+ * overlap; the same float operations as vrc__cell_density. */
+static void candidate_levels(const vrc_volume *v, const vrc__cell *cells, uint32_t n, uint32_t max_q, uint32_t *qs)
+{
+    uint32_t m;
+    for (m = 0; m < n; m++) {
+        float corners[8];
+        vrc__cell_corners(v, cells[m].base, corners);
+        qs[m] = vrc__quantize_level(vrc__trilinear(corners, cells[m].fx, cells[m].fy, cells[m].fz), max_q);
+    }
+}
+
+/* The samples of the ray outside air blocks and air cells: their cells
+ * and indices; returns how many. Each sample is written and an air cell's
+ * then overwritten, so that the count is the only thing that depends on
+ * its code (no branch to mispredict at the edges of materials). */
+static uint32_t walk_candidates(const build_job *job, const vrc__ray *ray, vrc__cell *restrict cells,
+                                uint32_t *restrict ks)
+{
+    const vrc_volume *v = job->volume;
+    const float *block_max = job->block_max, air_bound = job->air_bound;
+    const uint8_t *cell_code = job->cell_code;
+    const uint32_t air_code = job->air_code;
+    vrc__block_walk walk;
+    uint32_t k, n = 0;
+    vrc__block_walk_init(&walk, ray);
+    for (k = ray->k0; k < ray->n; k++) {
+        double p[3];
+        vrc__ray_point(ray, k, p);
+        vrc__cell_at(v, p, &cells[n]);
+        /* air blocks: no interpolation (the same level <= air_q either way) */
+        if (block_max && vrc__cell_is_air(v, block_max, air_bound, &cells[n])) {
+            k = vrc__ray_block_last(ray, &walk, v, k, &cells[n]);
+            continue;
+        }
+        ks[n] = k;
+        n += !cell_code || cell_code[cells[n].base] > air_code;
+    }
+    return n;
+}
+
+static vrc_result grow_scratch(scratch *sc, uint32_t n)
+{
+    float *g;
+    vrc__cell *cells;
+    uint32_t *ks, *qs;
+    if (sc->cap >= n) return VRC_OK;
+    g = (float *)vrc__realloc_array(sc->grads, n, 3 * sizeof(float));
+    if (g) sc->grads = g;
+    cells = g ? (vrc__cell *)vrc__realloc_array(sc->cells, n, sizeof *cells) : NULL;
+    if (cells) sc->cells = cells;
+    ks = cells ? (uint32_t *)vrc__realloc_array(sc->ks, n, sizeof *ks) : NULL;
+    if (ks) sc->ks = ks;
+    qs = ks ? (uint32_t *)vrc__realloc_array(sc->qs, n, sizeof *qs) : NULL;
+    if (!qs) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
+    sc->qs = qs;
+    sc->cap = n;
+    return VRC_OK;
+}
+
+/* One ray in three passes: walk its samples, passing air blocks and air
+ * cells, to list the others' cells; take their levels; keep those above
+ * the air in runs. A run goes on while each kept sample follows the last
+ * one kept. */
 static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x, int32_t y)
 {
     vrc__ray ray;
-    uint32_t k, air_q = job->params->air_q, max_q = job->max_q, stored = 0, runs = 0;
-    int in_run = 0;
+    uint32_t k, m, n_cand, air_q = job->params->air_q, stored = 0, runs = 0, last_k = 0;
     size_t first = c->n_samples;
     const vrc_volume *v = job->volume;
     vrc__cell_memo memo;
-    vrc__block_walk walk;
     vrc_result rc;
 
     vrc__ray_setup_sampled(&ray, job->camera, job->volume, job->dt, x, y, &job->params->depth_in,
@@ -148,36 +217,16 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
         rc = grow_samples(job, c, c->n_samples + ray.n);
         if (rc != VRC_OK) return rc;
     }
+    rc = grow_scratch(sc, ray.n);
+    if (rc != VRC_OK) return rc;
     const int grads = job->shade_now || job->gmag; /* the gradients of the stored samples are needed */
-    if (grads && sc->cap < ray.n) {
-        float *g = (float *)vrc__realloc_array(sc->grads, ray.n, 3 * sizeof(float));
-        vrc__cell *cells;
-        if (g) sc->grads = g;
-        cells = g ? (vrc__cell *)vrc__realloc_array(sc->cells, ray.n, sizeof *cells) : NULL;
-        if (!cells) return vrc__error(VRC_ENOMEM, "vrc_cache_build: out of memory");
-        sc->cells = cells;
-        sc->cap = ray.n;
-    }
-    vrc__cell_memo_reset(&memo);
-    vrc__block_walk_init(&walk, &ray);
-    for (k = ray.k0; k < ray.n; k++) {
-        double p[3];
-        vrc__cell cl;
-        uint32_t q;
-        vrc__ray_point(&ray, k, p);
-        vrc__cell_at(v, p, &cl);
-        /* air blocks: no interpolation (the same level <= air_q either way) */
-        if (job->block_max && vrc__cell_is_air(v, job->block_max, job->air_bound, &cl)) {
-            in_run = 0;
-            k = vrc__ray_block_last(&ray, &walk, v, k, &cl);
-            continue;
-        }
-        q = vrc__quantize_level(vrc__cell_density(v, &cl, &memo), max_q);
-        if (q <= air_q) {
-            in_run = 0;
-            continue;
-        }
-        if (!in_run) {
+    n_cand = walk_candidates(job, &ray, sc->cells, sc->ks);
+    candidate_levels(v, sc->cells, n_cand, job->max_q, sc->qs);
+    for (m = 0; m < n_cand; m++) {
+        const uint32_t q = sc->qs[m];
+        k = sc->ks[m];
+        if (q <= air_q) continue;
+        if (stored == 0 || k != last_k + 1) {
             if (c->n_runs == c->cap_runs) {
                 rc = grow_runs(job, c);
                 if (rc != VRC_OK) return rc;
@@ -186,19 +235,19 @@ static vrc_result build_ray(build_job *job, row_chunk *c, scratch *sc, int32_t x
             c->runs[c->n_runs].count = 0;
             c->n_runs++;
             runs++;
-            in_run = 1;
         }
+        last_k = k;
         c->runs[c->n_runs - 1].count++;
         if (job->wide) ((uint16_t *)c->density)[first + stored] = (uint16_t)q;
         else ((uint8_t *)c->density)[first + stored] = (uint8_t)q;
-        if (grads) sc->cells[stored] = cl;
+        if (grads) sc->cells[stored] = sc->cells[m]; /* stored <= m */
         stored++;
     }
     /* the gradients of the stored samples, in a pass of their own that
      * fetches the differences a few samples ahead */
+    vrc__cell_memo_reset(&memo);
     if (grads) shade_cells(job, sc, stored, &memo);
     if (job->gmag) {
-        uint32_t m;
         for (m = 0; m < stored; m++) c->gmag[first + m] = vrc__gmag_code(sc->grads + 3 * m, job->gmag_scale);
     }
     if (job->shade_now && stored) /* a row's first rays may have no arrays yet: no NULL + 0 */
@@ -372,6 +421,8 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
     /* kept by the volume for every later view (volume_derived.c) */
     job.block_max = vrc__volume_block_max(volume);
     job.air_bound = vrc__air_density_bound(params.air_q, job.max_q);
+    job.cell_code = vrc__volume_cell_codes(volume, params.threads);
+    job.air_code = vrc__air_code(job.air_bound);
     /* a lazily shaded cache shades from them at its first composites */
     job.diffs = job.store->bytes_per_sample || job.gmag ? vrc__volume_differences(volume, params.threads) : NULL;
     if (job.gmag) {
@@ -402,6 +453,8 @@ vrc_result vrc_cache_build(vrc_cache **out, const vrc_volume *volume, const vrc_
         for (i = 0; i < params.threads; i++) {
             free(job.scratch[i].grads);
             free(job.scratch[i].cells);
+            free(job.scratch[i].ks);
+            free(job.scratch[i].qs);
         }
     free(job.rows);
     free(job.scratch);

@@ -111,7 +111,9 @@ struct vrc_volume {
     uint64_t diffs_limit;    /* most bytes the differences may take */
     const float *block_max;  /* atomic: per block of cells, or NULL */
     int32_t block_dims[3];   /* blocks along each axis */
-    int no_air_blocks;       /* VRC_AIR_BLOCKS=0 at create: never make block_max */
+    int no_air_blocks;       /* VRC_AIR_BLOCKS=0 at create: never make block_max nor cell_code */
+    const uint8_t *cell_code;/* atomic: per cell, a bound of its corners' densities, or NULL */
+    int cell_code_tried;     /* under derived_lock: 1 once kept or refused */
     /* vrc_volume_set_model_matrix (volume_model.c): the placement before
      * the model, which set_geometry drops (has_model = 0) */
     int has_model;

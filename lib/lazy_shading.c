@@ -1,5 +1,6 @@
 /* lib/lazy_shading.c - shading on first use. */
 #include "lazy_shading.h"
+#include "sampling.h"
 
 #include <sched.h>
 #include <string.h>
@@ -12,6 +13,9 @@ const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *l
     uint8_t *state = &c->segment_state[sg->index];
     uint8_t expected = VRC__LAZY_UNSHADED;
     float grads[3 * VRC__SEGMENT];
+    vrc__cell cells[VRC__SEGMENT];
+    vrc__cell_memo memo;
+    const float *diffs = vrc__volume_differences_kept(c->volume);
 
     if (__atomic_load_n(state, __ATOMIC_ACQUIRE) == VRC__LAZY_SHADED) return c->shade + sg->first * bps;
     if (!lr->have_geometry) {
@@ -24,6 +28,9 @@ const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *l
         lr->run_first = vrc__offset(&c->ray_sample, lr->ray);
         lr->have_geometry = 1;
     }
+    /* the cells the eager build would have shaded, then their gradients
+     * as it takes them (vrc__cell_gradient), the differences of all the
+     * segment's cells asked for first: most are not in any cache */
     for (j = 0; j < sg->n; j++) {
         uint64_t i = sg->first + j;
         double p[3];
@@ -31,10 +38,14 @@ const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *l
             lr->run_first += c->runs[lr->run].count;
             lr->run++;
         }
-        /* the position the eager build would have shaded */
         vrc__ray_point(&lr->geometry, c->runs[lr->run].first + (uint32_t)(i - lr->run_first), p);
-        vrc__volume_gradient(c->volume, p, grads + 3 * j);
+        vrc__cell_at(c->volume, p, &cells[j]);
+#if defined(__GNUC__)
+        if (diffs) vrc__cell_prefetch(c->volume, diffs, cells[j].base);
+#endif
     }
+    vrc__cell_memo_reset(&memo);
+    for (j = 0; j < sg->n; j++) vrc__cell_gradient(c->volume, diffs, &cells[j], &memo, grads + 3 * j);
     store->encode(&job->store_params, grads, sg->n, sg->rbuf);
     if (__atomic_compare_exchange_n(state, &expected, (uint8_t)VRC__LAZY_BUSY, 0, __ATOMIC_ACQ_REL,
                                     __ATOMIC_ACQUIRE)) {

@@ -144,6 +144,19 @@ static VRC__ALWAYS_INLINE int vrc__cell_is_air(const vrc_volume *v, const float 
     return block_max[b] <= air_bound;
 }
 
+/* Air cells: per cell (at its base voxel's index), code q in 0..255 is the
+ * smallest with every corner density <= q / 255.0f (volume_derived.c). A
+ * cell whose code is at or below vrc__air_code(air_bound) has its corners
+ * at or below air_bound, so its samples are air as a block's are: the
+ * cells a build need not interpolate inside a non-air block (the thin air
+ * beside and between materials). */
+static inline uint32_t vrc__air_code(float air_bound)
+{
+    uint32_t q = 0;
+    while (q < 255 && (float)(q + 1) / 255.0f <= air_bound) q++;
+    return q;
+}
+
 /* raycast.c: walking a ray's air blocks. The reciprocals of a ray's
  * direction and step, once per ray (vrc__block_walk_init). */
 typedef struct vrc__block_walk {
@@ -282,6 +295,11 @@ const float *vrc__volume_differences_kept(const vrc_volume *v);
 /* The block maxima (see VRC__BLOCK_SHIFT), computed on first call and kept;
  * NULL when out of memory (then no sample is known to be air in advance). */
 const float *vrc__volume_block_max(const vrc_volume *v);
+/* The cell codes (see vrc__air_code), computed on `threads` threads on the
+ * first call and kept (1 byte a voxel, within the bound of the
+ * differences); NULL when not kept (that bound, VRC_AIR_BLOCKS=0, out of
+ * memory): then only blocks are known to be air. */
+const uint8_t *vrc__volume_cell_codes(const vrc_volume *v, int threads);
 /* Set up a new volume's lock, bound and block grid (vrc_volume_create). */
 void vrc__volume_derived_init(vrc_volume *v);
 /* Free what a volume keeps (vrc_volume_free). */

@@ -1,9 +1,10 @@
 /* lib/volume_derived.c - what a volume keeps so every view samples faster:
  * the central differences of its densities at every voxel (the gradients'
- * inputs, as VTK keeps its normals), and the highest density of each block
- * of cells (air blocks are skipped without interpolating).
+ * inputs, as VTK keeps its normals), the highest density of each block
+ * of cells (air blocks are skipped without interpolating), and a byte
+ * bounding each cell's corners (so are air cells in other blocks).
  *
- * Both are derived from the voxels, which never change (a borrowed volume's
+ * All are derived from the voxels, which never change (a borrowed volume's
  * memory must stay unchanged, vrc_volume_create), so they are computed once,
  * by the first call that needs them, under the volume's lock, and published
  * with a release store; readers load them with acquire and never lock. */
@@ -37,6 +38,7 @@ void vrc__volume_derived_free(vrc_volume *v)
 {
     free((void *)v->diffs);
     free((void *)v->block_max);
+    free((void *)v->cell_code);
     pthread_mutex_destroy(&v->derived_lock);
 }
 
@@ -148,12 +150,114 @@ const float *vrc__volume_block_max(const vrc_volume *v)
     return __atomic_load_n(&v->block_max, __ATOMIC_ACQUIRE);
 }
 
+/* ---- air cells ------------------------------------------------------------- */
+
+/* The smallest q with d <= q / 255.0f, for a density d in [0, 1]. */
+static uint8_t density_code(float d)
+{
+    uint32_t q = d > 0.0f ? (uint32_t)(d * 255.0f) : 0;
+    if (q > 255) q = 255;
+    while (q < 255 && d > (float)q / 255.0f) q++;
+    while (q > 0 && d <= (float)(q - 1) / 255.0f) q--;
+    return (uint8_t)q;
+}
+
+typedef struct code_job {
+    const vrc_volume *v;
+    const uint8_t *value_code; /* u8, u16: the code of each voxel value; NULL: f32 */
+    uint8_t *out;
+} code_job;
+
+/* Slice z: each voxel's code, then in place the highest over x, x + 1 and
+ * then over y, y + 1 (the last voxel of an axis keeps its own). */
+static vrc_result code_slice(void *ctx, size_t task, int worker)
+{
+    const code_job *job = (const code_job *)ctx;
+    const vrc_volume *v = job->v;
+    const int32_t nx = v->dims[0], ny = v->dims[1];
+    uint8_t *o = job->out + task * v->stride_z;
+    size_t i, n = v->stride_z;
+    int32_t x, y;
+    (void)worker;
+    for (i = 0; i < n; i++) {
+        size_t at = task * v->stride_z + i;
+        if (!job->value_code) o[i] = density_code(vrc__voxel_density(v, at));
+        else if (v->type == VRC_VOXEL_U8) o[i] = job->value_code[((const uint8_t *)v->voxels)[at]];
+        else o[i] = job->value_code[((const uint16_t *)v->voxels)[at]];
+    }
+    for (y = 0; y < ny; y++) {
+        uint8_t *r = o + (size_t)y * v->stride_y;
+        for (x = 0; x + 1 < nx; x++) r[x] = r[x] > r[x + 1] ? r[x] : r[x + 1];
+    }
+    for (y = 0; y + 1 < ny; y++) {
+        uint8_t *r = o + (size_t)y * v->stride_y, *up = r + v->stride_y;
+        for (x = 0; x < nx; x++) r[x] = r[x] > up[x] ? r[x] : up[x];
+    }
+    return VRC_OK;
+}
+
+/* Row y of every slice: the highest over z, z + 1, in place from the front
+ * (slice z + 1 is read before it is changed). */
+static vrc_result code_rows(void *ctx, size_t task, int worker)
+{
+    const code_job *job = (const code_job *)ctx;
+    const vrc_volume *v = job->v;
+    const int32_t nx = v->dims[0], nz = v->dims[2];
+    int32_t x, z;
+    (void)worker;
+    for (z = 0; z + 1 < nz; z++) {
+        uint8_t *r = job->out + (size_t)z * v->stride_z + task * v->stride_y, *up = r + v->stride_z;
+        for (x = 0; x < nx; x++) r[x] = r[x] > up[x] ? r[x] : up[x];
+    }
+    return VRC_OK;
+}
+
+const uint8_t *vrc__volume_cell_codes(const vrc_volume *v, int threads)
+{
+    vrc_volume *w = (vrc_volume *)v;
+    const uint8_t *kept = __atomic_load_n(&v->cell_code, __ATOMIC_ACQUIRE);
+    if (kept || v->no_air_blocks) return kept;
+    pthread_mutex_lock(&w->derived_lock);
+    if (!w->cell_code_tried) {
+        size_t voxels = v->stride_z * (size_t)v->dims[2];
+        uint8_t *out = (uint64_t)voxels <= v->diffs_limit ? (uint8_t *)vrc__malloc(voxels) : NULL;
+        uint8_t *value_code = NULL;
+        w->cell_code_tried = 1;
+        if (out && (v->type == VRC_VOXEL_U8 || v->type == VRC_VOXEL_U16)) {
+            size_t values = v->type == VRC_VOXEL_U8 ? 256 : 65536, i;
+            value_code = (uint8_t *)vrc__malloc(values);
+            if (value_code)
+                for (i = 0; i < values; i++) value_code[i] = density_code(v->lut[i]);
+            else {
+                free(out);
+                out = NULL;
+            }
+        }
+        if (out) {
+            code_job job;
+            job.v = v;
+            job.value_code = value_code;
+            job.out = out;
+            if (vrc__parallel_for(threads, (size_t)v->dims[2], code_slice, &job, NULL, NULL) == VRC_OK &&
+                vrc__parallel_for(threads, (size_t)v->dims[1], code_rows, &job, NULL, NULL) == VRC_OK)
+                __atomic_store_n(&w->cell_code, (const uint8_t *)out, __ATOMIC_RELEASE);
+            else
+                free(out);
+        }
+        free(value_code);
+    }
+    pthread_mutex_unlock(&w->derived_lock);
+    return __atomic_load_n(&v->cell_code, __ATOMIC_ACQUIRE);
+}
+
 uint64_t vrc_volume_kept_bytes(const vrc_volume *volume)
 {
     uint64_t bytes = 0;
     if (!volume) return 0;
     if (vrc__volume_differences_kept(volume))
         bytes += (uint64_t)volume->stride_z * (uint64_t)volume->dims[2] * 3 * sizeof(float) + sizeof(float);
+    if (__atomic_load_n(&volume->cell_code, __ATOMIC_ACQUIRE))
+        bytes += (uint64_t)volume->stride_z * (uint64_t)volume->dims[2];
     if (__atomic_load_n(&volume->block_max, __ATOMIC_ACQUIRE))
         bytes += (uint64_t)volume->block_dims[0] * (uint64_t)volume->block_dims[1] * (uint64_t)volume->block_dims[2] *
                  sizeof(float);

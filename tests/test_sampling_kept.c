@@ -252,13 +252,14 @@ static void check_bound(void)
     CHECK(same_samples(ca, cb));
     blocks_only = vrc_volume_kept_bytes(small);
     CHECK(blocks_only > 0 && blocks_only < 12 * (uint64_t)NX * NY * NZ);
-    /* an unshaded build never needs the differences */
+    /* an unshaded build never needs the differences: it keeps the blocks
+     * and the air cells' codes (a byte a voxel, within the same bound) */
     vrc_cache_free(ca);
     vrc_volume_free(full);
     full = make_volume(VRC_VOXEL_U8, vox, bytes, GEOM_DEFAULT, 0);
     bo.storage = VRC_STORAGE_NONE;
     REQUIRE_OK(vrc_cache_build(&ca, full, cam, &bo));
-    CHECK(vrc_volume_kept_bytes(full) == blocks_only);
+    CHECK(vrc_volume_kept_bytes(full) == blocks_only + (uint64_t)NX * NY * NZ);
     vrc_cache_free(ca);
     vrc_cache_free(cb);
     vrc_camera_free(cam);

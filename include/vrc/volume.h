@@ -180,10 +180,13 @@ VRC_API float vrc_volume_sample(const vrc_volume *volume, const double point[3])
  *  the volume is freed, so later views read them instead of 32 voxels a
  *  sample; the first build of any kind keeps the highest density of each
  *  block of 16^3 cells (4 bytes a block), so samples in air blocks cost
- *  nothing. The differences are kept only while they take at most
+ *  nothing, and a bound of each cell's corner densities (1 byte a voxel),
+ *  so the air cells of other blocks are not interpolated. The differences
+ *  and the cell bounds are each kept only while they take at most
  *  VRC_GRADIENT_CACHE_MB MiB (environment, read when the volume is
  *  created; default 1024, 0 = never): past it gradients are computed on
- *  the fly, with the same results bit for bit. NULL handle: 0.
+ *  the fly and every cell is interpolated, with the same results bit for
+ *  bit. NULL handle: 0.
  *  Threading: any thread; builds from one volume may run at once. */
 VRC_API uint64_t vrc_volume_kept_bytes(const vrc_volume *volume);
 
