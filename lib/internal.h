@@ -153,9 +153,6 @@ void vrc__volume_to_index(const vrc_volume *v, const double world[3], double p[3
  * box. The single definition used by the build, the direct raycaster and
  * vrc_volume_sample. */
 float vrc__volume_density(const vrc_volume *v, const double p[3]);
-/* Density and world-space gradient (trilinear interpolation of central
- * differences at the voxels) at a point in voxel-index coordinates. */
-void vrc__volume_gradient(const vrc_volume *v, const double p[3], float grad[3]);
 
 /* ---- camera.c ------------------------------------------------------------ */
 

@@ -15,7 +15,7 @@ const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *l
     float grads[3 * VRC__SEGMENT];
     vrc__cell cells[VRC__SEGMENT];
     vrc__cell_memo memo;
-    const float *diffs = vrc__volume_differences_kept(c->volume);
+    const float *diffs;
 
     if (__atomic_load_n(state, __ATOMIC_ACQUIRE) == VRC__LAZY_SHADED) return c->shade + sg->first * bps;
     if (!lr->have_geometry) {
@@ -28,6 +28,7 @@ const uint8_t *vrc__lazy_records(const vrc__composite_job *job, vrc__lazy_ray *l
         lr->run_first = vrc__offset(&c->ray_sample, lr->ray);
         lr->have_geometry = 1;
     }
+    diffs = vrc__volume_differences_kept(c->volume);
     /* the cells the eager build would have shaded, then their gradients
      * as it takes them (vrc__cell_gradient), the differences of all the
      * segment's cells asked for first: most are not in any cache */

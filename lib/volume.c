@@ -462,15 +462,6 @@ void vrc__cell_differences(const vrc_volume *v, const vrc__cell *cl, float g[32]
             }
 }
 
-void vrc__volume_gradient(const vrc_volume *v, const double p[3], float grad[3])
-{
-    vrc__cell c;
-    vrc__cell_memo m;
-    vrc__cell_at(v, p, &c);
-    vrc__cell_memo_reset(&m);
-    vrc__cell_gradient(v, vrc__volume_differences_kept(v), &c, &m, grad);
-}
-
 float vrc_volume_sample(const vrc_volume *volume, const double point[3])
 {
     double p[3];
