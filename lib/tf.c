@@ -131,6 +131,10 @@ const float *vrc_tf_table(const vrc_tf *tf)
 float vrc__corrected_alpha(float a, double step)
 {
     if (a >= 1.0f) return 1.0f;
+    /* the values pow gives for these (pow(1, s) = 1, pow(y, 1) = y, both
+     * exact), without the call: a composite classifies every level */
+    if (a == 0.0f) return 0.0f;
+    if (step == 1.0) return (float)(1.0 - (1.0 - (double)a));
     return (float)(1.0 - pow(1.0 - (double)a, step));
 }
 
