@@ -13,7 +13,7 @@ lazy build plus first composite), vrc's narrow edit, coarse pass and coarse
 view change (vrc/progressive.h), and writes the two images side by side.
 
 usage: vs_vtk.py [--volume RAW --dims X,Y,Z --spacing SX,SY,SZ] [--size N]
-                 [--frames N] [--rounds R] [--air A] [--out DIR] [--json]
+                 [--frames N] [--rounds R] [--view-runs V] [--air A] [--out DIR] [--json]
 
 Without --volume it uses the CT head of ../shared/data when present, else a
 procedural phantom. Needs `vtk` (pip) and OSMesa (Debian libosmesa6):
@@ -158,6 +158,8 @@ def main():
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--frames", type=int, default=16)
     ap.add_argument("--rounds", type=int, default=3, help="times the TF sequence runs on each (VTK, then vrc)")
+    ap.add_argument("--view-runs", type=int, default=3,
+                    help="new views timed on each (VTK's first render of a fresh pipeline, vrc's builds); medians")
     ap.add_argument("--air", type=float, default=0.0,
                     help="vrc's air threshold (0: every non-zero sample is cached, whatever the TF)")
     ap.add_argument("--out", default="vs-vtk-out")
@@ -171,7 +173,7 @@ def main():
 
     voxels, spacing, what = load_volume(args)
     n = args.frames
-    head = vrc.Volume(voxels, spacing=spacing)
+    head = vrc.Volume(voxels, spacing=spacing)  # for the cameras; each new-view run makes its own
     roll = 180.0 if "CT head" in what else 0.0  # its slices run from the crown down
     camera = vrc.Camera.orbit(head, azimuth=30, elevation=20, zoom=1.0, width=args.size,
                               height=args.size, roll=roll)
@@ -180,22 +182,33 @@ def main():
     shading = vrc.Shading(ambient=AMBIENT, diffuse=DIFFUSE, specular=SPECULAR, shininess=SHININESS)
     tfs = [vrc.TransferFunction.from_points(*ramp_points(f, n)) for f in range(n)]
 
-    # --- VTK's first render of the view (it computes its gradients then)
-    win, ren, color_tf, opacity_tf = vtk_scene(vtk, voxels, spacing, camera, args.size)
-    set_vtk_tf(color_tf, opacity_tf, n // 2, n, 255.0)
-    t0 = time.perf_counter()
-    win.Render()
-    vtk_first_ms = (time.perf_counter() - t0) * 1e3
-
-    # --- vrc: a build per view
-    t0 = time.perf_counter()
-    cache = vrc.Cache.build(head, camera, shading=shading, air_threshold=args.air)
-    vrc_build_ms = (time.perf_counter() - t0) * 1e3
-    t0 = time.perf_counter()
-    lazy = vrc.Cache.build(head, camera, shading=shading, air_threshold=args.air, lazy_shading=True)
-    lazy.composite(tfs[n // 2], background=(0, 0, 0, 1))
-    vrc_lazy_ms = (time.perf_counter() - t0) * 1e3
-    del lazy
+    # --- a new view, --view-runs times, medians: VTK's first render of a
+    # fresh pipeline (it computes its gradients then) against vrc's eager
+    # build from a fresh volume (which derives its differences and air data
+    # then), and vrc's lazy build plus its first composite from that volume
+    # (its derived data kept, as for any view after the first)
+    vtk_first, vrc_build, vrc_lazy = [], [], []
+    for run in range(args.view_runs):
+        if run:
+            win.Finalize()
+            del win, ren, color_tf, opacity_tf
+        win, ren, color_tf, opacity_tf = vtk_scene(vtk, voxels, spacing, camera, args.size)
+        set_vtk_tf(color_tf, opacity_tf, n // 2, n, 255.0)
+        t0 = time.perf_counter()
+        win.Render()
+        vtk_first.append((time.perf_counter() - t0) * 1e3)
+        head = vrc.Volume(voxels, spacing=spacing)
+        t0 = time.perf_counter()
+        cache = vrc.Cache.build(head, camera, shading=shading, air_threshold=args.air)
+        vrc_build.append((time.perf_counter() - t0) * 1e3)
+        t0 = time.perf_counter()
+        lazy = vrc.Cache.build(head, camera, shading=shading, air_threshold=args.air, lazy_shading=True)
+        lazy.composite(tfs[n // 2], background=(0, 0, 0, 1))
+        vrc_lazy.append((time.perf_counter() - t0) * 1e3)
+        del lazy
+    vtk_first_ms = statistics.median(vtk_first)
+    vrc_build_ms = statistics.median(vrc_build)
+    vrc_lazy_ms = statistics.median(vrc_lazy)
     out = vrc.Image(args.size, args.size)
     cache.composite(tfs[0], out=out)  # warm
 
@@ -267,6 +280,8 @@ def main():
         "vtk_first_render_ms": vtk_first_ms, "vrc_build_ms": vrc_build_ms,
         "vrc_lazy_build_and_first_composite_ms": vrc_lazy_ms,
         "vtk_new_view_ms": vtk_view_ms, "vrc_new_view_build_and_composite_ms": vrc_view_ms,
+        "vtk_first_render_runs_ms": vtk_first, "vrc_build_runs_ms": vrc_build,
+        "vrc_lazy_build_and_first_composite_runs_ms": vrc_lazy,
         "build_vs_vtk_first": vrc_build_ms / vtk_first_ms,
         "lazy_vs_vtk_first": vrc_lazy_ms / vtk_first_ms,
         "vrc_narrow_edit_ms": edit_med, "narrow_edit_vs_composite": vrc_med / edit_med,
@@ -289,9 +304,10 @@ def main():
     print("|---|---:|---:|---:|")
     print(f"| TF change (median of {n} TFs x {args.rounds} rounds) | {vtk_med:.1f} ms | {vrc_med:.2f} ms "
           f"| **1/{tf_ratio:.0f}** (median of the rounds' ratios) |")
-    print(f"| new view: VTK first render vs vrc eager build | {vtk_first_ms:.0f} ms | {vrc_build_ms:.0f} ms "
-          f"| {vrc_build_ms / vtk_first_ms:.2f}x |")
-    print(f"| new view: vrc lazy build + first composite | | {vrc_lazy_ms:.0f} ms | {vrc_lazy_ms / vtk_first_ms:.2f}x |")
+    print(f"| new view (median of {args.view_runs}): VTK first render vs vrc eager build | {vtk_first_ms:.0f} ms "
+          f"| {vrc_build_ms:.0f} ms | {vrc_build_ms / vtk_first_ms:.2f}x |")
+    print(f"| new view (median of {args.view_runs}): vrc lazy build + first composite | | {vrc_lazy_ms:.0f} ms "
+          f"| {vrc_lazy_ms / vtk_first_ms:.2f}x |")
     print(f"| later view change: VTK render vs vrc build + composite | {vtk_view_ms:.0f} ms | {vrc_view_ms:.0f} ms "
           f"| {vrc_view_ms / vtk_view_ms:.2f}x |")
     print(f"| 10-level TF edit at dense bone (composite state) | {vtk_med:.1f} ms | {edit_med:.2f} ms "
