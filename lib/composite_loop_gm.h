@@ -11,7 +11,8 @@
  *
  * Each sample is classified exactly as vrc_render_direct does
  * (vrc__gm_entry), skipped when transparent, then composited with the
- * same step (composite_step.h). */
+ * same step (composite_step.h). Included after composite_loop.h, whose
+ * sort_hidden gives the hidden rays their pixel. */
 #include "composite_step.h"
 #include "gradient_classify.h"
 #include "lazy_shading.h"
@@ -25,43 +26,61 @@ static VRC__ALWAYS_INLINE void composite_rows_gm_impl(const vrc__composite_job *
     const vrc__gm_tables *gt = job->gm;
     const uint8_t *gmag = c->gmag;
     const float term = job->termination;
-    int32_t x, y;
+    const int32_t step = job->x_step;
+    float hidden_px[4]; /* the pixel of a ray with nothing visible, from the same finish as any ray */
+    int32_t y, xc, visible[COMPOSITE_CHUNK], n_visible, i;
     (void)lazy;
+    {
+        vrc__acc a0 = VRC__ACC_INIT;
+        vrc__acc_finish(&a0, job->background, hidden_px);
+    }
     for (y = y0; y < y1; y++) {
-        for (x = job->x0; x < job->x1; x += job->x_step) {
-            size_t r = (size_t)y * (size_t)c->width + (size_t)x;
-            float *px = job->pixels + 4 * ((size_t)y * (size_t)job->stride + (size_t)x);
-            vrc__acc acc = VRC__ACC_INIT;
-            vrc__seg sg;
+        const size_t row = (size_t)y * (size_t)c->width;
+        float *const pixel_row = job->pixels + 4 * ((size_t)y * (size_t)job->stride);
+        for (xc = job->x0; xc < job->x1; xc += COMPOSITE_CHUNK * step) {
+            const int32_t xe = job->x1 - xc > COMPOSITE_CHUNK * step ? xc + COMPOSITE_CHUNK * step : job->x1;
+            /* the rays the TF hides wholly, or that hold no sample, in a
+             * function of their own (composite_loop.h), then the rest */
+            const uint32_t *vb = job->visible_below;
+            n_visible = wide ? sort_hidden(c->ray_range16 ? c->ray_range16 + 2 * row : NULL, 1, vb, xc, xe, step,
+                                           pixel_row, hidden_px, visible, NULL)
+                             : sort_hidden(c->ray_range ? c->ray_range + 2 * row : NULL, 0, vb, xc, xe, step,
+                                           pixel_row, hidden_px, visible, NULL);
+            for (i = 0; i < n_visible; i++) {
+                size_t r = row + (size_t)visible[i];
+                float *px = pixel_row + 4 * (size_t)visible[i];
+                vrc__acc acc = VRC__ACC_INIT;
+                vrc__seg sg;
 #if VRC__STORE_RECORD_BYTES
-            vrc__lazy_ray lr;
-            if (lazy) vrc__lazy_ray_start(&lr, r);
+                vrc__lazy_ray lr;
+                if (lazy) vrc__lazy_ray_start(&lr, r);
 #endif
-            if (vrc__ray_hidden(c, r, job->visible_below, wide)) goto done; /* background */
-            vrc__seg_start(&sg, c, r, packed);
-            while (vrc__seg_next(&sg, job->visible_below, packed, wide)) {
-                const uint8_t *codes = gmag + sg.first;
-                uint32_t j;
+                vrc__seg_start(&sg, c, r, packed);
+                while (vrc__seg_next(&sg, job->visible_below, packed, wide)) {
+                    const uint8_t *codes = gmag + sg.first;
+                    uint32_t j;
 #if VRC__STORE_RECORD_BYTES
-                if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
+                    if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
 #endif
-                for (j = 0; j < sg.n; j++) {
-                    float buf[4];
-                    const float *e = vrc__gm_entry(gt, job->lut, vrc__seg_density(&sg, j, wide), codes[j], buf, twod);
-                    if (!e) continue;
+                    for (j = 0; j < sg.n; j++) {
+                        float buf[4];
+                        const float *e =
+                            vrc__gm_entry(gt, job->lut, vrc__seg_density(&sg, j, wide), codes[j], buf, twod);
+                        if (!e) continue;
 #if VRC__STORE_RECORD_BYTES
-                    {
-                        float d, s;
-                        VRC__STORE_TERMS(job, sg, j, d, s);
-                        if (vrc__acc_add(&acc, e, d, s, term)) goto done;
-                    }
+                        {
+                            float d, s;
+                            VRC__STORE_TERMS(job, sg, j, d, s);
+                            if (vrc__acc_add(&acc, e, d, s, term)) goto done;
+                        }
 #else
-                    if (vrc__acc_add_unshaded(&acc, e, term)) goto done;
+                        if (vrc__acc_add_unshaded(&acc, e, term)) goto done;
 #endif
+                    }
                 }
+            done:
+                vrc__acc_finish(&acc, job->background, px);
             }
-        done:
-            vrc__acc_finish(&acc, job->background, px);
         }
     }
 }
