@@ -117,12 +117,13 @@ static VRC__ALWAYS_INLINE uint32_t seg_first_in(const vrc__seg *sg, uint32_t fro
 /* vrc__mask_skipped of the skipped segments [from, to), making the record
  * *rs at the first of them whose density range meets the resume bins, if
  * one does (the accumulator is the same before each: they add nothing);
- * *rs is then NULL. */
+ * *rs is then NULL. With no record to make (*rs NULL), vrc__mask_skipped. */
 static VRC__ALWAYS_INLINE uint64_t resume_skipped(vrc__resume **rs, const vrc__composite_job *job,
                                                   const vrc_cache *c, uint64_t first, uint64_t from, uint64_t to,
                                                   uint32_t shift, const int packed, const int wide, const vrc__acc *a)
 {
     uint64_t m = 0, k;
+    if (!*rs) return vrc__mask_skipped(c, from, to, shift, packed, wide);
     for (k = from; k < to; k++) {
         const uint64_t bins = vrc__mask_skipped(c, k, k + 1, shift, packed, wide);
         if (*rs && (bins & job->resume_bins)) {
@@ -229,14 +230,10 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                     uint32_t j_stop = sg.n;
                     j_first = 0;
                     if (track) {
-                        if (rs) {
 #if VRC__SIMD
-                            if (simd && !dual) vrc__acc4_get(&acc4, &acc);
+                        if (rs && simd && !dual) vrc__acc4_get(&acc4, &acc);
 #endif
-                            mask |= resume_skipped(&rs, job, c, first, seen, sg.index, shift, packed, wide, &acc);
-                        } else {
-                            mask |= vrc__mask_skipped(c, seen, sg.index, shift, packed, wide);
-                        }
+                        mask |= resume_skipped(&rs, job, c, first, seen, sg.index, shift, packed, wide, &acc);
                         seen = sg.index + 1;
                         if (sg.index == k0) j_first = j0;
                         if (rs) j_stop = seg_first_in(&sg, j_first, job->resume_bins, shift, wide);
@@ -308,14 +305,10 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                     if (track) mask |= seg_bins(&sg, j_first, sg.n, shift, wide);
                 }
                 if (track) {
-                    if (rs) {
 #if VRC__SIMD
-                        if (simd && !dual) vrc__acc4_get(&acc4, &acc);
+                    if (rs && simd && !dual) vrc__acc4_get(&acc4, &acc);
 #endif
-                        mask |= resume_skipped(&rs, job, c, first, seen, sg.seg_end, shift, packed, wide, &acc);
-                    } else {
-                        mask |= vrc__mask_skipped(c, seen, sg.seg_end, shift, packed, wide);
-                    }
+                    mask |= resume_skipped(&rs, job, c, first, seen, sg.seg_end, shift, packed, wide, &acc);
                 }
                 goto done;
             terminated: /* at sample j of the segment: its bins up to there */
