@@ -67,6 +67,18 @@ static VRC__NOINLINE int32_t sort_hidden(const void *range, const int wide, cons
     return n;
 }
 
+/* sort_hidden over row `row`'s ray ranges at the cache's density depth. */
+static VRC__ALWAYS_INLINE int32_t sort_hidden_row(const vrc_cache *c, size_t row, const int wide, const uint32_t *vb,
+                                                  int32_t xc, int32_t xe, int32_t step, float *pixel_row,
+                                                  const float *hidden_px, int32_t *visible, uint64_t *masks)
+{
+    if (wide)
+        return sort_hidden(c->ray_range16 ? c->ray_range16 + 2 * row : NULL, 1, vb, xc, xe, step, pixel_row,
+                           hidden_px, visible, masks);
+    return sort_hidden(c->ray_range ? c->ray_range + 2 * row : NULL, 0, vb, xc, xe, step, pixel_row, hidden_px,
+                       visible, masks);
+}
+
 /* A composite state's resume records (composite_state.c): ray's record rs
  * at sample `sample` of its segment `segment` (from its first), from the
  * accumulator there (the scalar form; the SSE2 one holds the same values). */
@@ -179,11 +191,8 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                 cols = job->columns;
                 n_visible = job->n_columns;
             } else {
-                uint64_t *const masks = track ? job->ray_mask + row : NULL;
-                n_visible = wide ? sort_hidden(c->ray_range16 ? c->ray_range16 + 2 * row : NULL, 1, vb, xc, xe, step,
-                                               pixel_row, hidden_px, visible, masks)
-                                 : sort_hidden(c->ray_range ? c->ray_range + 2 * row : NULL, 0, vb, xc, xe, step,
-                                               pixel_row, hidden_px, visible, masks);
+                n_visible = sort_hidden_row(c, row, wide, vb, xc, xe, step, pixel_row, hidden_px, visible,
+                                            track ? job->ray_mask + row : NULL);
             }
             for (i = 0; i < n_visible; i++) {
                 const size_t r = row + (size_t)cols[i];

@@ -12,7 +12,7 @@
  * Each sample is classified exactly as vrc_render_direct does
  * (vrc__gm_entry), skipped when transparent, then composited with the
  * same step (composite_step.h). Included after composite_loop.h, whose
- * sort_hidden gives the hidden rays their pixel. */
+ * sort_hidden_row gives the hidden rays their pixel. */
 #include "composite_step.h"
 #include "gradient_classify.h"
 #include "lazy_shading.h"
@@ -41,11 +41,8 @@ static VRC__ALWAYS_INLINE void composite_rows_gm_impl(const vrc__composite_job *
             const int32_t xe = job->x1 - xc > COMPOSITE_CHUNK * step ? xc + COMPOSITE_CHUNK * step : job->x1;
             /* the rays the TF hides wholly, or that hold no sample, in a
              * function of their own (composite_loop.h), then the rest */
-            const uint32_t *vb = job->visible_below;
-            n_visible = wide ? sort_hidden(c->ray_range16 ? c->ray_range16 + 2 * row : NULL, 1, vb, xc, xe, step,
-                                           pixel_row, hidden_px, visible, NULL)
-                             : sort_hidden(c->ray_range ? c->ray_range + 2 * row : NULL, 0, vb, xc, xe, step,
-                                           pixel_row, hidden_px, visible, NULL);
+            n_visible = sort_hidden_row(c, row, wide, job->visible_below, xc, xe, step, pixel_row, hidden_px, visible,
+                                        NULL);
             for (i = 0; i < n_visible; i++) {
                 size_t r = row + (size_t)visible[i];
                 float *px = pixel_row + 4 * (size_t)visible[i];
