@@ -4,6 +4,7 @@
  * streaming rate. Figures are ratios of things measured side by side, so a
  * noisy machine moves both. */
 #include "cli.h"
+#include "bench_entropy.h"
 #include "bench_progressive.h"
 
 #include <pthread.h>
@@ -324,6 +325,8 @@ static int bench_method(const vrc_volume *vol, const vrc_camera *cam, vrc_build_
     vrc_image *ref = NULL, *img = NULL;
     int32_t w = vrc_camera_width(cam), h = vrc_camera_height(cam);
     double plain_ms[3] = { 0, 0, 0 };
+    bench_entropy ent[2];
+    int n_ent = 0;
     size_t s;
     int e, k, first = 1;
     vrc_result r = vrc_image_create(&ref, w, h);
@@ -349,6 +352,9 @@ static int bench_method(const vrc_volume *vol, const vrc_camera *cam, vrc_build_
             if (r == VRC_OK) r = time_composites(c, tfs, frames, threads, &ms, &gbps, &frame_bytes);
             if (r == VRC_OK) r = vrc_cache_get_stats(&st, c);
             if (r == VRC_OK) mem = read_gbps((uint64_t)frame_bytes, threads); /* the yardstick, beside it */
+            /* the fields' entropy of each shaded storage (the same samples in either encoding) */
+            if (r == VRC_OK && e == VRC_ENCODING_PLAIN && storages[s] != VRC_STORAGE_NONE)
+                r = bench_field_entropy(c, storage_name(storages[s]), &ent[n_ent++]);
             if (r == VRC_OK) {
                 if (e == VRC_ENCODING_PLAIN) plain_ms[s] = ms;
                 if (json)
@@ -367,6 +373,7 @@ static int bench_method(const vrc_volume *vol, const vrc_camera *cam, vrc_build_
             vrc_cache_free(c);
         }
     if (json) printf("]");
+    if (r == VRC_OK) bench_entropy_print(ent, n_ent, json);
 
     /* lazy shading: build eager vs lazy, the first composite (which shades)
      * and the later ones */

@@ -765,6 +765,24 @@ def test_density_bits(tmp):
                                  and r["bytes_per_sample"] > 0 for r in rows),
           "bench --json: bytes per sample and the bytes read per frame against a streaming read, per storage and "
           "encoding: " + json.dumps(rows)[:400])
+    ent = json.loads(out)["field_entropy"]
+    check([e["storage"] for e in ent] == ["preshade", "cube"] and
+          list(ent[0]["fields"]) == ["density", "diffuse", "specular"] and list(ent[1]["fields"]) == ["density", "texel"],
+          "bench --json: the fields' entropy of each shaded storage: " + json.dumps(ent)[:400])
+    fields = [f for e in ent for f in e["fields"].values()]
+    check(all(0 < f["order0_bits"] <= f["bits"] for f in fields) and
+          all(f["order1_bits"] is None or 0 <= f["order1_bits"] <= f["bits"] for f in fields) and
+          ent[0]["fields"]["density"]["order1_bits"] is None and ent[0]["fields"]["diffuse"]["order1_bits"] is not None,
+          "bench --json: each field's entropy lies within its bits (no pairs counted at 12 density bits): " +
+          json.dumps(ent)[:400])
+    flat = write(os.path.join(tmp, "flat.raw"), bytes([200]) * (dims[0] * dims[1] * dims[2]), "wb")
+    out, _ = vrc("bench", "--volume", flat, "--dims", "%d,%d,%d" % dims, "--type", "u8", "--size", "16x16",
+                 "--frames", "2", "--json")
+    ent = json.loads(out)["field_entropy"]
+    check(all(e["samples"] > 0 and e["order0_bytes_per_sample"] == 0 and
+              all(f["order0_bits"] == 0 and f["order1_bits"] in (0, None) for f in e["fields"].values())
+              for e in ent),
+          "bench --json: a uniform volume's samples all alike, every field's entropy is 0: " + json.dumps(ent)[:400])
 
 
 def test_pre_integrated_and_jitter(tmp):
