@@ -5,6 +5,7 @@
  * noisy machine moves both. */
 #include "cli.h"
 #include "bench_entropy.h"
+#include "bench_paced.h"
 #include "bench_progressive.h"
 
 #include <pthread.h>
@@ -22,7 +23,9 @@ static void usage(FILE *f)
                "FILE: NRRD, MetaImage or raw (with --dims and --type, as in 'vrc render').\n"
                "Without --volume, uses a procedural 256^3 body of air, soft and hard material.\n"
                "Composites N different TFs (default 16; a ramp whose threshold moves, as when a user\n"
-               "drags a control point) and reports medians. Then a table of every storage kind and\n"
+               "drags a control point) and reports medians, on all threads and on one, back to back\n"
+               "and then paced as a drag's frames come (each after a 10 ms pause, the two in turn).\n"
+               "Then a table of every storage kind and\n"
                "run encoding, the entropy of the shaded caches' sample fields (what a coder of each\n"
                "value, alone or knowing the one before, needs), lazy shading, a light change on a\n"
                "reflection-cube cache against a rebuild, and the cube's error against preshading\n"
@@ -633,6 +636,12 @@ int cli_bench(int argc, char **argv)
         printf("  composite streams     %10.2f GB/s\n", gbps);
         printf("  read bandwidth        %10.2f GB/s  (the same bytes, streamed on %ld threads)\n", mem, threads);
         printf("  bandwidth fraction    %10.3f\n", mem > 0 ? gbps / mem : 0.0);
+    }
+    if (rc == CLI_OK) {
+        bench_paced paced;
+        if ((r = bench_paced_run(cache, tfs, (int)frames, (int32_t)threads, &paced)) != VRC_OK)
+            rc = cli_fail("bench", "paced composite", r);
+        else bench_paced_print(&paced, (int32_t)threads, json);
     }
     if (rc == CLI_OK)
         rc = bench_progressive(vol, cam, &bo, cache, tfs[frames / 2], (int)frames, (int32_t)threads, json);

@@ -2,9 +2,16 @@
  *
  * Workers claim task indices from a shared counter, so the split never
  * changes what a task computes: results do not depend on the thread count. */
+#if defined(__linux__) && !defined(_GNU_SOURCE)
+#define _GNU_SOURCE /* sched_getcpu, pthread_attr_setaffinity_np */
+#endif
 #include "internal.h"
 
 #include <pthread.h>
+#if defined(__GLIBC__)
+#include <sched.h>
+#define SPREAD_WORKERS 1
+#endif
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -58,6 +65,26 @@ static void *worker_main(void *p)
     return NULL;
 }
 
+/* Start the workers off the caller's CPU. Some kernels (this project's
+ * 2-vCPU VMs among them) may queue a new thread on its parent's CPU, where
+ * it waits until the caller, busy with the tasks, sleeps in the join: the
+ * caller then does every task alone. The workers may run on any other CPU
+ * the process is allowed, a subset of its own affinity. */
+static void spread_from_caller(pthread_attr_t *attr)
+{
+#if defined(SPREAD_WORKERS)
+    cpu_set_t allowed;
+    const int cpu = sched_getcpu();
+    if (cpu < 0 || cpu >= CPU_SETSIZE) return;
+    if (pthread_getaffinity_np(pthread_self(), sizeof allowed, &allowed) != 0) return;
+    if (!CPU_ISSET(cpu, &allowed) || CPU_COUNT(&allowed) < 2) return;
+    CPU_CLR(cpu, &allowed);
+    (void)pthread_attr_setaffinity_np(attr, sizeof allowed, &allowed);
+#else
+    (void)attr;
+#endif
+}
+
 vrc_result vrc__parallel_for(int workers, size_t n_tasks, vrc__task_fn fn, void *ctx,
                              vrc_progress_cb progress, void *payload)
 {
@@ -80,16 +107,22 @@ vrc_result vrc__parallel_for(int workers, size_t n_tasks, vrc__task_fn fn, void 
     pthread_mutex_init(&l.error_lock, NULL);
 
     if (workers > 1) {
+        pthread_attr_t attr, *use = NULL;
         threads = (pthread_t *)vrc__malloc_array((size_t)workers, sizeof *threads);
         args = (worker_arg *)vrc__malloc_array((size_t)workers, sizeof *args);
+        if (threads && args && pthread_attr_init(&attr) == 0) {
+            use = &attr;
+            spread_from_caller(&attr);
+        }
         if (threads && args) {
             for (i = 1; i < workers; i++) {
                 args[i].l = &l;
                 args[i].index = i;
-                if (pthread_create(&threads[i], NULL, worker_main, &args[i]) != 0) break;
+                if (pthread_create(&threads[i], use, worker_main, &args[i]) != 0) break;
                 started++;
             }
         }
+        if (use) pthread_attr_destroy(use);
         /* Threads that could not start leave their work to the others. */
     }
     /* The calling thread works too, and alone reports progress: 0 before

@@ -759,6 +759,10 @@ def test_density_bits(tmp):
     check(all(e["full_ms"] > 0 and e["speedup"] > 0 for e in j["narrow_edit"]) and j["coarse"]["full_ms"] > 0 and
           0 < j["coarse"]["refine_fraction"] and j["coarse"]["view_build_ms"] > 0,
           "bench --json times each against the full operation beside it: " + out[-400:])
+    paced = j["paced"]
+    check(paced["pause_ms"] == 10 and paced["composite_ms"] > 0 and paced["composite_1thread_ms"] > 0 and
+          paced["thread_scaling"] > 0,
+          "bench --json has the composite paced as a drag, on all threads and on one: " + json.dumps(paced))
     out, _ = vrc("bench", "--volume", vol, *rawf, "--size", "16x16", "--frames", "2", "--json")
     rows = json.loads(out)["storage_table"]
     check(len(rows) == 6 and all(r["frame_bytes"] > 0 and r["read_gbps"] > 0 and r["bandwidth_fraction"] > 0
