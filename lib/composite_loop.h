@@ -16,6 +16,29 @@
  * listed for the sample loop. */
 #define COMPOSITE_CHUNK 256
 
+/* A coarse pass's rays lie k apart, each one's lines far from the last
+ * one's, where no hardware prefetcher follows: ask for the lines where a
+ * ray some places ahead begins (its first segment's range, densities and
+ * records). */
+#define GRID_PREFETCH_AHEAD 4
+static VRC__ALWAYS_INLINE void ray_prefetch(const vrc_cache *c, size_t r, const int packed, const int wide)
+{
+#if defined(__GNUC__)
+    const uint64_t g = vrc__offset(&c->ray_segment, r), first = vrc__offset(&c->ray_sample, r);
+    if (wide) __builtin_prefetch(c->segment_range16 + (packed ? 3 : 2) * g);
+    else __builtin_prefetch(c->segment_range + (packed ? 3 : 2) * g);
+    if (packed) {
+        __builtin_prefetch(c->packed + vrc__offset(&c->ray_byte, r));
+        return;
+    }
+    if (wide) __builtin_prefetch(c->density16 + first);
+    else __builtin_prefetch(c->density + first);
+    if (c->shade) __builtin_prefetch(c->shade + 2 * first);
+#else
+    (void)c; (void)r; (void)packed; (void)wide;
+#endif
+}
+
 /* Every ray of [xc, xe) (by step) listed in `visible`; returns how many. */
 static int32_t list_all(int32_t xc, int32_t xe, int32_t step, int32_t *visible)
 {
@@ -196,6 +219,8 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
             }
             for (i = 0; i < n_visible; i++) {
                 const size_t r = row + (size_t)cols[i];
+                if (step > 1 && i + GRID_PREFETCH_AHEAD < n_visible)
+                    ray_prefetch(c, row + (size_t)cols[i + GRID_PREFETCH_AHEAD], packed, wide);
                 float *px = pixel_row + 4 * (size_t)cols[i];
                 vrc__acc acc = VRC__ACC_INIT, acc2 = VRC__ACC_INIT;
 #if VRC__SIMD
