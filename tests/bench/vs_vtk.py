@@ -6,14 +6,16 @@ sample distance, shading and sequence of TFs are given to VTK's
 vtkFixedPointVolumeRayCastMapper and to vrc. Only the TF changes between
 frames: VTK re-renders the volume, vrc composites its cache; the sequence
 runs on VTK, then on vrc, in rounds (a load that comes and goes weighs on
-both). The script prints both medians per TF change and the median of the
+both), back to back and then paced as a drag's frames come (each after a
+pause). The script prints both medians per TF change and the median of the
 rounds' ratios, the cost of a new view
 (VTK's first render, gradients included, against vrc's eager build and its
 lazy build plus first composite), vrc's narrow edit, coarse pass and coarse
 view change (vrc/progressive.h), and writes the two images side by side.
 
 usage: vs_vtk.py [--volume RAW --dims X,Y,Z --spacing SX,SY,SZ] [--size N]
-                 [--frames N] [--rounds R] [--view-runs V] [--air A] [--out DIR] [--json]
+                 [--frames N] [--rounds R] [--pause-ms MS] [--paced-rounds R] [--view-runs V]
+                 [--air A] [--out DIR] [--json]
 
 Without --volume it uses the CT head of ../shared/data when present, else a
 procedural phantom. Needs `vtk` (pip) and OSMesa (Debian libosmesa6):
@@ -158,6 +160,9 @@ def main():
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--frames", type=int, default=16)
     ap.add_argument("--rounds", type=int, default=3, help="times the TF sequence runs on each (VTK, then vrc)")
+    ap.add_argument("--pause-ms", type=float, default=10.0,
+                    help="the pause before each frame of the paced rounds, as between a drag's frames")
+    ap.add_argument("--paced-rounds", type=int, default=2, help="rounds of the paced TF changes (0: none)")
     ap.add_argument("--view-runs", type=int, default=3,
                     help="new views timed on each (VTK's first render of a fresh pipeline, vrc's builds); medians")
     ap.add_argument("--air", type=float, default=0.0,
@@ -232,6 +237,27 @@ def main():
         round_ratios.append(statistics.median(vtk_round) / statistics.median(vrc_round))
         vtk_ms += vtk_round
         vrc_ms += vrc_round
+    # --- the same, paced as a drag's frames come: each render or composite
+    # after a pause in which the process sleeps (the machine idles between
+    # a user's events), VTK's sequence then vrc's, in rounds
+    vtk_paced, vrc_paced, paced_ratios = [], [], []
+    for _ in range(args.paced_rounds):
+        vtk_round, vrc_round = [], []
+        for f in range(n):
+            set_vtk_tf(color_tf, opacity_tf, f, n, 255.0)
+            time.sleep(args.pause_ms / 1e3)
+            t0 = time.perf_counter()
+            win.Render()
+            vtk_round.append((time.perf_counter() - t0) * 1e3)
+        for f in range(n):
+            time.sleep(args.pause_ms / 1e3)
+            t0 = time.perf_counter()
+            cache.composite(tfs[f], background=(0, 0, 0, 1), out=out)
+            vrc_round.append((time.perf_counter() - t0) * 1e3)
+        paced_ratios.append(statistics.median(vtk_round) / statistics.median(vrc_round))
+        vtk_paced += vtk_round
+        vrc_paced += vrc_round
+
     set_vtk_tf(color_tf, opacity_tf, n // 2, n, 255.0)
     win.Render()
     vtk_image = vtk_pixels(vtk, win)
@@ -277,6 +303,10 @@ def main():
         "volume": what, "size": args.size, "frames": n, "rounds": args.rounds, "vrc_air_threshold": args.air,
         "vtk_version": vtk.vtkVersion.GetVTKVersion(),
         "vtk_tf_change_ms": vtk_med, "vrc_tf_change_ms": vrc_med, "tf_change_ratio": tf_ratio,
+        "pause_ms": args.pause_ms, "paced_rounds": args.paced_rounds,
+        "vtk_paced_tf_change_ms": statistics.median(vtk_paced) if vtk_paced else None,
+        "vrc_paced_tf_change_ms": statistics.median(vrc_paced) if vrc_paced else None,
+        "paced_tf_change_ratio": statistics.median(paced_ratios) if paced_ratios else None,
         "vtk_first_render_ms": vtk_first_ms, "vrc_build_ms": vrc_build_ms,
         "vrc_lazy_build_and_first_composite_ms": vrc_lazy_ms,
         "vtk_new_view_ms": vtk_view_ms, "vrc_new_view_build_and_composite_ms": vrc_view_ms,
@@ -304,6 +334,10 @@ def main():
     print("|---|---:|---:|---:|")
     print(f"| TF change (median of {n} TFs x {args.rounds} rounds) | {vtk_med:.1f} ms | {vrc_med:.2f} ms "
           f"| **1/{tf_ratio:.0f}** (median of the rounds' ratios) |")
+    if paced_ratios:
+        print(f"| TF change paced as a drag (each after a {args.pause_ms:g} ms pause; {n} TFs x {args.paced_rounds} "
+              f"rounds) | {result['vtk_paced_tf_change_ms']:.1f} ms | {result['vrc_paced_tf_change_ms']:.2f} ms "
+              f"| **1/{result['paced_tf_change_ratio']:.0f}** |")
     print(f"| new view (median of {args.view_runs}): VTK first render vs vrc eager build | {vtk_first_ms:.0f} ms "
           f"| {vrc_build_ms:.0f} ms | {vrc_build_ms / vtk_first_ms:.2f}x |")
     print(f"| new view (median of {args.view_runs}): vrc lazy build + first composite | | {vrc_lazy_ms:.0f} ms "
