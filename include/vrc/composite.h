@@ -40,7 +40,9 @@ typedef struct vrc_composite_options {
     double   termination;
     /** Premultiplied RGBA composited behind each ray; zero = none. */
     float    background[4];
-    int32_t  threads;       /**< worker threads; 0 = one per core */
+    int32_t  threads;       /**< worker threads; 0 = one per core. They live for
+                             *   the call only; on Linux (glibc) they start off
+                             *   the caller's CPU, within its affinity. */
     /** Only this rectangle (x, y, width, height) of the image is written;
      *  width or height 0 = the whole image. Composites of disjoint
      *  rectangles may run on one image from different threads. */
