@@ -222,41 +222,36 @@ def main():
     # while each runs as it would alone (frame by frame in turn, each would
     # find its data evicted by the other). The ratio is the median over the
     # rounds of the two medians' ratio.
-    vtk_ms, vrc_ms, round_ratios = [], [], []
-    for _ in range(args.rounds):
-        vtk_round, vrc_round = [], []
-        for f in range(n):
-            set_vtk_tf(color_tf, opacity_tf, f, n, 255.0)
-            t0 = time.perf_counter()
-            win.Render()
-            vtk_round.append((time.perf_counter() - t0) * 1e3)
-        for f in range(n):
-            t0 = time.perf_counter()
-            cache.composite(tfs[f], background=(0, 0, 0, 1), out=out)
-            vrc_round.append((time.perf_counter() - t0) * 1e3)
-        round_ratios.append(statistics.median(vtk_round) / statistics.median(vrc_round))
-        vtk_ms += vtk_round
-        vrc_ms += vrc_round
+    def tf_rounds(rounds, pause_s):
+        """The TF sequence on VTK, then on vrc, `rounds` times, each frame
+        after a sleep of pause_s (0: back to back): all frames' times of
+        each, and the rounds' ratios of their medians."""
+        vtk_all, vrc_all, ratios = [], [], []
+        for _ in range(rounds):
+            vtk_round, vrc_round = [], []
+            for f in range(n):
+                set_vtk_tf(color_tf, opacity_tf, f, n, 255.0)
+                if pause_s:
+                    time.sleep(pause_s)
+                t0 = time.perf_counter()
+                win.Render()
+                vtk_round.append((time.perf_counter() - t0) * 1e3)
+            for f in range(n):
+                if pause_s:
+                    time.sleep(pause_s)
+                t0 = time.perf_counter()
+                cache.composite(tfs[f], background=(0, 0, 0, 1), out=out)
+                vrc_round.append((time.perf_counter() - t0) * 1e3)
+            ratios.append(statistics.median(vtk_round) / statistics.median(vrc_round))
+            vtk_all += vtk_round
+            vrc_all += vrc_round
+        return vtk_all, vrc_all, ratios
+
+    vtk_ms, vrc_ms, round_ratios = tf_rounds(args.rounds, 0)
     # --- the same, paced as a drag's frames come: each render or composite
     # after a pause in which the process sleeps (the machine idles between
-    # a user's events), VTK's sequence then vrc's, in rounds
-    vtk_paced, vrc_paced, paced_ratios = [], [], []
-    for _ in range(args.paced_rounds):
-        vtk_round, vrc_round = [], []
-        for f in range(n):
-            set_vtk_tf(color_tf, opacity_tf, f, n, 255.0)
-            time.sleep(args.pause_ms / 1e3)
-            t0 = time.perf_counter()
-            win.Render()
-            vtk_round.append((time.perf_counter() - t0) * 1e3)
-        for f in range(n):
-            time.sleep(args.pause_ms / 1e3)
-            t0 = time.perf_counter()
-            cache.composite(tfs[f], background=(0, 0, 0, 1), out=out)
-            vrc_round.append((time.perf_counter() - t0) * 1e3)
-        paced_ratios.append(statistics.median(vtk_round) / statistics.median(vrc_round))
-        vtk_paced += vtk_round
-        vrc_paced += vrc_round
+    # a user's events)
+    vtk_paced, vrc_paced, paced_ratios = tf_rounds(args.paced_rounds, args.pause_ms / 1e3)
 
     set_vtk_tf(color_tf, opacity_tf, n // 2, n, 255.0)
     win.Render()
