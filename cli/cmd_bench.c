@@ -498,7 +498,7 @@ int cli_bench(int argc, char **argv)
     double paired_ms = 0, scalar_ms = 0, scalar_ratio = 0;
     int scalar_same = 1;
     double frame_bytes = 0, build_warm_ms = 0;
-    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    long cores = vrc_default_threads();
     vrc_result r;
     const char *what;
 

@@ -1,7 +1,13 @@
 /* lib/util.c - checked allocation, clocks, core count. */
+#if defined(__linux__) && !defined(_GNU_SOURCE)
+#define _GNU_SOURCE /* sched_getaffinity */
+#endif
 #include "internal.h"
 
 #include <stdlib.h>
+#if defined(__GLIBC__)
+#include <sched.h>
+#endif
 #include <time.h>
 #include <unistd.h>
 
@@ -71,9 +77,18 @@ double vrc__now_ms(void)
     return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
 }
 
+/* The CPUs this thread may run on: a process confined to some (taskset, a
+ * container's cpuset, a Dask worker's share) gets that many workers, not
+ * one per CPU of the machine. */
 int vrc__cpu_count(void)
 {
     long n = sysconf(_SC_NPROCESSORS_ONLN);
+#if defined(__GLIBC__)
+    cpu_set_t allowed;
+    if (sched_getaffinity(0, sizeof allowed, &allowed) == 0 && CPU_COUNT(&allowed) >= 1 &&
+        (n < 1 || CPU_COUNT(&allowed) < n))
+        n = CPU_COUNT(&allowed);
+#endif
     if (n < 1) return 1;
     if (n > 256) return 256;
     return (int)n;
@@ -83,4 +98,9 @@ int vrc__resolve_threads(int32_t requested)
 {
     if (requested <= 0) return vrc__cpu_count();
     return requested > 256 ? 256 : (int)requested;
+}
+
+int32_t vrc_default_threads(void)
+{
+    return (int32_t)vrc__cpu_count();
 }

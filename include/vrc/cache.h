@@ -68,7 +68,7 @@ typedef struct vrc_build_options {
      *  (uint32_t)(d * (2^bits - 1) + 0.5f), rounding half up. */
     uint32_t density_bits;
     uint32_t cube_resolution;/**< REFLECTION_CUBE texels per cube edge, 2..128; 0 = 32 */
-    int32_t  threads;        /**< worker threads; 0 = one per core (for the call
+    int32_t  threads;        /**< worker threads; 0 = vrc_default_threads() (for the call
                               *   only, as vrc_composite_options.threads) */
     uint32_t reserved;       /**< 0 */
     /** Most bytes the cache may take; the build fails with VRC_ELIMIT past

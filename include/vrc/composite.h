@@ -40,7 +40,7 @@ typedef struct vrc_composite_options {
     double   termination;
     /** Premultiplied RGBA composited behind each ray; zero = none. */
     float    background[4];
-    int32_t  threads;       /**< worker threads; 0 = one per core. They live for
+    int32_t  threads;       /**< worker threads; 0 = vrc_default_threads(). They live for
                              *   the call only; on Linux (glibc) they start off
                              *   the caller's CPU, within its affinity. */
     /** Only this rectangle (x, y, width, height) of the image is written;
@@ -100,6 +100,11 @@ VRC_API vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const
  *  loops of gradient opacity, 2D TFs, pre-integration and VRC_MIX_POST are
  *  scalar either way. Returns a static string. Threading: any thread. */
 VRC_API const char *vrc_composite_path(void);
+
+/** The workers a `threads` of 0 stands for in vrc_composite_options and
+ *  vrc_build_options (since 0.2): the CPUs the calling thread may run on
+ *  (its affinity, on Linux), else the CPUs online; 1 to 256. */
+VRC_API int32_t vrc_default_threads(void);
 
 /** Count the stored samples a composite with these arguments reads: each
  *  ray's prefix up to early termination (for benchmarks: the bytes a frame

@@ -763,6 +763,14 @@ def test_density_bits(tmp):
     check(paced["pause_ms"] == 10 and paced["composite_ms"] > 0 and paced["composite_1thread_ms"] > 0 and
           paced["thread_scaling"] > 0,
           "bench --json has the composite paced as a drag, on all threads and on one: " + json.dumps(paced))
+    if hasattr(os, "sched_setaffinity"):
+        # confined to one CPU (as by taskset), the default is one thread
+        cpu = min(os.sched_getaffinity(0))
+        p = subprocess.run([VRC, "bench", "--volume", vol, *rawf, "--size", "16x16", "--frames", "2", "--quick",
+                            "--json"], capture_output=True, text=True, timeout=240,
+                           preexec_fn=lambda: os.sched_setaffinity(0, {cpu}))
+        check(p.returncode == 0 and json.loads(p.stdout)["threads"] == 1,
+              "bench on one allowed CPU takes one thread by default: " + p.stdout[:200] + p.stderr)
     out, _ = vrc("bench", "--volume", vol, *rawf, "--size", "16x16", "--frames", "2", "--json")
     rows = json.loads(out)["storage_table"]
     check(len(rows) == 6 and all(r["frame_bytes"] > 0 and r["read_gbps"] > 0 and r["bandwidth_fraction"] > 0

@@ -121,6 +121,28 @@ def test_scalar_path_same_pixels(volume, camera, tf, encoding, monkeypatch):
     assert vrc.composite_path() == path
 
 
+def test_default_threads_follows_affinity(volume, camera, tf):
+    """threads=None stands for the CPUs this thread may run on: one when it
+    is confined to one CPU, with the same bits."""
+    import os
+    n = vrc.default_threads()
+    assert 1 <= n <= 256
+    cache = vrc.Cache.build(volume, camera)
+    ref = cache.composite(tf)
+    if not hasattr(os, "sched_getaffinity"):
+        return  # not Linux: no affinity to follow
+    saved = os.sched_getaffinity(0)
+    assert n == min(len(saved), 256)
+    os.sched_setaffinity(0, {min(saved)})
+    try:
+        assert vrc.default_threads() == 1
+        assert np.array_equal(cache.composite(tf), ref)
+        assert np.array_equal(cache.composite(tf, threads=2), ref)
+    finally:
+        os.sched_setaffinity(0, saved)
+    assert vrc.default_threads() == n
+
+
 def test_out_image_reused(volume, camera, tf):
     cache = vrc.Cache.build(volume, camera)
     img = vrc.Image(camera.width, camera.height)

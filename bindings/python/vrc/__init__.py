@@ -64,6 +64,15 @@ def composite_path():
     return _lib.ffi.string(_lib.lib.vrc_composite_path()).decode("ascii")
 
 
+def default_threads():
+    """The workers `threads=None` (or 0) stands for: the CPUs this thread
+    may run on (its affinity, on Linux), at most 256 (vrc_default_threads)."""
+    if not _has("vrc_default_threads"):
+        from ._core import _missing
+        raise _missing("vrc_default_threads")
+    return int(_lib.lib.vrc_default_threads())
+
+
 def has_function(name):
     """True when the loaded libvrc exports the C function `name`
     (e.g. "vrc_volume_load")."""
@@ -73,7 +82,7 @@ def has_function(name):
 __all__ = [
     "Volume", "Geometry", "VolumeFileWarning", "Camera", "Shading", "TransferFunction", "Image", "Cache", "CacheStats", "RaySamples",
     "CompositeState", "TF2D",
-    "render_direct", "composite_path", "write_png", "write_exr", "to_rgba8", "encode_png", "jitter_fraction", "brick_entry",
+    "render_direct", "composite_path", "default_threads", "write_png", "write_exr", "to_rgba8", "encode_png", "jitter_fraction", "brick_entry",
     "merge_partials",
     "VrcError", "InvalidArgument", "OutOfMemory", "LimitExceeded", "VrcIOError", "FormatError",
     "Unsupported", "VersionError", "Cancelled", "BufferTooSmall", "Mismatch", "InternalError",

@@ -526,6 +526,7 @@ typedef struct vrc_tf2d_axes {
 vrc_result vrc_volume_gradient_max(const vrc_volume *volume, double *gmax);
 vrc_result vrc_volume_set_gradient_max(vrc_volume *volume, double gmax);
 const char *vrc_composite_path(void);
+int32_t vrc_default_threads(void);
 vrc_result vrc_cache_gradient_max(const vrc_cache *cache, double *gmax);
 vrc_result vrc_cache_read_ray_gm(const vrc_cache *cache, int32_t x, int32_t y, uint32_t *index,
                                  uint16_t *density, uint8_t *record, uint8_t *gmag, size_t capacity,

@@ -1621,7 +1621,7 @@ class Cache(_Handle):
 
         termination: early-ray-termination opacity (None = 0.99).
         background: premultiplied RGBA behind the rays (None = none).
-        threads: 0/None = one per core. rect: (x, y, w, h), only that part
+        threads: 0/None = vrc.default_threads(). rect: (x, y, w, h), only that part
         is written. tf2 + mix ("post", "intermix_sum", "intermix_max") +
         mix_weight: a second TF. shading: for "reflection_cube" caches.
         tf may be a vrc.TF2D (vrc_composite_tf2d; the cache needs

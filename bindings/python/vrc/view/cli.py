@@ -40,7 +40,7 @@ def parser():
                    help="turn the camera about its view (180 for volumes stored upside down)")
     p.add_argument("--storage", choices=("preshade", "reflection_cube", "none"), default="preshade",
                    help="cache storage; reflection_cube adds a light control that needs no rebuild")
-    p.add_argument("--threads", type=int, default=None, help="worker threads (default: one per core)")
+    p.add_argument("--threads", type=int, default=None, help="worker threads (default: one per CPU this process may run on)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
     p.add_argument("--port", type=int, default=0, help="port (default: a random free one)")
     p.add_argument("--open", action="store_true", help="open the page in the web browser")

@@ -950,6 +950,7 @@ extern "C" {
     pub fn vrc_volume_gradient_max(volume: *const vrc_volume, gmax: *mut f64) -> vrc_result;
     pub fn vrc_volume_set_gradient_max(volume: *mut vrc_volume, gmax: f64) -> vrc_result;
     pub fn vrc_composite_path() -> *const c_char;
+    pub fn vrc_default_threads() -> i32;
     pub fn vrc_cache_gradient_max(cache: *const vrc_cache, gmax: *mut f64) -> vrc_result;
     pub fn vrc_cache_read_ray_gm(
         cache: *const vrc_cache,

@@ -146,7 +146,7 @@ pub struct BuildOptions {
     pub density_bits: u32,
     /// Reflection-cube texels per edge; 0 = 32.
     pub cube_resolution: u32,
-    /// Worker threads; 0 (default) = one per core.
+    /// Worker threads; 0 (default) = [`crate::default_threads`].
     pub threads: u32,
     /// Most bytes the cache may take (else `Limit`); 0 = 8 GiB.
     pub max_bytes: u64,
@@ -210,7 +210,7 @@ impl BuildOptions {
         self.air_threshold = t;
         self
     }
-    /// Sets the worker threads (0 = one per core).
+    /// Sets the worker threads (0 = [`crate::default_threads`]).
     pub fn threads(mut self, n: u32) -> Self {
         self.threads = n;
         self
@@ -310,7 +310,7 @@ pub struct CompositeOptions<'t> {
     pub termination: f64,
     /// Premultiplied RGBA behind each ray. Default transparent.
     pub background: [f32; 4],
-    /// Worker threads; 0 (default) = one per core.
+    /// Worker threads; 0 (default) = [`crate::default_threads`].
     pub threads: u32,
     /// Only this rectangle of the image is written; `None` = all.
     pub rect: Option<Rect>,
@@ -350,7 +350,7 @@ impl<'t> CompositeOptions<'t> {
         self.background = rgba;
         self
     }
-    /// Sets the worker threads (0 = one per core).
+    /// Sets the worker threads (0 = [`crate::default_threads`]).
     pub fn threads(mut self, n: u32) -> Self {
         self.threads = n;
         self

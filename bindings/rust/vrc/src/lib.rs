@@ -100,6 +100,13 @@ pub fn composite_path() -> &'static str {
     unsafe { std::ffi::CStr::from_ptr(sys::vrc_composite_path()) }.to_str().unwrap_or("")
 }
 
+/// The workers a thread count of 0 stands for: the CPUs this thread may run
+/// on (its affinity, on Linux), at most 256.
+pub fn default_threads() -> i32 {
+    // SAFETY: no arguments, no state.
+    unsafe { sys::vrc_default_threads() }
+}
+
 pub(crate) fn to_i32(v: usize, what: &str) -> Result<i32> {
     i32::try_from(v)
         .map_err(|_| Error::new(ErrorCode::Limit, format!("{} = {} does not fit the library's int32", what, v)))

@@ -162,6 +162,18 @@ fn image_calls() {
     assert_eq!(img.pixel(0, 0), [0.0; 4]);
 }
 
+/// A thread count of 0 stands for the CPUs this thread may run on: at
+/// least what the standard library counts (which also weighs a cgroup's
+/// quota), at most 256.
+#[test]
+fn default_threads_counts_the_allowed_cpus() {
+    let n = vrc::default_threads();
+    assert!((1..=256).contains(&n), "{}", n);
+    if let Ok(std_n) = std::thread::available_parallelism() {
+        assert!(n as usize >= std_n.get().min(256), "{} < {}", n, std_n);
+    }
+}
+
 /// VRC_SCALAR (read at each composite) forces the scalar step: the same
 /// bits as the SIMD one, and composite_path says which runs.
 #[test]
