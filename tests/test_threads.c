@@ -8,8 +8,9 @@
 #include "check.h"
 
 #include <unistd.h>
-#if defined(__linux__)
+#if defined(__GLIBC__) /* as the library: it follows the affinity with glibc */
 #include <sched.h>
+#define FOLLOWS_AFFINITY 1
 #endif
 
 static vrc_cache *build(const vrc_volume *vol, int32_t threads)
@@ -54,7 +55,7 @@ int main(void)
     REQUIRE_OK(vrc_tf_preset(&tf, "hot"));
     all = build(vol, 0);
     ref = composite(all, tf, 0);
-#if defined(__linux__)
+#if defined(FOLLOWS_AFFINITY)
     {
         cpu_set_t saved, single;
         int cpu;
