@@ -12,7 +12,6 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 static void usage(FILE *f)
 {
@@ -25,11 +24,10 @@ static void usage(FILE *f)
                "Composites N different TFs (default 16; a ramp whose threshold moves, as when a user\n"
                "drags a control point) and reports medians, on all threads and on one, back to back\n"
                "and then paced as a drag's frames come (each after a 10 ms pause, the two in turn).\n"
-               "Then a table of every storage kind and\n"
-               "run encoding, the entropy of the shaded caches' sample fields (what a coder of each\n"
-               "value, alone or knowing the one before, needs), lazy shading, a light change on a\n"
-               "reflection-cube cache against a rebuild, and the cube's error against preshading\n"
-               "(--quick leaves these out).\n"
+               "Then a table of every storage kind and run encoding, the entropy of the shaded\n"
+               "caches' sample fields (what a coder of each value, alone or knowing the one before,\n"
+               "needs), lazy shading, a light change on a reflection-cube cache against a rebuild,\n"
+               "and the cube's error against preshading (--quick leaves these out).\n"
                "Always: a 10-level TF edit at three places through a composite state and the k=4 coarse\n"
                "pass (their frames back to back as in a drag, in 3 rounds with full composites of the\n"
                "same TFs), the coarse pass's refinement against a full composite, and a coarse view\n"
@@ -498,7 +496,6 @@ int cli_bench(int argc, char **argv)
     double paired_ms = 0, scalar_ms = 0, scalar_ratio = 0;
     int scalar_same = 1;
     double frame_bytes = 0, build_warm_ms = 0;
-    long cores = vrc_default_threads();
     vrc_result r;
     const char *what;
 
@@ -538,8 +535,7 @@ int cli_bench(int argc, char **argv)
             return cli_usage_error("bench", missing ? "%s needs a value" : "unknown option '%s'", argv[i]);
         }
     }
-    if (cores < 1) cores = 1;
-    if (threads == 0) threads = cores;
+    if (threads == 0) threads = vrc_default_threads();
     bo.threads = co.threads = (int32_t)threads;
 
     if (raw.path) {

@@ -85,9 +85,10 @@ int vrc__cpu_count(void)
     long n = sysconf(_SC_NPROCESSORS_ONLN);
 #if defined(__GLIBC__)
     cpu_set_t allowed;
-    if (sched_getaffinity(0, sizeof allowed, &allowed) == 0 && CPU_COUNT(&allowed) >= 1 &&
-        (n < 1 || CPU_COUNT(&allowed) < n))
-        n = CPU_COUNT(&allowed);
+    if (sched_getaffinity(0, sizeof allowed, &allowed) == 0) {
+        const long mine = CPU_COUNT(&allowed);
+        if (mine >= 1 && (n < 1 || mine < n)) n = mine;
+    }
 #endif
     if (n < 1) return 1;
     if (n > 256) return 256;
