@@ -319,11 +319,11 @@ static vrc_result assemble(vrc_cache *cache, build_job *job)
     ray_run = (uint64_t *)vrc__malloc_array(rays + 1, sizeof(uint64_t));
     cache->ray_t0 = (float *)vrc__malloc_array(rays, sizeof(float));
     cache->runs = (vrc__run *)vrc__malloc_array((size_t)nr, sizeof(vrc__run));
-    if (job->wide) cache->density16 = (uint16_t *)vrc__malloc_array((size_t)ns, sizeof(uint16_t));
-    else cache->density = (uint8_t *)vrc__malloc_array((size_t)ns, 1);
+    if (job->wide) cache->density16 = (uint16_t *)vrc__malloc_big((size_t)ns, sizeof(uint16_t));
+    else cache->density = (uint8_t *)vrc__malloc_big((size_t)ns, 1);
     /* lazily shaded records start unwritten: calloc keeps them defined */
-    cache->shade = bps ? (uint8_t *)(job->shade_now ? vrc__malloc_array((size_t)ns, bps)
-                                                    : vrc__calloc((size_t)ns, bps))
+    cache->shade = bps ? (uint8_t *)(job->shade_now ? vrc__malloc_big((size_t)ns, bps)
+                                                    : vrc__calloc_big((size_t)ns, bps))
                        : NULL;
     cache->gmag = job->gmag ? (uint8_t *)vrc__malloc((size_t)ns ? (size_t)ns : 1) : NULL;
     if (!ray_sample || !ray_run || !cache->ray_t0 || !cache->runs ||

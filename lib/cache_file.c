@@ -1036,7 +1036,7 @@ static vrc_result load_source(vrc_cache **out, const source *src, const load_par
         if (mapping) {
             data = (uint8_t *)mapping + info[id].offset;
         } else {
-            data = (uint8_t *)vrc__malloc((size_t)info[id].size);
+            data = (uint8_t *)vrc__malloc_big((size_t)info[id].size, 1);
             if (!data) {
                 rc = vrc__error(VRC_ENOMEM, "vrc_cache_load: out of memory for the %s section (%llu bytes)",
                                 section_names[id], (unsigned long long)info[id].size);

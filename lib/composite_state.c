@@ -48,7 +48,7 @@ static void resume_setup(vrc_composite_state *st, vrc__composite_job *job, uint6
     const size_t rays = (size_t)st->cache->width * (size_t)st->cache->height;
     if (job->lut2) return; /* two accumulators: whole rays */
     if (!st->resume && rays <= STATE_RESUME_MAX_BYTES / sizeof(vrc__resume))
-        st->resume = (vrc__resume *)vrc__calloc(rays, sizeof(vrc__resume));
+        st->resume = (vrc__resume *)vrc__calloc_big(rays, sizeof(vrc__resume));
     if (!st->resume) return;
     if (!st->resume_bins || (change & ~st->resume_bins)) {
         if (++st->resume_gen == 0) { /* wrapped: no record may pass for the new generation */
@@ -81,7 +81,7 @@ vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache
     st = (vrc_composite_state *)vrc__calloc(1, sizeof *st);
     if (!st) return vrc__error(VRC_ENOMEM, "vrc_composite_state_create: out of memory");
     /* zeroed: a block summary may span rays outside the options' rectangle */
-    st->ray_mask = (uint64_t *)vrc__calloc((size_t)cache->width * (size_t)cache->height, sizeof(uint64_t));
+    st->ray_mask = (uint64_t *)vrc__calloc_big((size_t)cache->width * (size_t)cache->height, sizeof(uint64_t));
     st->mask_blocks = (uint64_t *)vrc__calloc((size_t)cache->height * vrc__mask_blocks_per_row(cache->width),
                                               sizeof(uint64_t));
     if (!st->ray_mask || !st->mask_blocks) {

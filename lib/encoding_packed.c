@@ -223,7 +223,16 @@ vrc_result vrc__packed_encode(vrc_cache *c)
         return rc;
     }
     memset(out + used, 0, VRC__PACKED_PAD); /* worst_segment left room for it */
-    shrunk = (uint8_t *)realloc(out, used + VRC__PACKED_PAD);
+    /* a big stream is copied into its own (big-page) block; a small one shrinks in place */
+    if (used + VRC__PACKED_PAD >= VRC__BIG_BYTES) {
+        shrunk = (uint8_t *)vrc__malloc_big(used + VRC__PACKED_PAD, 1);
+        if (shrunk) {
+            memcpy(shrunk, out, used + VRC__PACKED_PAD);
+            free(out);
+        }
+    } else {
+        shrunk = (uint8_t *)realloc(out, used + VRC__PACKED_PAD);
+    }
     c->packed = shrunk ? shrunk : out;
     c->packed_bytes = used;
     /* the stream now holds the densities (and the records, when eager) */

@@ -17,7 +17,7 @@ vrc_result vrc_image_create(vrc_image **out, int32_t width, int32_t height)
                           (int)height, VRC__MAX_IMAGE_SIDE);
     img = (vrc_image *)vrc__calloc(1, sizeof *img);
     if (!img) return vrc__error(VRC_ENOMEM, "vrc_image_create: out of memory");
-    img->pixels = (float *)vrc__calloc((size_t)width * (size_t)height, 4 * sizeof(float));
+    img->pixels = (float *)vrc__calloc_big((size_t)width * (size_t)height, 4 * sizeof(float));
     if (!img->pixels) {
         free(img);
         return vrc__error(VRC_ENOMEM, "vrc_image_create: out of memory for %dx%d", (int)width, (int)height);

@@ -50,6 +50,13 @@ void *vrc__malloc(size_t size);
 void *vrc__calloc(size_t count, size_t size);
 void *vrc__malloc_array(size_t count, size_t size);
 void *vrc__realloc_array(void *ptr, size_t count, size_t size);
+/* The same for the big arrays a composite reads at scattered places (a
+ * cache's densities, records and stream; an image's pixels): from
+ * VRC__BIG_BYTES up, aligned to 2 MiB and, on Linux, asked for in 2 MiB
+ * pages (madvise), so that its reads miss the TLB less. Freed by free(). */
+#define VRC__BIG_BYTES ((size_t)4 << 20)
+void *vrc__malloc_big(size_t count, size_t size);
+void *vrc__calloc_big(size_t count, size_t size);
 /* a * b (or a + b) into *out and 1, or 0 on overflow (*out unchanged).
  * Every size or offset computed from input goes through these. */
 int vrc__mul_size(size_t a, size_t b, size_t *out);

@@ -1,12 +1,16 @@
 /* lib/util.c - checked allocation, clocks, core count. */
 #if defined(__linux__) && !defined(_GNU_SOURCE)
-#define _GNU_SOURCE /* sched_getaffinity */
+#define _GNU_SOURCE /* sched_getaffinity, MADV_HUGEPAGE */
 #endif
 #include "internal.h"
 
 #include <stdlib.h>
+#include <string.h>
 #if defined(__GLIBC__)
 #include <sched.h>
+#endif
+#if defined(__linux__)
+#include <sys/mman.h>
 #endif
 #include <time.h>
 #include <unistd.h>
@@ -68,6 +72,47 @@ void *vrc__realloc_array(void *ptr, size_t count, size_t size)
     size_t total;
     if (!vrc__mul_size(count, size, &total)) return NULL;
     return realloc(ptr, total ? total : 1);
+}
+
+#define BIG_PAGE ((size_t)2 << 20)
+
+/* VRC_SMALL_PAGES set (to a value other than "0" or empty): no big pages,
+ * for a host that would rather not wait for the kernel to find them. */
+static int small_pages(void)
+{
+    const char *v = getenv("VRC_SMALL_PAGES");
+    return v && v[0] && strcmp(v, "0") != 0;
+}
+
+void *vrc__malloc_big(size_t count, size_t size)
+{
+    size_t total;
+    void *p = NULL;
+    if (!vrc__mul_size(count, size, &total)) return NULL;
+    if (total < VRC__BIG_BYTES || small_pages()) return malloc(total ? total : 1);
+#if defined(__linux__)
+    if (posix_memalign(&p, BIG_PAGE, total) != 0) return NULL;
+#if defined(MADV_HUGEPAGE)
+    /* Only the whole 2 MiB pages: the tail keeps small ones, so no page
+     * holds memory past the array. A kernel without transparent huge
+     * pages refuses, and the small pages serve. */
+    (void)madvise(p, total & ~(BIG_PAGE - 1), MADV_HUGEPAGE);
+#endif
+#else
+    p = malloc(total);
+#endif
+    return p;
+}
+
+void *vrc__calloc_big(size_t count, size_t size)
+{
+    size_t total;
+    void *p;
+    if (!vrc__mul_size(count, size, &total)) return NULL;
+    if (total < VRC__BIG_BYTES || small_pages()) return calloc(total ? total : 1, 1);
+    p = vrc__malloc_big(count, size);
+    if (p) memset(p, 0, total);
+    return p;
 }
 
 double vrc__now_ms(void)

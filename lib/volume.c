@@ -104,7 +104,7 @@ vrc_result vrc_volume_create(vrc_volume **out, const void *voxels, size_t size_b
     if (desc->flags & VRC_VOLUME_BORROW) {
         v->voxels = voxels;
     } else {
-        v->owned = vrc__malloc(bytes);
+        v->owned = vrc__malloc_big(bytes, 1);
         if (!v->owned) {
             free(v);
             return vrc__error(VRC_ENOMEM, "vrc_volume_create: out of memory copying %zu bytes", bytes);

@@ -91,7 +91,7 @@ const float *vrc__volume_differences(const vrc_volume *v, int threads)
         /* one float of padding: 4 floats load from the last voxel (sampling.h) */
         if (vrc__mul_size(voxels, 3 * sizeof(float), &bytes) && vrc__add_size(bytes, sizeof(float), &bytes) &&
             (uint64_t)bytes <= v->diffs_limit)
-            out = (float *)vrc__malloc(bytes);
+            out = (float *)vrc__malloc_big(bytes, 1);
         if (out) {
             diff_job job;
             out[3 * voxels] = 0.0f;
@@ -220,7 +220,7 @@ const uint8_t *vrc__volume_cell_codes(const vrc_volume *v, int threads)
     pthread_mutex_lock(&w->derived_lock);
     if (!w->cell_code_tried) {
         size_t voxels = v->stride_z * (size_t)v->dims[2];
-        uint8_t *out = (uint64_t)voxels <= v->diffs_limit ? (uint8_t *)vrc__malloc(voxels) : NULL;
+        uint8_t *out = (uint64_t)voxels <= v->diffs_limit ? (uint8_t *)vrc__malloc_big(voxels, 1) : NULL;
         uint8_t *value_code = NULL;
         w->cell_code_tried = 1;
         if (out && (v->type == VRC_VOXEL_U8 || v->type == VRC_VOXEL_U16)) {
