@@ -2,8 +2,9 @@
  *
  * A store file defines, before including this header:
  *   VRC__STORE_RECORD_BYTES  bytes of one record (0: unshaded)
- *   VRC__STORE_TERMS(job, sg, j, d, s)  the diffuse and specular terms of
- *                            sample j of segment sg (see segments.h)
+ *   VRC__STORE_TERMS(job, sg, j, d, s, packed)  the diffuse and specular
+ *                            terms of sample j of segment sg (see
+ *                            segments.h), `packed` the walk's encoding
  * and gets `composite_rows_impl(job, y0, y1, packed, lazy, dual, wide)`,
  * whose last four arguments it passes as constants, so the compiler makes
  * one specialized loop per combination: no function pointer or branch on
@@ -274,7 +275,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                     }
                     j = j_first;
 #if VRC__STORE_RECORD_BYTES
-                    if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
+                    if (lazy) vrc__seg_records_any(&sg, vrc__lazy_records_fast(job, &lr, &sg), packed);
 #endif
                     for (;;) {
 #if VRC__SIMD
@@ -287,7 +288,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                                 const float *e = lut + 4 * (size_t)q;
 #if VRC__STORE_RECORD_BYTES
                                 __m128 D, S;
-                                VRC__STORE_TERMS4(job, sg, j, D, S);
+                                VRC__STORE_TERMS4(job, sg, j, D, S, packed);
                                 if (vrc__acc4_add(&acc4, e, D, S, t_stop)) goto terminated;
 #else
                                 if (vrc__acc4_add_unshaded(&acc4, e, t_stop)) goto terminated;
@@ -306,7 +307,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
 #if VRC__STORE_RECORD_BYTES
                                     {
                                         float d, s;
-                                        VRC__STORE_TERMS(job, sg, j, d, s);
+                                        VRC__STORE_TERMS(job, sg, j, d, s, packed);
                                         if (vrc__acc_add(&acc, e, d, s, term)) goto terminated;
                                     }
 #else
@@ -318,7 +319,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
 #if VRC__STORE_RECORD_BYTES
                                     {
                                         float d, s;
-                                        VRC__STORE_TERMS(job, sg, j, d, s);
+                                        VRC__STORE_TERMS(job, sg, j, d, s, packed);
                                         if (!done1 && e[3] != 0.0f) done1 = vrc__acc_add(&acc, e, d, s, term);
                                         if (!done2 && e2[3] != 0.0f) done2 = vrc__acc_add(&acc2, e2, d, s, term);
                                     }

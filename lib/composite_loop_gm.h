@@ -2,7 +2,7 @@
  * density and gradient magnitude (gradient opacity over a 1D TF, or a 2D
  * TF; gradient_classify.h), instantiated by each store beside the plain
  * loop of composite_loop.h, with the same store macros:
- *   VRC__STORE_RECORD_BYTES, VRC__STORE_TERMS(job, sg, j, d, s)
+ *   VRC__STORE_RECORD_BYTES, VRC__STORE_TERMS(job, sg, j, d, s, packed)
  * It gives `composite_rows_gm(job, y0, y1)`, which the store's rows
  * function calls when job->gm is set. One TF (no VRC_MIX_*), no level
  * tracking (composite states refuse these TFs); the encoding, lazy
@@ -57,7 +57,7 @@ static VRC__ALWAYS_INLINE void composite_rows_gm_impl(const vrc__composite_job *
                     const uint8_t *codes = gmag + sg.first;
                     uint32_t j;
 #if VRC__STORE_RECORD_BYTES
-                    if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
+                    if (lazy) vrc__seg_records_any(&sg, vrc__lazy_records_fast(job, &lr, &sg), packed);
 #endif
                     for (j = 0; j < sg.n; j++) {
                         float buf[4];
@@ -67,7 +67,7 @@ static VRC__ALWAYS_INLINE void composite_rows_gm_impl(const vrc__composite_job *
 #if VRC__STORE_RECORD_BYTES
                         {
                             float d, s;
-                            VRC__STORE_TERMS(job, sg, j, d, s);
+                            VRC__STORE_TERMS(job, sg, j, d, s, packed);
                             if (vrc__acc_add(&acc, e, d, s, term)) goto done;
                         }
 #else

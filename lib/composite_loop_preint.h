@@ -54,7 +54,7 @@ static VRC__ALWAYS_INLINE void preint_seg_load(vrc__seg *s, uint32_t lo, uint32_
         if (s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
     } else {
         vrc__seg_decode(s, forms, lo, hi, s->n, wide);
-        if (!s->record_bytes && s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
+        if (!s->record_bytes && s->plain_record_bytes) vrc__seg_records_packed(s, c->shade + s->first * 2);
     }
 }
 
@@ -146,7 +146,7 @@ static VRC__ALWAYS_INLINE void preint_rows_impl(const vrc__composite_job *job, i
                 }
                 preint_seg_load(&sg, lo, hi, forms, packed, wide);
 #if VRC__STORE_RECORD_BYTES
-                if (lazy) vrc__seg_records(&sg, vrc__lazy_records_fast(job, &lr, &sg));
+                if (lazy) vrc__seg_records_any(&sg, vrc__lazy_records_fast(job, &lr, &sg), packed);
 #endif
                 for (j = 0; j < sg.n; j++) {
                     const uint32_t q = vrc__seg_density(&sg, j, wide);
@@ -162,7 +162,7 @@ static VRC__ALWAYS_INLINE void preint_rows_impl(const vrc__composite_job *job, i
 #if VRC__STORE_RECORD_BYTES
                     {
                         float d, s;
-                        VRC__STORE_TERMS(job, sg, j, d, s);
+                        VRC__STORE_TERMS(job, sg, j, d, s, packed);
                         if (vrc__acc_add(&acc, e, d, s, term)) goto done;
                     }
 #else

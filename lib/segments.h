@@ -224,6 +224,33 @@ static VRC__ALWAYS_INLINE void vrc__seg_records(vrc__seg *s, const uint8_t *rec)
     s->field_stride[0] = s->field_stride[1] = 2;
 }
 
+/* The same in a PACKED walk, whose PRESHADE fields are always planes
+ * (stride 1, as the stream holds them), so that its loop indexes all three
+ * arrays by the sample (store_preshade.c): the records of the n samples
+ * are split into the two field buffers. Other stores: vrc__seg_records. */
+static VRC__ALWAYS_INLINE void vrc__seg_records_packed(vrc__seg *s, const uint8_t *rec)
+{
+    uint32_t j;
+    if (s->storage != VRC_STORAGE_PRESHADE) {
+        vrc__seg_records(s, rec);
+        return;
+    }
+    for (j = 0; j < s->n; j++) {
+        s->fbuf[0][j] = rec[2 * j];
+        s->fbuf[1][j] = rec[2 * j + 1];
+    }
+    s->field[0] = s->fbuf[0];
+    s->field[1] = s->fbuf[1];
+    s->field_stride[0] = s->field_stride[1] = 1;
+}
+
+/* The records of a lazily shaded segment, for a walk of either encoding. */
+static VRC__ALWAYS_INLINE void vrc__seg_records_any(vrc__seg *s, const uint8_t *rec, const int packed)
+{
+    if (packed) vrc__seg_records_packed(s, rec);
+    else vrc__seg_records(s, rec);
+}
+
 static VRC__ALWAYS_INLINE int vrc__seg_visible(const uint32_t *vb, uint32_t lo, uint32_t hi)
 {
     return vb[hi + 1] != vb[lo];
@@ -290,7 +317,7 @@ static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, con
                 continue;
             }
             vrc__seg_decode(s, forms, lo, hi, n, wide);
-            if (!s->record_bytes && s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
+            if (!s->record_bytes && s->plain_record_bytes) vrc__seg_records_packed(s, c->shade + s->first * 2);
             return 1;
         }
     }

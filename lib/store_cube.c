@@ -66,18 +66,18 @@ void vrc__cube_fill(float *cube, uint32_t res, const vrc__light *light)
 }
 
 #define VRC__STORE_RECORD_BYTES 2
-#define VRC__STORE_TERMS(job, sg, j, d, s)                                 \
+#define VRC__STORE_TERMS(job, sg, j, d, s, packed) /* any encoding's stride */ \
     do {                                                                   \
         const uint8_t *r_ = (sg).field[0] + (j) * (sg).field_stride[0];    \
         const float *t_ = (job)->cube + 2 * (r_[0] | r_[1] << 8);          \
         (d) = t_[0];                                                       \
         (s) = t_[1];                                                       \
     } while (0)
-#define VRC__STORE_TERMS4(job, sg, j, D, S)      \
-    do {                                         \
-        float d4_, s4_;                          \
-        VRC__STORE_TERMS(job, sg, j, d4_, s4_);  \
-        vrc__terms4(d4_, s4_, &(D), &(S));       \
+#define VRC__STORE_TERMS4(job, sg, j, D, S, packed)      \
+    do {                                                 \
+        float d4_, s4_;                                  \
+        VRC__STORE_TERMS(job, sg, j, d4_, s4_, packed);  \
+        vrc__terms4(d4_, s4_, &(D), &(S));               \
     } while (0)
 #include "composite_loop.h"
 #include "composite_loop_preint.h"
