@@ -119,6 +119,10 @@ VRC_API uint32_t vrc_volume_default_density_bits(const vrc_volume *volume);
  *  interpolation of central differences at the voxels. The volume and
  *  camera are only read during the call, except with
  *  VRC_BUILD_LAZY_SHADING, where the cache keeps a reference to the volume.
+ *  On Linux its arrays of 4 MiB or more are asked for in 2 MiB pages
+ *  (transparent huge pages, madvise), which composites read faster; the
+ *  environment variable VRC_SMALL_PAGES=1 keeps small pages. The same goes
+ *  for images, composite states and a volume's voxels and kept data.
  *
  *  Errors: VRC_EINVAL (NULL, options out of range), VRC_EVERSION,
  *  VRC_EUNSUPPORTED (a storage, encoding or density_bits not in this
