@@ -17,9 +17,6 @@
 
 #include "internal.h"
 
-#include <stdlib.h>
-#include <string.h>
-
 typedef struct vrc__acc {
     float r, g, b, a; /* premultiplied colour and opacity so far */
     float t;          /* transmittance: what passes, the product of (1 - a_i) */
@@ -81,8 +78,7 @@ static inline void vrc__acc_finish_post(const vrc__acc *a, const vrc__acc *b, co
  * scalar one; tests compare the two. Read once per composite call. */
 static inline int vrc__scalar_forced(void)
 {
-    const char *v = getenv("VRC_SCALAR");
-    return v && v[0] && strcmp(v, "0") != 0;
+    return vrc__env_flag("VRC_SCALAR");
 }
 
 #if defined(__SSE2__) && !defined(VRC_NO_SIMD)

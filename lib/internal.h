@@ -63,6 +63,9 @@ int vrc__mul_size(size_t a, size_t b, size_t *out);
 int vrc__add_size(size_t a, size_t b, size_t *out);
 int vrc__mul_u64(uint64_t a, uint64_t b, uint64_t *out);
 int vrc__add_u64(uint64_t a, uint64_t b, uint64_t *out);
+/* 1 when the environment variable `name` is set to a value other than ""
+ * or "0" (VRC_SCALAR, VRC_SMALL_PAGES). */
+int vrc__env_flag(const char *name);
 /* Wall-clock milliseconds from an arbitrary origin. */
 double vrc__now_ms(void);
 /* Cores available, at least 1. */

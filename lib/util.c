@@ -74,22 +74,26 @@ void *vrc__realloc_array(void *ptr, size_t count, size_t size)
     return realloc(ptr, total ? total : 1);
 }
 
-#define BIG_PAGE ((size_t)2 << 20)
-
-/* VRC_SMALL_PAGES set (to a value other than "0" or empty): no big pages,
- * for a host that would rather not wait for the kernel to find them. */
-static int small_pages(void)
+int vrc__env_flag(const char *name)
 {
-    const char *v = getenv("VRC_SMALL_PAGES");
+    const char *v = getenv(name);
     return v && v[0] && strcmp(v, "0") != 0;
 }
 
-void *vrc__malloc_big(size_t count, size_t size)
+#define BIG_PAGE ((size_t)2 << 20)
+
+/* Whether `total` bytes go in big pages: from VRC__BIG_BYTES up, unless
+ * VRC_SMALL_PAGES is set (for a host that would rather not wait for the
+ * kernel to find them). */
+static int wants_big_pages(size_t total)
 {
-    size_t total;
+    return total >= VRC__BIG_BYTES && !vrc__env_flag("VRC_SMALL_PAGES");
+}
+
+/* `total` bytes aligned to BIG_PAGE, asked for in big pages. */
+static void *big_block(size_t total)
+{
     void *p = NULL;
-    if (!vrc__mul_size(count, size, &total)) return NULL;
-    if (total < VRC__BIG_BYTES || small_pages()) return malloc(total ? total : 1);
 #if defined(__linux__)
     if (posix_memalign(&p, BIG_PAGE, total) != 0) return NULL;
 #if defined(MADV_HUGEPAGE)
@@ -104,13 +108,21 @@ void *vrc__malloc_big(size_t count, size_t size)
     return p;
 }
 
+void *vrc__malloc_big(size_t count, size_t size)
+{
+    size_t total;
+    if (!vrc__mul_size(count, size, &total)) return NULL;
+    if (!wants_big_pages(total)) return malloc(total ? total : 1);
+    return big_block(total);
+}
+
 void *vrc__calloc_big(size_t count, size_t size)
 {
     size_t total;
     void *p;
     if (!vrc__mul_size(count, size, &total)) return NULL;
-    if (total < VRC__BIG_BYTES || small_pages()) return calloc(total ? total : 1, 1);
-    p = vrc__malloc_big(count, size);
+    if (!wants_big_pages(total)) return calloc(total ? total : 1, 1);
+    p = big_block(total);
     if (p) memset(p, 0, total);
     return p;
 }

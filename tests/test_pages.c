@@ -79,7 +79,7 @@ int main(void)
     setenv("VRC_SMALL_PAGES", "1", 1);
 #endif
     small = render(vol, tf);
-    CHECK(memcmp(vrc_image_data_const(big), vrc_image_data_const(small), (size_t)512 * 512 * 4 * sizeof(float)) == 0);
+    CHECK(check_images_equal(big, small));
 #if defined(__linux__)
     thp_mode(mode, sizeof mode);
     if (strcmp(mode, "madvise") == 0 || strcmp(mode, "always") == 0) {

@@ -35,12 +35,6 @@ static vrc_image *composite(const vrc_cache *c, const vrc_tf *tf, int32_t thread
     return img;
 }
 
-static int same_pixels(const vrc_image *a, const vrc_image *b)
-{
-    return memcmp(vrc_image_data_const(a), vrc_image_data_const(b),
-                  (size_t)vrc_image_width(a) * (size_t)vrc_image_height(a) * 4 * sizeof(float)) == 0;
-}
-
 int main(void)
 {
     const int32_t n = vrc_default_threads();
@@ -70,13 +64,13 @@ int main(void)
         /* a build and composites confined to one CPU, on 0 (one), 1 and 4 threads: the same bits */
         one = build(vol, 0);
         img = composite(one, tf, 0);
-        CHECK(same_pixels(ref, img));
+        CHECK(check_images_equal(ref, img));
         vrc_image_free(img);
         img = composite(all, tf, 4);
-        CHECK(same_pixels(ref, img));
+        CHECK(check_images_equal(ref, img));
         vrc_image_free(img);
         img = composite(all, tf, 1);
-        CHECK(same_pixels(ref, img));
+        CHECK(check_images_equal(ref, img));
         vrc_image_free(img);
         vrc_cache_free(one);
         REQUIRE_OK(sched_setaffinity(0, sizeof saved, &saved) == 0 ? VRC_OK : VRC_EIO);
@@ -84,7 +78,7 @@ int main(void)
     }
 #endif
     img = composite(all, tf, 3);
-    CHECK(same_pixels(ref, img));
+    CHECK(check_images_equal(ref, img));
     vrc_image_free(img);
     vrc_image_free(ref);
     vrc_cache_free(all);
