@@ -108,7 +108,7 @@ run_tests() {
     # The suites that run threads on shared caches: composites, lazy
     # shading (concurrent composites and concurrent saves), the contract.
     log "the concurrent suites under ThreadSanitizer (build-tsan/)"
-    local tsan_tests=(test_contract test_method test_concurrent_save test_api test_sampling_race test_progressive)
+    local tsan_tests=(test_contract test_method test_concurrent_save test_api test_sampling_race test_progressive test_thread_pool)
     if [ ! -f build-tsan/build.ninja ]; then
         meson setup build-tsan -Db_sanitize=thread -Dbuildtype=debugoptimized -Dglm_tests=disabled "${werror[@]}"
     fi

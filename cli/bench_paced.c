@@ -21,18 +21,20 @@ static void pause_ms(int ms)
 }
 
 static double timed_composite(vrc_image *img, const vrc_cache *cache, const vrc_tf *tf, int32_t threads,
-                              vrc_result *r)
+                              vrc_thread_pool *pool, vrc_result *r)
 {
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     double t0;
     co.threads = threads;
+    co.pool = pool;
     pause_ms(PACED_PAUSE_MS);
     t0 = cli_now_ms();
     *r = vrc_composite(img, cache, tf, &co);
     return cli_now_ms() - t0;
 }
 
-vrc_result bench_paced_run(const vrc_cache *cache, vrc_tf *const *tfs, int n, int32_t threads, bench_paced *out)
+vrc_result bench_paced_run(const vrc_cache *cache, vrc_tf *const *tfs, int n, int32_t threads, vrc_thread_pool *pool,
+                           bench_paced *out)
 {
     const int frames = n * PACED_ROUNDS;
     double *all = (double *)calloc((size_t)frames, sizeof(double));
@@ -44,8 +46,8 @@ vrc_result bench_paced_run(const vrc_cache *cache, vrc_tf *const *tfs, int n, in
     if (r == VRC_OK) r = vrc_image_create(&img, vrc_cache_width(cache), vrc_cache_height(cache));
     /* frame by frame in turn, so that a load which comes and goes weighs on both */
     for (f = 0; f < frames && r == VRC_OK; f++) {
-        all[f] = timed_composite(img, cache, tfs[f % n], threads, &r);
-        if (r == VRC_OK) one[f] = timed_composite(img, cache, tfs[f % n], 1, &r);
+        all[f] = timed_composite(img, cache, tfs[f % n], threads, pool, &r);
+        if (r == VRC_OK) one[f] = timed_composite(img, cache, tfs[f % n], 1, NULL, &r);
         ratio[f] = all[f] > 0 ? one[f] / all[f] : 0;
     }
     if (r == VRC_OK) {

@@ -94,6 +94,7 @@ static vrc_result paired_rounds(paired *p, const double *op, const double *full,
  * each edit of a fresh state beside the full composite of its TF:
  * *identical, every image the same; *rays, the median rays changed. */
 static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at, int frames, int32_t threads,
+                             vrc_thread_pool *pool,
                              paired *out, double *rays, int *identical)
 {
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
@@ -107,6 +108,7 @@ static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at
     vrc_result r = e && t && u && n ? VRC_OK : VRC_ENOMEM;
     int f, k;
     co.threads = threads;
+    co.pool = pool;
     *identical = 1;
     for (f = 0; f < frames && r == VRC_OK; f++) r = edit_tf(vrc_tf_table(tf), entries, at, f, &e[f]);
     if (r == VRC_OK) r = vrc_image_create(&img, vrc_cache_width(cache), vrc_cache_height(cache));
@@ -160,6 +162,7 @@ static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at
  * refined image equals the full composite and every grid image its
  * pixels at the grid rays. */
 static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, size_t at, int frames, int32_t threads,
+                              vrc_thread_pool *pool,
                               paired *coarse, paired *refine, paired *grid, int *identical)
 {
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
@@ -174,6 +177,7 @@ static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, size_t a
     vrc_result r = e && a && g && c && b && d ? VRC_OK : VRC_ENOMEM;
     int f, k;
     co.threads = threads;
+    co.pool = pool;
     *identical = 1;
     for (f = 0; f < frames && r == VRC_OK; f++) r = edit_tf(vrc_tf_table(tf), vrc_tf_entries(tf), at, f, &e[f]);
     if (r == VRC_OK) r = vrc_image_create(&img, w, h);
@@ -239,7 +243,8 @@ static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, size_t a
  * composited into the full image) and the eager build of the full cache,
  * in pairs; *build_share: the coarse build's part of the change. */
 static vrc_result time_coarse_view(const vrc_volume *vol, const vrc_camera *cam, const vrc_build_options *bo,
-                                   const vrc_tf *tf, int32_t threads, paired *out, double *build_share)
+                                   const vrc_tf *tf, int32_t threads, vrc_thread_pool *pool, paired *out,
+                                   double *build_share)
 {
     vrc_build_options lazy = *bo;
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
@@ -249,6 +254,7 @@ static vrc_result time_coarse_view(const vrc_volume *vol, const vrc_camera *cam,
     vrc_result r = vrc_image_create(&img, vrc_camera_width(cam), vrc_camera_height(cam));
     lazy.flags |= VRC_BUILD_LAZY_SHADING;
     co.threads = threads;
+    co.pool = pool;
     for (f = 0; f < VIEW_FRAMES && r == VRC_OK; f++) {
         vrc_cache *coarse = NULL, *eager = NULL;
         double t0 = cli_now_ms(), t1;
@@ -279,7 +285,7 @@ static const double edit_at[] = { 0.42, 0.55, 0.8 };
 #define N_EDITS (sizeof edit_at / sizeof edit_at[0])
 
 int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_build_options *bo, const vrc_cache *cache,
-                      const vrc_tf *tf, int frames, int32_t threads, int json)
+                      const vrc_tf *tf, int frames, int32_t threads, vrc_thread_pool *pool, int json)
 {
     paired edit[N_EDITS], coarse, refine, grid, view;
     double edit_rays[N_EDITS], view_build_share = 0;
@@ -291,11 +297,11 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
     size_t i;
     for (i = 0; i < N_EDITS && r == VRC_OK; i++) {
         edit_lo[i] = (size_t)(edit_at[i] * (double)(entries - 1));
-        r = time_edits(cache, tf, edit_lo[i], frames, threads, &edit[i], &edit_rays[i], &same);
+        r = time_edits(cache, tf, edit_lo[i], frames, threads, pool, &edit[i], &edit_rays[i], &same);
         edit_same &= same;
     }
-    if (r == VRC_OK) r = time_coarse(cache, tf, edit_lo[1], frames, threads, &coarse, &refine, &grid, &refine_same);
-    if (r == VRC_OK) r = time_coarse_view(vol, cam, bo, tf, threads, &view, &view_build_share);
+    if (r == VRC_OK) r = time_coarse(cache, tf, edit_lo[1], frames, threads, pool, &coarse, &refine, &grid, &refine_same);
+    if (r == VRC_OK) r = time_coarse_view(vol, cam, bo, tf, threads, pool, &view, &view_build_share);
     if (r != VRC_OK) return cli_fail("bench", "progressive", r);
     if (!edit_same || !refine_same) {
         fprintf(stderr, "vrc bench: a %s differs from a full composite (a bug)\n",

@@ -10,9 +10,9 @@ double bench_median(double *v, int n);
 /* Narrow TF edits through a composite state, the k = 4 coarse pass, its
  * refinement and its grid-only form, and a coarse view change, each
  * against the full operation (the composite; the eager build) timed beside
- * it frame by frame, in one run; prints text or JSON members. Returns a
- * CLI_* code. */
+ * it frame by frame, in one run, all composites on `pool` when not NULL;
+ * prints text or JSON members. Returns a CLI_* code. */
 int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_build_options *bo, const vrc_cache *cache,
-                      const vrc_tf *tf, int frames, int32_t threads, int json);
+                      const vrc_tf *tf, int frames, int32_t threads, vrc_thread_pool *pool, int json);
 
 #endif

@@ -24,6 +24,9 @@ static void usage(FILE *f)
                "Composites N different TFs (default 16; a ramp whose threshold moves, as when a user\n"
                "drags a control point) and reports medians, on all threads and on one, back to back\n"
                "and then paced as a drag's frames come (each after a 10 ms pause, the two in turn).\n"
+               "The composites on several threads run on a thread pool kept for the run, as a host's\n"
+               "frames would (vrc/thread_pool.h); beside them, frame by frame, the same composites\n"
+               "on threads each call starts and joins.\n"
                "Then a table of every storage kind and run encoding, the entropy of the shaded\n"
                "caches' sample fields (what a coder of each value, alone or knowing the one before,\n"
                "needs), lazy shading, a light change on a reflection-cube cache against a rebuild,\n"
@@ -136,11 +139,12 @@ static double read_gbps(uint64_t bytes, long threads)
     return sink != 1 ? (double)bytes / (best * 1e6) : 0; /* keep the sums observable */
 }
 
-/* Median composite ms over the frames with `threads`; its streaming rate
- * (the bytes each frame reads, vrc_composite_count_bytes, over its time)
- * and the median bytes a frame reads. */
-static vrc_result time_composites(vrc_cache *cache, vrc_tf **tfs, int n, int32_t threads, double *ms,
-                                  double *gbps, double *frame_bytes)
+/* Median composite ms over the frames with `threads` (on `pool` when not
+ * NULL); its streaming rate (the bytes each frame reads,
+ * vrc_composite_count_bytes, over its time) and the median bytes a frame
+ * reads. */
+static vrc_result time_composites(vrc_cache *cache, vrc_tf **tfs, int n, int32_t threads, vrc_thread_pool *pool,
+                                  double *ms, double *gbps, double *frame_bytes)
 {
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_image *img = NULL;
@@ -150,6 +154,7 @@ static vrc_result time_composites(vrc_cache *cache, vrc_tf **tfs, int n, int32_t
     int f;
     if (!t || !rate || !read) r = VRC_ENOMEM;
     co.threads = threads;
+    co.pool = pool;
     if (r == VRC_OK) r = vrc_composite(img, cache, tfs[0], &co); /* warm up */
     for (f = 0; f < n && r == VRC_OK; f++) {
         uint64_t bytes = 0;
@@ -172,14 +177,14 @@ static vrc_result time_composites(vrc_cache *cache, vrc_tf **tfs, int n, int32_t
     return r;
 }
 
-/* The composite's own loop against the scalar one (VRC_SCALAR), frame by
- * frame on the same TFs: the medians, the median of the frames' ratios,
- * and whether every frame's two images are the same bits. The scalar run
- * is timed right after the default one, so a passing load weighs on both. */
-static vrc_result time_scalar(vrc_cache *cache, vrc_tf **tfs, int n, int32_t threads, double *ms, double *scalar_ms,
-                              double *ratio, int *identical)
+/* Two ways of compositing the same TFs, frame by frame (b right after a, so
+ * a passing load weighs on both): the medians, the median of the frames'
+ * b / a ratios, and whether every frame's two images are the same bits.
+ * b_scalar: b runs with VRC_SCALAR set, the scalar loop. */
+static vrc_result time_pair(vrc_cache *cache, vrc_tf **tfs, int n, const vrc_composite_options *co_a,
+                            const vrc_composite_options *co_b, int b_scalar, double *ms, double *b_ms, double *ratio,
+                            int *identical)
 {
-    vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_image *a = NULL, *b = NULL;
     double *t = (double *)calloc((size_t)n, sizeof(double)), *ts = (double *)calloc((size_t)n, sizeof(double));
     double *q = (double *)calloc((size_t)n, sizeof(double));
@@ -188,27 +193,26 @@ static vrc_result time_scalar(vrc_cache *cache, vrc_tf **tfs, int n, int32_t thr
     const char *given = getenv("VRC_SCALAR"); /* a user's setting stays for the default loop */
     char *kept = given ? strdup(given) : NULL;
     int f;
-    co.threads = threads;
     *identical = 1;
     if (given && !kept) r = VRC_ENOMEM;
     if (r == VRC_OK) r = vrc_image_create(&a, vrc_cache_width(cache), vrc_cache_height(cache));
     if (r == VRC_OK) r = vrc_image_create(&b, vrc_cache_width(cache), vrc_cache_height(cache));
     for (f = 0; f < n && r == VRC_OK; f++) {
         double t0 = cli_now_ms();
-        r = vrc_composite(a, cache, tfs[f], &co);
+        r = vrc_composite(a, cache, tfs[f], co_a);
         t[f] = cli_now_ms() - t0;
-        setenv("VRC_SCALAR", "1", 1);
+        if (b_scalar) setenv("VRC_SCALAR", "1", 1);
         t0 = cli_now_ms();
-        if (r == VRC_OK) r = vrc_composite(b, cache, tfs[f], &co);
+        if (r == VRC_OK) r = vrc_composite(b, cache, tfs[f], co_b);
         ts[f] = cli_now_ms() - t0;
-        if (kept) setenv("VRC_SCALAR", kept, 1);
-        else unsetenv("VRC_SCALAR");
+        if (b_scalar && kept) setenv("VRC_SCALAR", kept, 1);
+        else if (b_scalar) unsetenv("VRC_SCALAR");
         q[f] = t[f] > 0 ? ts[f] / t[f] : 0;
         if (memcmp(vrc_image_data_const(a), vrc_image_data_const(b), floats * sizeof(float)) != 0) *identical = 0;
     }
     if (r == VRC_OK) {
         *ms = bench_median(t, n);
-        *scalar_ms = bench_median(ts, n);
+        *b_ms = bench_median(ts, n);
         *ratio = bench_median(q, n);
     }
     free(kept);
@@ -268,7 +272,7 @@ static vrc_result widen_u8(const vrc_volume *vol, vrc_volume **out, uint16_t **v
  * JSON keys), as ratios of medians. The six caches are composited in turn
  * for each TF, so a load that comes and goes touches every depth alike. */
 static int bench_depths(const vrc_volume *vol, const vrc_camera *cam, vrc_build_options bo, vrc_tf **tfs,
-                        int frames, int32_t threads, int json)
+                        int frames, int32_t threads, vrc_thread_pool *pool, int json)
 {
     static const uint32_t depths[3] = { 8, 12, 16 };
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
@@ -280,6 +284,7 @@ static int bench_depths(const vrc_volume *vol, const vrc_camera *cam, vrc_build_
     int k, f;
     vrc_result r = t ? widen_u8(vol, &wide, &voxels) : VRC_ENOMEM;
     co.threads = threads;
+    co.pool = pool;
     for (k = 0; k < 6 && r == VRC_OK; k++) {
         bo.storage = VRC_STORAGE_PRESHADE;
         bo.encoding = k >= 3 ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
@@ -319,7 +324,7 @@ static int bench_depths(const vrc_volume *vol, const vrc_camera *cam, vrc_build_
  * shading, a light change on a REFLECTION_CUBE cache against a rebuild,
  * and the cube's error against preshading. Prints a table or JSON. */
 static int bench_method(const vrc_volume *vol, const vrc_camera *cam, vrc_build_options bo, vrc_tf **tfs,
-                        int frames, int32_t threads, int json)
+                        int frames, int32_t threads, vrc_thread_pool *pool, int json)
 {
     static const uint32_t storages[] = { VRC_STORAGE_PRESHADE, VRC_STORAGE_REFLECTION_CUBE, VRC_STORAGE_NONE };
     static const uint32_t cube_res[] = { 8, 32, 96 };
@@ -335,6 +340,7 @@ static int bench_method(const vrc_volume *vol, const vrc_camera *cam, vrc_build_
     vrc_result r = vrc_image_create(&ref, w, h);
     if (r == VRC_OK) r = vrc_image_create(&img, w, h);
     co.threads = threads;
+    co.pool = pool;
     side.light_direction[0] = 1.0;
     side.light_direction[1] = -0.6;
     side.light_direction[2] = 0.7;
@@ -352,7 +358,7 @@ static int bench_method(const vrc_volume *vol, const vrc_camera *cam, vrc_build_
             bo.flags = 0;
             r = vrc_cache_build(&c, vol, cam, &bo);
             build_ms = cli_now_ms() - t0;
-            if (r == VRC_OK) r = time_composites(c, tfs, frames, threads, &ms, &gbps, &frame_bytes);
+            if (r == VRC_OK) r = time_composites(c, tfs, frames, threads, pool, &ms, &gbps, &frame_bytes);
             if (r == VRC_OK) r = vrc_cache_get_stats(&st, c);
             if (r == VRC_OK) mem = read_gbps((uint64_t)frame_bytes, threads); /* the yardstick, beside it */
             /* the fields' entropy of each shaded storage (the same samples in either encoding) */
@@ -493,8 +499,9 @@ int cli_bench(int argc, char **argv)
     long frames = 16, threads = 0;
     int i, rc = CLI_OK, json = 0, quick = 0, f, n_direct = 3;
     double build_ms = 0, direct[3], direct_ms = 0, comp_ms = 0, comp1_ms = 0, gbps = 0, gbps1 = 0, mem = 0;
-    double paired_ms = 0, scalar_ms = 0, scalar_ratio = 0;
-    int scalar_same = 1;
+    double paired_ms = 0, scalar_ms = 0, scalar_ratio = 0, pool_ms = 0, spawn_ms = 0, spawn_ratio = 0;
+    int scalar_same = 1, pool_same = 1;
+    vrc_thread_pool *pool = NULL;
     double frame_bytes = 0, build_warm_ms = 0;
     vrc_result r;
     const char *what;
@@ -537,6 +544,9 @@ int cli_bench(int argc, char **argv)
     }
     if (threads == 0) threads = vrc_default_threads();
     bo.threads = co.threads = (int32_t)threads;
+    /* the composites run on a pool, as a host's frames would (vrc/thread_pool.h) */
+    if ((r = vrc_thread_pool_create(&pool, (int32_t)threads)) != VRC_OK) return cli_fail("bench", "thread pool", r);
+    co.pool = pool;
 
     if (raw.path) {
         rc = cli_load_volume("bench", &raw, &vol);
@@ -546,7 +556,10 @@ int cli_bench(int argc, char **argv)
         if (r != VRC_OK) rc = cli_fail("bench", "phantom", r);
         what = "procedural tissue 256^3";
     }
-    if (rc != CLI_OK) return rc;
+    if (rc != CLI_OK) {
+        vrc_thread_pool_free(pool);
+        return rc;
+    }
     tfs = (vrc_tf **)calloc((size_t)frames, sizeof *tfs);
     if (!tfs) rc = cli_fail("bench", "TFs", VRC_ENOMEM);
     for (f = 0; f < frames && rc == CLI_OK; f++)
@@ -587,16 +600,28 @@ int cli_bench(int argc, char **argv)
     }
     if (rc == CLI_OK) direct_ms = bench_median(direct, n_direct);
     if (rc == CLI_OK &&
-        (r = time_composites(cache, tfs, (int)frames, (int32_t)threads, &comp_ms, &gbps, &frame_bytes)) != VRC_OK)
+        (r = time_composites(cache, tfs, (int)frames, (int32_t)threads, pool, &comp_ms, &gbps, &frame_bytes)) != VRC_OK)
         rc = cli_fail("bench", "composite", r);
-    if (rc == CLI_OK && (r = time_composites(cache, tfs, (int)frames, 1, &comp1_ms, &gbps1, NULL)) != VRC_OK)
+    if (rc == CLI_OK && (r = time_composites(cache, tfs, (int)frames, 1, NULL, &comp1_ms, &gbps1, NULL)) != VRC_OK)
         rc = cli_fail("bench", "composite", r);
-    if (rc == CLI_OK && (r = time_scalar(cache, tfs, (int)frames, (int32_t)threads, &paired_ms, &scalar_ms, &scalar_ratio,
-                                         &scalar_same)) != VRC_OK)
+    if (rc == CLI_OK && (r = time_pair(cache, tfs, (int)frames, &co, &co, 1, &paired_ms, &scalar_ms, &scalar_ratio,
+                                       &scalar_same)) != VRC_OK)
         rc = cli_fail("bench", "composite, scalar loop", r);
     if (rc == CLI_OK && !scalar_same) {
         fprintf(stderr, "vrc bench: the SIMD and scalar composite loops differ (a bug)\n");
         rc = CLI_FAILED;
+    }
+    /* the pool against threads started and joined by each call */
+    if (rc == CLI_OK) {
+        vrc_composite_options spawn = co;
+        spawn.pool = NULL;
+        if ((r = time_pair(cache, tfs, (int)frames, &co, &spawn, 0, &pool_ms, &spawn_ms, &spawn_ratio, &pool_same)) !=
+            VRC_OK)
+            rc = cli_fail("bench", "composite without the pool", r);
+        else if (!pool_same) {
+            fprintf(stderr, "vrc bench: composites on a pool and on threads of their own differ (a bug)\n");
+            rc = CLI_FAILED;
+        }
     }
     /* the yardstick: a streaming read of what a frame reads, on as many threads */
     if (rc == CLI_OK) mem = read_gbps((uint64_t)frame_bytes, threads);
@@ -614,6 +639,8 @@ int cli_bench(int argc, char **argv)
         printf(", \"build_cold_ms\": %.3f, \"build_warm_ms\": %.3f", build_ms, build_warm_ms);
         printf(", \"composite_path\": \"%s\", \"scalar_ms\": %.3f, \"scalar_paired_ms\": %.3f, \"simd_speedup\": %.3f, "
                "\"scalar_identical\": true", vrc_composite_path(), scalar_ms, paired_ms, scalar_ratio);
+        printf(", \"pool\": {\"composite_ms\": %.3f, \"threads_per_call_ms\": %.3f, \"speedup\": %.3f, "
+               "\"identical\": true}", pool_ms, spawn_ms, spawn_ratio);
     } else if (rc == CLI_OK) {
         printf("vrc bench: %s, %dx%d, step %g, air %g, %ld TFs, %ld threads\n", what, (int)view.width,
                (int)view.height, st.step, bo.air_threshold, frames, threads);
@@ -628,6 +655,8 @@ int cli_bench(int argc, char **argv)
         printf("  thread scaling        %10.2f x  (%ld threads vs 1)\n", comp1_ms / comp_ms, threads);
         printf("  composite, scalar     %10.2f ms  (VRC_SCALAR; the %s loop beside it %.2f ms: %.2fx faster; identical)\n",
                scalar_ms, vrc_composite_path(), paired_ms, scalar_ratio);
+        printf("  composite, no pool    %10.2f ms  (threads started by each call; on the pool beside it %.2f ms: "
+               "%.2fx faster; identical)\n", spawn_ms, pool_ms, spawn_ratio);
         printf("  bytes read per frame  %10.0f  (median; vrc_composite_count_bytes)\n", frame_bytes);
         printf("  composite streams     %10.2f GB/s\n", gbps);
         printf("  read bandwidth        %10.2f GB/s  (the same bytes, streamed on %ld threads)\n", mem, threads);
@@ -635,14 +664,14 @@ int cli_bench(int argc, char **argv)
     }
     if (rc == CLI_OK) {
         bench_paced paced;
-        if ((r = bench_paced_run(cache, tfs, (int)frames, (int32_t)threads, &paced)) != VRC_OK)
+        if ((r = bench_paced_run(cache, tfs, (int)frames, (int32_t)threads, pool, &paced)) != VRC_OK)
             rc = cli_fail("bench", "paced composite", r);
         else bench_paced_print(&paced, (int32_t)threads, json);
     }
     if (rc == CLI_OK)
-        rc = bench_progressive(vol, cam, &bo, cache, tfs[frames / 2], (int)frames, (int32_t)threads, json);
-    if (rc == CLI_OK) rc = bench_depths(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
-    if (rc == CLI_OK && !quick) rc = bench_method(vol, cam, bo, tfs, (int)frames, (int32_t)threads, json);
+        rc = bench_progressive(vol, cam, &bo, cache, tfs[frames / 2], (int)frames, (int32_t)threads, pool, json);
+    if (rc == CLI_OK) rc = bench_depths(vol, cam, bo, tfs, (int)frames, (int32_t)threads, pool, json);
+    if (rc == CLI_OK && !quick) rc = bench_method(vol, cam, bo, tfs, (int)frames, (int32_t)threads, pool, json);
     if (json && rc == CLI_OK) printf("}\n");
     for (f = 0; tfs && f < frames; f++) vrc_tf_free(tfs[f]);
     free(tfs);
@@ -650,5 +679,6 @@ int cli_bench(int argc, char **argv)
     vrc_cache_free(cache);
     vrc_camera_free(cam);
     vrc_volume_free(vol);
+    vrc_thread_pool_free(pool);
     return rc;
 }

@@ -188,7 +188,7 @@ vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf 
     task.y0 = params.rect[1];
     task.y1 = params.rect[1] + params.rect[3];
     bands = ((size_t)params.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS;
-    rc = vrc__parallel_for(params.threads, bands, composite_band, &task, NULL, NULL);
+    rc = vrc__parallel_for_on(params.pool, params.threads, bands, composite_band, &task, NULL, NULL);
     if (rc == VRC_OK) rc = vrc__composite_depth(&job, &params); /* host.h: depth out */
     vrc__tables_free(&tables);
     if (rc != VRC_OK) return rc;
@@ -295,7 +295,7 @@ static vrc_result count_reads(uint64_t *samples, uint64_t *bytes, const vrc_cach
     t.samples = (uint64_t *)vrc__calloc(bands, sizeof(uint64_t));
     t.bytes = (uint64_t *)vrc__calloc(bands, sizeof(uint64_t));
     if (!t.samples || !t.bytes) rc = vrc__error(VRC_ENOMEM, "counting a composite's reads: out of memory");
-    else rc = vrc__parallel_for(params.threads, bands, count_band, &t, NULL, NULL);
+    else rc = vrc__parallel_for_on(params.pool, params.threads, bands, count_band, &t, NULL, NULL);
     for (b = 0; rc == VRC_OK && b < bands; b++) {
         *samples += t.samples[b];
         *bytes += t.bytes[b];

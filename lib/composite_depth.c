@@ -79,7 +79,7 @@ vrc_result vrc__composite_depth(const vrc__composite_job *job, const vrc__compos
     t.depth = &params->depth_out;
     t.y0 = params->rect[1];
     t.y1 = params->rect[1] + params->rect[3];
-    return vrc__parallel_for(params->threads, ((size_t)params->rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS,
+    return vrc__parallel_for_on(params->pool, params->threads, ((size_t)params->rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS,
                              depth_band, &t, NULL, NULL);
 }
 

@@ -85,7 +85,7 @@ vrc_result vrc__composite_gm(vrc_image *image, const vrc_cache *cache, const vrc
     task.store = vrc__store_for(cache->storage);
     task.y0 = params.rect[1];
     task.y1 = params.rect[1] + params.rect[3];
-    rc = vrc__parallel_for(params.threads, ((size_t)params.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS, gm_band,
+    rc = vrc__parallel_for_on(params.pool, params.threads, ((size_t)params.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS, gm_band,
                            &task, NULL, NULL);
     vrc__gm_tables_free(&gt);
     vrc__tables_free(&tables);

@@ -63,7 +63,7 @@ static vrc_result composite_part(vrc_image *image, const vrc_cache *cache, const
         job.pixels = image->pixels;
         job.stride = image->width;
     }
-    rc = vrc__composite_select(&job, params.rect, params.threads, &sel, NULL);
+    rc = vrc__composite_select(&job, &params, &sel, NULL);
     vrc__tables_free(&tables);
     if (rc == VRC_OK) vrc__clear_error();
     return rc;

@@ -211,11 +211,12 @@ static vrc_result select_band(void *ctx, size_t task, int worker)
     return VRC_OK;
 }
 
-vrc_result vrc__composite_select(const vrc__composite_job *job, const int32_t rect[4], int threads,
+vrc_result vrc__composite_select(const vrc__composite_job *job, const vrc__composite_params *params,
                                  const vrc__select *sel, uint64_t *rays)
 {
     const int grid = sel->mode == VRC__SELECT_GRID || sel->mode == VRC__SELECT_GRID_ONLY;
-    const int workers = threads > 1 ? threads : 1;
+    const int workers = params->threads > 1 ? params->threads : 1;
+    const int32_t *rect = params->rect;
     select_task t;
     size_t tasks, i;
     vrc_result rc;
@@ -238,7 +239,7 @@ vrc_result vrc__composite_select(const vrc__composite_job *job, const int32_t re
         free(t.columns);
         return vrc__error(VRC_ENOMEM, "composite: out of memory for %zu tasks", tasks);
     }
-    rc = vrc__parallel_for(workers, tasks, select_band, &t, NULL, NULL);
+    rc = vrc__parallel_for_on(params->pool, workers, tasks, select_band, &t, NULL, NULL);
     if (rays) {
         *rays = 0;
         for (i = 0; i < tasks; i++) *rays += t.rays[i];

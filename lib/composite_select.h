@@ -37,9 +37,9 @@ static inline size_t vrc__mask_blocks_per_row(int32_t width)
     return ((size_t)width + VRC__MASK_BLOCK - 1) / VRC__MASK_BLOCK;
 }
 
-/* Composite the selected rays of rect (x, y, w, h) on `threads` workers
- * (all joined before it returns); *rays, when given, gets how many. */
-vrc_result vrc__composite_select(const vrc__composite_job *job, const int32_t rect[4], int threads,
+/* Composite the selected rays of params' rect (x, y, w, h) on its threads
+ * (or pool; all done before it returns); *rays, when given, gets how many. */
+vrc_result vrc__composite_select(const vrc__composite_job *job, const vrc__composite_params *params,
                                  const vrc__select *sel, uint64_t *rays);
 
 #endif /* VRC_COMPOSITE_SELECT_H */

@@ -92,8 +92,7 @@ vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache
                           (int)cache->height);
     }
     st->cache = cache;
-    if (opts) st->opts = *opts;
-    else vrc_composite_options_init(&st->opts, VRC_COMPOSITE_OPTIONS_VERSION);
+    vrc__composite_options_copy(&st->opts, opts); /* only the bytes of the caller's version */
     if (opts && opts->shading) {
         st->shading = *opts->shading;
         st->opts.shading = &st->shading;
@@ -156,7 +155,7 @@ vrc_result vrc_composite_state_update(vrc_composite_state *st, vrc_image *image,
         st->resume_bins = 0;
     }
     if (sel.mode == VRC__SELECT_ALL || sel.change)
-        rc = vrc__composite_select(&job, params.rect, params.threads, &sel, &rays);
+        rc = vrc__composite_select(&job, &params, &sel, &rays);
     vrc__tables_free(&st->last);
     if (rc != VRC_OK) {
         vrc__tables_free(&tables);

@@ -166,7 +166,7 @@ vrc_result vrc_composite_to_buffer(const vrc_host_buffer *buffer, const vrc_cach
         return vrc__error(VRC_ENOMEM, "vrc_composite_to_buffer: out of memory for %zu rows of scratch", workers);
     }
     bands = ((size_t)params.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS;
-    rc = vrc__parallel_for(params.threads, bands, buffer_band, &t, NULL, NULL);
+    rc = vrc__parallel_for_on(params.pool, params.threads, bands, buffer_band, &t, NULL, NULL);
     if (rc == VRC_OK) rc = vrc__composite_depth(&t.job, &params);
     free(t.scratch);
     vrc__tables_free(&tables);

@@ -86,6 +86,17 @@ typedef vrc_result (*vrc__task_fn)(void *ctx, size_t task, int worker);
  * failing task's result is returned. */
 vrc_result vrc__parallel_for(int workers, size_t n_tasks, vrc__task_fn fn, void *ctx,
                              vrc_progress_cb progress, void *payload);
+/* The same on a host's pool (NULL: threads started for the call); a
+ * pool's threads count as `workers` up to its size. */
+vrc_result vrc__parallel_for_on(vrc_thread_pool *pool, int workers, size_t n_tasks, vrc__task_fn fn,
+                                void *ctx, vrc_progress_cb progress, void *payload);
+
+/* thread_pool.c: run work(arg, 0) on the calling thread and work(arg, i)
+ * on up to `helpers` of the pool's workers (i = 1, 2, ...), returning once
+ * every worker that took it is done. 0, with nothing run, when the pool
+ * serves another call. */
+int vrc__pool_run(vrc_thread_pool *pool, int helpers, void (*work)(void *arg, int index), void *arg);
+int vrc__pool_threads(const vrc_thread_pool *pool);
 
 /* ---- volume.c ------------------------------------------------------------ */
 
@@ -391,6 +402,7 @@ typedef struct vrc__composite_params {
     vrc_shading shading;
     vrc__depth_image depth_out; /* version 2 */
     int pre_integrated;         /* VRC_COMPOSITE_PRE_INTEGRATED (tf_preint.h) */
+    vrc_thread_pool *pool;      /* version 3: the host's threads, or NULL */
 } vrc__composite_params;
 
 /* The volume sets the default density_bits (vrc__default_density_bits). */
@@ -404,6 +416,9 @@ uint32_t vrc__default_density_bits(const vrc_volume *volume);
 vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
                                          const vrc_composite_options *opts,
                                          int32_t width, int32_t height);
+/* A copy of a caller's options of any version: the fields its version
+ * lacks (or all, for NULL) take their defaults; the version is kept. */
+void vrc__composite_options_copy(vrc_composite_options *dst, const vrc_composite_options *src);
 
 /* ---- the cache (cache_build.c, composite.c, store_*.c, encoding_packed.c,
  *      lazy_shading.c) ----------------------------------------------------- */

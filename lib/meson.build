@@ -14,6 +14,7 @@ lib_sources = files(
   'jitter.c',
   'shading.c',
   'image.c',
+  'thread_pool.c',
   'threads.c',
   'raycast.c',
   'store_preshade.c',

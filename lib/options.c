@@ -75,8 +75,38 @@ vrc_result vrc_build_options_init(vrc_build_options *opts, uint32_t version)
     vrc__clear_error();
     return VRC_OK;
 }
-VRC__DEFINE_INIT_V2(vrc_composite_options_init, vrc_composite_options, VRC_COMPOSITE_OPTIONS_VERSION,
-                    VRC_COMPOSITE_OPTIONS_INIT, depth_out)
+/* The bytes a caller of each version owns: version 1 ends before the
+ * depth fields, version 2 before the pool. */
+static size_t composite_options_size(uint32_t version)
+{
+    if (version == 1) return offsetof(vrc_composite_options, depth_out);
+    if (version == 2) return offsetof(vrc_composite_options, pool);
+    return sizeof(vrc_composite_options);
+}
+
+vrc_result vrc_composite_options_init(vrc_composite_options *opts, uint32_t version)
+{
+    static const vrc_composite_options defaults = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_result rc;
+    VRC__CHECK_ARG(opts != NULL, "opts");
+    rc = vrc__check_version(version, VRC_COMPOSITE_OPTIONS_VERSION, "vrc_composite_options");
+    if (rc != VRC_OK) return rc;
+    memcpy(opts, &defaults, composite_options_size(version));
+    opts->version = version;
+    vrc__clear_error();
+    return VRC_OK;
+}
+
+void vrc__composite_options_copy(vrc_composite_options *dst, const vrc_composite_options *src)
+{
+    static const vrc_composite_options defaults = VRC_COMPOSITE_OPTIONS_INIT;
+    *dst = defaults;
+    if (src) {
+        const uint32_t v = src->version >= 1 && src->version <= VRC_COMPOSITE_OPTIONS_VERSION
+                               ? src->version : VRC_COMPOSITE_OPTIONS_VERSION;
+        memcpy(dst, src, composite_options_size(v));
+    }
+}
 
 vrc_result vrc__shading_resolve(vrc_shading *out, const vrc_shading *in)
 {
@@ -213,6 +243,11 @@ vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
     if (opts->threads < 0)
         return vrc__error(VRC_EINVAL, "vrc_composite_options: threads %d < 0", (int)opts->threads);
     out->threads = vrc__resolve_threads(opts->threads);
+    if (opts->version >= 3 && opts->pool) { /* thread_pool.h */
+        const int pooled = vrc__pool_threads(opts->pool);
+        out->pool = opts->pool;
+        if (opts->threads == 0 || out->threads > pooled) out->threads = pooled;
+    }
 
     if (opts->rect[2] == 0 || opts->rect[3] == 0) {
         if (opts->rect[0] != 0 || opts->rect[1] != 0 || opts->rect[2] < 0 || opts->rect[3] < 0)

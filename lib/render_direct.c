@@ -253,7 +253,7 @@ vrc_result vrc__render_direct_any(vrc_image *image, const vrc_volume *volume, co
     job.y1 = cp.rect[1] + cp.rect[3];
     job.pixels = image->pixels;
     job.stride = image->width;
-    rc = vrc__parallel_for(cp.threads, ((size_t)cp.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS, direct_band,
+    rc = vrc__parallel_for_on(cp.pool, cp.threads, ((size_t)cp.rect[3] + VRC__BAND_ROWS - 1) / VRC__BAND_ROWS, direct_band,
                            &job, bp.progress, bp.progress_payload);
     vrc__tables_free(&tables);
     vrc__gm_tables_free(&gt);

@@ -85,13 +85,73 @@ static void spread_from_caller(pthread_attr_t *attr)
 #endif
 }
 
-vrc_result vrc__parallel_for(int workers, size_t n_tasks, vrc__task_fn fn, void *ctx,
-                             vrc_progress_cb progress, void *payload)
+/* The calling thread works too, and alone reports progress: 0 before its
+ * first task (so a caller always hears of the start, and may cancel before
+ * any work), then after each of its tasks; vrc__parallel_for_on adds 1. */
+static void caller_tasks(loop *l, vrc_progress_cb progress, void *payload)
 {
-    loop l;
+    if (progress && progress(0.0, payload) != 0)
+        fail(l, vrc__error(VRC_ECANCELLED, "cancelled by the progress callback"));
+    while (run_one(l, 0)) {
+        if (progress) {
+            size_t done = __atomic_load_n(&l->done, __ATOMIC_ACQUIRE);
+            if (progress((double)done / (double)l->n_tasks, payload) != 0)
+                fail(l, vrc__error(VRC_ECANCELLED, "cancelled by the progress callback"));
+        }
+    }
+}
+
+/* A pool's job (vrc__pool_run): index 0 is the caller. */
+typedef struct pool_job {
+    loop *l;
+    vrc_progress_cb progress;
+    void *payload;
+} pool_job;
+
+static void pool_tasks(void *p, int index)
+{
+    pool_job *job = (pool_job *)p;
+    if (index == 0) caller_tasks(job->l, job->progress, job->payload);
+    else
+        while (run_one(job->l, index)) {
+        }
+}
+
+/* Run the tasks on threads started for this call, the caller among them. */
+static void run_on_new_threads(loop *l, int workers, vrc_progress_cb progress, void *payload)
+{
     pthread_t *threads = NULL;
     worker_arg *args = NULL;
     int started = 0, i;
+    if (workers > 1) {
+        pthread_attr_t attr, *use = NULL;
+        threads = (pthread_t *)vrc__malloc_array((size_t)workers, sizeof *threads);
+        args = (worker_arg *)vrc__malloc_array((size_t)workers, sizeof *args);
+        if (threads && args && pthread_attr_init(&attr) == 0) {
+            use = &attr;
+            spread_from_caller(&attr);
+        }
+        if (threads && args) {
+            for (i = 1; i < workers; i++) {
+                args[i].l = l;
+                args[i].index = i;
+                if (pthread_create(&threads[i], use, worker_main, &args[i]) != 0) break;
+                started++;
+            }
+        }
+        if (use) pthread_attr_destroy(use);
+        /* Threads that could not start leave their work to the others. */
+    }
+    caller_tasks(l, progress, payload);
+    for (i = 1; i <= started; i++) pthread_join(threads[i], NULL);
+    free(threads);
+    free(args);
+}
+
+vrc_result vrc__parallel_for_on(vrc_thread_pool *pool, int workers, size_t n_tasks, vrc__task_fn fn,
+                                void *ctx, vrc_progress_cb progress, void *payload)
+{
+    loop l;
 
     l.fn = fn;
     l.ctx = ctx;
@@ -106,43 +166,25 @@ vrc_result vrc__parallel_for(int workers, size_t n_tasks, vrc__task_fn fn, void 
     if (workers < 1) workers = 1;
     pthread_mutex_init(&l.error_lock, NULL);
 
-    if (workers > 1) {
-        pthread_attr_t attr, *use = NULL;
-        threads = (pthread_t *)vrc__malloc_array((size_t)workers, sizeof *threads);
-        args = (worker_arg *)vrc__malloc_array((size_t)workers, sizeof *args);
-        if (threads && args && pthread_attr_init(&attr) == 0) {
-            use = &attr;
-            spread_from_caller(&attr);
-        }
-        if (threads && args) {
-            for (i = 1; i < workers; i++) {
-                args[i].l = &l;
-                args[i].index = i;
-                if (pthread_create(&threads[i], use, worker_main, &args[i]) != 0) break;
-                started++;
-            }
-        }
-        if (use) pthread_attr_destroy(use);
-        /* Threads that could not start leave their work to the others. */
+    if (pool && workers > 1) {
+        pool_job job;
+        job.l = &l;
+        job.progress = progress;
+        job.payload = payload;
+        /* a pool busy with another call: threads of this call's own */
+        if (!vrc__pool_run(pool, workers - 1, pool_tasks, &job)) run_on_new_threads(&l, workers, progress, payload);
+    } else {
+        run_on_new_threads(&l, workers, progress, payload);
     }
-    /* The calling thread works too, and alone reports progress: 0 before
-     * its first task (so a caller always hears of the start, and may
-     * cancel before any work), then after each of its tasks, then 1. */
-    if (progress && progress(0.0, payload) != 0)
-        fail(&l, vrc__error(VRC_ECANCELLED, "cancelled by the progress callback"));
-    while (run_one(&l, 0)) {
-        if (progress) {
-            size_t done = __atomic_load_n(&l.done, __ATOMIC_ACQUIRE);
-            if (progress((double)done / (double)n_tasks, payload) != 0)
-                fail(&l, vrc__error(VRC_ECANCELLED, "cancelled by the progress callback"));
-        }
-    }
-    for (i = 1; i <= started; i++) pthread_join(threads[i], NULL);
     if (progress && l.first_error == VRC_OK && progress(1.0, payload) != 0)
         l.first_error = vrc__error(VRC_ECANCELLED, "cancelled by the progress callback");
-    free(threads);
-    free(args);
     pthread_mutex_destroy(&l.error_lock);
     if (l.first_error != VRC_OK) return vrc__error(l.first_error, "%s", l.message);
     return VRC_OK;
+}
+
+vrc_result vrc__parallel_for(int workers, size_t n_tasks, vrc__task_fn fn, void *ctx,
+                             vrc_progress_cb progress, void *payload)
+{
+    return vrc__parallel_for_on(NULL, workers, n_tasks, fn, ctx, progress, payload);
 }

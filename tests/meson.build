@@ -15,7 +15,7 @@ if add_languages('cpp', required : get_option('glm_tests'), native : false)
   endif
 endif
 
-unit_tests = ['test_contract', 'test_api', 'test_method', 'test_concurrent_save', 'test_composite_reads', 'test_threads', 'test_pages']
+unit_tests = ['test_contract', 'test_api', 'test_method', 'test_concurrent_save', 'test_composite_reads', 'test_threads', 'test_pages', 'test_thread_pool']
 inc_root = include_directories('../include')
 foreach t : unit_tests
   exe = executable(t, t + '.c', dependencies : [vrc_dep, m_dep, thread_dep], include_directories : inc)

@@ -45,6 +45,9 @@ int main(void)
         CHECK_OK(vrc_composite_options_init((vrc_composite_options *)(void *)raw, 1));
         CHECK(((vrc_composite_options *)(void *)raw)->version == 1 && raw[offsetof(vrc_composite_options, depth_out)] == 0xEE);
         memset(raw, 0xEE, sizeof raw);
+        CHECK_OK(vrc_composite_options_init((vrc_composite_options *)(void *)raw, 2));
+        CHECK(((vrc_composite_options *)(void *)raw)->version == 2 && raw[offsetof(vrc_composite_options, pool)] == 0xEE);
+        memset(raw, 0xEE, sizeof raw);
         CHECK_OK(vrc_build_options_init((vrc_build_options *)(void *)raw, 1));
         CHECK(raw[offsetof(vrc_build_options, depth)] == 0xEE);
         memset(raw, 0xEE, sizeof raw);
@@ -77,8 +80,9 @@ int main(void)
         CHECK(sizeof(vrc_build_options) == 112); /* version 3; version 2 was 104, version 1 80 */
         CHECK(offsetof(vrc_build_options, depth) == 80);
         CHECK(offsetof(vrc_build_options, jitter_seed) == 104);
-        CHECK(sizeof(vrc_composite_options) == 112); /* version 2; version 1 was 80 */
+        CHECK(sizeof(vrc_composite_options) == 120); /* version 3; version 2 was 112, version 1 80 */
         CHECK(offsetof(vrc_composite_options, depth_out) == 80);
+        CHECK(offsetof(vrc_composite_options, pool) == 112);
         CHECK(sizeof(vrc_camera_matrix_options) == 16 && sizeof(vrc_pick) == 56 && sizeof(vrc_host_buffer) == 40);
         CHECK(sizeof(vrc_cache_stats) == 104); /* version 2; version 1 was 88 */
         CHECK(offsetof(vrc_cache_stats, window) == 88);

@@ -6,6 +6,7 @@
 #include "cache.h"
 #include "tf.h"
 #include "image.h"
+#include "thread_pool.h"
 
 VRC_BEGIN_DECLS
 
@@ -40,7 +41,8 @@ typedef struct vrc_composite_options {
     double   termination;
     /** Premultiplied RGBA composited behind each ray; zero = none. */
     float    background[4];
-    int32_t  threads;       /**< worker threads; 0 = vrc_default_threads(). They live for
+    int32_t  threads;       /**< worker threads; 0 = vrc_default_threads() (with a pool:
+                             *   the pool's). Without a pool they live for
                              *   the call only; on Linux (glibc) they start off
                              *   the caller's CPU, within its affinity. */
     /** Only this rectangle (x, y, width, height) of the image is written;
@@ -68,12 +70,19 @@ typedef struct vrc_composite_options {
     int32_t  depth_stride;     /**< floats from one row to the next; 0 = width */
     float    depth_threshold;  /**< in (0, termination]; 0 = 0.5 */
     double   depth_no_hit;     /**< with VRC_DEPTH_NO_HIT_SET */
+    /* ---- version 3 (vrc/thread_pool.h) ---- */
+    /** If not NULL, the call runs on this pool's threads, which the host
+     *  keeps between calls, instead of starting and joining its own:
+     *  threads 0 = the pool's count, and at most the pool's count are
+     *  used. Where the pool serves another call at that moment, this one
+     *  starts threads of its own. The pool must outlive the call. */
+    vrc_thread_pool *pool;
 } vrc_composite_options;
 
-/** Version 1 is the same struct without the depth fields; the library
- *  accepts both. */
-#define VRC_COMPOSITE_OPTIONS_VERSION 2
-#define VRC_COMPOSITE_OPTIONS_INIT { VRC_COMPOSITE_OPTIONS_VERSION, 0, 0.0, { 0.0f, 0.0f, 0.0f, 0.0f }, 0, { 0, 0, 0, 0 }, 0, NULL, 0.0f, 0, NULL, NULL, 0, 0, 0, 0.0f, 0.0 }
+/** Version 1 is the same struct without the depth fields, version 2
+ *  without the pool; the library accepts all three. */
+#define VRC_COMPOSITE_OPTIONS_VERSION 3
+#define VRC_COMPOSITE_OPTIONS_INIT { VRC_COMPOSITE_OPTIONS_VERSION, 0, 0.0, { 0.0f, 0.0f, 0.0f, 0.0f }, 0, { 0, 0, 0, 0 }, 0, NULL, 0.0f, 0, NULL, NULL, 0, 0, 0, 0.0f, 0.0, NULL }
 
 /** Fill *opts with defaults. VRC_EVERSION for a newer version.
  *  Threading: any thread. */

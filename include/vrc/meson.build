@@ -12,5 +12,5 @@ public_headers = files('vrc.h', 'common.h', 'errors.h', 'volume.h', 'camera.h',
                        'phantom.h',
                        'cache_file.h', 'exr.h',
                        'volume_file.h', 'tf_file.h', 'progressive.h',
-                       'host.h', 'distributed.h', 'gradient.h')
+                       'host.h', 'distributed.h', 'gradient.h', 'thread_pool.h')
 install_headers(public_headers, version_h, 'vrc.hpp', subdir : 'vrc')

@@ -14,6 +14,7 @@
 #include "shading.h"
 #include "image.h"
 #include "cache.h"
+#include "thread_pool.h"
 #include "composite.h"
 #include "progressive.h"
 #include "cache_file.h"

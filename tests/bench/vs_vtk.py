@@ -167,6 +167,8 @@ def main():
                     help="new views timed on each (VTK's first render of a fresh pipeline, vrc's builds); medians")
     ap.add_argument("--air", type=float, default=0.0,
                     help="vrc's air threshold (0: every non-zero sample is cached, whatever the TF)")
+    ap.add_argument("--no-pool", action="store_true",
+                    help="vrc's composites start their threads each call instead of running on a vrc.ThreadPool")
     ap.add_argument("--out", default="vs-vtk-out")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
@@ -215,7 +217,10 @@ def main():
     vrc_build_ms = statistics.median(vrc_build)
     vrc_lazy_ms = statistics.median(vrc_lazy)
     out = vrc.Image(args.size, args.size)
-    cache.composite(tfs[0], out=out)  # warm
+    # vrc's frames run on a pool of threads kept between calls, as a host's
+    # would (vrc/thread_pool.h); --no-pool starts them in each call
+    pool = None if args.no_pool else vrc.ThreadPool()
+    cache.composite(tfs[0], out=out, threads=pool)  # warm
 
     # --- the TF changes: the whole sequence by VTK, then by vrc, in rounds,
     # so that a load which comes and goes on a shared machine weighs on both
@@ -240,7 +245,7 @@ def main():
                 if pause_s:
                     time.sleep(pause_s)
                 t0 = time.perf_counter()
-                cache.composite(tfs[f], background=(0, 0, 0, 1), out=out)
+                cache.composite(tfs[f], background=(0, 0, 0, 1), out=out, threads=pool)
                 vrc_round.append((time.perf_counter() - t0) * 1e3)
             ratios.append(statistics.median(vtk_round) / statistics.median(vrc_round))
             vtk_all += vtk_round
@@ -270,7 +275,7 @@ def main():
     # edits and previews (vrc/progressive.h): a control point of 10 levels
     # at dense bone whose opacity moves, through a composite state; the k = 4
     # coarse pass; a coarse view (lazy k = 4 build + composite)
-    state = cache.composite_state(background=(0, 0, 0, 1))
+    state = cache.composite_state(background=(0, 0, 0, 1), threads=pool)
     state.update(tfs[n // 2])
     base = np.array(tfs[n // 2].table, np.float32)
     edit_ms = []
@@ -284,11 +289,11 @@ def main():
     coarse_ms = []
     for f in range(n):
         t0 = time.perf_counter()
-        cache.composite_coarse(tfs[f], 4, background=(0, 0, 0, 1), out=out)
+        cache.composite_coarse(tfs[f], 4, background=(0, 0, 0, 1), out=out, threads=pool)
         coarse_ms.append((time.perf_counter() - t0) * 1e3)
     t0 = time.perf_counter()
     vrc.Cache.build_coarse(head, camera2, 4, shading=shading).composite_coarse_view(
-        tfs[n // 2], 4, args.size, args.size, background=(0, 0, 0, 1))
+        tfs[n // 2], 4, args.size, args.size, background=(0, 0, 0, 1), threads=pool)
     vrc_coarse_view_ms = (time.perf_counter() - t0) * 1e3
 
     vtk_med, vrc_med = statistics.median(vtk_ms), statistics.median(vrc_ms)
@@ -298,6 +303,7 @@ def main():
         "volume": what, "size": args.size, "frames": n, "rounds": args.rounds, "vrc_air_threshold": args.air,
         "vtk_version": vtk.vtkVersion.GetVTKVersion(),
         "vtk_tf_change_ms": vtk_med, "vrc_tf_change_ms": vrc_med, "tf_change_ratio": tf_ratio,
+        "vrc_thread_pool": pool is not None,
         "pause_ms": args.pause_ms, "paced_rounds": args.paced_rounds,
         "vtk_paced_tf_change_ms": statistics.median(vtk_paced) if vtk_paced else None,
         "vrc_paced_tf_change_ms": statistics.median(vrc_paced) if vrc_paced else None,

@@ -11,12 +11,17 @@ import vrc
 from conftest import blob, tf_ramp, tf_step, tf_random
 
 
-def test_concurrent_composites_of_one_cache():
+def one_cache():
+    """A 64x48 cache, three TFs and each one's composite on one thread."""
     v = vrc.Volume(blob(32))
     cam = vrc.Camera.orbit(v, 20, 30, 1.2, 64, 48)
     cache = vrc.Cache.build(v, cam)
     tfs = [tf_ramp(), tf_step(), tf_random()]
-    refs = [cache.composite(t, threads=1).copy() for t in tfs]
+    return cam, cache, tfs, [cache.composite(t, threads=1).copy() for t in tfs]
+
+
+def test_concurrent_composites_of_one_cache():
+    cam, cache, tfs, refs = one_cache()
     errors = []
     barrier = threading.Barrier(4)
 
@@ -106,3 +111,59 @@ def test_gil_is_released_during_c_calls():
         assert len(inside) > 20, (len(inside), b - a)
         gaps = np.diff([a] + inside + [b])
         assert gaps.max() < 0.5 * shortest, (gaps.max(), b - a)
+
+
+def test_thread_pool_gives_the_same_bits():
+    cam, cache, tfs, refs = one_cache()
+    with vrc.ThreadPool(3) as pool:
+        assert pool.threads == 3
+        out = vrc.Image(cam.width, cam.height)
+        for i in range(12):
+            assert np.array_equal(cache.composite(tfs[i % 3], threads=pool, out=out), refs[i % 3])
+        # the progressive calls and a composite state take it as well
+        img = vrc.Image(cam.width, cam.height)
+        cache.composite_coarse(tfs[1], 4, out=img, threads=pool)
+        cache.composite_refine(tfs[1], 4, out=img, threads=pool)
+        assert np.array_equal(img.array, refs[1])
+        state = cache.composite_state(threads=pool)
+        for i in range(6):
+            pixels, _ = state.update(tfs[i % 3])
+            assert np.array_equal(pixels, refs[i % 3])
+    # the state keeps the pool's handle alive after the pool's close
+    pixels, _ = state.update(tfs[2])
+    assert np.array_equal(pixels, refs[2])
+    assert vrc.ThreadPool().threads == vrc.default_threads()
+
+
+def test_thread_pool_from_two_python_threads():
+    _, cache, tfs, refs = one_cache()
+    pool = vrc.ThreadPool(2)
+    errors = []
+
+    def work(k):
+        for i in range(20):
+            j = (i + k) % len(tfs)
+            if not np.array_equal(cache.composite(tfs[j], threads=pool), refs[j]):
+                errors.append((k, i))
+    ts = [threading.Thread(target=work, args=(k,)) for k in range(2)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert not errors, errors
+
+
+def test_thread_pool_arguments():
+    import pytest
+    with pytest.raises(vrc.InvalidArgument):
+        vrc.ThreadPool(-1)
+    with pytest.raises(vrc.LimitExceeded):
+        vrc.ThreadPool(257)
+    v = vrc.Volume(blob(16))
+    cam = vrc.Camera.orbit(v, 20, 30, 1.2, 16)
+    with pytest.raises(TypeError):
+        vrc.Cache.build(v, cam, threads=vrc.ThreadPool(1))
+    pool = vrc.ThreadPool(1)
+    pool.close()
+    with pytest.raises(ValueError):
+        vrc.Cache.build(v, cam).composite(tf_ramp(), threads=pool)

@@ -46,7 +46,7 @@ from .errors import (VrcError, InvalidArgument, OutOfMemory, LimitExceeded, VrcI
                      FormatError, Unsupported, VersionError, Cancelled, BufferTooSmall,
                      Mismatch, InternalError, check)
 from ._core import (Volume, Geometry, VolumeFileWarning, Camera, Shading, TransferFunction, TF2D, Image, Cache, CacheStats, RaySamples,
-                    CompositeState, render_direct, write_png, write_exr, to_rgba8, encode_png, jitter_fraction,
+                    CompositeState, ThreadPool, render_direct, write_png, write_exr, to_rgba8, encode_png, jitter_fraction,
                     brick_entry, merge_partials)
 
 __version__ = "0.1.0"
@@ -81,7 +81,7 @@ def has_function(name):
 
 __all__ = [
     "Volume", "Geometry", "VolumeFileWarning", "Camera", "Shading", "TransferFunction", "Image", "Cache", "CacheStats", "RaySamples",
-    "CompositeState", "TF2D",
+    "CompositeState", "ThreadPool", "TF2D",
     "render_direct", "composite_path", "default_threads", "write_png", "write_exr", "to_rgba8", "encode_png", "jitter_fraction", "brick_entry",
     "merge_partials",
     "VrcError", "InvalidArgument", "OutOfMemory", "LimitExceeded", "VrcIOError", "FormatError",

@@ -194,6 +194,10 @@ uint32_t vrc_cache_jitter_seed(const vrc_cache *cache);
 typedef enum vrc_mix {
     VRC_MIX_NONE = 0, VRC_MIX_POST = 1, VRC_MIX_INTERMIX_SUM = 2, VRC_MIX_INTERMIX_MAX = 3
 } vrc_mix;
+typedef struct vrc_thread_pool vrc_thread_pool;
+vrc_result vrc_thread_pool_create(vrc_thread_pool **out, int32_t threads);
+int32_t vrc_thread_pool_threads(const vrc_thread_pool *pool);
+void vrc_thread_pool_free(vrc_thread_pool *pool);
 typedef struct vrc_composite_options {
     uint32_t version;
     uint32_t flags;
@@ -212,8 +216,9 @@ typedef struct vrc_composite_options {
     int32_t  depth_stride;
     float    depth_threshold;
     double   depth_no_hit;
+    vrc_thread_pool *pool;
 } vrc_composite_options;
-#define VRC_COMPOSITE_OPTIONS_VERSION 2
+#define VRC_COMPOSITE_OPTIONS_VERSION 3
 vrc_result vrc_composite_options_init(vrc_composite_options *opts, uint32_t version);
 vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf,
                          const vrc_composite_options *opts);

@@ -1360,6 +1360,8 @@ def _build_options(step, air_threshold, storage, encoding, lazy_shading, shading
     if lazy_shading:
         opts.flags |= lib.VRC_BUILD_LAZY_SHADING
     opts.shading = _shading_ptr(shading)
+    if isinstance(threads, ThreadPool):
+        raise TypeError("threads: a vrc.ThreadPool serves composites; a build takes a thread count")
     if threads is not None:
         opts.threads = _int(threads, "threads")
     if max_bytes is not None:
@@ -1425,6 +1427,33 @@ def _set_depth_out(opts, depth_out, convention, threshold, no_hit, shape, keep):
         opts.depth_no_hit = _num(no_hit, "depth_no_hit")
 
 
+class ThreadPool(_Handle):
+    """Worker threads kept between composites (vrc_thread_pool): pass it
+    as ``threads=`` to any composite (``cache.composite(tf, threads=pool)``,
+    composite_state, composite_coarse, ...). Without one, each call starts
+    its threads and joins them before it returns; a pool's workers instead
+    wait, blocked and taking no CPU, from one call to the next, which saves
+    some 60 to 90 µs a call on a small VM (a few per cent of a 512x512
+    composite, more of a coarse pass). Images are the same bit for bit.
+    `threads`: all the threads a call runs on, the calling one included
+    (None/0 = vrc.default_threads()). A pool serves one call at a time; a
+    call from another Python thread meanwhile starts threads of its own.
+    The workers are joined when the pool is closed (``with`` or
+    :meth:`close`) and no call uses it any more."""
+
+    def __init__(self, threads=None):
+        if not has("vrc_thread_pool_create"):
+            raise _missing("vrc_thread_pool_create")
+        out = ffi.new("vrc_thread_pool **")
+        check(lib.vrc_thread_pool_create(out, 0 if threads is None else _int(threads, "threads")))
+        self._set(out[0], lib.vrc_thread_pool_free)
+
+    @property
+    def threads(self):
+        """The pool's thread count, the caller's included."""
+        return int(lib.vrc_thread_pool_threads(self._handle()))
+
+
 def _composite_options(termination=None, background=None, threads=None, rect=None, tf2=None,
                        mix=None, mix_weight=None, shading=None, keep=None, pre_integrated=False):
     opts = ffi.new("vrc_composite_options *")
@@ -1433,7 +1462,10 @@ def _composite_options(termination=None, background=None, threads=None, rect=Non
         opts.termination = _num(termination, "termination")
     if background is not None:
         opts.background = _floats(background, 4, "background")
-    if threads is not None:
+    if isinstance(threads, ThreadPool):
+        opts.pool = threads._handle()
+        keep.append(opts.pool)
+    elif threads is not None:
         opts.threads = _int(threads, "threads")
     if rect is not None:
         opts.rect = _ints(rect, 4, "rect")
@@ -1621,7 +1653,8 @@ class Cache(_Handle):
 
         termination: early-ray-termination opacity (None = 0.99).
         background: premultiplied RGBA behind the rays (None = none).
-        threads: 0/None = vrc.default_threads(). rect: (x, y, w, h), only that part
+        threads: 0/None = vrc.default_threads(), or a vrc.ThreadPool to run on
+        (its threads kept between calls). rect: (x, y, w, h), only that part
         is written. tf2 + mix ("post", "intermix_sum", "intermix_max") +
         mix_weight: a second TF. shading: for "reflection_cube" caches.
         tf may be a vrc.TF2D (vrc_composite_tf2d; the cache needs

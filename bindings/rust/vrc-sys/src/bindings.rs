@@ -167,6 +167,22 @@ pub struct vrc_image {
     _marker: ::std::marker::PhantomData<(*mut u8, ::std::marker::PhantomPinned)>,
 }
 
+// ---- thread_pool.h ----------------------------------------------------------
+
+/// Worker threads a host keeps between composites (opaque).
+#[repr(C)]
+#[derive(Debug)]
+pub struct vrc_thread_pool {
+    _unused: [u8; 0],
+    _marker: ::std::marker::PhantomData<(*mut u8, ::std::marker::PhantomPinned)>,
+}
+
+extern "C" {
+    pub fn vrc_thread_pool_create(out: *mut *mut vrc_thread_pool, threads: i32) -> vrc_result;
+    pub fn vrc_thread_pool_threads(pool: *const vrc_thread_pool) -> i32;
+    pub fn vrc_thread_pool_free(pool: *mut vrc_thread_pool);
+}
+
 // ---- cache.h ----------------------------------------------------------------
 
 /// The ray-sample cache of one view (opaque).
@@ -289,9 +305,10 @@ pub struct vrc_composite_options {
     pub depth_stride: i32,
     pub depth_threshold: f32,
     pub depth_no_hit: f64,
+    pub pool: *mut vrc_thread_pool,
 }
 
-pub const VRC_COMPOSITE_OPTIONS_VERSION: u32 = 2;
+pub const VRC_COMPOSITE_OPTIONS_VERSION: u32 = 3;
 
 // ---- host.h -----------------------------------------------------------------
 

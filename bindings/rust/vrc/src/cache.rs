@@ -13,7 +13,7 @@ use std::ptr::{self, NonNull};
 use vrc_sys as sys;
 
 use crate::error::{check, Error, ErrorCode, Result};
-use crate::{path_to_cstring, to_i32, Camera, Image, TransferFunction, Volume};
+use crate::{path_to_cstring, to_i32, Camera, Image, ThreadPool, TransferFunction, Volume};
 
 /// One directional light and a Blinn-Phong material (`vrc_shading`).
 /// `Default` gives the library's defaults: a headlight, ambient 0.25,
@@ -310,8 +310,13 @@ pub struct CompositeOptions<'t> {
     pub termination: f64,
     /// Premultiplied RGBA behind each ray. Default transparent.
     pub background: [f32; 4],
-    /// Worker threads; 0 (default) = [`crate::default_threads`].
+    /// Worker threads; 0 (default) = [`crate::default_threads`], or with
+    /// a pool the pool's count.
     pub threads: u32,
+    /// Run on a [`ThreadPool`]'s threads, kept between calls, instead of
+    /// threads started and joined by each call; `None` (default) = the
+    /// latter.
+    pub pool: Option<&'t ThreadPool>,
     /// Only this rectangle of the image is written; `None` = all.
     pub rect: Option<Rect>,
     /// A second transfer function; `None` = one TF.
@@ -330,6 +335,7 @@ impl Default for CompositeOptions<'_> {
             termination: 0.99,
             background: [0.0; 4],
             threads: 0,
+            pool: None,
             rect: None,
             mix: None,
             shading: None,
@@ -353,6 +359,11 @@ impl<'t> CompositeOptions<'t> {
     /// Sets the worker threads (0 = [`crate::default_threads`]).
     pub fn threads(mut self, n: u32) -> Self {
         self.threads = n;
+        self
+    }
+    /// Runs on a pool's threads.
+    pub fn pool(mut self, pool: &'t ThreadPool) -> Self {
+        self.pool = Some(pool);
         self
     }
     /// Restricts the composite to a rectangle.
@@ -389,6 +400,7 @@ impl<'t> CompositeOptions<'t> {
         o.background = self.background;
         o.flags = if self.pre_integrated { sys::VRC_COMPOSITE_PRE_INTEGRATED } else { 0 };
         o.threads = to_i32(self.threads as usize, "threads")?;
+        o.pool = self.pool.map_or(ptr::null_mut(), |p| p.as_ptr());
         if let Some(r) = self.rect {
             if r.width == 0 || r.height == 0 {
                 return Err(Error::invalid(format!("rect {:?}: width and height must be at least 1", r)));

@@ -49,6 +49,7 @@ mod host;
 mod image;
 mod progressive;
 mod tf;
+mod thread_pool;
 mod volume;
 
 pub use cache::{
@@ -62,6 +63,7 @@ pub use host::{BufferFormat, DepthConvention, DepthRange, HostBuffer, Pick};
 pub use progressive::CompositeState;
 pub use image::{ExrCompression, ExrOptions, ExrPixelType, Image, PngPreset};
 pub use tf::{TfDomain, TfFormat, TfLoadOptions, TransferFunction};
+pub use thread_pool::ThreadPool;
 pub use volume::{
     volume_load_warning, Endian, FileVoxelType, Geometry, Phantom, RawLayout, Space, Volume, VolumeFormat,
     VolumeLoadOptions, VolumeOptions, Voxel, VoxelType,

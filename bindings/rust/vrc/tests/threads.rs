@@ -5,9 +5,19 @@ mod common;
 
 use common::*;
 use std::sync::Arc;
-use vrc::{BuildOptions, Cache, Camera, CameraOptions, CompositeOptions, Image, TransferFunction, Volume};
+use vrc::{
+    BuildOptions, Cache, Camera, CameraOptions, CompositeOptions, CompositeState, Image, ThreadPool, TransferFunction,
+    Volume,
+};
 
 fn assert_send_sync<T: Send + Sync>() {}
+
+/// Each TF's composite on one thread: what every other way must give.
+fn one_thread_images(cache: &Cache<'_>, tfs: &[(&'static str, TransferFunction)]) -> Vec<Vec<f32>> {
+    tfs.iter()
+        .map(|(_, tf)| cache.composite_new(tf, &CompositeOptions::default().threads(1)).unwrap().to_vec())
+        .collect()
+}
 fn assert_send<T: Send>() {}
 
 #[test]
@@ -18,6 +28,7 @@ fn marker_traits() {
     assert_send_sync::<TransferFunction>();
     assert_send_sync::<Cache<'static>>();
     assert_send::<Image>();
+    assert_send_sync::<ThreadPool>();
     // Image is not Sync: see the compile_fail doc test on vrc::Image.
 }
 
@@ -42,10 +53,7 @@ fn scoped_threads_composite_one_cache() {
     let camera = Camera::orbit(&volume, 20.0, 30.0, 1.2, &CameraOptions::default().size(48, 40)).unwrap();
     let cache = Cache::build(&volume, &camera, &BuildOptions::default()).unwrap();
     let tfs = tfs();
-    let expected: Vec<Vec<f32>> = tfs
-        .iter()
-        .map(|(_, tf)| cache.composite_new(tf, &CompositeOptions::default().threads(1)).unwrap().to_vec())
-        .collect();
+    let expected = one_thread_images(&cache, &tfs);
     let results: Vec<Vec<Vec<f32>>> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..4)
             .map(|t| {
@@ -121,4 +129,50 @@ fn error_messages_are_per_thread() {
     assert_ne!(e1.message(), e2.message());
     assert!(e1.message().contains("dims"), "{}", e1);
     assert!(e2.message().contains("image"), "{}", e2);
+}
+
+/// A pool's threads, kept between calls, give the same bits as threads
+/// started by each call: composites, a coarse pass and its refinement, a
+/// composite state; two threads may use one pool at once.
+#[test]
+fn thread_pool_composites() {
+    let volume = marschner_lobb_f32(24);
+    let camera = Camera::orbit(&volume, 30.0, 20.0, 1.0, &CameraOptions::default().size(40, 36)).unwrap();
+    let cache = Cache::build(&volume, &camera, &BuildOptions::default()).unwrap();
+    let tfs = tfs();
+    let expected = one_thread_images(&cache, &tfs);
+    assert_eq!(ThreadPool::new(0).unwrap().threads() as i32, vrc::default_threads());
+    assert!(ThreadPool::new(300).is_err());
+    let pool = ThreadPool::new(3).unwrap();
+    assert_eq!(pool.threads(), 3);
+    let opts = CompositeOptions::default().pool(&pool);
+    for round in 0..4 {
+        for (k, (_, tf)) in tfs.iter().enumerate() {
+            let img = cache.composite_new(tf, &opts).unwrap();
+            assert_bit_equal(img.data(), &expected[k], 40, &format!("pool round {} tf {}", round, k));
+        }
+    }
+    let mut img = Image::new(40, 36).unwrap();
+    cache.composite_coarse(&mut img, &tfs[1].1, 4, &opts).unwrap();
+    cache.composite_refine(&mut img, &tfs[1].1, 4, &opts).unwrap();
+    assert_bit_equal(img.data(), &expected[1], 40, "pool coarse + refine");
+    {
+        let mut state = CompositeState::new(&cache, &opts).unwrap();
+        for (k, (_, tf)) in tfs.iter().enumerate() {
+            state.update(&mut img, tf).unwrap();
+            assert_bit_equal(img.data(), &expected[k], 40, &format!("pool state tf {}", k));
+        }
+    }
+    std::thread::scope(|s| {
+        for t in 0..2 {
+            let (cache, tfs, expected, pool) = (&cache, &tfs, &expected, &pool);
+            s.spawn(move || {
+                for i in 0..10 {
+                    let k = (i + t) % tfs.len();
+                    let img = cache.composite_new(&tfs[k].1, &CompositeOptions::default().pool(pool)).unwrap();
+                    assert_bit_equal(img.data(), &expected[k], 40, &format!("thread {} composite {}", t, i));
+                }
+            });
+        }
+    });
 }
