@@ -90,6 +90,9 @@ class Session:
         self._tf = None
         self._image = {}
         self._state = None  # (full cache, its vrc.CompositeState)
+        # frame after frame on threads kept between composites (render()
+        # holds the lock, so one call uses them at a time)
+        self._pool = vrc.ThreadPool(threads) if vrc.has_function("vrc_thread_pool_create") else threads
         self._lock = threading.Lock()
         self.tf = tf if tf is not None else self.preset_state("grayscale")
 
@@ -233,14 +236,14 @@ class Session:
             # a TF edit recomposites only the rays it touches (equal, bit for
             # bit, to a full composite); a new cache starts a new state
             if self._state is None or self._state[0] is not cache:
-                self._state = (cache, cache.composite_state(threads=self.threads))
+                self._state = (cache, cache.composite_state(threads=self._pool))
             _, rays = self._state[1].update(self._tf)
             img = self._state[1].image
         else:
             img = self._image.get(cache.shape)
             if img is None:
                 img = self._image[cache.shape] = vrc.Image(cache.width, cache.height)
-            cache.composite(self._tf, out=img, threads=self.threads, shading=shading)
+            cache.composite(self._tf, out=img, threads=self._pool, shading=shading)
         t1 = time.perf_counter()
         png = img.encode_png(preset=png_preset)
         t2 = time.perf_counter()
