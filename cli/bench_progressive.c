@@ -157,13 +157,16 @@ static vrc_result time_edits(const vrc_cache *cache, const vrc_tf *tf, size_t at
 /* The coarse pass and the grid-only pass as a drag makes them: the TFs of
  * a control point dragged (the edits' frames at `at`), in rounds, each
  * pass's frames back to back, then the same TFs by full composites back to
- * back. Then the refinement, frame by frame beside a full composite (it
- * comes once, when the drag stops), each image checked: *identical, every
- * refined image equals the full composite and every grid image its
- * pixels at the grid rays. */
+ * back; *drag: the same coarse passes through a composite state
+ * (vrc_composite_state_update_coarse: after its first whole pass, only the
+ * grid rays an edit touches and their blocks). Then the refinement, frame
+ * by frame beside a full composite (it comes once, when the drag stops),
+ * each image checked: *identical, every refined image equals the full
+ * composite, every grid image its pixels at the grid rays, and every
+ * state's pass the coarse pass. */
 static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, size_t at, int frames, int32_t threads,
-                              vrc_thread_pool *pool,
-                              paired *coarse, paired *refine, paired *grid, int *identical)
+                              vrc_thread_pool *pool, paired *coarse, paired *drag, paired *refine, paired *grid,
+                              int *identical)
 {
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_image *img = NULL, *full = NULL, *small = NULL;
@@ -173,8 +176,10 @@ static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, size_t a
     vrc_tf **e = (vrc_tf **)calloc((size_t)frames, sizeof(vrc_tf *));
     double *a = (double *)calloc(n, sizeof(double)), *g = (double *)calloc(n, sizeof(double));
     double *c = (double *)calloc(n, sizeof(double)), *b = (double *)calloc((size_t)frames, sizeof(double));
-    double *d = (double *)calloc((size_t)frames, sizeof(double));
-    vrc_result r = e && a && g && c && b && d ? VRC_OK : VRC_ENOMEM;
+    double *d = (double *)calloc((size_t)frames, sizeof(double)), *s = (double *)calloc(n, sizeof(double));
+    vrc_composite_state *st = NULL;
+    vrc_image *dragged = NULL;
+    vrc_result r = e && a && g && c && b && d && s ? VRC_OK : VRC_ENOMEM;
     int f, k;
     co.threads = threads;
     co.pool = pool;
@@ -183,6 +188,9 @@ static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, size_t a
     if (r == VRC_OK) r = vrc_image_create(&img, w, h);
     if (r == VRC_OK) r = vrc_image_create(&full, w, h);
     if (r == VRC_OK) r = vrc_image_create(&small, gw, gh);
+    if (r == VRC_OK) r = vrc_image_create(&dragged, w, h);
+    if (r == VRC_OK) r = vrc_composite_state_create(&st, cache, &co);
+    if (r == VRC_OK) r = vrc_composite_state_update_coarse(st, dragged, tf, COARSE_K, NULL); /* the drag's start */
     if (r == VRC_OK) r = vrc_composite(full, cache, tf, &co); /* warm up */
     for (k = 0; k < ROUNDS && r == VRC_OK; k++) {
         const size_t o = (size_t)k * (size_t)frames;
@@ -198,6 +206,11 @@ static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, size_t a
         }
         for (f = 0; f < frames && r == VRC_OK; f++) {
             double t0 = cli_now_ms();
+            r = vrc_composite_state_update_coarse(st, dragged, e[f], COARSE_K, NULL);
+            s[o + (size_t)f] = cli_now_ms() - t0;
+        }
+        for (f = 0; f < frames && r == VRC_OK; f++) {
+            double t0 = cli_now_ms();
             r = vrc_composite(full, cache, e[f], &co);
             c[o + (size_t)f] = cli_now_ms() - t0;
         }
@@ -206,6 +219,8 @@ static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, size_t a
         double t0;
         int32_t i, j;
         r = vrc_composite_coarse(img, cache, e[f], COARSE_K, &co);
+        if (r == VRC_OK) r = vrc_composite_state_update_coarse(st, dragged, e[f], COARSE_K, NULL);
+        if (r == VRC_OK && !same_image(img, dragged)) *identical = 0;
         t0 = cli_now_ms();
         if (r == VRC_OK) r = vrc_composite_refine(img, cache, e[f], COARSE_K, &co);
         b[f] = cli_now_ms() - t0;
@@ -224,8 +239,12 @@ static vrc_result time_coarse(const vrc_cache *cache, const vrc_tf *tf, size_t a
     if (r == VRC_OK) r = paired_make(refine, b, d, frames);
     if (r == VRC_OK) r = paired_rounds(coarse, a, c, frames, ROUNDS);
     if (r == VRC_OK) r = paired_rounds(grid, g, c, frames, ROUNDS);
+    if (r == VRC_OK) r = paired_rounds(drag, s, c, frames, ROUNDS);
     for (f = 0; e && f < frames; f++) vrc_tf_free(e[f]);
     free(e);
+    vrc_composite_state_free(st);
+    vrc_image_free(dragged);
+    free(s);
     vrc_image_free(img);
     vrc_image_free(full);
     vrc_image_free(small);
@@ -287,7 +306,7 @@ static const double edit_at[] = { 0.42, 0.55, 0.8 };
 int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_build_options *bo, const vrc_cache *cache,
                       const vrc_tf *tf, int frames, int32_t threads, vrc_thread_pool *pool, int json)
 {
-    paired edit[N_EDITS], coarse, refine, grid, view;
+    paired edit[N_EDITS], coarse, drag, refine, grid, view;
     double edit_rays[N_EDITS], view_build_share = 0;
     size_t edit_lo[N_EDITS];
     int edit_same = 1, refine_same = 0, same = 0;
@@ -300,12 +319,13 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
         r = time_edits(cache, tf, edit_lo[i], frames, threads, pool, &edit[i], &edit_rays[i], &same);
         edit_same &= same;
     }
-    if (r == VRC_OK) r = time_coarse(cache, tf, edit_lo[1], frames, threads, pool, &coarse, &refine, &grid, &refine_same);
+    if (r == VRC_OK) r = time_coarse(cache, tf, edit_lo[1], frames, threads, pool, &coarse, &drag, &refine, &grid,
+                                          &refine_same);
     if (r == VRC_OK) r = time_coarse_view(vol, cam, bo, tf, threads, pool, &view, &view_build_share);
     if (r != VRC_OK) return cli_fail("bench", "progressive", r);
     if (!edit_same || !refine_same) {
         fprintf(stderr, "vrc bench: a %s differs from a full composite (a bug)\n",
-                edit_same ? "refined or grid image" : "narrow edit");
+                edit_same ? "refined, grid or state's coarse image" : "narrow edit");
         return CLI_FAILED;
     }
     if (json) {
@@ -317,10 +337,11 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
                    edit[i].full_ms, edit_rays[i] / rays, edit[i].ratio);
         printf("], \"coarse\": {\"k\": %d, \"coarse_ms\": %.3f, \"full_ms\": %.3f, \"coarse_fraction\": %.4f, "
                "\"refine_ms\": %.3f, \"refine_fraction\": %.4f, \"refined_identical\": true, \"grid_ms\": %.3f, "
-               "\"grid_fraction\": %.4f, \"grid_identical\": true, \"view_ms\": %.3f, "
+               "\"grid_fraction\": %.4f, \"grid_identical\": true, \"drag_ms\": %.3f, \"drag_fraction\": %.4f, "
+               "\"drag_identical\": true, \"view_ms\": %.3f, "
                "\"view_build_ms\": %.3f, \"view_fraction_of_build\": %.4f, \"view_coarse_build_share\": %.3f}",
                COARSE_K, coarse.ms, coarse.full_ms, 1.0 / coarse.ratio, refine.ms, 1.0 / refine.ratio, grid.ms,
-               1.0 / grid.ratio, view.ms, view.full_ms, 1.0 / view.ratio, view_build_share);
+               1.0 / grid.ratio, drag.ms, 1.0 / drag.ratio, view.ms, view.full_ms, 1.0 / view.ratio, view_build_share);
     } else {
         for (i = 0; i < N_EDITS; i++)
             printf("  narrow edit at %.2f      %8.2f ms  (TF entries %zu-%zu: %.1fx faster than full composites of its "
@@ -330,6 +351,9 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
                "(%.3f of one beside it; identical); grid only %.2f ms (%.3f; identical)\n", COARSE_K, coarse.ms,
                1.0 / coarse.ratio,
                refine.ms, 1.0 / refine.ratio, grid.ms, 1.0 / grid.ratio);
+        printf("  coarse drag k=%d        %8.2f ms  (the same passes through a composite state: only the grid rays "
+               "an edit touches and their blocks; %.3f of full composites, in rounds; identical)\n", COARSE_K,
+               drag.ms, 1.0 / drag.ratio);
         printf("  coarse view k=%d        %8.1f ms  (build + composite, %.3f of the eager build timed beside it; the "
                "build %.0f%% of it)\n", COARSE_K, view.ms, 1.0 / view.ratio, 100.0 * view_build_share);
     }

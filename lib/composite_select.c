@@ -17,9 +17,9 @@ typedef struct select_task {
     const vrc__select *sel;
     int32_t x0, y0, w, h;
     uint64_t *rays; /* per task */
-    float *scratch; /* GRID, GRID_ONLY: a row of x0 + w pixels per worker */
+    float *scratch; /* GRID, GRID_ONLY, GRID_MASK: a row of x0 + w pixels per worker */
     size_t scratch_floats;
-    int32_t *columns; /* MASK: w columns per worker */
+    int32_t *columns; /* MASK, GRID_MASK: w columns per worker */
 } select_task;
 
 /* Composite columns [x0, x1) of row y, every step-th. */
@@ -69,6 +69,8 @@ static void grid_stores_done(void)
 #endif
 }
 
+static void mask_blocks_update(const select_task *t, int32_t y, int32_t x0, int32_t x1);
+
 /* Composite the rays of grid row g into scratch: ray x at scratch[4x] (a
  * stride of 0 puts every row's pixel x there). */
 static uint64_t grid_composite(const select_task *t, int32_t g, float *scratch)
@@ -106,7 +108,55 @@ static uint64_t grid_row(const select_task *t, int32_t g, float *scratch)
     for (yy = ylo; yy <= yhi; yy++)
         store_row(job->pixels + 4 * ((size_t)(t->y0 + yy) * (size_t)job->stride + (size_t)t->x0), line, 4 * (size_t)t->w);
     grid_stores_done();
+    if (job->ray_mask) mask_blocks_update(t, t->y0 + g * k, t->x0, t->x0 + t->w); /* for GRID_MASK next */
     return n;
+}
+
+/* GRID_MASK: the rays of grid row g whose bins meet the change, composited
+ * into the worker's scratch row in one call, each then copied to its block
+ * of the image, and the summaries of their blocks. A block row is a few
+ * pixels, so plain stores. */
+static uint64_t grid_mask_row(const select_task *t, int32_t g, float *scratch, int32_t *columns)
+{
+    const vrc__composite_job *job = t->job;
+    const int32_t k = t->sel->k, y = t->y0 + g * k, width = job->cache->width, x1 = t->x0 + t->w;
+    const uint64_t *mask = job->ray_mask + (size_t)y * (size_t)width, change = t->sel->change;
+    const uint64_t *blocks = t->sel->mask_blocks ? t->sel->mask_blocks + (size_t)y * vrc__mask_blocks_per_row(width) : NULL;
+    int32_t x = t->x0, n = 0, i, ylo, yhi, yy;
+    while (x < x1) {
+        if (blocks && !(blocks[x / VRC__MASK_BLOCK] & change)) { /* on to the next block's first grid ray */
+            const int32_t next = (x / VRC__MASK_BLOCK + 1) * VRC__MASK_BLOCK;
+            x += (next - x + k - 1) / k * k;
+            continue;
+        }
+        if (mask[x] & change) columns[n++] = x;
+        x += k;
+    }
+    if (n == 0) return 0;
+    {
+        vrc__composite_job j = *job;
+        j.pixels = scratch;
+        j.stride = 0;
+        j.x0 = columns[0];
+        j.x1 = columns[n - 1] + 1;
+        j.x_step = k; /* (the listed rays lie k apart: the loop prefetches ahead) */
+        j.columns = columns;
+        j.n_columns = n;
+        t->store->composite_rows(&j, y, y + 1); /* rewrites the listed rays' masks */
+    }
+    grid_block(g, k, t->h, &ylo, &yhi);
+    for (i = 0; i < n; i++) {
+        const float *v = scratch + 4 * (size_t)columns[i];
+        int32_t lo, hi, xx;
+        grid_block((columns[i] - t->x0) / k, k, t->w, &lo, &hi);
+        for (yy = ylo; yy <= yhi; yy++) {
+            float *dst = job->pixels + 4 * ((size_t)(t->y0 + yy) * (size_t)job->stride + (size_t)(t->x0 + lo));
+            for (xx = lo; xx <= hi; xx++, dst += 4) memcpy(dst, v, 4 * sizeof(float));
+        }
+        if (i == 0 || columns[i] / VRC__MASK_BLOCK != columns[i - 1] / VRC__MASK_BLOCK)
+            mask_blocks_update(t, y, columns[i], columns[i] + 1);
+    }
+    return (uint64_t)n;
 }
 
 /* GRID_ONLY: task g composites grid row g and stores its rays side by side
@@ -190,13 +240,14 @@ static vrc_result select_band(void *ctx, size_t task, int worker)
     select_task *t = (select_task *)ctx;
     int32_t y, y0, y1, *columns;
     uint64_t n = 0;
-    if (t->sel->mode == VRC__SELECT_GRID || t->sel->mode == VRC__SELECT_GRID_ONLY) {
+    columns = t->columns ? t->columns + (size_t)worker * (size_t)t->w : NULL;
+    if (t->sel->mode == VRC__SELECT_GRID || t->sel->mode == VRC__SELECT_GRID_ONLY || t->sel->mode == VRC__SELECT_GRID_MASK) {
         float *scratch = t->scratch + (size_t)worker * t->scratch_floats;
-        t->rays[task] = t->sel->mode == VRC__SELECT_GRID ? grid_row(t, (int32_t)task, scratch)
-                                                         : grid_only_row(t, (int32_t)task, scratch);
+        t->rays[task] = t->sel->mode == VRC__SELECT_GRID        ? grid_row(t, (int32_t)task, scratch)
+                        : t->sel->mode == VRC__SELECT_GRID_ONLY ? grid_only_row(t, (int32_t)task, scratch)
+                                                                : grid_mask_row(t, (int32_t)task, scratch, columns);
         return VRC_OK;
     }
-    columns = t->columns ? t->columns + (size_t)worker * (size_t)t->w : NULL;
     y0 = t->y0 + (int32_t)task * SELECT_BAND_ROWS;
     y1 = y0 + SELECT_BAND_ROWS < t->y0 + t->h ? y0 + SELECT_BAND_ROWS : t->y0 + t->h;
     for (y = y0; y < y1; y++) {
@@ -214,7 +265,8 @@ static vrc_result select_band(void *ctx, size_t task, int worker)
 vrc_result vrc__composite_select(const vrc__composite_job *job, const vrc__composite_params *params,
                                  const vrc__select *sel, uint64_t *rays)
 {
-    const int grid = sel->mode == VRC__SELECT_GRID || sel->mode == VRC__SELECT_GRID_ONLY;
+    const int grid = sel->mode == VRC__SELECT_GRID || sel->mode == VRC__SELECT_GRID_ONLY || sel->mode == VRC__SELECT_GRID_MASK;
+    const int listed = sel->mode == VRC__SELECT_MASK || sel->mode == VRC__SELECT_GRID_MASK;
     const int workers = params->threads > 1 ? params->threads : 1;
     const int32_t *rect = params->rect;
     select_task t;
@@ -231,9 +283,9 @@ vrc_result vrc__composite_select(const vrc__composite_job *job, const vrc__compo
     else tasks = ((size_t)t.h + SELECT_BAND_ROWS - 1) / SELECT_BAND_ROWS;
     t.scratch_floats = 4 * (size_t)(t.x0 + t.w);
     t.scratch = grid ? (float *)vrc__malloc_array((size_t)workers, t.scratch_floats * sizeof(float)) : NULL;
-    t.columns = sel->mode == VRC__SELECT_MASK ? (int32_t *)vrc__malloc_array((size_t)workers * (size_t)t.w, sizeof(int32_t)) : NULL;
+    t.columns = listed ? (int32_t *)vrc__malloc_array((size_t)workers * (size_t)t.w, sizeof(int32_t)) : NULL;
     t.rays = (uint64_t *)vrc__calloc(tasks, sizeof(uint64_t));
-    if (!t.rays || (grid && !t.scratch) || (sel->mode == VRC__SELECT_MASK && !t.columns)) {
+    if (!t.rays || (grid && !t.scratch) || (listed && !t.columns)) {
         free(t.rays);
         free(t.scratch);
         free(t.columns);

@@ -14,18 +14,23 @@ enum {
     VRC__SELECT_GRID = 1, /* rays (x0 + i k, y0 + j k), each copied to the pixels nearest it */
     VRC__SELECT_REST = 2, /* the rays SELECT_GRID leaves out */
     VRC__SELECT_MASK = 3, /* rays r with job->ray_mask[r] & change */
-    VRC__SELECT_GRID_ONLY = 4 /* the rays of SELECT_GRID, side by side into sel->grid */
+    VRC__SELECT_GRID_ONLY = 4, /* the rays of SELECT_GRID, side by side into sel->grid */
+    /* the rays of SELECT_GRID with job->ray_mask[r] & change, each copied to
+     * its block; the other blocks are left as they are (a composite state's
+     * image holding its last coarse pass, which they would get again) */
+    VRC__SELECT_GRID_MASK = 5
 };
 
 typedef struct vrc__select {
     uint32_t mode;
-    int32_t k;       /* GRID, REST, GRID_ONLY: 2 .. 16 */
-    uint64_t change; /* MASK: the bins of the levels whose classification changed */
+    int32_t k;       /* GRID, REST, GRID_ONLY, GRID_MASK: 2 .. 16 */
+    uint64_t change; /* MASK, GRID_MASK: the bins of the levels whose classification changed */
     float *grid;         /* GRID_ONLY: ray (x0 + i k, y0 + j k) goes to pixel (i, j) */
     int32_t grid_stride; /* GRID_ONLY: its pixels per row */
-    /* ALL and MASK with job->ray_mask: per row, the OR of the masks of each
-     * VRC__MASK_BLOCK rays (vrc__mask_blocks_per_row a row), kept up to date
-     * as rays are composited, so that MASK passes a block the change misses
+    /* ALL and MASK with job->ray_mask (GRID and GRID_MASK: on the grid's
+     * rows): per row, the OR of the masks of each VRC__MASK_BLOCK rays
+     * (vrc__mask_blocks_per_row a row), kept up to date as rays are
+     * composited, so that MASK and GRID_MASK pass a block the change misses
      * without reading its rays' masks. NULL: none. */
     uint64_t *mask_blocks;
 } vrc__select;

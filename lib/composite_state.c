@@ -15,7 +15,14 @@
  * While the next edits change no level outside those bins, the samples
  * before each record classify as they did when it was made, so a ray
  * resumes from its record: the same bits, from fewer samples. An edit
- * outside them records again. */
+ * outside them records again.
+ *
+ * A coarse update (the frames of a drag, vrc_composite_state_update_coarse)
+ * does the same over the grid's rays: where the image holds the state's
+ * last coarse pass at the same k, a grid ray the change misses keeps its
+ * pixel and so does its block, filled from it; only the blocks of the rays
+ * composited again are written. The rays off the grid are then not
+ * composites of the last TF, so the next full update composites every ray. */
 #include "composite_select.h"
 
 #include <stdlib.h>
@@ -32,6 +39,7 @@ struct vrc_composite_state {
     uint64_t *mask_blocks;      /* [height * vrc__mask_blocks_per_row(width)] (composite_select.h) */
     const vrc_image *image;     /* the image last written, NULL: none */
     const float *pixels;
+    int32_t coarse_k;           /* the image holds a coarse pass at this k; 0: every ray's composite */
     vrc__resume *resume;        /* [rays], made at the first narrow edit; NULL: none */
     uint64_t resume_bins;       /* the bins the records stand before; 0: no record is valid */
     uint32_t resume_gen;        /* the generation of the valid records */
@@ -115,8 +123,9 @@ static uint64_t changed_bins(const vrc__tables *a, const vrc__tables *b, uint32_
     return m;
 }
 
-vrc_result vrc_composite_state_update(vrc_composite_state *st, vrc_image *image, const vrc_tf *tf,
-                                      uint64_t *changed)
+/* An update of every ray (k = 0) or of the grid's at k (a coarse pass). */
+static vrc_result state_update(vrc_composite_state *st, vrc_image *image, const vrc_tf *tf, int32_t k,
+                               uint64_t *changed, const char *fn)
 {
     vrc__composite_params params;
     vrc__composite_job job;
@@ -130,10 +139,11 @@ vrc_result vrc_composite_state_update(vrc_composite_state *st, vrc_image *image,
     VRC__CHECK_ARG(st != NULL, "state");
     VRC__CHECK_ARG(image != NULL, "image");
     VRC__CHECK_ARG(tf != NULL, "tf");
+    if (k != 0 && (k < 2 || k > 16)) return vrc__error(VRC_EINVAL, "%s: k = %d is not in 2 .. 16", fn, (int)k);
     c = st->cache;
     if (image->width != c->width || image->height != c->height)
-        return vrc__error(VRC_EMISMATCH, "vrc_composite_state_update: image is %dx%d but the cache is %dx%d",
-                          (int)image->width, (int)image->height, (int)c->width, (int)c->height);
+        return vrc__error(VRC_EMISMATCH, "%s: image is %dx%d but the cache is %dx%d", fn, (int)image->width,
+                          (int)image->height, (int)c->width, (int)c->height);
     rc = vrc__composite_setup(&job, &tables, &params, c, tf, &st->opts);
     if (rc != VRC_OK) {
         vrc_composite_state_reset(st);
@@ -146,15 +156,18 @@ vrc_result vrc_composite_state_update(vrc_composite_state *st, vrc_image *image,
     job.mask_shift = c->density_bits - STATE_BINS_LOG2;
     memset(&sel, 0, sizeof sel);
     sel.mask_blocks = st->mask_blocks;
-    if (st->image == image && st->pixels == image->pixels && st->last.lut) {
-        sel.mode = VRC__SELECT_MASK;
+    sel.k = k;
+    /* what the image holds decides what may be kept: every ray's composite
+     * of the last TF for an update, the last coarse pass at k for another */
+    if (st->image == image && st->pixels == image->pixels && st->last.lut && st->coarse_k == k) {
+        sel.mode = k ? VRC__SELECT_GRID_MASK : VRC__SELECT_MASK;
         sel.change = changed_bins(&tables, &st->last, lv.levels, job.mask_shift);
         if (sel.change) resume_setup(st, &job, sel.change);
     } else {
-        sel.mode = VRC__SELECT_ALL;
+        sel.mode = k ? VRC__SELECT_GRID : VRC__SELECT_ALL;
         st->resume_bins = 0;
     }
-    if (sel.mode == VRC__SELECT_ALL || sel.change)
+    if (sel.mode == VRC__SELECT_ALL || sel.mode == VRC__SELECT_GRID || sel.change)
         rc = vrc__composite_select(&job, &params, &sel, &rays);
     vrc__tables_free(&st->last);
     if (rc != VRC_OK) {
@@ -165,9 +178,23 @@ vrc_result vrc_composite_state_update(vrc_composite_state *st, vrc_image *image,
     st->last = tables;
     st->image = image;
     st->pixels = image->pixels;
+    st->coarse_k = k;
     if (changed) *changed = rays;
     vrc__clear_error();
     return VRC_OK;
+}
+
+vrc_result vrc_composite_state_update(vrc_composite_state *st, vrc_image *image, const vrc_tf *tf,
+                                      uint64_t *changed)
+{
+    return state_update(st, image, tf, 0, changed, "vrc_composite_state_update");
+}
+
+vrc_result vrc_composite_state_update_coarse(vrc_composite_state *st, vrc_image *image, const vrc_tf *tf, int32_t k,
+                                             uint64_t *changed)
+{
+    if (k == 0) return vrc__error(VRC_EINVAL, "vrc_composite_state_update_coarse: k = 0 is not in 2 .. 16");
+    return state_update(st, image, tf, k, changed, "vrc_composite_state_update_coarse");
 }
 
 void vrc_composite_state_reset(vrc_composite_state *st)
@@ -176,6 +203,7 @@ void vrc_composite_state_reset(vrc_composite_state *st)
     vrc__tables_free(&st->last);
     st->image = NULL;
     st->pixels = NULL;
+    st->coarse_k = 0;
     st->resume_bins = 0;
 }
 

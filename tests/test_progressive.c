@@ -145,6 +145,83 @@ static void check_drag(const vrc_cache *c, const char *what)
     vrc_image_free(full);
 }
 
+/* The coarse passes of a drag through a state (vrc_composite_state_update_coarse):
+ * edits of a few levels frame after frame, at k = 4, then k = 2, a full
+ * update and a reset between them, on 1 to 3 threads, the SSE2 and the
+ * scalar step in turn, the whole image or a rectangle: every frame equals
+ * vrc_composite_coarse's with the same options, a full update
+ * vrc_composite's; after the first pass at a k a frame composites fewer
+ * rays than the grid has, and the same TF again none. */
+static void check_coarse_drag(const vrc_cache *c, const char *what, int with_rect)
+{
+    static float table[4 * TABLE];
+    vrc_composite_options opts = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_composite_state *st = NULL;
+    vrc_image *img = NULL, *ref = NULL;
+    int f, fails = 0, at = 70, width = 8;
+    uint64_t changed = 0, fewer = 0;
+    if (with_rect) {
+        opts.rect[0] = 3;
+        opts.rect[1] = 5;
+        opts.rect[2] = 23;
+        opts.rect[3] = 18;
+    }
+    REQUIRE_OK(vrc_image_create(&img, W, H));
+    REQUIRE_OK(vrc_image_create(&ref, W, H));
+    REQUIRE_OK(vrc_composite_state_create(&st, c, &opts));
+    random_table(table);
+    for (f = 0; f < 32; f++) {
+        const int32_t k = f < 16 ? 4 : 2, rw = with_rect ? 23 : W, rh = with_rect ? 18 : H;
+        const uint64_t grid = (uint64_t)((rw - 1) / k + 1) * (uint64_t)((rh - 1) / k + 1);
+        vrc_tf *tf = NULL;
+        int q;
+        if (f == 12) at = 40 + (int)(check_rand() * 150); /* another control point */
+        if (f > 0 && f != 8)
+            for (q = at; q < at + width && q < TABLE; q++) {
+                t_opacity(table, q);
+                table[4 * q] = (float)check_rand();
+            }
+        opts.threads = 1 + f % 3;
+        if (f % 4 == 1) setenv("VRC_SCALAR", "1", 1);
+        else unsetenv("VRC_SCALAR");
+        if (f == 24) vrc_composite_state_reset(st);
+        REQUIRE_OK(vrc_tf_create(&tf, table, TABLE));
+        if (f == 10 || f == 28) { /* a release: the full image, every ray */
+            CHECK_OK(vrc_composite_state_update(st, img, tf, &changed));
+            CHECK_OK(vrc_composite(ref, c, tf, &opts));
+            CHECK(changed == (uint64_t)rw * (uint64_t)rh);
+        } else {
+            CHECK_OK(vrc_composite_state_update_coarse(st, img, tf, k, &changed));
+            CHECK_OK(vrc_composite_coarse(ref, c, tf, k, &opts));
+            if (f == 0 || f == 11 || f == 16 || f == 24 || f == 29) CHECK(changed == grid); /* a whole pass */
+            else {
+                CHECK(changed <= grid);
+                if (changed < grid) fewer++;
+            }
+            if (f == 8) CHECK(changed == 0); /* the same TF again */
+        }
+        if (!same(img, ref)) fails++;
+        vrc_tf_free(tf);
+    }
+    unsetenv("VRC_SCALAR");
+    if (fails) fprintf(stderr, "%s%s: %d of 32 coarse drag frames differ\n", what, with_rect ? ", rect" : "", fails);
+    CHECK(fails == 0);
+    CHECK(fewer > 0);
+    CHECK_RC(vrc_composite_state_update_coarse(st, img, NULL, 4, NULL), VRC_EINVAL);
+    CHECK_RC(vrc_composite_state_update_coarse(st, img, NULL, 1, NULL), VRC_EINVAL);
+    {
+        vrc_tf *tf = NULL;
+        REQUIRE_OK(vrc_tf_create(&tf, table, TABLE));
+        CHECK_RC(vrc_composite_state_update_coarse(st, img, tf, 0, NULL), VRC_EINVAL);
+        CHECK_RC(vrc_composite_state_update_coarse(st, img, tf, 17, NULL), VRC_EINVAL);
+        CHECK_RC(vrc_composite_state_update_coarse(NULL, img, tf, 4, NULL), VRC_EINVAL);
+        vrc_tf_free(tf);
+    }
+    vrc_composite_state_free(st);
+    vrc_image_free(img);
+    vrc_image_free(ref);
+}
+
 static void check_state_rect(const vrc_cache *c)
 {
     static float table[4 * TABLE];
@@ -431,7 +508,11 @@ int main(void)
                     REQUIRE_OK(vrc_cache_build(&c, vol, cam, &bo));
                     check_state(c, what);
                     check_drag(c, what);
-                    if (s == 0 && b == 0) check_state_rect(c);
+                    check_coarse_drag(c, what, 0);
+                    if (s == 0 && b == 0) {
+                        check_state_rect(c);
+                        check_coarse_drag(c, what, 1);
+                    }
                     check_progressive(c, tf);
                     check_coarse_grid(c, tf);
                     vrc_cache_free(c);

@@ -45,6 +45,24 @@ VRC_API vrc_result vrc_composite_state_create(vrc_composite_state **out, const v
 VRC_API vrc_result vrc_composite_state_update(vrc_composite_state *state, vrc_image *image, const vrc_tf *tf,
                                               uint64_t *changed);
 
+/** The coarse pass of vrc_composite_coarse (every k-th ray each way of the
+ *  state's rectangle, k = 2 .. 16, the other pixels filled from the nearest)
+ *  for the frames of a drag: where `image` holds this state's last coarse
+ *  pass at the same k, only the grid rays whose levels up to their
+ *  termination meet the levels the new TF classifies differently are
+ *  composited again (resuming as vrc_composite_state_update's do), and
+ *  only their blocks are written; every other block already holds what the
+ *  pass would write there (a ray with no sample, most of a sparse view,
+ *  never changes). The first such call, or one after an update, a reset or
+ *  at another k, makes the whole pass. The image then equals
+ *  vrc_composite_coarse's with the state's options, bit for bit. The next
+ *  vrc_composite_state_update composites every ray (the pixels off the
+ *  grid are fills). *changed (may be NULL) gets the number of rays
+ *  composited. Errors: as vrc_composite_state_update, VRC_EINVAL for k.
+ *  Threading: one thread at a time per state. */
+VRC_API vrc_result vrc_composite_state_update_coarse(vrc_composite_state *state, vrc_image *image,
+                                                     const vrc_tf *tf, int32_t k, uint64_t *changed);
+
 /** Forget the last image: the next update composites every ray.
  *  NULL: no-op. */
 VRC_API void vrc_composite_state_reset(vrc_composite_state *state);
@@ -64,7 +82,10 @@ VRC_API void vrc_composite_state_free(vrc_composite_state *state);
  *  composite, the grid rays alone about 0.10 to 0.12 (a grid ray costs
  *  nearly twice a ray of a full composite: its neighbours' samples are not
  *  read with it). A host that
- *  scales a small image up itself can take vrc_composite_coarse_grid.
+ *  scales a small image up itself can take vrc_composite_coarse_grid; a
+ *  drag's frames can go through a composite state
+ *  (vrc_composite_state_update_coarse: only the grid rays an edit touches,
+ *  and their blocks, are written again).
  *  Errors: as vrc_composite, VRC_EINVAL for k. Threading: as
  *  vrc_composite. */
 VRC_API vrc_result vrc_composite_coarse(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,

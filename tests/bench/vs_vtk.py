@@ -291,6 +291,15 @@ def main():
         t0 = time.perf_counter()
         cache.composite_coarse(tfs[f], 4, background=(0, 0, 0, 1), out=out, threads=pool)
         coarse_ms.append((time.perf_counter() - t0) * 1e3)
+    # the same passes as a drag's frames through a composite state: after its
+    # first whole pass, the grid rays a TF change touches and their blocks
+    drag = cache.composite_state(background=(0, 0, 0, 1), threads=pool)
+    drag.update_coarse(tfs[n - 1], 4)
+    drag_ms = []
+    for f in range(n):
+        t0 = time.perf_counter()
+        drag.update_coarse(tfs[f], 4)
+        drag_ms.append((time.perf_counter() - t0) * 1e3)
     t0 = time.perf_counter()
     vrc.Cache.build_coarse(head, camera2, 4, shading=shading).composite_coarse_view(
         tfs[n // 2], 4, args.size, args.size, background=(0, 0, 0, 1), threads=pool)
@@ -317,6 +326,8 @@ def main():
         "lazy_vs_vtk_first": vrc_lazy_ms / vtk_first_ms,
         "vrc_narrow_edit_ms": edit_med, "narrow_edit_vs_composite": vrc_med / edit_med,
         "vrc_coarse_pass_ms": coarse_med, "coarse_pass_fraction": coarse_med / vrc_med,
+        "vrc_coarse_drag_ms": statistics.median(drag_ms),
+        "coarse_drag_fraction": statistics.median(drag_ms) / vrc_med,
         "vrc_coarse_view_ms": vrc_coarse_view_ms, "coarse_view_fraction_of_build": vrc_coarse_view_ms / vrc_build_ms,
         "mean_abs_pixel_difference": float(np.abs(vtk_image.astype(float) - vrc_image.astype(float)).mean()),
     }
@@ -348,6 +359,8 @@ def main():
     print(f"| 10-level TF edit at dense bone (composite state) | {vtk_med:.1f} ms | {edit_med:.2f} ms "
           f"| **1/{vtk_med / edit_med:.0f}** ({vrc_med / edit_med:.1f}x faster than a full composite) |")
     print(f"| k = 4 coarse pass | | {coarse_med:.2f} ms | {coarse_med / vrc_med:.2f} of a full composite |")
+    print(f"| k = 4 coarse passes of the same TF changes through a composite state (a drag's frames) | | "
+          f"{result['vrc_coarse_drag_ms']:.2f} ms | {result['coarse_drag_fraction']:.3f} of a full composite |")
     print(f"| coarse view change (lazy k = 4 build + composite) | {vtk_view_ms:.0f} ms | {vrc_coarse_view_ms:.0f} ms "
           f"| {vrc_coarse_view_ms / vrc_build_ms:.3f} of the eager build |")
     print(f"side by side (VTK left, vrc right): {side}; mean |difference| "

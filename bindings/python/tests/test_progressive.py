@@ -52,6 +52,34 @@ def test_state_updates_equal_full_composites(scene, encoding, threads):
     assert state.update(tf)[1] == cache.width * cache.height
 
 
+@pytest.mark.parametrize("threads", [1, 2])
+def test_state_coarse_drag(scene, threads):
+    """A drag's coarse passes through a state equal the coarse pass; after
+    the first, edits composite fewer rays; the release (update) equals the
+    full composite."""
+    vol, cam = scene
+    cache = vrc.Cache.build(vol, cam, air_threshold=0.05)
+    rng = np.random.default_rng(11)
+    t = table(rng)
+    state = cache.composite_state(threads=threads)
+    grid = ((cache.width - 1) // 4 + 1) * ((cache.height - 1) // 4 + 1)
+    img, changed = state.update_coarse(vrc.TransferFunction(t), 4)
+    assert changed == grid
+    fewer = 0
+    for _ in range(12):
+        t[90:97, 3] = rng.random(7) * 0.8
+        tf = vrc.TransferFunction(t)
+        img, changed = state.update_coarse(tf, 4)
+        assert img.tobytes() == cache.composite_coarse(tf, 4, threads=threads).array.tobytes()
+        fewer += changed < grid
+    assert fewer > 0
+    img, changed = state.update(tf)
+    assert changed == cache.width * cache.height
+    assert img.tobytes() == cache.composite(tf, threads=threads).tobytes()
+    with pytest.raises(vrc.InvalidArgument):
+        state.update_coarse(tf, 1)
+
+
 def test_coarse_and_refine(scene):
     vol, cam = scene
     cache = vrc.Cache.build(vol, cam)

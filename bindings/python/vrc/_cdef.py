@@ -426,6 +426,8 @@ vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache
                                       const vrc_composite_options *opts);
 vrc_result vrc_composite_state_update(vrc_composite_state *state, vrc_image *image, const vrc_tf *tf,
                                       uint64_t *changed);
+vrc_result vrc_composite_state_update_coarse(vrc_composite_state *state, vrc_image *image, const vrc_tf *tf,
+                                             int32_t k, uint64_t *changed);
 void vrc_composite_state_reset(vrc_composite_state *state);
 void vrc_composite_state_free(vrc_composite_state *state);
 vrc_result vrc_composite_coarse(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,

@@ -2060,6 +2060,20 @@ class CompositeState(_Handle):
         check(lib.vrc_composite_state_update(self._handle(), self.image._handle(), t, n))
         return self.image.array, int(n[0])
 
+    def update_coarse(self, tf, k=4):
+        """The coarse pass of `tf` at k (vrc_composite_state_update_coarse),
+        for a drag's frames: after the first whole pass at k, only the grid
+        rays the edit touches are composited again and only their blocks
+        written; the image equals ``cache.composite_coarse(tf, k)``'s bit
+        for bit. The next :meth:`update` composites every ray. Returns
+        (pixels, rays composited)."""
+        if not has("vrc_composite_state_update_coarse"):
+            raise _missing("vrc_composite_state_update_coarse")
+        t = _require(tf, TransferFunction, "tf")
+        n = ffi.new("uint64_t *")
+        check(lib.vrc_composite_state_update_coarse(self._handle(), self.image._handle(), t, _int(k, "k"), n))
+        return self.image.array, int(n[0])
+
     def reset(self):
         """Forget the last image: the next update composites every ray
         (after writing into :attr:`image` yourself)."""

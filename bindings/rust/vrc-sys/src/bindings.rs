@@ -755,6 +755,13 @@ extern "C" {
         tf: *const vrc_tf,
         changed: *mut u64,
     ) -> vrc_result;
+    pub fn vrc_composite_state_update_coarse(
+        state: *mut vrc_composite_state,
+        image: *mut vrc_image,
+        tf: *const vrc_tf,
+        k: i32,
+        changed: *mut u64,
+    ) -> vrc_result;
     pub fn vrc_composite_state_reset(state: *mut vrc_composite_state);
     pub fn vrc_composite_state_free(state: *mut vrc_composite_state);
     pub fn vrc_composite_coarse(

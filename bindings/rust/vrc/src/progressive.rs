@@ -54,6 +54,22 @@ impl<'c> CompositeState<'c> {
         Ok(n)
     }
 
+    /// The coarse pass of [`Cache::composite_coarse`] at k (2 ..= 16) for a
+    /// drag's frames: where `image` holds this state's last coarse pass at
+    /// k, only the grid rays the change touches are composited again and
+    /// only their blocks written; the image equals the coarse pass's bit
+    /// for bit. The next [`CompositeState::update`] composites every ray.
+    /// Returns the rays composited.
+    pub fn update_coarse(&mut self, image: &mut Image, tf: &TransferFunction, k: u32) -> Result<u64> {
+        let mut n = 0u64;
+        let k = k_i32(k)?;
+        // SAFETY: &mut self and &mut Image make both exclusively ours.
+        check(unsafe {
+            sys::vrc_composite_state_update_coarse(self.raw.as_ptr(), image.as_mut_ptr(), tf.as_ptr(), k, &mut n)
+        })?;
+        Ok(n)
+    }
+
     /// Forgets the last image: the next update composites every ray.
     pub fn reset(&mut self) {
         // SAFETY: valid handle, exclusively ours.

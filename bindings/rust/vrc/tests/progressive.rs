@@ -54,6 +54,40 @@ fn state_updates_equal_full_composites() {
     }
 }
 
+/// A drag's coarse passes through a state equal the coarse pass, edits
+/// after the first composite fewer rays, and the release (a full update)
+/// equals the full composite.
+#[test]
+fn state_coarse_drag() {
+    let vol = sphere_u8();
+    let cam = vrc::Camera::orbit(&vol, 35.0, 25.0, 1.2, &CameraOptions::default().size(40, 32)).unwrap();
+    let cache = Cache::build(&vol, &cam, &BuildOptions::default().air_threshold(0.05)).unwrap();
+    let opts = CompositeOptions::default();
+    let mut state = CompositeState::new(&cache, &opts).unwrap();
+    let (mut img, mut coarse) = (Image::new(40, 32).unwrap(), Image::new(40, 32).unwrap());
+    let mut rng = Lcg(5);
+    let mut t = table(&mut rng);
+    let grid = 10 * 8;
+    assert_eq!(state.update_coarse(&mut img, &TransferFunction::from_table(&t).unwrap(), 4).unwrap(), grid);
+    let mut fewer = 0;
+    let mut tf = TransferFunction::from_table(&t).unwrap();
+    for _ in 0..12 {
+        for e in t.iter_mut().skip(90).take(7) {
+            e[3] = 0.8 * rng.next();
+        }
+        tf = TransferFunction::from_table(&t).unwrap();
+        if state.update_coarse(&mut img, &tf, 4).unwrap() < grid {
+            fewer += 1;
+        }
+        cache.composite_coarse(&mut coarse, &tf, 4, &opts).unwrap();
+        assert_bit_equal(img.data(), coarse.data(), 40, "state coarse pass");
+    }
+    assert!(fewer > 0);
+    assert_eq!(state.update(&mut img, &tf).unwrap(), 40 * 32);
+    assert_bit_equal(img.data(), cache.composite_new(&tf, &opts).unwrap().data(), 40, "release");
+    assert_eq!(state.update_coarse(&mut img, &tf, 1).unwrap_err().code(), ErrorCode::InvalidArgument);
+}
+
 #[test]
 fn coarse_refine_and_coarse_view() {
     let vol = sphere_u8();
