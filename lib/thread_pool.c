@@ -41,6 +41,7 @@ struct vrc_thread_pool {
     void (*work)(void *arg, int index);
     void *arg;
     int pinned_cpu;       /* the caller CPU the workers were last kept off; -1 none */
+    pthread_t pinned_for; /* and the caller, whose affinity they then took */
 };
 
 static void *worker_main(void *p)
@@ -70,17 +71,21 @@ static void *worker_main(void *p)
     return NULL;
 }
 
-/* Keep the workers off the caller's CPU (see threads.c's spread): redone
- * only when the caller has moved since the last call. */
+/* Keep the workers within the caller's affinity and off its CPU (see
+ * threads.c's spread): redone only when the caller has moved since the
+ * last call, or is another thread. */
 static void pin_off_caller(vrc_thread_pool *pool)
 {
 #if defined(PIN_WORKERS)
     cpu_set_t allowed;
     const int cpu = sched_getcpu();
+    const pthread_t self = pthread_self();
     int i;
-    if (cpu == pool->pinned_cpu || cpu < 0 || cpu >= CPU_SETSIZE) return;
+    if (cpu < 0 || cpu >= CPU_SETSIZE) return;
+    if (cpu == pool->pinned_cpu && pthread_equal(self, pool->pinned_for)) return;
     pool->pinned_cpu = cpu;
-    if (pthread_getaffinity_np(pthread_self(), sizeof allowed, &allowed) != 0) return;
+    pool->pinned_for = self;
+    if (pthread_getaffinity_np(self, sizeof allowed, &allowed) != 0) return;
     if (CPU_ISSET(cpu, &allowed) && CPU_COUNT(&allowed) >= 2) CPU_CLR(cpu, &allowed);
     for (i = 0; i < pool->n_workers; i++)
         (void)pthread_setaffinity_np(pool->workers[i], sizeof allowed, &allowed);

@@ -36,8 +36,8 @@ VRC_API vrc_result vrc_thread_pool_create(vrc_thread_pool **out, int32_t threads
 VRC_API int32_t vrc_thread_pool_threads(const vrc_thread_pool *pool);
 
 /** Stop and join the workers, and release the pool. NULL is fine. No call
- *  may be using the pool. Threading: any thread, not one of the pool's
- *  (a progress or host callback). */
+ *  may be using the pool. Threading: any thread. A child of fork() must
+ *  not use or free its parent's pools (their threads are not in it). */
 VRC_API void vrc_thread_pool_free(vrc_thread_pool *pool);
 
 /* A pool serves one call at a time. A call that finds it serving another
