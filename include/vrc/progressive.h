@@ -78,14 +78,14 @@ VRC_API void vrc_composite_state_free(vrc_composite_state *state);
  *  once and none is read; with SSE2 the rows go out with streaming stores
  *  (no read of the image's lines first, and the image is not left in the
  *  CPU's caches). The fill still writes the whole rectangle: on the CT head
- *  at 512x512, k = 4, the pass costs about 0.17 to 0.20 of a full
- *  composite, the grid rays alone about 0.10 to 0.12 (a grid ray costs
- *  nearly twice a ray of a full composite: its neighbours' samples are not
- *  read with it). A host that
- *  scales a small image up itself can take vrc_composite_coarse_grid; a
- *  drag's frames can go through a composite state
- *  (vrc_composite_state_update_coarse: only the grid rays an edit touches,
- *  and their blocks, are written again).
+ *  at 512x512, k = 4, the pass costs about 0.15 to 0.16 of a full
+ *  composite, the grid rays alone about 0.08 to 0.09 (a grid ray costs
+ *  more than a ray of a full composite: its neighbours' samples are not
+ *  read with it). A host that scales a small image up itself can take
+ *  vrc_composite_coarse_grid; a drag's frames can go through a composite
+ *  state (vrc_composite_state_update_coarse: only the grid rays an edit
+ *  touches, and their blocks, are written again; 0.065 to 0.074 of a full
+ *  composite for a dragged control point).
  *  Errors: as vrc_composite, VRC_EINVAL for k. Threading: as
  *  vrc_composite. */
 VRC_API vrc_result vrc_composite_coarse(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf, int32_t k,
