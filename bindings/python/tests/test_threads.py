@@ -129,6 +129,8 @@ def test_thread_pool_gives_the_same_bits():
         for i in range(6):
             pixels, _ = state.update(tfs[i % 3])
             assert np.array_equal(pixels, refs[i % 3])
+        # the direct raycaster takes it too
+        assert np.array_equal(vrc.render_direct(vrc.Volume(blob(32)), cam, tfs[0], threads=pool), refs[0])
     # the state keeps the pool's handle alive after the pool's close
     pixels, _ = state.update(tfs[2])
     assert np.array_equal(pixels, refs[2])

@@ -2099,8 +2099,10 @@ def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=
     c = _require(camera, Camera, "camera")
     t = tf._handle() if isinstance(tf, TF2D) else _require(tf, TransferFunction, "tf")
     prog = _Progress(progress)
+    # a pool runs the render (its composite options); the build options take its count
     bopts = _build_options(step, air_threshold, storage, encoding, lazy_shading, shading,
-                           threads, max_bytes, cube_resolution, density_bits, prog, jitter)
+                           threads.threads if isinstance(threads, ThreadPool) else threads, max_bytes,
+                           cube_resolution, density_bits, prog, jitter)
     _set_gradient_magnitude(bopts, gradient_magnitude)
     keep = []
     copts = _composite_options(termination, background, threads, rect, tf2, mix, mix_weight,
