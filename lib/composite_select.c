@@ -69,7 +69,24 @@ static void grid_stores_done(void)
 #endif
 }
 
-static void mask_blocks_update(const select_task *t, int32_t y, int32_t x0, int32_t x1);
+/* The block summaries of row y over columns [x0, x1), from the masks the
+ * rays there now have. */
+static void mask_blocks_update(const select_task *t, int32_t y, int32_t x0, int32_t x1)
+{
+    const int32_t width = t->job->cache->width;
+    const uint64_t *mask = t->job->ray_mask + (size_t)y * (size_t)width;
+    uint64_t *blocks;
+    int32_t b;
+    if (!t->sel->mask_blocks) return;
+    blocks = t->sel->mask_blocks + (size_t)y * vrc__mask_blocks_per_row(width);
+    for (b = x0 / VRC__MASK_BLOCK; b <= (x1 - 1) / VRC__MASK_BLOCK; b++) {
+        const int32_t e = (b + 1) * VRC__MASK_BLOCK < width ? (b + 1) * VRC__MASK_BLOCK : width;
+        uint64_t m = 0;
+        int32_t x;
+        for (x = b * VRC__MASK_BLOCK; x < e; x++) m |= mask[x];
+        blocks[b] = m;
+    }
+}
 
 /* Composite the rays of grid row g into scratch: ray x at scratch[4x] (a
  * stride of 0 puts every row's pixel x there). */
@@ -179,25 +196,6 @@ static uint64_t rest_row(const select_task *t, int32_t y)
     if ((y - t->y0) % k != 0) return run(t, y, t->x0, x1, 1);
     for (x = t->x0; x < x1; x += k) n += run(t, y, x + 1, x + k < x1 ? x + k : x1, 1);
     return n;
-}
-
-/* The block summaries of row y over columns [x0, x1), from the masks the
- * rays there now have. */
-static void mask_blocks_update(const select_task *t, int32_t y, int32_t x0, int32_t x1)
-{
-    const int32_t width = t->job->cache->width;
-    const uint64_t *mask = t->job->ray_mask + (size_t)y * (size_t)width;
-    uint64_t *blocks;
-    int32_t b;
-    if (!t->sel->mask_blocks) return;
-    blocks = t->sel->mask_blocks + (size_t)y * vrc__mask_blocks_per_row(width);
-    for (b = x0 / VRC__MASK_BLOCK; b <= (x1 - 1) / VRC__MASK_BLOCK; b++) {
-        const int32_t e = (b + 1) * VRC__MASK_BLOCK < width ? (b + 1) * VRC__MASK_BLOCK : width;
-        uint64_t m = 0;
-        int32_t x;
-        for (x = b * VRC__MASK_BLOCK; x < e; x++) m |= mask[x];
-        blocks[b] = m;
-    }
 }
 
 /* MASK: the rays of row y whose bins meet the change, listed and
