@@ -2,14 +2,15 @@
  *
  * Without a pool, each composite starts its workers and joins them before
  * it returns; no thread of vrc outlives a call. That start and join cost
- * some 60 to 90 µs a call on a small VM, a few per cent of a 512x512
- * composite and a fifth of a coarse pass. A host that composites frame
- * after frame (a TF editor, an orbit) can create a pool once and name it
- * in vrc_composite_options.pool: the pool's workers then sleep between
- * calls, blocked, taking no CPU, until a call wakes them, and the call
- * returns once they have finished its work. The host owns the pool: the
- * threads live until vrc_thread_pool_free, and none is started behind its
- * back. Results are the same bit for bit with or without a pool. */
+ * some 60 to 90 µs a call on a small VM: about 5% of a 512x512 composite
+ * and 8% of a k = 4 coarse pass (vrc/progressive.h). A host that
+ * composites frame after frame (a TF editor, an orbit) can create a pool
+ * once and name it in vrc_composite_options.pool: the pool's workers then
+ * sleep between calls, blocked, taking no CPU, until a call wakes them,
+ * and the call returns once they have finished its work. The host owns
+ * the pool: the threads live until vrc_thread_pool_free, and none is
+ * started behind its back. Results are the same bit for bit with or
+ * without a pool. */
 #ifndef VRC_THREAD_POOL_H
 #define VRC_THREAD_POOL_H
 
