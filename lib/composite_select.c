@@ -129,38 +129,61 @@ static uint64_t grid_row(const select_task *t, int32_t g, float *scratch)
     return n;
 }
 
-/* GRID_MASK: the rays of grid row g whose bins meet the change, composited
- * into the worker's scratch row in one call, each then copied to its block
- * of the image, and the summaries of their blocks. A block row is a few
- * pixels, so plain stores. */
-static uint64_t grid_mask_row(const select_task *t, int32_t g, float *scratch, int32_t *columns)
+/* MASK, GRID_MASK: the columns x0, x0 + step, ... of row y whose rays'
+ * bins meet the change, into `columns`; returns how many. Most rays of a
+ * narrow edit are untouched: a block of rays the change misses is passed
+ * whole. Inline, so that each caller's step is a constant (no division a
+ * block). */
+static VRC__ALWAYS_INLINE int32_t list_changed(const select_task *t, int32_t y, int32_t step, int32_t *columns)
 {
-    const vrc__composite_job *job = t->job;
-    const int32_t k = t->sel->k, y = t->y0 + g * k, width = job->cache->width, x1 = t->x0 + t->w;
-    const uint64_t *mask = job->ray_mask + (size_t)y * (size_t)width, change = t->sel->change;
+    const int32_t width = t->job->cache->width, x1 = t->x0 + t->w;
+    const uint64_t *mask = t->job->ray_mask + (size_t)y * (size_t)width, change = t->sel->change;
     const uint64_t *blocks = t->sel->mask_blocks ? t->sel->mask_blocks + (size_t)y * vrc__mask_blocks_per_row(width) : NULL;
-    int32_t x = t->x0, n = 0, i, ylo, yhi, yy;
+    int32_t x = t->x0, n = 0;
     while (x < x1) {
-        if (blocks && !(blocks[x / VRC__MASK_BLOCK] & change)) { /* on to the next block's first grid ray */
+        if (blocks && !(blocks[x / VRC__MASK_BLOCK] & change)) { /* on to the next block's first column */
             const int32_t next = (x / VRC__MASK_BLOCK + 1) * VRC__MASK_BLOCK;
-            x += (next - x + k - 1) / k * k;
+            x += (next - x + step - 1) / step * step;
             continue;
         }
         if (mask[x] & change) columns[n++] = x;
-        x += k;
+        x += step;
     }
+    return n;
+}
+
+/* Composite the n (>= 1) listed rays of row y, `step` apart or more, in one
+ * call into `pixels` (`stride` floats x 4 a row; 0: a scratch row), which
+ * rewrites their masks; then the summaries of their blocks, each once (the
+ * columns ascend). */
+static void composite_listed(const select_task *t, int32_t y, int32_t step, int32_t *columns, int32_t n,
+                             float *pixels, int32_t stride)
+{
+    vrc__composite_job j = *t->job;
+    int32_t i;
+    j.pixels = pixels;
+    j.stride = stride;
+    j.x0 = columns[0];
+    j.x1 = columns[n - 1] + 1;
+    j.x_step = step; /* (grid rays lie k apart: the loop then prefetches ahead) */
+    j.columns = columns;
+    j.n_columns = n;
+    t->store->composite_rows(&j, y, y + 1);
+    for (i = 0; i < n; i++)
+        if (i == 0 || columns[i] / VRC__MASK_BLOCK != columns[i - 1] / VRC__MASK_BLOCK)
+            mask_blocks_update(t, y, columns[i], columns[i] + 1);
+}
+
+/* GRID_MASK: the rays of grid row g whose bins meet the change, composited
+ * into the worker's scratch row, each then copied to its block of the
+ * image. A block row is a few pixels, so plain stores. */
+static uint64_t grid_mask_row(const select_task *t, int32_t g, float *scratch, int32_t *columns)
+{
+    const vrc__composite_job *job = t->job;
+    const int32_t k = t->sel->k, y = t->y0 + g * k, n = list_changed(t, y, k, columns);
+    int32_t i, ylo, yhi, yy;
     if (n == 0) return 0;
-    {
-        vrc__composite_job j = *job;
-        j.pixels = scratch;
-        j.stride = 0;
-        j.x0 = columns[0];
-        j.x1 = columns[n - 1] + 1;
-        j.x_step = k; /* (the listed rays lie k apart: the loop prefetches ahead) */
-        j.columns = columns;
-        j.n_columns = n;
-        t->store->composite_rows(&j, y, y + 1); /* rewrites the listed rays' masks */
-    }
+    composite_listed(t, y, k, columns, n, scratch, 0);
     grid_block(g, k, t->h, &ylo, &yhi);
     for (i = 0; i < n; i++) {
         const float *v = scratch + 4 * (size_t)columns[i];
@@ -170,8 +193,6 @@ static uint64_t grid_mask_row(const select_task *t, int32_t g, float *scratch, i
             float *dst = job->pixels + 4 * ((size_t)(t->y0 + yy) * (size_t)job->stride + (size_t)(t->x0 + lo));
             for (xx = lo; xx <= hi; xx++, dst += 4) memcpy(dst, v, 4 * sizeof(float));
         }
-        if (i == 0 || columns[i] / VRC__MASK_BLOCK != columns[i - 1] / VRC__MASK_BLOCK)
-            mask_blocks_update(t, y, columns[i], columns[i] + 1);
     }
     return (uint64_t)n;
 }
@@ -199,37 +220,11 @@ static uint64_t rest_row(const select_task *t, int32_t y)
 }
 
 /* MASK: the rays of row y whose bins meet the change, listed and
- * composited in one call (a narrow edit's rays lie in short runs), then
- * the summaries of their blocks. */
+ * composited in one call (a narrow edit's rays lie in short runs). */
 static uint64_t mask_row(const select_task *t, int32_t y, int32_t *columns)
 {
-    const int32_t width = t->job->cache->width;
-    const uint64_t *mask = t->job->ray_mask + (size_t)y * (size_t)width, change = t->sel->change;
-    const uint64_t *blocks = t->sel->mask_blocks ? t->sel->mask_blocks + (size_t)y * vrc__mask_blocks_per_row(width) : NULL;
-    const int32_t x1 = t->x0 + t->w;
-    int32_t x = t->x0, n = 0, i;
-    while (x < x1) {
-        /* most rays of a narrow edit are untouched: a block the change misses is passed whole */
-        if (blocks && !(blocks[x / VRC__MASK_BLOCK] & change)) {
-            x = (x / VRC__MASK_BLOCK + 1) * VRC__MASK_BLOCK;
-            continue;
-        }
-        if (mask[x] & change) columns[n++] = x;
-        x++;
-    }
-    if (n == 0) return 0;
-    {
-        vrc__composite_job j = *t->job;
-        j.x0 = columns[0];
-        j.x1 = columns[n - 1] + 1;
-        j.x_step = 1;
-        j.columns = columns;
-        j.n_columns = n;
-        t->store->composite_rows(&j, y, y + 1); /* rewrites the listed rays' masks */
-    }
-    for (i = 0; i < n; i++) /* each block once: the columns ascend */
-        if (i == 0 || columns[i] / VRC__MASK_BLOCK != columns[i - 1] / VRC__MASK_BLOCK)
-            mask_blocks_update(t, y, columns[i], columns[i] + 1);
+    const int32_t n = list_changed(t, y, 1, columns);
+    if (n) composite_listed(t, y, 1, columns, n, t->job->pixels, t->job->stride);
     return (uint64_t)n;
 }
 

@@ -96,7 +96,12 @@ vrc_result vrc__parallel_for_on(vrc_thread_pool *pool, int workers, size_t n_tas
  * every worker that took it is done. 0, with nothing run, when the pool
  * serves another call. */
 int vrc__pool_run(vrc_thread_pool *pool, int helpers, void (*work)(void *arg, int index), void *arg);
-int vrc__pool_threads(const vrc_thread_pool *pool);
+
+/* threads.c: into *set (a cpu_set_t) the CPUs a worker of the calling
+ * thread may run on, its affinity less `cpu` (where it runs; sched_getcpu)
+ * when it has another: 1, or 0 with cpu kept (the set is then its whole
+ * affinity). -1 where unknown (not glibc, an error): *set unwritten. */
+int vrc__cpus_off_caller(int cpu, void *set);
 
 /* ---- volume.c ------------------------------------------------------------ */
 

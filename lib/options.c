@@ -244,7 +244,7 @@ vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
         return vrc__error(VRC_EINVAL, "vrc_composite_options: threads %d < 0", (int)opts->threads);
     out->threads = vrc__resolve_threads(opts->threads);
     if (opts->version >= 3 && opts->pool) { /* thread_pool.h */
-        const int pooled = vrc__pool_threads(opts->pool);
+        const int pooled = (int)vrc_thread_pool_threads(opts->pool);
         out->pool = opts->pool;
         if (opts->threads == 0 || out->threads > pooled) out->threads = pooled;
     }

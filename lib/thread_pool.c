@@ -81,12 +81,11 @@ static void pin_off_caller(vrc_thread_pool *pool)
     const int cpu = sched_getcpu();
     const pthread_t self = pthread_self();
     int i;
-    if (cpu < 0 || cpu >= CPU_SETSIZE) return;
     if (cpu == pool->pinned_cpu && pthread_equal(self, pool->pinned_for)) return;
+    /* the caller's affinity, less its CPU where it has another */
+    if (vrc__cpus_off_caller(cpu, &allowed) < 0) return;
     pool->pinned_cpu = cpu;
     pool->pinned_for = self;
-    if (pthread_getaffinity_np(self, sizeof allowed, &allowed) != 0) return;
-    if (CPU_ISSET(cpu, &allowed) && CPU_COUNT(&allowed) >= 2) CPU_CLR(cpu, &allowed);
     for (i = 0; i < pool->n_workers; i++)
         (void)pthread_setaffinity_np(pool->workers[i], sizeof allowed, &allowed);
 #else
@@ -144,11 +143,6 @@ int vrc__pool_run(vrc_thread_pool *pool, int helpers, void (*work)(void *arg, in
     }
     pthread_mutex_unlock(&pool->call);
     return 1;
-}
-
-int vrc__pool_threads(const vrc_thread_pool *pool)
-{
-    return pool->threads;
 }
 
 static void stop_workers(vrc_thread_pool *pool)

@@ -65,6 +65,22 @@ static void *worker_main(void *p)
     return NULL;
 }
 
+int vrc__cpus_off_caller(int cpu, void *set)
+{
+#if defined(SPREAD_WORKERS)
+    cpu_set_t *allowed = (cpu_set_t *)set;
+    if (cpu < 0 || cpu >= CPU_SETSIZE) return -1;
+    if (pthread_getaffinity_np(pthread_self(), sizeof *allowed, allowed) != 0) return -1;
+    if (!CPU_ISSET(cpu, allowed) || CPU_COUNT(allowed) < 2) return 0;
+    CPU_CLR(cpu, allowed);
+    return 1;
+#else
+    (void)cpu;
+    (void)set;
+    return -1;
+#endif
+}
+
 /* Start the workers off the caller's CPU. Some kernels (this project's
  * 2-vCPU VMs among them) may queue a new thread on its parent's CPU, where
  * it waits until the caller, busy with the tasks, sleeps in the join: the
@@ -74,12 +90,8 @@ static void spread_from_caller(pthread_attr_t *attr)
 {
 #if defined(SPREAD_WORKERS)
     cpu_set_t allowed;
-    const int cpu = sched_getcpu();
-    if (cpu < 0 || cpu >= CPU_SETSIZE) return;
-    if (pthread_getaffinity_np(pthread_self(), sizeof allowed, &allowed) != 0) return;
-    if (!CPU_ISSET(cpu, &allowed) || CPU_COUNT(&allowed) < 2) return;
-    CPU_CLR(cpu, &allowed);
-    (void)pthread_attr_setaffinity_np(attr, sizeof allowed, &allowed);
+    if (vrc__cpus_off_caller(sched_getcpu(), &allowed) == 1)
+        (void)pthread_attr_setaffinity_np(attr, sizeof allowed, &allowed);
 #else
     (void)attr;
 #endif
