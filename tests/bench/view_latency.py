@@ -8,6 +8,10 @@ given):
 - TF edit: a control point's opacity changes, the page sends the TF, the
   server composites the full cache and encodes a PNG (fast preset), the page
   decodes and draws it (createImageBitmap + drawImage);
+- TF drag: the same edits sent as a control point's drag (tf_phase
+  "drag"): the server composites every 4th ray each way of the full cache
+  and encodes that SIZE/4 image, which the page draws scaled; the release
+  after the series is a full frame;
 - orbit step: the azimuth moves 2 degrees in the drag phase, the server
   builds the coarse, lazily shaded cache (SIZE/4 a side) and composites it.
 
@@ -40,6 +44,19 @@ EDIT_JS = """async (n) => {
     v.sendTF();
     out.push(await v.waitFrame(v.lastId()));
   }
+  return out;
+}"""
+
+DRAG_JS = """async (n) => {
+  const v = window.vrcView, out = [];
+  const i = v.tf.points.length - 1;
+  for (let k = 0; k < n; k++) {
+    v.tf.points[i][1] = 0.35 + 0.3 * (k % 2);
+    v.sendTF("drag");
+    out.push(await v.waitFrame(v.lastId()));
+  }
+  v.sendTF("end");
+  await v.settle();
   return out;
 }"""
 
@@ -103,17 +120,20 @@ def main():
         page.evaluate("window.vrcView.settle()")
         page.evaluate(EDIT_JS, args.warmup)
         edits = page.evaluate(EDIT_JS, args.edits)
+        page.evaluate(DRAG_JS, args.warmup)
+        drags = page.evaluate(DRAG_JS, args.edits)
         page.evaluate(ORBIT_JS, args.warmup)
         orbits = page.evaluate(ORBIT_JS, args.orbits)
         browser.close()
-    for t in edits + orbits:
+    for t in edits + drags + orbits:
         assert t["total_ms"] is not None, t
     widths = {(t["width"], t["height"]) for t in edits}
     assert widths == {(args.size, args.size)}, widths
+    assert {t["quality"] for t in drags} == {"grid"}, {t["quality"] for t in drags}
     print("vrc.view latency, %s at %d^2 (send -> drawn pixels, ms; shares of the median)"
           % (os.path.basename(args.volume), args.size))
     print("%-12s %4s %9s %9s  %s" % ("series", "n", "median", "p95", "parts"))
-    for line in rows("TF edit", edits) + rows("orbit step", orbits):
+    for line in rows("TF edit", edits) + rows("TF drag", drags) + rows("orbit step", orbits):
         print(line)
 
 

@@ -44,8 +44,13 @@ def page(browser, server):
     page.close()
 
 
-def settle(page):
-    return page.evaluate("vrcView.settle()")
+def settle(page, timeout_ms=30000):
+    """The last frame's meta once no update is pending and it is a full one;
+    fails after timeout_ms (a page that never settles must not hang the run)."""
+    meta = page.evaluate("(t) => Promise.race([vrcView.settle(), new Promise((r) => setTimeout(() => r(null), t))])",
+                         timeout_ms)
+    assert meta is not None, "the page did not settle on a full frame within %d ms" % timeout_ms
+    return meta
 
 
 def drag(page, start, end, steps=8):
@@ -83,6 +88,28 @@ def test_dragging_points_to_zero_opacity_clears_the_image(page):
     settle(page)
     assert page.evaluate("vrcView.tf.points[%d][1]" % i) == 1
     assert page.evaluate("vrcView.alphaSum()") > alpha0
+
+
+def test_a_tf_drag_shows_the_grid_then_a_full_frame(page):
+    """While a control point is dragged the frames are the full view's every
+    4th ray (SIZE/4 a side, drawn scaled to the canvas); the release brings a
+    full frame of the TF as dropped."""
+    settle(page)
+    first = page.evaluate("vrcView.timings.length")
+    i = page.evaluate("vrcView.tf.points.length") - 1
+    x = page.evaluate("vrcView.tf.points[%d][0]" % i)
+    a = page.evaluate("vrcView.tf.points[%d][1]" % i)
+    drag(page, page.evaluate("vrcView.pointToClient(%d)" % i),
+         page.evaluate("vrcView.valueToClient(%r, %r)" % (x, 0.2 if a > 0.5 else 0.9)), steps=16)
+    meta = settle(page)
+    frames = page.evaluate("vrcView.timings.slice(%d).map(t => [t.quality, t.width, t.kind])" % first)
+    assert meta["quality"] == "full" and meta["width"] == SIZE
+    grid = [f for f in frames if f[0] == "grid"]
+    assert grid, frames
+    assert all(f[1] == SIZE // 4 and f[2] == "tf_drag" for f in grid), grid
+    assert frames[-1] == ["full", SIZE, "tf"], frames
+    assert page.evaluate("document.querySelector('.vrc-image').width") == SIZE
+    assert "grid" not in page.evaluate("document.querySelector('.vrc-status').textContent")
 
 
 def test_adding_and_deleting_points_and_colour(page):

@@ -73,6 +73,45 @@ def test_edits_recomposite_only_what_they_touch():
     assert meta3["rays_composited"] == 0
 
 
+def test_tf_drag_frames_are_the_full_frames_grid():
+    """A TF drag's frames ("grid") are the full cache's every 4th ray, equal
+    to the full frame's pixels there; they leave the composite state alone,
+    so the release recomposites only what the whole drag changed."""
+    s = Session(vrc.Volume.phantom("shepp_logan", 48), size=64, coarse_factor=4)
+    view = {"azimuth": 20, "elevation": 10, "zoom": 1}
+    tf = s.preset_state("skin")
+    s.render(tf, view)
+    cache = s._caches["full"][1]
+    pts = [list(p) for p in tf["points"]]
+    k = max(range(1, len(pts) - 1), key=lambda i: pts[i][1])
+    full = vrc.Image(64, 64)
+    for step in (0.1, 0.2, 0.3):  # the drag's frames
+        pts[k][0] = tf["points"][k][0] + step * (tf["points"][k + 1][0] - tf["points"][k][0])
+        edited = {"range": tf["range"], "points": [list(p) for p in pts]}
+        png, meta = s.render(edited, view, quality="grid")
+        assert meta["quality"] == "grid" and (meta["width"], meta["height"]) == (16, 16)
+        assert meta["build_ms"] == 0 and meta["rays_composited"] is None
+        cache.composite(s.tf_from_state(edited), out=full)
+        assert png == vrc.encode_png(np.ascontiguousarray(full.array[::4, ::4]), preset="fast")
+    # the release: a full frame, through the state that still holds the TF
+    # before the drag, so only the rays the drag touched are composited
+    png, meta = s.render(edited, view)
+    assert meta["quality"] == "full" and 0 < meta["rays_composited"] < 64 * 64
+    assert png == full.encode_png(preset="fast")
+    # just after an orbit, before the full cache of the new view is built, a
+    # TF drag shows the coarse cache rather than building inside the drag
+    orbit = dict(view, azimuth=70)
+    s.render(edited, orbit, quality="coarse")
+    _, meta = s.render(tf, orbit, quality="grid")
+    assert meta["quality"] == "coarse" and meta["build_ms"] == 0
+    # tf_drag "full" (or a coarse factor the grid cannot take) keeps full frames
+    sharp = Session(vrc.Volume.phantom("shepp_logan", 48), size=64, tf_drag="full")
+    assert sharp.render(tf, view, quality="grid")[1]["quality"] == "full"
+    assert Session(vrc.Volume.phantom("shepp_logan", 48), size=64, coarse_factor=1).tf_drag == "full"
+    with pytest.raises(ValueError):
+        Session(vrc.Volume.phantom("shepp_logan", 48), size=64, tf_drag="blurry")
+
+
 def test_latest_slot_drops_older_items():
     slot = LatestSlot()
     for i in range(5):
@@ -88,6 +127,7 @@ class SlowSession:
     def __init__(self):
         self.tf, self.view = {"points": []}, {"azimuth": 0, "elevation": 0}
         self.rendered = []
+        self.qualities = []
         self.gate = threading.Event()
 
     def default_light(self):
@@ -96,6 +136,7 @@ class SlowSession:
     def render(self, tf, view, light, quality, progress):
         self.gate.wait(10)
         self.rendered.append(tf)
+        self.qualities.append(quality)
         return b"png", {"quality": quality}
 
 
@@ -117,6 +158,26 @@ def test_controller_composites_only_the_newest_update():
     assert [f["id"] for f in frames] == [1, 11] and frames[-1]["dropped"] == 9
     ctl.handle({"type": "nonsense"})
     assert msgs[-1]["type"] == "error"
+
+
+def test_controller_picks_the_quality_from_the_phases():
+    """An orbit's drag gets the coarse cache, a TF drag the full cache's grid,
+    a release (or an update that does not say) a full frame."""
+    s = SlowSession()
+    s.gate.set()
+    frames = []
+    ctl = Controller(s, lambda msg: None, lambda meta, png: frames.append(meta))
+    updates = [({"tf": "a", "tf_phase": "drag"}, "grid"), ({"tf": "b", "tf_phase": "drag"}, "grid"),
+               ({"tf": "b", "tf_phase": "end"}, "full"), ({"tf": "c", "tf_phase": "drag"}, "grid"),
+               ({"tf": "c"}, "full"), ({"view": {"azimuth": 5, "elevation": 0, "phase": "drag"}}, "coarse"),
+               ({"view": {"azimuth": 5, "elevation": 0, "phase": "end"}}, "full")]
+    for i, (msg, _) in enumerate(updates):
+        ctl.handle(dict(msg, type="update", id=i + 1))
+        t0 = time.time()
+        while len(frames) < i + 1 and time.time() - t0 < 10:
+            time.sleep(0.005)
+    ctl.close()
+    assert s.qualities == [q for _, q in updates]
 
 
 def test_controller_replies(session):
@@ -188,6 +249,8 @@ def test_load_volume_reads_files_and_the_cli_refuses_bad_ones(tmp_path, capsys):
     assert load_volume(None).dims[0] > 0  # the phantom
     assert cli.main([str(tmp_path / "missing.nrrd")]) == 2
     assert "missing.nrrd" in capsys.readouterr().err
+    assert cli.parser().parse_args([]).tf_drag == "grid"
+    assert cli.parser().parse_args(["--tf-drag", "full"]).tf_drag == "full"
 
 
 def test_cli_prints_a_tokened_local_url_and_opens_the_browser(tmp_path):

@@ -4,12 +4,15 @@ widget, and the latest-wins slot that keeps updates from queueing.
 Messages from the page (JSON objects, "type" says which):
 
 - ``hello``: answered with ``init`` (histogram, presets, TF, view, ...);
-- ``update`` {id, tf?, view? (with "phase": "drag" | "end"), light?}: merged
-  into the current state and put into the slot; the worker renders the
-  newest state only, so edits made while a frame is being made replace
-  each other there instead of queueing (``dropped`` counts them). A drag
-  phase renders the coarse, lazily shaded cache; anything else the full
-  one. A full build reports ``progress`` and is cancelled when a newer
+- ``update`` {id, tf?, tf_phase?, view? (with "phase": "drag" | "end"),
+  light?}: merged into the current state and put into the slot; the worker
+  renders the newest state only, so edits made while a frame is being made
+  replace each other there instead of queueing (``dropped`` counts them).
+  A view in the drag phase renders the coarse, lazily shaded cache
+  (quality "coarse"); ``tf_phase`` "drag" (a control point being dragged;
+  "end", the default, on release and for any other edit) the full cache's
+  every k-th ray (quality "grid", Session.render); anything else the full
+  cache. A full build reports ``progress`` and is cancelled when a newer
   update arrives;
 - ``preset`` {name}, ``load_tf`` {name, data (base64)}: answered with
   ``tf`` {tf} (the page then sends an update);
@@ -91,6 +94,9 @@ class Controller:
                 for k in ("tf", "view", "light"):
                     if k in msg:
                         self.state[k] = msg[k]
+                # each update says whether it is a TF drag's: a release or any
+                # other edit without it gets a full frame
+                self.state["tf_phase"] = "drag" if msg.get("tf_phase") == "drag" else "end"
                 self.state["id"] = int(msg.get("id", 0))
                 self.state["received"] = time.perf_counter()
                 self.slot.put(dict(self.state))
@@ -120,7 +126,12 @@ class Controller:
 
     def _render(self, state):
         view = state["view"]
-        quality = "coarse" if view.get("phase") == "drag" else "full"
+        if view.get("phase") == "drag":
+            quality = "coarse"
+        elif state.get("tf_phase") == "drag":
+            quality = "grid"
+        else:
+            quality = "full"
         last = [0.0]
 
         def progress(fraction):

@@ -76,10 +76,17 @@ class Session:
     no cache."""
 
     def __init__(self, volume, *, size=512, coarse_factor=4, storage="preshade", threads=None,
-                 view=None, tf=None):
+                 view=None, tf=None, tf_drag="grid"):
+        if tf_drag not in ("grid", "full"):
+            raise ValueError("tf_drag is 'grid' or 'full', not %r" % (tf_drag,))
         self.volume = volume
         self.size = int(size)
-        self.coarse_size = max(16, self.size // int(coarse_factor))
+        self.coarse_factor = int(coarse_factor)
+        self.coarse_size = max(16, self.size // self.coarse_factor)
+        # a TF drag's frames: every k-th ray of the full view's cache ("grid"),
+        # or every ray ("full"); the release is always a full frame
+        grid_ok = 2 <= self.coarse_factor <= 16 and vrc.has_function("vrc_composite_coarse_grid")
+        self.tf_drag = tf_drag if grid_ok else "full"
         self.storage = storage
         self.threads = threads
         lo, hi = volume.window
@@ -190,9 +197,17 @@ class Session:
 
     # -- frames ------------------------------------------------------------
 
+    @staticmethod
+    def _view_key(view):
+        return (round(float(view["azimuth"]), 4), round(float(view["elevation"]), 4),
+                round(float(view.get("zoom", 1.0)), 4), round(float(view.get("roll", 0.0)), 4))
+
+    def _has_cache(self, view, quality):
+        have = self._caches.get(quality)
+        return have is not None and have[0] == self._view_key(view)
+
     def _cache(self, view, quality, progress):
-        key = (round(float(view["azimuth"]), 4), round(float(view["elevation"]), 4),
-               round(float(view.get("zoom", 1.0)), 4), round(float(view.get("roll", 0.0)), 4))
+        key = self._view_key(view)
         have = self._caches.get(quality)
         if have is not None and have[0] == key:
             return have[1], 0.0
@@ -211,18 +226,40 @@ class Session:
         self._caches[quality] = (key, cache)
         return cache, build_ms
 
+    def _image_of(self, width, height):
+        """The session's image of that size, made once."""
+        img = self._image.get((width, height))
+        if img is None:
+            img = self._image[(width, height)] = vrc.Image(width, height)
+        return img
+
     def render(self, tf, view, light=None, quality="full", progress=None, png_preset="fast"):
-        """Composite the cache of `view` (built when the view changed; a
-        lazily shaded one at coarse_size for quality "coarse") through the
-        editor state `tf`, encode a PNG. Returns (png bytes, meta dict with
-        the times in ms). The one place a TF becomes an image: the
-        changed-range recomposite and progressive paths of later versions
-        go here."""
+        """Composite the cache of `view` through the editor state `tf` and
+        encode a PNG. Returns (png bytes, meta dict with the times in ms).
+        The one place a TF becomes an image. quality:
+
+        - "full": the full cache (built when the view changed); a TF edit
+          recomposites only the rays it touches (a composite state);
+        - "coarse" (an orbit's drag): a lazily shaded cache at coarse_size;
+        - "grid" (a TF drag's frames): every coarse_factor-th ray each way
+          of the full cache, an image of size / coarse_factor (rounded up)
+          a side equal to the full frame's pixels there
+          (vrc_composite_coarse_grid), at about a tenth of its composite and
+          encode time. The composite state is left as it was,
+          so the release's full frame recomposites only what the whole drag
+          changed. With tf_drag "full", or while the full cache of `view` is
+          still to be built and the coarse one is there, "full" and
+          "coarse" frames instead."""
         with self._lock:
             return self._render(tf, view, light, quality, progress, png_preset)
 
     def _render(self, tf, view, light, quality, progress, png_preset):
-        cache, build_ms = self._cache(view, quality, progress)
+        if quality == "grid":
+            if self.tf_drag != "grid":
+                quality = "full"
+            elif not self._has_cache(view, "full") and self._has_cache(view, "coarse"):
+                quality = "coarse"  # just after an orbit: no full build inside a drag
+        cache, build_ms = self._cache(view, "full" if quality == "grid" else quality, progress)
         key = repr(tf)
         if key != self._tf_key:
             self._tf, self._tf_key = self.tf_from_state(tf), key
@@ -232,7 +269,11 @@ class Session:
             shading = vrc.Shading(light_direction=(np.cos(el) * np.sin(az), -np.cos(el) * np.cos(az), np.sin(el)))
         t0 = time.perf_counter()
         rays = None
-        if quality == "full" and shading is None and vrc.has_function("vrc_composite_state_create"):
+        if quality == "grid":
+            k = self.coarse_factor
+            img = self._image_of(-(-cache.width // k), -(-cache.height // k))
+            cache.composite_coarse_grid(self._tf, k, out=img, threads=self._pool, shading=shading)
+        elif quality == "full" and shading is None and vrc.has_function("vrc_composite_state_create"):
             # a TF edit recomposites only the rays it touches (equal, bit for
             # bit, to a full composite); a new cache starts a new state
             if self._state is None or self._state[0] is not cache:
@@ -240,14 +281,12 @@ class Session:
             _, rays = self._state[1].update(self._tf)
             img = self._state[1].image
         else:
-            img = self._image.get(cache.shape)
-            if img is None:
-                img = self._image[cache.shape] = vrc.Image(cache.width, cache.height)
+            img = self._image_of(cache.width, cache.height)
             cache.composite(self._tf, out=img, threads=self._pool, shading=shading)
         t1 = time.perf_counter()
         png = img.encode_png(preset=png_preset)
         t2 = time.perf_counter()
         self.tf, self.view = tf, dict(view)
-        return png, {"quality": quality, "width": cache.width, "height": cache.height,
+        return png, {"quality": quality, "width": img.width, "height": img.height,
                      "build_ms": build_ms, "composite_ms": (t1 - t0) * 1e3, "encode_ms": (t2 - t1) * 1e3,
                      "rays_composited": rays}

@@ -194,7 +194,8 @@ export function createEditor(root, transport) {
     if (inflight || Object.keys(pending).length === 0) return;
     const msg = Object.assign({ type: "update", id: ++seq }, pending);
     pending = {};
-    inflight = { id: seq, t: performance.now(), kind: msg.view ? (msg.view.phase === "drag" ? "orbit" : "view") : (msg.tf ? "tf" : "light") };
+    const tfKind = msg.tf_phase === "drag" ? "tf_drag" : "tf";
+    inflight = { id: seq, t: performance.now(), kind: msg.view ? (msg.view.phase === "drag" ? "orbit" : "view") : (msg.tf ? tfKind : "light") };
     sentAt.set(seq, inflight);
     if (sentAt.size > 64) sentAt.delete(sentAt.keys().next().value);
     transport.send(msg);
@@ -214,7 +215,9 @@ export function createEditor(root, transport) {
   // Resolves with the timing of the first frame drawn for update `id` or later.
   api.waitFrame = (id) => new Promise((res) => frameWaiters.push({ id, res }));
   api.lastId = () => seq;
-  api.sendTF = () => schedule({ tf: api.tf });
+  // phase "drag" while a control point is dragged (the server answers with
+  // the full view's every k-th ray, a quick preview), else "end": a full frame
+  api.sendTF = (phase) => schedule({ tf: api.tf, tf_phase: phase === "drag" ? "drag" : "end" });
   api.setTF = (tf) => { api.tf = tf; api.selected = -1; drawTF(); api.sendTF(); };
   api.setView = (v) => { api.view = Object.assign({}, api.view, v); schedule({ view: Object.assign({}, api.view) }); };
   api.imagePixels = () => ictx.getImageData(0, 0, imageCanvas.width, imageCanvas.height).data;
@@ -283,7 +286,7 @@ export function createEditor(root, transport) {
   function setStatus(text, error) { status.textContent = text; status.classList.toggle("error", !!error); }
 
   // -- the TF editor over the histogram
-  let drag = -1;
+  let drag = -1, dragMoved = false;
   const local = (ev) => { const r = tfCanvas.getBoundingClientRect(); return [(ev.clientX - r.left) * TF_W / r.width, (ev.clientY - r.top) * TF_H / r.height]; };
   const hit = (px, py) => {
     let best = -1, bd = HIT * HIT;
@@ -317,10 +320,12 @@ export function createEditor(root, transport) {
     p[0] = Math.min(api.tf.range[1], Math.max(api.tf.range[0], pxToX(px)));
     p[1] = pxToA(py);
     api.selected = drag = sortKeeping(p);
+    dragMoved = true;
     drawTF();
-    api.sendTF();
+    api.sendTF("drag");
   });
-  const endDrag = () => { drag = -1; };
+  // the release: a full frame of the TF as dragged
+  const endDrag = () => { if (drag >= 0 && dragMoved) api.sendTF("end"); drag = -1; dragMoved = false; };
   tfCanvas.addEventListener("pointerup", endDrag);
   tfCanvas.addEventListener("pointercancel", endDrag);
   const remove = (ev) => {
