@@ -8,6 +8,12 @@ needs uvicorn and a WebSocket library beside it); Debian packages it too
 Every request, HTTP or WebSocket, must carry the random ``token`` of the
 printed URL as a query parameter; anything else gets 403. The server binds
 127.0.0.1 and a random free port unless told otherwise.
+
+WebSocket compression (permessage-deflate, aiohttp's default) is off: the
+frames are PNG already, and deflating each again cost more than it saved
+(a 512^2 frame of 190 KB took 10.2 to 10.6 ms from the server's send to
+the page's handler, 2.9 to 3.5 ms without: tests/bench/view_latency.py,
+two runs of each in turn).
 """
 
 import asyncio
@@ -53,7 +59,7 @@ def make_app(session, token):
         return web.Response(body=body, content_type=_STATIC_FILES[name], headers={"Cache-Control": "no-store"})
 
     async def websocket(request):
-        ws = web.WebSocketResponse(max_msg_size=MAX_MESSAGE)
+        ws = web.WebSocketResponse(max_msg_size=MAX_MESSAGE, compress=False)
         await ws.prepare(request)
         loop = asyncio.get_running_loop()
 
