@@ -245,11 +245,11 @@ class Session:
           of the full cache, an image of size / coarse_factor (rounded up)
           a side equal to the full frame's pixels there
           (vrc_composite_coarse_grid), at about a tenth of its composite and
-          encode time. The composite state is left as it was,
-          so the release's full frame recomposites only what the whole drag
-          changed. With tf_drag "full", or while the full cache of `view` is
-          still to be built and the coarse one is there, "full" and
-          "coarse" frames instead."""
+          encode time. The composite state is left as it was, so the
+          release's full frame recomposites only what the whole drag
+          changed. With tf_drag "full", a "full" frame instead; while the
+          full cache of `view` is still to be built and the coarse one is
+          there (just after an orbit), a "coarse" one."""
         with self._lock:
             return self._render(tf, view, light, quality, progress, png_preset)
 
