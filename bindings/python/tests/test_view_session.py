@@ -50,6 +50,25 @@ def test_render_full_coarse_and_transparent(session):
     assert decode(session.render(clear, view)[0])[..., 3].max() == 0
 
 
+def test_the_orbit_cache_samples_every_coarse_step_voxels():
+    """The drag cache of an orbit is sampled every coarse_step voxels (the
+    full one every voxel), and its frame is that cache's composite."""
+    vol = vrc.Volume.phantom("shepp_logan", 48)
+    s = Session(vol, size=64, coarse_factor=4, coarse_step=2.5)
+    view = {"azimuth": 20, "elevation": 10, "zoom": 1}
+    tf = s.preset_state("skin")
+    s.render(tf, view)
+    png, meta = s.render(tf, dict(view, azimuth=40), quality="coarse")
+    assert s._caches["full"][1].stats.step == 1.0 and s._caches["coarse"][1].stats.step == 2.5
+    cam = vrc.Camera.orbit(vol, 40, 10, 1, width=16)
+    want = vrc.Cache.build(vol, cam, lazy_shading=True, step=2.5).composite(s.tf_from_state(tf))
+    assert png == vrc.encode_png(want, preset="fast")
+    assert Session(vol, size=64).coarse_step == 2.0
+    for bad in (0, -1, 1e3, float("nan")):
+        with pytest.raises(ValueError):
+            Session(vol, size=64, coarse_step=bad)
+
+
 def test_edits_recomposite_only_what_they_touch():
     """Full frames go through the composite state: a narrow edit composites
     few rays, and every frame equals a full composite of the same TF."""
@@ -251,6 +270,7 @@ def test_load_volume_reads_files_and_the_cli_refuses_bad_ones(tmp_path, capsys):
     assert "missing.nrrd" in capsys.readouterr().err
     assert cli.parser().parse_args([]).tf_drag == "grid"
     assert cli.parser().parse_args(["--tf-drag", "full"]).tf_drag == "full"
+    assert cli.parser().parse_args(["--coarse-step", "3"]).coarse_step == 3.0
 
 
 def test_cli_prints_a_tokened_local_url_and_opens_the_browser(tmp_path):

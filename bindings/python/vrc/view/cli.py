@@ -33,6 +33,8 @@ def parser():
     p.add_argument("--size", type=int, default=512, help="image side in pixels (default 512)")
     p.add_argument("--coarse", type=int, default=4,
                    help="the drag cache is SIZE/COARSE pixels a side (default 4)")
+    p.add_argument("--coarse-step", type=float, default=2.0,
+                   help="the drag cache's sample distance in voxels (default 2; the full cache's is 1)")
     p.add_argument("--tf-drag", choices=("grid", "full"), default="grid",
                    help="frames while a TF point is dragged: every COARSE-th ray of the full view, "
                         "a tenth of the time (default), or every ray; the release is always full")
@@ -57,7 +59,7 @@ def main(argv=None):
                              spacing=args.spacing, raw_endian=args.endian,
                              raw_header_bytes=args.header_bytes)
         session = Session(volume, size=args.size, coarse_factor=args.coarse, storage=args.storage,
-                          threads=args.threads, tf_drag=args.tf_drag,
+                          threads=args.threads, tf_drag=args.tf_drag, coarse_step=args.coarse_step,
                           view={"azimuth": args.azimuth, "elevation": args.elevation, "zoom": args.zoom,
                                 "roll": args.roll})
     except (vrc.VrcError, ValueError, TypeError) as e:

@@ -76,9 +76,16 @@ class Session:
     no cache."""
 
     def __init__(self, volume, *, size=512, coarse_factor=4, storage="preshade", threads=None,
-                 view=None, tf=None, tf_drag="grid"):
+                 view=None, tf=None, tf_drag="grid", coarse_step=2.0):
         if tf_drag not in ("grid", "full"):
             raise ValueError("tf_drag is 'grid' or 'full', not %r" % (tf_drag,))
+        coarse_step = float(coarse_step)
+        if not 1.0 / 64 <= coarse_step <= 64.0:
+            raise ValueError("coarse_step is a sample distance in voxels, 1/64 to 64, not %r" % (coarse_step,))
+        # an orbit's coarse cache samples every coarse_step voxels (its rays
+        # lie some voxels apart anyway): as VTK lengthens its sample distance
+        # while the user interacts; the full cache samples every voxel
+        self.coarse_step = coarse_step
         self.volume = volume
         self.size = int(size)
         self.coarse_factor = int(coarse_factor)
@@ -216,6 +223,7 @@ class Session:
         t0 = time.perf_counter()
         cache = vrc.Cache.build(self.volume, cam, storage=self.storage, threads=self.threads,
                                 lazy_shading=(quality != "full"),
+                                step=None if quality == "full" else self.coarse_step,
                                 progress=progress if quality == "full" else None)
         build_ms = (time.perf_counter() - t0) * 1e3
         if have is not None:
@@ -240,7 +248,8 @@ class Session:
 
         - "full": the full cache (built when the view changed); a TF edit
           recomposites only the rays it touches (a composite state);
-        - "coarse" (an orbit's drag): a lazily shaded cache at coarse_size;
+        - "coarse" (an orbit's drag): a lazily shaded cache at coarse_size,
+          sampled every coarse_step voxels (opacity corrected for it);
         - "grid" (a TF drag's frames): every coarse_factor-th ray each way
           of the full cache, an image of size / coarse_factor (rounded up)
           a side equal to the full frame's pixels there
