@@ -180,17 +180,18 @@ static vrc_result time_composites(vrc_cache *cache, vrc_tf **tfs, int n, int32_t
 /* Two ways of compositing the same TFs, frame by frame (b right after a, so
  * a passing load weighs on both): the medians, the median of the frames'
  * b / a ratios, and whether every frame's two images are the same bits.
- * b_scalar: b runs with VRC_SCALAR set, the scalar loop. */
+ * b_env: an environment variable set to "1" while b runs (VRC_SCALAR: the
+ * scalar loop; VRC_NO_AVX2: the loops' SSE2 build), or NULL. */
 static vrc_result time_pair(vrc_cache *cache, vrc_tf **tfs, int n, const vrc_composite_options *co_a,
-                            const vrc_composite_options *co_b, int b_scalar, double *ms, double *b_ms, double *ratio,
-                            int *identical)
+                            const vrc_composite_options *co_b, const char *b_env, double *ms, double *b_ms,
+                            double *ratio, int *identical)
 {
     vrc_image *a = NULL, *b = NULL;
     double *t = (double *)calloc((size_t)n, sizeof(double)), *ts = (double *)calloc((size_t)n, sizeof(double));
     double *q = (double *)calloc((size_t)n, sizeof(double));
     vrc_result r = t && ts && q ? VRC_OK : VRC_ENOMEM;
     const size_t floats = (size_t)vrc_cache_width(cache) * (size_t)vrc_cache_height(cache) * 4;
-    const char *given = getenv("VRC_SCALAR"); /* a user's setting stays for the default loop */
+    const char *given = b_env ? getenv(b_env) : NULL; /* a user's setting stays for the default loop */
     char *kept = given ? strdup(given) : NULL;
     int f;
     *identical = 1;
@@ -201,12 +202,12 @@ static vrc_result time_pair(vrc_cache *cache, vrc_tf **tfs, int n, const vrc_com
         double t0 = cli_now_ms();
         r = vrc_composite(a, cache, tfs[f], co_a);
         t[f] = cli_now_ms() - t0;
-        if (b_scalar) setenv("VRC_SCALAR", "1", 1);
+        if (b_env) setenv(b_env, "1", 1);
         t0 = cli_now_ms();
         if (r == VRC_OK) r = vrc_composite(b, cache, tfs[f], co_b);
         ts[f] = cli_now_ms() - t0;
-        if (b_scalar && kept) setenv("VRC_SCALAR", kept, 1);
-        else if (b_scalar) unsetenv("VRC_SCALAR");
+        if (b_env && kept) setenv(b_env, kept, 1);
+        else if (b_env) unsetenv(b_env);
         q[f] = t[f] > 0 ? ts[f] / t[f] : 0;
         if (memcmp(vrc_image_data_const(a), vrc_image_data_const(b), floats * sizeof(float)) != 0) *identical = 0;
     }
@@ -500,7 +501,8 @@ int cli_bench(int argc, char **argv)
     int i, rc = CLI_OK, json = 0, quick = 0, f, n_direct = 3;
     double build_ms = 0, direct[3], direct_ms = 0, comp_ms = 0, comp1_ms = 0, gbps = 0, gbps1 = 0, mem = 0;
     double paired_ms = 0, scalar_ms = 0, scalar_ratio = 0, pool_ms = 0, spawn_ms = 0, spawn_ratio = 0;
-    int scalar_same = 1, pool_same = 1;
+    int scalar_same = 1, pool_same = 1, avx2 = 0, sse2_same = 1;
+    double avx2_ms = 0, sse2_ms = 0, avx2_ratio = 0;
     vrc_thread_pool *pool = NULL;
     double frame_bytes = 0, build_warm_ms = 0;
     vrc_result r;
@@ -604,18 +606,29 @@ int cli_bench(int argc, char **argv)
         rc = cli_fail("bench", "composite", r);
     if (rc == CLI_OK && (r = time_composites(cache, tfs, (int)frames, 1, NULL, &comp1_ms, &gbps1, NULL)) != VRC_OK)
         rc = cli_fail("bench", "composite", r);
-    if (rc == CLI_OK && (r = time_pair(cache, tfs, (int)frames, &co, &co, 1, &paired_ms, &scalar_ms, &scalar_ratio,
-                                       &scalar_same)) != VRC_OK)
+    if (rc == CLI_OK && (r = time_pair(cache, tfs, (int)frames, &co, &co, "VRC_SCALAR", &paired_ms, &scalar_ms,
+                                       &scalar_ratio, &scalar_same)) != VRC_OK)
         rc = cli_fail("bench", "composite, scalar loop", r);
     if (rc == CLI_OK && !scalar_same) {
         fprintf(stderr, "vrc bench: the SIMD and scalar composite loops differ (a bug)\n");
         rc = CLI_FAILED;
     }
+    /* the loops' AVX2 build against their SSE2 one, where this CPU takes it */
+    if (rc == CLI_OK && strcmp(vrc_composite_path(), "avx2") == 0) {
+        avx2 = 1;
+        if ((r = time_pair(cache, tfs, (int)frames, &co, &co, "VRC_NO_AVX2", &avx2_ms, &sse2_ms, &avx2_ratio,
+                           &sse2_same)) != VRC_OK)
+            rc = cli_fail("bench", "composite, SSE2 build", r);
+        else if (!sse2_same) {
+            fprintf(stderr, "vrc bench: the loops' AVX2 and SSE2 builds differ (a bug)\n");
+            rc = CLI_FAILED;
+        }
+    }
     /* the pool against threads started and joined by each call */
     if (rc == CLI_OK) {
         vrc_composite_options spawn = co;
         spawn.pool = NULL;
-        if ((r = time_pair(cache, tfs, (int)frames, &co, &spawn, 0, &pool_ms, &spawn_ms, &spawn_ratio, &pool_same)) !=
+        if ((r = time_pair(cache, tfs, (int)frames, &co, &spawn, NULL, &pool_ms, &spawn_ms, &spawn_ratio, &pool_same)) !=
             VRC_OK)
             rc = cli_fail("bench", "composite without the pool", r);
         else if (!pool_same) {
@@ -641,6 +654,9 @@ int cli_bench(int argc, char **argv)
                "\"scalar_identical\": true", vrc_composite_path(), scalar_ms, paired_ms, scalar_ratio);
         printf(", \"pool\": {\"composite_ms\": %.3f, \"threads_per_call_ms\": %.3f, \"speedup\": %.3f, "
                "\"identical\": true}", pool_ms, spawn_ms, spawn_ratio);
+        if (avx2)
+            printf(", \"avx2\": {\"composite_ms\": %.3f, \"sse2_ms\": %.3f, \"speedup\": %.3f, \"identical\": true}",
+                   avx2_ms, sse2_ms, avx2_ratio);
     } else if (rc == CLI_OK) {
         printf("vrc bench: %s, %dx%d, step %g, air %g, %ld TFs, %ld threads\n", what, (int)view.width,
                (int)view.height, st.step, bo.air_threshold, frames, threads);
@@ -657,6 +673,9 @@ int cli_bench(int argc, char **argv)
                scalar_ms, vrc_composite_path(), paired_ms, scalar_ratio);
         printf("  composite, no pool    %10.2f ms  (threads started by each call; on the pool beside it %.2f ms: "
                "%.2fx faster; identical)\n", spawn_ms, pool_ms, spawn_ratio);
+        if (avx2)
+            printf("  composite, SSE2 build %10.2f ms  (VRC_NO_AVX2; the AVX2 build beside it %.2f ms: %.2fx faster; "
+                   "identical)\n", sse2_ms, avx2_ms, avx2_ratio);
         printf("  bytes read per frame  %10.0f  (median; vrc_composite_count_bytes)\n", frame_bytes);
         printf("  composite streams     %10.2f GB/s\n", gbps);
         printf("  read bandwidth        %10.2f GB/s  (the same bytes, streamed on %ld threads)\n", mem, threads);

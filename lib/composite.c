@@ -150,6 +150,7 @@ vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vr
     job->store_params.cube_resolution = cache->cube_resolution;
     job->termination = (float)params->termination;
     job->scalar = vrc__scalar_forced();
+    job->avx2 = vrc__avx2_loops();
     memcpy(job->background, params->background, sizeof job->background);
     job->x0 = params->rect[0];
     job->x1 = params->rect[0] + params->rect[2];
@@ -157,9 +158,26 @@ vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vr
     return VRC_OK;
 }
 
+int vrc__avx2_loops(void)
+{
+#if VRC__AVX2
+    static int cpu = -1; /* the same value from any thread that computes it */
+    int has = __atomic_load_n(&cpu, __ATOMIC_RELAXED);
+    if (has < 0) {
+        __builtin_cpu_init();
+        has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi2");
+        __atomic_store_n(&cpu, has, __ATOMIC_RELAXED);
+    }
+    return has && !vrc__scalar_forced() && !vrc__env_flag("VRC_NO_AVX2");
+#else
+    return 0;
+#endif
+}
+
 const char *vrc_composite_path(void)
 {
-    return VRC__SIMD && !vrc__scalar_forced() ? "sse2" : "scalar";
+    if (!VRC__SIMD || vrc__scalar_forced()) return "scalar";
+    return vrc__avx2_loops() ? "avx2" : "sse2";
 }
 
 vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf,

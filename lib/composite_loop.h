@@ -385,10 +385,10 @@ static VRC__ALWAYS_INLINE void composite_rows_depth(const vrc__composite_job *jo
 #endif
 }
 
-/* The composite_rows of a store: picks the specialized loop (8-bit
- * densities, or 16-bit ones for 12 and 16 density bits; writing each ray's
- * level bins for a composite state, or not). */
-static void composite_rows_dispatch(const vrc__composite_job *job, int32_t y0, int32_t y1)
+/* Picks the specialized loop (8-bit densities, or 16-bit ones for 12 and
+ * 16 density bits; writing each ray's level bins for a composite state, or
+ * not). Inlined into each of the encodings' builds below. */
+static VRC__ALWAYS_INLINE void composite_rows_select(const vrc__composite_job *job, int32_t y0, int32_t y1)
 {
     const int wide = vrc__wide_density(job->cache->density_bits), track = job->ray_mask != NULL;
     /* VRC_SCALAR: the same loops with the scalar step */
@@ -410,4 +410,29 @@ static void composite_rows_dispatch(const vrc__composite_job *job, int32_t y0, i
     } else {
         composite_rows_depth(job, y0, y1, 0, 0, 0);
     }
+}
+
+static void composite_rows_sse2(const vrc__composite_job *job, int32_t y0, int32_t y1)
+{
+    composite_rows_select(job, y0, y1);
+}
+
+#if VRC__AVX2
+/* the same loops in the VEX encoding (composite_step.h) */
+VRC__TARGET_AVX2 static void composite_rows_avx2(const vrc__composite_job *job, int32_t y0, int32_t y1)
+{
+    composite_rows_select(job, y0, y1);
+}
+#endif
+
+/* The composite_rows of a store: the loops' build for this CPU. */
+static void composite_rows_dispatch(const vrc__composite_job *job, int32_t y0, int32_t y1)
+{
+#if VRC__AVX2
+    if (job->avx2) {
+        composite_rows_avx2(job, y0, y1);
+        return;
+    }
+#endif
+    composite_rows_sse2(job, y0, y1);
 }

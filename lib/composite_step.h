@@ -109,7 +109,10 @@ static VRC__ALWAYS_INLINE void vrc__terms4(float d, float s, __m128 *D, __m128 *
 static VRC__ALWAYS_INLINE int vrc__acc4_add(vrc__acc4 *a, const float *e, __m128 D, __m128 S, float t_stop)
 {
     const __m128 E = _mm_loadu_ps(e);
-    const __m128 a4 = _mm_shuffle_ps(E, E, _MM_SHUFFLE(3, 3, 3, 3));
+    /* the alpha broadcast by pshufd, which writes another register: shufps
+     * overwrites its source, so E would be copied first (0.98x to 0.99x of
+     * the composite's time) */
+    const __m128 a4 = _mm_castsi128_ps(_mm_shuffle_epi32(_mm_castps_si128(E), _MM_SHUFFLE(3, 3, 3, 3)));
     const __m128 c = _mm_add_ps(_mm_mul_ps(E, D), _mm_mul_ps(S, a4));
     a->c = _mm_add_ps(a->c, _mm_mul_ps(a->t, c));
     a->t = _mm_mul_ps(a->t, _mm_sub_ps(_mm_set1_ps(1.0f), a4));
@@ -151,5 +154,22 @@ static VRC__ALWAYS_INLINE void vrc__acc4_finish(const vrc__acc4 *a, const float 
 #else
 #define VRC__SIMD 0
 #endif
+
+/* On x86-64 the composite loops are compiled a second time for CPUs with
+ * AVX2 and BMI2 (composite_loop.h), picked at run time: the same SSE2
+ * operations in the VEX encoding, whose three operands spare the register
+ * copies the two-operand forms need, and BMI2's shifts. Same bits; no FMA
+ * (the compiler may not fuse: -ffp-contract=off). VRC_NO_AVX2 in the
+ * environment (read per composite call) keeps the SSE2 encoding. */
+#if VRC__SIMD && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(VRC_NO_AVX2)
+#define VRC__AVX2 1
+#define VRC__TARGET_AVX2 __attribute__((target("avx2,bmi2")))
+#else
+#define VRC__AVX2 0
+#endif
+
+/* 1 when the composite loops take their AVX2 build in this process: the
+ * CPU has AVX2 and BMI2 and neither VRC_SCALAR nor VRC_NO_AVX2 is set. */
+int vrc__avx2_loops(void);
 
 #endif /* VRC_COMPOSITE_STEP_H */

@@ -118,13 +118,15 @@ typedef struct scenario {
 } scenario;
 
 static int contract_failures_reported = 0;
-static int scalar_cases = 0, scalar_equal = 0;
+static int scalar_cases = 0, scalar_equal = 0, sse2_cases = 0, sse2_equal = 0;
 
-/* Composite again with the scalar loop forced (VRC_SCALAR) into scratch:
- * it must give the bits the default loop gave in `got`. */
+/* Composite again with the scalar loop forced (VRC_SCALAR) into scratch,
+ * and, where the default is the loops' AVX2 build, with their SSE2 one
+ * (VRC_NO_AVX2): each must give the bits the default loop gave in `got`. */
 static void check_scalar_same(vrc_image *scratch, const vrc_image *got, const vrc_cache *cache, const vrc_tf *tf,
                               const vrc_composite_options *opts)
 {
+    const int avx2 = strcmp(vrc_composite_path(), "avx2") == 0;
     setenv("VRC_SCALAR", "1", 1);
     CHECK(strcmp(vrc_composite_path(), "scalar") == 0);
     CHECK_OK(vrc_composite(scratch, cache, tf, opts));
@@ -133,6 +135,15 @@ static void check_scalar_same(vrc_image *scratch, const vrc_image *got, const vr
     if (images_equal(scratch, got)) scalar_equal++;
     else if (contract_failures_reported++ < 5)
         fprintf(stderr, "SIMD and scalar loops differ (%s)\n", vrc_composite_path());
+    if (!avx2) return;
+    setenv("VRC_NO_AVX2", "1", 1);
+    CHECK(strcmp(vrc_composite_path(), "sse2") == 0);
+    CHECK_OK(vrc_composite(scratch, cache, tf, opts));
+    unsetenv("VRC_NO_AVX2");
+    CHECK(strcmp(vrc_composite_path(), "avx2") == 0);
+    sse2_cases++;
+    if (images_equal(scratch, got)) sse2_equal++;
+    else if (contract_failures_reported++ < 5) fprintf(stderr, "the loops' AVX2 and SSE2 builds differ\n");
 }
 
 static void run_scenario(const scenario *s, vrc_tf **tfs)
@@ -344,11 +355,17 @@ int main(void)
     check_determinism(a32, tfs[9]);
     /* the comparisons above were of two different loops */
 #if defined(__SSE2__)
-    CHECK(strcmp(vrc_composite_path(), "sse2") == 0);
+    CHECK(strcmp(vrc_composite_path(), "sse2") == 0 || strcmp(vrc_composite_path(), "avx2") == 0);
 #endif
     CHECK(scalar_cases > 100 && scalar_equal == scalar_cases);
-    printf("SSE2 and scalar composite loops: %d/%d cases equal (default loop: %s)\n", scalar_equal, scalar_cases,
+    printf("SIMD and scalar composite loops: %d/%d cases equal (default loop: %s)\n", scalar_equal, scalar_cases,
            vrc_composite_path());
+    if (strcmp(vrc_composite_path(), "avx2") == 0) {
+        CHECK(sse2_cases == scalar_cases && sse2_equal == sse2_cases);
+        printf("the loops' AVX2 and SSE2 builds: %d/%d cases equal\n", sse2_equal, sse2_cases);
+    } else {
+        printf("the loops' AVX2 build: not on this CPU or build (%s)\n", vrc_composite_path());
+    }
     for (i = 0; i < N_TF; i++) vrc_tf_free(tfs[i]);
     vrc_volume_free(sl);
     vrc_volume_free(ml);

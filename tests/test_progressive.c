@@ -131,6 +131,9 @@ static void check_drag(const vrc_cache *c, const char *what)
         opts.threads = 1 + f % 3;
         if (f % 4 == 2) setenv("VRC_SCALAR", "1", 1);
         else unsetenv("VRC_SCALAR");
+        /* the loops' SSE2 build on an AVX2 CPU: the frames mix all three */
+        if (f % 4 == 3) setenv("VRC_NO_AVX2", "1", 1);
+        else unsetenv("VRC_NO_AVX2");
         REQUIRE_OK(vrc_tf_create(&tf, table, TABLE));
         CHECK_OK(vrc_composite_state_update(st, img, tf, NULL));
         CHECK_OK(vrc_composite(full, c, tf, &opts));
@@ -138,6 +141,7 @@ static void check_drag(const vrc_cache *c, const char *what)
         vrc_tf_free(tf);
     }
     unsetenv("VRC_SCALAR");
+    unsetenv("VRC_NO_AVX2");
     if (fails) fprintf(stderr, "%s: %d of 30 frames of a drag differ from a full composite\n", what, fails);
     CHECK(fails == 0);
     vrc_composite_state_free(st);
@@ -184,6 +188,8 @@ static void check_coarse_drag(const vrc_cache *c, const char *what, int with_rec
         opts.threads = 1 + f % 3;
         if (f % 4 == 1) setenv("VRC_SCALAR", "1", 1);
         else unsetenv("VRC_SCALAR");
+        if (f % 4 == 3) setenv("VRC_NO_AVX2", "1", 1);
+        else unsetenv("VRC_NO_AVX2");
         if (f == 24) vrc_composite_state_reset(st);
         REQUIRE_OK(vrc_tf_create(&tf, table, TABLE));
         if (f == 10 || f == 28) { /* a release: the full image, every ray */
@@ -204,6 +210,7 @@ static void check_coarse_drag(const vrc_cache *c, const char *what, int with_rec
         vrc_tf_free(tf);
     }
     unsetenv("VRC_SCALAR");
+    unsetenv("VRC_NO_AVX2");
     if (fails) fprintf(stderr, "%s%s: %d of 32 coarse drag frames differ\n", what, with_rect ? ", rect" : "", fails);
     CHECK(fails == 0);
     CHECK(fewer > 0);

@@ -100,14 +100,17 @@ VRC_API vrc_result vrc_composite_options_init(vrc_composite_options *opts, uint3
 VRC_API vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf,
                                  const vrc_composite_options *opts);
 
-/** The inner loop vrc_composite takes in this process (since 0.2): "sse2"
- *  (x86-64: each sample's colour in one SSE2 register), or "scalar" when
- *  the library was built without SSE2, or the environment variable
- *  VRC_SCALAR is set to anything but "" or "0" (read at every composite
- *  call). Both give the same bits, lane for lane the same arithmetic; the
- *  scalar loop is there to check that, and to measure what SIMD buys. The
- *  loops of gradient opacity, 2D TFs, pre-integration and VRC_MIX_POST are
- *  scalar either way. Returns a static string. Threading: any thread. */
+/** The inner loop vrc_composite takes in this process (since 0.2): "avx2"
+ *  (x86-64 CPUs with AVX2 and BMI2: the SSE2 loop built for them, the same
+ *  operations in the VEX encoding), "sse2" (other x86-64 CPUs: each
+ *  sample's colour in one SSE2 register; or with the environment variable
+ *  VRC_NO_AVX2 set), or "scalar" when the library was built without SSE2,
+ *  or VRC_SCALAR is set (either variable to anything but "" or "0"; read
+ *  at every composite call). All give the same bits, lane for lane the same
+ *  arithmetic; the other loops are there to check that, and to measure what
+ *  each buys. The loops of gradient opacity, 2D TFs, pre-integration and
+ *  VRC_MIX_POST are scalar either way. Returns a static string.
+ *  Threading: any thread. */
 VRC_API const char *vrc_composite_path(void);
 
 /** The workers a `threads` of 0 stands for in vrc_composite_options and

@@ -104,15 +104,21 @@ def test_threads_and_rect_do_not_change_pixels(volume, camera, tf):
 
 @pytest.mark.parametrize("encoding", ["plain", "packed"])
 def test_scalar_path_same_pixels(volume, camera, tf, encoding, monkeypatch):
-    """VRC_SCALAR forces the scalar step (read at each composite): the same bits."""
+    """VRC_SCALAR forces the scalar step and VRC_NO_AVX2 the loops' SSE2
+    build on an AVX2 CPU (each read at each composite): the same bits."""
     import platform
     cache = vrc.Cache.build(volume, camera, encoding=encoding)
     monkeypatch.delenv("VRC_SCALAR", raising=False)
+    monkeypatch.delenv("VRC_NO_AVX2", raising=False)
     path = vrc.composite_path()
-    assert path in ("sse2", "scalar")
+    assert path in ("avx2", "sse2", "scalar")
     if platform.machine() in ("x86_64", "AMD64"):
-        assert path == "sse2"  # SSE2 is part of x86-64
+        assert path in ("avx2", "sse2")  # SSE2 is part of x86-64
     ref = cache.composite(tf)
+    monkeypatch.setenv("VRC_NO_AVX2", "1")
+    assert vrc.composite_path() == ("sse2" if path == "avx2" else path)
+    assert np.array_equal(cache.composite(tf), ref)
+    monkeypatch.delenv("VRC_NO_AVX2")
     monkeypatch.setenv("VRC_SCALAR", "1")
     assert vrc.composite_path() == "scalar"
     assert np.array_equal(cache.composite(tf), ref)

@@ -58,9 +58,11 @@ def library_version_string():
 
 
 def composite_path():
-    """The composite's inner loop in this process: "sse2", or "scalar" when
-    the library lacks SSE2 or the environment variable VRC_SCALAR is set
-    (to anything but "" or "0"). Both give the same bits."""
+    """The composite's inner loop in this process: "avx2" (the SSE2 loop
+    built for AVX2 and BMI2 CPUs), "sse2" (on other x86-64 CPUs, or with
+    the environment variable VRC_NO_AVX2 set), or "scalar" when the library
+    lacks SSE2 or VRC_SCALAR is set (either variable to anything but "" or
+    "0"). All give the same bits."""
     return _lib.ffi.string(_lib.lib.vrc_composite_path()).decode("ascii")
 
 

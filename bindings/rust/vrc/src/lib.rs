@@ -94,9 +94,11 @@ pub fn version_string() -> &'static str {
     unsafe { std::ffi::CStr::from_ptr(sys::vrc_version_string()) }.to_str().unwrap_or("")
 }
 
-/// The composite's inner loop in this process: `"sse2"`, or `"scalar"` when
-/// the library lacks SSE2 or the environment variable `VRC_SCALAR` is set (to
-/// anything but `""` or `"0"`). Both give the same bits.
+/// The composite's inner loop in this process: `"avx2"` (the SSE2 loop built
+/// for AVX2 and BMI2 CPUs), `"sse2"` (on other x86-64 CPUs, or with the
+/// environment variable `VRC_NO_AVX2` set), or `"scalar"` when the library
+/// lacks SSE2 or `VRC_SCALAR` is set (either variable to anything but `""` or
+/// `"0"`). All give the same bits.
 pub fn composite_path() -> &'static str {
     // SAFETY: a static NUL-terminated string.
     unsafe { std::ffi::CStr::from_ptr(sys::vrc_composite_path()) }.to_str().unwrap_or("")

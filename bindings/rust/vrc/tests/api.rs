@@ -174,23 +174,30 @@ fn default_threads_counts_the_allowed_cpus() {
     }
 }
 
-/// VRC_SCALAR (read at each composite) forces the scalar step: the same
-/// bits as the SIMD one, and composite_path says which runs.
+/// VRC_SCALAR (read at each composite) forces the scalar step, and
+/// VRC_NO_AVX2 the loops' SSE2 build on an AVX2 CPU: the same bits as the
+/// default loop, and composite_path says which runs.
 #[test]
 fn scalar_path_same_pixels() {
     let volume = sphere_u8();
     let (_, camera) = views(&volume).swap_remove(1);
     std::env::remove_var("VRC_SCALAR");
+    std::env::remove_var("VRC_NO_AVX2");
     let path = vrc::composite_path();
-    assert!(path == "sse2" || path == "scalar", "{}", path);
+    assert!(path == "avx2" || path == "sse2" || path == "scalar", "{}", path);
     if cfg!(target_arch = "x86_64") {
-        assert_eq!(path, "sse2");
+        assert!(path == "avx2" || path == "sse2", "{}", path);
     }
     for encoding in [Encoding::Plain, Encoding::Packed] {
         let cache = Cache::build(&volume, &camera, &BuildOptions::default().encoding(encoding)).unwrap();
         for (name, tf) in tfs() {
             std::env::remove_var("VRC_SCALAR");
             let simd = cache.composite_new(&tf, &CompositeOptions::default()).unwrap();
+            std::env::set_var("VRC_NO_AVX2", "1");
+            assert_eq!(vrc::composite_path(), if path == "avx2" { "sse2" } else { path });
+            let sse2 = cache.composite_new(&tf, &CompositeOptions::default()).unwrap();
+            assert_bit_equal(simd.data(), sse2.data(), simd.width(), name);
+            std::env::remove_var("VRC_NO_AVX2");
             std::env::set_var("VRC_SCALAR", "1");
             assert_eq!(vrc::composite_path(), "scalar");
             let scalar = cache.composite_new(&tf, &CompositeOptions::default()).unwrap();
