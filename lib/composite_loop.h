@@ -387,41 +387,35 @@ static VRC__ALWAYS_INLINE void composite_rows_depth(const vrc__composite_job *jo
 
 /* Picks the specialized loop (8-bit densities, or 16-bit ones for 12 and
  * 16 density bits; writing each ray's level bins for a composite state, or
- * not). Inlined into each of the encodings' builds below. */
-static VRC__ALWAYS_INLINE void composite_rows_select(const vrc__composite_job *job, int32_t y0, int32_t y1)
+ * not) with the SSE2 step (simd) or the scalar one. Inlined into each of
+ * the encodings' builds below. */
+static VRC__ALWAYS_INLINE void composite_rows_select(const vrc__composite_job *job, int32_t y0, int32_t y1,
+                                                     const int simd)
 {
     const int wide = vrc__wide_density(job->cache->density_bits), track = job->ray_mask != NULL;
-    /* VRC_SCALAR: the same loops with the scalar step */
-    const int simd = VRC__SIMD && !job->scalar;
-    if (simd) {
-        if (track) {
-            if (wide) composite_rows_depth(job, y0, y1, 1, 1, VRC__SIMD);
-            else composite_rows_depth(job, y0, y1, 0, 1, VRC__SIMD);
-        } else if (wide) {
-            composite_rows_depth(job, y0, y1, 1, 0, VRC__SIMD);
-        } else {
-            composite_rows_depth(job, y0, y1, 0, 0, VRC__SIMD);
-        }
-    } else if (track) {
-        if (wide) composite_rows_depth(job, y0, y1, 1, 1, 0);
-        else composite_rows_depth(job, y0, y1, 0, 1, 0);
+    if (track) {
+        if (wide) composite_rows_depth(job, y0, y1, 1, 1, simd);
+        else composite_rows_depth(job, y0, y1, 0, 1, simd);
     } else if (wide) {
-        composite_rows_depth(job, y0, y1, 1, 0, 0);
+        composite_rows_depth(job, y0, y1, 1, 0, simd);
     } else {
-        composite_rows_depth(job, y0, y1, 0, 0, 0);
+        composite_rows_depth(job, y0, y1, 0, 0, simd);
     }
 }
 
 static void composite_rows_sse2(const vrc__composite_job *job, int32_t y0, int32_t y1)
 {
-    composite_rows_select(job, y0, y1);
+    /* VRC_SCALAR: the same loops with the scalar step */
+    if (VRC__SIMD && !job->scalar) composite_rows_select(job, y0, y1, VRC__SIMD);
+    else composite_rows_select(job, y0, y1, 0);
 }
 
 #if VRC__AVX2
-/* the same loops in the VEX encoding (composite_step.h) */
+/* the same loops in the VEX encoding (composite_step.h); never the scalar
+ * step: a job takes this build only when VRC_SCALAR is not set */
 VRC__TARGET_AVX2 static void composite_rows_avx2(const vrc__composite_job *job, int32_t y0, int32_t y1)
 {
-    composite_rows_select(job, y0, y1);
+    composite_rows_select(job, y0, y1, 1);
 }
 #endif
 
