@@ -259,7 +259,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
 #endif
                     }
                 }
-                while (vrc__seg_next(&sg, vb, packed, wide)) {
+                while (vrc__seg_next_bmi2(&sg, vb, packed, wide, simd == VRC__STEP_AVX2)) {
                     /* samples [j, j_stop) in the loop; j_stop short of the segment's end
                      * at the sample whose resume record is made there */
                     uint32_t j_stop = sg.n;
@@ -387,8 +387,9 @@ static VRC__ALWAYS_INLINE void composite_rows_depth(const vrc__composite_job *jo
 
 /* Picks the specialized loop (8-bit densities, or 16-bit ones for 12 and
  * 16 density bits; writing each ray's level bins for a composite state, or
- * not) with the SSE2 step (simd) or the scalar one. Inlined into each of
- * the encodings' builds below. */
+ * not) with the SSE2 step (simd non-zero; VRC__STEP_AVX2 in the AVX2 build,
+ * whose PACKED walk also unpacks by pdep) or the scalar one (0). Inlined
+ * into each of the encodings' builds below. */
 static VRC__ALWAYS_INLINE void composite_rows_select(const vrc__composite_job *job, int32_t y0, int32_t y1,
                                                      const int simd)
 {
@@ -415,7 +416,7 @@ static void composite_rows_sse2(const vrc__composite_job *job, int32_t y0, int32
  * step: a job takes this build only when VRC_SCALAR is not set */
 VRC__TARGET_AVX2 static void composite_rows_avx2(const vrc__composite_job *job, int32_t y0, int32_t y1)
 {
-    composite_rows_select(job, y0, y1, 1);
+    composite_rows_select(job, y0, y1, VRC__STEP_AVX2);
 }
 #endif
 

@@ -53,7 +53,7 @@ static VRC__ALWAYS_INLINE void preint_seg_load(vrc__seg *s, uint32_t lo, uint32_
         else s->dens = c->density + s->first;
         if (s->plain_record_bytes) vrc__seg_records(s, c->shade + s->first * 2);
     } else {
-        vrc__seg_decode(s, forms, lo, hi, s->n, wide);
+        vrc__seg_decode(s, forms, lo, hi, s->n, wide, 0);
         if (!s->record_bytes && s->plain_record_bytes) vrc__seg_records_packed(s, c->shade + s->first * 2);
     }
 }
@@ -140,7 +140,7 @@ static VRC__ALWAYS_INLINE void preint_rows_impl(const vrc__composite_job *job, i
                 if (!prev_known && !run_at_first) { /* PACKED: decode the passed segment for its last level */
                     const uint8_t *at = sg.p;
                     sg.p = prev_p;
-                    vrc__seg_decode(&sg, prev_forms, prev_lo, prev_hi, VRC__SEGMENT, wide);
+                    vrc__seg_decode(&sg, prev_forms, prev_lo, prev_hi, VRC__SEGMENT, wide, 0);
                     prev_q = vrc__seg_density(&sg, VRC__SEGMENT - 1, wide);
                     sg.p = at;
                 }

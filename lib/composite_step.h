@@ -168,6 +168,10 @@ static VRC__ALWAYS_INLINE void vrc__acc4_finish(const vrc__acc4 *a, const float 
 #define VRC__AVX2 0
 #endif
 
+/* The composite loops' `simd` argument for their AVX2 build: the SSE2 step
+ * (any non-zero value), and PACKED's fields unpacked by BMI2's pdep. */
+#define VRC__STEP_AVX2 2
+
 /* 1 when the composite loops take their AVX2 build in this process: the
  * CPU has AVX2 and BMI2 and neither VRC_SCALAR nor VRC_NO_AVX2 is set. */
 int vrc__avx2_loops(void);

@@ -293,8 +293,8 @@ vrc_result vrc__packed_validate(const vrc_cache *c)
             sg.index = g;
             sg.first = first;
             sg.n = n;
-            if (wide) vrc__seg_decode(&sg, forms, lo, hi, n, 1);
-            else vrc__seg_decode(&sg, forms, lo, hi, n, 0);
+            if (wide) vrc__seg_decode(&sg, forms, lo, hi, n, 1, 0);
+            else vrc__seg_decode(&sg, forms, lo, hi, n, 0, 0);
             for (j = 0; j < n; j++) {
                 uint32_t q = wide ? vrc__seg_density(&sg, j, 1) : vrc__seg_density(&sg, j, 0);
                 if (q < lo || q > hi)

@@ -102,7 +102,8 @@ VRC_API vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const
 
 /** The inner loop vrc_composite takes in this process (since 0.2): "avx2"
  *  (x86-64 CPUs with AVX2 and BMI2: the SSE2 loop built for them, the same
- *  operations in the VEX encoding), "sse2" (other x86-64 CPUs: each
+ *  operations in the VEX encoding, PACKED's fields unpacked by BMI2's
+ *  pdep), "sse2" (other x86-64 CPUs: each
  *  sample's colour in one SSE2 register; or with the environment variable
  *  VRC_NO_AVX2 set), or "scalar" when the library was built without SSE2,
  *  or VRC_SCALAR is set (either variable to anything but "" or "0"; read
