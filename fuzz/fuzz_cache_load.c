@@ -4,7 +4,10 @@
  * (what users get) and with them skipped (so the fuzzer reaches the
  * structural checks behind the CRCs). Whatever loads must composite safely
  * (the sanitizers watch), and a file that loads with its checksums must
- * load, and composite to the same image, without them. */
+ * load, and composite to the same image, without them. Whatever loads
+ * also composites to the same image with VRC_NO_AVX2 set: the AVX2 build
+ * unpacks PACKED fields its own way (pdep), and the loader checks them
+ * through the other. */
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,6 +21,11 @@ static vrc_tf *small_tf(void)
     vrc_tf *tf = NULL;
     if (vrc_tf_from_points(&tf, color, 2, opacity, 3, 16) != VRC_OK) abort();
     return tf;
+}
+
+static size_t image_bytes(const vrc_cache *cache)
+{
+    return (size_t)vrc_cache_width(cache) * (size_t)vrc_cache_height(cache) * 4 * sizeof(float);
 }
 
 /* Composite `cache` into a new image (caller frees), or NULL. */
@@ -50,13 +58,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (ra == VRC_OK && rb != VRC_OK) abort();
     if (b) {
         vrc_image *ib = composite(b, tf, 0.0);
-        vrc_image *ib2 = composite(b, tf, 0.5);
+        vrc_image *ib2 = composite(b, tf, 0.5), *sse2;
         vrc_cache_stats st = VRC_CACHE_STATS_INIT;
         if (vrc_cache_get_stats(&st, b) != VRC_OK) abort();
+        setenv("VRC_NO_AVX2", "1", 1); /* read at each composite call */
+        sse2 = composite(b, tf, 0.5);
+        unsetenv("VRC_NO_AVX2");
+        if (ib2 && sse2 && memcmp(vrc_image_data_const(ib2), vrc_image_data_const(sse2), image_bytes(b)) != 0) abort();
+        vrc_image_free(sse2);
         if (a && ib) {
             vrc_image *ia = composite(a, tf, 0.0);
-            size_t n = (size_t)vrc_cache_width(a) * (size_t)vrc_cache_height(a) * 4 * sizeof(float);
-            if (ia && memcmp(vrc_image_data_const(ia), vrc_image_data_const(ib), n) != 0) abort();
+            if (ia && memcmp(vrc_image_data_const(ia), vrc_image_data_const(ib), image_bytes(a)) != 0) abort();
             vrc_image_free(ia);
         }
         vrc_image_free(ib);

@@ -342,7 +342,9 @@ static VRC__ALWAYS_INLINE size_t vrc__packed_full_segment_bytes(const vrc_cache 
     return 2 * (size_t)vrc__packed_density_bits(lo, hi, wide) + c->segment_bytes[forms & 255];
 }
 
-/* Advance to the next segment holding a visible density; 0 at the end. */
+/* Advance to the next segment holding a visible density; 0 at the end.
+ * `bmi2` (a constant, 1 only in the composite loops' AVX2 build): a
+ * PACKED segment's fields are unpacked by pdep. */
 static VRC__ALWAYS_INLINE int vrc__seg_next_bmi2(vrc__seg *s, const uint32_t *vb, const int packed, const int wide,
                                                 const int bmi2)
 {
@@ -376,6 +378,7 @@ static VRC__ALWAYS_INLINE int vrc__seg_next_bmi2(vrc__seg *s, const uint32_t *vb
     return 0;
 }
 
+/* vrc__seg_next_bmi2 for any CPU. */
 static VRC__ALWAYS_INLINE int vrc__seg_next(vrc__seg *s, const uint32_t *vb, const int packed, const int wide)
 {
     return vrc__seg_next_bmi2(s, vb, packed, wide, 0);

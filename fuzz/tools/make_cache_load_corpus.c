@@ -44,6 +44,33 @@ static void spit(const char *dir, const char *name, const unsigned char *b, size
     }
 }
 
+/* Build the cache of `cam` (freed here) with `bo` (NULL: the defaults)
+ * and save it as dir/name. */
+static void save_view(const vrc_volume *vol, vrc_camera *cam, const vrc_build_options *bo, const char *dir,
+                      const char *name)
+{
+    char path[1024];
+    vrc_cache *cache = NULL;
+    if (vrc_cache_build(&cache, vol, cam, bo) != VRC_OK) die("build");
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    if (vrc_cache_save(cache, path, NULL) != VRC_OK) die("save");
+    vrc_cache_free(cache);
+    vrc_camera_free(cam);
+}
+
+/* An orbit view of w x h pixels (and `projection`). */
+static vrc_camera *orbit(const vrc_volume *vol, double azimuth, double elevation, int32_t w, int32_t h,
+                         uint32_t projection)
+{
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_camera *cam = NULL;
+    co.width = w;
+    co.height = h;
+    co.projection = projection;
+    if (vrc_camera_orbit(&cam, vol, azimuth, elevation, 1.0, &co) != VRC_OK) die("camera");
+    return cam;
+}
+
 int main(int argc, char **argv)
 {
     vrc_volume *vol = NULL;
@@ -58,75 +85,48 @@ int main(int argc, char **argv)
     if (vrc_volume_create_phantom(&vol, VRC_PHANTOM_SHEPP_LOGAN, 8, VRC_VOXEL_U8) != VRC_OK) die("phantom");
     for (s = 0; s < 2; s++)
         for (p = 0; p < 2; p++) {
-            vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
             vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
-            vrc_camera *cam = NULL;
-            vrc_cache *cache = NULL;
-            co.width = 6 + p;
-            co.height = 5;
-            co.projection = (uint32_t)p;
             bo.storage = s ? VRC_STORAGE_NONE : VRC_STORAGE_PRESHADE;
             bo.step = p ? 1.5 : 1.0;
             bo.air_threshold = p ? 0.1 : 0.0;
-            if (vrc_camera_orbit(&cam, vol, 20.0 + 40.0 * p, 10.0, 1.0, &co) != VRC_OK) die("camera");
-            if (vrc_cache_build(&cache, vol, cam, &bo) != VRC_OK) die("build");
-            snprintf(path, sizeof path, "%s/valid_%s_%s.vrcc", argv[1], s ? "none" : "preshade",
-                     p ? "ortho" : "persp");
-            if (vrc_cache_save(cache, path, NULL) != VRC_OK) die("save");
-            vrc_cache_free(cache);
-            vrc_camera_free(cam);
+            snprintf(path, sizeof path, "valid_%s_%s.vrcc", s ? "none" : "preshade", p ? "ortho" : "persp");
+            save_view(vol, orbit(vol, 20.0 + 40.0 * p, 10.0, 6 + p, 5, (uint32_t)p), &bo, argv[1], path);
         }
     for (s = 0; s < 2; s++) {
         /* 12 and 16 density bits (format 2: u16 densities and segment ranges) */
-        vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
         vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
-        vrc_camera *cam = NULL;
-        vrc_cache *cache = NULL;
-        co.width = 6;
-        co.height = 5;
         bo.density_bits = s ? 16 : 12;
         bo.encoding = s ? VRC_ENCODING_PACKED : VRC_ENCODING_PLAIN;
         bo.storage = s ? VRC_STORAGE_REFLECTION_CUBE : VRC_STORAGE_PRESHADE;
         bo.cube_resolution = 4;
-        if (vrc_camera_orbit(&cam, vol, 30.0, 10.0, 1.0, &co) != VRC_OK) die("camera");
-        if (vrc_cache_build(&cache, vol, cam, &bo) != VRC_OK) die("build");
-        snprintf(path, sizeof path, "%s/valid_bits%d_%s.vrcc", argv[1], s ? 16 : 12, s ? "packed_cube" : "plain");
-        if (vrc_cache_save(cache, path, NULL) != VRC_OK) die("save");
-        vrc_cache_free(cache);
-        vrc_camera_free(cam);
+        snprintf(path, sizeof path, "valid_bits%d_%s.vrcc", s ? 16 : 12, s ? "packed_cube" : "plain");
+        save_view(vol, orbit(vol, 30.0, 10.0, 6, 5, 0), &bo, argv[1], path);
+    }
+    {
+        /* PACKED at 12 density bits: 16-bit density fields with a base,
+         * which the composite's AVX2 build unpacks its own way */
+        vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+        bo.density_bits = 12;
+        bo.encoding = VRC_ENCODING_PACKED;
+        save_view(vol, orbit(vol, 40.0, 15.0, 6, 5, 0), &bo, argv[1], "valid_bits12_packed.vrcc");
     }
     {
         /* gradient magnitudes and a jitter seed: the optional sections */
-        vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
         vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
-        vrc_camera *cam = NULL;
-        vrc_cache *cache = NULL;
-        co.width = 6;
-        co.height = 5;
         bo.flags = VRC_BUILD_GRADIENT_MAGNITUDE | VRC_BUILD_JITTER;
         bo.jitter_seed = 77;
         bo.encoding = VRC_ENCODING_PACKED;
-        if (vrc_camera_orbit(&cam, vol, 50.0, 20.0, 1.0, &co) != VRC_OK) die("camera");
-        if (vrc_cache_build(&cache, vol, cam, &bo) != VRC_OK) die("build");
-        snprintf(path, sizeof path, "%s/valid_gradient_jitter_packed.vrcc", argv[1]);
-        if (vrc_cache_save(cache, path, NULL) != VRC_OK) die("save");
-        vrc_cache_free(cache);
-        vrc_camera_free(cam);
+        save_view(vol, orbit(vol, 50.0, 20.0, 6, 5, 0), &bo, argv[1], "valid_gradient_jitter_packed.vrcc");
     }
     {
         /* a view that misses the volume: empty sections */
         vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
         const double eye[3] = { 50, 0, 0 }, target[3] = { 60, 0, 0 }, up[3] = { 0, 0, 1 };
         vrc_camera *cam = NULL;
-        vrc_cache *cache = NULL;
         co.width = 3;
         co.height = 2;
         if (vrc_camera_look_at(&cam, eye, target, up, &co) != VRC_OK) die("camera");
-        if (vrc_cache_build(&cache, vol, cam, NULL) != VRC_OK) die("build");
-        snprintf(path, sizeof path, "%s/valid_empty.vrcc", argv[1]);
-        if (vrc_cache_save(cache, path, NULL) != VRC_OK) die("save");
-        vrc_cache_free(cache);
-        vrc_camera_free(cam);
+        save_view(vol, cam, NULL, argv[1], "valid_empty.vrcc");
     }
     snprintf(path, sizeof path, "%s/valid_preshade_persp.vrcc", argv[1]);
     b = slurp(path, &n);
