@@ -117,6 +117,26 @@ static vrc_result composite_band(void *ctx, size_t task, int worker)
     return VRC_OK;
 }
 
+/* 1 when the composite loops take their AVX2 build: the CPU has AVX2 and
+ * BMI2 (checked once), and neither `scalar` (VRC_SCALAR, as the caller
+ * read it) nor VRC_NO_AVX2 is set. */
+static int avx2_loops(int scalar)
+{
+#if VRC__AVX2
+    static int cpu = -1; /* the same value from any thread that computes it */
+    int has = __atomic_load_n(&cpu, __ATOMIC_RELAXED);
+    if (has < 0) {
+        __builtin_cpu_init();
+        has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi2");
+        __atomic_store_n(&cpu, has, __ATOMIC_RELAXED);
+    }
+    return has && !scalar && !vrc__env_flag("VRC_NO_AVX2");
+#else
+    (void)scalar;
+    return 0;
+#endif
+}
+
 vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vrc__composite_params *params,
                         const vrc_cache *cache, const vrc_tf *tf, const vrc_composite_options *opts)
 {
@@ -150,7 +170,7 @@ vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vr
     job->store_params.cube_resolution = cache->cube_resolution;
     job->termination = (float)params->termination;
     job->scalar = vrc__scalar_forced();
-    job->avx2 = vrc__avx2_loops();
+    job->avx2 = avx2_loops(job->scalar);
     memcpy(job->background, params->background, sizeof job->background);
     job->x0 = params->rect[0];
     job->x1 = params->rect[0] + params->rect[2];
@@ -158,26 +178,10 @@ vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vr
     return VRC_OK;
 }
 
-int vrc__avx2_loops(void)
-{
-#if VRC__AVX2
-    static int cpu = -1; /* the same value from any thread that computes it */
-    int has = __atomic_load_n(&cpu, __ATOMIC_RELAXED);
-    if (has < 0) {
-        __builtin_cpu_init();
-        has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi2");
-        __atomic_store_n(&cpu, has, __ATOMIC_RELAXED);
-    }
-    return has && !vrc__scalar_forced() && !vrc__env_flag("VRC_NO_AVX2");
-#else
-    return 0;
-#endif
-}
-
 const char *vrc_composite_path(void)
 {
     if (!VRC__SIMD || vrc__scalar_forced()) return "scalar";
-    return vrc__avx2_loops() ? "avx2" : "sse2";
+    return avx2_loops(0) ? "avx2" : "sse2";
 }
 
 vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const vrc_tf *tf,

@@ -172,8 +172,4 @@ static VRC__ALWAYS_INLINE void vrc__acc4_finish(const vrc__acc4 *a, const float 
  * (any non-zero value), and PACKED's fields unpacked by BMI2's pdep. */
 #define VRC__STEP_AVX2 2
 
-/* 1 when the composite loops take their AVX2 build in this process: the
- * CPU has AVX2 and BMI2 and neither VRC_SCALAR nor VRC_NO_AVX2 is set. */
-int vrc__avx2_loops(void);
-
 #endif /* VRC_COMPOSITE_STEP_H */

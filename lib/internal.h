@@ -600,7 +600,7 @@ typedef struct vrc__composite_job {
      * NULL; composite_loop_preint.h walks the rays then */
     const struct vrc__preint *preint;
     int scalar;             /* VRC_SCALAR: the scalar step, not SSE2 (composite_step.h) */
-    int avx2;               /* the loops' AVX2 build (vrc__avx2_loops) */
+    int avx2;               /* the loops' AVX2 build (composite.c: the CPU has it, no VRC_SCALAR or VRC_NO_AVX2) */
 } vrc__composite_job;
 
 /* A shading store: how records are encoded at build and read at composite. */

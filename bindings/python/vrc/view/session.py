@@ -216,7 +216,7 @@ class Session:
     def _cache(self, view, quality, progress):
         key = self._view_key(view)
         have = self._caches.get(quality)
-        if have is not None and have[0] == key:
+        if self._has_cache(view, quality):
             return have[1], 0.0
         width = self.size if quality == "full" else self.coarse_size
         cam = vrc.Camera.orbit(self.volume, key[0], key[1], key[2], width=width, roll=key[3])
