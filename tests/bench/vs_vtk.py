@@ -300,10 +300,15 @@ def main():
         t0 = time.perf_counter()
         drag.update_coarse(tfs[f], 4)
         drag_ms.append((time.perf_counter() - t0) * 1e3)
-    t0 = time.perf_counter()
-    vrc.Cache.build_coarse(head, camera2, 4, shading=shading).composite_coarse_view(
-        tfs[n // 2], 4, args.size, args.size, background=(0, 0, 0, 1), threads=pool)
-    vrc_coarse_view_ms = (time.perf_counter() - t0) * 1e3
+    # (the same air threshold as the full builds it is set against; the
+    # median of --view-runs, as theirs)
+    coarse_view = []
+    for _ in range(args.view_runs):
+        t0 = time.perf_counter()
+        vrc.Cache.build_coarse(head, camera2, 4, shading=shading, air_threshold=args.air).composite_coarse_view(
+            tfs[n // 2], 4, args.size, args.size, background=(0, 0, 0, 1), threads=pool)
+        coarse_view.append((time.perf_counter() - t0) * 1e3)
+    vrc_coarse_view_ms = statistics.median(coarse_view)
 
     vtk_med, vrc_med = statistics.median(vtk_ms), statistics.median(vrc_ms)
     tf_ratio = statistics.median(round_ratios)
