@@ -3,7 +3,8 @@
  * control point of the TF table, 10 levels wide in the middle of the
  * visible ramp, whose opacity moves each frame (the TF changes over those
  * levels only), as when a user drags it between close neighbours; it is
- * measured at a few places along the ramp. The edits and the coarse
+ * measured at a few places along the ramp; a broad edit (every level's
+ * opacity) shows what the state costs where it saves nothing. The edits and the coarse
  * passes run as in a drag: their frames back to back, then the same TFs by
  * full composites, in rounds, so that a load that comes and goes weighs on
  * both. The refinement and the coarse view are timed frame by frame beside
@@ -14,10 +15,13 @@
 #include <string.h>
 
 #define EDIT_WIDTH 10 /* levels the edited control point spans */
+#define BROAD_EDIT ((size_t)-1) /* edit_tf's `at` for an edit of every level */
 #define COARSE_K 4
 
 /* Frame f's table: `base` with a tent of EDIT_WIDTH levels from `at`, its
- * peak opacity moving with f. */
+ * peak opacity moving with f; at BROAD_EDIT, every level's opacity scaled
+ * by a factor moving with f (as when a user lowers a whole ramp: every ray
+ * with a visible sample changes). */
 static vrc_result edit_tf(const float *base, size_t entries, size_t at, int f, vrc_tf **out)
 {
     float *t = (float *)malloc(entries * 4 * sizeof(float));
@@ -25,7 +29,9 @@ static vrc_result edit_tf(const float *base, size_t entries, size_t at, int f, v
     vrc_result r;
     if (!t) return VRC_ENOMEM;
     memcpy(t, base, entries * 4 * sizeof(float));
-    for (q = 0; q < EDIT_WIDTH && at + q < entries; q++) {
+    if (at == BROAD_EDIT)
+        for (q = 0; q < entries; q++) t[4 * q + 3] *= 0.5f + 0.5f * (float)(f % 7) / 6.0f;
+    for (q = 0; at != BROAD_EDIT && q < EDIT_WIDTH && at + q < entries; q++) {
         float tent = 1.0f - (float)(q > EDIT_WIDTH / 2 ? q - EDIT_WIDTH / 2 : EDIT_WIDTH / 2 - q) / (EDIT_WIDTH / 2 + 1);
         float peak = 0.2f + 0.6f * (float)(f % 7) / 6.0f;
         t[4 * (at + q) + 3] = t[4 * (at + q) + 3] * (1.0f - tent) + peak * tent;
@@ -306,8 +312,8 @@ static const double edit_at[] = { 0.42, 0.55, 0.8 };
 int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_build_options *bo, const vrc_cache *cache,
                       const vrc_tf *tf, int frames, int32_t threads, vrc_thread_pool *pool, int json)
 {
-    paired edit[N_EDITS], coarse, drag, refine, grid, view;
-    double edit_rays[N_EDITS], view_build_share = 0;
+    paired edit[N_EDITS], broad, coarse, drag, refine, grid, view;
+    double edit_rays[N_EDITS], broad_rays = 0, view_build_share = 0;
     size_t edit_lo[N_EDITS];
     int edit_same = 1, refine_same = 0, same = 0;
     const double rays = (double)vrc_cache_width(cache) * (double)vrc_cache_height(cache);
@@ -319,13 +325,15 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
         r = time_edits(cache, tf, edit_lo[i], frames, threads, pool, &edit[i], &edit_rays[i], &same);
         edit_same &= same;
     }
+    if (r == VRC_OK) r = time_edits(cache, tf, BROAD_EDIT, frames, threads, pool, &broad, &broad_rays, &same);
+    edit_same &= same;
     if (r == VRC_OK) r = time_coarse(cache, tf, edit_lo[1], frames, threads, pool, &coarse, &drag, &refine, &grid,
                                           &refine_same);
     if (r == VRC_OK) r = time_coarse_view(vol, cam, bo, tf, threads, pool, &view, &view_build_share);
     if (r != VRC_OK) return cli_fail("bench", "progressive", r);
     if (!edit_same || !refine_same) {
         fprintf(stderr, "vrc bench: a %s differs from a full composite (a bug)\n",
-                edit_same ? "refined, grid or state's coarse image" : "narrow edit");
+                edit_same ? "refined, grid or state's coarse image" : "state's edit");
         return CLI_FAILED;
     }
     if (json) {
@@ -335,7 +343,10 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
                    "\"rays_fraction\": %.4f, \"speedup\": %.2f, \"identical\": true}",
                    i ? ", " : "", EDIT_WIDTH, edit_at[i], edit_lo[i], edit_lo[i] + EDIT_WIDTH - 1, edit[i].ms,
                    edit[i].full_ms, edit_rays[i] / rays, edit[i].ratio);
-        printf("], \"coarse\": {\"k\": %d, \"coarse_ms\": %.3f, \"full_ms\": %.3f, \"coarse_fraction\": %.4f, "
+        printf("], \"broad_edit\": {\"ms\": %.3f, \"full_ms\": %.3f, \"rays_fraction\": %.4f, "
+               "\"state_vs_composite\": %.3f, \"identical\": true}",
+               broad.ms, broad.full_ms, broad_rays / rays, 1.0 / broad.ratio);
+        printf(", \"coarse\": {\"k\": %d, \"coarse_ms\": %.3f, \"full_ms\": %.3f, \"coarse_fraction\": %.4f, "
                "\"refine_ms\": %.3f, \"refine_fraction\": %.4f, \"refined_identical\": true, \"grid_ms\": %.3f, "
                "\"grid_fraction\": %.4f, \"grid_identical\": true, \"drag_ms\": %.3f, \"drag_fraction\": %.4f, "
                "\"drag_identical\": true, \"view_ms\": %.3f, "
@@ -347,6 +358,9 @@ int bench_progressive(const vrc_volume *vol, const vrc_camera *cam, const vrc_bu
             printf("  narrow edit at %.2f      %8.2f ms  (TF entries %zu-%zu: %.1fx faster than full composites of its "
                    "TFs, in rounds; %.1f%% of the rays; identical)\n", edit_at[i], edit[i].ms, edit_lo[i],
                    edit_lo[i] + EDIT_WIDTH - 1, edit[i].ratio, 100.0 * edit_rays[i] / rays);
+        printf("  broad edit              %8.2f ms  (every level's opacity: %.2fx the time of full composites of its "
+               "TFs, in rounds; %.1f%% of the rays; identical)\n", broad.ms, 1.0 / broad.ratio,
+               100.0 * broad_rays / rays);
         printf("  coarse pass k=%d        %8.2f ms  (%.3f of full composites of its TFs, in rounds); refine %.2f ms "
                "(%.3f of one beside it; identical); grid only %.2f ms (%.3f; identical)\n", COARSE_K, coarse.ms,
                1.0 / coarse.ratio,

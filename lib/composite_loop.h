@@ -337,7 +337,18 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                         rs = NULL;
                         j_stop = sg.n;
                     }
-                    if (track) mask |= seg_bins(&sg, j_first, sg.n, shift, wide);
+                    if (track) {
+                        /* a segment passed whole: its bins, taken from its samples once
+                         * for the state (the segment is this ray's: no other thread
+                         * writes them) */
+                        if (j_first == 0 && job->segment_bins) {
+                            uint64_t m = job->segment_bins[sg.index];
+                            if (!m) job->segment_bins[sg.index] = m = seg_bins(&sg, 0, sg.n, shift, wide);
+                            mask |= m;
+                        } else {
+                            mask |= seg_bins(&sg, j_first, sg.n, shift, wide);
+                        }
+                    }
                 }
                 if (track) {
 #if VRC__SIMD

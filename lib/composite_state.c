@@ -7,7 +7,9 @@
  * composite records the bins (64 a depth) of the levels it passed; an
  * update diffs the new classification against the last, and recomposites
  * the rays whose bins meet the changed ones, through the same loop. The
- * bins kept for the other rays stay a superset of what they pass.
+ * bins kept for the other rays stay a superset of what they pass. A ray
+ * takes the bins of a segment it passes whole from the state's table of
+ * each segment's bins, filled from the samples the first time.
  *
  * A drag changes the same few levels frame after frame. The first edit of
  * them records, for each ray it recomposites, where that ray's composite
@@ -36,6 +38,7 @@ struct vrc_composite_state {
     vrc_shading shading;        /* opts.shading points here when given */
     vrc__tables last;           /* the last update's classification */
     uint64_t *ray_mask;         /* [rays] */
+    uint64_t *segment_bins;     /* [segments]: the bins of all a segment's samples, 0 until known; NULL: none */
     uint64_t *mask_blocks;      /* [height * vrc__mask_blocks_per_row(width)] (composite_select.h) */
     const vrc_image *image;     /* the image last written, NULL: none */
     const float *pixels;
@@ -47,6 +50,20 @@ struct vrc_composite_state {
 
 /* Resume records take 28 bytes a ray: beyond this, a state goes without. */
 #define STATE_RESUME_MAX_BYTES ((size_t)1 << 30)
+
+/* The segments' bins take 8 bytes a segment (half a byte a sample):
+ * beyond this, a state takes them from the samples each time. */
+#define STATE_SEGMENT_BINS_MAX_BYTES ((size_t)1 << 30)
+
+/* Room for each segment's bins, filled by the composites as their rays
+ * pass segments whole (0: not yet; a segment has a sample, so its bins
+ * are never 0). NULL without the memory: the loop then takes the bins
+ * from the samples each time. */
+static uint64_t *segment_bins_alloc(const vrc_cache *c)
+{
+    if (c->n_segments == 0 || c->n_segments > STATE_SEGMENT_BINS_MAX_BYTES / sizeof(uint64_t)) return NULL;
+    return (uint64_t *)vrc__calloc_big((size_t)c->n_segments, sizeof(uint64_t));
+}
 
 /* Let the job resume rays from their records after a change of the bins
  * `change`, or record anew (a change outside the recorded bins). Without
@@ -100,6 +117,7 @@ vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache
                           (int)cache->height);
     }
     st->cache = cache;
+    st->segment_bins = segment_bins_alloc(cache);
     vrc__composite_options_copy(&st->opts, opts); /* only the bytes of the caller's version */
     if (opts && opts->shading) {
         st->shading = *opts->shading;
@@ -154,6 +172,7 @@ static vrc_result state_update(vrc_composite_state *st, vrc_image *image, const 
     job.stride = image->width;
     job.ray_mask = st->ray_mask;
     job.mask_shift = c->density_bits - STATE_BINS_LOG2;
+    job.segment_bins = st->segment_bins;
     memset(&sel, 0, sizeof sel);
     sel.mask_blocks = st->mask_blocks;
     sel.k = k;
@@ -214,5 +233,6 @@ void vrc_composite_state_free(vrc_composite_state *st)
     free(st->ray_mask);
     free(st->mask_blocks);
     free(st->resume);
+    free(st->segment_bins);
     free(st);
 }

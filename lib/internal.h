@@ -584,6 +584,10 @@ typedef struct vrc__composite_job {
      * visits, and the bins of [lo, hi] of the segments it skips. */
     uint64_t *ray_mask;
     uint32_t mask_shift;
+    /* with ray_mask: each segment's bins, all its samples' (by global
+     * segment index; 0 until a composite took them from the samples), for
+     * the segments a ray passes whole; NULL: taken from the samples */
+    uint64_t *segment_bins;
     /* composite_state.c, with ray_mask and one accumulator: each ray
      * composited whose resume record is not of generation resume_gen makes
      * one (of that generation) where it stands before its first sample in

@@ -24,7 +24,10 @@ typedef struct vrc_composite_state vrc_composite_state;
 
 /** Make a state for composites of `cache` with `opts` (copied, NULL =
  *  defaults; its tf2 and shading pointers must stay valid). The cache must
- *  outlive the state. Errors: VRC_EINVAL, VRC_EVERSION, VRC_ENOMEM.
+ *  outlive the state. It takes 8 bytes a ray and 8 a segment of 16
+ *  samples (the bins of a segment's samples, found once; up to 1 GiB,
+ *  beyond which it takes them from the samples each time), and the resume
+ *  records below. Errors: VRC_EINVAL, VRC_EVERSION, VRC_ENOMEM.
  *  Threading: any thread. */
 VRC_API vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache *cache,
                                               const vrc_composite_options *opts);

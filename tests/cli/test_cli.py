@@ -759,6 +759,9 @@ def test_density_bits(tmp):
     check(all(e["full_ms"] > 0 and e["speedup"] > 0 for e in j["narrow_edit"]) and j["coarse"]["full_ms"] > 0 and
           0 < j["coarse"]["refine_fraction"] and j["coarse"]["view_build_ms"] > 0,
           "bench --json times each against the full operation beside it: " + out[-400:])
+    broad = j["broad_edit"]
+    check(broad["identical"] and broad["ms"] > 0 and broad["full_ms"] > 0 and broad["state_vs_composite"] > 0 and
+          0 < broad["rays_fraction"] <= 1, "bench --json has the broad edit through a state: " + json.dumps(broad))
     paced = j["paced"]
     check(paced["pause_ms"] == 10 and paced["composite_ms"] > 0 and paced["composite_1thread_ms"] > 0 and
           paced["thread_scaling"] > 0,
