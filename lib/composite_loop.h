@@ -22,6 +22,35 @@
  * ray some places ahead begins (its first segment's range, densities and
  * records). */
 #define GRID_PREFETCH_AHEAD 4
+/* A narrow edit's listed rays resume where their records stand, each far
+ * from the last, where no hardware prefetcher follows: ask for the lines
+ * there (PLAIN: the segment's range, the densities and records at the
+ * record's sample) of the ray some places ahead (job->resume_prefetch). A
+ * PACKED ray's place in its stream takes a walk over its segments: not
+ * asked for. */
+#define RESUME_PREFETCH_AHEAD 4
+static VRC__ALWAYS_INLINE void resume_prefetch(const vrc__composite_job *job, size_t r, const int wide)
+{
+#if defined(__GNUC__)
+    const vrc_cache *c = job->cache;
+    const vrc__resume *q = job->resume + r;
+    if (q->gen == job->resume_gen) {
+        const uint64_t g = vrc__offset(&c->ray_segment, r) + q->segment;
+        const uint64_t at = vrc__offset(&c->ray_sample, r) + (uint64_t)q->segment * VRC__SEGMENT + q->sample;
+        if (wide) {
+            __builtin_prefetch(c->segment_range16 + 2 * g);
+            __builtin_prefetch(c->density16 + at);
+        } else {
+            __builtin_prefetch(c->segment_range + 2 * g);
+            __builtin_prefetch(c->density + at);
+        }
+        if (c->shade) __builtin_prefetch(c->shade + 2 * at);
+    }
+#else
+    (void)job; (void)r; (void)wide;
+#endif
+}
+
 static VRC__ALWAYS_INLINE void ray_prefetch(const vrc_cache *c, size_t r, const int packed, const int wide)
 {
 #if defined(__GNUC__)
@@ -182,6 +211,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
     /* the job's fields the loops read, as locals: the pixel stores cannot
      * make the compiler read them again */
     const uint32_t *const vb = job->visible_below;
+    const int prefetch_resumes = track && !packed && job->resume_prefetch && job->columns;
     const float *const lut = job->lut;
     float hidden_px[4]; /* the pixel of a ray with nothing visible, from the same finish as any ray */
     int32_t y, xc, visible[COMPOSITE_CHUNK], n_visible, i;
@@ -222,6 +252,8 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                 const size_t r = row + (size_t)cols[i];
                 if (step > 1 && i + GRID_PREFETCH_AHEAD < n_visible)
                     ray_prefetch(c, row + (size_t)cols[i + GRID_PREFETCH_AHEAD], packed, wide);
+                if (prefetch_resumes && i + RESUME_PREFETCH_AHEAD < n_visible)
+                    resume_prefetch(job, row + (size_t)cols[i + RESUME_PREFETCH_AHEAD], wide);
                 float *px = pixel_row + 4 * (size_t)cols[i];
                 vrc__acc acc = VRC__ACC_INIT, acc2 = VRC__ACC_INIT;
 #if VRC__SIMD

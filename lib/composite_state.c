@@ -65,6 +65,17 @@ static uint64_t *segment_bins_alloc(const vrc_cache *c)
     return (uint64_t *)vrc__calloc_big((size_t)c->n_segments, sizeof(uint64_t));
 }
 
+/* The most bins a change may span for the job to prefetch where its rays
+ * resume (a quarter of the levels). */
+#define STATE_RESUME_PREFETCH_BINS 16
+
+static int bin_count(uint64_t m)
+{
+    int n = 0;
+    for (; m; m &= m - 1) n++;
+    return n;
+}
+
 /* Let the job resume rays from their records after a change of the bins
  * `change`, or record anew (a change outside the recorded bins). Without
  * the memory for the records, the job recomposites whole rays. */
@@ -83,6 +94,7 @@ static void resume_setup(vrc_composite_state *st, vrc__composite_job *job, uint6
         st->resume_bins = change;
     } else {
         job->resume_use = 1;
+        job->resume_prefetch = bin_count(st->resume_bins) <= STATE_RESUME_PREFETCH_BINS;
     }
     job->resume = st->resume;
     job->resume_bins = st->resume_bins;

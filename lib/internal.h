@@ -597,6 +597,11 @@ typedef struct vrc__composite_job {
     uint64_t resume_bins;
     uint32_t resume_gen;
     int resume_use;
+    /* with resume_use: ask for the lines where the listed rays some places
+     * ahead resume (set for a change of few bins, whose rays resume deep
+     * in their samples, far from the last ray's; a broad change's resume
+     * at their first samples, which the hardware streams) */
+    int resume_prefetch;
     /* gradient_classify.h: gradient opacity or a 2D TF (the stores then
      * run composite_loop_gm.h), else NULL */
     const struct vrc__gm_tables *gm;
