@@ -69,6 +69,29 @@ def test_the_orbit_cache_samples_every_coarse_step_voxels():
             Session(vol, size=64, coarse_step=bad)
 
 
+def test_the_air_threshold_leaves_air_out_of_both_caches():
+    """air_threshold (vrc view --air) is the build's: the full and the
+    orbit's caches leave out the samples at or below it, and each frame is
+    the composite of a cache built with it."""
+    vol = vrc.Volume.phantom("shepp_logan", 48)
+    view = {"azimuth": 20, "elevation": 10, "zoom": 1}
+    s, s0 = Session(vol, size=64, coarse_factor=4, air_threshold=0.3), Session(vol, size=64, coarse_factor=4)
+    tf = s.preset_state("grayscale")
+    png, _ = s.render(tf, view)
+    s0.render(tf, view)
+    assert s._caches["full"][1].stats.samples < s0._caches["full"][1].stats.samples
+    cam = vrc.Camera.orbit(vol, 20, 10, 1, width=64)
+    assert png == vrc.encode_png(vrc.Cache.build(vol, cam, air_threshold=0.3).composite(s.tf_from_state(tf)),
+                                 preset="fast")
+    s.render(tf, dict(view, azimuth=40), quality="coarse")
+    s0.render(tf, dict(view, azimuth=40), quality="coarse")
+    assert s._caches["coarse"][1].stats.samples < s0._caches["coarse"][1].stats.samples
+    assert s.air_threshold == 0.3 and s0.air_threshold is None
+    for bad in (-0.1, 1.0, float("nan")):
+        with pytest.raises(ValueError):
+            Session(vol, size=64, air_threshold=bad)
+
+
 def test_edits_recomposite_only_what_they_touch():
     """Full frames go through the composite state: a narrow edit composites
     few rays, and every frame equals a full composite of the same TF."""
@@ -271,6 +294,9 @@ def test_load_volume_reads_files_and_the_cli_refuses_bad_ones(tmp_path, capsys):
     assert cli.parser().parse_args([]).tf_drag == "grid"
     assert cli.parser().parse_args(["--tf-drag", "full"]).tf_drag == "full"
     assert cli.parser().parse_args(["--coarse-step", "3"]).coarse_step == 3.0
+    assert cli.parser().parse_args([]).air is None and cli.parser().parse_args(["--air", "0.15"]).air == 0.15
+    assert cli.main([str(raw), "--type", "u8", "--dims", "4,5,6", "--air", "1.5"]) == 2
+    assert "air_threshold" in capsys.readouterr().err
 
 
 def test_cli_prints_a_tokened_local_url_and_opens_the_browser(tmp_path):

@@ -43,6 +43,9 @@ def parser():
     p.add_argument("--zoom", type=float, default=1.0, help="1 fits the volume (default)")
     p.add_argument("--roll", type=float, default=0.0,
                    help="turn the camera about its view (180 for volumes stored upside down)")
+    p.add_argument("--air", type=float, default=None,
+                   help="densities at or below A (a fraction of the window, as in 'vrc build') are air and "
+                        "not cached: faster frames, and the TF there shows nothing (default 0)")
     p.add_argument("--storage", choices=("preshade", "reflection_cube", "none"), default="preshade",
                    help="cache storage; reflection_cube adds a light control that needs no rebuild")
     p.add_argument("--threads", type=int, default=None, help="worker threads (default: one per CPU this process may run on)")
@@ -60,6 +63,7 @@ def main(argv=None):
                              raw_header_bytes=args.header_bytes)
         session = Session(volume, size=args.size, coarse_factor=args.coarse, storage=args.storage,
                           threads=args.threads, tf_drag=args.tf_drag, coarse_step=args.coarse_step,
+                          air_threshold=args.air,
                           view={"azimuth": args.azimuth, "elevation": args.elevation, "zoom": args.zoom,
                                 "roll": args.roll})
     except (vrc.VrcError, ValueError, TypeError) as e:

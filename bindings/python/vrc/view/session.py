@@ -76,9 +76,17 @@ class Session:
     no cache."""
 
     def __init__(self, volume, *, size=512, coarse_factor=4, storage="preshade", threads=None,
-                 view=None, tf=None, tf_drag="grid", coarse_step=2.0):
+                 view=None, tf=None, tf_drag="grid", coarse_step=2.0, air_threshold=None):
         if tf_drag not in ("grid", "full"):
             raise ValueError("tf_drag is 'grid' or 'full', not %r" % (tf_drag,))
+        # both caches leave out the samples at or below this density (a
+        # fraction of the window, as Cache.build's; None: 0): a CT's air
+        # noise then costs no composite, and the TF there shows nothing
+        if air_threshold is not None:
+            air_threshold = float(air_threshold)
+            if not 0.0 <= air_threshold < 1.0:
+                raise ValueError("air_threshold is a density in [0, 1), not %r" % (air_threshold,))
+        self.air_threshold = air_threshold
         coarse_step = float(coarse_step)
         if not 1.0 / 64 <= coarse_step <= 64.0:
             raise ValueError("coarse_step is a sample distance in voxels, 1/64 to 64, not %r" % (coarse_step,))
@@ -222,7 +230,7 @@ class Session:
         cam = vrc.Camera.orbit(self.volume, key[0], key[1], key[2], width=width, roll=key[3])
         t0 = time.perf_counter()
         cache = vrc.Cache.build(self.volume, cam, storage=self.storage, threads=self.threads,
-                                lazy_shading=(quality != "full"),
+                                air_threshold=self.air_threshold, lazy_shading=(quality != "full"),
                                 step=None if quality == "full" else self.coarse_step,
                                 progress=progress if quality == "full" else None)
         build_ms = (time.perf_counter() - t0) * 1e3
