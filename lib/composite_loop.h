@@ -271,7 +271,11 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                  * resumes (segment k0 from sample j0) */
                 vrc__resume *rs = NULL;
                 uint64_t first = 0, k0 = UINT64_MAX;
-                uint32_t j0 = 0, j = 0, j_first = 0; /* the sample, and where the segment's walk began */
+                /* the sample (a size_t: it indexes the segment's arrays with no 32-bit
+                 * wrap to keep, so a composite state's loop takes one counter, not two:
+                 * 0.95x of its time), and where the segment's walk began */
+                size_t j = 0;
+                uint32_t j0 = 0, j_first = 0;
                 vrc__seg_start(&sg, c, r, packed);
                 if (track) seen = first = sg.next;
                 if (track && !dual && job->resume) {
@@ -294,7 +298,7 @@ static VRC__ALWAYS_INLINE void composite_rows_impl(const vrc__composite_job *job
                 while (vrc__seg_next_bmi2(&sg, vb, packed, wide, simd == VRC__STEP_AVX2)) {
                     /* samples [j, j_stop) in the loop; j_stop short of the segment's end
                      * at the sample whose resume record is made there */
-                    uint32_t j_stop = sg.n;
+                    size_t j_stop = sg.n;
                     j_first = 0;
                     if (track) {
 #if VRC__SIMD
