@@ -70,7 +70,7 @@ def test_the_orbit_cache_samples_every_coarse_step_voxels():
 
 
 def test_the_air_threshold_leaves_air_out_of_both_caches():
-    """air_threshold (vrc view --air) is the build's: the full and the
+    """air_threshold (vrc.view --air) is the build's: the full and the
     orbit's caches leave out the samples at or below it, and each frame is
     the composite of a cache built with it."""
     vol = vrc.Volume.phantom("shepp_logan", 48)
