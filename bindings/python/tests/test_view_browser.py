@@ -218,6 +218,22 @@ def test_light_control_relights_a_reflection_cube_cache(browser):
         page.close()
 
 
+def test_the_air_threshold_is_shaded_over_the_histogram(browser, page):
+    """With --air the page shades the values at or below it (the caches
+    hold no sample there) and names it in the title; without, nothing."""
+    probe = ("(() => { const c = document.querySelector('.vrc-tf'); const r = vrcView.tf.range;"
+             " return {air: vrcView.airValue, lo: r[0], hi: r[1], title: document.querySelector('.vrc-title').textContent,"
+             " alpha: c.getContext('2d').getImageData(12, 12, 1, 1).data[3]}; })()")
+    plain = page.evaluate(probe)
+    assert plain["air"] is None and "air" not in plain["title"] and plain["alpha"] == 0
+    with ServerProcess(["--size", "96", "--air", "0.3"]) as srv:
+        p = open_page(browser, srv.url)
+        got = p.evaluate(probe)
+        assert abs(got["air"] - (got["lo"] + 0.3 * (got["hi"] - got["lo"]))) < 1e-9
+        assert "air ≤" in got["title"] and got["alpha"] > 100
+        p.close()
+
+
 def test_requests_without_the_token_are_refused(browser, server):
     base = server.url.split("?")[0]
     page = browser.new_page()

@@ -87,6 +87,7 @@ def test_the_air_threshold_leaves_air_out_of_both_caches():
     s0.render(tf, dict(view, azimuth=40), quality="coarse")
     assert s._caches["coarse"][1].stats.samples < s0._caches["coarse"][1].stats.samples
     assert s.air_threshold == 0.3 and s0.air_threshold is None
+    assert s.init_message()["volume"]["air_threshold"] == 0.3 and s0.init_message()["volume"]["air_threshold"] is None
     for bad in (-0.1, 1.0, float("nan")):
         with pytest.raises(ValueError):
             Session(vol, size=64, air_threshold=bad)

@@ -133,7 +133,7 @@ class Session:
                 "coarse_size": self.coarse_size,
                 "light": self.default_light(),
                 "volume": {"dims": list(self.volume.dims), "dtype": str(self.volume.dtype),
-                           "window": list(self.window)}}
+                           "window": list(self.window), "air_threshold": self.air_threshold}}
 
     def default_light(self):
         """[azimuth, elevation] of the light for reflection-cube caches, whose

@@ -111,7 +111,7 @@ export function createEditor(root, transport) {
   root.appendChild(view);
 
   const api = {
-    tf: null, hist: null, view: null, light: null, storage: null, size: 512,
+    tf: null, hist: null, view: null, light: null, storage: null, size: 512, airValue: null,
     frames: 0, framesFull: 0, progressShown: 0, lastMeta: null, timings: [], errors: [], selected: -1,
     lastFullPng: null, lastFile: null,
   };
@@ -148,6 +148,11 @@ export function createEditor(root, transport) {
         const h = f(counts[i]) / max * (TF_H - 2 * PAD);
         c.fillRect(PAD + i * bw, TF_H - PAD - h, Math.max(1, bw), h);
       }
+    }
+    if (api.airValue !== null) {
+      // --air: the caches hold no sample at or below it, so the TF there shows nothing
+      const w = Math.min(TF_W - PAD, xToPx(api.airValue)) - PAD;
+      if (w > 0) { c.fillStyle = "rgba(0, 0, 0, 0.5)"; c.fillRect(PAD, PAD, w, TF_H - 2 * PAD); }
     }
     const pts = api.tf.points;
     const grad = c.createLinearGradient(PAD, 0, TF_W - PAD, 0);
@@ -230,8 +235,10 @@ export function createEditor(root, transport) {
       api.storage = msg.storage; api.size = msg.size; api.light = msg.light;
       imageCanvas.width = imageCanvas.height = msg.size;
       status.style.maxWidth = msg.size + "px";
+      const air = msg.volume.air_threshold, win = msg.volume.window;
+      api.airValue = air ? win[0] + air * (win[1] - win[0]) : null;  // in voxel values, as the TF's x
       title.textContent = "volume " + msg.volume.dims.join("×") + " " + msg.volume.dtype + ", window " +
-        fmt(msg.volume.window[0]) + "…" + fmt(msg.volume.window[1]) + " · " + msg.storage;
+        fmt(win[0]) + "…" + fmt(win[1]) + (air ? ", air ≤ " + fmt(api.airValue) : "") + " · " + msg.storage;
       msg.presets.forEach((p) => presetSel.appendChild(el("option", { value: p, text: p })));
       if (msg.light) { lightRow.hidden = false; lightAz.value = msg.light[0]; lightEl.value = msg.light[1]; }
       drawTF();
