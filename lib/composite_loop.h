@@ -17,11 +17,43 @@
  * listed for the sample loop. */
 #define COMPOSITE_CHUNK 256
 
+/* PLAIN's lines of segment g and sample `at` (a global index): the
+ * segment's range, the densities and the records there. */
+static VRC__ALWAYS_INLINE void plain_prefetch(const vrc_cache *c, uint64_t g, uint64_t at, const int wide)
+{
+#if defined(__GNUC__)
+    if (wide) {
+        __builtin_prefetch(c->segment_range16 + 2 * g);
+        __builtin_prefetch(c->density16 + at);
+    } else {
+        __builtin_prefetch(c->segment_range + 2 * g);
+        __builtin_prefetch(c->density + at);
+    }
+    if (c->shade) __builtin_prefetch(c->shade + 2 * at);
+#else
+    (void)c; (void)g; (void)at; (void)wide;
+#endif
+}
+
 /* A coarse pass's rays lie k apart, each one's lines far from the last
  * one's, where no hardware prefetcher follows: ask for the lines where a
  * ray some places ahead begins (its first segment's range, densities and
  * records). */
 #define GRID_PREFETCH_AHEAD 4
+static VRC__ALWAYS_INLINE void ray_prefetch(const vrc_cache *c, size_t r, const int packed, const int wide)
+{
+    const uint64_t g = vrc__offset(&c->ray_segment, r);
+    if (!packed) {
+        plain_prefetch(c, g, vrc__offset(&c->ray_sample, r), wide);
+        return;
+    }
+#if defined(__GNUC__)
+    if (wide) __builtin_prefetch(c->segment_range16 + 3 * g);
+    else __builtin_prefetch(c->segment_range + 3 * g);
+    __builtin_prefetch(c->packed + vrc__offset(&c->ray_byte, r));
+#endif
+}
+
 /* A narrow edit's listed rays resume where their records stand, each far
  * from the last, where no hardware prefetcher follows: ask for the lines
  * there (PLAIN: the segment's range, the densities and records at the
@@ -31,42 +63,11 @@
 #define RESUME_PREFETCH_AHEAD 4
 static VRC__ALWAYS_INLINE void resume_prefetch(const vrc__composite_job *job, size_t r, const int wide)
 {
-#if defined(__GNUC__)
     const vrc_cache *c = job->cache;
     const vrc__resume *q = job->resume + r;
-    if (q->gen == job->resume_gen) {
-        const uint64_t g = vrc__offset(&c->ray_segment, r) + q->segment;
-        const uint64_t at = vrc__offset(&c->ray_sample, r) + (uint64_t)q->segment * VRC__SEGMENT + q->sample;
-        if (wide) {
-            __builtin_prefetch(c->segment_range16 + 2 * g);
-            __builtin_prefetch(c->density16 + at);
-        } else {
-            __builtin_prefetch(c->segment_range + 2 * g);
-            __builtin_prefetch(c->density + at);
-        }
-        if (c->shade) __builtin_prefetch(c->shade + 2 * at);
-    }
-#else
-    (void)job; (void)r; (void)wide;
-#endif
-}
-
-static VRC__ALWAYS_INLINE void ray_prefetch(const vrc_cache *c, size_t r, const int packed, const int wide)
-{
-#if defined(__GNUC__)
-    const uint64_t g = vrc__offset(&c->ray_segment, r), first = vrc__offset(&c->ray_sample, r);
-    if (wide) __builtin_prefetch(c->segment_range16 + (packed ? 3 : 2) * g);
-    else __builtin_prefetch(c->segment_range + (packed ? 3 : 2) * g);
-    if (packed) {
-        __builtin_prefetch(c->packed + vrc__offset(&c->ray_byte, r));
-        return;
-    }
-    if (wide) __builtin_prefetch(c->density16 + first);
-    else __builtin_prefetch(c->density + first);
-    if (c->shade) __builtin_prefetch(c->shade + 2 * first);
-#else
-    (void)c; (void)r; (void)packed; (void)wide;
-#endif
+    if (q->gen == job->resume_gen)
+        plain_prefetch(c, vrc__offset(&c->ray_segment, r) + q->segment,
+                       vrc__offset(&c->ray_sample, r) + (uint64_t)q->segment * VRC__SEGMENT + q->sample, wide);
 }
 
 /* Every ray of [xc, xe) (by step) listed in `visible`; returns how many. */
