@@ -57,6 +57,14 @@ test('readme_example', python3,
              meson.project_build_root()],
      env : readme_env, suite : 'unit')
 
+# every planted bug of tests/mutations/mutations.txt still applies (the
+# mutation check, tests/mutations/run.sh, is too slow for CI); a suite of
+# its own, which that check leaves out: any planted bug fails it
+test('mutations_apply', python3,
+     args : [files('mutations/check_apply.py'), files('mutations/mutations.txt'),
+             meson.project_source_root()],
+     suite : 'mutations')
+
 # volume_file.h and tf_file.h readers ("files"): unit tests, the real
 # volumes read as raw (skips without VRC_DATA_DIR), and the volume_dump
 # helper that tests/python/test_readers_independent.py drives (env
