@@ -56,11 +56,11 @@ run_suites() { # PYTEST_FILES...
 
 # Apply (or, with --check, only test) a record's find -> replace.
 apply() { # FILE FIND REPLACE [--check]
-    "$python" - "$@" <<'EOF'
-import sys
+    HERE="$here" "$python" - "$@" <<'EOF'
+import os, sys
+sys.path.insert(0, os.environ["HERE"])
+from check_apply import unescape  # the table's escapes, read as mutations_apply reads them
 path, find, repl = sys.argv[1], sys.argv[2], sys.argv[3]
-def unescape(s):
-    return s.replace("\\\\", "\0").replace("\\n", "\n").replace("\0", "\\")
 find, repl = unescape(find), unescape(repl)
 try:
     text = open(path).read()
