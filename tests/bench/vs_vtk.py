@@ -138,6 +138,20 @@ def set_vtk_tf(color_tf, opacity_tf, f, n, value_max):
         opacity_tf.AddPoint(x * value_max, a)
 
 
+def vtk_render(win):
+    """Render VTK's frame to completion. On OSMesa, Render() returns with the
+    frame's last GL work still queued on Mesa's llvmpipe threads, which then
+    run beside whatever comes next: timed without the wait, VTK's frame left
+    out that work and vrc's next frames paid for it (llvmpipe's two threads
+    took 4.5 to 7.3 ms of CPU each during vrc's 16 frames after a VTK round,
+    and vrc's first frames took up to 2.3x its later ones). A user sees
+    VTK's frame when it is complete, so its time includes the wait."""
+    win.Render()
+    wait = getattr(win, "WaitForCompletion", None)  # VTK >= 9
+    if wait is not None:
+        wait()
+
+
 def vtk_pixels(vtk, win):
     from vtk.util import numpy_support
 
@@ -202,7 +216,7 @@ def main():
         win, ren, color_tf, opacity_tf = vtk_scene(vtk, voxels, spacing, camera, args.size)
         set_vtk_tf(color_tf, opacity_tf, n // 2, n, 255.0)
         t0 = time.perf_counter()
-        win.Render()
+        vtk_render(win)
         vtk_first.append((time.perf_counter() - t0) * 1e3)
         head = vrc.Volume(voxels, spacing=spacing)
         t0 = time.perf_counter()
@@ -239,7 +253,7 @@ def main():
                 if pause_s:
                     time.sleep(pause_s)
                 t0 = time.perf_counter()
-                win.Render()
+                vtk_render(win)
                 vtk_round.append((time.perf_counter() - t0) * 1e3)
             for f in range(n):
                 if pause_s:
@@ -259,14 +273,14 @@ def main():
     vtk_paced, vrc_paced, paced_ratios = tf_rounds(args.paced_rounds, args.pause_ms / 1e3)
 
     set_vtk_tf(color_tf, opacity_tf, n // 2, n, 255.0)
-    win.Render()
+    vtk_render(win)
     vtk_image = vtk_pixels(vtk, win)
     vrc_image = vrc.to_rgba8(cache.composite(tfs[n // 2], background=(0, 0, 0, 1)))[..., :3]
 
     # --- a later view: VTK has its gradients (kept per volume), vrc builds
     set_vtk_camera(ren, camera2)
     t0 = time.perf_counter()
-    win.Render()
+    vtk_render(win)
     vtk_view_ms = (time.perf_counter() - t0) * 1e3
     t0 = time.perf_counter()
     vrc.Cache.build(head, camera2, shading=shading, air_threshold=args.air).composite(tfs[n // 2], background=(0, 0, 0, 1))
