@@ -8,6 +8,9 @@
 #                     the threaded ones under TSan, Python and Rust; ends with
 #                     "N passed, N failed, N skipped"
 #   ./run.sh bench    vrc bench on the CT head of ../shared/data (or procedural)
+#   ./run.sh vs-vtk [ARGS]  tests/bench/vs_vtk.py: vrc against VTK's CPU
+#                     raycaster in one run (installs vtk into .venv and
+#                     Debian's OSMesa; ARGS go to the script, --air 0.15 first)
 #   ./run.sh fuzz [TARGET...]  run the fuzz targets (all, or those named, e.g.
 #                     nrrd; or FUZZ_TARGETS="a b") under libFuzzer with ASan and
 #                     UBSan, FUZZ_SECONDS each (60), FUZZ_JOBS at once (1)
@@ -41,10 +44,16 @@ deps_build() {
 # What the test suites add: C++ and GLM, abidiff, Python (venv), Rust.
 deps_test() {
     deps_build
-    apt_install g++ libglm-dev abigail-tools python3-venv python3-dev binutils
+    apt_install g++ libglm-dev abigail-tools binutils
     # headless Chromium for vrc.view's browser tests (Playwright drives it; no browser download)
     apt_install chromium || echo "no chromium: the browser tests will skip"
     if ! command -v cargo >/dev/null 2>&1; then apt_install cargo rustc; fi
+    deps_python
+}
+
+# The Python venv .venv with the test requirements.
+deps_python() {
+    apt_install python3-venv python3-dev
     local venv=$root/.venv stamp=$root/.venv/.vrc-requirements
     local want
     want=$(cat bindings/python/requirements-test.txt 2>/dev/null || echo "numpy cffi pytest pillow pynrrd SimpleITK")
@@ -292,11 +301,25 @@ bench)
         ./build/cli/vrc bench "${@:2}"
     fi
     ;;
+vs-vtk)
+    deps_build
+    deps_python
+    # VTK renders offscreen through OSMesa (no display, no GPU)
+    apt_install libosmesa6
+    if ! .venv/bin/python -c "import vtk" 2>/dev/null; then
+        log "installing vtk into .venv"
+        .venv/bin/pip install -q vtk
+    fi
+    build build
+    log "vs_vtk.py"
+    VRC_LIBRARY=$root/build/lib/libvrc.so VTK_DEFAULT_OPENGL_WINDOW=vtkOSOpenGLRenderWindow \
+        .venv/bin/python tests/bench/vs_vtk.py --air 0.15 "${@:2}"
+    ;;
 fuzz)
     run_fuzz "${@:2}"
     ;;
 *)
-    sed -n '2,16p' "$0"
+    sed -n '2,17p' "$0"
     exit 2
     ;;
 esac
