@@ -147,7 +147,7 @@ def vtk_render(win):
     and vrc's first frames took up to 2.3x its later ones). A user sees
     VTK's frame when it is complete, so its time includes the wait."""
     win.Render()
-    wait = getattr(win, "WaitForCompletion", None)  # VTK >= 9
+    wait = getattr(win, "WaitForCompletion", None)  # absent from older VTK: Render() alone is timed
     if wait is not None:
         wait()
 
