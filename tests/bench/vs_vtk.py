@@ -12,6 +12,7 @@ rounds' ratios, the cost of a new view
 (VTK's first render, gradients included, against vrc's eager build and its
 lazy build plus first composite), vrc's narrow edit, coarse pass and coarse
 view change (vrc/progressive.h), and writes the two images side by side.
+Each VTK frame is timed until it is complete (see vtk_render).
 
 usage: vs_vtk.py [--volume RAW --dims X,Y,Z --spacing SX,SY,SZ] [--size N]
                  [--frames N] [--rounds R] [--pause-ms MS] [--paced-rounds R] [--view-runs V]
