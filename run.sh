@@ -47,6 +47,8 @@ deps_test() {
     apt_install g++ libglm-dev abigail-tools binutils
     # headless Chromium for vrc.view's browser tests (Playwright drives it; no browser download)
     apt_install chromium || echo "no chromium: the browser tests will skip"
+    # OSMesa: VTK (tests/python/test_vs_vtk.py, ./run.sh vs-vtk) renders offscreen through it
+    apt_install libosmesa6
     if ! command -v cargo >/dev/null 2>&1; then apt_install cargo rustc; fi
     deps_python
 }
@@ -303,13 +305,9 @@ bench)
     ;;
 vs-vtk)
     deps_build
-    deps_python
+    deps_python # vtk among the test requirements
     # VTK renders offscreen through OSMesa (no display, no GPU)
     apt_install libosmesa6
-    if ! .venv/bin/python -c "import vtk" 2>/dev/null; then
-        log "installing vtk into .venv"
-        .venv/bin/pip install -q vtk
-    fi
     build build
     log "vs_vtk.py"
     VRC_LIBRARY=$root/build/lib/libvrc.so VTK_DEFAULT_OPENGL_WINDOW=vtkOSOpenGLRenderWindow \
