@@ -120,6 +120,16 @@ def vtk_scene(vtk, voxels, spacing, camera, size):
     ren = vtk.vtkRenderer()
     ren.SetBackground(0, 0, 0)
     ren.AddVolume(volume)
+    # vrc's light: a white headlight. VTK's automatic one has a black
+    # ambient colour, which leaves out the property's ambient term (VTK's
+    # image was then the darker: 0.67 of vrc's mean on the CT head)
+    light = vtk.vtkLight()
+    light.SetLightTypeToHeadlight()
+    light.SetAmbientColor(1.0, 1.0, 1.0)
+    light.SetDiffuseColor(1.0, 1.0, 1.0)
+    light.SetSpecularColor(1.0, 1.0, 1.0)
+    light.SetIntensity(1.0)
+    ren.AddLight(light)
     win = vtk.vtkRenderWindow()
     win.SetOffScreenRendering(1)
     win.SetSize(size, size)
