@@ -4,10 +4,14 @@ The peer comparison's figures mean something only if both renderers see
 the same volume, camera, TF and shading. These tests render a procedural
 volume (always at hand) through the script's own VTK set-up (vtk_scene,
 set_vtk_tf, vtk_render, vtk_pixels) and through vrc with the script's
-camera and shading, and check that the two images agree: closer than the
-same scene turned by 5 degrees, rolled, zoomed or with its ramp moved
-(mistakes of orientation, spacing, view angle or TF units all show so).
-Then the script runs end to end with small settings.
+camera, and check that the two images agree: unshaded, closer than the
+same scene turned by 5 degrees, rolled or zoomed, its ramp moved or its
+opacity scaled (mistakes of orientation, spacing, view angle, TF units or
+opacity unit distance all show so); shaded, closer than with the ambient
+or diffuse term changed (VTK's automatic headlight, whose ambient colour is
+black, showed so). VTK must also sample each ray as often as vrc, which
+the images cannot show. Then the script runs end to end with small
+settings.
 
 Needs `vtk` (PyPI) and OSMesa (Debian libosmesa6); the test command
 installs both.
@@ -31,8 +35,6 @@ import vrc  # noqa: E402
 import vs_vtk  # noqa: E402
 
 SIZE = 96
-
-
 SHADING = dict(ambient=vs_vtk.AMBIENT, diffuse=vs_vtk.DIFFUSE, specular=vs_vtk.SPECULAR, shininess=vs_vtk.SHININESS)
 UNSHADED = dict(ambient=1.0, diffuse=0.0, specular=0.0)
 
