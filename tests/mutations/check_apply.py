@@ -6,6 +6,9 @@ this is, so that a record left behind by a change of the code it targets
 fails at once instead of silently planting nothing.
 
 usage: check_apply.py MUTATIONS_TXT SOURCE_ROOT
+       check_apply.py --list MUTATIONS_TXT   (for tests/mutations/run.sh: each
+           record's name, file, find, replace and pytest files, as written,
+           each field ended by a NUL byte; the one reader of the table)
 """
 import os
 import sys
@@ -31,7 +34,17 @@ def unescape(s):
     return s.replace("\\\\", "\0").replace("\\n", "\n").replace("\0", "\\")
 
 
+def list_records(table):
+    out = sys.stdout.buffer
+    for rec in records(table):
+        for key in ("name", "file", "find", "replace", "pytest"):
+            out.write(rec.get(key, "").encode("utf-8") + b"\0")
+    return 0
+
+
 def main():
+    if sys.argv[1] == "--list":
+        return list_records(sys.argv[2])
     table, root = sys.argv[1], sys.argv[2]
     bad = n = 0
     names = set()

@@ -74,29 +74,15 @@ if len(sys.argv) < 5:
 EOF
 }
 
-# Parse the table into parallel arrays.
+# The table into parallel arrays, read by check_apply.py (which
+# mutations_apply runs too), so that both read it alike.
 names=() files=() finds=() repls=() pytests=()
-flush() {
-    if [ -n "${r_name:-}" ]; then
-        names+=("$r_name"); files+=("$r_file"); finds+=("$r_find"); repls+=("$r_repl")
-        pytests+=("${r_pytest:-$default_pytest}")
-    fi
-    r_name='' r_file='' r_find='' r_repl='' r_pytest=''
-}
-r_name=''
-while IFS= read -r line || [ -n "$line" ]; do
-    case "$line" in
-    '#'*) ;;
-    '') flush ;;
-    name:*) r_name=${line#name: } ;;
-    file:*) r_file=${line#file: } ;;
-    find:*) r_find=${line#find: } ;;
-    replace:*) r_repl=${line#replace: } ;;
-    pytest:*) r_pytest=${line#pytest: } ;;
-    *) echo "mutations.txt: cannot read line: $line" >&2; exit 2 ;;
-    esac
-done <"$table"
-flush
+"$python" "$here/check_apply.py" --list "$table" >"$work/records" || exit 2
+while IFS= read -r -d '' r_name && IFS= read -r -d '' r_file && IFS= read -r -d '' r_find &&
+    IFS= read -r -d '' r_repl && IFS= read -r -d '' r_pytest; do
+    names+=("$r_name"); files+=("$r_file"); finds+=("$r_find"); repls+=("$r_repl")
+    pytests+=("${r_pytest:-$default_pytest}")
+done <"$work/records"
 
 echo "== the unmutated tree must pass"
 base=$(run_suites $default_pytest)

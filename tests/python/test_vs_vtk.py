@@ -133,12 +133,11 @@ def test_vtk_does_the_same_work():
 
 
 def test_the_script_runs_end_to_end(tmp_path):
-    env = dict(os.environ, VTK_DEFAULT_OPENGL_WINDOW="vtkOSOpenGLRenderWindow")
     run = subprocess.run(
         [sys.executable, os.path.join(BENCH, "vs_vtk.py"), "--size", "64", "--frames", "2", "--rounds", "1",
          "--paced-rounds", "1", "--pause-ms", "1", "--view-runs", "1", "--air", "0.15", "--json",
          "--out", str(tmp_path)],
-        capture_output=True, text=True, env=env, timeout=600)
+        capture_output=True, text=True, timeout=600)  # VTK_DEFAULT_OPENGL_WINDOW set above
     assert run.returncode == 0, run.stderr
     result = json.loads(run.stdout)
     for key in ("vtk_tf_change_ms", "vrc_tf_change_ms", "tf_change_ratio", "paced_tf_change_ratio",
