@@ -51,7 +51,8 @@ int cli_export_deep(int argc, char **argv)
     }
     if (!path) return cli_usage_error("export-deep", "no cache given (VIEW.vrcc from 'vrc build')");
     if (!tf_spec) return cli_usage_error("export-deep", "no --tf given");
-    if (!out || !cli_has_ext(out, ".exr")) return cli_usage_error("export-deep", "no output given (-o OUT.exr)");
+    if (!out) return cli_usage_error("export-deep", "no output given (-o OUT.exr)");
+    if (!cli_has_ext(out, ".exr")) return cli_usage_error("export-deep", "output '%s' must end in .exr (a deep EXR image)", out);
 
     rc = cli_load_tf("export-deep", tf_spec, NULL, &tf);
     if (rc == CLI_OK && (r = vrc_cache_load(&cache, path, NULL)) != VRC_OK) rc = cli_fail("export-deep", "cache", r);

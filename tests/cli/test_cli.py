@@ -321,7 +321,8 @@ def test_raw_workflow(tmp):
     if HAVE_EXR:
         out, _ = vrc("export-deep", cache, "--tf", tfs[0], "-o", deep)
         check(is_exr(deep) and b"deepscanline" in read(deep)[:4096], "export-deep writes a deep EXR")
-        vrc("export-deep", cache, "--tf", tfs[0], "-o", os.path.join(tmp, "deep.png"), code=2)
+        _, err = vrc("export-deep", cache, "--tf", tfs[0], "-o", os.path.join(tmp, "deep.png"), code=2)
+        check("deep.png' must end in .exr" in err, "export-deep names an output that is not .exr: " + err)
     else:
         _, err = vrc("export-deep", cache, "--tf", tfs[0], "-o", deep, code=1)
         check("VRC_EUNSUPPORTED" in err, "export-deep without OpenEXR says unsupported")
