@@ -92,6 +92,10 @@ int cli_tf_opts_arg(const char *cmd, int argc, char **argv, int *i, cli_tf_opts 
  * then placed by `o` (may be NULL). Prints its own error and returns an
  * exit code. */
 int cli_load_tf(const char *cmd, const char *spec, const cli_tf_opts *o, vrc_tf **out);
+/* Whether cli_load_tf takes `spec` as a preset or as inline points rather
+ * than as a file: a preset name (which wins over a file of that name), or
+ * inline points where no file of that name exists (FILE#NAME aside). */
+int cli_tf_spec_is_not_file(const char *spec);
 
 /* The voxels' min and max. */
 void cli_volume_value_range(const vrc_volume *vol, double range[2]);

@@ -16,8 +16,9 @@ static void usage(FILE *f)
                "    the 1st/50th/99th percentiles and a histogram of the voxel values (--bins N, 16);\n"
                "  a cache (.vrcc, from 'vrc build'): image size, storage, encoding, samples, bytes;\n"
                "  a transfer function (.json .vp .tfi .itf .xml .txt ..., FILE#NAME for one preset of\n"
-               "    several): entries, its domain and opacity curve; with --volume, how it lands on\n"
-               "    that volume's window (the levels of its densities it covers).\n");
+               "    several), or a TF as --tf takes it (a preset: grayscale, skin, bone, cool-warm, hot,\n"
+               "    rainbow; inline points 'x:r,g,b,a; ...'): entries, its domain and opacity curve;\n"
+               "    with --volume, how it lands on that volume's window (the levels it covers).\n");
 }
 
 enum { KIND_NONE, KIND_VOLUME, KIND_CACHE, KIND_TF };
@@ -271,6 +272,8 @@ int cli_info(int argc, char **argv)
             if (cli_file_size(file) >= 0) return info_tf(src.path, &to, &tf_vol);
         }
     }
+    /* a preset or inline points, as --tf takes them */
+    if (cli_tf_spec_is_not_file(src.path)) return info_tf(src.path, &to, &tf_vol);
     /* a FIFO would block fopen forever: only regular files are sniffed */
     if (stat(src.path, &st) == 0 && !S_ISREG(st.st_mode)) {
         fprintf(stderr, "vrc info: '%s' is not a regular file\n", src.path);

@@ -374,6 +374,15 @@ static int load_tf_spec(const char *cmd, const char *spec, const char *name, vrc
     return CLI_IO;
 }
 
+int cli_tf_spec_is_not_file(const char *spec)
+{
+    struct stat st;
+    size_t k;
+    for (k = 0; vrc_tf_preset_name(k); k++)
+        if (strcmp(spec, vrc_tf_preset_name(k)) == 0) return 1;
+    return stat(spec, &st) != 0 && looks_inline(spec);
+}
+
 int cli_load_tf(const char *cmd, const char *spec, const cli_tf_opts *o, vrc_tf **out)
 {
     vrc_tf *placed = NULL;

@@ -313,6 +313,15 @@ def test_raw_workflow(tmp):
         if os.path.exists(tf):
             out, _ = vrc("info", tf)
             check("transfer function, 256 entries" in out and "opacity" in out, "info on %s: %s" % (tf, out))
+    # a preset and inline points, as --tf takes them
+    out, _ = vrc("info", "bone")
+    check(out.startswith("bone: transfer function, 256 entries"), "info on the preset 'bone': " + out)
+    out, _ = vrc("info", "0:0,0,0,0; 1:1,1,1,0.5")
+    check("transfer function, 256 entries" in out and "opacity   max 0.500" in out, "info on inline points: " + out)
+    out, _ = vrc("info", "skin", "--volume", vol, *rawf)
+    check("tf skin: relative domain" in out, "info on a preset with --volume: " + out)
+    _, err = vrc("info", os.path.join(tmp, "no-such-volume.nrrd"), code=3)
+    check("no-such-volume.nrrd" in err, "info on a missing file names it: " + err)
     _, err = vrc("info", outs[0], code=1)
     check("PNG image" in err and outs[0] in err, "info names a PNG as not ours")
 
