@@ -98,10 +98,16 @@ static vrc_result refuse_kind(const char *path, const char *target, const char *
 static vrc_result open_special(vrc__atomic_file *f)
 {
     int fd = open(f->target, O_WRONLY | O_NONBLOCK | O_CLOEXEC), fl;
+    struct stat st;
     if (fd < 0) {
         if (errno == ENXIO)
             return vrc__error(VRC_EIO, "cannot write '%s': a FIFO with no reader", f->path);
         return vrc__error(VRC_EIO, "cannot write '%s': %s", f->path, strerror(errno));
+    }
+    if (fstat(fd, &st) != 0 || !(S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode))) {
+        /* replaced by another kind of file since it was looked at */
+        close(fd);
+        return vrc__error(VRC_EIO, "cannot write '%s': it changed while being opened", f->path);
     }
     fl = fcntl(fd, F_GETFL);
     if (fl < 0 || fcntl(fd, F_SETFL, fl & ~O_NONBLOCK) != 0) {
@@ -175,6 +181,25 @@ vrc_result vrc__atomic_open(vrc__atomic_file *f, const char *path)
     memset(f, 0, sizeof *f);
     f->path = path;
     f->special_fd = -1;
+    /* What the kernel reaches through the path, links followed. A FIFO or
+     * a character device is written through the path itself: that also
+     * covers the links of /proc/self/fd and /dev/stdout, whose text
+     * ("pipe:[123]", "socket:[45]") names no file to follow. */
+    if (stat(path, &st) == 0 && (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode) || S_ISSOCK(st.st_mode))) {
+        if (S_ISSOCK(st.st_mode)) {
+            struct stat lst;
+            if (lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode))
+                return vrc__error(VRC_EIO, "cannot write '%s': it leads to a socket", path);
+            return refuse_kind(path, path, "a socket or other special file");
+        }
+        if (!(f->target = dup_str(path))) return vrc__error(VRC_ENOMEM, "out of memory");
+        rc = open_special(f);
+        if (rc != VRC_OK) {
+            free(f->target);
+            f->target = NULL;
+        }
+        return rc;
+    }
     rc = resolve_target(path, &f->target, &st, &exists);
     if (rc != VRC_OK) return rc;
     if (!exists || S_ISREG(st.st_mode)) rc = open_temp(f, exists ? &st : NULL);

@@ -4,7 +4,9 @@
  * owner; a symlink, a chain of them and a dangling one stay links while
  * their target is replaced (a loop of links is refused); a FIFO and a (fake, mknod-made) character
  * device are written through and stay what they are; a FIFO without a
- * reader, a directory and a socket are refused; a failed write leaves the
+ * reader, a directory and a socket are refused; a pipe or socket reached
+ * through /proc/self/fd (as /dev/stdout) is written through or refused
+ * likewise; a failed write leaves the
  * old file intact and no temporary file. Real /dev nodes are never used. */
 #define _POSIX_C_SOURCE 200809L
 #define _DEFAULT_SOURCE /* mknod, makedev */
@@ -261,6 +263,48 @@ static void case_fifo(const subjects *s, int w, const uint8_t *ref, size_t ref_n
     CHECK(temp_files_left() == 0);
 }
 
+/* A pipe or socket reached through /proc/self/fd (as /dev/stdout is): the
+ * link's text, "pipe:[N]", names no file, so the save goes through the
+ * path itself; a pipe is written through, a socket refused. Linux only. */
+static void case_proc_fd(const subjects *s, int w, const uint8_t *ref, size_t ref_n)
+{
+    char path[64];
+    int p[2], sv[2], fl;
+    drain d;
+    pthread_t th;
+    vrc_result rc;
+    struct stat st;
+    static int reported;
+    if (stat("/proc/self/fd", &st) != 0) {
+        if (!reported++) printf("  SKIP /proc/self/fd: not on this system\n");
+        return;
+    }
+    CHECK(pipe(p) == 0);
+    fl = fcntl(p[0], F_GETFL);
+    CHECK(fl >= 0 && fcntl(p[0], F_SETFL, fl | O_NONBLOCK) == 0);
+    snprintf(path, sizeof path, "/proc/self/fd/%d", p[1]);
+    memset(&d, 0, sizeof d);
+    d.fd = p[0];
+    CHECK(pthread_create(&th, NULL, drain_main, &d) == 0);
+    rc = save(s, w, path);
+    __atomic_store_n(&d.writer_done, 1, __ATOMIC_RELEASE);
+    pthread_join(th, NULL);
+    CHECK_OK(rc);
+    if (rc != VRC_OK) printf("  %s: %s: %s\n", writer_names[w], path, vrc_error_message());
+    CHECK(d.n == ref_n && memcmp(d.buf, ref, ref_n) == 0);
+    free(d.buf);
+    close(p[0]);
+    close(p[1]);
+
+    CHECK(socketpair(AF_UNIX, SOCK_STREAM, 0, sv) == 0);
+    snprintf(path, sizeof path, "/proc/self/fd/%d", sv[0]);
+    CHECK_RC(save(s, w, path), VRC_EIO);
+    CHECK(strstr(vrc_error_message(), "socket") != NULL);
+    close(sv[0]);
+    close(sv[1]);
+    CHECK(temp_files_left() == 0);
+}
+
 /* Fake character devices (the numbers of null and full) in our folder. */
 static void case_char_device(const subjects *s, int w)
 {
@@ -399,6 +443,7 @@ int main(void)
         case_regular(&s, w, ref, ref_n);
         case_symlinks(&s, w, ref, ref_n);
         case_fifo(&s, w, ref, ref_n);
+        case_proc_fd(&s, w, ref, ref_n);
         case_char_device(&s, w);
         case_refused(&s, w);
         case_failed_write(&s, w);
