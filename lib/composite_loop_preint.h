@@ -72,8 +72,28 @@ static VRC__ALWAYS_INLINE void preint_runs_advance(preint_runs *rs, const vrc_ca
     rs->next_at = rs->run < rs->run_end ? at : UINT64_MAX;
 }
 
+/* 1 when no pair of ray r can be visible: it holds no sample, or every
+ * level between its density range and air (the front of a run after air)
+ * is transparent, so each of its pairs has alpha exactly 0. */
+static VRC__ALWAYS_INLINE int preint_ray_hidden(const vrc_cache *c, size_t r, const uint32_t *vb, uint32_t air_q,
+                                                const int wide)
+{
+    uint32_t lo, hi;
+    if (wide ? !c->ray_range16 : !c->ray_range) return 0;
+    lo = wide ? c->ray_range16[2 * r] : c->ray_range[2 * r];
+    hi = wide ? c->ray_range16[2 * r + 1] : c->ray_range[2 * r + 1];
+    if (lo > hi) return 1;
+    if (air_q < lo) lo = air_q;
+    if (air_q > hi) hi = air_q;
+    return vb[hi + 1] == vb[lo];
+}
+
+/* simd: the SSE2 step (composite_step.h), at 8 bits only, where a pair is
+ * a table entry; at 12 and 16 bits a pair is computed into a buffer per
+ * sample, which the step's vector load would read before the scalar
+ * stores reach it. */
 static VRC__ALWAYS_INLINE void preint_rows_impl(const vrc__composite_job *job, int32_t y0, int32_t y1,
-                                                const int packed, const int lazy, const int wide)
+                                                const int packed, const int lazy, const int wide, const int simd)
 {
     const vrc_cache *c = job->cache;
     const vrc__preint *pi = job->preint;
@@ -82,11 +102,15 @@ static VRC__ALWAYS_INLINE void preint_rows_impl(const vrc__composite_job *job, i
     const float term = job->termination;
     int32_t x, y;
     (void)lazy;
+    (void)simd;
     for (y = y0; y < y1; y++) {
         for (x = job->x0; x < job->x1; x += job->x_step) {
             size_t r = (size_t)y * (size_t)c->width + (size_t)x;
             float *px = job->pixels + 4 * ((size_t)y * (size_t)job->stride + (size_t)x);
             vrc__acc acc = VRC__ACC_INIT;
+#if VRC__SIMD
+            vrc__acc4 acc4;
+#endif
             vrc__seg sg;
             preint_runs rs;
             uint32_t lo, hi, forms;
@@ -99,6 +123,16 @@ static VRC__ALWAYS_INLINE void preint_rows_impl(const vrc__composite_job *job, i
             float buf[4];
 #if VRC__STORE_RECORD_BYTES
             vrc__lazy_ray lr;
+#endif
+            /* most rays of a view hold no sample: their pixel at once */
+            if (preint_ray_hidden(c, r, vb, air_q, wide)) {
+                vrc__acc_finish(&acc, job->background, px);
+                continue;
+            }
+#if VRC__SIMD
+            if (simd) vrc__acc4_start(&acc4);
+#endif
+#if VRC__STORE_RECORD_BYTES
             if (lazy) vrc__lazy_ray_start(&lr, r);
 #endif
             vrc__seg_start(&sg, c, r, packed);
@@ -158,6 +192,20 @@ static VRC__ALWAYS_INLINE void preint_rows_impl(const vrc__composite_job *job, i
                     }
                     prev_q = q;
                     e = vrc__preint_entry(pi, front, q, buf, wide);
+#if VRC__SIMD
+                    if (simd) {
+                        /* no test for alpha 0: such a pair is all zero and adds exactly
+                         * nothing, as in the plain loop */
+#if VRC__STORE_RECORD_BYTES
+                        __m128 D, S;
+                        VRC__STORE_TERMS4(job, sg, j, D, S, packed);
+                        if (vrc__acc4_add(&acc4, e, D, S, 1.0f - term)) goto done;
+#else
+                        if (vrc__acc4_add_unshaded(&acc4, e, 1.0f - term)) goto done;
+#endif
+                        continue;
+                    }
+#endif
                     if (e[3] == 0.0f) continue;
 #if VRC__STORE_RECORD_BYTES
                     {
@@ -172,23 +220,29 @@ static VRC__ALWAYS_INLINE void preint_rows_impl(const vrc__composite_job *job, i
                 prev_known = 1;
             }
         done:
+#if VRC__SIMD
+            if (simd) {
+                vrc__acc4_finish(&acc4, job->background, px);
+                continue;
+            }
+#endif
             vrc__acc_finish(&acc, job->background, px);
         }
     }
 }
 
 static VRC__ALWAYS_INLINE void preint_rows_depth(const vrc__composite_job *job, int32_t y0, int32_t y1,
-                                                 const int wide)
+                                                 const int wide, const int simd)
 {
     const int packed = job->cache->encoding == VRC_ENCODING_PACKED;
     const int lazy = job->cache->segment_state != NULL;
-    if (!packed && !lazy) preint_rows_impl(job, y0, y1, 0, 0, wide);
-    else if (packed && !lazy) preint_rows_impl(job, y0, y1, 1, 0, wide);
+    if (!packed && !lazy) preint_rows_impl(job, y0, y1, 0, 0, wide, simd);
+    else if (packed && !lazy) preint_rows_impl(job, y0, y1, 1, 0, wide, simd);
 #if VRC__STORE_RECORD_BYTES
-    else if (!packed) preint_rows_impl(job, y0, y1, 0, 1, wide);
-    else preint_rows_impl(job, y0, y1, 1, 1, wide);
+    else if (!packed) preint_rows_impl(job, y0, y1, 0, 1, wide, simd);
+    else preint_rows_impl(job, y0, y1, 1, 1, wide, simd);
 #else
-    else preint_rows_impl(job, y0, y1, packed, 0, wide);
+    else preint_rows_impl(job, y0, y1, packed, 0, wide, simd);
 #endif
 }
 
@@ -197,8 +251,11 @@ static VRC__ALWAYS_INLINE void preint_rows_depth(const vrc__composite_job *job, 
 static void composite_rows_any(const vrc__composite_job *job, int32_t y0, int32_t y1)
 {
     if (job->preint) {
-        if (vrc__wide_density(job->cache->density_bits)) preint_rows_depth(job, y0, y1, 1);
-        else preint_rows_depth(job, y0, y1, 0);
+        /* 12 and 16 bits: the scalar step (see preint_rows_impl); 8 bits:
+         * the SSE2 one unless VRC_SCALAR is set */
+        if (vrc__wide_density(job->cache->density_bits)) preint_rows_depth(job, y0, y1, 1, 0);
+        else if (VRC__SIMD && !job->scalar) preint_rows_depth(job, y0, y1, 0, 1);
+        else preint_rows_depth(job, y0, y1, 0, 0);
     } else {
         composite_rows_dispatch(job, y0, y1);
     }

@@ -5,6 +5,7 @@
  * skipping rule across segment boundaries and air gaps; the refusals;
  * and that pre-integration with jitter removes a hard sphere's rings
  * (at least 4x less error against a supersampled reference than plain). */
+#define _POSIX_C_SOURCE 200112L /* setenv */
 #include "check.h"
 
 #include <math.h>
@@ -133,6 +134,13 @@ static void contract_at(vrc_volume *v, uint32_t bits, int jitter)
                         CHECK_OK(vrc_composite(c, cache, tf, &opt));
                     }
                     CHECK(check_images_equal(a, c));
+                    /* the scalar step (VRC_SCALAR) gives the bits of the default one
+                     * (at 8 bits the SSE2 step) */
+                    opt.rect[0] = opt.rect[1] = opt.rect[2] = opt.rect[3] = 0;
+                    setenv("VRC_SCALAR", "1", 1);
+                    CHECK_OK(vrc_composite(c, cache, tf, &opt));
+                    unsetenv("VRC_SCALAR");
+                    CHECK(check_images_equal(a, c));
                     /* the option changes the image where there is anything */
                     if (image_sum(plain) > 0.0) CHECK(!check_images_equal(a, plain));
                     if (t == 0) CHECK(image_sum(a) > image_sum(plain)); /* the band is crossed, not sampled */
@@ -161,6 +169,24 @@ static void test_contract(void)
     vrc_volume_free(vf);
 }
 
+/* An f32 volume of m^3 voxels f (window 0..1) into *v, and into *cam an
+ * orthographic camera of w x w pixels looking along +z, its samples at
+ * the voxels' centres along z. */
+static void volume_along_z(const float *f, int m, int w, double ortho_height, vrc_volume **v, vrc_camera **cam)
+{
+    const double eye[3] = { 0.0, 0.0, -100.0 }, target[3] = { 0.0, 0.0, 0.0 }, up[3] = { 0.0, 1.0, 0.0 };
+    vrc_volume_desc desc = VRC_VOLUME_DESC_INIT;
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    desc.voxel_type = VRC_VOXEL_F32;
+    desc.dims[0] = desc.dims[1] = desc.dims[2] = m;
+    desc.window[1] = 1.0;
+    REQUIRE_OK(vrc_volume_create(v, f, (size_t)m * m * m * sizeof *f, &desc));
+    co.projection = VRC_PROJECTION_ORTHOGRAPHIC;
+    co.width = co.height = w;
+    co.ortho_height = ortho_height;
+    REQUIRE_OK(vrc_camera_look_at(cam, eye, target, up, &co));
+}
+
 /* A ramp along z, 0.25 .. 0.75, seen orthographically along +z: the first
  * sample's density tells where it lies, so each pixel's jitter offset is
  * read back through vrc_cache_read_ray16 and compared with
@@ -169,24 +195,14 @@ static void test_jitter_offsets(void)
 {
     enum { M = 32, W = 24 };
     static float f[M * M * M];
-    vrc_volume_desc desc = VRC_VOLUME_DESC_INIT;
-    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
     vrc_volume *v = NULL;
     vrc_camera *cam = NULL;
     vrc_cache *c1 = NULL, *c2 = NULL, *c3 = NULL;
     vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
-    const double eye[3] = { 0.0, 0.0, -100.0 }, target[3] = { 0.0, 0.0, 0.0 }, up[3] = { 0.0, 1.0, 0.0 };
     int i, x, y, bad = 0;
     double mean = 0.0;
     for (i = 0; i < M * M * M; i++) f[i] = (float)(0.25 + 0.5 * (double)(i / (M * M)) / (M - 1));
-    desc.voxel_type = VRC_VOXEL_F32;
-    desc.dims[0] = desc.dims[1] = desc.dims[2] = M;
-    desc.window[1] = 1.0;
-    REQUIRE_OK(vrc_volume_create(&v, f, sizeof f, &desc));
-    co.projection = VRC_PROJECTION_ORTHOGRAPHIC;
-    co.width = co.height = W;
-    co.ortho_height = 20.0;
-    REQUIRE_OK(vrc_camera_look_at(&cam, eye, target, up, &co));
+    volume_along_z(f, M, W, 20.0, &v, &cam);
     bo.density_bits = 16;
     bo.flags = VRC_BUILD_JITTER;
     bo.jitter_seed = 12345u;
@@ -329,11 +345,66 @@ static void test_refusals(void)
     vrc_volume_free(v);
 }
 
+/* A ray whose stored samples all lie at one level the TF makes
+ * transparent, after air: its only visible pairs run from the air level
+ * into that level, across a band no sample lies in. Air for z < 10, 0.8
+ * beyond, seen orthographically along +z (the samples at the voxels'
+ * centres, so every stored one is at 0.8): a composite may pass such a ray
+ * only by the levels of its pairs, the air level among them, not by its
+ * samples' range. Equals the direct render at 8 and 16 bits, on the SSE2
+ * and the scalar step, and is not the background. */
+static void test_air_front_ray(void)
+{
+    enum { M = 24, W = 16 };
+    static float f[M * M * M];
+    const float op[] = { 0.0f, 0.0f, 0.3f, 0.0f, 0.3f, 0.8f, 0.4f, 0.8f, 0.4f, 0.0f, 1.0f, 0.0f };
+    vrc_volume *v = NULL;
+    vrc_camera *cam = NULL;
+    vrc_tf *tf = NULL;
+    int i, b, scalar;
+    for (i = 0; i < M * M * M; i++) f[i] = i / (M * M) < 10 ? 0.0f : 0.8f;
+    volume_along_z(f, M, W, 16.0, &v, &cam);
+    REQUIRE_OK(vrc_tf_from_points(&tf, NULL, 0, op, 6, 256));
+    for (b = 0; b < 2; b++) {
+        vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+        vrc_composite_options opt = VRC_COMPOSITE_OPTIONS_INIT;
+        vrc_cache *cache = NULL;
+        vrc_image *a = NULL, *d = NULL;
+        uint16_t dens[64];
+        size_t n = 0;
+        bo.density_bits = b ? 16 : 8;
+        bo.air_threshold = 0.05;
+        REQUIRE_OK(vrc_cache_build(&cache, v, cam, &bo));
+        /* the premise: the middle ray's stored samples are all at 0.8 */
+        CHECK_OK(vrc_cache_read_ray16(cache, W / 2, W / 2, NULL, dens, NULL, 64, &n));
+        CHECK(n == (size_t)M - 10);
+        for (i = 0; i < (int)n; i++) CHECK(dens[i] == dens[0]);
+        REQUIRE_OK(vrc_image_create(&a, W, W));
+        REQUIRE_OK(vrc_image_create(&d, W, W));
+        opt.flags = VRC_COMPOSITE_PRE_INTEGRATED;
+        CHECK_OK(vrc_render_direct(d, v, cam, tf, &bo, &opt));
+        CHECK(vrc_image_data_const(d)[4 * (W / 2 * W + W / 2) + 3] > 0.05f);
+        for (scalar = 0; scalar < 2; scalar++) {
+            if (scalar) setenv("VRC_SCALAR", "1", 1);
+            CHECK_OK(vrc_composite(a, cache, tf, &opt));
+            unsetenv("VRC_SCALAR");
+            CHECK(check_images_equal(a, d));
+        }
+        vrc_image_free(a);
+        vrc_image_free(d);
+        vrc_cache_free(cache);
+    }
+    vrc_tf_free(tf);
+    vrc_camera_free(cam);
+    vrc_volume_free(v);
+}
+
 int main(void)
 {
     test_contract();
     test_jitter_offsets();
     test_jitter_file();
     test_refusals();
+    test_air_front_ray();
     return check_report("test_preint");
 }

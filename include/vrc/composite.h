@@ -109,8 +109,10 @@ VRC_API vrc_result vrc_composite(vrc_image *image, const vrc_cache *cache, const
  *  or VRC_SCALAR is set (either variable to anything but "" or "0"; read
  *  at every composite call). All give the same bits, lane for lane the same
  *  arithmetic; the other loops are there to check that, and to measure what
- *  each buys. The loops of gradient opacity, 2D TFs, pre-integration and
- *  VRC_MIX_POST are scalar either way. Returns a static string.
+ *  each buys. The loops of gradient opacity, 2D TFs, pre-integration at 12
+ *  and 16 density bits and VRC_MIX_POST are scalar either way
+ *  (pre-integration at 8 bits takes the SSE2 step).
+ *  Returns a static string.
  *  Threading: any thread. */
 VRC_API const char *vrc_composite_path(void);
 
