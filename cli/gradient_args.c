@@ -2,8 +2,12 @@
  * --gradient-opacity FILE|POINTS on every --tf, and --tf2d FILE. */
 #include "cli.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 int cli_gradient_arg(const char *cmd, int argc, char **argv, int *i, cli_outputs *o)
 {
@@ -42,12 +46,30 @@ static int parse_points(const char *text, float *pts, size_t cap, size_t *n)
  * them, or a TF file that carries them (a Slicer .vp or presets.xml). */
 static int load_points(const char *cmd, const char *spec, float *pts, size_t cap, size_t *n)
 {
-    FILE *f = fopen(spec, "rb");
+    /* Opened without blocking and refused unless a regular file, as libvrc
+     * opens its files: fopen on a FIFO would wait forever for a writer. */
+    int fd = open(spec, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    struct stat st;
+    FILE *f;
     char buf[65536];
     size_t len;
-    if (!f) {
+    if (fd < 0) {
         if (parse_points(spec, pts, cap, n)) return CLI_OK;
+        if (errno != ENOENT && errno != ENAMETOOLONG && errno != ENOTDIR) {
+            fprintf(stderr, "vrc %s: --gradient-opacity: cannot open '%s': %s\n", cmd, spec, strerror(errno));
+            return CLI_IO;
+        }
         return cli_usage_error(cmd, "--gradient-opacity '%s': neither a file nor points 'X:A; X:A; ...'", spec);
+    }
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        fprintf(stderr, "vrc %s: --gradient-opacity: '%s' is not a regular file\n", cmd, spec);
+        close(fd);
+        return CLI_IO;
+    }
+    if (fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK) != 0 || !(f = fdopen(fd, "rb"))) {
+        fprintf(stderr, "vrc %s: --gradient-opacity: cannot read '%s': %s\n", cmd, spec, strerror(errno));
+        close(fd);
+        return CLI_IO;
     }
     len = fread(buf, 1, sizeof buf - 1, f);
     fclose(f);

@@ -735,6 +735,37 @@ def test_limits_and_special_files(tmp):
         _, err = vrc(*argv, code=3)
         check(time.monotonic() - t < 3.0 and "regular file" in err, "a FIFO fails at once: vrc %s: %s" % (argv[0], err))
     os.unlink(fifo)
+def vrc_timed(*argv, code, within=5.0):
+    """Run vrc with a time limit (a hang is a failure, not a stuck suite);
+    check its exit code; return stderr."""
+    label = " ".join(str(a) for a in argv)
+    try:
+        p = subprocess.run([VRC] + [str(a) for a in argv], capture_output=True, text=True, timeout=within)
+    except subprocess.TimeoutExpired:
+        check(False, "vrc %s did not finish within %g s" % (label, within))
+        return ""
+    check(p.returncode == code, "exit %d (want %d): vrc %s\n%s%s" % (p.returncode, code, label, p.stdout, p.stderr))
+    return p.stderr
+
+
+def test_hostile_inputs(tmp):
+    """Hostile paths and files given to the CLI's own readers (not libvrc's):
+    --gradient-opacity FILE never waits on a FIFO and refuses what is not a
+    regular file."""
+    dims = (12, 10, 8)
+    vol = write(os.path.join(tmp, "hostile.raw"), raw_volume(dims), "wb")
+    cache = os.path.join(tmp, "hostile.vrcc")
+    vrc("build", vol, "--dims", "%d,%d,%d" % dims, "--type", "u8", "--size", "16x16", "--gradient-magnitude",
+        "-o", cache)
+    out = os.path.join(tmp, "hostile.png")
+    fifo = os.path.join(tmp, "gop.fifo")
+    os.mkfifo(fifo)
+    for spec in (fifo, tmp, "/dev/zero"):
+        err = vrc_timed("composite", cache, "--tf", "hot", "--gradient-opacity", spec, "-o", out, code=3)
+        check("not a regular file" in err and spec in err, "--gradient-opacity %s is refused: %s" % (spec, err))
+    os.unlink(fifo)
+
+
 def test_density_bits(tmp):
     """--density-bits for build, render and bench; info prints the depth and
     window; build + composite equals render at 12 and 16 bits; the default
@@ -840,7 +871,7 @@ def main():
     tests = (test_ct_head,) if "--data" in sys.argv else (
         test_top_level, test_raw_workflow, test_phantom_files, test_tf_units, test_density_bits,
         test_pre_integrated_and_jitter,
-        test_orientation_and_files, test_limits_and_special_files)
+        test_orientation_and_files, test_limits_and_special_files, test_hostile_inputs)
     with tempfile.TemporaryDirectory(prefix="vrc-cli-") as tmp:
         for t in tests:
             print("--", t.__name__)
