@@ -42,6 +42,10 @@ static int parse_points(const char *text, float *pts, size_t cap, size_t *n)
     }
 }
 
+/* The largest text file read as points (4096 points of 60 characters
+ * each, and room for spaces). */
+#define POINTS_FILE_MAX ((size_t)1 << 20)
+
 /* The gradient opacity points of a spec: inline points, a text file of
  * them, or a TF file that carries them (a Slicer .vp or presets.xml). */
 static int load_points(const char *cmd, const char *spec, float *pts, size_t cap, size_t *n)
@@ -51,8 +55,9 @@ static int load_points(const char *cmd, const char *spec, float *pts, size_t cap
     int fd = open(spec, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
     struct stat st;
     FILE *f;
-    char buf[65536];
-    size_t len;
+    char *buf;
+    size_t len, size;
+    int parsed;
     if (fd < 0) {
         if (parse_points(spec, pts, cap, n)) return CLI_OK;
         if (errno != ENOENT && errno != ENAMETOOLONG && errno != ENOTDIR) {
@@ -71,10 +76,20 @@ static int load_points(const char *cmd, const char *spec, float *pts, size_t cap
         close(fd);
         return CLI_IO;
     }
-    len = fread(buf, 1, sizeof buf - 1, f);
+    /* The whole file: a part of it could parse as fewer points, or fail as
+     * points and then be read as a TF. A file larger than any list of
+     * cap points (and so no such list) goes to vrc_tf_load as it is. */
+    size = st.st_size > (off_t)POINTS_FILE_MAX ? 0 : (size_t)st.st_size;
+    if (!(buf = (char *)malloc(size + 1))) {
+        fclose(f);
+        return cli_fail(cmd, spec, VRC_ENOMEM);
+    }
+    len = size ? fread(buf, 1, size, f) : 0;
     fclose(f);
     buf[len] = 0;
-    if (parse_points(buf, pts, cap, n)) return CLI_OK;
+    parsed = parse_points(buf, pts, cap, n);
+    free(buf);
+    if (parsed) return CLI_OK;
     {
         vrc_tf *tf = NULL;
         const float *g = NULL;

@@ -751,7 +751,7 @@ def vrc_timed(*argv, code, within=5.0):
 def test_hostile_inputs(tmp):
     """Hostile paths and files given to the CLI's own readers (not libvrc's):
     --gradient-opacity FILE never waits on a FIFO and refuses what is not a
-    regular file."""
+    regular file, and reads a points file whole."""
     dims = (12, 10, 8)
     vol = write(os.path.join(tmp, "hostile.raw"), raw_volume(dims), "wb")
     cache = os.path.join(tmp, "hostile.vrcc")
@@ -764,6 +764,12 @@ def test_hostile_inputs(tmp):
         err = vrc_timed("composite", cache, "--tf", "hot", "--gradient-opacity", spec, "-o", out, code=3)
         check("not a regular file" in err and spec in err, "--gradient-opacity %s is refused: %s" % (spec, err))
     os.unlink(fifo)
+    # a points file longer than 64 KiB (3001 points, within the 4096 allowed)
+    # is read whole: it was cut at 64 KiB and then misread as a TF's text form
+    long_pts = os.path.join(tmp, "gop_long.txt")
+    write(long_pts, "; ".join("%.15f:%.15f" % (k / 4000, 0.5) for k in range(3001)) + "\n")
+    check(os.path.getsize(long_pts) > 65536, "the points file is longer than 64 KiB")
+    vrc_timed("composite", cache, "--tf", "hot", "--gradient-opacity", long_pts, "-o", out, code=0, within=60)
 
 
 def test_density_bits(tmp):
