@@ -166,6 +166,9 @@ struct vrc_volume {
 /* gradient_magnitude.c: forget the derived gmax after the volume's placement
  * changed (it is in world units); a host-set one stays. */
 void vrc__volume_placement_changed(vrc_volume *v);
+/* vrc_volume_set_geometry's checks of `g` (with its messages), without a
+ * volume: a reader checks a header's matrix before it reads any voxel. */
+vrc_result vrc__volume_geometry_check(const vrc_volume_geometry *g);
 
 vrc_volume *vrc__volume_retain(const vrc_volume *volume);
 /* vrc_volume_percentiles on bare voxels of a vrc_voxel_type (count > 0,

@@ -308,11 +308,51 @@ vrc_result vrc_volume_geometry_init(vrc_volume_geometry *geometry, uint32_t vers
     return VRC_OK;
 }
 
+/* The checks of vrc_volume_set_geometry on the matrix and origin alone (its
+ * messages): the steps' lengths in len[], *det, and whether diagonal. */
+static vrc_result check_geometry(const vrc_volume_geometry *g, double len[3], double *det, int *diagonal)
+{
+    const double *m = g->directions;
+    double vol = 1.0;
+    int a, i;
+    *diagonal = 1;
+    if (g->space > VRC_SPACE_LPS)
+        return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: unknown space %u", (unsigned)g->space);
+    for (a = 0; a < 3; a++) {
+        if (!isfinite(g->origin[a]) || !(fabs(g->origin[a]) < 1e30))
+            return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: origin[%d] = %g is not finite", a, g->origin[a]);
+        for (i = 0; i < 3; i++) {
+            if (!isfinite(m[3 * a + i]))
+                return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: directions are not finite");
+            if (i != a && m[3 * a + i] != 0.0) *diagonal = 0;
+        }
+        len[a] = sqrt(m[3 * a] * m[3 * a] + m[3 * a + 1] * m[3 * a + 1] + m[3 * a + 2] * m[3 * a + 2]);
+        if (!(len[a] > 0 && len[a] < 1e30))
+            return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: axis %d has a step of length %g "
+                              "(must be > 0 and < 1e30)", a, len[a]);
+        vol *= len[a];
+    }
+    *det = det3(m);
+    /* |det| is the cell volume; relative to the product of the steps it is
+     * the sine-like measure of how far from flat the cell is. */
+    if (!(fabs(*det) > 1e-9 * vol))
+        return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: the directions are (nearly) coplanar: "
+                          "the matrix is singular");
+    return VRC_OK;
+}
+
+vrc_result vrc__volume_geometry_check(const vrc_volume_geometry *g)
+{
+    double len[3], det;
+    int diagonal;
+    return check_geometry(g, len, &det, &diagonal);
+}
+
 vrc_result vrc_volume_set_geometry(vrc_volume *v, const vrc_volume_geometry *g)
 {
-    double len[3], det, vol = 1.0, inv[9];
+    double len[3], det, inv[9];
     const double *m;
-    int a, i, diagonal = 1;
+    int a, i, diagonal;
     vrc_result rc;
 
     VRC__CHECK_ARG(v != NULL, "volume");
@@ -324,26 +364,7 @@ vrc_result vrc_volume_set_geometry(vrc_volume *v, const vrc_volume_geometry *g)
     if (__atomic_load_n(&v->refcount, __ATOMIC_ACQUIRE) != 1)
         return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: the volume is held by a lazily shaded cache");
     m = g->directions;
-    for (a = 0; a < 3; a++) {
-        if (!isfinite(g->origin[a]) || !(fabs(g->origin[a]) < 1e30))
-            return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: origin[%d] = %g is not finite", a, g->origin[a]);
-        for (i = 0; i < 3; i++) {
-            if (!isfinite(m[3 * a + i]))
-                return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: directions are not finite");
-            if (i != a && m[3 * a + i] != 0.0) diagonal = 0;
-        }
-        len[a] = sqrt(m[3 * a] * m[3 * a] + m[3 * a + 1] * m[3 * a + 1] + m[3 * a + 2] * m[3 * a + 2]);
-        if (!(len[a] > 0 && len[a] < 1e30))
-            return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: axis %d has a step of length %g "
-                              "(must be > 0 and < 1e30)", a, len[a]);
-        vol *= len[a];
-    }
-    det = det3(m);
-    /* |det| is the cell volume; relative to the product of the steps it is
-     * the sine-like measure of how far from flat the cell is. */
-    if (!(fabs(det) > 1e-9 * vol))
-        return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: the directions are (nearly) coplanar: "
-                          "the matrix is singular");
+    if ((rc = check_geometry(g, len, &det, &diagonal)) != VRC_OK) return rc;
     /* inverse = adjugate / det, row-major; M(i, j) is row i, column j */
 #define M(i, j) m[3 * (j) + (i)]
     inv[0] = (M(1, 1) * M(2, 2) - M(1, 2) * M(2, 1)) / det;

@@ -118,6 +118,34 @@ char *vrc__path_dir(const char *path)
 
 /* ---- voxels -------------------------------------------------------------- */
 
+static void header_geometry(const vrc__vload *lo, const vrc__vdesc *d, vrc_volume_geometry *g)
+{
+    int a, i;
+    g->space = d->space;
+    memcpy(g->directions, d->directions, sizeof g->directions);
+    memcpy(g->origin, d->origin, sizeof g->origin);
+    for (a = 0; a < 3; a++) {
+        const double *c = d->directions + 3 * a;
+        double len = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        if (lo->spacing[a] != 0.0 && len > 0)
+            for (i = 0; i < 3; i++) g->directions[3 * a + i] = c[i] / len * lo->spacing[a];
+    }
+}
+
+/* The header's matrix as vrc_volume_set_geometry will take it; an error
+ * names the file (a bad matrix is a malformed file, not a bad argument). */
+static vrc_result check_header_geometry(const vrc__vload *lo, const vrc__vdesc *d)
+{
+    vrc_volume_geometry g = VRC_VOLUME_GEOMETRY_INIT;
+    vrc_result rc;
+    char msg[512];
+    if (!d->has_geometry) return VRC_OK;
+    header_geometry(lo, d, &g);
+    if ((rc = vrc__volume_geometry_check(&g)) == VRC_OK) return VRC_OK;
+    snprintf(msg, sizeof msg, "%s", vrc_error_message());
+    return vrc__error(rc == VRC_EINVAL ? VRC_EFORMAT : rc, "%s: %s", lo->name, msg);
+}
+
 vrc_result vrc__vdesc_bytes(const vrc__vload *lo, const vrc__vdesc *d, size_t *nbytes)
 {
     uint64_t count = 1;
@@ -140,7 +168,9 @@ vrc_result vrc__vdesc_bytes(const vrc__vload *lo, const vrc__vdesc *d, size_t *n
     if (count > (uint64_t)((size_t)-1) / vs)
         return vrc__error(VRC_ELIMIT, "%s: volume too large for this machine", lo->name);
     *nbytes = (size_t)count * vs;
-    return VRC_OK;
+    /* Before any voxel is read: a singular matrix found only when the
+     * volume is placed would be reported as a data file's failure. */
+    return check_header_geometry(lo, d);
 }
 
 static int host_big_endian(void)
@@ -221,20 +251,11 @@ static vrc_result place_volume(vrc_volume *v, const vrc__vload *lo, const vrc__v
 {
     vrc_volume_geometry g = VRC_VOLUME_GEOMETRY_INIT;
     vrc_result rc;
-    int a, i;
     if (!d->has_geometry) {
         v->space = d->space; /* the default box, with an anatomical meaning */
         return VRC_OK;
     }
-    g.space = d->space;
-    memcpy(g.directions, d->directions, sizeof g.directions);
-    memcpy(g.origin, d->origin, sizeof g.origin);
-    for (a = 0; a < 3; a++) {
-        const double *c = d->directions + 3 * a;
-        double len = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-        if (lo->spacing[a] != 0.0 && len > 0)
-            for (i = 0; i < 3; i++) g.directions[3 * a + i] = c[i] / len * lo->spacing[a];
-    }
+    header_geometry(lo, d, &g);
     rc = vrc_volume_set_geometry(v, &g);
     if (rc != VRC_OK) {
         char msg[512];

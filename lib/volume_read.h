@@ -42,7 +42,9 @@ typedef struct vrc__vdesc {
 /* Bytes of one voxel of a vrc_file_voxel_type; 0 if unknown. */
 size_t vrc__file_voxel_size(uint32_t type);
 
-/* Check dims (each >= 2) against max_voxels; *nbytes = the voxel bytes. */
+/* Check dims (each >= 2) against max_voxels, and the header's geometry as
+ * vrc_volume_set_geometry would (a malformed file, VRC_EFORMAT);
+ * *nbytes = the voxel bytes. */
 vrc_result vrc__vdesc_bytes(const vrc__vload *lo, const vrc__vdesc *d, size_t *nbytes);
 
 /* Make the volume from exactly the voxel bytes of `d`, converting,

@@ -9,6 +9,8 @@
  *   a failure.
  * - raw_header_bytes near 2^64 (where header + voxel bytes wraps to the
  *   buffer size) is refused by vrc_volume_load and vrc_volume_load_memory.
+ * - a header with a singular matrix and a good data file is refused for its
+ *   matrix, not reported as a data file that does not fit.
  * - a NRRD data file may be absolute or go through "..", but a data file
  *   that fails to parse never has its size in the message. */
 #define _POSIX_C_SOURCE 200809L
@@ -226,8 +228,29 @@ static void test_data_file_messages(void)
     CHECK(strstr(vrc_error_message(), "secret.bin") != NULL);
     CHECK(strstr(vrc_error_message(), "12345") == NULL && strstr(vrc_error_message(), "12337") == NULL);
 
+    /* A header whose matrix is singular is refused for its matrix, before
+     * its (good) data file is read: not as a data file that "does not hold
+     * the voxels the header describes". */
+    snprintf(text, sizeof text, "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\n"
+                                "TransformMatrix = 0 0 0 0 0 0 0 0 0\nElementDataFile = ../voxels.raw\n");
+    CHECK(put_bytes(header, text, strlen(text)));
+    CHECK_RC(vrc_volume_load(&vol, header, NULL), VRC_EFORMAT);
+    CHECK(strstr(vrc_error_message(), "step of length 0") != NULL);
+    CHECK(strstr(vrc_error_message(), "does not hold") == NULL);
     unlink(header);
     in_tmp(header, sizeof header, "sub/h.nhdr");
+    snprintf(text, sizeof text, "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nspace: RAS\n"
+                                "space directions: (1,0,0) (1,0,0) (0,0,1)\ndata file: ../voxels.raw\n");
+    CHECK(put_bytes(header, text, strlen(text)));
+    CHECK_RC(vrc_volume_load(&vol, header, NULL), VRC_EFORMAT);
+    CHECK(strstr(vrc_error_message(), "singular") != NULL);
+    CHECK(strstr(vrc_error_message(), "does not hold") == NULL);
+    /* and the same header with its data attached says the same */
+    snprintf(text, sizeof text, "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nspace: RAS\n"
+                                "space directions: (1,0,0) (1,0,0) (0,0,1)\n\n01234567");
+    CHECK_RC(vrc_volume_load_memory(&vol, text, strlen(text), NULL), VRC_EFORMAT);
+    CHECK(strstr(vrc_error_message(), "singular") != NULL);
+
     unlink(header);
     rmdir(sub);
     unlink(data);
