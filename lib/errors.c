@@ -44,9 +44,26 @@ vrc_result vrc__error(vrc_result rc, const char *fmt, ...)
 {
     char *msg = thread_message(1);
     if (msg) {
-        va_list ap;
+        va_list ap, again;
+        int n;
         va_start(ap, fmt);
-        vsnprintf(msg, VRC__MESSAGE_MAX, fmt, ap);
+        va_copy(again, ap);
+        n = vsnprintf(msg, VRC__MESSAGE_MAX, fmt, ap);
+        if (n >= VRC__MESSAGE_MAX) {
+            /* Too long (a path of thousands of characters): keep the head
+             * and the tail, where the reason is, eliding the middle. */
+            char *full = (char *)malloc((size_t)n + 1);
+            if (full && vsnprintf(full, (size_t)n + 1, fmt, again) == n) {
+                static const char gap[] = " ... ";
+                size_t head = VRC__MESSAGE_MAX / 2, tail = VRC__MESSAGE_MAX - 1 - head - (sizeof gap - 1);
+                memcpy(msg, full, head);
+                memcpy(msg + head, gap, sizeof gap - 1);
+                memcpy(msg + head + sizeof gap - 1, full + n - tail, tail);
+                msg[VRC__MESSAGE_MAX - 1] = '\0';
+            }
+            free(full);
+        }
+        va_end(again);
         va_end(ap);
     }
     return rc;

@@ -9,6 +9,8 @@
  *   a failure.
  * - raw_header_bytes near 2^64 (where header + voxel bytes wraps to the
  *   buffer size) is refused by vrc_volume_load and vrc_volume_load_memory.
+ * - an error message about a path of thousands of characters keeps its end
+ *   (the reason), eliding the middle of the path.
  * - a header with a singular matrix and a good data file is refused for its
  *   matrix, not reported as a data file that does not fit.
  * - a NRRD data file may be absolute or go through "..", but a data file
@@ -258,6 +260,25 @@ static void test_data_file_messages(void)
     free(big);
 }
 
+/* A path of 5000 characters: the message keeps the reason at its end (it
+ * was cut at 1023 bytes, inside the path), and stays within the buffer. */
+static void test_long_path_message(void)
+{
+    static char path[6000];
+    vrc_cache *cache = NULL;
+    const char *msg;
+    size_t len;
+    memset(path, 'x', 5000);
+    memcpy(path + 5000, ".vrcc", 6);
+    CHECK_RC(vrc_cache_load(&cache, path, NULL), VRC_EIO);
+    msg = vrc_error_message();
+    len = strlen(msg);
+    CHECK(len > 100 && len < 1024);
+    CHECK(strstr(msg, strerror(ENAMETOOLONG)) != NULL);
+    CHECK(strstr(msg, "vrc_cache_load: 'xxx") == msg);
+    CHECK(strstr(msg, " ... ") != NULL);
+}
+
 int main(void)
 {
     const char *base = getenv("TMPDIR");
@@ -270,6 +291,7 @@ int main(void)
     test_fifos();
     test_header_bytes_wrap();
     test_data_file_messages();
+    test_long_path_message();
     CHECK(rmdir(tmp_dir) == 0);
     return check_report("test_read_paths");
 }
