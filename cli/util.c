@@ -552,7 +552,12 @@ int cli_build_arg(const char *cmd, int argc, char **argv, int *i, cli_build *b)
         o->jitter_seed = 1;
         if (inline_value && !jitter_seed_arg(seed, &o->jitter_seed))
             return -cli_usage_error(cmd, "bad --jitter seed '%s' (0 .. 4294967295)", seed);
-        if (!inline_value && seed && jitter_seed_arg(seed, &o->jitter_seed)) (*i)++;
+        if (!inline_value && seed && jitter_seed_arg(seed, &o->jitter_seed)) {
+            (*i)++;
+        } else if (!inline_value && seed && *seed && strspn(seed, "0123456789") == strlen(seed)) {
+            /* digits meant as the seed, but too large: not a volume's name */
+            return -cli_usage_error(cmd, "bad --jitter seed '%s' (0 .. 4294967295)", seed);
+        }
     } else if (cli_is_flag(argv[*i], "--unshaded")) {
         o->storage = VRC_STORAGE_NONE;
     } else if ((val = cli_arg_value(argc, argv, i, "--step", &missing)) != NULL) {

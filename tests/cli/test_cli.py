@@ -770,6 +770,13 @@ def test_hostile_inputs(tmp):
     write(long_pts, "; ".join("%.15f:%.15f" % (k / 4000, 0.5) for k in range(3001)) + "\n")
     check(os.path.getsize(long_pts) > 65536, "the points file is longer than 64 KiB")
     vrc_timed("composite", cache, "--tf", "hot", "--gradient-opacity", long_pts, "-o", out, code=0, within=60)
+    # a --jitter seed too large for 32 bits is a bad seed, not a second volume
+    err = vrc_timed("build", vol, "--dims", "%d,%d,%d" % dims, "--type", "u8", "--jitter", "99999999999",
+                    "-o", cache, code=2, within=60)
+    check("bad --jitter seed '99999999999'" in err, "--jitter 99999999999 is a bad seed: " + err)
+    # export-deep with an output that is not .exr says so (it said "no output given")
+    err = vrc_timed("export-deep", cache, "--tf", "hot", "-o", out, code=2, within=60)
+    check("must end in .exr" in err and out in err, "export-deep -o OUT.png names the output: " + err)
 
 
 def test_density_bits(tmp):
