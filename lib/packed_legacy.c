@@ -71,12 +71,18 @@ vrc_result vrc__packed_legacy_decode(vrc_cache *c, const uint64_t *ray_byte64, c
         if (end_byte < at || end_byte > stream_bytes) BAD("packed stream: ray %zu has bad byte offsets", r);
         for (; i < end; g++) {
             uint32_t n = end - i < VRC__SEGMENT ? (uint32_t)(end - i) : VRC__SEGMENT, j, f, v[VRC__SEGMENT];
-            uint32_t lo = wide ? seg16[3 * g] : seg8[3 * g], hi = wide ? seg16[3 * g + 1] : seg8[3 * g + 1];
-            uint32_t forms = wide ? seg16[3 * g + 2] : seg8[3 * g + 2], df = forms & 3;
+            uint32_t lo, hi, forms, df;
             uint32_t field_forms = bps ? (c->storage == VRC_STORAGE_PRESHADE ? 0x3Fu : 0x0Fu) : 0x03u;
-            size_t size = old_field_size(df, dw, n, 0), offset = 0;
+            size_t size, offset = 0;
             const uint8_t *q;
+            /* before segment g is read: the caller bounds only the samples
+             * (16 a segment), but a ray's last segment may hold fewer */
             if (g >= n_segments) BAD("packed stream: more segments than the rays hold");
+            lo = wide ? seg16[3 * g] : seg8[3 * g];
+            hi = wide ? seg16[3 * g + 1] : seg8[3 * g + 1];
+            forms = wide ? seg16[3 * g + 2] : seg8[3 * g + 2];
+            df = forms & 3;
+            size = old_field_size(df, dw, n, 0);
             if ((forms & ~field_forms) || df == 3 || ((forms >> 2) & 3) == 3 || ((forms >> 4) & 3) == 3)
                 BAD("packed stream: ray %zu segment %llu has bad forms 0x%x", r, (unsigned long long)g,
                     (unsigned)forms);

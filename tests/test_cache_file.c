@@ -523,6 +523,39 @@ static void test_format3_file(const fixture *f)
     check_older_format(f, format3_path, 3, VRC_VOXEL_U16, 16, u16_window);
 }
 
+/* A format 2 PACKED file whose segments section holds enough segments for
+ * its samples at 16 a segment, but fewer than its rays use (a ray's last
+ * segment may hold fewer): refused, without reading past the section. The
+ * section shrinks inside its 64-byte block, so nothing else moves. */
+static void test_format2_short_segments(void)
+{
+    vrc_cache_load_options lo = VRC_CACHE_LOAD_OPTIONS_INIT;
+    vrc_cache *c = NULL;
+    size_t size = 0;
+    uint8_t *b = read_file(format2_path, &size), *e;
+    uint64_t off, bytes, room, shorter;
+    CHECK(b != NULL);
+    if (!b) return;
+    e = section_entry(b, 11); /* segments16 */
+    CHECK(e != NULL);
+    if (e) {
+        off = get64(e + 8);
+        bytes = get64(e + 16);
+        room = (off + bytes) % 64; /* its bytes in its last 64-byte block */
+        shorter = room ? bytes - 6 * ((room - 1) / 6) : bytes; /* whole segments of 6 bytes fewer */
+        CHECK(shorter < bytes && shorter % 6 == 0 && get64(b + 96) <= shorter / 6 * 16);
+        memset(b + off + shorter, 0, (size_t)(bytes - shorter));
+        put64(e + 16, shorter);
+        put32(e + 24, crc32_of(b + off, (size_t)shorter, 0));
+        fix_header_crc(b);
+        CHECK_RC(vrc_cache_load_memory(&c, b, size, NULL), VRC_EFORMAT);
+        CHECK(c == NULL);
+        lo.flags = VRC_CACHE_LOAD_SKIP_CHECKSUMS;
+        CHECK_RC(vrc_cache_load_memory(&c, b, size, &lo), VRC_EFORMAT);
+    }
+    free(b);
+}
+
 /* vrc_cache_stats version 1 callers (the struct without the window) get
  * their fields and nothing written past them; version 2 gets the window. */
 static void test_stats_versions(const vrc_cache *cache)
@@ -969,6 +1002,7 @@ int main(int argc, char **argv)
     }
     test_format1_file(&f);
     test_format2_file(&f);
+    test_format2_short_segments();
     test_format3_file(&f);
     test_stats_versions(cache);
     unlink(path);
