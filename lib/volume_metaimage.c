@@ -491,8 +491,10 @@ vrc_result vrc__volume_parse_metaimage(vrc_volume **out, const unsigned char *da
             if (!vrc__add_u64((uint64_t)need, VRC__HEADER_SLACK, &limit) ||
                 !vrc__add_u64(limit, h->header_size > 0 ? (uint64_t)h->header_size : 0, &limit))
                 limit = UINT64_MAX;
-            if (h->header_size == -1) limit = UINT64_MAX;
-            rc = vrc__read_file(path, limit, &file, &fsize);
+            /* HeaderSize -1: the last bytes are the voxels; read only those,
+             * so a huge data file takes no more memory than they */
+            if (h->header_size == -1) rc = vrc__read_file_tail(path, 0, need, &file, &fsize);
+            else rc = vrc__read_file(path, limit, &file, &fsize);
             if (rc == VRC_OK) {
                 rc = read_payload(out, h, &d, path, file, fsize);
                 free(file);

@@ -782,7 +782,9 @@ static vrc_result read_data_file(const nrrd_header *h, size_t i, size_t piece, c
         !vrc__add_u64(limit, h->byte_skip > 0 ? (uint64_t)h->byte_skip : 0, &limit) ||
         (h->encoding == ENC_ASCII && !vrc__add_u64(limit, (uint64_t)piece * 32, &limit)))
         limit = UINT64_MAX;
-    if (h->byte_skip == -1) limit = UINT64_MAX;
+    /* byte skip -1: the last bytes are the voxels; read only those, so a
+     * huge data file takes no more memory than they */
+    if (h->byte_skip == -1) return vrc__read_file_tail(*path, (uint64_t)h->line_skip, piece, file, fsize);
     return vrc__read_file(*path, limit, file, fsize);
 }
 
@@ -811,7 +813,8 @@ static vrc_result read_detached(vrc_volume **out, const nrrd_header *h, const vr
         unsigned char *file = NULL;
         size_t fsize = 0;
         rc = read_data_file(h, 0, piece, &path, &file, &fsize);
-        if (rc == VRC_OK) rc = read_payload(out, h, d, path, file, fsize);
+        if (rc == VRC_OK && h->byte_skip == -1) rc = vrc__volume_from_bytes(out, lo, d, file, fsize, NULL); /* the tail: the voxels */
+        else if (rc == VRC_OK) rc = read_payload(out, h, d, path, file, fsize);
         if (path) rc = vrc__data_file_error(rc, lo->name, "NRRD", h->line_of[F_DATA_FILE], path);
         free(file);
         free(path);
@@ -824,7 +827,8 @@ static vrc_result read_detached(vrc_volume **out, const nrrd_header *h, const vr
         unsigned char *file = NULL;
         size_t fsize = 0;
         rc = read_data_file(h, i, piece, &path, &file, &fsize);
-        if (rc == VRC_OK) rc = piece_into(h, path, file, fsize, buf + i * piece, piece);
+        if (rc == VRC_OK && h->byte_skip == -1) memcpy(buf + i * piece, file, piece); /* the tail: the voxels */
+        else if (rc == VRC_OK) rc = piece_into(h, path, file, fsize, buf + i * piece, piece);
         if (path) rc = vrc__data_file_error(rc, lo->name, "NRRD", h->line_of[F_DATA_FILE], path);
         free(file);
         free(path);

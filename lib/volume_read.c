@@ -83,6 +83,48 @@ vrc_result vrc__read_file(const char *path, uint64_t max_bytes, unsigned char **
     return VRC_OK;
 }
 
+vrc_result vrc__read_file_tail(const char *path, uint64_t lines, size_t tail, unsigned char **data,
+                               size_t *size)
+{
+    FILE *f;
+    uint64_t n, at = 0, seen = 0;
+    unsigned char *buf;
+    vrc_result rc;
+
+    *data = NULL;
+    *size = 0;
+    rc = vrc__file_open_read(NULL, path, &f, &n);
+    if (rc != VRC_OK) return rc;
+    /* the lines are counted as they stream by, never held */
+    while (seen < lines && at < n) {
+        int c = getc(f);
+        if (c == EOF) break;
+        at++;
+        if (c == '\n') seen++;
+    }
+    if (seen < lines || n - at < (uint64_t)tail) {
+        rc = ferror(f) ? vrc__error(VRC_EIO, "%s: read error", path)
+                       : vrc__error(VRC_EFORMAT, "%s: too short for its line skip and voxels", path);
+        fclose(f);
+        return rc;
+    }
+    buf = (unsigned char *)vrc__malloc(tail + 1);
+    if (!buf) {
+        fclose(f);
+        return vrc__error(VRC_ENOMEM, "%s: out of memory reading %zu bytes", path, tail);
+    }
+    if (fseeko(f, (off_t)(n - tail), SEEK_SET) != 0 || fread(buf, 1, tail, f) != tail) {
+        free(buf);
+        fclose(f);
+        return vrc__error(VRC_EIO, "%s: cannot read the end of the file (it shrank, or a read error)", path);
+    }
+    fclose(f);
+    buf[tail] = 0;
+    *data = buf;
+    *size = tail;
+    return VRC_OK;
+}
+
 char *vrc__path_join(const char *dir, const char *name)
 {
     size_t dl = dir ? strlen(dir) : 0, nl = strlen(name);

@@ -65,6 +65,13 @@ vrc_result vrc__data_file_error(vrc_result rc, const char *header, const char *f
 vrc_result vrc__read_file(const char *path, uint64_t max_bytes, unsigned char **data,
                           size_t *size);
 
+/* The last `tail` bytes of a file whose first `lines` lines come before
+ * them: a data file read with 'byte skip: -1' or 'HeaderSize = -1' takes
+ * memory for the voxels, not for the whole file. VRC_EFORMAT when the
+ * file has fewer lines, or too few bytes after them; VRC_EIO naming it. */
+vrc_result vrc__read_file_tail(const char *path, uint64_t lines, size_t tail, unsigned char **data,
+                               size_t *size);
+
 /* dir + "/" + name, or name when it is absolute or dir is empty; malloc'd
  * (NULL when out of memory). */
 char *vrc__path_join(const char *dir, const char *name);

@@ -279,6 +279,65 @@ static void test_long_path_message(void)
     CHECK(strstr(msg, " ... ") != NULL);
 }
 
+/* 'byte skip: -1' and 'HeaderSize = -1' take the last voxel bytes of a
+ * data file, read alone: a sparse data file of 2^40 bytes (where the file
+ * system allows one) loads in memory of the voxels' size, as does a small
+ * one after its line skip; too few lines, or too few bytes after them, is
+ * refused. */
+static void test_tail_data_files(void)
+{
+    static const uint8_t voxels[8] = { 0, 10, 20, 30, 40, 50, 60, 70 };
+    static const char nrrd[] = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                               "byte skip: -1\nline skip: %d\ndata file: %s\n";
+    static const char mha[] = "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\n"
+                              "HeaderSize = -1\nElementDataFile = %s\n";
+    char data[300], header[300], text[600];
+    vrc_volume *vol = NULL;
+    int fd, big;
+    in_tmp(data, sizeof data, "tail.raw");
+    fd = open(data, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    CHECK(fd >= 0);
+    if (fd < 0) return;
+    big = pwrite(fd, voxels, 8, ((off_t)1 << 40) - 8) == 8;
+    if (!big) CHECK(pwrite(fd, voxels, 8, 4096) == 8);
+    CHECK(close(fd) == 0);
+    in_tmp(header, sizeof header, "tail.nhdr");
+    snprintf(text, sizeof text, nrrd, 0, "tail.raw");
+    CHECK(put_bytes(header, text, strlen(text)));
+    CHECK_OK(vrc_volume_load(&vol, header, NULL));
+    CHECK(vol && memcmp(vrc_volume_voxels(vol), voxels, 8) == 0);
+    vrc_volume_free(vol);
+    vol = NULL;
+    unlink(header);
+    in_tmp(header, sizeof header, "tail.mhd");
+    snprintf(text, sizeof text, mha, "tail.raw");
+    CHECK(put_bytes(header, text, strlen(text)));
+    CHECK_OK(vrc_volume_load(&vol, header, NULL));
+    CHECK(vol && memcmp(vrc_volume_voxels(vol), voxels, 8) == 0);
+    vrc_volume_free(vol);
+    vol = NULL;
+    unlink(header);
+    /* a line skip: its lines must come before the voxels */
+    CHECK(put_bytes(data, "one\ntwo\n\0\12\24\36\50\62\74\106", 16));
+    in_tmp(header, sizeof header, "tail.nhdr");
+    snprintf(text, sizeof text, nrrd, 2, "tail.raw");
+    CHECK(put_bytes(header, text, strlen(text)));
+    CHECK_OK(vrc_volume_load(&vol, header, NULL));
+    CHECK(vol && memcmp(vrc_volume_voxels(vol), voxels, 8) == 0);
+    vrc_volume_free(vol);
+    vol = NULL;
+    snprintf(text, sizeof text, nrrd, 3, "tail.raw"); /* a third line ends inside the voxels */
+    CHECK(put_bytes(header, text, strlen(text)));
+    CHECK_RC(vrc_volume_load(&vol, header, NULL), VRC_EFORMAT);
+    CHECK(vol == NULL);
+    CHECK(put_bytes(data, voxels, 7)); /* too short */
+    snprintf(text, sizeof text, nrrd, 0, "tail.raw");
+    CHECK(put_bytes(header, text, strlen(text)));
+    CHECK_RC(vrc_volume_load(&vol, header, NULL), VRC_EFORMAT);
+    unlink(header);
+    unlink(data);
+}
+
 int main(void)
 {
     const char *base = getenv("TMPDIR");
@@ -292,6 +351,7 @@ int main(void)
     test_header_bytes_wrap();
     test_data_file_messages();
     test_long_path_message();
+    test_tail_data_files();
     CHECK(rmdir(tmp_dir) == 0);
     return check_report("test_read_paths");
 }
