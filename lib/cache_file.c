@@ -569,7 +569,9 @@ static vrc_result parse_fields(vrc_cache *c, const uint8_t *h, uint32_t version,
     if (version >= 2 && fields_bytes >= FIELDS_V2_BYTES) {
         c->window[0] = rd_f64(h + 296);
         c->window[1] = rd_f64(h + 304);
-        if (!isfinite(c->window[0]) || !isfinite(c->window[1]) || c->window[0] == c->window[1])
+        /* its width too: a voxel-domain TF scales by it (inf, or NaN times 0) */
+        if (!isfinite(c->window[0]) || !isfinite(c->window[1]) || c->window[0] == c->window[1] ||
+            !isfinite(c->window[1] - c->window[0]))
             FAIL("vrc_cache_load: '%s': window [%g, %g] is not finite or empty", n, c->window[0], c->window[1]);
     } else {
         /* format 1 did not record the window: [0, 0] says unknown, and a

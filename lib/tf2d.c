@@ -194,7 +194,7 @@ vrc_result vrc__gm_tables_2d(vrc__gm_tables *t, const vrc_tf2d *tf, double step,
     }
     for (c = 0; c < 256; c++) {
         double u = vrc__gmag_value(c, gmax, tf->axes.domain, lv) / tf->axes.magnitude_max * (double)(h - 1);
-        j = u >= (double)(h - 1) ? h - 1 : (size_t)floor(u + 0.5);
+        j = u >= (double)(h - 1) ? h - 1 : u > 0.0 ? (size_t)floor(u + 0.5) : 0; /* NaN: 0 */
         t->col[c] = (uint32_t)j;
     }
     free(row_visible);

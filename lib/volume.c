@@ -51,8 +51,11 @@ vrc_result vrc_volume_create(vrc_volume **out, const void *voxels, size_t size_b
         return vrc__error(VRC_EINVAL, "vrc_volume_create: size_bytes %zu, but %dx%dx%d voxels of %zu bytes need %zu",
                           size_bytes, (int)desc->dims[0], (int)desc->dims[1], (int)desc->dims[2], vs,
                           count * vs);
-    if (!isfinite(desc->window[0]) || !isfinite(desc->window[1]))
-        return vrc__error(VRC_EINVAL, "vrc_volume_create: window is not finite");
+    /* its width too: the density scale and voxel-domain TFs divide or
+     * multiply by it */
+    if (!isfinite(desc->window[0]) || !isfinite(desc->window[1]) || !isfinite(desc->window[1] - desc->window[0]))
+        return vrc__error(VRC_EINVAL, "vrc_volume_create: window [%g, %g] is not finite or too wide", desc->window[0],
+                          desc->window[1]);
 
     lo = desc->window[0];
     hi = desc->window[1];

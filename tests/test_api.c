@@ -120,6 +120,9 @@ static void test_volume(void)
     d.spacing[1] = 0;
     d.window[0] = d.window[1] = 7;
     CHECK_RC(vrc_volume_create(&v, vox16, sizeof vox16, &d), VRC_EINVAL);
+    d.window[0] = -1.7e308; /* finite ends, but the width overflows */
+    d.window[1] = 1.7e308;
+    CHECK_RC(vrc_volume_create(&v, vox16, sizeof vox16, &d), VRC_EINVAL);
     d.window[0] = 0;
     d.window[1] = 0;
     d.dims[0] = d.dims[1] = d.dims[2] = 1 << 20; /* 2^60 voxels: refused before any allocation */

@@ -701,7 +701,7 @@ static void test_inconsistent(const uint8_t *bytes, size_t size)
     uint8_t *b = (uint8_t *)malloc(size);
     vrc_cache *c = NULL;
     int k;
-    for (k = 0; k < 17; k++) {
+    for (k = 0; k < 18; k++) {
         uint8_t *e;
         uint32_t sec = 0;
         double dv;
@@ -771,6 +771,12 @@ static void test_inconsistent(const uint8_t *bytes, size_t size)
                 put64(f, u);
             }
             break;
+        case 17: /* a window whose width overflows (a voxel-domain TF scales by it) */
+            dv = -1.7e308;
+            memcpy(&bits, &dv, 8);
+            put64(b + 296, bits);
+            put64(b + 304, bits ^ 0x8000000000000000ull);
+            break;
         }
         if (sec) {
             e = section_entry(b, sec);
@@ -779,7 +785,10 @@ static void test_inconsistent(const uint8_t *bytes, size_t size)
         fix_header_crc(b);
         c = NULL;
         CHECK_RC(vrc_cache_load_memory(&c, b, k == 11 ? size - 1 : size, NULL), want);
-        if (k >= 15) CHECK(strstr(vrc_error_message(), k == 15 ? "do not start at its base" : "fitting neither") != NULL);
+        if (k >= 15) {
+            const char *why = k == 15 ? "do not start at its base" : k == 16 ? "fitting neither" : "window";
+            CHECK(strstr(vrc_error_message(), why) != NULL);
+        }
         CHECK(c == NULL);
     }
     free(b);
