@@ -52,7 +52,8 @@ static vrc_result next_number(tokens *t, double *v, const char *what, int *eof)
     }
     num[n] = 0;
     *v = strtod(num, &end);
-    if (*end || !isfinite(*v) || (t->pos < t->len && n + 1 == sizeof num))
+    /* all n bytes: strtod stops early at a NUL byte in the token */
+    if (end != num + n || !isfinite(*v) || (t->pos < t->len && n + 1 == sizeof num))
         return vrc__error(VRC_EFORMAT, "%s: %s: expected a number for %s, got '%.20s'", t->p->name, where(t),
                           what, num);
     return VRC_OK;

@@ -301,6 +301,15 @@ static void test_slicer(void)
     expect("1 1 0.9 0.1 0.2 10\n4 5 0 1 0\n0\n0\n", VRC_TF_FORMAT_SLICER, VRC_EFORMAT, "before");
     expect("1 1 0.9 0.1 0.2 10\n1e9 0 0\n0\n0\n", VRC_TF_FORMAT_SLICER, VRC_ELIMIT, "more than");
     prefixes(slicer_vp, VRC_TF_FORMAT_SLICER);
+    {
+        /* a NUL byte inside a number is no number ("10\0zz" is not 10) */
+        static const char nul[] = "1 1 0.9 0.1 0.2 10\0zz\n2 0 0\n0\n4 0 1 1 1\n";
+        tf = (vrc_tf *)&o;
+        CHECK_RC(vrc_tf_parse(&tf, nul, sizeof nul - 1, VRC_TF_FORMAT_SLICER, NULL), VRC_EFORMAT);
+        CHECK(tf == NULL && message_has("specular power"));
+        CHECK_OK(parse(&tf, "1 1 0.9 0.1 0.2 10\n2 0 0\n0\n4 0 1 1 1\n", VRC_TF_FORMAT_SLICER, NULL));
+        vrc_tf_free(tf);
+    }
 }
 
 static const char *voreen_tfi =
