@@ -7,7 +7,9 @@
  * load, and composite to the same image, without them. Whatever loads
  * also composites to the same image with VRC_NO_AVX2 set: the AVX2 build
  * unpacks PACKED fields its own way (pdep), and the loader checks them
- * through the other. */
+ * through the other. Whatever loads also reads its first and last rays
+ * back (vrc_cache_read_ray_gm) and composites with a voxel-domain 2D TF,
+ * whose lookups scale by the file's window and magnitudes. */
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,6 +23,40 @@ static vrc_tf *small_tf(void)
     vrc_tf *tf = NULL;
     if (vrc_tf_from_points(&tf, color, 2, opacity, 3, 16) != VRC_OK) abort();
     return tf;
+}
+
+static vrc_tf2d *voxel_tf2d(void)
+{
+    static const char text[] = "{\"vrc_tf2d\": 1, \"domain\": \"voxel\", \"density_range\": [-1000, 3000], "
+                               "\"magnitude_max\": 500, \"bins\": [64, 16], \"widgets\": [{\"type\": \"triangle\", "
+                               "\"density\": [300, 200], \"magnitude\": [10, 400], \"opacity\": 0.7}]}";
+    vrc_tf2d *tf = NULL;
+    if (vrc_tf2d_parse(&tf, text, sizeof text - 1) != VRC_OK) abort();
+    return tf;
+}
+
+/* Read the ray of pixel (x, y) back: a loaded cache must give its samples. */
+static void read_back(const vrc_cache *cache, int32_t x, int32_t y)
+{
+    size_t count = 0, got = 0;
+    uint32_t *index;
+    uint16_t *density;
+    uint8_t *record, *gmag;
+    vrc_result rc = vrc_cache_read_ray16(cache, x, y, NULL, NULL, NULL, 0, &count);
+    if (rc != VRC_OK && rc != VRC_EBUFS) abort();
+    if (count > 65536) return; /* a long ray: its reading is the same code */
+    index = (uint32_t *)malloc(count * sizeof *index + 1);
+    density = (uint16_t *)malloc(count * sizeof *density + 1);
+    record = (uint8_t *)malloc(count * 2 + 1);
+    gmag = (uint8_t *)malloc(count + 1);
+    if (index && density && record && gmag) {
+        rc = vrc_cache_read_ray_gm(cache, x, y, index, density, record, gmag, count, &got);
+        if ((rc != VRC_OK && rc != VRC_EMISMATCH) || got != count) abort(); /* EMISMATCH: no magnitudes */
+    }
+    free(index);
+    free(density);
+    free(record);
+    free(gmag);
 }
 
 static size_t image_bytes(const vrc_cache *cache)
@@ -43,11 +79,13 @@ static vrc_image *composite(const vrc_cache *cache, const vrc_tf *tf, double ter
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static vrc_tf *tf = NULL;
+    static vrc_tf2d *tf2d = NULL;
     vrc_cache_load_options verified = VRC_CACHE_LOAD_OPTIONS_INIT, skip = VRC_CACHE_LOAD_OPTIONS_INIT;
     vrc_cache *a = NULL, *b = NULL;
     vrc_result ra, rb;
 
     if (!tf) tf = small_tf();
+    if (!tf2d) tf2d = voxel_tf2d();
     verified.max_bytes = (uint64_t)64 << 20;
     skip.max_bytes = verified.max_bytes;
     skip.flags = VRC_CACHE_LOAD_SKIP_CHECKSUMS;
@@ -66,6 +104,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         unsetenv("VRC_NO_AVX2");
         if (ib2 && sse2 && memcmp(vrc_image_data_const(ib2), vrc_image_data_const(sse2), image_bytes(b)) != 0) abort();
         vrc_image_free(sse2);
+        read_back(b, 0, 0);
+        read_back(b, vrc_cache_width(b) - 1, vrc_cache_height(b) - 1);
+        {
+            /* any result but a crash (no magnitudes, an unknown window) */
+            vrc_composite_options o = VRC_COMPOSITE_OPTIONS_INIT;
+            vrc_image *i2 = NULL;
+            o.threads = 1;
+            if (vrc_image_create(&i2, vrc_cache_width(b), vrc_cache_height(b)) == VRC_OK)
+                (void)vrc_composite_tf2d(i2, b, tf2d, &o);
+            vrc_image_free(i2);
+        }
         if (a && ib) {
             vrc_image *ia = composite(a, tf, 0.0);
             if (ia && memcmp(vrc_image_data_const(ia), vrc_image_data_const(ib), image_bytes(a)) != 0) abort();
