@@ -362,8 +362,6 @@ vrc_result vrc_volume_set_geometry(vrc_volume *v, const vrc_volume_geometry *g)
     VRC__CHECK_ARG(g != NULL, "geometry");
     rc = vrc__check_version(g->version, VRC_VOLUME_GEOMETRY_VERSION, "vrc_volume_geometry");
     if (rc != VRC_OK) return rc;
-    if (g->space > VRC_SPACE_LPS)
-        return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: unknown space %u", (unsigned)g->space);
     if (__atomic_load_n(&v->refcount, __ATOMIC_ACQUIRE) != 1)
         return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: the volume is held by a lazily shaded cache");
     m = g->directions;
