@@ -88,19 +88,22 @@ vrc_result vrc__read_file_tail(const char *path, uint64_t lines, size_t tail, un
 {
     FILE *f;
     uint64_t n, at = 0, seen = 0;
-    unsigned char *buf;
+    unsigned char *buf, chunk[8192];
     vrc_result rc;
 
     *data = NULL;
     *size = 0;
     rc = vrc__file_open_read(NULL, path, &f, &n);
     if (rc != VRC_OK) return rc;
-    /* the lines are counted as they stream by, never held */
-    while (seen < lines && at < n) {
-        int c = getc(f);
-        if (c == EOF) break;
-        at++;
-        if (c == '\n') seen++;
+    /* The lines are counted as they stream by, in chunks, never held, and
+     * only up to where the voxels begin: they must end before it. */
+    while (seen < lines && n >= (uint64_t)tail && at < n - tail) {
+        uint64_t left = n - tail - at;
+        size_t want = left < sizeof chunk ? (size_t)left : sizeof chunk, got = fread(chunk, 1, want, f), k;
+        for (k = 0; k < got && seen < lines; k++)
+            if (chunk[k] == '\n') seen++;
+        at += k;
+        if (got < want) break;
     }
     if (seen < lines || n - at < (uint64_t)tail) {
         rc = ferror(f) ? vrc__error(VRC_EIO, "%s: read error", path)
