@@ -91,7 +91,8 @@ static VRC__ALWAYS_INLINE int preint_ray_hidden(const vrc_cache *c, size_t r, co
 /* simd: the SSE2 step (composite_step.h), at 8 bits only, where a pair is
  * a table entry; at 12 and 16 bits a pair is computed into a buffer per
  * sample by four scalar stores, which the step's vector load cannot take
- * by store forwarding: it would wait for them to reach the cache. */
+ * by store forwarding: it would wait for them to reach the cache (the
+ * SSE2 step there took 1.19x the time on the CT head at 12 bits). */
 static VRC__ALWAYS_INLINE void preint_rows_impl(const vrc__composite_job *job, int32_t y0, int32_t y1,
                                                 const int packed, const int lazy, const int wide, const int simd)
 {
