@@ -344,6 +344,15 @@ static const char *split_name(const char *spec, char *buf, size_t size)
     return stat(buf, &st) == 0 ? hash + 1 : NULL;
 }
 
+/* Whether spec names one of libvrc's TF presets. */
+static int is_preset_name(const char *spec)
+{
+    size_t k;
+    for (k = 0; vrc_tf_preset_name(k); k++)
+        if (strcmp(spec, vrc_tf_preset_name(k)) == 0) return 1;
+    return 0;
+}
+
 static int load_tf_spec(const char *cmd, const char *spec, const char *name, vrc_tf **out)
 {
     char file[4096];
@@ -351,12 +360,11 @@ static int load_tf_spec(const char *cmd, const char *spec, const char *name, vrc
     struct stat st;
     vrc_result rc;
     size_t k;
-    for (k = 0; vrc_tf_preset_name(k); k++)
-        if (strcmp(spec, vrc_tf_preset_name(k)) == 0) {
-            if (name) return cli_usage_error(cmd, "--tf-name '%s' needs a TF file, not the preset '%s'", name, spec);
-            rc = vrc_tf_preset(out, spec);
-            return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "TF preset", rc);
-        }
+    if (is_preset_name(spec)) {
+        if (name) return cli_usage_error(cmd, "--tf-name '%s' needs a TF file, not the preset '%s'", name, spec);
+        rc = vrc_tf_preset(out, spec);
+        return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "TF preset", rc);
+    }
     if (stat(spec, &st) == 0) return load_tf_file(cmd, spec, name, out);
     if ((hash_name = split_name(spec, file, sizeof file)) != NULL) {
         if (name && strcmp(name, hash_name) != 0)
@@ -377,10 +385,7 @@ static int load_tf_spec(const char *cmd, const char *spec, const char *name, vrc
 int cli_tf_spec_is_not_file(const char *spec)
 {
     struct stat st;
-    size_t k;
-    for (k = 0; vrc_tf_preset_name(k); k++)
-        if (strcmp(spec, vrc_tf_preset_name(k)) == 0) return 1;
-    return stat(spec, &st) != 0 && looks_inline(spec);
+    return is_preset_name(spec) || (stat(spec, &st) != 0 && looks_inline(spec));
 }
 
 int cli_load_tf(const char *cmd, const char *spec, const cli_tf_opts *o, vrc_tf **out)
