@@ -279,6 +279,18 @@ static void test_long_path_message(void)
     CHECK(strstr(msg, " ... ") != NULL);
 }
 
+/* Write `text` to header and load it: want VRC_OK gives the 8 voxels
+ * `expect`, another result no volume. */
+static void check_header_load(const char *header, const char *text, vrc_result want, const uint8_t *expect)
+{
+    vrc_volume *vol = NULL;
+    CHECK(put_bytes(header, text, strlen(text)));
+    CHECK_RC(vrc_volume_load(&vol, header, NULL), want);
+    if (want == VRC_OK) CHECK(vol && memcmp(vrc_volume_voxels(vol), expect, 8) == 0);
+    else CHECK(vol == NULL);
+    vrc_volume_free(vol);
+}
+
 /* 'byte skip: -1' and 'HeaderSize = -1' take the last voxel bytes of a
  * data file, read alone: a sparse data file of 2^40 bytes (where the file
  * system allows one) loads in memory of the voxels' size, as does a small
@@ -292,7 +304,6 @@ static void test_tail_data_files(void)
     static const char mha[] = "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\n"
                               "HeaderSize = -1\nElementDataFile = %s\n";
     char data[300], header[300], text[600];
-    vrc_volume *vol = NULL;
     int fd, big;
     in_tmp(data, sizeof data, "tail.raw");
     fd = open(data, O_WRONLY | O_CREAT | O_TRUNC, 0600);
@@ -303,37 +314,22 @@ static void test_tail_data_files(void)
     CHECK(close(fd) == 0);
     in_tmp(header, sizeof header, "tail.nhdr");
     snprintf(text, sizeof text, nrrd, 0, "tail.raw");
-    CHECK(put_bytes(header, text, strlen(text)));
-    CHECK_OK(vrc_volume_load(&vol, header, NULL));
-    CHECK(vol && memcmp(vrc_volume_voxels(vol), voxels, 8) == 0);
-    vrc_volume_free(vol);
-    vol = NULL;
+    check_header_load(header, text, VRC_OK, voxels);
     unlink(header);
     in_tmp(header, sizeof header, "tail.mhd");
     snprintf(text, sizeof text, mha, "tail.raw");
-    CHECK(put_bytes(header, text, strlen(text)));
-    CHECK_OK(vrc_volume_load(&vol, header, NULL));
-    CHECK(vol && memcmp(vrc_volume_voxels(vol), voxels, 8) == 0);
-    vrc_volume_free(vol);
-    vol = NULL;
+    check_header_load(header, text, VRC_OK, voxels);
     unlink(header);
     /* a line skip: its lines must come before the voxels */
     CHECK(put_bytes(data, "one\ntwo\n\0\12\24\36\50\62\74\106", 16));
     in_tmp(header, sizeof header, "tail.nhdr");
     snprintf(text, sizeof text, nrrd, 2, "tail.raw");
-    CHECK(put_bytes(header, text, strlen(text)));
-    CHECK_OK(vrc_volume_load(&vol, header, NULL));
-    CHECK(vol && memcmp(vrc_volume_voxels(vol), voxels, 8) == 0);
-    vrc_volume_free(vol);
-    vol = NULL;
+    check_header_load(header, text, VRC_OK, voxels);
     snprintf(text, sizeof text, nrrd, 3, "tail.raw"); /* a third line ends inside the voxels */
-    CHECK(put_bytes(header, text, strlen(text)));
-    CHECK_RC(vrc_volume_load(&vol, header, NULL), VRC_EFORMAT);
-    CHECK(vol == NULL);
+    check_header_load(header, text, VRC_EFORMAT, NULL);
     CHECK(put_bytes(data, voxels, 7)); /* too short */
     snprintf(text, sizeof text, nrrd, 0, "tail.raw");
-    CHECK(put_bytes(header, text, strlen(text)));
-    CHECK_RC(vrc_volume_load(&vol, header, NULL), VRC_EFORMAT);
+    check_header_load(header, text, VRC_EFORMAT, NULL);
     unlink(header);
     unlink(data);
 }
