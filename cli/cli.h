@@ -194,6 +194,13 @@ double cli_now_ms(void);
 int cli_mkdir(const char *path);
 /* Size of a file in bytes, or -1. */
 long long cli_file_size(const char *path);
+/* Where the summary line about a written output goes: stderr when that output
+ * is this process's stdout (`-o /dev/stdout | ...`), so that the line does not
+ * land after the data in the stream; else stdout. */
+FILE *cli_summary_stream(const char *out);
+/* "file N bytes" for a regular file, else what the output is ("a pipe", "a
+ * character device"), whose size says nothing; into buf. */
+const char *cli_output_size(char *buf, size_t n, const char *out);
 
 int cli_demo(int argc, char **argv);
 int cli_info(int argc, char **argv);

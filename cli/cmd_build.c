@@ -71,10 +71,11 @@ int cli_build_cmd(int argc, char **argv)
     if (rc == CLI_OK) rc = cli_build_cache("build", &build, vol, &view, &cache);
     if (rc == CLI_OK && (r = vrc_cache_save(cache, out, NULL)) != VRC_OK) rc = cli_fail("build", "saving the cache", r);
     if (rc == CLI_OK) {
+        char size[64];
         vrc_cache_get_stats(&st, cache);
-        printf("%s: %dx%d, %s/%s, %llu samples, %.2f bytes/sample, build %.1f ms, file %lld bytes\n", out,
-               (int)st.width, (int)st.height, cli_storage_name(st.storage), cli_encoding_name(st.encoding),
-               (unsigned long long)st.samples, st.bytes_per_sample, st.build_ms, cli_file_size(out));
+        fprintf(cli_summary_stream(out), "%s: %dx%d, %s/%s, %llu samples, %.2f bytes/sample, build %.1f ms, %s\n", out,
+                (int)st.width, (int)st.height, cli_storage_name(st.storage), cli_encoding_name(st.encoding),
+                (unsigned long long)st.samples, st.bytes_per_sample, st.build_ms, cli_output_size(size, sizeof size, out));
     }
     vrc_cache_free(cache);
     vrc_volume_free(vol);

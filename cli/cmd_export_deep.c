@@ -59,7 +59,11 @@ int cli_export_deep(int argc, char **argv)
     t0 = cli_now_ms();
     if (rc == CLI_OK && (r = vrc_export_deep_exr(cache, tf, out, &comp.opts)) != VRC_OK)
         rc = cli_fail("export-deep", "deep EXR", r);
-    if (rc == CLI_OK) printf("%s: deep EXR, %lld bytes, %.1f ms\n", out, cli_file_size(out), cli_now_ms() - t0);
+    if (rc == CLI_OK) {
+        char size[64];
+        fprintf(cli_summary_stream(out), "%s: deep EXR, %s, %.1f ms\n", out, cli_output_size(size, sizeof size, out),
+                cli_now_ms() - t0);
+    }
     vrc_cache_free(cache);
     vrc_tf_free(tf);
     return rc;

@@ -153,7 +153,7 @@ int cli_gradient_composite(const char *cmd, const vrc_cache *cache, const cli_ou
     r = vrc_composite_tf2d(img, cache, o->tf2d, co);
     ms = cli_now_ms() - t0;
     rc = r == VRC_OK ? cli_write_image(cmd, img, o->out[0]) : cli_fail(cmd, "composite (2D TF)", r);
-    if (rc == CLI_OK) printf("%s: composite %.2f ms (2D TF %s)\n", o->out[0], ms, o->tf2d_spec);
+    if (rc == CLI_OK) fprintf(cli_summary_stream(o->out[0]), "%s: composite %.2f ms (2D TF %s)\n", o->out[0], ms, o->tf2d_spec);
     vrc_image_free(img);
     return rc;
 }

@@ -626,7 +626,12 @@ int cli_build_cache(const char *cmd, cli_build *b, const vrc_volume *vol, const 
     b->opts.progress_payload = NULL;
     if (bar && last >= 0) fprintf(stderr, "\r%60s\r", "");
     vrc_camera_free(cam);
-    return rc == VRC_OK ? CLI_OK : cli_fail(cmd, "cache build", rc);
+    if (rc != VRC_OK) return cli_fail(cmd, "cache build", rc);
+    vrc_cache_stats st = VRC_CACHE_STATS_INIT;
+    if (vrc_cache_get_stats(&st, *out) == VRC_OK && st.samples == 0)
+        fprintf(stderr, "vrc %s: note: the cache holds no samples: no ray met a voxel above the air level, so every "
+                        "image of it is the background (check --air, --spacing and the view)\n", cmd);
+    return CLI_OK;
 }
 
 void cli_comp_defaults(cli_comp *c)
@@ -773,7 +778,7 @@ int cli_composite_outputs(const char *cmd, const vrc_cache *cache, const cli_out
         }
         ms = cli_now_ms() - t0;
         if ((rc = cli_write_image(cmd, img, o->out[k])) == CLI_OK)
-            printf("%s: composite %.2f ms (TF %s%s)\n", o->out[k], ms, o->tf[k], co->mix <= 3 ? mixes[co->mix] : "");
+            fprintf(cli_summary_stream(o->out[k]), "%s: composite %.2f ms (TF %s%s)\n", o->out[k], ms, o->tf[k], co->mix <= 3 ? mixes[co->mix] : "");
     }
     vrc_image_free(img);
     return rc;
@@ -807,6 +812,24 @@ long long cli_file_size(const char *path)
 {
     struct stat st;
     return stat(path, &st) == 0 ? (long long)st.st_size : -1;
+}
+
+FILE *cli_summary_stream(const char *out)
+{
+    struct stat o, so;
+    if (stat(out, &o) == 0 && fstat(STDOUT_FILENO, &so) == 0 && o.st_dev == so.st_dev && o.st_ino == so.st_ino)
+        return stderr;
+    return stdout;
+}
+
+const char *cli_output_size(char *buf, size_t n, const char *out)
+{
+    struct stat st;
+    if (stat(out, &st) != 0) snprintf(buf, n, "file size unknown");
+    else if (S_ISREG(st.st_mode)) snprintf(buf, n, "file %lld bytes", (long long)st.st_size);
+    else snprintf(buf, n, "written to %s", S_ISFIFO(st.st_mode) ? "a pipe" : S_ISCHR(st.st_mode) ? "a character device"
+                                                                                             : "a special file");
+    return buf;
 }
 
 double cli_now_ms(void)

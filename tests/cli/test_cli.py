@@ -735,6 +735,27 @@ def test_limits_and_special_files(tmp):
         _, err = vrc(*argv, code=3)
         check(time.monotonic() - t < 3.0 and "regular file" in err, "a FIFO fails at once: vrc %s: %s" % (argv[0], err))
     os.unlink(fifo)
+
+    # a cache written to stdout: the stream holds the cache alone, the summary goes to stderr
+    p = subprocess.run([VRC, "build", vol, *rawf, "--size", "32x32", "-o", "/dev/stdout"], capture_output=True, timeout=60)
+    check(p.returncode == 0 and p.stdout[:8] == CACHE_MAGIC, "build -o /dev/stdout writes the cache to the stream")
+    vrc("build", vol, *rawf, "--size", "32x32", "-o", cache)
+    streamed = write(os.path.join(tmp, "streamed.vrcc"), p.stdout, "wb")
+    out, _ = vrc("info", streamed)
+    check(len(p.stdout) == os.path.getsize(cache) and "ray-sample cache" in out,
+          "the stream holds the cache and nothing after it (%d against %d bytes): %s"
+          % (len(p.stdout), os.path.getsize(cache), out))
+    check(b"written to a pipe" in p.stderr, "the summary names the pipe, on stderr: %r" % p.stderr)
+    out, _ = vrc("build", vol, *rawf, "--size", "32x32", "-o", "/dev/null")
+    check("written to a character device" in out and "file 0 bytes" not in out,
+          "-o /dev/null is not reported as a file of 0 bytes: " + out)
+    # a cache of no samples is built, with a note that says why its images are empty
+    out, err = vrc("build", vol, *rawf, "--size", "32x32", "--air", "0.9999", "-o", cache)
+    check(" 0 samples" in out and "holds no samples" in err, "an empty cache comes with a note: " + out + err)
+    _, err = vrc("build", vol, *rawf, "--size", "32x32", "-o", cache)
+    check("holds no samples" not in err, "no note when the cache holds samples: " + err)
+
+
 def vrc_timed(*argv, code, within=5.0):
     """Run vrc with a time limit (a hang is a failure, not a stuck suite);
     check its exit code; return stderr."""
