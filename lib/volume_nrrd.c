@@ -2,6 +2,7 @@
  * following the format definition of teem's nrrd (magics NRRD0001..5). */
 #include "volume_readers.h"
 #include "decompress.h"
+#include "file_open.h"
 
 #include <errno.h>
 #include <math.h>
@@ -757,13 +758,11 @@ static size_t data_file_count(const nrrd_header *h)
     return h->data_file[0] ? 1 : 0;
 }
 
-/* Read a detached file (named by index i of the field) whole. */
-static vrc_result read_data_file(const nrrd_header *h, size_t i, size_t piece, char **path,
-                                 unsigned char **file, size_t *fsize)
+/* The path of a detached file (named by index i of the field). */
+static vrc_result data_file_path(const nrrd_header *h, size_t i, char **path)
 {
     const vrc__vload *lo = h->lo;
     char name[MAX_VALUE + 64];
-    uint64_t limit;
     *path = NULL;
     if (h->list_mode) snprintf(name, sizeof name, "%s", h->list[i]);
     else if (h->fn_step != 0) {
@@ -777,6 +776,38 @@ static vrc_result read_data_file(const nrrd_header *h, size_t i, size_t piece, c
                           "(vrc_volume_load_options.base_dir)",
                           lo->name, h->line_of[F_DATA_FILE], name);
     if (!(*path = vrc__path_join(lo->base_dir, name))) return vrc__error(VRC_ENOMEM, "%s: out of memory", lo->name);
+    return VRC_OK;
+}
+
+/* Before the volume of a multi-file header is allocated: every file is
+ * there, a regular file, and (raw data) holds at least its piece, so that a
+ * small header naming missing or short files asks for no memory. */
+static vrc_result check_data_files(const nrrd_header *h, size_t files, size_t piece)
+{
+    uint64_t need = (uint64_t)piece + (h->byte_skip > 0 ? (uint64_t)h->byte_skip : 0);
+    vrc_result rc = VRC_OK;
+    size_t i;
+    for (i = 0; i < files && rc == VRC_OK; i++) {
+        char *path;
+        FILE *f = NULL;
+        uint64_t size = 0;
+        rc = data_file_path(h, i, &path);
+        if (rc == VRC_OK) rc = vrc__file_open_read(h->lo->name, path, &f, &size);
+        if (f) fclose(f);
+        if (rc == VRC_OK && h->encoding == ENC_RAW && size < need) rc = VRC_EFORMAT;
+        if (path) rc = vrc__data_file_error(rc, h->lo->name, "NRRD", h->line_of[F_DATA_FILE], path);
+        free(path);
+    }
+    return rc;
+}
+
+/* Read a detached file (named by index i of the field) whole. */
+static vrc_result read_data_file(const nrrd_header *h, size_t i, size_t piece, char **path,
+                                 unsigned char **file, size_t *fsize)
+{
+    uint64_t limit;
+    vrc_result rc = data_file_path(h, i, path);
+    if (rc != VRC_OK) return rc;
     /* text takes more bytes than the values; compressed data fewer */
     if (!vrc__add_u64((uint64_t)piece, VRC__HEADER_SLACK, &limit) ||
         !vrc__add_u64(limit, h->byte_skip > 0 ? (uint64_t)h->byte_skip : 0, &limit) ||
@@ -820,6 +851,7 @@ static vrc_result read_detached(vrc_volume **out, const nrrd_header *h, const vr
         free(path);
         return rc;
     }
+    if ((rc = check_data_files(h, files, piece)) != VRC_OK) return rc;
     buf = (unsigned char *)vrc__malloc(need);
     if (!buf) return vrc__error(VRC_ENOMEM, "%s: out of memory (%zu bytes)", lo->name, need);
     for (i = 0; i < files && rc == VRC_OK; i++) {

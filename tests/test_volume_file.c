@@ -9,7 +9,9 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -951,6 +953,59 @@ static void test_nrrd_data_files(void)
     free(vox.p);
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+#define ADDRESS_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define ADDRESS_SANITIZER 1
+#endif
+#endif
+
+/* The load of `hdr` in a child whose address space is capped at 1 GiB (not
+ * under ASan, whose shadow memory needs more): its result code. */
+static vrc_result load_in_small_address_space(const char *hdr)
+{
+    pid_t pid = fork();
+    int status = 0;
+    if (pid == 0) {
+        vrc_volume *v = NULL;
+#if !defined(ADDRESS_SANITIZER)
+        struct rlimit lim;
+        lim.rlim_cur = lim.rlim_max = (rlim_t)1 << 30;
+        if (setrlimit(RLIMIT_AS, &lim) != 0) _exit(100);
+#endif
+        _exit((int)-vrc_volume_load(&v, hdr, NULL));
+    }
+    if (pid < 0 || waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) == 100) return 1;
+    return (vrc_result)-WEXITSTATUS(status);
+}
+
+/* A small header naming a volume of 2 GiB in 1024 files asks for no memory
+ * before its files are found: missing or short, it fails with what is wrong
+ * with them, not with a failed allocation of the volume. */
+static void test_nrrd_data_files_checked_first(void)
+{
+    static char hdr[1024 * 16];
+    size_t off;
+    int z;
+    vrc_volume *v = NULL;
+    write_file(tmp_path("tiny.raw"), "ab", 2);
+    off = (size_t)snprintf(hdr, sizeof hdr, "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 1024 1024 1024\n"
+                           "endian: little\nencoding: raw\ndata file: LIST\n");
+    for (z = 0; z < 1024; z++) off += (size_t)snprintf(hdr + off, sizeof hdr - off, "tiny.raw\n");
+    write_file(tmp_path("big-short.nhdr"), hdr, off);
+    CHECK_RC(load_in_small_address_space(tmp_path("big-short.nhdr")), VRC_EFORMAT);
+    CHECK_RC(vrc_volume_load(&v, tmp_path("big-short.nhdr"), NULL), VRC_EFORMAT);
+    CHECK(message_has("tiny.raw") && message_has("does not hold the voxels"));
+    snprintf(hdr, sizeof hdr, "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 1024 1024 1024\nendian: little\n"
+             "encoding: raw\ndata file: absent%%04d.raw 1 1024 1\n");
+    write_file(tmp_path("big-absent.nhdr"), hdr, strlen(hdr));
+    CHECK_RC(load_in_small_address_space(tmp_path("big-absent.nhdr")), VRC_EIO);
+    CHECK_RC(vrc_volume_load(&v, tmp_path("big-absent.nhdr"), NULL), VRC_EIO);
+    CHECK(message_has("absent0001.raw"));
+    CHECK(v == NULL);
+}
+
 static void check_geometry(const vrc_volume *v, uint32_t space, const double dir[9], const double origin[3])
 {
     vrc_volume_geometry g = VRC_VOLUME_GEOMETRY_INIT;
@@ -1343,6 +1398,7 @@ int main(int argc, char **argv)
     test_nrrd_bzip2();
     test_bombs();
     test_nrrd_data_files();
+    test_nrrd_data_files_checked_first();
     test_orientation_fields();
     test_stale_compressed_size();
     test_raw();
