@@ -207,10 +207,19 @@ impl<'a> Cache<'a> {
     ) -> Result<()> {
         let (w, h) = (self.width() as usize, self.height() as usize);
         let elem = if format == sys::VRC_BUFFER_RGBA8 { 1 } else { 4 };
-        let stride = if layout.stride == 0 { 4 * w * elem } else { layout.stride * elem };
-        if h > 0 && (stride < pixel_bytes * w || len_bytes < stride * (h - 1) + pixel_bytes * w) {
-            return Err(Error::invalid("host buffer: too small for the cache's image at this stride"));
-        }
+        let row = pixel_bytes * w;
+        // Checked: a stride whose rows wrap past usize::MAX would pass a
+        // wrapping check and send C's writes far outside the buffer.
+        let stride = if layout.stride == 0 { Some(row) } else { layout.stride.checked_mul(elem) };
+        let need = stride.and_then(|s| s.checked_mul(h.saturating_sub(1))).and_then(|n| n.checked_add(row));
+        let stride = match (stride, need) {
+            (Some(s), Some(n)) if h == 0 || (s >= row && len_bytes >= n) => s,
+            _ => {
+                let (have, given) = (len_bytes / elem, layout.stride);
+                let msg = format!("host buffer: {} elements at stride {} do not hold {}x{} pixels", have, given, w, h);
+                return Err(Error::invalid(msg));
+            }
+        };
         let b = sys::vrc_host_buffer {
             version: sys::VRC_HOST_BUFFER_VERSION,
             format,

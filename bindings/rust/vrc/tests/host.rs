@@ -95,3 +95,21 @@ fn depth_in_out_pick_and_buffers() {
     vol.set_model_matrix(None).unwrap();
     assert!(vol.center()[0].abs() < 1e-9);
 }
+
+#[test]
+fn host_buffer_stride_that_overflows_is_refused() {
+    // A stride whose rows wrap past usize::MAX must not pass the size check
+    // (nor panic on overflow): C would write row 1 far outside the buffer.
+    let vol = common::sphere_u8();
+    let cam = Camera::orbit(&vol, 0.0, 0.0, 1.0, &vrc::CameraOptions::default().size(8, 3)).unwrap();
+    let cache = Cache::build(&vol, &cam, &BuildOptions::default()).unwrap();
+    let tf = tf();
+    let wrap8 = HostBuffer { stride: (1usize << 63) + 32, ..HostBuffer::default() };
+    let mut bytes = vec![0u8; 3 * 32];
+    let e = cache.composite_to_rgba8(&mut bytes, &wrap8, &tf, &CompositeOptions::default()).unwrap_err();
+    assert_eq!(e.code(), vrc::ErrorCode::InvalidArgument, "{}", e);
+    let wrap32 = HostBuffer { stride: (1usize << 62) + 32, ..HostBuffer::default() };
+    let mut floats = vec![0f32; 3 * 32];
+    let e = cache.composite_to_f32(&mut floats, &wrap32, &tf, &CompositeOptions::default()).unwrap_err();
+    assert_eq!(e.code(), vrc::ErrorCode::InvalidArgument, "{}", e);
+}
