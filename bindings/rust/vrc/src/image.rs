@@ -4,6 +4,7 @@ use std::fmt;
 use std::mem::MaybeUninit;
 use std::path::Path;
 use std::ptr::{self, NonNull};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use vrc_sys as sys;
 
@@ -22,6 +23,14 @@ use crate::{path_to_cstring, to_i32};
 /// ```
 pub struct Image {
     raw: NonNull<sys::vrc_image>,
+    // New on every access that may write the pixels; a composite state
+    // keys on it, since C knows its image only by address.
+    stamp: u64,
+}
+
+fn next_stamp() -> u64 {
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed)
 }
 
 // SAFETY: vrc/image.h: "one thread per handle"; the handle may move between
@@ -124,7 +133,7 @@ impl Image {
             sys::vrc_image_create(&mut out, to_i32(width as usize, "width")?, to_i32(height as usize, "height")?)
         })?;
         NonNull::new(out)
-            .map(|raw| Image { raw })
+            .map(|raw| Image { raw, stamp: next_stamp() })
             .ok_or_else(|| Error::new(ErrorCode::Internal, "vrc returned success but no image"))
     }
 
@@ -135,7 +144,13 @@ impl Image {
 
     /// The raw handle for writing.
     pub fn as_mut_ptr(&mut self) -> *mut sys::vrc_image {
+        self.stamp = next_stamp();
         self.raw.as_ptr()
+    }
+
+    /// Changes whenever the pixels may have been written.
+    pub(crate) fn stamp(&self) -> u64 {
+        self.stamp
     }
 
     /// Width in pixels.
@@ -165,7 +180,7 @@ impl Image {
     pub fn data_mut(&mut self) -> &mut [f32] {
         let len = self.len();
         // SAFETY: as data(), and &mut self makes the access unique.
-        unsafe { std::slice::from_raw_parts_mut(sys::vrc_image_data(self.raw.as_ptr()), len) }
+        unsafe { std::slice::from_raw_parts_mut(sys::vrc_image_data(self.as_mut_ptr()), len) }
     }
 
     /// A copy of the pixels.
@@ -185,7 +200,7 @@ impl Image {
     pub fn clear(&mut self, rgba: Option<[f32; 4]>) {
         let p = rgba.as_ref().map_or(ptr::null(), |c| c.as_ptr());
         // SAFETY: valid handle, optional 4 floats in.
-        unsafe { sys::vrc_image_clear(self.raw.as_ptr(), p) }
+        unsafe { sys::vrc_image_clear(self.as_mut_ptr(), p) }
     }
 
     /// 8-bit RGBA into `buffer` (at least `width * height * 4` bytes). With

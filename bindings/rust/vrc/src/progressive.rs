@@ -19,6 +19,8 @@ use crate::{Camera, Image, TransferFunction, Volume};
 /// bit for bit. `'c` covers the cache and the options' second TF.
 pub struct CompositeState<'c> {
     raw: NonNull<sys::vrc_composite_state>,
+    // The stamp of the image as the last update left it (0: none).
+    written: u64,
     _borrows: PhantomData<&'c ()>,
 }
 
@@ -40,18 +42,19 @@ impl<'c> CompositeState<'c> {
         // the options and their shading.
         check(unsafe { sys::vrc_composite_state_create(&mut out, cache.as_ptr(), &o) })?;
         NonNull::new(out)
-            .map(|raw| CompositeState { raw, _borrows: PhantomData })
+            .map(|raw| CompositeState { raw, written: 0, _borrows: PhantomData })
             .ok_or_else(|| Error::new(ErrorCode::Internal, "vrc returned success but no state"))
     }
 
     /// Composites `tf` into `image` (the cache's size): every ray the first
-    /// time or with another image, else only those the change touches.
-    /// Returns the rays composited.
+    /// time, with another image or after the image was written by anything
+    /// else, else only those the change touches. Returns the rays
+    /// composited.
     pub fn update(&mut self, image: &mut Image, tf: &TransferFunction) -> Result<u64> {
-        let mut n = 0u64;
-        // SAFETY: &mut self and &mut Image make both exclusively ours.
-        check(unsafe { sys::vrc_composite_state_update(self.raw.as_ptr(), image.as_mut_ptr(), tf.as_ptr(), &mut n) })?;
-        Ok(n)
+        self.write(image, |st, img, n| {
+            // SAFETY: &mut self and &mut Image make both exclusively ours.
+            unsafe { sys::vrc_composite_state_update(st, img, tf.as_ptr(), n) }
+        })
     }
 
     /// The coarse pass of [`Cache::composite_coarse`] at k (2 ..= 16) for a
@@ -61,17 +64,33 @@ impl<'c> CompositeState<'c> {
     /// for bit. The next [`CompositeState::update`] composites every ray.
     /// Returns the rays composited.
     pub fn update_coarse(&mut self, image: &mut Image, tf: &TransferFunction, k: u32) -> Result<u64> {
-        let mut n = 0u64;
         let k = k_i32(k)?;
-        // SAFETY: &mut self and &mut Image make both exclusively ours.
-        check(unsafe {
-            sys::vrc_composite_state_update_coarse(self.raw.as_ptr(), image.as_mut_ptr(), tf.as_ptr(), k, &mut n)
-        })?;
+        self.write(image, |st, img, n| {
+            // SAFETY: &mut self and &mut Image make both exclusively ours.
+            unsafe { sys::vrc_composite_state_update_coarse(st, img, tf.as_ptr(), k, n) }
+        })
+    }
+
+    /// Runs one update. C takes an image at the same address as the one it
+    /// last wrote to hold that composite still: a new image in the freed
+    /// one's memory, or pixels written meanwhile, would keep stale pixels.
+    fn write<F>(&mut self, image: &mut Image, call: F) -> Result<u64>
+    where
+        F: FnOnce(*mut sys::vrc_composite_state, *mut sys::vrc_image, &mut u64) -> sys::vrc_result,
+    {
+        if image.stamp() != self.written {
+            self.reset();
+        }
+        let mut n = 0u64;
+        let rc = call(self.raw.as_ptr(), image.as_mut_ptr(), &mut n);
+        check(rc)?;
+        self.written = image.stamp();
         Ok(n)
     }
 
     /// Forgets the last image: the next update composites every ray.
     pub fn reset(&mut self) {
+        self.written = 0;
         // SAFETY: valid handle, exclusively ours.
         unsafe { sys::vrc_composite_state_reset(self.raw.as_ptr()) }
     }

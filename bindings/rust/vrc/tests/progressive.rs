@@ -54,14 +54,19 @@ fn state_updates_equal_full_composites() {
     }
 }
 
+/// The sphere's 40 x 32 view, air below 0.05.
+fn sphere_cache_40x32() -> Cache<'static> {
+    let vol = sphere_u8();
+    let cam = vrc::Camera::orbit(&vol, 35.0, 25.0, 1.2, &CameraOptions::default().size(40, 32)).unwrap();
+    Cache::build(&vol, &cam, &BuildOptions::default().air_threshold(0.05)).unwrap()
+}
+
 /// A drag's coarse passes through a state equal the coarse pass, edits
 /// after the first composite fewer rays, and the release (a full update)
 /// equals the full composite.
 #[test]
 fn state_coarse_drag() {
-    let vol = sphere_u8();
-    let cam = vrc::Camera::orbit(&vol, 35.0, 25.0, 1.2, &CameraOptions::default().size(40, 32)).unwrap();
-    let cache = Cache::build(&vol, &cam, &BuildOptions::default().air_threshold(0.05)).unwrap();
+    let cache = sphere_cache_40x32();
     let opts = CompositeOptions::default();
     let mut state = CompositeState::new(&cache, &opts).unwrap();
     let (mut img, mut coarse) = (Image::new(40, 32).unwrap(), Image::new(40, 32).unwrap());
@@ -153,4 +158,45 @@ fn coarse_grid_equals_full_composite_at_the_grid_rays() {
             assert_eq!(e.code(), ErrorCode::InvalidArgument, "k = {}", k);
         }
     }
+}
+
+/// An update into an image whose pixels changed since the state last wrote
+/// it (written by other calls, or a new image at the freed one's address)
+/// composites every ray, so it still equals the full composite.
+#[test]
+fn state_update_after_the_image_changed() {
+    let cache = sphere_cache_40x32();
+    let opts = CompositeOptions::default();
+    let mut state = CompositeState::new(&cache, &opts).unwrap();
+    let mut rng = Lcg(7);
+    let mut t = table(&mut rng);
+    let mut next_tf = |t: &mut Vec<[f32; 4]>| {
+        for e in t.iter_mut().skip(200).take(4) {
+            e[3] = 0.8 * rng.next();
+        }
+        TransferFunction::from_table(t).unwrap()
+    };
+    let check = |img: &Image, tf: &TransferFunction, what: &str| {
+        assert_bit_equal(img.data(), cache.composite_new(tf, &opts).unwrap().data(), 40, what);
+    };
+    let mut img = Image::new(40, 32).unwrap();
+    state.update(&mut img, &TransferFunction::from_table(&t).unwrap()).unwrap();
+    img.data_mut()[0..4].copy_from_slice(&[1.0; 4]);
+    let tf = next_tf(&mut t);
+    assert_eq!(state.update(&mut img, &tf).unwrap(), 40 * 32, "after data_mut");
+    check(&img, &tf, "update after data_mut");
+    img.clear(Some([0.5; 4]));
+    let tf = next_tf(&mut t);
+    assert_eq!(state.update(&mut img, &tf).unwrap(), 40 * 32, "after clear");
+    check(&img, &tf, "update after clear");
+    cache.composite(&mut img, &next_tf(&mut t), &opts).unwrap();
+    let tf = next_tf(&mut t);
+    assert_eq!(state.update(&mut img, &tf).unwrap(), 40 * 32, "after a composite");
+    check(&img, &tf, "update after a composite");
+    // the allocator may hand the next image the freed one's memory
+    drop(img);
+    let mut fresh = Image::new(40, 32).unwrap();
+    let tf = next_tf(&mut t);
+    assert_eq!(state.update(&mut fresh, &tf).unwrap(), 40 * 32, "a new image");
+    check(&fresh, &tf, "update of a new image");
 }
