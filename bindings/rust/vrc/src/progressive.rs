@@ -16,13 +16,18 @@ use crate::{Camera, Image, TransferFunction, Volume};
 /// [`CompositeState::update`] into the same image recomposites only the
 /// rays whose levels, up to their termination, meet the levels the new TF
 /// classifies differently; the image then equals [`Cache::composite`]'s,
-/// bit for bit. `'c` covers the cache and the options' second TF.
+/// bit for bit. `'c` covers the cache and the options' second TF and
+/// pool. `Send`: a state may move to another thread, as the image does.
 pub struct CompositeState<'c> {
     raw: NonNull<sys::vrc_composite_state>,
     // The stamp of the image as the last update left it (0: none).
     written: u64,
     _borrows: PhantomData<&'c ()>,
 }
+
+// SAFETY: vrc/progressive.h: "one thread at a time per state" (every call
+// takes &mut self); what it borrows (cache, TFs, pool) is Sync.
+unsafe impl Send for CompositeState<'_> {}
 
 impl Drop for CompositeState<'_> {
     fn drop(&mut self) {

@@ -29,6 +29,7 @@ fn marker_traits() {
     assert_send_sync::<Cache<'static>>();
     assert_send::<Image>();
     assert_send_sync::<ThreadPool>();
+    assert_send::<CompositeState<'static>>();
     // Image is not Sync: see the compile_fail doc test on vrc::Image.
 }
 
@@ -156,13 +157,17 @@ fn thread_pool_composites() {
     cache.composite_coarse(&mut img, &tfs[1].1, 4, &opts).unwrap();
     cache.composite_refine(&mut img, &tfs[1].1, 4, &opts).unwrap();
     assert_bit_equal(img.data(), &expected[1], 40, "pool coarse + refine");
-    {
-        let mut state = CompositeState::new(&cache, &opts).unwrap();
-        for (k, (_, tf)) in tfs.iter().enumerate() {
-            state.update(&mut img, tf).unwrap();
-            assert_bit_equal(img.data(), &expected[k], 40, &format!("pool state tf {}", k));
-        }
-    }
+    // a state made here runs its updates on another thread
+    let mut state = CompositeState::new(&cache, &opts).unwrap();
+    std::thread::scope(|s| {
+        s.spawn(|| {
+            for (k, (_, tf)) in tfs.iter().enumerate() {
+                state.update(&mut img, tf).unwrap();
+                assert_bit_equal(img.data(), &expected[k], 40, &format!("pool state tf {}", k));
+            }
+        });
+    });
+    drop(state);
     std::thread::scope(|s| {
         for t in 0..2 {
             let (cache, tfs, expected, pool) = (&cache, &tfs, &expected, &pool);
