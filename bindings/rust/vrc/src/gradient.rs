@@ -1,6 +1,7 @@
 //! Gradient magnitude in the cache, gradient opacity and 2D transfer
 //! functions (vrc/gradient.h).
 
+use std::fmt;
 use std::path::Path;
 use std::ptr::{self, NonNull};
 
@@ -87,6 +88,12 @@ impl Drop for Tf2d {
     fn drop(&mut self) {
         // SAFETY: we own the handle.
         unsafe { sys::vrc_tf2d_free(self.raw.as_ptr()) }
+    }
+}
+
+impl fmt::Debug for Tf2d {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Tf2d").field("axes", &self.table().0).finish()
     }
 }
 

@@ -39,7 +39,7 @@
 //! [`TransferFunction`] and [`Cache`] are immutable once created, so they
 //! are `Send + Sync` (many threads may composite one cache at once);
 //! [`Image`] is `Send` but not `Sync`.
-#![deny(missing_docs)]
+#![deny(missing_docs, missing_debug_implementations)]
 
 mod cache;
 mod camera;

@@ -3,6 +3,7 @@
 //! its refinement, and a coarse cache of a new view. Every call joins its
 //! workers before it returns.
 
+use std::fmt;
 use std::marker::PhantomData;
 use std::ptr::{self, NonNull};
 
@@ -33,6 +34,12 @@ impl Drop for CompositeState<'_> {
     fn drop(&mut self) {
         // SAFETY: we own the handle.
         unsafe { sys::vrc_composite_state_free(self.raw.as_ptr()) }
+    }
+}
+
+impl fmt::Debug for CompositeState<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("CompositeState").field("holds_an_image", &(self.written != 0)).finish()
     }
 }
 

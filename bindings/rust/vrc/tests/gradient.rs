@@ -31,6 +31,7 @@ fn gradient_opacity_and_tf2d_equal_render_direct() {
     let t2 = Tf2d::from_widgets(&axes, &[w]).expect("2D TF");
     let (ax, table) = t2.table();
     assert_eq!((ax.density_bins, ax.magnitude_bins, table.len()), (256, 64, 256 * 64));
+    assert!(format!("{:?}", t2).contains("magnitude_bins: 64"), "{:?}", t2);
     let opts = CompositeOptions::default();
     for storage in [Storage::Preshade, Storage::ReflectionCube, Storage::DensityOnly] {
         for encoding in [Encoding::Plain, Encoding::Packed] {

@@ -180,7 +180,9 @@ fn state_update_after_the_image_changed() {
         assert_bit_equal(img.data(), cache.composite_new(tf, &opts).unwrap().data(), 40, what);
     };
     let mut img = Image::new(40, 32).unwrap();
+    assert_eq!(format!("{:?}", state), "CompositeState { holds_an_image: false }");
     state.update(&mut img, &TransferFunction::from_table(&t).unwrap()).unwrap();
+    assert_eq!(format!("{:?}", state), "CompositeState { holds_an_image: true }");
     img.data_mut()[0..4].copy_from_slice(&[1.0; 4]);
     let tf = next_tf(&mut t);
     assert_eq!(state.update(&mut img, &tf).unwrap(), 40 * 32, "after data_mut");
