@@ -40,6 +40,7 @@
 //! are `Send + Sync` (many threads may composite one cache at once);
 //! [`Image`] is `Send` but not `Sync`.
 #![deny(missing_docs, missing_debug_implementations)]
+#![deny(rustdoc::broken_intra_doc_links)]
 
 mod cache;
 mod camera;

@@ -394,7 +394,7 @@ impl Space {
 }
 
 /// Where a volume's voxels lie: world = origin + sum over a of
-/// index[a] * directions[a], so `directions[a]` is the world step of one
+/// `index[a] * directions[a]`, so `directions[a]` is the world step of one
 /// voxel along index axis a (spacing included).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Geometry {
