@@ -6,7 +6,7 @@ use std::time::Instant;
 
 fn main() -> vrc::Result<()> {
     let args: Vec<String> = std::env::args().collect();
-    let path = args.get(1).map(String::as_str).unwrap_or("../../shared/data/cthead_256x256x99_uint8.raw");
+    let path = args.get(1).map(String::as_str).unwrap_or("../../../shared/data/cthead_256x256x99_uint8.raw");
     let out = args.get(2).map(String::as_str).unwrap_or(".");
     let voxels = std::fs::read(path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"));
 
