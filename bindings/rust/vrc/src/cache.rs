@@ -465,7 +465,8 @@ pub struct CacheStats {
     /// Wall time of the build in milliseconds.
     pub build_ms: f64,
     /// The voxel values of densities 0 and 1 (the built volume's window;
-    /// [0, 1] for a cache from a format 1 file).
+    /// `[0, 0]`, unknown, for a cache from a format 1 file: a TF in voxel
+    /// values is refused on it with `Mismatch`).
     pub window: [f64; 2],
 }
 

@@ -302,6 +302,18 @@ fn cache_save_and_load() {
     std::fs::remove_file(&path).unwrap();
 }
 
+/// A format 1 file kept no window: its stats say [0, 0] (unknown), and a TF
+/// in voxel values is refused on it.
+#[test]
+fn format1_cache_has_no_window() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../tests/data/cache-v1.vrcc");
+    let cache = Cache::load(&path, &CacheLoadOptions::default()).unwrap();
+    assert_eq!(cache.stats().unwrap().window, [0.0, 0.0]);
+    let tf = TransferFunction::from_points(&[], &[], 0).unwrap().with_domain(TfDomain::Voxel([0.0, 255.0])).unwrap();
+    let e = cache.composite_new(&tf, &CompositeOptions::default()).unwrap_err();
+    assert_eq!(e.code(), ErrorCode::Mismatch, "{}", e);
+}
+
 #[test]
 fn shading_default_is_the_documented_one() {
     let s = Shading::default();
