@@ -486,7 +486,7 @@ pub struct RaySamples {
 /// Options of [`Cache::load`] and [`Cache::load_memory`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct CacheLoadOptions {
-    /// Read the file instead of mapping it.
+    /// Read the file instead of mapping it (see [`Cache::load`]).
     pub no_mmap: bool,
     /// Skip verifying the checksums.
     pub skip_checksums: bool,
@@ -817,6 +817,12 @@ impl<'a> Cache<'a> {
 impl Cache<'static> {
     /// Loads a cache saved by [`Cache::save`]; every size and offset is
     /// checked. Errors: `Io`, `Format`, `Version`, `Limit`.
+    ///
+    /// By default the file is memory-mapped and the cache reads it in
+    /// place: it must then not be changed or truncated while the cache
+    /// lives (the checks do not see a later change; a truncation faults).
+    /// For a file another process may write, set
+    /// [`CacheLoadOptions::no_mmap`].
     pub fn load(path: impl AsRef<Path>, opts: &CacheLoadOptions) -> Result<Cache<'static>> {
         let path = path_to_cstring(path.as_ref())?;
         let o = opts.to_raw()?;
