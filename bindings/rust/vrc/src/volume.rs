@@ -281,7 +281,10 @@ impl<'a> Volume<'a> {
 
     /// The voxels, if they are of type `T`.
     pub fn voxels<T: Voxel>(&self) -> Option<&[T]> {
-        if self.voxel_type() != T::TYPE {
+        // The raw type, not voxel_type(): that reads a type this binding
+        // does not know (a newer library's) as F32, of another size.
+        // SAFETY: valid handle.
+        if unsafe { sys::vrc_volume_voxel_type(self.raw.as_ptr()) } != T::TYPE.raw() {
             return None;
         }
         let d = self.dims();
