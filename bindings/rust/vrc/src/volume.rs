@@ -316,7 +316,9 @@ impl<'a> Volume<'a> {
 
     /// Places the voxels in the world (`vrc_volume_set_geometry`); before
     /// any camera or cache is made from the volume. Errors:
-    /// `InvalidArgument` (a singular or non-finite matrix).
+    /// `InvalidArgument` (a singular or non-finite matrix, or a volume that
+    /// a lazily shaded cache still holds: such a cache does not borrow the
+    /// volume, so only this check stops the change).
     pub fn set_geometry(&mut self, geometry: &Geometry) -> Result<()> {
         let mut g = MaybeUninit::<sys::vrc_volume_geometry>::uninit();
         // SAFETY: init fills the whole struct.
@@ -334,6 +336,7 @@ impl<'a> Volume<'a> {
     /// Places the volume in the host's world with a column-major 4x4
     /// affine model matrix (as glm and OpenGL store it), applied after its
     /// own geometry; `None` removes it (`vrc_volume_set_model_matrix`).
+    /// Errors as [`Volume::set_geometry`].
     pub fn set_model_matrix(&mut self, model: Option<&[f64; 16]>) -> Result<()> {
         let m = model.map_or(ptr::null(), |m| m.as_ptr());
         // SAFETY: &mut self, as set_geometry; the matrix outlives the call.

@@ -387,6 +387,13 @@ fn geometry_and_named_views() {
     let singular = vrc::Geometry { directions: [[1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 1.0]], ..g };
     assert!(v.set_geometry(&singular).is_err());
     let cam = vrc::Camera::view(&v, vrc::View::Anterior, 1.0, &vrc::CameraOptions::default()).unwrap();
+    // a lazily shaded cache holds the volume (no borrow): placing it is refused until the cache goes
+    let lazy = Cache::build(&v, &cam, &BuildOptions::default().lazy_shading(true)).unwrap();
+    let e = v.set_geometry(&g).unwrap_err();
+    assert!(e.code() == ErrorCode::InvalidArgument && e.message().contains("lazily shaded"), "{}", e);
+    assert!(v.set_model_matrix(None).is_err());
+    drop(lazy);
+    v.set_geometry(&g).unwrap();
     let (eye, forward) = cam.eye();
     assert!(eye[1] > c[1] && forward[1] < -0.999, "anterior looks from +y: {:?} {:?}", eye, forward);
     let p = v.percentiles(&[0.0, 0.5, 1.0]).unwrap();
