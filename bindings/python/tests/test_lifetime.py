@@ -149,3 +149,25 @@ def test_many_objects_no_leak_crash(voxels):
         del v, cam
         cache.composite(tf_ramp(), threads=1)
     gc.collect()
+
+
+def test_composite_state_keeps_its_tf2_and_pool(volume, camera, tf):
+    """The state keeps pointers to its options' tf2 and pool: they live as
+    long as it, whatever the caller does with its own objects."""
+    cache = vrc.Cache.build(volume, camera)
+    tf2 = vrc.TransferFunction.from_points(color=[(0, 1, 0, 0), (1, 1, 0, 0)], opacity=[(0, 0), (1, 0.9)])
+    pool = vrc.ThreadPool(2)
+    ref = cache.composite(tf, tf2=tf2, mix="post").copy()
+    state = cache.composite_state(tf2=tf2, mix="post", threads=pool)
+    handles = [weakref.ref(tf2._handle()), weakref.ref(pool._handle())]
+    tf2.close()
+    pool.close()
+    del tf2, pool
+    gc.collect()
+    assert all(h() is not None for h in handles)
+    junk = [vrc.TransferFunction(np.zeros((256, 4))) for _ in range(50)]
+    img, _ = state.update(tf)
+    assert np.array_equal(img, ref)
+    del state, junk
+    gc.collect()
+    assert all(h() is None for h in handles)

@@ -1462,16 +1462,18 @@ def _composite_options(termination=None, background=None, threads=None, rect=Non
         opts.termination = _num(termination, "termination")
     if background is not None:
         opts.background = _floats(background, 4, "background")
+    # keep the owning handles: a pointer read back from opts owns nothing,
+    # and the caller may close its object while C still uses the pointer
     if isinstance(threads, ThreadPool):
-        opts.pool = threads._handle()
-        keep.append(opts.pool)
+        keep.append(threads._handle())
+        opts.pool = keep[-1]
     elif threads is not None:
         opts.threads = _int(threads, "threads")
     if rect is not None:
         opts.rect = _ints(rect, 4, "rect")
     if tf2 is not None:
-        opts.tf2 = _require(tf2, TransferFunction, "tf2")
-        keep.append(opts.tf2)
+        keep.append(_require(tf2, TransferFunction, "tf2"))
+        opts.tf2 = keep[-1]
         if mix is None:
             mix = "post"
     if mix is not None:
