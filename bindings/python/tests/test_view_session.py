@@ -329,3 +329,27 @@ def test_page_works_offline():
     for name in names:
         text = open(os.path.join(server.STATIC, name), encoding="utf-8").read()
         assert not re.search(r"(https?:)?//[a-z0-9.-]+\.[a-z]{2,}/", text), name
+
+
+def test_controller_survives_malformed_messages():
+    """A client's malformed message gets an error reply: it neither raises
+    out of handle (which ended the WebSocket) nor stops the render worker,
+    and the next good update still gets its frame."""
+    s = Session(vrc.Volume.phantom("shepp_logan", 32), size=32, storage="reflection_cube")
+    good = {"type": "update", "tf": s.tf, "view": s.view, "light": None}
+    bad = [{"type": "update", "view": "abc"}, {"type": "update", "view": None},
+           {"type": "update", "view": {"azimuth": 0, "elevation": 0, "zoom": []}},
+           {"type": "update", "light": [1]},
+           {"type": "update", "id": float("inf")}, {"type": "update", "id": "7"},
+           {"type": "load_tf", "name": 5, "data": "AAAA"}, {"type": "save_tf", "tf": 5}]
+    for i, msg in enumerate(bad):
+        msgs, frames = [], []
+        ctl = Controller(s, msgs.append, lambda meta, png: frames.append(meta))
+        ctl.handle(dict(msg, id=msg.get("id", i)))
+        ctl.handle(dict(good, id=100 + i))
+        t0 = time.time()
+        while not frames and time.time() - t0 < 20:
+            time.sleep(0.01)
+        ctl.close()
+        assert [m["type"] for m in msgs if m["type"] == "error"] == ["error"], (msg, msgs)
+        assert [f["id"] for f in frames] == [100 + i], msg

@@ -32,6 +32,39 @@ import time
 import vrc
 
 
+def _number(value, what):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise TypeError("update: %s must be a number, not %r" % (what, value))
+    return value
+
+
+def _checked_update(msg):
+    """The parts of an update that replace the state, checked first: a view
+    or light of the wrong shape kept there would fail every later frame."""
+    out = {"id": _number(msg.get("id", 0), "id")}
+    if out["id"] != out["id"] or abs(out["id"]) > 2 ** 53:
+        raise ValueError("update: id %r is not an integer" % (out["id"],))
+    out["id"] = int(out["id"])
+    if "tf" in msg:  # the Session reads it (and refuses it: the next tf replaces it)
+        out["tf"] = msg["tf"]
+    if "view" in msg:
+        view = msg["view"]
+        if not isinstance(view, dict) or "azimuth" not in view or "elevation" not in view:
+            raise TypeError("update: view must be an object with azimuth and elevation, not %r" % (view,))
+        for k in ("azimuth", "elevation", "zoom", "roll"):
+            if k in view:
+                _number(view[k], "view " + k)
+        out["view"] = view
+    if "light" in msg:
+        light = msg["light"]
+        if light is not None and (not isinstance(light, list) or len(light) != 2):
+            raise TypeError("update: light must be [azimuth, elevation] or null, not %r" % (light,))
+        for v in light or ():
+            _number(v, "light")
+        out["light"] = light
+    return out
+
+
 class LatestSlot:
     """Holds at most one pending item: put() replaces what is there."""
 
@@ -91,13 +124,10 @@ class Controller:
             if kind == "hello":
                 self.emit_json(self.session.init_message())
             elif kind == "update":
-                for k in ("tf", "view", "light"):
-                    if k in msg:
-                        self.state[k] = msg[k]
+                self.state.update(_checked_update(msg))
                 # each update says whether it is a TF drag's: a release or any
                 # other edit without it gets a full frame
                 self.state["tf_phase"] = "drag" if msg.get("tf_phase") == "drag" else "end"
-                self.state["id"] = int(msg.get("id", 0))
                 self.state["received"] = time.perf_counter()
                 self.slot.put(dict(self.state))
             elif kind == "preset":
@@ -113,7 +143,7 @@ class Controller:
                 del self.timings[:-1000]  # the recent ones; a long session must not grow
             else:
                 raise ValueError("unknown message type %r" % (kind,))
-        except (vrc.VrcError, ValueError, KeyError, TypeError) as e:
+        except Exception as e:  # noqa: BLE001 - any message gets an answer, and the page's connection stays
             self.emit_json({"type": "error", "message": "%s: %s" % (type(e).__name__, e),
                             "request": msg.get("type") if isinstance(msg, dict) else None})
 
@@ -145,7 +175,7 @@ class Controller:
         except vrc.Cancelled:
             self.emit_json({"type": "cancelled", "id": state["id"]})
             return
-        except (vrc.VrcError, ValueError, KeyError, TypeError) as e:
+        except Exception as e:  # noqa: BLE001 - the worker serves the page's next update too
             self.emit_json({"type": "error", "message": "%s: %s" % (type(e).__name__, e), "id": state["id"]})
             return
         meta.update(type="frame", id=state["id"], dropped=self.slot.dropped,
