@@ -353,3 +353,20 @@ def test_controller_survives_malformed_messages():
         ctl.close()
         assert [m["type"] for m in msgs if m["type"] == "error"] == ["error"], (msg, msgs)
         assert [f["id"] for f in frames] == [100 + i], msg
+
+
+def test_drawn_messages_keep_only_their_timings():
+    """The page's frame timings are kept (the last 1000), not whatever else
+    a client puts in its drawn messages."""
+    import os
+    import tracemalloc
+    ctl = Controller(SlowSession(), lambda msg: None, lambda meta, png: None)
+    tracemalloc.start()
+    before = tracemalloc.get_traced_memory()[0]
+    for i in range(64):  # each as json.loads makes it: a new 1 MB string
+        ctl.handle({"type": "drawn", "id": i, "draw_ms": 1.5, "total_ms": 9, "pad": os.urandom(1 << 19).hex()})
+    grown = tracemalloc.get_traced_memory()[0] - before
+    tracemalloc.stop()
+    ctl.close()
+    assert grown < 4 << 20, grown
+    assert ctl.timings[-1] == {"id": 63.0, "draw_ms": 1.5, "total_ms": 9.0} and len(ctl.timings) == 64

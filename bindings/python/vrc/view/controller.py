@@ -139,7 +139,10 @@ class Controller:
             elif kind == "save_tf":
                 self.emit_json(self.session.save_tf(msg["tf"], str(msg.get("format", "vrc"))))
             elif kind == "drawn":
-                self.timings.append(msg)
+                # the timing's numbers alone: a message may carry up to
+                # MAX_MESSAGE bytes of anything else, 1000 times over
+                self.timings.append({k: float(msg[k]) if isinstance(msg.get(k), (int, float)) else None
+                                     for k in ("id", "draw_ms", "total_ms")})
                 del self.timings[:-1000]  # the recent ones; a long session must not grow
             else:
                 raise ValueError("unknown message type %r" % (kind,))
