@@ -370,3 +370,24 @@ def test_drawn_messages_keep_only_their_timings():
     ctl.close()
     assert grown < 4 << 20, grown
     assert ctl.timings[-1] == {"id": 63.0, "draw_ms": 1.5, "total_ms": 9.0} and len(ctl.timings) == 64
+
+
+def test_the_server_answers_json_too_deep_to_read(session):
+    """Arrays nested deeper than json.loads can go are not JSON to the
+    server: an error reply, and the WebSocket stays open."""
+    from vrc.view import server
+
+    async def main():
+        runner, url = await server.start(session)
+        base, token = url.split("?token=")
+        try:
+            async with aiohttp.ClientSession() as http:
+                async with http.ws_connect(base + "ws?token=" + token) as ws:
+                    await ws.send_str("[" * 100000 + "]" * 100000)
+                    await ws.send_json({"type": "hello"})
+                    assert (await ws.receive_json(timeout=30))["message"] == "not JSON"
+                    assert (await ws.receive_json(timeout=30))["type"] == "init"
+        finally:
+            await runner.cleanup()
+
+    asyncio.run(main())

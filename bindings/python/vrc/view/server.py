@@ -78,7 +78,7 @@ def make_app(session, token):
                 if msg.type == WSMsgType.TEXT:
                     try:
                         data = json.loads(msg.data)
-                    except ValueError:
+                    except (ValueError, RecursionError):  # deep nesting: RecursionError
                         await ws.send_str(json.dumps({"type": "error", "message": "not JSON"}))
                         continue
                     if isinstance(data, dict):
