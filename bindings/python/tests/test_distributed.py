@@ -69,6 +69,17 @@ def test_tiled_equals_single_process(client):
     assert np.array_equal(img, ref)
 
 
+def test_tiled_view_of_a_volume_keeps_its_geometry(client):
+    """A vrc.Volume's geometry (a file's orientation) places the orbit: the
+    tiles of a Volume show its view, with a geometry or without one."""
+    voxels = scene()
+    tf = tf_base()
+    for geometry in (None, vrc.Geometry("LPS", np.array([[0, 1.0, 0], [0, 0, 2.0], [1.0, 0, 0]]), (10, 20, 30))):
+        vol = vrc.Volume(voxels, spacing=(1, 1, 2), geometry=geometry)
+        ref = vrc.Cache.build(vol, ORBIT.make(vol)).composite(tf, threads=1)
+        assert np.array_equal(vd.TiledView(client, vol, ORBIT, tiles=4).composite(tf), ref), geometry
+
+
 def test_bricked_equals_single_without_termination(client, tmp_path):
     voxels = scene()
     zarr = pytest.importorskip("zarr", reason="zarr is not installed")

@@ -176,10 +176,10 @@ class _Piece:
 
 
 class _TileActor(_Piece):
-    def __init__(self, voxels, spacing, window, recipe, rect, build, composite, rgba8=False):
+    def __init__(self, voxels, spacing, window, recipe, rect, build, composite, rgba8=False, geometry=None):
         self.rgba8 = rgba8
         voxels = np.require(voxels, requirements=("C", "A"))  # as it arrived: maybe unaligned
-        self.volume = core.Volume(voxels, spacing, window)
+        self.volume = core.Volume(voxels, spacing, window, geometry=geometry)
         self.voxel_bytes = voxels.nbytes
         self.camera = _make_camera(recipe, self.volume).crop(rect)
         self._start(self.volume, self.camera, build, composite)
@@ -333,8 +333,9 @@ class _View:
 
 class TiledView(_View):
     """A view whose image is split in tiles, one cache per tile on the
-    workers. ``volume``: a vrc.Volume or a (Z, Y, X) numpy array (sent once
-    to every worker); ``camera``: an :class:`Orbit` (or a picklable
+    workers. ``volume``: a vrc.Volume (its voxels, window and geometry; a
+    `spacing` given replaces the geometry) or a (Z, Y, X) numpy array (sent
+    once to every worker); ``camera``: an :class:`Orbit` (or a picklable
     callable(volume) -> Camera); ``tiles``: an int or (columns, rows).
     ``build``: Cache.build options (step, storage, ...); ``threads``: each
     tile's composite threads (1: the workers' processes are the
@@ -350,7 +351,10 @@ class TiledView(_View):
             raise ValueError("pixels must be 'float32' or 'rgba8', not %r" % (pixels,))
         self.rgba8 = pixels == "rgba8"
         self.client = client
+        self.geometry = None
         if isinstance(volume, core.Volume):
+            # where the voxels lie decides the orbit's centre and front
+            self.geometry = volume.geometry if spacing is None else None
             spacing = volume.spacing if spacing is None else spacing
             window = volume.window if window is None else window
             volume = volume.array
@@ -371,7 +375,7 @@ class TiledView(_View):
 
     def _actor_args(self, i):
         return (self._data, self.spacing, self.window, self.recipe, self.pieces[i], self.build,
-                self.composite_opts, self.rgba8)
+                self.composite_opts, self.rgba8, self.geometry)
 
     def _gather(self, tf, full, timing):
         msg = _tf_message(tf)
