@@ -80,6 +80,22 @@ def test_tiled_view_of_a_volume_keeps_its_geometry(client):
         assert np.array_equal(vd.TiledView(client, vol, ORBIT, tiles=4).composite(tf), ref), geometry
 
 
+def test_tiles_composite_a_tfs_gradient_opacity(client):
+    """A TF's gradient opacity travels with its table: the tiles of a
+    gradient_magnitude build composite it as one process does."""
+    voxels = scene()
+    tf = tf_base().with_gradient_opacity([(0.0, 0.0), (0.02, 1.0)])
+    vol = vrc.Volume(voxels)
+    cache = vrc.Cache.build(vol, ORBIT.make(vol), gradient_magnitude=True)
+    ref = cache.composite(tf, threads=1)
+    assert not np.array_equal(ref, cache.composite(tf_base(), threads=1))  # it changes the picture
+    view = vd.TiledView(client, voxels, ORBIT, tiles=4, build={"gradient_magnitude": True})
+    view.composite(tf_base())
+    assert np.array_equal(view.composite(tf), ref)
+    view.update(tf_base())  # and back: every tile, as the client's pixels are the gradient TF's
+    assert np.array_equal(view.image, cache.composite(tf_base(), threads=1))
+
+
 def test_bricked_equals_single_without_termination(client, tmp_path):
     voxels = scene()
     zarr = pytest.importorskip("zarr", reason="zarr is not installed")

@@ -101,17 +101,20 @@ def _make_camera(recipe, volume):
 
 def _tf_message(tf):
     """What a TF change sends: its table (entries x 4 float32, 4 KB for
-    256 entries) and its voxel-value range if it has one."""
+    256 entries), its voxel-value range if it has one and its gradient
+    opacity points if it has them."""
     if not isinstance(tf, core.TransferFunction):
         raise TypeError("tf must be a vrc.TransferFunction, not %s" % type(tf).__name__)
     table = np.ascontiguousarray(tf.table, dtype=np.float32)
-    return {"table": table, "range": tf.range}
+    return {"table": table, "range": tf.range, "gradient_opacity": tf.gradient_opacity}
 
 
 def _tf_from_message(msg):
     tf = core.TransferFunction(msg["table"])
     if msg["range"] is not None:
         tf = tf.with_range(*msg["range"])
+    if msg["gradient_opacity"]:
+        tf = tf.with_gradient_opacity(msg["gradient_opacity"])
     return tf
 
 
@@ -145,16 +148,25 @@ class _Piece:
         t = time.perf_counter()
         self.cache = core.Cache.build(volume, camera, **build)
         self.build_s = time.perf_counter() - t
+        self.composite_opts = composite
         self.state = self.cache.composite_state(**composite)
+        self.state_behind = False  # the client's pixels are not the state's image
 
     def composite(self, tf_msg, full=True, timing=False):
         """Composite the TF; with full=False only what changed since the
         last call (pixels None when no ray changed)."""
         t = time.perf_counter()
         tf = _tf_from_message(tf_msg)
-        if full:
-            self.state.reset()
-        img, changed = self.state.update(tf)
+        if tf_msg["gradient_opacity"]:
+            # a composite state takes no gradient opacity: the whole piece
+            img = self.cache.composite(tf, **self.composite_opts)
+            changed = img.shape[0] * img.shape[1]
+            full = self.state_behind = True
+        else:
+            if full or self.state_behind:
+                self.state.reset()
+                full, self.state_behind = True, False
+            img, changed = self.state.update(tf)
         pixels = None
         if full or changed:
             pixels = core.to_rgba8(img) if getattr(self, "rgba8", False) else img.copy()
@@ -393,7 +405,8 @@ class TiledView(_View):
     def update(self, tf):
         """Only the tiles that changed since the last composite or update:
         a list of ((x, y, w, h), pixels). A tile rebuilt after a lost worker
-        comes back whole."""
+        comes back whole, and every tile does for a TF with gradient opacity
+        (composited whole: a composite state takes none)."""
         replies = self._gather(tf, False, False)
         out = []
         for (x, y, w, h), r in zip(self.pieces, replies):
