@@ -233,3 +233,10 @@ def test_errors_are_raised_not_rebuilt(client):
     with pytest.raises(TypeError):
         vd.BrickedView(client, scene(), ORBIT)  # a numpy array, not a Dask one
     assert view.rebuilds == 0
+
+
+def test_split_tiles_refuses_grids_that_do_not_fit():
+    assert vd.split_tiles(8, 6, 4) == [(0, 0, 4, 3), (4, 0, 4, 3), (0, 3, 4, 3), (4, 3, 4, 3)]
+    for tiles in (0, -4, (0, 2), (9, 1), (1, 7)):
+        with pytest.raises(ValueError, match="tiles"):
+            vd.split_tiles(8, 6, tiles)

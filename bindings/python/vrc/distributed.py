@@ -249,12 +249,16 @@ def _lost(exc):
 def split_tiles(width, height, tiles):
     """Rectangles (x, y, w, h) of a tiles = (columns, rows) grid, or of an
     int n: the squarest grid of n tiles."""
+    if isinstance(tiles, int) and tiles < 1:
+        raise ValueError("tiles must be a positive count or (columns, rows), not %r" % (tiles,))
     if isinstance(tiles, int):
         cols = int(np.floor(np.sqrt(tiles)))
         while tiles % cols:
             cols -= 1
         tiles = (tiles // cols, cols)
     nx, ny = tiles
+    if not (1 <= nx <= width and 1 <= ny <= height):
+        raise ValueError("%s tiles (columns, rows) do not fit a %dx%d image" % ((nx, ny), width, height))
     xs = [width * i // nx for i in range(nx + 1)]
     ys = [height * j // ny for j in range(ny + 1)]
     return [(xs[i], ys[j], xs[i + 1] - xs[i], ys[j + 1] - ys[j]) for j in range(ny) for i in range(nx)]
