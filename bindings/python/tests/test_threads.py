@@ -1,6 +1,7 @@
 """Composites from several Python threads at once, and the GIL being
 released during C calls (cffi does so for every call it makes)."""
 
+import os
 import sys
 import threading
 import time
@@ -169,3 +170,31 @@ def test_thread_pool_arguments():
     pool.close()
     with pytest.raises(ValueError):
         vrc.Cache.build(v, cam).composite(tf_ramp(), threads=pool)
+
+
+def test_one_composite_state_from_several_threads():
+    """A composite state serves one call at a time (vrc/progressive.h):
+    updates from four Python threads at once take turns, and the state then
+    composites as before. Without the binding's lock they corrupted the C
+    heap and aborted Python, so it runs in a child process."""
+    import subprocess
+    code = """if True:
+        import sys, threading
+        sys.path.insert(0, %r)
+        import numpy as np
+        from test_threads import one_cache
+        cam, cache, tfs, refs = one_cache()
+        state = cache.composite_state(threads=1)
+
+        def work(seed):
+            for i in np.random.default_rng(seed).integers(len(tfs), size=300):
+                state.update(tfs[i])
+        threads = [threading.Thread(target=work, args=(s,)) for s in range(4)]
+        [t.start() for t in threads]
+        [t.join() for t in threads]
+        for tf, ref in zip(tfs, refs):
+            assert np.array_equal(state.update(tf)[0], ref)
+        print("same")
+    """ % (os.path.dirname(os.path.abspath(__file__)),)
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0 and run.stdout.strip() == "same", (run.returncode, run.stderr[-2000:])

@@ -8,6 +8,7 @@ drops the object's own reference; a call running in another thread, or a
 NumPy view of C memory, keeps the handle alive until it is done with it.
 """
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -2040,7 +2041,8 @@ class CompositeState(_Handle):
 
     `img` is the (H, W, 4) float32 view of :attr:`image`, equal bit for
     bit to ``cache.composite(edited)``; `changed` counts the rays
-    composited. The state keeps its cache alive. One thread at a time."""
+    composited. The state keeps its cache alive. It serves one call at a
+    time: a call from another thread waits for the one running."""
 
     def __init__(self, cache, **options):
         if not has("vrc_composite_state_create"):
@@ -2053,13 +2055,16 @@ class CompositeState(_Handle):
         self._set(out[0], lib.vrc_composite_state_free)
         self._opts = opts  # its tf2 and shading pointers must stay valid
         self.image = Image(cache.width, cache.height)
+        # C allows one thread at a time per state; two at once corrupt its heap
+        self._lock = threading.Lock()
 
     def update(self, tf):
         """Composite `tf` (vrc_composite_state_update): returns (pixels,
         rays composited)."""
         t = _require(tf, TransferFunction, "tf")
         n = ffi.new("uint64_t *")
-        check(lib.vrc_composite_state_update(self._handle(), self.image._handle(), t, n))
+        with self._lock:
+            check(lib.vrc_composite_state_update(self._handle(), self.image._handle(), t, n))
         return self.image.array, int(n[0])
 
     def update_coarse(self, tf, k=4):
@@ -2073,13 +2078,15 @@ class CompositeState(_Handle):
             raise _missing("vrc_composite_state_update_coarse")
         t = _require(tf, TransferFunction, "tf")
         n = ffi.new("uint64_t *")
-        check(lib.vrc_composite_state_update_coarse(self._handle(), self.image._handle(), t, _int(k, "k"), n))
+        with self._lock:
+            check(lib.vrc_composite_state_update_coarse(self._handle(), self.image._handle(), t, _int(k, "k"), n))
         return self.image.array, int(n[0])
 
     def reset(self):
         """Forget the last image: the next update composites every ray
         (after writing into :attr:`image` yourself)."""
-        lib.vrc_composite_state_reset(self._handle())
+        with self._lock:
+            lib.vrc_composite_state_reset(self._handle())
 
 
 def render_direct(volume, camera, tf, *, step=None, air_threshold=None, storage=None,
