@@ -54,6 +54,9 @@ def test_tf2d_contract_and_table(scene):
     assert np.array_equal(same.table, tf2.table)
     with pytest.raises(vrc.FormatError):
         vrc.TF2D.parse('{"vrc_tf2d": 1, "widgets": []}')
+    for not_text in (5, 1 << 40, None, [1]):  # an int is not bytes(n) NUL bytes (1 << 40: a TiB)
+        with pytest.raises(TypeError, match="2D TF text must be str or bytes"):
+            vrc.TF2D.parse(not_text)
 
 
 def test_magnitudes_read_back_and_saved(scene, tmp_path):

@@ -940,12 +940,7 @@ class TransferFunction(_Handle):
         form "0:0,0,0,0; 0.5:1,0.5,0.2,0.1; 1:1,1,1,0.9"."""
         if not has("vrc_tf_parse"):
             raise _missing("vrc_tf_parse")
-        if isinstance(text, str):
-            data = text.encode("utf-8")
-        elif isinstance(text, (bytes, bytearray, memoryview)):
-            data = bytes(text)
-        else:
-            raise TypeError("TF text must be str or bytes, not %s" % type(text).__name__)
+        data = _text_bytes(text, "TF text")
         keep = []
         opts = _tf_load_options("auto", entries, range, _tf_name(name, preset), keep)
         fmt = _enum(_TF_FORMATS, format, "format")
@@ -1136,7 +1131,7 @@ class TF2D(_Handle):
         """Parse vrc's 2D TF JSON text (vrc_tf2d_parse)."""
         if not has("vrc_tf2d_parse"):
             raise _missing("vrc_tf2d_parse")
-        data = text.encode("utf-8") if isinstance(text, str) else bytes(text)
+        data = _text_bytes(text, "2D TF text")
         out = ffi.new("vrc_tf2d **")
         check(lib.vrc_tf2d_parse(out, data, len(data)))
         return cls._adopt(out[0])
@@ -1158,6 +1153,16 @@ class TF2D(_Handle):
         return ("voxel" if ax.domain == lib.VRC_TF_DOMAIN_VOXEL else "relative",
                 (float(ax.density_range[0]), float(ax.density_range[1])), float(ax.magnitude_max),
                 (int(ax.density_bins), int(ax.magnitude_bins)))
+
+
+def _text_bytes(text, what):
+    """The bytes of a str (UTF-8) or bytes-like text; bytes(n) of an int
+    would be n NUL bytes."""
+    if isinstance(text, str):
+        return text.encode("utf-8")
+    if isinstance(text, (bytes, bytearray, memoryview)):
+        return bytes(text)
+    raise TypeError("%s must be str or bytes, not %s" % (what, type(text).__name__))
 
 
 def _tf_name(name, preset):
