@@ -298,6 +298,11 @@ def test_load_volume_reads_files_and_the_cli_refuses_bad_ones(tmp_path, capsys):
     assert cli.parser().parse_args([]).air is None and cli.parser().parse_args(["--air", "0.15"]).air == 0.15
     assert cli.main([str(raw), "--type", "u8", "--dims", "4,5,6", "--air", "1.5"]) == 2
     assert "air_threshold" in capsys.readouterr().err
+    for size, k in ((0, 4), (-5, 4), (20000, 4), (64, 0), (64, -2)):  # a side of 0 was 512 pixels
+        with pytest.raises(ValueError, match="coarse_factor"):
+            Session(v, size=size, coarse_factor=k)
+    assert cli.main([str(raw), "--type", "u8", "--dims", "4,5,6", "--coarse", "0"]) == 2
+    assert "coarse_factor" in capsys.readouterr().err
 
 
 def test_cli_prints_a_tokened_local_url_and_opens_the_browser(tmp_path):

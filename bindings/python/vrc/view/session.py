@@ -97,6 +97,10 @@ class Session:
         self.volume = volume
         self.size = int(size)
         self.coarse_factor = int(coarse_factor)
+        # a side of 0 would be the camera's default (512), not what the page draws
+        if not 1 <= self.size <= 16384 or self.coarse_factor < 1:
+            raise ValueError("size is 1 to 16384 pixels and coarse_factor at least 1, not %r and %r"
+                             % (size, coarse_factor))
         self.coarse_size = max(16, self.size // self.coarse_factor)
         # a TF drag's frames: every k-th ray of the full view's cache ("grid"),
         # or every ray ("full"); the release is always a full frame
