@@ -128,6 +128,21 @@ def test_bricked_equals_single_without_termination(client, tmp_path):
     assert view.update(edited) == []
 
 
+def test_bricks_quantize_gradient_magnitudes_with_the_wholes_scale(client):
+    """A gradient_magnitude build of bricks takes the whole's gmax (the
+    largest of the bricks'), which a brick needs, so a gradient opacity TF
+    composites as one process does without early termination."""
+    voxels = scene()
+    tf = tf_base().with_gradient_opacity([(0.0, 0.0), (0.02, 1.0)])
+    vol = vrc.Volume(voxels)
+    ref = vrc.Cache.build(vol, ORBIT.make(vol), gradient_magnitude=True).composite(tf, termination=2.0, threads=1)
+    view = vd.BrickedView(client, da.from_array(voxels, chunks=(14, 17, 23)), ORBIT,
+                          build={"gradient_magnitude": True})
+    assert view.gradient_max == vol.gradient_max
+    err = float(np.abs(view.composite(tf) - ref).max())
+    assert err <= MERGE_BOUND, err
+
+
 def test_update_returns_only_changed_tiles(client):
     voxels = scene()
     view = vd.TiledView(client, voxels, ORBIT, tiles=(4, 4))

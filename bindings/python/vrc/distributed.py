@@ -197,13 +197,25 @@ class _TileActor(_Piece):
         self._start(self.volume, self.camera, build, composite)
 
 
+def _brick_volume(voxels, spacing, window, region):
+    # what arrives over the network may be unaligned inside its frame
+    volume = core.Volume(np.require(voxels, requirements=("C", "A")), spacing, window)
+    volume.set_region(*region)
+    return volume
+
+
+def _brick_gradient_max(voxels, spacing, window, region):
+    """A brick's own gmax (over its box): the whole's is the largest of its
+    bricks' (vrc/gradient.h)."""
+    return _brick_volume(voxels, spacing, window, region).gradient_max
+
+
 class _BrickActor(_Piece):
-    def __init__(self, voxels, spacing, window, region, recipe, build, composite):
-        # what arrives over the network may be unaligned inside its frame
-        voxels = np.require(voxels, requirements=("C", "A"))
-        self.volume = core.Volume(voxels, spacing, window)
+    def __init__(self, voxels, spacing, window, region, recipe, build, composite, gradient_max=None):
+        self.volume = _brick_volume(voxels, spacing, window, region)
         self.voxel_bytes = voxels.nbytes
-        self.volume.set_region(*region)
+        if gradient_max is not None:  # the whole's, so the magnitudes' codes are the whole's
+            self.volume.set_gradient_max(gradient_max)
         camera = _make_camera(recipe, self.volume)
         step = build.get("step")
         entry = core.brick_entry(self.volume, camera, step=step)
@@ -436,8 +448,10 @@ class BrickedView(_View):
     one-voxel border by one worker. ``camera`` as TiledView; ``window``:
     the whole's (needed for float data; integer data default to the type's
     range as vrc.Volume does; other types default to the whole's min..max,
-    found by a pass over the chunks). composite() equals the single-process
-    ``composite(tf, termination=2)`` within the stated bound."""
+    found by a pass over the chunks; with ``build={"gradient_magnitude":
+    True}`` so is the whole's gradient scale, `gradient_max`). composite()
+    equals the single-process ``composite(tf, termination=2)`` within the
+    stated bound."""
 
     _actor_class = _BrickActor
 
@@ -476,6 +490,11 @@ class BrickedView(_View):
                         slice(off[2], end[2] + 1), slice(off[1], end[1] + 1), slice(off[0], end[0] + 1))})
         # each brick's voxels are computed on a worker from its chunks
         self._data = [client.compute(arr[p["slice"]]) for p in self.pieces]
+        self.gradient_max = None
+        if self.build.get("gradient_magnitude"):
+            self.gradient_max = max(client.gather([
+                client.submit(_brick_gradient_max, d, spacing, window, p["region"], pure=False)
+                for d, p in zip(self._data, self.pieces)]))
         self._start_all()
         self._footprints = self._call("footprint")
         self._partials = [None] * len(self.pieces)
@@ -487,7 +506,7 @@ class BrickedView(_View):
 
     def _actor_args(self, i):
         return (self._data[i], self.spacing, self.window, self.pieces[i]["region"], self.recipe, self.build,
-                self.composite_opts)
+                self.composite_opts, self.gradient_max)
 
     def _merge(self, rect):
         """Merge every brick's last partial over rect (x, y, w, h) of the image."""
