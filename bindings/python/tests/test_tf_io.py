@@ -59,3 +59,14 @@ def test_session_state_round_trip_and_errors():
         tf_io.write([(0.0, 1.5, (0, 0, 0))], "vrc")
     with pytest.raises(ValueError):
         s.tf_from_state({"range": [0, 1], "points": [[0, 0.5, "red"]]})
+
+
+@pytest.mark.parametrize("fmt", sorted(tf_io.FORMATS))
+def test_points_that_no_reader_takes_are_refused(fmt):
+    """A NaN or infinite x (or gradient magnitude) would be written as a
+    file vrc's readers refuse: the writer says so instead."""
+    for bad in (float("nan"), float("inf"), -float("inf")):
+        with pytest.raises(ValueError, match="finite"):
+            tf_io.write([(bad, 0.5, (1, 1, 1))] + POINTS, fmt)
+    with pytest.raises(ValueError, match="magnitude"):
+        tf_io.write(POINTS, "slicer", gradient_opacity=[(0.0, 0.0), (float("nan"), 1.0)])

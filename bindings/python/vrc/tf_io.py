@@ -19,6 +19,7 @@ unit length and colour components in [0, 1], sorted by x.
 """
 
 import json
+import math
 
 FORMATS = {
     # format: (file name suffix, MIME type)
@@ -36,6 +37,8 @@ def _check(points):
     for x, a, rgb in pts:
         if len(rgb) != 3 or not all(0.0 <= c <= 1.0 for c in rgb) or not 0.0 <= a <= 1.0:
             raise ValueError("opacity and colour components must lie in [0, 1]: %r" % ((x, a, rgb),))
+        if not math.isfinite(x):  # NaN or inf: a file no reader takes
+            raise ValueError("a point's x must be finite: %r" % ((x, a, rgb),))
     return pts
 
 
@@ -69,7 +72,7 @@ def to_paraview(points, name="vrc view"):
 def _check_gradient(points):
     pts = sorted((float(x), float(a)) for x, a in points)
     for x, a in pts:
-        if x < 0 or not 0.0 <= a <= 1.0:
+        if not 0.0 <= x < math.inf or not 0.0 <= a <= 1.0:
             raise ValueError("gradient opacity points need magnitude >= 0 and opacity in [0, 1]: %r" % ((x, a),))
     return pts
 
