@@ -15,7 +15,7 @@ Two ways to split a view (vrc/distributed.h has the C pieces):
   per-pixel order of entry distance (``vrc.merge_partials``). The result
   equals the single-process composite with ``termination`` above 1 up to
   float re-association (the README's "Scaling past one machine" states the
-  bound; tests/python/test_distributed.py checks it).
+  bound; bindings/python/tests/test_distributed.py checks it).
 
 Both have ``composite(tf)``, which returns the whole image, and
 ``update(tf)``, which returns only the parts of the image that changed,
