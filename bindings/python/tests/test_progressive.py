@@ -93,6 +93,9 @@ def test_coarse_and_refine(scene):
     assert img.array.tobytes() == full.tobytes()
     with pytest.raises(vrc.InvalidArgument):
         cache.composite_coarse(tf, 1)
+    # out=None made a new, empty image and "completed" it: its grid pixels transparent
+    with pytest.raises(TypeError, match="coarse pass"):
+        cache.composite_refine(tf, 4, out=None)
 
 
 def test_coarse_view(scene):

@@ -1790,6 +1790,8 @@ class Cache(_Handle):
         """Complete a coarse pass made with the same arguments into `out`
         (vrc_composite_refine): it then equals :meth:`composite`'s image, bit
         for bit. Returns `out`."""
+        if not isinstance(out, Image):  # a new image holds no coarse pass to complete
+            raise TypeError("out must be the vrc.Image of the coarse pass, not %s" % type(out).__name__)
         return self._progressive("vrc_composite_refine", tf, k, out, dict(
             termination=termination, background=background, threads=threads, rect=rect, tf2=tf2,
             mix=mix, mix_weight=mix_weight, shading=shading))
