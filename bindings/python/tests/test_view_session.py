@@ -396,3 +396,14 @@ def test_the_server_answers_json_too_deep_to_read(session):
             await runner.cleanup()
 
     asyncio.run(main())
+
+
+def test_making_the_app_warns_of_nothing(session):
+    """The app's keys are aiohttp AppKeys where aiohttp has them: a str key
+    warned (NotAppKeyWarning) each time the server started."""
+    import warnings
+    from vrc.view import server
+    for _ in range(2):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            server.make_app(session, "token")

@@ -30,6 +30,8 @@ from .controller import Controller
 STATIC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "static")
 _STATIC_FILES = {"index.html": "text/html", "view.js": "text/javascript", "view.css": "text/css"}
 MAX_MESSAGE = 32 << 20  # a dropped TF file travels as base64 in one message
+# aiohttp 3.9+ warns of str keys of an app (NotAppKeyWarning); 3.8 has no AppKey
+CONTROLLERS = web.AppKey("controllers", set) if hasattr(web, "AppKey") else "controllers"
 
 
 def pack_frame(meta, png):
@@ -72,7 +74,7 @@ def make_app(session, token):
         ctl = Controller(session,
                          emit_json=lambda m: send_soon(ws.send_str, json.dumps(m)),
                          emit_frame=lambda meta, png: send_soon(ws.send_bytes, pack_frame(meta, png)))
-        request.app["controllers"].add(ctl)
+        request.app[CONTROLLERS].add(ctl)
         try:
             async for msg in ws:
                 if msg.type == WSMsgType.TEXT:
@@ -87,11 +89,11 @@ def make_app(session, token):
                     break
         finally:
             ctl.close()
-            request.app["controllers"].discard(ctl)
+            request.app[CONTROLLERS].discard(ctl)
         return ws
 
     app = web.Application(middlewares=[require_token], client_max_size=MAX_MESSAGE)
-    app["controllers"] = set()
+    app[CONTROLLERS] = set()
     app.router.add_get("/", index)
     app.router.add_get("/static/{name}", static)
     app.router.add_get("/ws", websocket)
