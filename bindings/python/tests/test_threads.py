@@ -198,3 +198,35 @@ def test_one_composite_state_from_several_threads():
     """ % (os.path.dirname(os.path.abspath(__file__)),)
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0 and run.stdout.strip() == "same", (run.returncode, run.stderr[-2000:])
+
+
+def test_a_forked_child_neither_uses_nor_frees_the_parents_pool():
+    """A child of fork() has none of a pool's threads (vrc/thread_pool.h):
+    its composites given the parent's pool run on threads of their own, and
+    dropping the pool there does not join the parent's workers (the child
+    hung in vrc_thread_pool_free)."""
+    import gc
+    cam, cache, tfs, refs = one_cache()
+    pool = vrc.ThreadPool(3)
+    assert np.array_equal(cache.composite(tfs[0], threads=pool), refs[0])
+    pid = os.fork()
+    if pid == 0:  # the child: report by exit status only
+        ok = False
+        try:
+            ok = np.array_equal(cache.composite(tfs[1], threads=pool), refs[1])
+            del pool
+            gc.collect()
+        finally:
+            os._exit(0 if ok else 1)
+    deadline = time.time() + 30
+    while time.time() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            break
+        time.sleep(0.02)
+    else:
+        os.kill(pid, 9)
+        os.waitpid(pid, 0)
+        raise AssertionError("the child hung")
+    assert os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0, status
+    assert np.array_equal(cache.composite(tfs[2], threads=pool), refs[2])  # the parent's pool still works

@@ -8,6 +8,7 @@ drops the object's own reference; a call running in another thread, or a
 NumPy view of C memory, keeps the handle alive until it is done with it.
 """
 
+import os
 import threading
 from dataclasses import dataclass
 
@@ -1445,14 +1446,22 @@ class ThreadPool(_Handle):
     (None/0 = vrc.default_threads()). A pool serves one call at a time; a
     call from another Python thread meanwhile starts threads of its own.
     The workers are joined when the pool is closed (``with`` or
-    :meth:`close`) and no call uses it any more."""
+    :meth:`close`) and no call uses it any more. In a child of fork(),
+    which has none of its threads, composites given the parent's pool
+    start their own and the child leaves the pool alone (vrc/thread_pool.h)."""
 
     def __init__(self, threads=None):
         if not has("vrc_thread_pool_create"):
             raise _missing("vrc_thread_pool_create")
         out = ffi.new("vrc_thread_pool **")
         check(lib.vrc_thread_pool_create(out, 0 if threads is None else _int(threads, "threads")))
-        self._set(out[0], lib.vrc_thread_pool_free)
+        self._pid = os.getpid()
+        # freeing a fork's copy would join threads the child does not have: it hung
+        self._set(out[0], lambda p, pid=self._pid: lib.vrc_thread_pool_free(p) if os.getpid() == pid else None)
+
+    def _here(self):
+        """Whether this process made the pool (not a child of fork())."""
+        return os.getpid() == self._pid
 
     @property
     def threads(self):
@@ -1470,9 +1479,11 @@ def _composite_options(termination=None, background=None, threads=None, rect=Non
         opts.background = _floats(background, 4, "background")
     # keep the owning handles: a pointer read back from opts owns nothing,
     # and the caller may close its object while C still uses the pointer
-    if isinstance(threads, ThreadPool):
+    if isinstance(threads, ThreadPool) and threads._here():
         keep.append(threads._handle())
         opts.pool = keep[-1]
+    elif isinstance(threads, ThreadPool):
+        opts.threads = threads.threads  # a fork's child: the pool's count, on threads of its own
     elif threads is not None:
         opts.threads = _int(threads, "threads")
     if rect is not None:
