@@ -40,8 +40,7 @@ struct vrc_composite_state {
     uint64_t *ray_mask;         /* [rays] */
     uint64_t *segment_bins;     /* [segments]: the bins of all a segment's samples, 0 until known; NULL: none */
     uint64_t *mask_blocks;      /* [height * vrc__mask_blocks_per_row(width)] (composite_select.h) */
-    const vrc_image *image;     /* the image last written, NULL: none */
-    const float *pixels;
+    uint64_t image;             /* the serial of the image last written, 0: none */
     int32_t coarse_k;           /* the image holds a coarse pass at this k; 0: every ray's composite */
     vrc__resume *resume;        /* [rays], made at the first narrow edit; NULL: none */
     uint64_t resume_bins;       /* the bins the records stand before; 0: no record is valid */
@@ -190,7 +189,7 @@ static vrc_result state_update(vrc_composite_state *st, vrc_image *image, const 
     sel.k = k;
     /* what the image holds decides what may be kept: every ray's composite
      * of the last TF for an update, the last coarse pass at k for another */
-    if (st->image == image && st->pixels == image->pixels && st->last.lut && st->coarse_k == k) {
+    if (st->image == image->serial && st->last.lut && st->coarse_k == k) {
         sel.mode = k ? VRC__SELECT_GRID_MASK : VRC__SELECT_MASK;
         sel.change = changed_bins(&tables, &st->last, lv.levels, job.mask_shift);
         if (sel.change) resume_setup(st, &job, sel.change);
@@ -207,8 +206,7 @@ static vrc_result state_update(vrc_composite_state *st, vrc_image *image, const 
         return rc;
     }
     st->last = tables;
-    st->image = image;
-    st->pixels = image->pixels;
+    st->image = image->serial;
     st->coarse_k = k;
     if (changed) *changed = rays;
     vrc__clear_error();
@@ -232,8 +230,7 @@ void vrc_composite_state_reset(vrc_composite_state *st)
 {
     if (!st) return;
     vrc__tables_free(&st->last);
-    st->image = NULL;
-    st->pixels = NULL;
+    st->image = 0;
     st->coarse_k = 0;
     st->resume_bins = 0;
 }

@@ -4,6 +4,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+static uint64_t last_serial; /* atomic */
+
 vrc_result vrc_image_create(vrc_image **out, int32_t width, int32_t height)
 {
     vrc_image *img;
@@ -24,6 +26,7 @@ vrc_result vrc_image_create(vrc_image **out, int32_t width, int32_t height)
     }
     img->width = width;
     img->height = height;
+    img->serial = __atomic_add_fetch(&last_serial, 1, __ATOMIC_RELAXED);
     *out = img;
     vrc__clear_error();
     return VRC_OK;

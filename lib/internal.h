@@ -377,6 +377,9 @@ extern const float vrc__specular_lanes[256][4]; /* (u, u, u, 0) */
 struct vrc_image {
     int32_t width, height;
     float *pixels;
+    /* unique per image made: a new image at a freed one's addresses is
+     * still another image to a composite state */
+    uint64_t serial;
 };
 
 #define VRC__MAX_IMAGE_SIDE 16384

@@ -2,7 +2,8 @@
  * composite state's updates equal full composites bit for bit over many
  * random narrow TF edits (every storage, encoding, depth, lazy shading,
  * thread count, a rectangle) and recomposite fewer rays than a full
- * composite; a coarse pass plus its refinement equals a full composite, and
+ * composite, but every ray of a new image, even one at a freed one's
+ * addresses; a coarse pass plus its refinement equals a full composite, and
  * the coarse pass alone fills each pixel of its rectangle from its nearest
  * composited ray and leaves the others; the grid-only coarse pass gives the
  * full composite's pixels at the grid rays; a coarse view is its coarse
@@ -254,6 +255,31 @@ static void check_state_rect(const vrc_cache *c)
         CHECK(same(img, full));
         CHECK(changed <= 20 * 17);
         vrc_tf_free(tf);
+    }
+    vrc_composite_state_free(st);
+    vrc_image_free(img);
+    vrc_image_free(full);
+}
+
+/* A host that frees its image and makes a new one each frame: the new
+ * image (cleared) is another image, whose every ray the update composites,
+ * even when the allocator hands it the freed one's addresses (glibc does
+ * within a few rounds; the state once knew images by address). */
+static void check_state_new_image(const vrc_cache *c, const vrc_tf *tf)
+{
+    vrc_composite_state *st = NULL;
+    vrc_image *img = NULL, *full = NULL;
+    uint64_t changed = 0;
+    int round;
+    REQUIRE_OK(vrc_image_create(&full, W, H));
+    CHECK_OK(vrc_composite(full, c, tf, NULL));
+    REQUIRE_OK(vrc_composite_state_create(&st, c, NULL));
+    for (round = 0; round < 16; round++) {
+        vrc_image_free(img);
+        REQUIRE_OK(vrc_image_create(&img, W, H));
+        CHECK_OK(vrc_composite_state_update(st, img, tf, &changed));
+        CHECK(changed == (uint64_t)W * H);
+        CHECK(same(img, full));
     }
     vrc_composite_state_free(st);
     vrc_image_free(img);
@@ -522,6 +548,7 @@ int main(void)
                     }
                     check_progressive(c, tf);
                     check_coarse_grid(c, tf);
+                    if (s == 0 && e == 0 && b == 0 && !lazy) check_state_new_image(c, tf);
                     vrc_cache_free(c);
                 }
     check_coarse_view(vol, cam, tf);
