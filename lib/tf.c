@@ -154,10 +154,10 @@ vrc_result vrc_tf_lookup(const vrc_tf *tf, size_t index, double step, float rgba
 uint32_t vrc_tf_domain(const vrc_tf *tf, double range[2])
 {
     if (range) {
-        range[0] = tf->range[0];
-        range[1] = tf->range[1];
+        range[0] = tf ? tf->range[0] : 0.0;
+        range[1] = tf ? tf->range[1] : 0.0;
     }
-    return tf->domain;
+    return tf ? tf->domain : 0;
 }
 
 vrc_result vrc_tf_with_domain(vrc_tf **out, const vrc_tf *tf, uint32_t domain, const double range[2])

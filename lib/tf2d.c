@@ -153,7 +153,10 @@ void vrc_tf2d_free(vrc_tf2d *tf)
 
 const float *vrc_tf2d_table(const vrc_tf2d *tf, vrc_tf2d_axes *axes)
 {
-    if (!tf) return NULL;
+    if (!tf) {
+        if (axes) memset(axes, 0, sizeof *axes);
+        return NULL;
+    }
     if (axes) *axes = tf->axes;
     return tf->rgba;
 }

@@ -212,6 +212,7 @@ static void test_null_getters(void)
     int32_t dims[3] = { 7, 7, 7 };
     double d3[3] = { 7, 7, 7 }, e3[3] = { 7, 7, 7 }, w2[2] = { 7, 7 }, m[16], ps = 7, pr = 7;
     static const double point[3] = { 0, 0, 0 };
+    vrc_tf2d_axes axes;
     int i, zero = 1;
     CHECK(vrc_cache_width(NULL) == 0 && vrc_cache_height(NULL) == 0);
     CHECK(vrc_cache_record_bytes(NULL) == 0);
@@ -235,6 +236,10 @@ static void test_null_getters(void)
     CHECK(vrc_image_data(NULL) == NULL && vrc_image_data_const(NULL) == NULL);
     vrc_image_clear(NULL, NULL);
     CHECK(vrc_tf_entries(NULL) == 0 && vrc_tf_table(NULL) == NULL);
+    CHECK(vrc_tf_domain(NULL, NULL) == 0);
+    CHECK(vrc_tf_domain(NULL, w2) == 0 && w2[0] == 0 && w2[1] == 0);
+    memset(&axes, 7, sizeof axes);
+    CHECK(vrc_tf2d_table(NULL, &axes) == NULL && axes.density_bins == 0 && axes.magnitude_max == 0);
     vrc_volume_dims(NULL, dims);
     CHECK(dims[0] == 0 && dims[1] == 0 && dims[2] == 0);
     d3[0] = d3[1] = d3[2] = 7;

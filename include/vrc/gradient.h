@@ -174,7 +174,8 @@ VRC_API void vrc_tf2d_free(vrc_tf2d *tf);
 /** The table: density_bins * magnitude_bins RGBA quadruples (straight,
  *  opacity per unit length), density bin i and magnitude bin j at
  *  4 * (i * magnitude_bins + j); *axes (may be NULL) gets the axes with
- *  defaults filled in. NULL handle: NULL. Threading: any thread. */
+ *  defaults filled in. NULL handle: NULL, *axes zeros.
+ *  Threading: any thread. */
 VRC_API const float *vrc_tf2d_table(const vrc_tf2d *tf, vrc_tf2d_axes *axes);
 
 /** vrc_composite with a 2D TF: each sample looks up the bin of its

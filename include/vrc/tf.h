@@ -60,7 +60,8 @@ typedef enum vrc_tf_domain_kind {
 
 /** The domain of `tf` (a vrc_tf_domain_kind). When `range` is not NULL it
  *  receives the voxel values of the first and last entries (VOXEL), or 0
- *  and 1 (RELATIVE: densities). Threading: any thread. Since 0.2. */
+ *  and 1 (RELATIVE: densities). NULL handle: 0, range [0, 0].
+ *  Threading: any thread. Since 0.2. */
 VRC_API uint32_t vrc_tf_domain(const vrc_tf *tf, double range[2]);
 
 /** A new TF with the table of `tf` and another domain (a TF is immutable,
