@@ -101,6 +101,15 @@ vrc_result vrc_cache_build_coarse(vrc_cache **out, const vrc_volume *volume, con
     small = *camera;
     small.width = coarse_side(camera->width, k);
     small.height = coarse_side(camera->height, k);
+    if (camera->full_width) { /* a crop: its rays divide the whole view's size, so that shrinks too */
+        if (camera->crop_x % k != 0 || camera->crop_y % k != 0)
+            return vrc__error(VRC_EINVAL, "vrc_cache_build_coarse: the crop at (%d, %d) is not on the k = %d grid "
+                              "of its whole view", (int)camera->crop_x, (int)camera->crop_y, (int)k);
+        small.crop_x = camera->crop_x / k;
+        small.crop_y = camera->crop_y / k;
+        small.full_width = coarse_side(camera->full_width, k);
+        small.full_height = coarse_side(camera->full_height, k);
+    }
     return vrc_cache_build(out, volume, &small, opts);
 }
 

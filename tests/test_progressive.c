@@ -7,7 +7,8 @@
  * the coarse pass alone fills each pixel of its rectangle from its nearest
  * composited ray and leaves the others; the grid-only coarse pass gives the
  * full composite's pixels at the grid rays; a coarse view is its coarse
- * cache's composite, each ray filling its block. */
+ * cache's composite, each ray filling its block, and a tile's is that part
+ * of the whole view's. */
 #define _POSIX_C_SOURCE 200809L
 #include "check.h"
 
@@ -410,6 +411,52 @@ static void check_coarse_grid(const vrc_cache *c, const vrc_tf *tf)
     vrc_image_free(full);
 }
 
+/* A tile's coarse view is that part of the whole view's, pixel for pixel
+ * (jittered too): its coarse rays are the whole coarse cache's. A tile off
+ * the k grid has no such rays and is refused. */
+static void check_coarse_crop(const vrc_volume *vol, const vrc_camera *cam, const vrc_tf *tf)
+{
+    static const int32_t rects[2][4] = { { 8, 12, 24, 20 }, { 20, 16, 24, 20 } }; /* inside; to the far corner */
+    static const int32_t off_grid[4] = { 6, 12, 24, 20 };
+    vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+    vrc_cache *coarse = NULL;
+    vrc_camera *tile = NULL;
+    vrc_image *whole = NULL;
+    const int32_t k = 4;
+    size_t r;
+    bo.flags = VRC_BUILD_JITTER;
+    bo.jitter_seed = 7;
+    REQUIRE_OK(vrc_image_create(&whole, W, H));
+    REQUIRE_OK(vrc_cache_build_coarse(&coarse, vol, cam, k, &bo));
+    CHECK_OK(vrc_composite_coarse_view(whole, coarse, tf, k, NULL));
+    vrc_cache_free(coarse);
+    for (r = 0; r < 2; r++) {
+        const int32_t *rc = rects[r];
+        vrc_image *img = NULL;
+        int32_t y, bad = 0;
+        REQUIRE_OK(vrc_camera_crop(&tile, cam, rc));
+        REQUIRE_OK(vrc_image_create(&img, rc[2], rc[3]));
+        REQUIRE_OK(vrc_cache_build_coarse(&coarse, vol, tile, k, &bo));
+        CHECK_OK(vrc_composite_coarse_view(img, coarse, tf, k, NULL));
+        for (y = 0; y < rc[3]; y++)
+            bad += memcmp(vrc_image_data_const(img) + 4 * (size_t)y * (size_t)rc[2],
+                          vrc_image_data_const(whole) + 4 * ((size_t)(rc[1] + y) * W + (size_t)rc[0]),
+                          4 * sizeof(float) * (size_t)rc[2]) != 0;
+        if (bad) fprintf(stderr, "coarse view of tile %d, %d: %d rows differ from the whole view's\n", (int)rc[0],
+                         (int)rc[1], (int)bad);
+        CHECK(bad == 0);
+        vrc_cache_free(coarse);
+        vrc_image_free(img);
+        vrc_camera_free(tile);
+    }
+    REQUIRE_OK(vrc_camera_crop(&tile, cam, off_grid));
+    coarse = NULL;
+    CHECK_RC(vrc_cache_build_coarse(&coarse, vol, tile, k, &bo), VRC_EINVAL);
+    CHECK(coarse == NULL);
+    vrc_camera_free(tile);
+    vrc_image_free(whole);
+}
+
 static void check_coarse_view(const vrc_volume *vol, const vrc_camera *cam, const vrc_tf *tf)
 {
     vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
@@ -552,6 +599,7 @@ int main(void)
                     vrc_cache_free(c);
                 }
     check_coarse_view(vol, cam, tf);
+    check_coarse_crop(vol, cam, tf);
     check_skipped_levels();
     CHECK_RC(vrc_composite_state_create(NULL, NULL, NULL), VRC_EINVAL);
     vrc_composite_state_free(NULL);

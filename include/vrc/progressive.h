@@ -118,8 +118,11 @@ VRC_API vrc_result vrc_composite_coarse_grid(vrc_image *grid, const vrc_cache *c
  *  the camera: the rays of `camera` at 1/k of its width and height
  *  (rounded up; k = 2 .. 16), built with `opts` (VRC_BUILD_LAZY_SHADING
  *  makes it cheaper still). Composite it with vrc_composite_coarse_view;
- *  the full cache follows with vrc_cache_build. Errors: as
- *  vrc_cache_build, VRC_EINVAL for k. Threading: as vrc_cache_build. */
+ *  the full cache follows with vrc_cache_build. Of a crop (a tile,
+ *  vrc/distributed.h) whose offset is a multiple of k, it is that part of
+ *  the whole view's coarse cache, ray for ray. Errors: as
+ *  vrc_cache_build, VRC_EINVAL for k or a crop off the k grid.
+ *  Threading: as vrc_cache_build. */
 VRC_API vrc_result vrc_cache_build_coarse(vrc_cache **out, const vrc_volume *volume, const vrc_camera *camera,
                                           int32_t k, const vrc_build_options *opts);
 
