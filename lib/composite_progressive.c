@@ -13,6 +13,14 @@ static vrc_result check_k(int32_t k, const char *fn)
     return VRC_OK;
 }
 
+vrc_result vrc__progressive_no_depth_out(const vrc_composite_options *opts, const char *fn)
+{
+    if (opts && opts->version >= 2 && opts->version <= VRC_COMPOSITE_OPTIONS_VERSION && opts->depth_out)
+        return vrc__error(VRC_EUNSUPPORTED, "%s: no depth out from the progressive paths (depth_out is for "
+                          "vrc_composite)", fn);
+    return VRC_OK;
+}
+
 static int32_t coarse_side(int32_t side, int32_t k)
 {
     return (side + k - 1) / k;
@@ -33,6 +41,7 @@ static vrc_result composite_part(vrc_image *image, const vrc_cache *cache, const
     VRC__CHECK_ARG(cache != NULL, "cache");
     VRC__CHECK_ARG(tf != NULL, "tf");
     rc = check_k(k, fn);
+    if (rc == VRC_OK) rc = vrc__progressive_no_depth_out(opts, fn);
     if (rc != VRC_OK) return rc;
     if (mode != VRC__SELECT_GRID_ONLY && (image->width != cache->width || image->height != cache->height))
         return vrc__error(VRC_EMISMATCH, "%s: image is %dx%d but the cache is %dx%d", fn, (int)image->width,
@@ -122,6 +131,7 @@ vrc_result vrc_composite_coarse_view(vrc_image *image, const vrc_cache *coarse, 
     VRC__CHECK_ARG(image != NULL, "image");
     VRC__CHECK_ARG(coarse != NULL, "coarse");
     rc = check_k(k, "vrc_composite_coarse_view");
+    if (rc == VRC_OK) rc = vrc__progressive_no_depth_out(opts, "vrc_composite_coarse_view");
     if (rc != VRC_OK) return rc;
     w = image->width;
     h = image->height;

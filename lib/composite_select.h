@@ -47,4 +47,9 @@ static inline size_t vrc__mask_blocks_per_row(int32_t width)
 vrc_result vrc__composite_select(const vrc__composite_job *job, const vrc__composite_params *params,
                                  const vrc__select *sel, uint64_t *rays);
 
+/* The progressive paths write no depth (composite_progressive.c):
+ * VRC_EUNSUPPORTED for options with depth_out, rather than leave the
+ * host's depth image as it was. */
+vrc_result vrc__progressive_no_depth_out(const vrc_composite_options *opts, const char *fn);
+
 #endif /* VRC_COMPOSITE_SELECT_H */

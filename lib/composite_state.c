@@ -110,6 +110,7 @@ vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache
     *out = NULL;
     VRC__CHECK_ARG(cache != NULL, "cache");
     rc = vrc__composite_params_resolve(&params, opts, cache->width, cache->height);
+    if (rc == VRC_OK) rc = vrc__progressive_no_depth_out(opts, "vrc_composite_state_create");
     if (rc != VRC_OK) return rc;
     if (params.pre_integrated)
         return vrc__error(VRC_EUNSUPPORTED, "vrc_composite_state_create: VRC_COMPOSITE_PRE_INTEGRATED is not supported "

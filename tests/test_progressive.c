@@ -8,7 +8,7 @@
  * composited ray and leaves the others; the grid-only coarse pass gives the
  * full composite's pixels at the grid rays; a coarse view is its coarse
  * cache's composite, each ray filling its block, and a tile's is that part
- * of the whole view's. */
+ * of the whole view's; none takes options with depth out. */
 #define _POSIX_C_SOURCE 200809L
 #include "check.h"
 
@@ -457,6 +457,41 @@ static void check_coarse_crop(const vrc_volume *vol, const vrc_camera *cam, cons
     vrc_image_free(whole);
 }
 
+/* Options with depth out: the progressive paths write no depth, so they
+ * refuse them rather than return with the host's depth image unwritten
+ * (or, a coarse view, written at the coarse cache's size). */
+static void check_no_depth_out(const vrc_volume *vol, const vrc_camera *cam, const vrc_tf *tf)
+{
+    static float depth[W * H];
+    vrc_composite_options opts = VRC_COMPOSITE_OPTIONS_INIT;
+    vrc_composite_state *st = NULL;
+    vrc_cache *c = NULL, *coarse = NULL;
+    vrc_image *img = NULL, *grid = NULL;
+    int i, untouched = 1;
+    for (i = 0; i < W * H; i++) depth[i] = 7.0f;
+    opts.depth_out = depth;
+    opts.depth_convention = VRC_DEPTH_DISTANCE;
+    REQUIRE_OK(vrc_cache_build(&c, vol, cam, NULL));
+    REQUIRE_OK(vrc_cache_build_coarse(&coarse, vol, cam, 4, NULL));
+    REQUIRE_OK(vrc_image_create(&img, W, H));
+    REQUIRE_OK(vrc_image_create(&grid, (W + 3) / 4, (H + 3) / 4));
+    CHECK_RC(vrc_composite_coarse(img, c, tf, 4, &opts), VRC_EUNSUPPORTED);
+    CHECK_RC(vrc_composite_refine(img, c, tf, 4, &opts), VRC_EUNSUPPORTED);
+    CHECK_RC(vrc_composite_coarse_grid(grid, c, tf, 4, &opts), VRC_EUNSUPPORTED);
+    CHECK_RC(vrc_composite_coarse_view(img, coarse, tf, 4, &opts), VRC_EUNSUPPORTED);
+    CHECK_RC(vrc_composite_state_create(&st, c, &opts), VRC_EUNSUPPORTED);
+    CHECK(st == NULL);
+    for (i = 0; i < W * H; i++) untouched &= depth[i] == 7.0f;
+    CHECK(untouched);
+    CHECK_OK(vrc_composite(img, c, tf, &opts)); /* where depth out is written */
+    CHECK(depth[(H / 2) * W + W / 2] != 7.0f);
+    vrc_composite_state_free(st);
+    vrc_image_free(grid);
+    vrc_image_free(img);
+    vrc_cache_free(coarse);
+    vrc_cache_free(c);
+}
+
 static void check_coarse_view(const vrc_volume *vol, const vrc_camera *cam, const vrc_tf *tf)
 {
     vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
@@ -600,6 +635,7 @@ int main(void)
                 }
     check_coarse_view(vol, cam, tf);
     check_coarse_crop(vol, cam, tf);
+    check_no_depth_out(vol, cam, tf);
     check_skipped_levels();
     CHECK_RC(vrc_composite_state_create(NULL, NULL, NULL), VRC_EINVAL);
     vrc_composite_state_free(NULL);

@@ -63,7 +63,8 @@ typedef struct vrc_composite_options {
      *  first reaches depth_threshold, linearly interpolated in opacity
      *  between that sample and one step before it; where it never does,
      *  the no-hit value: depth_no_hit with VRC_DEPTH_NO_HIT_SET, else the
-     *  far plane's depth (VRC_DEPTH_BUFFER) or +inf (VRC_DEPTH_DISTANCE). */
+     *  far plane's depth (VRC_DEPTH_BUFFER) or +inf (VRC_DEPTH_DISTANCE).
+     *  Not from the progressive paths (vrc/progressive.h: VRC_EUNSUPPORTED). */
     float   *depth_out;
     uint32_t depth_convention; /**< a vrc_depth_convention */
     uint32_t depth_flags;      /**< VRC_DEPTH_BOTTOM_UP, VRC_DEPTH_NO_HIT_SET */

@@ -5,7 +5,9 @@
  *
  * All are driven by the host: each call does its work on up to `threads`
  * workers and joins them before it returns, so no thread of vrc runs
- * between calls and a host's event loop decides what runs when. */
+ * between calls and a host's event loop decides what runs when. None
+ * writes depth out: options with depth_out (vrc/host.h) are refused with
+ * VRC_EUNSUPPORTED. */
 #ifndef VRC_PROGRESSIVE_H
 #define VRC_PROGRESSIVE_H
 
@@ -27,8 +29,8 @@ typedef struct vrc_composite_state vrc_composite_state;
  *  outlive the state. It takes 8 bytes a ray and 8 a segment of 16
  *  samples (the bins of a segment's samples, found once; up to 1 GiB,
  *  beyond which it takes them from the samples each time), and the resume
- *  records below. Errors: VRC_EINVAL, VRC_EVERSION, VRC_ENOMEM.
- *  Threading: any thread. */
+ *  records below. Errors: VRC_EINVAL, VRC_EVERSION, VRC_ENOMEM,
+ *  VRC_EUNSUPPORTED (depth_out). Threading: any thread. */
 VRC_API vrc_result vrc_composite_state_create(vrc_composite_state **out, const vrc_cache *cache,
                                               const vrc_composite_options *opts);
 
