@@ -119,6 +119,8 @@ vrc_result vrc__shading_resolve(vrc_shading *out, const vrc_shading *in)
     }
     rc = vrc__check_version(in->version, VRC_SHADING_VERSION, "vrc_shading");
     if (rc != VRC_OK) return rc;
+    /* a cache file keeps them, and its loader takes only 0 */
+    if (in->flags != 0) return vrc__error(VRC_EINVAL, "vrc_shading: flags 0x%x (reserved, must be 0)", (unsigned)in->flags);
     *out = *in;
     for (i = 0; i < 3; i++)
         if (!isfinite(in->light_direction[i]))
@@ -158,6 +160,8 @@ vrc_result vrc__build_params_resolve(vrc__build_params *out, const vrc_build_opt
     if (opts->flags & ~(uint32_t)(VRC_BUILD_LAZY_SHADING | VRC_BUILD_JITTER | VRC_BUILD_GRADIENT_MAGNITUDE))
         return vrc__error(VRC_EINVAL, "vrc_build_options: unknown flags 0x%x", (unsigned)opts->flags);
     out->flags = opts->flags;
+    /* reserved for a later version: a caller of that version is refused, not ignored */
+    if (opts->reserved != 0) return vrc__error(VRC_EINVAL, "vrc_build_options: reserved must be 0");
 
     out->storage = opts->storage ? opts->storage : VRC_STORAGE_PRESHADE;
     if (!vrc__store_for(out->storage))
@@ -229,6 +233,7 @@ vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
     if (opts->flags & ~(uint32_t)VRC_COMPOSITE_PRE_INTEGRATED)
         return vrc__error(VRC_EINVAL, "vrc_composite_options: unknown flags 0x%x", (unsigned)opts->flags);
     out->pre_integrated = (opts->flags & VRC_COMPOSITE_PRE_INTEGRATED) != 0;
+    if (opts->reserved != 0) return vrc__error(VRC_EINVAL, "vrc_composite_options: reserved must be 0");
 
     out->termination = opts->termination == 0.0 ? 0.99 : opts->termination;
     /* above 1: never (a brick's partial image, vrc/distributed.h) */

@@ -343,9 +343,10 @@ static void test_cache_and_composite_api(void)
 {
     vrc_volume *v = NULL;
     vrc_camera *cam = NULL;
-    vrc_cache *c = NULL;
+    vrc_cache *c = NULL, *c0 = NULL;
     vrc_image *img = NULL, *small = NULL;
     vrc_tf *tf = NULL;
+    vrc_shading shading = VRC_SHADING_INIT;
     vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
     vrc_composite_options co = VRC_COMPOSITE_OPTIONS_INIT;
     vrc_cache_stats st = VRC_CACHE_STATS_INIT;
@@ -398,7 +399,7 @@ static void test_cache_and_composite_api(void)
     co.termination = 1.0;
     CHECK_OK(vrc_composite_count_samples(&counted_all, c, tf, &co));
     CHECK(counted > 0 && counted < counted_all && counted_all <= st.samples);
-    vrc_cache_free(c);
+    c0 = c; /* kept for the option checks below */
     c = NULL;
 
     /* cancel */
@@ -429,6 +430,25 @@ static void test_cache_and_composite_api(void)
     bo.flags = 0x80;
     CHECK_RC(vrc_cache_build(&c, v, cam, &bo), VRC_EINVAL);
     CHECK(c == NULL);
+    bo.flags = 0;
+    /* fields documented 0: refused otherwise (a shading's flags went into
+     * a cache file its loader refused) */
+    bo.reserved = 1;
+    CHECK_RC(vrc_cache_build(&c, v, cam, &bo), VRC_EINVAL);
+    bo.reserved = 0;
+    shading.flags = 1;
+    bo.shading = &shading;
+    CHECK_RC(vrc_cache_build(&c, v, cam, &bo), VRC_EINVAL);
+    CHECK(c == NULL);
+    bo.shading = NULL;
+    co.shading = &shading;
+    CHECK_RC(vrc_composite(img, c0, tf, &co), VRC_EINVAL);
+    co.shading = NULL;
+    co.reserved = 1;
+    CHECK_RC(vrc_composite(img, c0, tf, &co), VRC_EINVAL);
+    co.reserved = 0;
+    CHECK_OK(vrc_composite(img, c0, tf, &co));
+    vrc_cache_free(c0);
 
     vrc_image_free(img);
     vrc_image_free(small);
