@@ -189,7 +189,7 @@ vrc_result vrc__parallel_for_on(vrc_thread_pool *pool, int workers, size_t n_tas
         run_on_new_threads(&l, workers, progress, payload);
     }
     if (progress && l.first_error == VRC_OK && progress(1.0, payload) != 0)
-        l.first_error = vrc__error(VRC_ECANCELLED, "cancelled by the progress callback");
+        fail(&l, vrc__error(VRC_ECANCELLED, "cancelled by the progress callback"));
     pthread_mutex_destroy(&l.error_lock);
     if (l.first_error != VRC_OK) return vrc__error(l.first_error, "%s", l.message);
     return VRC_OK;

@@ -331,6 +331,14 @@ static int cancel_after(double fraction, void *payload)
     return fraction >= 0.3;
 }
 
+/* Cancel at the closing call (the second 1.0 of a one-thread build: its
+ * last task reports 1.0, then the call's own end does). */
+static int cancel_at_end(double fraction, void *payload)
+{
+    int *ends = (int *)payload;
+    return fraction >= 1.0 && ++*ends == 2;
+}
+
 static int count_calls(double fraction, void *payload)
 {
     int *calls = (int *)payload;
@@ -408,6 +416,12 @@ static void test_cache_and_composite_api(void)
     bo.threads = 1;
     CHECK_RC(vrc_cache_build(&c, v, cam, &bo), VRC_ECANCELLED);
     CHECK(c == NULL && calls >= 1);
+    CHECK(strstr(vrc_error_message(), "cancel") != NULL);
+    /* at the closing call, after every task: the same message */
+    bo.progress = cancel_at_end;
+    calls = 0;
+    CHECK_RC(vrc_cache_build(&c, v, cam, &bo), VRC_ECANCELLED);
+    CHECK(c == NULL);
     CHECK(strstr(vrc_error_message(), "cancel") != NULL);
     bo.progress = NULL;
 
