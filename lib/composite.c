@@ -143,6 +143,8 @@ vrc_result vrc__composite_setup(vrc__composite_job *job, vrc__tables *tables, vr
     vrc__light light;
     vrc__levels lv;
     vrc_result rc = vrc__composite_params_resolve(params, opts, cache->width, cache->height);
+    /* depth out against the cache's camera before any pixel is written */
+    if (rc == VRC_OK) rc = vrc__depth_check(&params->depth_out, &cache->camera, 0, "vrc_composite");
     if (rc != VRC_OK) return rc;
     /* gradient opacity: only vrc_composite's own loop (composite_gm.c) applies it */
     if (tf->n_gop || (params->tf2 && params->tf2->n_gop))

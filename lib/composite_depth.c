@@ -73,8 +73,7 @@ static vrc_result depth_band(void *ctx, size_t task, int worker)
 vrc_result vrc__composite_depth(const vrc__composite_job *job, const vrc__composite_params *params)
 {
     depth_task t;
-    vrc_result rc = vrc__depth_check(&params->depth_out, &job->cache->camera, 0, "vrc_composite");
-    if (rc != VRC_OK || !params->depth_out.data) return rc;
+    if (!params->depth_out.data) return VRC_OK; /* checked by vrc__composite_setup */
     t.job = job;
     t.depth = &params->depth_out;
     t.y0 = params->rect[1];

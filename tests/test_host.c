@@ -578,6 +578,23 @@ static void test_host_buffer(void)
     hb.format = 9;
     CHECK_RC(vrc_composite_to_buffer(&hb, cache, tf, &co), VRC_EINVAL);
     hb.format = VRC_BUFFER_RGBA8;
+    /* depth out in buffer values from an orbit camera's cache: refused
+     * before any pixel is written (the pixels were written, then refused) */
+    {
+        static float depth[S * S];
+        vrc_composite_options cd = co;
+        int untouched = 1;
+        size_t i;
+        cd.depth_out = depth;
+        cd.depth_convention = VRC_DEPTH_BUFFER;
+        memset(b8, 0xAB, (size_t)S * stride8);
+        CHECK_RC(vrc_composite_to_buffer(&hb, cache, tf, &cd), VRC_EINVAL);
+        for (i = 0; i < (size_t)S * stride8; i++) untouched &= b8[i] == 0xAB;
+        vrc_image_clear(img, NULL);
+        CHECK_RC(vrc_composite(img, cache, tf, &cd), VRC_EINVAL);
+        for (i = 0; i < (size_t)4 * S * S; i++) untouched &= vrc_image_data_const(img)[i] == 0.0f;
+        CHECK(untouched);
+    }
     /* the cost against a vrc image, one thread, best of rounds alternating */
     for (round = 0; round < 7; round++) {
         double t0 = now_ms();
