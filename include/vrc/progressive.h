@@ -24,8 +24,8 @@ VRC_BEGIN_DECLS
  *  termination (levels of skipped transparent segments included). */
 typedef struct vrc_composite_state vrc_composite_state;
 
-/** Make a state for composites of `cache` with `opts` (copied, NULL =
- *  defaults; its tf2 and shading pointers must stay valid). The cache must
+/** Make a state for composites of `cache` with `opts` (copied, its
+ *  shading too; NULL = defaults). Its tf2 and pool, and the cache, must
  *  outlive the state. It takes 8 bytes a ray and 8 a segment of 16
  *  samples (the bins of a segment's samples, found once; up to 1 GiB,
  *  beyond which it takes them from the samples each time), and the resume
