@@ -129,6 +129,17 @@ vrc_result vrc_camera_look_at(vrc_camera **out, const double eye[3], const doubl
 /* The radius of the sphere around the volume's box (half its longest
  * diagonal) and the eye distance that fits it in the view; fills in the
  * orthographic height the same way. */
+/* The zooms of orbit and named views: beyond them the eye's distance or
+ * the view's height overflows what a camera takes, and the failure would
+ * name a value the caller never gave. */
+#define VRC__ZOOM_MIN 1e-6
+#define VRC__ZOOM_MAX 1e6
+
+static vrc_result zoom_error(double zoom, const char *fn)
+{
+    return vrc__error(VRC_EINVAL, "%s: zoom %g outside [%g, %g]", fn, zoom, VRC__ZOOM_MIN, VRC__ZOOM_MAX);
+}
+
 static double fit_distance(const vrc_volume *volume, vrc_camera_options *o, double zoom)
 {
     double radius = 0;
@@ -176,7 +187,7 @@ vrc_result vrc_camera_orbit(vrc_camera **out, const vrc_volume *volume, double a
     VRC__CHECK_ARG(volume != NULL, "volume");
     if (!isfinite(azimuth_degrees) || !isfinite(elevation_degrees))
         return vrc__error(VRC_EINVAL, "vrc_camera_orbit: azimuth and elevation must be finite");
-    if (!(zoom > 0 && zoom < 1e6)) return vrc__error(VRC_EINVAL, "vrc_camera_orbit: zoom %g must be > 0", zoom);
+    if (!(zoom >= VRC__ZOOM_MIN && zoom <= VRC__ZOOM_MAX)) return zoom_error(zoom, "vrc_camera_orbit");
     rc = resolve_options(&o, opts);
     if (rc != VRC_OK) return rc;
     if (elevation_degrees > 89.9) elevation_degrees = 89.9;
@@ -238,7 +249,7 @@ vrc_result vrc_camera_view(vrc_camera **out, const vrc_volume *volume, uint32_t 
     VRC__CHECK_ARG(volume != NULL, "volume");
     if (view < 1 || view > VRC_VIEW_INFERIOR)
         return vrc__error(VRC_EINVAL, "vrc_camera_view: unknown view %u", (unsigned)view);
-    if (!(zoom > 0 && zoom < 1e6)) return vrc__error(VRC_EINVAL, "vrc_camera_view: zoom %g must be > 0", zoom);
+    if (!(zoom >= VRC__ZOOM_MIN && zoom <= VRC__ZOOM_MAX)) return zoom_error(zoom, "vrc_camera_view");
     rc = resolve_options(&o, opts);
     if (rc != VRC_OK) return rc;
     for (a = 0; a < 3; a++) {

@@ -272,6 +272,27 @@ static void test_camera(void)
     co.width = 10;
     co.fovy_degrees = 180;
     CHECK_RC(vrc_camera_look_at(&c, eye, target, up, &co), VRC_EINVAL);
+    co.fovy_degrees = 0;
+    /* a zoom out of range is named as such (a tiny one failed as coincident
+     * eye and target, or as an ortho_height the caller never gave) */
+    {
+        static const double zooms[] = { 1e300, 1e-153, 1e-40 };
+        vrc_volume *v = NULL;
+        size_t i, p;
+        REQUIRE_OK(vrc_volume_create_phantom(&v, VRC_PHANTOM_SHEPP_LOGAN, 16, VRC_VOXEL_U8));
+        for (p = 0; p < 2; p++) {
+            co.projection = (uint32_t)p;
+            for (i = 0; i < sizeof zooms / sizeof zooms[0]; i++) {
+                CHECK_RC(vrc_camera_orbit(&c, v, 0, 0, zooms[i], &co), VRC_EINVAL);
+                CHECK(strstr(vrc_error_message(), "zoom") && strstr(vrc_error_message(), "outside"));
+                CHECK_RC(vrc_camera_view(&c, v, VRC_VIEW_ANTERIOR, zooms[i], &co), VRC_EINVAL);
+                CHECK(strstr(vrc_error_message(), "zoom") && strstr(vrc_error_message(), "outside"));
+            }
+        }
+        CHECK_OK(vrc_camera_orbit(&c, v, 0, 0, 1e-6, &co));
+        vrc_camera_free(c);
+        vrc_volume_free(v);
+    }
 }
 
 /* Version 2 of vrc_camera_options added roll_degrees: a caller built

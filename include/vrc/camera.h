@@ -68,7 +68,7 @@ VRC_API vrc_result vrc_camera_look_at(vrc_camera **out, const double eye[3],
  *  patient's left); positive elevation raises it toward +z (clamped to
  *  +-89.9). zoom 1 fits the sphere around the volume's box in the view; 2
  *  is twice as close. opts may be NULL. Errors as vrc_camera_look_at, and
- *  VRC_EINVAL for zoom <= 0. Threading: any thread. */
+ *  VRC_EINVAL for zoom outside [1e-6, 1e6]. Threading: any thread. */
 VRC_API vrc_result vrc_camera_orbit(vrc_camera **out, const vrc_volume *volume,
                                     double azimuth_degrees, double elevation_degrees,
                                     double zoom, const vrc_camera_options *opts);
@@ -88,7 +88,7 @@ typedef enum vrc_view {
  *  are anatomical: for RAS data anterior is +y, for LPS data -y; a volume
  *  without a space is taken as LPS, so its anterior view is the orbit's
  *  azimuth 0. opts (may be NULL) gives the projection, size and roll.
- *  Errors: VRC_EINVAL (NULL, unknown view, zoom <= 0), and those of
+ *  Errors: VRC_EINVAL (NULL, unknown view, zoom outside [1e-6, 1e6]), and those of
  *  vrc_camera_look_at. Threading: any thread. */
 VRC_API vrc_result vrc_camera_view(vrc_camera **out, const vrc_volume *volume, uint32_t view,
                                    double zoom, const vrc_camera_options *opts);
