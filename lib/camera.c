@@ -126,9 +126,6 @@ vrc_result vrc_camera_look_at(vrc_camera **out, const double eye[3], const doubl
     return VRC_OK;
 }
 
-/* The radius of the sphere around the volume's box (half its longest
- * diagonal) and the eye distance that fits it in the view; fills in the
- * orthographic height the same way. */
 /* The zooms of orbit and named views: beyond them the eye's distance or
  * the view's height overflows what a camera takes, and the failure would
  * name a value the caller never gave. */
@@ -140,6 +137,9 @@ static vrc_result zoom_error(double zoom, const char *fn)
     return vrc__error(VRC_EINVAL, "%s: zoom %g outside [%g, %g]", fn, zoom, VRC__ZOOM_MIN, VRC__ZOOM_MAX);
 }
 
+/* The radius of the sphere around the volume's box (half its longest
+ * diagonal) and the eye distance that fits it in the view; fills in the
+ * orthographic height the same way. */
 static double fit_distance(const vrc_volume *volume, vrc_camera_options *o, double zoom)
 {
     double radius = 0;
