@@ -2,6 +2,7 @@
  * coarse cache of a new view (see vrc/progressive.h). */
 #include "composite_select.h"
 
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -96,10 +97,41 @@ vrc_result vrc_composite_refine(vrc_image *image, const vrc_cache *cache, const 
     return composite_part(image, cache, tf, k, opts, VRC__SELECT_REST, "vrc_composite_refine");
 }
 
+/* The host's depth of the whole view, one value per coarse ray: the pixel
+ * its centre falls in, rows top-down. A depth of the camera's size read
+ * as the coarse view's would cut each ray at another pixel's depth. */
+static vrc_result coarse_depth(float **out, const vrc_build_options *o, const vrc_camera *camera,
+                               const vrc_camera *small)
+{
+    const int32_t stride = o->depth_stride ? o->depth_stride : camera->width;
+    int32_t x, y;
+    float *d;
+    *out = NULL;
+    if (stride < camera->width)
+        return vrc__error(VRC_EINVAL, "vrc_cache_build_coarse: depth stride %d is below the width %d", (int)stride,
+                          (int)camera->width);
+    d = (float *)vrc__malloc_array((size_t)small->width * (size_t)small->height, sizeof *d);
+    if (!d) return vrc__error(VRC_ENOMEM, "vrc_cache_build_coarse: out of memory");
+    for (y = 0; y < small->height; y++) {
+        int32_t fy = (int32_t)(((double)y + 0.5) * camera->height / small->height), row;
+        if (fy > camera->height - 1) fy = camera->height - 1;
+        row = o->depth_flags & VRC_DEPTH_BOTTOM_UP ? camera->height - 1 - fy : fy;
+        for (x = 0; x < small->width; x++) {
+            int32_t fx = (int32_t)(((double)x + 0.5) * camera->width / small->width);
+            if (fx > camera->width - 1) fx = camera->width - 1;
+            d[(size_t)y * (size_t)small->width + (size_t)x] = o->depth[(size_t)row * (size_t)stride + (size_t)fx];
+        }
+    }
+    *out = d;
+    return VRC_OK;
+}
+
 vrc_result vrc_cache_build_coarse(vrc_cache **out, const vrc_volume *volume, const vrc_camera *camera, int32_t k,
                                   const vrc_build_options *opts)
 {
     vrc_camera small;
+    vrc_build_options o;
+    float *depth = NULL;
     vrc_result rc;
     VRC__CHECK_ARG(out != NULL, "out");
     *out = NULL;
@@ -119,7 +151,18 @@ vrc_result vrc_cache_build_coarse(vrc_cache **out, const vrc_volume *volume, con
         small.full_width = coarse_side(camera->full_width, k);
         small.full_height = coarse_side(camera->full_height, k);
     }
-    return vrc_cache_build(out, volume, &small, opts);
+    if (!opts || opts->version < 2 || opts->version > VRC_BUILD_OPTIONS_VERSION || !opts->depth)
+        return vrc_cache_build(out, volume, &small, opts); /* no depth in (or a version the build refuses) */
+    /* depth in: the same options, with a depth of the coarse view */
+    memset(&o, 0, sizeof o);
+    memcpy(&o, opts, opts->version >= 3 ? sizeof o : offsetof(vrc_build_options, jitter_seed));
+    if ((rc = coarse_depth(&depth, &o, camera, &small)) != VRC_OK) return rc;
+    o.depth = depth;
+    o.depth_flags &= ~(uint32_t)VRC_DEPTH_BOTTOM_UP;
+    o.depth_stride = 0;
+    rc = vrc_cache_build(out, volume, &small, &o);
+    free(depth);
+    return rc;
 }
 
 vrc_result vrc_composite_coarse_view(vrc_image *image, const vrc_cache *coarse, const vrc_tf *tf, int32_t k,

@@ -11,6 +11,7 @@
  * of the whole view's; none takes options with depth out. */
 #define _POSIX_C_SOURCE 200809L
 #include "check.h"
+#include <math.h>
 
 #define W 44
 #define H 36
@@ -457,6 +458,77 @@ static void check_coarse_crop(const vrc_volume *vol, const vrc_camera *cam, cons
     vrc_image_free(whole);
 }
 
+/* Depth in for a coarse view: the host's depth of the whole view, given
+ * to vrc_cache_build_coarse, cuts each coarse ray at the depth of the
+ * pixel its centre falls in. With a depth constant over each k x k block
+ * that is the block's, so the coarse cache equals a build of the coarse
+ * camera (an orbit at 1/k of the size) with one depth a block; given
+ * bottom-up with a padded stride, the same. */
+static void check_coarse_depth(const vrc_volume *vol, const vrc_tf *tf)
+{
+    enum { K = 4, CW = W / K, CH = H / K, STRIDE = W + 5 };
+    static float full[H * W], flipped[H * STRIDE], blocks[CH * CW];
+    vrc_build_options bo = VRC_BUILD_OPTIONS_INIT;
+    vrc_camera_options co = VRC_CAMERA_OPTIONS_INIT;
+    vrc_camera *cam = NULL, *small = NULL;
+    vrc_cache *coarse = NULL, *direct = NULL, *undepthed = NULL;
+    vrc_image *a = NULL, *b = NULL;
+    vrc_cache_stats sa = VRC_CACHE_STATS_INIT, su = VRC_CACHE_STATS_INIT;
+    double eye[3], dir[3], centre[3], dist = 0;
+    int32_t x, y, i;
+    co.width = W;
+    co.height = H;
+    REQUIRE_OK(vrc_camera_orbit(&cam, vol, 30, 20, 1.0, &co));
+    co.width = CW;
+    co.height = CH;
+    REQUIRE_OK(vrc_camera_orbit(&small, vol, 30, 20, 1.0, &co));
+    vrc_camera_ray(cam, W / 2.0, H / 2.0, eye, dir);
+    vrc_volume_center(vol, centre);
+    for (i = 0; i < 3; i++) dist += (eye[i] - centre[i]) * (eye[i] - centre[i]);
+    dist = sqrt(dist);
+    /* per block, from in front of the volume to behind it */
+    for (y = 0; y < CH; y++)
+        for (x = 0; x < CW; x++) blocks[y * CW + x] = (float)(dist * (0.7 + 0.6 * (double)((x * 7 + y * 3) % 11) / 10.0));
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++) {
+            full[y * W + x] = blocks[(y / K) * CW + x / K];
+            flipped[(H - 1 - y) * STRIDE + x] = full[y * W + x];
+        }
+    bo.depth_convention = VRC_DEPTH_DISTANCE;
+    bo.depth = blocks;
+    REQUIRE_OK(vrc_cache_build(&direct, vol, small, &bo));
+    bo.depth = full;
+    REQUIRE_OK(vrc_cache_build_coarse(&coarse, vol, cam, K, &bo));
+    REQUIRE_OK(vrc_cache_build_coarse(&undepthed, vol, cam, K, NULL));
+    CHECK_OK(vrc_cache_get_stats(&sa, coarse));
+    CHECK_OK(vrc_cache_get_stats(&su, undepthed));
+    CHECK(sa.width == CW && sa.height == CH);
+    CHECK(sa.samples > 0 && sa.samples < su.samples); /* the depths cut some rays, not all */
+    REQUIRE_OK(vrc_image_create(&a, CW, CH));
+    REQUIRE_OK(vrc_image_create(&b, CW, CH));
+    CHECK_OK(vrc_composite(a, coarse, tf, NULL));
+    CHECK_OK(vrc_composite(b, direct, tf, NULL));
+    CHECK(memcmp(vrc_image_data_const(a), vrc_image_data_const(b), sizeof(float) * 4 * CW * CH) == 0);
+    vrc_cache_free(coarse);
+    bo.depth = flipped;
+    bo.depth_flags = VRC_DEPTH_BOTTOM_UP;
+    bo.depth_stride = STRIDE;
+    REQUIRE_OK(vrc_cache_build_coarse(&coarse, vol, cam, K, &bo));
+    CHECK_OK(vrc_composite(a, coarse, tf, NULL));
+    CHECK(memcmp(vrc_image_data_const(a), vrc_image_data_const(b), sizeof(float) * 4 * CW * CH) == 0);
+    vrc_cache_free(coarse);
+    coarse = NULL;
+    bo.depth_stride = W - 1;
+    CHECK_RC(vrc_cache_build_coarse(&coarse, vol, cam, K, &bo), VRC_EINVAL);
+    CHECK(coarse == NULL);
+    vrc_image_free(b);
+    vrc_image_free(a);
+    vrc_cache_free(undepthed);
+    vrc_cache_free(direct);
+    vrc_camera_free(small);
+    vrc_camera_free(cam);
+}
+
 /* Options with depth out: the progressive paths write no depth, so they
  * refuse them rather than return with the host's depth image unwritten
  * (or, a coarse view, written at the coarse cache's size). */
@@ -636,6 +708,7 @@ int main(void)
     check_coarse_view(vol, cam, tf);
     check_coarse_crop(vol, cam, tf);
     check_no_depth_out(vol, cam, tf);
+    check_coarse_depth(vol, tf);
     check_skipped_levels();
     CHECK_RC(vrc_composite_state_create(NULL, NULL, NULL), VRC_EINVAL);
     vrc_composite_state_free(NULL);

@@ -122,7 +122,10 @@ VRC_API vrc_result vrc_composite_coarse_grid(vrc_image *grid, const vrc_cache *c
  *  makes it cheaper still). Composite it with vrc_composite_coarse_view;
  *  the full cache follows with vrc_cache_build. Of a crop (a tile,
  *  vrc/distributed.h) whose offset is a multiple of k, it is that part of
- *  the whole view's coarse cache, ray for ray. Errors: as
+ *  the whole view's coarse cache, ray for ray. With depth in (`opts`
+ *  version 2 and later), the depth is the camera's, at its full size:
+ *  each coarse ray is cut at the depth of the pixel its centre falls in
+ *  (about the middle of its k x k block). Errors: as
  *  vrc_cache_build, VRC_EINVAL for k or a crop off the k grid.
  *  Threading: as vrc_cache_build. */
 VRC_API vrc_result vrc_cache_build_coarse(vrc_cache **out, const vrc_volume *volume, const vrc_camera *camera,
