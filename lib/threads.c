@@ -23,7 +23,7 @@ typedef struct loop {
     size_t done;      /* atomic: tasks finished */
     int stop;         /* atomic: a task failed or progress cancelled */
     vrc_result first_error;
-    char message[512];  /* the failing worker's message, for the caller's thread */
+    char message[VRC__MESSAGE_MAX]; /* the failing worker's message, for the caller's thread: as long as any */
     pthread_mutex_t error_lock;
 } loop;
 
