@@ -24,7 +24,7 @@ use crate::{path_to_cstring, to_i32};
 pub struct Image {
     raw: NonNull<sys::vrc_image>,
     // New on every access that may write the pixels; a composite state
-    // keys on it, since C knows its image only by address.
+    // keys on it, since C cannot see writes between its updates.
     stamp: u64,
 }
 

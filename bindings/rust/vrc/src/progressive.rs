@@ -83,9 +83,9 @@ impl<'c> CompositeState<'c> {
         })
     }
 
-    /// Runs one update. C takes an image at the same address as the one it
-    /// last wrote to hold that composite still: a new image in the freed
-    /// one's memory, or pixels written meanwhile, would keep stale pixels.
+    /// Runs one update. C takes the image it last wrote (a new image is
+    /// another one to it) to hold that composite still, so pixels written
+    /// meanwhile (data_mut, clear, another composite) would stay stale.
     fn write<F>(&mut self, image: &mut Image, call: F) -> Result<u64>
     where
         F: FnOnce(*mut sys::vrc_composite_state, *mut sys::vrc_image, &mut u64) -> sys::vrc_result,
