@@ -60,8 +60,7 @@ vrc_result vrc_volume_set_region(vrc_volume *v, const vrc_volume_region *r)
     VRC__CHECK_ARG(r != NULL, "region");
     rc = vrc__check_version(r->version, VRC_VOLUME_REGION_VERSION, "vrc_volume_region");
     if (rc != VRC_OK) return rc;
-    if (__atomic_load_n(&v->refcount, __ATOMIC_ACQUIRE) != 1)
-        return vrc__error(VRC_EINVAL, "vrc_volume_set_region: the volume is held by a lazily shaded cache");
+    if ((rc = vrc__volume_check_unheld(v, "vrc_volume_set_region")) != VRC_OK) return rc;
     if (v->has_model)
         return vrc__error(VRC_EUNSUPPORTED, "vrc_volume_set_region: the volume has a model matrix");
     rc = check_region(v, r);

@@ -171,6 +171,9 @@ void vrc__volume_placement_changed(vrc_volume *v);
 vrc_result vrc__volume_geometry_check(const vrc_volume_geometry *g);
 
 vrc_volume *vrc__volume_retain(const vrc_volume *volume);
+/* VRC_EINVAL (naming fn) while a lazily shaded cache holds the volume:
+ * its samples stand where the volume stood, so the placement must not move. */
+vrc_result vrc__volume_check_unheld(const vrc_volume *volume, const char *fn);
 /* vrc_volume_percentiles on bare voxels of a vrc_voxel_type (count > 0,
  * fractions checked). */
 vrc_result vrc__percentiles_of(uint32_t type, const void *voxels, size_t count, const double *fractions,

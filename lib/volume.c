@@ -145,6 +145,13 @@ vrc_volume *vrc__volume_retain(const vrc_volume *volume)
     return v;
 }
 
+vrc_result vrc__volume_check_unheld(const vrc_volume *volume, const char *fn)
+{
+    if (__atomic_load_n(&volume->refcount, __ATOMIC_ACQUIRE) != 1)
+        return vrc__error(VRC_EINVAL, "%s: the volume is held by a lazily shaded cache", fn);
+    return VRC_OK;
+}
+
 void vrc_volume_free(vrc_volume *volume)
 {
     if (!volume) return;
@@ -362,8 +369,7 @@ vrc_result vrc_volume_set_geometry(vrc_volume *v, const vrc_volume_geometry *g)
     VRC__CHECK_ARG(g != NULL, "geometry");
     rc = vrc__check_version(g->version, VRC_VOLUME_GEOMETRY_VERSION, "vrc_volume_geometry");
     if (rc != VRC_OK) return rc;
-    if (__atomic_load_n(&v->refcount, __ATOMIC_ACQUIRE) != 1)
-        return vrc__error(VRC_EINVAL, "vrc_volume_set_geometry: the volume is held by a lazily shaded cache");
+    if ((rc = vrc__volume_check_unheld(v, "vrc_volume_set_geometry")) != VRC_OK) return rc;
     m = g->directions;
     if ((rc = check_geometry(g, len, &det, &diagonal)) != VRC_OK) return rc;
     /* inverse = adjugate / det, row-major; M(i, j) is row i, column j */

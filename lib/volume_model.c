@@ -57,8 +57,7 @@ vrc_result vrc_volume_set_model_matrix(vrc_volume *v, const double m[16])
             return vrc__error(VRC_EINVAL, "vrc_volume_set_model_matrix: the last row must be 0 0 0 1 (an affine "
                               "map; projective model matrices are refused)");
     }
-    if (__atomic_load_n(&v->refcount, __ATOMIC_ACQUIRE) != 1)
-        return vrc__error(VRC_EINVAL, "vrc_volume_set_model_matrix: the volume is held by a lazily shaded cache");
+    if ((rc = vrc__volume_check_unheld(v, "vrc_volume_set_model_matrix")) != VRC_OK) return rc;
     if (v->has_model) restore_placement(v, &v->base);
     v->has_model = 0;
     if (!m || is_identity(m)) { /* G exactly as it was: default volumes keep their arithmetic */
