@@ -174,6 +174,18 @@ static void test_header_bytes_wrap(void)
     unlink(path);
 }
 
+/* Write `text` to header and load it: want VRC_OK gives the 8 voxels
+ * `expect`, another result no volume. */
+static void check_header_load(const char *header, const char *text, vrc_result want, const uint8_t *expect)
+{
+    vrc_volume *vol = NULL;
+    CHECK(put_bytes(header, text, strlen(text)));
+    CHECK_RC(vrc_volume_load(&vol, header, NULL), want);
+    if (want == VRC_OK) CHECK(vol && memcmp(vrc_volume_voxels(vol), expect, 8) == 0);
+    else CHECK(vol == NULL);
+    vrc_volume_free(vol);
+}
+
 /* NRRD data files: absolute and ".." paths still work; a data file that
  * fails to parse does not have its size (or contents) reported. */
 static void test_data_file_messages(void)
@@ -209,8 +221,7 @@ static void test_data_file_messages(void)
     /* a file of the wrong size: refused, its size not told */
     snprintf(text, sizeof text, "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
                                 "data file: ../secret.bin\n");
-    CHECK(put_bytes(header, text, strlen(text)));
-    CHECK_RC(vrc_volume_load(&vol, header, NULL), VRC_EFORMAT);
+    check_header_load(header, text, VRC_EFORMAT, NULL);
     CHECK(strstr(vrc_error_message(), "secret.bin") != NULL);
     CHECK(strstr(vrc_error_message(), "12345") == NULL);
     CHECK(strstr(vrc_error_message(), "12337") == NULL); /* nor the surplus */
@@ -225,8 +236,7 @@ static void test_data_file_messages(void)
     snprintf(text, sizeof text, "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\n"
                                 "ElementDataFile = ../secret.bin\n");
     in_tmp(header, sizeof header, "sub/h.mhd");
-    CHECK(put_bytes(header, text, strlen(text)));
-    CHECK_RC(vrc_volume_load(&vol, header, NULL), VRC_EFORMAT);
+    check_header_load(header, text, VRC_EFORMAT, NULL);
     CHECK(strstr(vrc_error_message(), "secret.bin") != NULL);
     CHECK(strstr(vrc_error_message(), "12345") == NULL && strstr(vrc_error_message(), "12337") == NULL);
 
@@ -235,16 +245,14 @@ static void test_data_file_messages(void)
      * the voxels the header describes". */
     snprintf(text, sizeof text, "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\n"
                                 "TransformMatrix = 0 0 0 0 0 0 0 0 0\nElementDataFile = ../voxels.raw\n");
-    CHECK(put_bytes(header, text, strlen(text)));
-    CHECK_RC(vrc_volume_load(&vol, header, NULL), VRC_EFORMAT);
+    check_header_load(header, text, VRC_EFORMAT, NULL);
     CHECK(strstr(vrc_error_message(), "step of length 0") != NULL);
     CHECK(strstr(vrc_error_message(), "does not hold") == NULL);
     unlink(header);
     in_tmp(header, sizeof header, "sub/h.nhdr");
     snprintf(text, sizeof text, "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nspace: RAS\n"
                                 "space directions: (1,0,0) (1,0,0) (0,0,1)\ndata file: ../voxels.raw\n");
-    CHECK(put_bytes(header, text, strlen(text)));
-    CHECK_RC(vrc_volume_load(&vol, header, NULL), VRC_EFORMAT);
+    check_header_load(header, text, VRC_EFORMAT, NULL);
     CHECK(strstr(vrc_error_message(), "singular") != NULL);
     CHECK(strstr(vrc_error_message(), "does not hold") == NULL);
     /* and the same header with its data attached says the same */
@@ -277,18 +285,6 @@ static void test_long_path_message(void)
     CHECK(strstr(msg, strerror(ENAMETOOLONG)) != NULL);
     CHECK(strstr(msg, "vrc_cache_load: 'xxx") == msg);
     CHECK(strstr(msg, " ... ") != NULL);
-}
-
-/* Write `text` to header and load it: want VRC_OK gives the 8 voxels
- * `expect`, another result no volume. */
-static void check_header_load(const char *header, const char *text, vrc_result want, const uint8_t *expect)
-{
-    vrc_volume *vol = NULL;
-    CHECK(put_bytes(header, text, strlen(text)));
-    CHECK_RC(vrc_volume_load(&vol, header, NULL), want);
-    if (want == VRC_OK) CHECK(vol && memcmp(vrc_volume_voxels(vol), expect, 8) == 0);
-    else CHECK(vol == NULL);
-    vrc_volume_free(vol);
 }
 
 /* 'byte skip: -1' and 'HeaderSize = -1' take the last voxel bytes of a
