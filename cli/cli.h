@@ -194,6 +194,11 @@ double cli_now_ms(void);
 int cli_mkdir(const char *path);
 /* Size of a file in bytes, or -1. */
 long long cli_file_size(const char *path);
+/* Open `path` for reading as libvrc opens its files: without blocking (a
+ * FIFO would wait for a writer for ever), then refused unless a regular
+ * file. NULL with errno set, or with *not_regular set to 1; else the FILE
+ * and, when size is not NULL, the file's size. */
+FILE *cli_open_regular(const char *path, int *not_regular, long long *size);
 /* Where the summary line about a written output goes: stderr when that output
  * is this process's stdout (`-o /dev/stdout | ...`), so that the line does not
  * land after the data in the stream; else stdout. */

@@ -221,7 +221,7 @@ int cli_info(int argc, char **argv)
     unsigned char head[64];
     char file[4096];
     size_t n;
-    struct stat st;
+    int not_regular;
     FILE *f;
     int i, kind, nbins = 16;
 
@@ -274,13 +274,10 @@ int cli_info(int argc, char **argv)
     }
     /* a preset or inline points, as --tf takes them */
     if (cli_tf_spec_is_not_file(src.path)) return info_tf(src.path, &to, &tf_vol);
-    /* a FIFO would block fopen forever: only regular files are sniffed */
-    if (stat(src.path, &st) == 0 && !S_ISREG(st.st_mode)) {
-        fprintf(stderr, "vrc info: '%s' is not a regular file\n", src.path);
-        return CLI_IO;
-    }
-    if (!(f = fopen(src.path, "rb"))) {
-        fprintf(stderr, "vrc info: cannot open '%s': %s\n", src.path, strerror(errno));
+    /* only regular files are sniffed: a FIFO would block fopen for ever */
+    if (!(f = cli_open_regular(src.path, &not_regular, NULL))) {
+        if (not_regular) fprintf(stderr, "vrc info: '%s' is not a regular file\n", src.path);
+        else fprintf(stderr, "vrc info: cannot open '%s': %s\n", src.path, strerror(errno));
         return CLI_IO;
     }
     n = fread(head, 1, sizeof head, f);

@@ -3,11 +3,8 @@
 #include "cli.h"
 
 #include <errno.h>
-#include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 int cli_gradient_arg(const char *cmd, int argc, char **argv, int *i, cli_outputs *o)
 {
@@ -50,15 +47,17 @@ static int parse_points(const char *text, float *pts, size_t cap, size_t *n)
  * them, or a TF file that carries them (a Slicer .vp or presets.xml). */
 static int load_points(const char *cmd, const char *spec, float *pts, size_t cap, size_t *n)
 {
-    /* Opened without blocking and refused unless a regular file, as libvrc
-     * opens its files: fopen on a FIFO would wait forever for a writer. */
-    int fd = open(spec, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-    struct stat st;
-    FILE *f;
+    int not_regular;
+    long long file_size = 0;
+    FILE *f = cli_open_regular(spec, &not_regular, &file_size);
     char *buf;
     size_t len, size;
     int parsed;
-    if (fd < 0) {
+    if (not_regular) {
+        fprintf(stderr, "vrc %s: --gradient-opacity: '%s' is not a regular file\n", cmd, spec);
+        return CLI_IO;
+    }
+    if (!f) {
         if (parse_points(spec, pts, cap, n)) return CLI_OK;
         if (errno != ENOENT && errno != ENAMETOOLONG && errno != ENOTDIR) {
             fprintf(stderr, "vrc %s: --gradient-opacity: cannot open '%s': %s\n", cmd, spec, strerror(errno));
@@ -66,20 +65,10 @@ static int load_points(const char *cmd, const char *spec, float *pts, size_t cap
         }
         return cli_usage_error(cmd, "--gradient-opacity '%s': neither a file nor points 'X:A; X:A; ...'", spec);
     }
-    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-        fprintf(stderr, "vrc %s: --gradient-opacity: '%s' is not a regular file\n", cmd, spec);
-        close(fd);
-        return CLI_IO;
-    }
-    if (fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK) != 0 || !(f = fdopen(fd, "rb"))) {
-        fprintf(stderr, "vrc %s: --gradient-opacity: cannot read '%s': %s\n", cmd, spec, strerror(errno));
-        close(fd);
-        return CLI_IO;
-    }
     /* The whole file: a part of it could parse as fewer points, or fail as
      * points and then be read as a TF. A file larger than any list of
      * cap points (and so no such list) goes to vrc_tf_load as it is. */
-    size = st.st_size > (off_t)POINTS_FILE_MAX ? 0 : (size_t)st.st_size;
+    size = file_size > (long long)POINTS_FILE_MAX ? 0 : (size_t)file_size;
     if (!(buf = (char *)malloc(size + 1))) {
         fclose(f);
         return cli_fail(cmd, spec, VRC_ENOMEM);

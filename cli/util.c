@@ -3,6 +3,7 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
@@ -812,6 +813,28 @@ long long cli_file_size(const char *path)
 {
     struct stat st;
     return stat(path, &st) == 0 ? (long long)st.st_size : -1;
+}
+
+FILE *cli_open_regular(const char *path, int *not_regular, long long *size)
+{
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC), err;
+    struct stat st;
+    FILE *f;
+    *not_regular = 0;
+    if (fd < 0) return NULL;
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        *not_regular = 1;
+        close(fd);
+        return NULL;
+    }
+    if (fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK) != 0 || !(f = fdopen(fd, "rb"))) {
+        err = errno;
+        close(fd);
+        errno = err;
+        return NULL;
+    }
+    if (size) *size = (long long)st.st_size;
+    return f;
 }
 
 FILE *cli_summary_stream(const char *out)
