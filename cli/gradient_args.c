@@ -47,7 +47,7 @@ static int parse_points(const char *text, float *pts, size_t cap, size_t *n)
  * them, or a TF file that carries them (a Slicer .vp or presets.xml). */
 static int load_points(const char *cmd, const char *spec, float *pts, size_t cap, size_t *n)
 {
-    int not_regular;
+    int not_regular, err;
     long long file_size = 0;
     FILE *f = cli_open_regular(spec, &not_regular, &file_size);
     char *buf;
@@ -58,9 +58,10 @@ static int load_points(const char *cmd, const char *spec, float *pts, size_t cap
         return CLI_IO;
     }
     if (!f) {
+        err = errno; /* open's: parse_points's strtod may set ERANGE */
         if (parse_points(spec, pts, cap, n)) return CLI_OK;
-        if (errno != ENOENT && errno != ENAMETOOLONG && errno != ENOTDIR) {
-            fprintf(stderr, "vrc %s: --gradient-opacity: cannot open '%s': %s\n", cmd, spec, strerror(errno));
+        if (err != ENOENT && err != ENAMETOOLONG && err != ENOTDIR) {
+            fprintf(stderr, "vrc %s: --gradient-opacity: cannot open '%s': %s\n", cmd, spec, strerror(err));
             return CLI_IO;
         }
         return cli_usage_error(cmd, "--gradient-opacity '%s': neither a file nor points 'X:A; X:A; ...'", spec);

@@ -791,6 +791,10 @@ def test_hostile_inputs(tmp):
     write(long_pts, "; ".join("%.15f:%.15f" % (k / 4000, 0.5) for k in range(3001)) + "\n")
     check(os.path.getsize(long_pts) > 65536, "the points file is longer than 64 KiB")
     vrc_timed("composite", cache, "--tf", "hot", "--gradient-opacity", long_pts, "-o", out, code=0, within=60)
+    # malformed points with an out-of-range number are malformed points (exit 2), not a
+    # file that "cannot open" for strtod's ERANGE
+    err = vrc_timed("composite", cache, "--tf", "hot", "--gradient-opacity", "1e999:0.5; x", "-o", out, code=2)
+    check("neither a file nor points" in err, "--gradient-opacity '1e999:0.5; x' is bad points: " + err)
     # a --jitter seed too large for 32 bits is a bad seed, not a second volume
     err = vrc_timed("build", vol, "--dims", "%d,%d,%d" % dims, "--type", "u8", "--jitter", "99999999999",
                     "-o", cache, code=2, within=60)
