@@ -2,7 +2,6 @@
  * coarse cache of a new view (see vrc/progressive.h). */
 #include "composite_select.h"
 
-#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -154,8 +153,7 @@ vrc_result vrc_cache_build_coarse(vrc_cache **out, const vrc_volume *volume, con
     if (!opts || opts->version < 2 || opts->version > VRC_BUILD_OPTIONS_VERSION || !opts->depth)
         return vrc_cache_build(out, volume, &small, opts); /* no depth in (or a version the build refuses) */
     /* depth in: the same options, with a depth of the coarse view */
-    memset(&o, 0, sizeof o);
-    memcpy(&o, opts, opts->version >= 3 ? sizeof o : offsetof(vrc_build_options, jitter_seed));
+    vrc__build_options_copy(&o, opts);
     if ((rc = coarse_depth(&depth, &o, camera, &small)) != VRC_OK) return rc;
     o.depth = depth;
     o.depth_flags &= ~(uint32_t)VRC_DEPTH_BOTTOM_UP;

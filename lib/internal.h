@@ -433,6 +433,8 @@ vrc_result vrc__composite_params_resolve(vrc__composite_params *out,
 /* A copy of a caller's options of any version: the fields its version
  * lacks (or all, for NULL) take their defaults; the version is kept. */
 void vrc__composite_options_copy(vrc_composite_options *dst, const vrc_composite_options *src);
+/* The same for build options. */
+void vrc__build_options_copy(vrc_build_options *dst, const vrc_build_options *src);
 
 /* ---- the cache (cache_build.c, composite.c, store_*.c, encoding_packed.c,
  *      lazy_shading.c) ----------------------------------------------------- */

@@ -57,6 +57,15 @@ VRC__DEFINE_INIT(vrc_shading_init, vrc_shading, VRC_SHADING_VERSION, VRC_SHADING
 
 VRC__DEFINE_INIT_V2(vrc_camera_options_init, vrc_camera_options, VRC_CAMERA_OPTIONS_VERSION, VRC_CAMERA_OPTIONS_INIT,
                     roll_degrees)
+/* The bytes a caller of each version owns: version 1 ends before the
+ * depth fields, version 2 before the jitter seed. */
+static size_t build_options_size(uint32_t version)
+{
+    if (version == 1) return offsetof(vrc_build_options, depth);
+    if (version == 2) return offsetof(vrc_build_options, jitter_seed);
+    return sizeof(vrc_build_options);
+}
+
 vrc_result vrc_build_options_init(vrc_build_options *opts, uint32_t version)
 {
     static const vrc_build_options defaults = VRC_BUILD_OPTIONS_INIT;
@@ -64,16 +73,21 @@ vrc_result vrc_build_options_init(vrc_build_options *opts, uint32_t version)
     VRC__CHECK_ARG(opts != NULL, "opts");
     rc = vrc__check_version(version, VRC_BUILD_OPTIONS_VERSION, "vrc_build_options");
     if (rc != VRC_OK) return rc;
-    /* an older caller owns only the bytes of its version's fields */
-    if (version < VRC_BUILD_OPTIONS_VERSION) {
-        memcpy(opts, &defaults, version == 1 ? offsetof(vrc_build_options, depth)
-                                             : offsetof(vrc_build_options, jitter_seed));
-        opts->version = version;
-    } else {
-        *opts = defaults;
-    }
+    memcpy(opts, &defaults, build_options_size(version));
+    opts->version = version;
     vrc__clear_error();
     return VRC_OK;
+}
+
+void vrc__build_options_copy(vrc_build_options *dst, const vrc_build_options *src)
+{
+    static const vrc_build_options defaults = VRC_BUILD_OPTIONS_INIT;
+    *dst = defaults;
+    if (src) {
+        const uint32_t v = src->version >= 1 && src->version <= VRC_BUILD_OPTIONS_VERSION
+                               ? src->version : VRC_BUILD_OPTIONS_VERSION;
+        memcpy(dst, src, build_options_size(v));
+    }
 }
 /* The bytes a caller of each version owns: version 1 ends before the
  * depth fields, version 2 before the pool. */
